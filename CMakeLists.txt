@@ -1,0 +1,58 @@
+cmake_minimum_required(VERSION 3.25)
+project(comutar VERSION 0.1.0 LANGUAGES CXX
+        DESCRIPTION "CoMutaR: multi-robot task allocation and coordination on DDS")
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE RelWithDebInfo CACHE STRING "Build type" FORCE)
+endif()
+
+option(COMUTAR_WERROR "Treat warnings as errors (CI sets this)" OFF)
+option(COMUTAR_BUILD_TESTS "Build the test suite" ON)
+option(COMUTAR_BUILD_BENCH "Build the benchmarks" ON)
+
+find_program(CCACHE_PROGRAM ccache)
+if(CCACHE_PROGRAM)
+  set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
+endif()
+
+list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
+include(GNUInstallDirs)
+include(ComutarWarnings)
+include(ComutarPlugin)
+include(ComutarIdl)
+
+find_package(fastcdr REQUIRED)
+find_package(fastrtps REQUIRED)
+find_package(Eigen3 REQUIRED NO_MODULE)
+find_package(fcl REQUIRED)
+find_package(nlohmann_json 3.11 REQUIRED)
+find_package(CLI11 REQUIRED)
+find_package(spdlog REQUIRED)
+
+# Plugins land next to each other so manifests and tests find them in one folder.
+set(COMUTAR_PLUGIN_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib/comutar/plugins")
+
+if(COMUTAR_BUILD_TESTS)
+  enable_testing()
+  find_package(GTest REQUIRED)
+  include(GoogleTest)
+  include(ComutarTesting)
+endif()
+
+add_subdirectory(idl)
+add_subdirectory(core)
+if(COMUTAR_BUILD_TESTS)
+  add_subdirectory(test/support)
+endif()
+add_subdirectory(plugins)
+add_subdirectory(apps)
+if(COMUTAR_BUILD_TESTS)
+  add_subdirectory(test)
+endif()
+
+include(ComutarPackage)

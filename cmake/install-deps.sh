@@ -1,0 +1,37 @@
+#!/usr/bin/env bash
+# Installs every Debian package comutar needs to build, test and run its demo.
+# Idempotent: when everything is present it prints nothing and touches nothing.
+set -euo pipefail
+
+packages=(
+  # toolchain
+  g++ cmake ninja-build ccache pkg-config git
+  # DDS: Fast DDS 2.9, its IDL generator (needs a JRE, pulled by apt) and tools
+  libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
+  # geometry and collision
+  libeigen3-dev libfcl-dev libccd-dev
+  # manifests, command line, logging
+  nlohmann-json3-dev libcli11-dev libspdlog-dev
+  # tests: GoogleTest, JSON Schema validation of example manifests, Cyclone DDS interop
+  libgtest-dev libgmock-dev python3 python3-jsonschema cyclonedds-dev cyclonedds-tools
+  # benchmarks and figures
+  libbenchmark-dev
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  status=$(dpkg-query -W -f='${db:Status-Status}' "$p" 2>/dev/null || true)
+  [[ "$status" == "installed" ]] || missing+=("$p")
+done
+((${#missing[@]} == 0)) && exit 0
+
+if [[ $(id -u) -ne 0 ]]; then
+  echo "install-deps: missing packages: ${missing[*]}" >&2
+  echo "install-deps: run as root (or: sudo $0)" >&2
+  exit 1
+fi
+echo "install-deps: installing ${#missing[@]} package(s): ${missing[*]}"
+export DEBIAN_FRONTEND=noninteractive
+apt-get update -qq
+apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+echo "install-deps: done"

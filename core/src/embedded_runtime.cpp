@@ -1,0 +1,105 @@
+#include "embedded_runtime.hpp"
+
+#include <algorithm>
+
+namespace comutar {
+
+Result<std::unique_ptr<EmbeddedRuntime>> EmbeddedRuntime::create(const ScenarioManifest& scenario,
+                                                                  PluginLoader& loader, const Catalog& catalog) {
+  std::unique_ptr<EmbeddedRuntime> rt(new EmbeddedRuntime(scenario));
+  std::vector<std::string> problems;
+  for (const ResourceSpec& r : scenario.environment) {
+    auto kind = catalog.kinds().find(r.kind);
+    if (!kind) {
+      problems.push_back("/environment/resources/" + r.name + "/kind: unknown resource kind '" + r.kind + "'");
+      continue;
+    }
+    auto cap = kind->capacity_from(r.capacity);
+    Status s = cap ? rt->environment_.add_resource(r.name, kind, *cap) : cap.status();
+    if (!s.ok()) problems.push_back("/environment/resources/" + r.name + ": " + s.message());
+  }
+  // Load every robot's plugins before composing any robot, so that all actions are known.
+  for (const RobotPlacement& place : scenario.robots) {
+    for (const auto& dir : plugin_search_paths(place.robot)) loader.add_search_path(dir);
+    for (const std::string& plugin : place.robot.plugins) {
+      auto info = loader.load(plugin);
+      if (!info) problems.push_back("robot " + place.robot.id + ": " + info.error().message());
+    }
+  }
+  if (problems.empty()) {
+    for (const RobotPlacement& place : scenario.robots) {
+      auto robot = Robot::compose(place.robot, catalog, *rt);
+      if (!robot) {
+        problems.push_back(robot.error().message());
+      } else {
+        rt->robots_.push_back(std::move(*robot));
+      }
+    }
+  }
+  if (!problems.empty()) {
+    std::string text = "scenario '" + scenario.name + "' cannot start:";
+    for (const auto& p : problems) text += "\n  " + p;
+    return Error(ErrorCode::kInvalidArgument, text);
+  }
+  return rt;
+}
+
+EmbeddedRuntime::~EmbeddedRuntime() {
+  // Every robot lets go of what it holds anywhere before any ledger disappears.
+  for (auto& r : robots_) r->shutdown(scenario_.duration);
+}
+
+ResourceLedger* EmbeddedRuntime::ledger_of_robot(std::string_view robot_id) {
+  Robot* r = robot(robot_id);
+  return r == nullptr ? nullptr : &r->ledger();
+}
+
+Robot* EmbeddedRuntime::robot(std::string_view id) {
+  for (auto& r : robots_) {
+    if (r->id() == id) return r.get();
+  }
+  return nullptr;
+}
+
+std::vector<std::pair<std::string, std::string>> EmbeddedRuntime::capable_of(std::string_view kind) const {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (const auto& r : robots_) {
+    for (const auto& inst : r->instances()) {
+      const ActionManifest* m = r->manifest_of(inst);
+      if (m != nullptr && std::find(m->tasks.begin(), m->tasks.end(), kind) != m->tasks.end()) {
+        out.emplace_back(r->id(), inst);
+      }
+    }
+  }
+  return out;
+}
+
+std::vector<ScriptEvent> EmbeddedRuntime::run_script(const std::function<void(const ScriptEvent&)>& on_event) {
+  std::vector<ScriptStep> steps = scenario_.script;
+  std::stable_sort(steps.begin(), steps.end(), [](const ScriptStep& a, const ScriptStep& b) { return a.at < b.at; });
+  std::vector<ScriptEvent> events;
+  for (const ScriptStep& step : steps) {
+    ScriptEvent ev;
+    ev.step = step;
+    Robot* r = robot(step.robot);
+    if (r == nullptr) {
+      ev.error = "no robot '" + step.robot + "'";
+    } else if (step.op == ScriptOp::kAdmit) {
+      ev.admission = r->can_admit(step.action, step.at);
+      if (ev.admission.admitted()) {
+        auto a = r->admit(step.action, step.at);
+        ev.ok = a.ok();
+        if (!a) ev.error = a.error().message();
+      }
+    } else {
+      Status s = r->release(step.action, step.at);
+      ev.ok = s.ok();
+      if (!s.ok()) ev.error = s.message();
+    }
+    if (on_event) on_event(ev);
+    events.push_back(std::move(ev));
+  }
+  return events;
+}
+
+}  // namespace comutar

@@ -1,0 +1,56 @@
+// The embedded mode: one process hosts every robot of a scenario, with one resource directory
+// that resolves cross-robot and environment demands in process. Used by the demo and the tests;
+// the distributed mode (one process per robot over DDS) arrives with the data plane.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "catalog.hpp"
+#include "manifest.hpp"
+#include "plugin_loader.hpp"
+#include "robot.hpp"
+
+namespace comutar {
+
+struct ScriptEvent {
+  ScriptStep step;
+  bool ok = false;
+  Admission admission;  // what the ledgers said
+  std::string error;    // why the step failed, when it did
+};
+
+class EmbeddedRuntime final : public ResourceDirectory {
+ public:
+  // Loads every robot's plugins (its plugin_paths first, then the loader's search paths) and
+  // composes the robots; every robot's problems are reported together.
+  static Result<std::unique_ptr<EmbeddedRuntime>> create(const ScenarioManifest& scenario, PluginLoader& loader,
+                                                         const Catalog& catalog);
+
+  ~EmbeddedRuntime() override;
+  EmbeddedRuntime(const EmbeddedRuntime&) = delete;
+  EmbeddedRuntime& operator=(const EmbeddedRuntime&) = delete;
+
+  ResourceLedger* ledger_of_robot(std::string_view robot_id) override;
+  ResourceLedger* environment_ledger() override { return &environment_; }
+
+  Robot* robot(std::string_view id);
+  const std::vector<std::unique_ptr<Robot>>& robots() const { return robots_; }
+  const ScenarioManifest& scenario() const { return scenario_; }
+
+  // (robot, instance) pairs whose action can accomplish tasks of `kind`.
+  std::vector<std::pair<std::string, std::string>> capable_of(std::string_view kind) const;
+
+  // Runs the scenario's script in time order (stable for equal times), reporting each step.
+  std::vector<ScriptEvent> run_script(const std::function<void(const ScriptEvent&)>& on_event = {});
+
+ private:
+  explicit EmbeddedRuntime(ScenarioManifest scenario) : scenario_(std::move(scenario)), environment_("environment") {}
+  ScenarioManifest scenario_;
+  ResourceLedger environment_;
+  std::vector<std::unique_ptr<Robot>> robots_;
+};
+
+}  // namespace comutar

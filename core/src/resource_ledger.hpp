@@ -1,0 +1,62 @@
+// The resource ledger of one owner (a robot, or the environment): its share-restricted resources
+// with their capacities, and every demand reserved on them by any action of any robot. Admission
+// is Eq. 5 evaluated at time t: ⊕ of all reserved φ(t) and the new ones, ≺ φ_max, per resource.
+#pragma once
+
+#include <map>
+#include <string>
+#include <vector>
+
+#include "comutar/action.hpp"
+#include "comutar/constraint.hpp"
+#include "comutar/resource.hpp"
+
+namespace comutar {
+
+// One reserved (or proposed) constraint function on a resource of this ledger's owner.
+struct Demand {
+  std::string holder;    // who holds it: "<robot>/<action instance>"
+  std::string resource;  // resource name on the owner
+  ConstraintFunction phi;
+  std::shared_ptr<const void> keepalive;  // the action (and so its plugin) that φ's code lives in
+};
+
+// The outcome of an admission test; refusals say which resource and why.
+struct Admission {
+  std::vector<std::string> refusals;
+  std::vector<std::string> explanations;  // one line per resource touched, fitting or not
+  bool admitted() const { return refusals.empty(); }
+  void merge(Admission other);
+};
+
+class ResourceLedger {
+ public:
+  explicit ResourceLedger(std::string owner) : owner_(std::move(owner)) {}
+
+  const std::string& owner() const { return owner_; }
+  Status add_resource(std::string name, std::shared_ptr<const ResourceKind> kind, ResourceValue capacity);
+  bool has_resource(std::string_view name) const { return resources_.find(name) != resources_.end(); }
+  std::shared_ptr<const ResourceKind> kind_of(std::string_view name) const;
+
+  // Would `extra` fit together with everything reserved, at time t? Nothing changes.
+  Admission check(const std::vector<Demand>& extra, Time t) const;
+  // Checks, then records the demands; a refusal reserves nothing (kResourceExceeded).
+  Status reserve(std::vector<Demand> demands, Time t);
+  // Drops every demand of `holder`; returns how many were dropped.
+  std::size_t release(std::string_view holder);
+
+  std::vector<ResourceUsage> usage(Time t) const;
+  std::vector<std::string> holders() const;
+  std::size_t demand_count() const { return demands_.size(); }
+
+ private:
+  struct Entry {
+    std::shared_ptr<const ResourceKind> kind;
+    ResourceValue capacity;
+  };
+  std::string owner_;
+  std::map<std::string, Entry, std::less<>> resources_;
+  std::vector<Demand> demands_;
+};
+
+}  // namespace comutar

@@ -1,0 +1,505 @@
+#include "robot.hpp"
+
+#include <algorithm>
+#include <functional>
+
+#include <spdlog/spdlog.h>
+
+namespace comutar {
+
+const char* to_string(ActionState state) noexcept {
+  switch (state) {
+    case ActionState::kIdle: return "idle";
+    case ActionState::kAdmitted: return "admitted";
+    case ActionState::kActive: return "active";
+    case ActionState::kFailed: return "failed";
+  }
+  return "unknown";
+}
+
+struct Robot::Instance {
+  std::string name;
+  std::string holder;  // "<robot>/<instance>", the name its reservations go by
+  ActionManifest manifest;
+  Parameters params;
+  std::shared_ptr<Action> action;
+  std::unique_ptr<Context> ctx;
+  ActionState state = ActionState::kIdle;
+  bool requested = false;             // admitted for its own sake, not only as a producer
+  std::set<std::string> needed_by;    // admitted consumers of its outputs
+  std::map<std::string, std::pair<std::string, std::string>> inputs;  // port -> (producer, port)
+  std::map<std::string, Sample> outputs;                              // port -> latest sample
+  std::set<ResourceLedger*> reserved_on;
+  std::string last_error;
+
+  bool admitted() const { return state == ActionState::kAdmitted || state == ActionState::kActive; }
+};
+
+class Robot::Context final : public ActionContext {
+ public:
+  Context(Robot& robot, Instance& inst) : robot_(robot), inst_(inst) {}
+  Time now() const override { return robot_.now_; }
+  const std::string& robot_id() const override { return robot_.id(); }
+  const std::string& instance_name() const override { return inst_.name; }
+  const Parameters& params() const override { return inst_.params; }
+  std::optional<Sample> input(std::string_view port) const override {
+    auto it = inst_.inputs.find(std::string(port));
+    if (it == inst_.inputs.end()) return std::nullopt;
+    const Instance* producer = robot_.find(it->second.first);
+    if (producer == nullptr) return std::nullopt;
+    auto s = producer->outputs.find(it->second.second);
+    if (s == producer->outputs.end()) return std::nullopt;
+    return s->second;
+  }
+  Status output(std::string_view port, Sample sample) override {
+    const Port* decl = nullptr;
+    for (const Port& p : inst_.manifest.outputs) {
+      if (p.name == port) decl = &p;
+    }
+    if (decl == nullptr) {
+      return Error(ErrorCode::kInvalidArgument, inst_.name + " has no output port '" + std::string(port) + "'");
+    }
+    if (decl->type != kAnyType && decl->type != sample.type()) {
+      return Error(ErrorCode::kInvalidArgument, inst_.name + ": output '" + decl->name + "' carries " + decl->type +
+                                                    ", not " + sample.type());
+    }
+    inst_.outputs[decl->name] = std::move(sample);
+    return {};
+  }
+  std::vector<ResourceUsage> resources() const override { return robot_.ledger_.usage(robot_.now_); }
+  Devices& devices() override { return robot_.devices_; }
+  void log(LogLevel level, std::string_view message) override {
+    const auto lvl = level == LogLevel::kDebug  ? spdlog::level::debug
+                     : level == LogLevel::kInfo ? spdlog::level::info
+                     : level == LogLevel::kWarn ? spdlog::level::warn
+                                                : spdlog::level::err;
+    spdlog::log(lvl, "[{}] {}", inst_.holder, message);
+  }
+
+ private:
+  Robot& robot_;
+  Instance& inst_;
+};
+
+struct Robot::Plan {
+  std::vector<Instance*> order;  // instances to admit, producers before consumers
+  // (consumer, port) -> (producer, producer port), for the instances in `order`
+  std::vector<std::pair<std::pair<Instance*, std::string>, std::pair<Instance*, std::string>>> links;
+  bool contains(const Instance* i) const { return std::find(order.begin(), order.end(), i) != order.end(); }
+};
+
+Robot::Robot(RobotManifest manifest, ResourceDirectory& directory, Devices devices)
+    : manifest_(std::move(manifest)), directory_(directory), devices_(devices), ledger_(manifest_.id) {}
+
+Robot::~Robot() { shutdown(now_); }
+
+void Robot::shutdown(Time t) {
+  now_ = t;
+  for (auto& inst : instances_) {
+    if (inst->admitted()) free_instance(*inst, t);
+  }
+}
+
+Result<std::unique_ptr<Robot>> Robot::compose(const RobotManifest& manifest, const Catalog& catalog,
+                                              ResourceDirectory& directory, Devices devices) {
+  std::vector<ManifestIssue> issues = check_against_catalog(manifest, catalog);
+  auto fail = [&]() -> Error {
+    std::string text = "robot '" + manifest.id + "' cannot be composed:";
+    for (const auto& i : issues) text += "\n  " + i.to_string();
+    return Error(ErrorCode::kInvalidArgument, text);
+  };
+  if (!issues.empty()) return fail();
+
+  std::unique_ptr<Robot> robot(new Robot(manifest, directory, devices));
+  for (const ResourceSpec& r : manifest.resources) {
+    auto kind = catalog.kinds().find(r.kind);
+    auto cap = kind->capacity_from(r.capacity);
+    Status s = cap ? robot->ledger_.add_resource(r.name, kind, *cap) : cap.status();
+    if (!s.ok()) issues.push_back({manifest.source.string(), "/resources/" + r.name, s.message()});
+  }
+  for (std::size_t i = 0; i < manifest.actions.size(); ++i) {
+    const ActionInstanceSpec& spec = manifest.actions[i];
+    const std::string path = "/actions/" + std::to_string(i);
+    const ActionFactory* f = catalog.find_action(spec.action);
+    auto inst = std::make_unique<Instance>();
+    inst->name = spec.name;
+    inst->holder = manifest.id + "/" + spec.name;
+    inst->manifest = f->manifest;
+    std::map<std::string, ParamValue, std::less<>> values;
+    for (const ParamSpec& p : f->manifest.params) values[p.name] = p.default_value;
+    for (const auto& [k, v] : spec.params) {
+      // An integer given for a number parameter is stored as a number.
+      const ParamSpec* p = f->manifest.find_param(k);
+      if (p->type == ParamType::kDouble && std::holds_alternative<std::int64_t>(v)) {
+        values[k] = static_cast<double>(std::get<std::int64_t>(v));
+      } else {
+        values[k] = v;
+      }
+    }
+    inst->params = Parameters(std::move(values));
+    auto created = catalog.create(spec.action);
+    if (!created) {
+      issues.push_back({manifest.source.string(), path, created.error().message()});
+      continue;
+    }
+    inst->action = std::move(*created);
+    inst->ctx = std::make_unique<Context>(*robot, *inst);
+    Status configured;
+    try {
+      configured = inst->action->configure(*inst->ctx);
+    } catch (const std::exception& e) {
+      configured = Error(ErrorCode::kPluginError, std::string("configure threw: ") + e.what());
+    } catch (...) {
+      configured = Error(ErrorCode::kPluginError, "configure threw a non-standard exception");
+    }
+    if (!configured.ok()) {
+      issues.push_back({manifest.source.string(), path, spec.name + ": " + configured.message()});
+      continue;
+    }
+    robot->instances_.push_back(std::move(inst));
+  }
+  if (!issues.empty()) return fail();
+  return robot;
+}
+
+Robot::Instance* Robot::find(std::string_view name) {
+  for (auto& i : instances_) {
+    if (i->name == name) return i.get();
+  }
+  return nullptr;
+}
+
+const Robot::Instance* Robot::find(std::string_view name) const {
+  for (const auto& i : instances_) {
+    if (i->name == name) return i.get();
+  }
+  return nullptr;
+}
+
+std::vector<std::string> Robot::instances() const {
+  std::vector<std::string> out;
+  for (const auto& i : instances_) out.push_back(i->name);
+  return out;
+}
+
+Result<ActionState> Robot::state(std::string_view instance) const {
+  const Instance* i = find(instance);
+  if (i == nullptr) return Error(ErrorCode::kNotFound, id() + " has no action instance '" + std::string(instance) + "'");
+  return i->state;
+}
+
+std::string Robot::last_error(std::string_view instance) const {
+  const Instance* i = find(instance);
+  return i == nullptr ? std::string() : i->last_error;
+}
+
+const ActionManifest* Robot::manifest_of(std::string_view instance) const {
+  const Instance* i = find(instance);
+  return i == nullptr ? nullptr : &i->manifest;
+}
+
+std::optional<Sample> Robot::latest(std::string_view instance, std::string_view port) const {
+  const Instance* i = find(instance);
+  if (i == nullptr) return std::nullopt;
+  auto it = i->outputs.find(std::string(port));
+  if (it == i->outputs.end()) return std::nullopt;
+  return it->second;
+}
+
+Status Robot::plan_chain(Instance& inst, Plan& plan, std::set<std::string>& visiting, Time t) {
+  if (inst.admitted() || plan.contains(&inst)) return {};
+  if (!visiting.insert(inst.name).second) {
+    return Error(ErrorCode::kFailedPrecondition, "cyclic input dependency through '" + inst.name + "'");
+  }
+  for (const Port& in : inst.manifest.inputs) {
+    if (in.type == kAnyType) {
+      return Error(ErrorCode::kFailedPrecondition, inst.name + ": input '" + in.name +
+                                                       "' accepts any type and needs a query to say which");
+    }
+    // Candidates on this robot that output the type: already running ones first.
+    std::vector<std::pair<Instance*, std::string>> candidates;
+    for (auto& other : instances_) {
+      if (other.get() == &inst) continue;
+      for (const Port& out : other->manifest.outputs) {
+        if (out.type == in.type) candidates.emplace_back(other.get(), out.name);
+      }
+    }
+    std::stable_sort(candidates.begin(), candidates.end(), [&](const auto& a, const auto& b) {
+      return (a.first->admitted() || plan.contains(a.first)) > (b.first->admitted() || plan.contains(b.first));
+    });
+    // Prefer a producer whose chain also fits the resources now; otherwise keep the first one
+    // that can be connected, so that the refusal explains the resource that does not fit.
+    std::string why;
+    bool connected = false;
+    std::optional<Plan> fallback;
+    for (auto& [producer, port] : candidates) {
+      Plan attempt = plan;
+      Status s = plan_chain(*producer, attempt, visiting, t);
+      if (!s.ok()) {
+        why += "; " + producer->name + ": " + s.message();
+        continue;
+      }
+      attempt.links.push_back({{&inst, in.name}, {producer, port}});
+      if (admissible(attempt, t)) {
+        plan = std::move(attempt);
+        connected = true;
+        break;
+      }
+      if (!fallback) fallback = std::move(attempt);
+    }
+    if (!connected && fallback) {
+      plan = std::move(*fallback);
+      connected = true;
+    }
+    if (!connected) {
+      visiting.erase(inst.name);
+      return Error(ErrorCode::kFailedPrecondition, "input '" + in.name + "' (" + in.type + ") of '" + inst.name +
+                                                       "' has no producer on robot " + id() + why);
+    }
+  }
+  visiting.erase(inst.name);
+  plan.order.push_back(&inst);
+  return {};
+}
+
+Status Robot::build_plan(std::string_view instance, Plan& plan, Time t) {
+  Instance* inst = find(instance);
+  if (inst == nullptr) return Error(ErrorCode::kNotFound, id() + " has no action instance '" + std::string(instance) + "'");
+  std::set<std::string> visiting;
+  return plan_chain(*inst, plan, visiting, t);
+}
+
+bool Robot::admissible(const Plan& plan, Time t) {
+  auto demands = demands_of(plan, t);
+  if (!demands) return false;
+  for (const auto& [ledger, ds] : *demands) {
+    if (!ledger->check(ds, t).admitted()) return false;
+  }
+  return true;
+}
+
+Result<std::map<ResourceLedger*, std::vector<Demand>>> Robot::demands_of(const Plan& plan, Time t) {
+  now_ = t;
+  std::map<ResourceLedger*, std::vector<Demand>> out;
+  for (Instance* inst : plan.order) {
+    std::vector<ConstraintFunction> phis;
+    try {
+      phis = inst->action->constraints(*inst->ctx);
+    } catch (const std::exception& e) {
+      return Error(ErrorCode::kPluginError, inst->holder + ": constraints() threw: " + e.what());
+    } catch (...) {
+      return Error(ErrorCode::kPluginError, inst->holder + ": constraints() threw");
+    }
+    for (ConstraintFunction& phi : phis) {
+      const ResourceRef& ref = phi.target();
+      const bool declared = std::any_of(inst->manifest.constraints.begin(), inst->manifest.constraints.end(),
+                                        [&](const ConstraintDecl& d) {
+                                          return d.owner == ref.owner && d.resource == ref.resource && d.kind == phi.kind();
+                                        });
+      if (!declared) {
+        return Error(ErrorCode::kPluginError, inst->holder + " returned a constraint on " + ref.describe() + " (" +
+                                                  phi.kind() + ") that its manifest does not declare");
+      }
+      ResourceLedger* ledger = nullptr;
+      switch (ref.owner) {
+        case ResourceOwner::kSelf: ledger = &ledger_; break;
+        case ResourceOwner::kRobot:
+          ledger = ref.robot == id() ? &ledger_ : directory_.ledger_of_robot(ref.robot);
+          if (ledger == nullptr) return Error(ErrorCode::kNotFound, inst->holder + " constrains unknown robot '" + ref.robot + "'");
+          break;
+        case ResourceOwner::kEnvironment:
+          ledger = directory_.environment_ledger();
+          if (ledger == nullptr) return Error(ErrorCode::kNotFound, inst->holder + " constrains the environment, which has no ledger");
+          break;
+      }
+      auto kind = ledger->kind_of(ref.resource);
+      if (kind && kind->name() != phi.kind()) {
+        return Error(ErrorCode::kInvalidArgument, inst->holder + " constrains " + ref.describe() + " as " + phi.kind() +
+                                                      " but it is of kind " + std::string(kind->name()));
+      }
+      out[ledger].push_back(Demand{inst->holder, ref.resource, std::move(phi), inst->action});
+    }
+  }
+  return out;
+}
+
+Admission Robot::can_admit(std::string_view instance, Time t) {
+  Admission a;
+  Plan plan;
+  Status s = build_plan(instance, plan, t);
+  if (!s.ok()) {
+    a.refusals.push_back(s.message());
+    return a;
+  }
+  auto demands = demands_of(plan, t);
+  if (!demands) {
+    a.refusals.push_back(demands.error().message());
+    return a;
+  }
+  for (const auto& [ledger, ds] : *demands) a.merge(ledger->check(ds, t));
+  return a;
+}
+
+Result<Admission> Robot::admit(std::string_view instance, Time t) {
+  Instance* root = find(instance);
+  if (root == nullptr) return Error(ErrorCode::kNotFound, id() + " has no action instance '" + std::string(instance) + "'");
+  if (root->admitted()) {
+    root->requested = true;
+    return Admission{};
+  }
+  Plan plan;
+  COMUTAR_RETURN_IF_ERROR(build_plan(instance, plan, t));
+  auto demands = demands_of(plan, t);
+  if (!demands) return demands.error();
+  Admission a;
+  for (const auto& [ledger, ds] : *demands) a.merge(ledger->check(ds, t));
+  if (!a.admitted()) {
+    std::string why;
+    for (const auto& r : a.refusals) why += (why.empty() ? "" : "; ") + r;
+    return Error(ErrorCode::kResourceExceeded, why);
+  }
+  std::vector<ResourceLedger*> done;
+  for (auto& [ledger, ds] : *demands) {
+    Status s = ledger->reserve(ds, t);
+    if (!s.ok()) {  // cannot happen single-threaded after check(); undo anyway
+      for (ResourceLedger* l : done) {
+        for (Instance* inst : plan.order) l->release(inst->holder);
+      }
+      return s.error();
+    }
+    done.push_back(ledger);
+    for (Instance* inst : plan.order) inst->reserved_on.insert(ledger);
+  }
+  for (Instance* inst : plan.order) {
+    inst->state = ActionState::kAdmitted;
+    inst->last_error.clear();
+  }
+  for (auto& [consumer, producer] : plan.links) {
+    consumer.first->inputs[consumer.second] = {producer.first->name, producer.second};
+    producer.first->needed_by.insert(consumer.first->name);
+  }
+  root->requested = true;
+  return a;
+}
+
+std::vector<Robot::Instance*> Robot::activation_order() {
+  std::vector<Instance*> order;
+  std::set<Instance*> seen;
+  std::function<void(Instance*)> visit = [&](Instance* inst) {
+    if (!seen.insert(inst).second) return;
+    for (auto& [port, src] : inst->inputs) {
+      if (Instance* p = find(src.first)) visit(p);
+    }
+    order.push_back(inst);
+  };
+  for (auto& inst : instances_) {
+    if (inst->admitted()) visit(inst.get());
+  }
+  return order;
+}
+
+Status Robot::activate(std::string_view instance, Time t) {
+  now_ = t;
+  Instance* root = find(instance);
+  if (root == nullptr) return Error(ErrorCode::kNotFound, id() + " has no action instance '" + std::string(instance) + "'");
+  const bool was_admitted = root->admitted();
+  if (!was_admitted) {
+    auto a = admit(instance, t);
+    if (!a) return a.error();
+  }
+  root->requested = true;
+  // The chain under root, producers first.
+  std::vector<Instance*> chain;
+  std::set<Instance*> seen;
+  std::function<void(Instance*)> visit = [&](Instance* inst) {
+    if (!seen.insert(inst).second) return;
+    for (auto& [port, src] : inst->inputs) {
+      if (Instance* p = find(src.first)) visit(p);
+    }
+    chain.push_back(inst);
+  };
+  visit(root);
+  std::vector<Instance*> started;
+  for (Instance* inst : chain) {
+    if (inst->state == ActionState::kActive) continue;
+    Status s;
+    try {
+      s = inst->action->activate(*inst->ctx);
+    } catch (const std::exception& e) {
+      s = Error(ErrorCode::kPluginError, std::string("activate threw: ") + e.what());
+    } catch (...) {
+      s = Error(ErrorCode::kPluginError, "activate threw a non-standard exception");
+    }
+    if (!s.ok()) {
+      inst->last_error = s.message();
+      for (auto it = started.rbegin(); it != started.rend(); ++it) {
+        try {
+          (*it)->action->deactivate(*(*it)->ctx);
+        } catch (...) {
+        }
+        (*it)->state = ActionState::kAdmitted;
+      }
+      if (!was_admitted) (void)release(instance, t);
+      return Error(s.error().code(), inst->holder + ": " + s.message());
+    }
+    inst->state = ActionState::kActive;
+    started.push_back(inst);
+  }
+  return {};
+}
+
+void Robot::free_instance(Instance& inst, Time t) {
+  if (inst.state == ActionState::kActive) {
+    try {
+      inst.action->deactivate(*inst.ctx);
+    } catch (const std::exception& e) {
+      spdlog::warn("[{}] deactivate threw: {}", inst.holder, e.what());
+    } catch (...) {
+      spdlog::warn("[{}] deactivate threw", inst.holder);
+    }
+  }
+  for (ResourceLedger* l : inst.reserved_on) l->release(inst.holder);
+  inst.reserved_on.clear();
+  if (inst.state != ActionState::kFailed) inst.state = ActionState::kIdle;
+  inst.requested = false;
+  auto inputs = std::move(inst.inputs);
+  inst.inputs.clear();
+  for (auto& [port, src] : inputs) {
+    Instance* p = find(src.first);
+    if (p == nullptr) continue;
+    p->needed_by.erase(inst.name);
+    if (!p->requested && p->needed_by.empty() && p->admitted()) free_instance(*p, t);
+  }
+}
+
+Status Robot::release(std::string_view instance, Time t) {
+  now_ = t;
+  Instance* inst = find(instance);
+  if (inst == nullptr) return Error(ErrorCode::kNotFound, id() + " has no action instance '" + std::string(instance) + "'");
+  inst->requested = false;
+  if (!inst->needed_by.empty()) return {};  // still feeding an admitted consumer
+  free_instance(*inst, t);
+  return {};
+}
+
+void Robot::step(Time t) {
+  now_ = t;
+  for (Instance* inst : activation_order()) {
+    if (inst->state != ActionState::kActive) continue;
+    Status s;
+    try {
+      s = inst->action->step(*inst->ctx);
+    } catch (const std::exception& e) {
+      s = Error(ErrorCode::kPluginError, std::string("step threw: ") + e.what());
+    } catch (...) {
+      s = Error(ErrorCode::kPluginError, "step threw a non-standard exception");
+    }
+    if (s.ok()) continue;
+    spdlog::error("[{}] stopped at t={}: {}", inst->holder, t, s.message());
+    inst->last_error = s.message();
+    free_instance(*inst, t);
+    inst->state = ActionState::kFailed;
+  }
+}
+
+}  // namespace comutar

@@ -1,0 +1,92 @@
+// A robot composed from its manifest: its resources (a ledger), its action instances created
+// from plugins and configured, and the admission, lifecycle and stepping of those actions.
+// Admitting an action admits the local producers its inputs need (Alg. 1's first test over
+// the whole chain); cross-robot connections arrive with queries and the auction.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <set>
+#include <string>
+#include <vector>
+
+#include "catalog.hpp"
+#include "manifest.hpp"
+#include "resource_ledger.hpp"
+
+namespace comutar {
+
+// Finds the ledger that owns a resource outside the asking robot (another robot, or l = 0).
+class ResourceDirectory {
+ public:
+  virtual ~ResourceDirectory() = default;
+  virtual ResourceLedger* ledger_of_robot(std::string_view robot_id) = 0;
+  virtual ResourceLedger* environment_ledger() = 0;
+};
+
+enum class ActionState { kIdle, kAdmitted, kActive, kFailed };
+const char* to_string(ActionState state) noexcept;
+
+class Robot {
+ public:
+  // Creates and configures every action instance; every problem is reported at once.
+  static Result<std::unique_ptr<Robot>> compose(const RobotManifest& manifest, const Catalog& catalog,
+                                                ResourceDirectory& directory, Devices devices = {});
+  ~Robot();
+  Robot(const Robot&) = delete;
+  Robot& operator=(const Robot&) = delete;
+
+  const std::string& id() const { return manifest_.id; }
+  const RobotManifest& manifest() const { return manifest_; }
+  ResourceLedger& ledger() { return ledger_; }
+  const ResourceLedger& ledger() const { return ledger_; }
+  void set_devices(Devices devices) { devices_ = devices; }
+
+  std::vector<std::string> instances() const;
+  Result<ActionState> state(std::string_view instance) const;
+  std::string last_error(std::string_view instance) const;
+  const ActionManifest* manifest_of(std::string_view instance) const;
+
+  // Could `instance`, with the producers its inputs need, be admitted now? Changes nothing.
+  Admission can_admit(std::string_view instance, Time t);
+  // Reserves the chain's resources on every ledger it touches, or nothing (kResourceExceeded).
+  Result<Admission> admit(std::string_view instance, Time t);
+  // Admits if needed, then activates producers before consumers; rolls back on failure.
+  Status activate(std::string_view instance, Time t);
+  // Deactivates and releases `instance`, and any producer no other admitted action needs.
+  Status release(std::string_view instance, Time t);
+  // One control tick: steps active actions, producers first. An action whose step throws or
+  // fails is deactivated and released, and its error recorded; the others keep running.
+  void step(Time t);
+
+  std::optional<Sample> latest(std::string_view instance, std::string_view port) const;
+
+  // Deactivates everything and releases every reservation, here and on other robots. Called by
+  // the destructor; a runtime hosting several robots calls it on all of them before destroying
+  // any, since a robot's demands may sit in a teammate's ledger.
+  void shutdown(Time t);
+
+ private:
+  struct Instance;
+  class Context;
+  struct Plan;
+
+  Robot(RobotManifest manifest, ResourceDirectory& directory, Devices devices);
+  Instance* find(std::string_view name);
+  const Instance* find(std::string_view name) const;
+  Status plan_chain(Instance& inst, Plan& plan, std::set<std::string>& visiting, Time t);
+  Status build_plan(std::string_view instance, Plan& plan, Time t);
+  bool admissible(const Plan& plan, Time t);
+  Result<std::map<ResourceLedger*, std::vector<Demand>>> demands_of(const Plan& plan, Time t);
+  void free_instance(Instance& inst, Time t);
+  std::vector<Instance*> activation_order();
+
+  RobotManifest manifest_;
+  ResourceDirectory& directory_;
+  Devices devices_;
+  ResourceLedger ledger_;
+  Time now_ = 0.0;  // the time of the call in progress, what contexts report as now()
+  std::vector<std::unique_ptr<Instance>> instances_;
+};
+
+}  // namespace comutar

@@ -1,0 +1,4 @@
+comutar_add_plugin(comutar_detect_obstacle SOURCES detect_obstacle.cpp)
+if(COMUTAR_BUILD_TESTS)
+  comutar_add_plugin_test(detect_obstacle)
+endif()

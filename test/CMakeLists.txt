@@ -1,0 +1,32 @@
+add_subdirectory(plugins)
+
+comutar_add_test(unit_tests LABELS unit SOURCES
+  unit/resource_test.cpp
+  unit/resource_ledger_test.cpp
+  unit/action_test.cpp
+  unit/manifest_test.cpp
+  unit/msgs_test.cpp
+  LIBRARIES comutar_msgs)
+
+comutar_add_test(integration_tests LABELS integration SOURCES
+  integration/plugin_loader_test.cpp
+  integration/robot_test.cpp
+  integration/cli_test.cpp)
+add_dependencies(integration_tests comutar_test_plugins comutar
+  comutar_read_laser comutar_localize comutar_detect_obstacle comutar_avoid_obstacle)
+target_compile_definitions(integration_tests PRIVATE COMUTAR_CLI="$<TARGET_FILE:comutar>")
+
+# Example manifests against the JSON Schemas in docs/schemas (python3-jsonschema from Debian).
+find_program(SYSTEM_PYTHON3 python3 PATHS /usr/bin NO_DEFAULT_PATH)
+if(NOT SYSTEM_PYTHON3)
+  find_program(SYSTEM_PYTHON3 python3 REQUIRED)
+endif()
+add_test(NAME manifest_schemas
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/schema/check_schemas.py ${PROJECT_SOURCE_DIR})
+set_tests_properties(manifest_schemas PROPERTIES LABELS unit)
+
+# A plugin built outside the source tree against the installed package, loaded from a manifest.
+add_test(NAME external_plugin
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/external_plugin.sh
+          ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
+set_tests_properties(external_plugin PROPERTIES LABELS integration TIMEOUT 600 RUN_SERIAL ON)

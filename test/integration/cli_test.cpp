@@ -1,0 +1,79 @@
+// The comutar command line as a user runs it: real process, real plugins, real files.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <cstdio>
+#include <string>
+
+#include "test_support.hpp"
+
+namespace {
+
+struct CliRun {
+  int code = -1;
+  std::string out;  // stdout and stderr together
+};
+
+CliRun run_cli(const std::string& args) {
+  CliRun r;
+  const std::string cmd = std::string(COMUTAR_CLI) + " " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  if (p == nullptr) return r;
+  std::array<char, 4096> buf{};
+  while (fgets(buf.data(), buf.size(), p) != nullptr) r.out += buf.data();
+  const int status = pclose(p);
+  r.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+using comutar::test::source_path;
+
+TEST(Cli, ValidatesTheDemoScenario) {
+  CliRun r = run_cli("validate " + source_path("scenarios/admission_demo/scenario.json"));
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("ok: scenario admission_demo"), std::string::npos) << r.out;
+}
+
+TEST(Cli, ValidateReportsEveryErrorWithItsPath) {
+  CliRun r = run_cli("validate " + source_path("test/data/bad_robot.json"));
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("/actions/0/params/rate_hz: 500 outside [0.1, 200]"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("/actions/1/params/min_points"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("/actions/2/action"), std::string::npos) << r.out;
+}
+
+TEST(Cli, ValidateNamesAMissingPlugin) {
+  CliRun r = run_cli("validate " + source_path("test/data/missing_plugin_robot.json"));
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("plugin 'comutar_teleport' not found"), std::string::npos) << r.out;
+}
+
+TEST(Cli, PluginInfoPrintsTheManifestFromCode) {
+  CliRun r = run_cli("plugin-info comutar_read_laser");
+  EXPECT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("\"name\": \"read_laser\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"type\": \"range-data\""), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("\"resource\": \"bandwidth\""), std::string::npos) << r.out;
+  CliRun bad = run_cli("plugin-info " + comutar::test::test_plugin_file("test_abi_mismatch"));
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.out.find("abi_mismatch"), std::string::npos) << bad.out;
+}
+
+TEST(Cli, DemoPrintsAdmissionsAndRefusalsWithReasons) {
+  CliRun r = run_cli("demo " + source_path("scenarios/admission_demo/scenario.json"));
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("= 80 Mb/s ≤ 100 Mb/s"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("= 110 Mb/s > 100 Mb/s"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("REFUSED"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("= ∅"), std::string::npos) << "a position conflict\n" << r.out;
+  EXPECT_NE(r.out.find("bandwidth@r1"), std::string::npos) << "a cross-robot demand\n" << r.out;
+}
+
+TEST(Cli, BadCommandLineIsAUsageError) {
+  CliRun r = run_cli("frobnicate");
+  EXPECT_NE(r.code, 0);
+  CliRun none = run_cli("");
+  EXPECT_NE(none.code, 0);
+}
+
+}  // namespace

@@ -1,0 +1,83 @@
+// Shared helpers for comutar's tests: where things were built, an in-process resource
+// directory, and scripted devices that stand in for the simulator's sensors.
+#pragma once
+
+#include <gtest/gtest.h>
+
+#include <map>
+#include <memory>
+#include <string>
+
+#include "catalog.hpp"
+#include "manifest.hpp"
+#include "plugin_loader.hpp"
+#include "robot.hpp"
+
+namespace comutar::test {
+
+inline std::string plugin_file(const std::string& name) {
+  return std::string(COMUTAR_PLUGIN_DIR) + "/lib" + name + ".so";
+}
+inline std::string test_plugin_file(const std::string& name) {
+  return std::string(COMUTAR_TEST_PLUGIN_DIR) + "/lib" + name + ".so";
+}
+inline std::string source_path(const std::string& rel) { return std::string(COMUTAR_SOURCE_DIR) + "/" + rel; }
+
+// Robots and the environment of one test, resolved in process.
+class Directory final : public ResourceDirectory {
+ public:
+  ResourceLedger* ledger_of_robot(std::string_view id) override {
+    auto it = robots.find(std::string(id));
+    return it == robots.end() ? nullptr : &it->second->ledger();
+  }
+  ResourceLedger* environment_ledger() override { return &environment; }
+  std::map<std::string, Robot*> robots;
+  ResourceLedger environment{"environment"};
+};
+
+// Parses a robot manifest that must be valid, failing the test with every error otherwise.
+inline RobotManifest robot_manifest(const std::string& json) {
+  auto m = parse_robot_manifest(json);
+  EXPECT_TRUE(m.ok()) << m.error_text();
+  return m.value.value_or(RobotManifest{});
+}
+
+// Composes a robot that must compose.
+inline std::unique_ptr<Robot> compose(const std::string& json, const Catalog& catalog, Directory& dir,
+                                      Devices devices = {}) {
+  auto robot = Robot::compose(robot_manifest(json), catalog, dir, devices);
+  EXPECT_TRUE(robot.ok()) << (robot.ok() ? "" : robot.error().message());
+  if (!robot.ok()) return nullptr;
+  auto r = std::move(*robot);
+  dir.robots[r->id()] = r.get();
+  return r;
+}
+
+// A range sensor that returns whatever scan the test sets, or nothing once halted.
+class ScriptedRangeSensor final : public RangeSensor {
+ public:
+  std::optional<RangeData> scan(Time t) override {
+    ++reads;
+    if (halted) return std::nullopt;
+    RangeData s = next;
+    s.stamp = t;
+    return s;
+  }
+  RangeData next;
+  bool halted = false;
+  int reads = 0;
+};
+
+class ScriptedOdometry final : public OdometrySource {
+ public:
+  std::optional<RobotPose> pose(Time t) override {
+    RobotPose p;
+    p.stamp = t;
+    p.frame_id = "odom";
+    p.pose = current;
+    return p;
+  }
+  Pose2D current;
+};
+
+}  // namespace comutar::test
