@@ -22,6 +22,8 @@ endif()
 
 list(APPEND CMAKE_MODULE_PATH "${CMAKE_CURRENT_SOURCE_DIR}/cmake")
 include(GNUInstallDirs)
+# Installed binaries find libcomutar_core next door.
+set(CMAKE_INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
 include(ComutarWarnings)
 include(ComutarPlugin)
 include(ComutarIdl)
@@ -35,7 +37,10 @@ find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 
 # Plugins land next to each other so manifests and tests find them in one folder.
-set(COMUTAR_PLUGIN_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/lib/comutar/plugins")
+# The build tree mirrors the install tree (bin/, <libdir>/comutar/plugins/) so that the
+# comutar executable finds the plugins shipped beside it in both.
+set(COMUTAR_INSTALL_PLUGIN_DIR "${CMAKE_INSTALL_LIBDIR}/comutar/plugins")
+set(COMUTAR_PLUGIN_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/${COMUTAR_INSTALL_PLUGIN_DIR}")
 
 if(COMUTAR_BUILD_TESTS)
   enable_testing()

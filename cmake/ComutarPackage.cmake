@@ -9,8 +9,7 @@ install(TARGETS comutar_core EXPORT comutarTargets
 install(DIRECTORY core/include/comutar DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS comutar RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(TARGETS comutar_read_laser comutar_localize comutar_detect_obstacle comutar_avoid_obstacle comutar_relay_data
-  LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}/comutar/plugins)
-set_target_properties(comutar PROPERTIES INSTALL_RPATH "$ORIGIN/../${CMAKE_INSTALL_LIBDIR}")
+  LIBRARY DESTINATION ${COMUTAR_INSTALL_PLUGIN_DIR})
 
 set(COMUTAR_CMAKE_DIR ${CMAKE_INSTALL_LIBDIR}/cmake/comutar)
 install(EXPORT comutarTargets NAMESPACE comutar:: DESTINATION ${COMUTAR_CMAKE_DIR})
@@ -19,3 +18,6 @@ configure_package_config_file(cmake/comutarConfig.cmake.in
 write_basic_package_version_file(${CMAKE_BINARY_DIR}/comutarConfigVersion.cmake COMPATIBILITY SameMajorVersion)
 install(FILES ${CMAKE_BINARY_DIR}/comutarConfig.cmake ${CMAKE_BINARY_DIR}/comutarConfigVersion.cmake
   cmake/ComutarPlugin.cmake DESTINATION ${COMUTAR_CMAKE_DIR})
+# Shipped plugins find the core two levels up (<libdir>/comutar/plugins -> <libdir>).
+set_target_properties(comutar_read_laser comutar_localize comutar_detect_obstacle comutar_avoid_obstacle
+  comutar_relay_data PROPERTIES INSTALL_RPATH "$ORIGIN/../..")

@@ -25,8 +25,8 @@ void add_shipped_paths(PluginLoader& loader, const CommonOptions& common) {
   fs::path exe = fs::canonical("/proc/self/exe", ec);
   if (ec) exe = fs::absolute(common.executable);
   const fs::path bin = exe.parent_path();
-  // The build tree mirrors the install tree: bin/comutar and lib/comutar/plugins/.
-  const fs::path dir = bin.parent_path() / "lib" / "comutar" / "plugins";
+  // The build tree mirrors the install tree: bin/comutar and <libdir>/comutar/plugins/.
+  const fs::path dir = (bin / COMUTAR_PLUGIN_DIR_FROM_BIN).lexically_normal();
   if (fs::is_directory(dir, ec)) loader.add_search_path(dir);
 }
 

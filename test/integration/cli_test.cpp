@@ -35,7 +35,7 @@ TEST(Cli, ValidatesTheDemoScenario) {
 }
 
 TEST(Cli, ValidateReportsEveryErrorWithItsPath) {
-  CliRun r = run_cli("validate " + source_path("test/data/bad_robot.json"));
+  CliRun r = run_cli("validate " + source_path("test/data/valid/bad_params_robot.json"));
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("/actions/0/params/rate_hz: 500 outside [0.1, 200]"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("/actions/1/params/min_points"), std::string::npos) << r.out;
@@ -43,7 +43,7 @@ TEST(Cli, ValidateReportsEveryErrorWithItsPath) {
 }
 
 TEST(Cli, ValidateNamesAMissingPlugin) {
-  CliRun r = run_cli("validate " + source_path("test/data/missing_plugin_robot.json"));
+  CliRun r = run_cli("validate " + source_path("test/data/valid/missing_plugin_robot.json"));
   EXPECT_EQ(r.code, 1) << r.out;
   EXPECT_NE(r.out.find("plugin 'comutar_teleport' not found"), std::string::npos) << r.out;
 }

@@ -178,3 +178,25 @@ TEST(DetectManifestKind, TellsRobotsFromScenarios) {
 
 }  // namespace
 }  // namespace comutar
+
+namespace comutar {
+namespace {
+
+// The C++ parser and the published JSON Schemas agree on what is malformed.
+TEST(ManifestSchemas, ParserRejectsWhatTheSchemaRejects) {
+  namespace fs = std::filesystem;
+  int checked = 0;
+  for (const auto& entry : fs::directory_iterator(test::source_path("test/data/schema_invalid"))) {
+    const fs::path& p = entry.path();
+    std::ifstream in(p);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    const bool ok = detect_manifest_kind(text) == "scenario" ? parse_scenario_manifest(text, p).ok()
+                                                             : parse_robot_manifest(text, p).ok();
+    EXPECT_FALSE(ok) << p;
+    ++checked;
+  }
+  EXPECT_GE(checked, 3);
+}
+
+}  // namespace
+}  // namespace comutar

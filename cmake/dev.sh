@@ -1,0 +1,36 @@
+#!/usr/bin/env bash
+# The project's two entry points, as the README gives them:
+#   cmake/dev.sh demo   install what is missing, build, run the demo scenario
+#   cmake/dev.sh test   install what is missing, build, run the whole test suite (without `slow`)
+# Environment: BUILD_DIR (default build), JOBS (default 2), CI=true adds -Werror.
+set -euo pipefail
+here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
+cd "$here"
+build=${BUILD_DIR:-build}
+jobs=${JOBS:-2}
+
+usage() { echo "usage: $0 demo|test|build" >&2; exit 2; }
+[[ $# -ge 1 ]] || usage
+
+bash cmake/install-deps.sh
+
+configure_and_build() {
+  local werror=OFF
+  [[ "${CI:-}" == "true" ]] && werror=ON
+  cmake -S . -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOMUTAR_WERROR="$werror" > "$build.configure.log" 2>&1 \
+    || { cat "$build.configure.log"; exit 1; }
+  cmake --build "$build" -j "$jobs"
+}
+
+case "$1" in
+  build)
+    configure_and_build ;;
+  demo)
+    configure_and_build
+    "$build/bin/comutar" demo scenarios/admission_demo/scenario.json ;;
+  test)
+    configure_and_build
+    # Slow experiments carry the label `slow` and run with: ctest --test-dir build -L slow
+    ctest --test-dir "$build" -j "$jobs" --output-on-failure -LE slow ;;
+  *) usage ;;
+esac
