@@ -8,10 +8,12 @@ add_library(comutar_core SHARED
   src/information_type.cpp
   src/manifest.cpp
   src/plugin_loader.cpp
+  src/query.cpp
   src/resource.cpp
   src/resource_ledger.cpp
   src/result.cpp
-  src/robot.cpp)
+  src/robot.cpp
+  src/sensor_database.cpp)
 add_library(comutar::core ALIAS comutar_core)
 target_include_directories(comutar_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -6,6 +6,8 @@ comutar_add_test(unit_tests LABELS unit SOURCES
   unit/action_test.cpp
   unit/manifest_test.cpp
   unit/msgs_test.cpp
+  unit/query_test.cpp
+  unit/sensor_database_test.cpp
   LIBRARIES comutar_msgs)
 
 comutar_add_test(integration_tests LABELS integration SOURCES

@@ -6,6 +6,7 @@
 #include "comutar/devices.hpp"
 #include "comutar/information_type.hpp"
 #include "comutar/plugin.hpp"
+#include "comutar/query.hpp"
 #include "comutar/resource.hpp"
 #include "comutar/result.hpp"
 #include "comutar/types.hpp"

@@ -21,6 +21,11 @@ struct InformationType {
   std::string description;
   std::string idl_type;     // DDS type name, e.g. "comutar::msg::dds_::RangeData_"
   std::size_t nominal_sample_bytes = 0;  // serialized size of a typical sample, for bandwidth demands
+  // Fields of the IDL type that content filters may use for a query's id and position; empty
+  // when the type has none (then the filtering happens in the sensor database instead).
+  std::string id_field{};
+  std::string x_field{};
+  std::string y_field{};
 };
 
 class InformationTypeRegistry {

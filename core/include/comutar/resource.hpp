@@ -16,6 +16,7 @@ namespace comutar {
 
 struct Aabb {
   double x0 = 0.0, x1 = 0.0, y0 = 0.0, y1 = 0.0;  // [x0, x1] x [y0, y1], metres
+  friend bool operator==(const Aabb&, const Aabb&) = default;
 };
 
 struct Disc {
