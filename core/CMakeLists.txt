@@ -3,6 +3,9 @@
 add_library(comutar_core SHARED
   src/action.cpp
   src/catalog.cpp
+  src/connection_qos.cpp
+  src/dds/dds_data_plane.cpp
+  src/dds/type_bindings.cpp
   src/describe.cpp
   src/embedded_runtime.cpp
   src/information_type.cpp
@@ -18,7 +21,10 @@ add_library(comutar::core ALIAS comutar_core)
 target_include_directories(comutar_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(comutar_core PRIVATE nlohmann_json::nlohmann_json spdlog::spdlog ${CMAKE_DL_LIBS})
+target_include_directories(comutar_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
+# Fast DDS and the generated types stay private: plugins and apps never see them.
+target_link_libraries(comutar_core PRIVATE comutar_msgs fastrtps fastcdr nlohmann_json::nlohmann_json spdlog::spdlog
+  ${CMAKE_DL_LIBS})
 set_target_properties(comutar_core PROPERTIES
   OUTPUT_NAME comutar_core
   VERSION ${PROJECT_VERSION}

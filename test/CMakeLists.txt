@@ -8,12 +8,15 @@ comutar_add_test(unit_tests LABELS unit SOURCES
   unit/msgs_test.cpp
   unit/query_test.cpp
   unit/sensor_database_test.cpp
+  unit/connection_qos_test.cpp
   LIBRARIES comutar_msgs)
 
 comutar_add_test(integration_tests LABELS integration SOURCES
   integration/plugin_loader_test.cpp
   integration/robot_test.cpp
   integration/cli_test.cpp)
+comutar_add_test(data_plane_tests LABELS integration dds SOURCES integration/data_plane_test.cpp)
+
 add_dependencies(integration_tests comutar_test_plugins comutar
   comutar_read_laser comutar_localize comutar_detect_obstacle comutar_avoid_obstacle)
 target_compile_definitions(integration_tests PRIVATE COMUTAR_CLI="$<TARGET_FILE:comutar>")

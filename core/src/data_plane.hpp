@@ -1,0 +1,91 @@
+// The data plane: sensor-database samples and framework messages on DDS topics, robot presence,
+// and the liveliness of producers. This interface knows nothing of Fast DDS; its implementation
+// (core/src/dds/) is the only code that does.
+#pragma once
+
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "comutar/information_type.hpp"
+#include "comutar/result.hpp"
+#include "connection_qos.hpp"
+
+namespace comutar {
+
+struct DataPlaneOptions {
+  int domain_id = 0;
+  std::string participant_name = "comutar";
+  // Fast DDS XML profiles to load before anything is created (QoS overrides by profile name).
+  std::optional<std::string> profiles_file;
+  enum class Transport { kDefault, kUdpLoopback, kSharedMemory } transport = Transport::kDefault;
+  double liveliness_lease = 2.0;  // s; a writer silent (dead process) for longer is "not alive"
+};
+
+// ROS 2 conventions: topics "rt/<namespace>/<name>", types "comutar::msg::dds_::Name_".
+std::string output_topic(const std::string& robot, const std::string& instance, const std::string& port);
+inline constexpr const char* kRobotsTopic = "rt/comutar/robots";
+inline constexpr const char* kQueriesTopic = "rt/comutar/queries";
+inline constexpr const char* kQueryAnswersTopic = "rt/comutar/query_answers";
+
+class SampleWriter {
+ public:
+  virtual ~SampleWriter() = default;
+  virtual Status write(const Sample& sample) = 0;
+  virtual std::size_t matched_readers() const = 0;
+  virtual const std::string& topic() const = 0;
+};
+
+struct ReaderEvents {
+  std::function<void(const Sample&)> on_sample;
+  std::function<void()> on_deadline_missed;          // the producer fell silent (DEADLINE)
+  std::function<void(int alive_writers)> on_liveliness;  // a writer's process came or went
+  std::function<void(int matched_writers)> on_matched;
+  std::function<void(const std::string&)> on_error;  // a sample that could not be decoded, an incompatible QoS
+};
+
+class SampleReader {
+ public:
+  virtual ~SampleReader() = default;
+  virtual std::size_t matched_writers() const = 0;
+  virtual const std::string& topic() const = 0;
+};
+
+// A robot as the domain sees it (the RobotAnnouncement message).
+struct RobotPresence {
+  struct ActionInfo {
+    std::string instance, action;
+    std::vector<std::string> output_types, tasks;
+  };
+  struct ResourceInfo {
+    std::string name, kind;
+    std::optional<double> capacity;
+  };
+  std::string robot_id;
+  std::vector<ActionInfo> actions;
+  std::vector<ResourceInfo> resources;
+};
+
+enum class PresenceChange { kJoined, kLeft };
+
+class DataPlane {
+ public:
+  virtual ~DataPlane() = default;
+  // One DDS participant. Fails with a clear error if the domain id, profile file or transport is unusable.
+  static Result<std::unique_ptr<DataPlane>> create(const DataPlaneOptions& options, const InformationTypeRegistry& types);
+
+  virtual Result<std::unique_ptr<SampleWriter>> create_writer(const std::string& topic, const std::string& type_name,
+                                                              const ConnectionQos& qos) = 0;
+  virtual Result<std::unique_ptr<SampleReader>> create_reader(const std::string& topic, const std::string& type_name,
+                                                              const ConnectionQos& qos, ReaderEvents events) = 0;
+
+  // Announces this participant's robot (TRANSIENT_LOCAL: late joiners see it) and keeps it alive.
+  virtual Status announce(const RobotPresence& robot) = 0;
+  // Robots joining (announced) and leaving (liveliness lost or participant removed).
+  virtual void on_presence(std::function<void(PresenceChange, const RobotPresence&)> callback) = 0;
+  virtual std::vector<RobotPresence> robots() const = 0;
+};
+
+}  // namespace comutar

@@ -1,0 +1,478 @@
+// The Fast DDS implementation of the data plane. One DomainParticipant per DataPlane, one
+// Publisher and Subscriber, topics shared by the endpoints that use them.
+#include <atomic>
+#include <cmath>
+#include <map>
+#include <mutex>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/domain/DomainParticipantFactory.hpp>
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
+#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
+
+#include "comutar/msg/FrameworkPubSubTypes.h"
+#include "data_plane.hpp"
+#include "type_bindings.hpp"
+
+namespace comutar {
+
+std::string output_topic(const std::string& robot, const std::string& instance, const std::string& port) {
+  return "rt/" + robot + "/" + instance + "/" + port;
+}
+
+namespace {
+
+namespace fdds = eprosima::fastdds::dds;
+using eprosima::fastrtps::Duration_t;
+using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
+
+Duration_t duration(double seconds) { return Duration_t(static_cast<long double>(seconds)); }
+
+template <class Qos>
+void apply_common(Qos& q, const ConnectionQos& c) {
+  q.reliability().kind = c.reliability == Reliability::kReliable ? fdds::RELIABLE_RELIABILITY_QOS
+                                                                 : fdds::BEST_EFFORT_RELIABILITY_QOS;
+  q.durability().kind = c.durability == Durability::kTransientLocal ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
+                                                                    : fdds::VOLATILE_DURABILITY_QOS;
+  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  q.history().depth = static_cast<int32_t>(c.history_depth);
+  if (c.deadline) q.deadline().period = duration(*c.deadline);
+}
+
+// A type registered with the participant, shared by the topics that carry it.
+struct RegisteredType {
+  fdds::TypeSupport support;
+  const dds::TypeBinding* binding = nullptr;  // null for framework messages
+};
+
+class DdsDataPlane;
+
+class DdsWriter final : public SampleWriter, public fdds::DataWriterListener {
+ public:
+  DdsWriter(DdsDataPlane& plane, std::string topic, const dds::TypeBinding& binding, fdds::TypeSupport support)
+      : plane_(plane), topic_(std::move(topic)), binding_(binding), support_(std::move(support)) {}
+  ~DdsWriter() override;
+  Status write(const Sample& sample) override;
+  std::size_t matched_readers() const override { return matched_.load(); }
+  const std::string& topic() const override { return topic_; }
+  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
+    matched_ = static_cast<std::size_t>(std::max(0, s.current_count));
+  }
+
+  fdds::DataWriter* writer = nullptr;
+
+ private:
+  DdsDataPlane& plane_;
+  std::string topic_;
+  const dds::TypeBinding& binding_;
+  fdds::TypeSupport support_;
+  std::atomic<std::size_t> matched_{0};
+  std::mutex mutex_;
+};
+
+class DdsReader final : public SampleReader, public fdds::DataReaderListener {
+ public:
+  DdsReader(DdsDataPlane& plane, std::string topic, const dds::TypeBinding& binding, fdds::TypeSupport support,
+            ReaderEvents events, std::optional<double> downsample)
+      : plane_(plane), topic_(std::move(topic)), binding_(binding), support_(std::move(support)),
+        events_(std::move(events)), downsample_(downsample) {}
+  ~DdsReader() override;
+  std::size_t matched_writers() const override { return matched_.load(); }
+  const std::string& topic() const override { return topic_; }
+
+  void on_data_available(fdds::DataReader* r) override {
+    void* data = support_->createData();
+    fdds::SampleInfo info;
+    while (r->take_next_sample(data, &info) == ReturnCode::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      std::optional<Sample> s;
+      try {
+        s = binding_.from_dds(data);
+      } catch (const std::exception& e) {
+        if (events_.on_error) events_.on_error(topic_ + ": undecodable sample: " + e.what());
+        continue;
+      }
+      if (!s) continue;
+      // Fast DDS 2.x implements no TIME_BASED_FILTER: a slower consumer is served here.
+      if (downsample_ && last_ && s->stamp() - *last_ < *downsample_ - 1e-9) continue;
+      last_ = s->stamp();
+      if (events_.on_sample) events_.on_sample(*s);
+    }
+    support_->deleteData(data);
+  }
+  void on_requested_deadline_missed(fdds::DataReader*, const fdds::RequestedDeadlineMissedStatus&) override {
+    if (events_.on_deadline_missed) events_.on_deadline_missed();
+  }
+  void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
+    if (events_.on_liveliness) events_.on_liveliness(s.alive_count);
+  }
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
+    matched_ = static_cast<std::size_t>(std::max(0, s.current_count));
+    if (events_.on_matched) events_.on_matched(s.current_count);
+  }
+  void on_requested_incompatible_qos(fdds::DataReader*, const fdds::RequestedIncompatibleQosStatus& s) override {
+    if (events_.on_error) {
+      events_.on_error(topic_ + ": a writer offers incompatible QoS (policy id " + std::to_string(s.last_policy_id) + ")");
+    }
+  }
+
+  fdds::DataReader* reader = nullptr;
+  fdds::ContentFilteredTopic* filtered = nullptr;
+  fdds::Topic* topic_handle = nullptr;  // acquired from the plane, released in the destructor
+
+ private:
+  DdsDataPlane& plane_;
+  std::string topic_;
+  const dds::TypeBinding& binding_;
+  fdds::TypeSupport support_;
+  ReaderEvents events_;
+  std::optional<double> downsample_;
+  std::optional<double> last_;
+  std::atomic<std::size_t> matched_{0};
+};
+
+class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
+ public:
+  ~DdsDataPlane() override;
+  static Result<std::unique_ptr<DataPlane>> make(const DataPlaneOptions& options, const InformationTypeRegistry& types);
+
+  Result<std::unique_ptr<SampleWriter>> create_writer(const std::string& topic, const std::string& type_name,
+                                                      const ConnectionQos& qos) override;
+  Result<std::unique_ptr<SampleReader>> create_reader(const std::string& topic, const std::string& type_name,
+                                                      const ConnectionQos& qos, ReaderEvents events) override;
+  Status announce(const RobotPresence& robot) override;
+  void on_presence(std::function<void(PresenceChange, const RobotPresence&)> callback) override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    presence_callback_ = std::move(callback);
+  }
+  std::vector<RobotPresence> robots() const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::vector<RobotPresence> out;
+    for (const auto& [handle, r] : robots_) out.push_back(r);
+    return out;
+  }
+
+  // Presence reader callbacks.
+  void on_data_available(fdds::DataReader* reader) override;
+  void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
+    if (s.not_alive_count_change > 0) forget(s.last_publication_handle);
+  }
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
+    if (s.current_count_change < 0) forget(s.last_publication_handle);
+  }
+
+  fdds::Topic* acquire_topic(const std::string& name, const std::string& type_name);
+  void release_topic(fdds::Topic* topic);
+  fdds::Publisher* publisher() { return publisher_; }
+  fdds::Subscriber* subscriber() { return subscriber_; }
+  fdds::DomainParticipant* participant() { return participant_; }
+
+ private:
+  DdsDataPlane() = default;
+  Result<const RegisteredType*> register_type(const std::string& information_type);
+  void forget(const fdds::InstanceHandle_t& writer);
+  void start_presence();
+
+  DataPlaneOptions options_;
+  const InformationTypeRegistry* types_ = nullptr;
+  fdds::DomainParticipant* participant_ = nullptr;
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
+  std::map<std::string, RegisteredType> registered_;
+  struct TopicEntry {
+    fdds::Topic* topic;
+    int users;
+  };
+  std::map<std::string, TopicEntry> topics_;
+  std::atomic<std::uint64_t> filter_counter_{0};
+
+  fdds::TypeSupport announcement_type_;
+  fdds::Topic* robots_topic_ = nullptr;
+  fdds::DataWriter* announcer_ = nullptr;
+  fdds::DataReader* presence_reader_ = nullptr;
+  mutable std::mutex mutex_;
+  std::map<fdds::InstanceHandle_t, RobotPresence> robots_;
+  std::function<void(PresenceChange, const RobotPresence&)> presence_callback_;
+};
+
+DdsWriter::~DdsWriter() {
+  if (writer != nullptr) {
+    fdds::Topic* t = writer->get_topic();
+    plane_.publisher()->delete_datawriter(writer);
+    plane_.release_topic(t);
+  }
+}
+
+Status DdsWriter::write(const Sample& sample) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  void* data = support_->createData();
+  Status s = binding_.to_dds(sample, data);
+  if (s.ok() && !writer->write(data)) s = Error(ErrorCode::kInternal, topic_ + ": DataWriter::write failed");
+  support_->deleteData(data);
+  return s;
+}
+
+DdsReader::~DdsReader() {
+  if (reader != nullptr) {
+    reader->set_listener(nullptr);
+    plane_.subscriber()->delete_datareader(reader);
+  }
+  if (filtered != nullptr) plane_.participant()->delete_contentfilteredtopic(filtered);
+  plane_.release_topic(topic_handle);
+}
+
+Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& options, const InformationTypeRegistry& types) {
+  if (options.domain_id < 0 || options.domain_id > 232) {
+    return Error(ErrorCode::kInvalidArgument, "DDS domain id " + std::to_string(options.domain_id) + " outside [0, 232]");
+  }
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  if (options.profiles_file) {
+    if (factory->load_XML_profiles_file(*options.profiles_file) != ReturnCode::RETCODE_OK) {
+      return Error(ErrorCode::kInvalidArgument, "cannot load Fast DDS XML profiles from " + *options.profiles_file);
+    }
+  } else {
+    factory->load_profiles();  // $FASTRTPS_DEFAULT_PROFILES_FILE, before copying any default QoS
+  }
+  std::unique_ptr<DdsDataPlane> plane(new DdsDataPlane());
+  plane->options_ = options;
+  plane->types_ = &types;
+
+  fdds::DomainParticipantQos pqos = factory->get_default_participant_qos();
+  pqos.name(options.participant_name);
+  pqos.wire_protocol().builtin.discovery_config.leaseDuration = duration(std::max(1.0, 3 * options.liveliness_lease));
+  pqos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod =
+      duration(std::max(0.3, options.liveliness_lease));
+  using Transport = DataPlaneOptions::Transport;
+  if (options.transport == Transport::kUdpLoopback) {
+    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
+    udp->interfaceWhiteList.emplace_back("127.0.0.1");
+    pqos.transport().use_builtin_transports = false;
+    pqos.transport().user_transports.push_back(udp);
+  } else if (options.transport == Transport::kSharedMemory) {
+    pqos.transport().use_builtin_transports = false;
+    pqos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
+  }
+  plane->participant_ = factory->create_participant(options.domain_id, pqos);
+  if (plane->participant_ == nullptr) {
+    return Error(ErrorCode::kInternal, "cannot create a DDS participant on domain " + std::to_string(options.domain_id));
+  }
+  plane->publisher_ = plane->participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
+  plane->subscriber_ = plane->participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
+  if (plane->publisher_ == nullptr || plane->subscriber_ == nullptr) {
+    return Error(ErrorCode::kInternal, "cannot create a DDS publisher or subscriber");
+  }
+  plane->start_presence();
+  if (plane->presence_reader_ == nullptr) return Error(ErrorCode::kInternal, "cannot create the presence reader");
+  return std::unique_ptr<DataPlane>(std::move(plane));
+}
+
+DdsDataPlane::~DdsDataPlane() {
+  if (participant_ == nullptr) return;
+  if (presence_reader_ != nullptr) presence_reader_->set_listener(nullptr);
+  participant_->delete_contained_entities();
+  fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+}
+
+Result<const RegisteredType*> DdsDataPlane::register_type(const std::string& information_type) {
+  auto it = registered_.find(information_type);
+  if (it != registered_.end()) return &it->second;
+  if (!types_->contains(information_type)) {
+    return Error(ErrorCode::kNotFound, "unknown information type '" + information_type + "'");
+  }
+  const dds::TypeBinding* binding = dds::find_binding(information_type);
+  if (binding == nullptr) {
+    return Error(ErrorCode::kNotFound, "information type '" + information_type + "' has no DDS binding");
+  }
+  fdds::TypeSupport support(binding->make_type());
+  if (support.register_type(participant_) != ReturnCode::RETCODE_OK) {
+    return Error(ErrorCode::kInternal, "cannot register DDS type for " + information_type);
+  }
+  return &registered_.emplace(information_type, RegisteredType{support, binding}).first->second;
+}
+
+fdds::Topic* DdsDataPlane::acquire_topic(const std::string& name, const std::string& type_name) {
+  auto it = topics_.find(name);
+  if (it != topics_.end()) {
+    ++it->second.users;
+    return it->second.topic;
+  }
+  fdds::Topic* t = participant_->create_topic(name, type_name, fdds::TOPIC_QOS_DEFAULT);
+  if (t != nullptr) topics_[name] = {t, 1};
+  return t;
+}
+
+void DdsDataPlane::release_topic(fdds::Topic* topic) {
+  if (topic == nullptr) return;
+  auto it = topics_.find(topic->get_name());
+  if (it == topics_.end() || --it->second.users > 0) return;
+  participant_->delete_topic(it->second.topic);
+  topics_.erase(it);
+}
+
+Result<std::unique_ptr<SampleWriter>> DdsDataPlane::create_writer(const std::string& topic, const std::string& type_name,
+                                                                  const ConnectionQos& qos) {
+  auto type = register_type(type_name);
+  if (!type) return type.error();
+  fdds::Topic* t = acquire_topic(topic, (*type)->support.get_type_name());
+  if (t == nullptr) return Error(ErrorCode::kInvalidArgument, "cannot create topic '" + topic + "' for " + type_name);
+  auto w = std::make_unique<DdsWriter>(*this, topic, *(*type)->binding, (*type)->support);
+  if (qos.profile) {
+    w->writer = publisher_->create_datawriter_with_profile(t, *qos.profile, w.get(), fdds::StatusMask::all());
+  } else {
+    fdds::DataWriterQos wq = publisher_->get_default_datawriter_qos();
+    apply_common(wq, qos);
+    if (qos.lifespan) wq.lifespan().duration = duration(*qos.lifespan);
+    wq.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+    wq.liveliness().lease_duration = duration(options_.liveliness_lease);
+    wq.liveliness().announcement_period = duration(options_.liveliness_lease / 3);
+    w->writer = publisher_->create_datawriter(t, wq, w.get(), fdds::StatusMask::all());
+  }
+  if (w->writer == nullptr) {
+    release_topic(t);
+    return Error(ErrorCode::kInvalidArgument, "cannot create a writer on '" + topic + "'" +
+                                                  (qos.profile ? " with profile '" + *qos.profile + "'" : std::string()));
+  }
+  return std::unique_ptr<SampleWriter>(std::move(w));
+}
+
+Result<std::unique_ptr<SampleReader>> DdsDataPlane::create_reader(const std::string& topic, const std::string& type_name,
+                                                                  const ConnectionQos& qos, ReaderEvents events) {
+  auto type = register_type(type_name);
+  if (!type) return type.error();
+  fdds::Topic* t = acquire_topic(topic, (*type)->support.get_type_name());
+  if (t == nullptr) return Error(ErrorCode::kInvalidArgument, "cannot create topic '" + topic + "' for " + type_name);
+  auto r = std::make_unique<DdsReader>(*this, topic, *(*type)->binding, (*type)->support, std::move(events),
+                                       qos.downsample_period);
+  r->topic_handle = t;  // from here on the reader's destructor releases it
+  fdds::TopicDescription* desc = t;
+  if (!qos.filter_expression.empty()) {
+    const std::string name = topic + "/filtered_" + std::to_string(++filter_counter_);
+    r->filtered = participant_->create_contentfilteredtopic(name, t, qos.filter_expression, qos.filter_parameters);
+    if (r->filtered == nullptr) {
+      return Error(ErrorCode::kInvalidArgument, "content filter \"" + qos.filter_expression + "\" is not valid for " + type_name);
+    }
+    desc = r->filtered;
+  }
+  if (qos.profile) {
+    r->reader = subscriber_->create_datareader_with_profile(desc, *qos.profile, r.get(), fdds::StatusMask::all());
+  } else {
+    fdds::DataReaderQos rq = subscriber_->get_default_datareader_qos();
+    apply_common(rq, qos);
+    rq.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+    rq.liveliness().lease_duration = duration(options_.liveliness_lease);
+    r->reader = subscriber_->create_datareader(desc, rq, r.get(), fdds::StatusMask::all());
+  }
+  if (r->reader == nullptr) {
+    return Error(ErrorCode::kInvalidArgument, "cannot create a reader on '" + topic + "'" +
+                                                  (qos.profile ? " with profile '" + *qos.profile + "'" : std::string()));
+  }
+  return std::unique_ptr<SampleReader>(std::move(r));
+}
+
+void DdsDataPlane::start_presence() {
+  announcement_type_ = fdds::TypeSupport(new msg::RobotAnnouncementPubSubType());
+  announcement_type_->auto_fill_type_information(false);
+  announcement_type_->auto_fill_type_object(false);
+  announcement_type_.register_type(participant_);
+  robots_topic_ = participant_->create_topic(kRobotsTopic, announcement_type_.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+  if (robots_topic_ == nullptr) return;
+  fdds::DataReaderQos rq = subscriber_->get_default_datareader_qos();
+  rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+  rq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+  rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+  rq.history().depth = 1;
+  rq.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  rq.liveliness().lease_duration = duration(options_.liveliness_lease);
+  presence_reader_ = subscriber_->create_datareader(robots_topic_, rq, this, fdds::StatusMask::all());
+}
+
+Status DdsDataPlane::announce(const RobotPresence& robot) {
+  if (announcer_ == nullptr) {
+    fdds::DataWriterQos wq = publisher_->get_default_datawriter_qos();
+    wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    wq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    wq.history().depth = 1;
+    wq.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+    wq.liveliness().lease_duration = duration(options_.liveliness_lease);
+    wq.liveliness().announcement_period = duration(options_.liveliness_lease / 3);
+    announcer_ = publisher_->create_datawriter(robots_topic_, wq);
+    if (announcer_ == nullptr) return Error(ErrorCode::kInternal, "cannot create the announcement writer");
+  }
+  msg::RobotAnnouncement a;
+  a.robot_id(robot.robot_id);
+  for (const auto& act : robot.actions) {
+    msg::ActionInfo info;
+    info.instance(act.instance);
+    info.action(act.action);
+    info.output_types(act.output_types);
+    info.tasks(act.tasks);
+    a.actions().push_back(info);
+  }
+  for (const auto& res : robot.resources) {
+    msg::ResourceInfo info;
+    info.name(res.name);
+    info.kind(res.kind);
+    info.capacity(res.capacity ? *res.capacity : std::nan(""));
+    a.resources().push_back(info);
+  }
+  if (!announcer_->write(&a)) return Error(ErrorCode::kInternal, "cannot publish the robot announcement");
+  return {};
+}
+
+void DdsDataPlane::on_data_available(fdds::DataReader* reader) {
+  msg::RobotAnnouncement a;
+  fdds::SampleInfo info;
+  while (reader->take_next_sample(&a, &info) == ReturnCode::RETCODE_OK) {
+    if (!info.valid_data) continue;
+    RobotPresence p;
+    p.robot_id = a.robot_id();
+    for (const auto& act : a.actions()) p.actions.push_back({act.instance(), act.action(), act.output_types(), act.tasks()});
+    for (const auto& res : a.resources()) {
+      p.resources.push_back({res.name(), res.kind(),
+                             std::isnan(res.capacity()) ? std::nullopt : std::optional<double>(res.capacity())});
+    }
+    std::function<void(PresenceChange, const RobotPresence&)> cb;
+    bool joined = false;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      joined = robots_.find(info.publication_handle) == robots_.end();
+      robots_[info.publication_handle] = p;
+      cb = presence_callback_;
+    }
+    if (joined && cb) cb(PresenceChange::kJoined, p);
+  }
+}
+
+void DdsDataPlane::forget(const fdds::InstanceHandle_t& writer) {
+  std::function<void(PresenceChange, const RobotPresence&)> cb;
+  RobotPresence gone;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = robots_.find(writer);
+    if (it == robots_.end()) return;
+    gone = it->second;
+    robots_.erase(it);
+    cb = presence_callback_;
+  }
+  if (cb) cb(PresenceChange::kLeft, gone);
+}
+
+}  // namespace
+
+Result<std::unique_ptr<DataPlane>> DataPlane::create(const DataPlaneOptions& options, const InformationTypeRegistry& types) {
+  return DdsDataPlane::make(options, types);
+}
+
+}  // namespace comutar
