@@ -35,3 +35,4 @@ add_test(NAME external_plugin
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/external_plugin.sh
           ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(external_plugin PROPERTIES LABELS integration TIMEOUT 600 RUN_SERIAL ON)
+add_subdirectory(interop)

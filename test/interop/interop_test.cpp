@@ -1,0 +1,118 @@
+// Interoperability with another vendor's DDS: an independent Cyclone DDS program built from
+// comutar's IDL receives and decodes what comutar publishes, and its samples reach a comutar
+// consumer, through discovery on the same domain, with the QoS comutar derives.
+#include <gtest/gtest.h>
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <mutex>
+#include <thread>
+
+#include "comutar/types.hpp"
+#include "connection_qos.hpp"
+#include "data_plane.hpp"
+
+namespace comutar {
+namespace {
+
+using namespace std::chrono_literals;
+
+int domain_for_this_test() {
+  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+  return 221 + static_cast<int>(std::hash<std::string>{}(info->name()) % 10);
+}
+
+struct Child {
+  int code = -1;
+  std::string out;
+};
+
+Child run(const std::string& args) {
+  Child c;
+  FILE* p = popen((std::string(CYCLONE_PEER) + " " + args + " 2>&1").c_str(), "r");
+  if (p == nullptr) return c;
+  std::array<char, 512> buf{};
+  while (fgets(buf.data(), buf.size(), p) != nullptr) c.out += buf.data();
+  const int status = pclose(p);
+  c.code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return c;
+}
+
+TEST(CycloneInterop, CycloneReceivesAndDecodesWhatComutarPublishes) {
+  const int domain = domain_for_this_test();
+  auto types = InformationTypeRegistry::with_builtins();
+  DataPlaneOptions options;
+  options.domain_id = domain;
+  options.participant_name = "comutar-producer";
+  auto plane = DataPlane::create(options, types);
+  ASSERT_TRUE(plane.ok()) << plane.error().message();
+  auto writer = (*plane)->create_writer("rt/interop/pose", "robot-pose", derive_writer_qos(10, 5.0, 20.0));
+  ASSERT_TRUE(writer.ok()) << writer.error().message();
+
+  std::atomic<bool> done{false};
+  std::thread publisher([&] {
+    for (int i = 0; !done && i < 600; ++i) {  // at most 30 s
+      RobotPose p;
+      p.robot_id = "r1";
+      p.frame_id = "map";
+      p.pose = {1.5, -0.25, 0.125};
+      p.stamp = 0.05 * i;
+      if ((*writer)->matched_readers() > 0) (void)(*writer)->write(Sample::of(p, p.stamp));
+      std::this_thread::sleep_for(50ms);
+    }
+  });
+  Child peer = run("sub " + std::to_string(domain) + " rt/interop/pose 5 20");
+  done = true;
+  publisher.join();
+  EXPECT_EQ(peer.code, 0) << peer.out;
+  EXPECT_NE(peer.out.find("received r1 1.500 -0.250 0.125 frame=map"), std::string::npos) << peer.out;
+}
+
+TEST(CycloneInterop, ComutarConsumerReceivesWhatCyclonePublishes) {
+  const int domain = domain_for_this_test();
+  auto types = InformationTypeRegistry::with_builtins();
+  DataPlaneOptions options;
+  options.domain_id = domain;
+  options.participant_name = "comutar-consumer";
+  auto plane = DataPlane::create(options, types);
+  ASSERT_TRUE(plane.ok()) << plane.error().message();
+  std::mutex m;
+  std::vector<RobotPose> got;
+  std::vector<std::string> errors;
+  ReaderEvents events;
+  events.on_sample = [&](const Sample& s) {
+    std::lock_guard<std::mutex> lock(m);
+    got.push_back(*s.get<RobotPose>());
+  };
+  events.on_error = [&](const std::string& e) {
+    std::lock_guard<std::mutex> lock(m);
+    errors.push_back(e);
+  };
+  // A reactive query: BEST_EFFORT, VOLATILE, DEADLINE 0.2 s, which the Cyclone writer satisfies.
+  auto query = parse_query("ROBOT_POSE,cyclone,[0:-1s],ANY,10Hz,ANY,20s").value();
+  auto reader = (*plane)->create_reader("rt/interop/pose2", "robot-pose",
+                                        derive_reader_qos(query, *types.find("robot-pose"), 20.0), events);
+  ASSERT_TRUE(reader.ok()) << reader.error().message();
+  Child peer = run("pub " + std::to_string(domain) + " rt/interop/pose2 5 100");
+  ASSERT_EQ(peer.code, 0) << peer.out;
+  const auto end = std::chrono::steady_clock::now() + 3s;
+  while (std::chrono::steady_clock::now() < end) {
+    {
+      std::lock_guard<std::mutex> lock(m);
+      if (got.size() >= 5) break;
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  std::lock_guard<std::mutex> lock(m);
+  ASSERT_GE(got.size(), 4u) << "errors: " << (errors.empty() ? "none" : errors[0]);
+  EXPECT_EQ(got.back().robot_id, "cyclone");
+  EXPECT_EQ(got.back().frame_id, "map");
+  EXPECT_DOUBLE_EQ(got.back().pose.y, -2.0);
+  EXPECT_DOUBLE_EQ(got.back().covariance[0], 0.25);
+  EXPECT_GT(got.back().pose.x, got.front().pose.x);
+}
+
+}  // namespace
+}  // namespace comutar
