@@ -12,6 +12,7 @@ add_library(comutar_core SHARED
   src/manifest.cpp
   src/plugin_loader.cpp
   src/query.cpp
+  src/query_service.cpp
   src/resource.cpp
   src/resource_ledger.cpp
   src/result.cpp

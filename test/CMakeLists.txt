@@ -15,7 +15,9 @@ comutar_add_test(integration_tests LABELS integration SOURCES
   integration/plugin_loader_test.cpp
   integration/robot_test.cpp
   integration/cli_test.cpp)
-comutar_add_test(data_plane_tests LABELS integration dds SOURCES integration/data_plane_test.cpp)
+comutar_add_test(data_plane_tests LABELS integration dds SOURCES
+  integration/data_plane_test.cpp
+  integration/query_service_test.cpp)
 
 add_dependencies(integration_tests comutar_test_plugins comutar
   comutar_read_laser comutar_localize comutar_detect_obstacle comutar_avoid_obstacle)

@@ -70,6 +70,27 @@ struct RobotPresence {
 
 enum class PresenceChange { kJoined, kLeft };
 
+// A query broadcast on rt/comutar/queries.
+struct QueryRequestMessage {
+  std::string query_id;  // "<consumer>/<n>"
+  std::string consumer;
+  std::string query;     // the paper's notation
+  double deadline = 0;   // s after sending by which answers count
+};
+
+// A producer's answer on rt/comutar/query_answers.
+struct QueryAnswerMessage {
+  std::string query_id;
+  std::string producer;
+  std::string instance;
+  std::string topic;
+  std::string type_name;
+  bool accepted = false;
+  std::string reason;
+  double rate_hz = 0;
+  double cost = 0;
+};
+
 class DataPlane {
  public:
   virtual ~DataPlane() = default;
@@ -86,6 +107,12 @@ class DataPlane {
   // Robots joining (announced) and leaving (liveliness lost or participant removed).
   virtual void on_presence(std::function<void(PresenceChange, const RobotPresence&)> callback) = 0;
   virtual std::vector<RobotPresence> robots() const = 0;
+
+  // The query protocol's two topics (RELIABLE, VOLATILE). Callbacks run on DDS threads.
+  virtual Status send_query(const QueryRequestMessage& request) = 0;
+  virtual Status send_answer(const QueryAnswerMessage& answer) = 0;
+  virtual void on_query(std::function<void(const QueryRequestMessage&)> callback) = 0;
+  virtual void on_answer(std::function<void(const QueryAnswerMessage&)> callback) = 0;
 };
 
 }  // namespace comutar

@@ -142,6 +142,62 @@ class DdsReader final : public SampleReader, public fdds::DataReaderListener {
   std::atomic<std::size_t> matched_{0};
 };
 
+// A framework message topic with one writer and one reader in this participant.
+template <class Msg, class PubSub>
+class Channel final : public fdds::DataReaderListener {
+ public:
+  bool start(fdds::DomainParticipant* participant, fdds::Publisher* pub, fdds::Subscriber* sub, const char* name) {
+    type_ = fdds::TypeSupport(new PubSub());
+    type_->auto_fill_type_information(false);
+    type_->auto_fill_type_object(false);
+    if (type_.register_type(participant) != ReturnCode::RETCODE_OK) return false;
+    topic_ = participant->create_topic(name, type_.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    if (topic_ == nullptr) return false;
+    fdds::DataWriterQos wq = pub->get_default_datawriter_qos();
+    wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    wq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+    wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    wq.history().depth = 100;
+    writer_ = pub->create_datawriter(topic_, wq);
+    fdds::DataReaderQos rq = sub->get_default_datareader_qos();
+    rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    rq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+    rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    rq.history().depth = 100;
+    reader_ = sub->create_datareader(topic_, rq, this, fdds::StatusMask::data_available());
+    return writer_ != nullptr && reader_ != nullptr;
+  }
+  void stop() {
+    if (reader_ != nullptr) reader_->set_listener(nullptr);
+  }
+  bool write(Msg& m) { return writer_ != nullptr && writer_->write(&m); }
+  void on_message(std::function<void(const Msg&)> cb) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    callback_ = std::move(cb);
+  }
+  void on_data_available(fdds::DataReader* r) override {
+    Msg m;
+    fdds::SampleInfo info;
+    while (r->take_next_sample(&m, &info) == ReturnCode::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      std::function<void(const Msg&)> cb;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        cb = callback_;
+      }
+      if (cb) cb(m);
+    }
+  }
+
+ private:
+  fdds::TypeSupport type_;
+  fdds::Topic* topic_ = nullptr;
+  fdds::DataWriter* writer_ = nullptr;
+  fdds::DataReader* reader_ = nullptr;
+  std::mutex mutex_;
+  std::function<void(const Msg&)> callback_;
+};
+
 class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
  public:
   ~DdsDataPlane() override;
@@ -156,6 +212,10 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
     std::lock_guard<std::mutex> lock(mutex_);
     presence_callback_ = std::move(callback);
   }
+  Status send_query(const QueryRequestMessage& request) override;
+  Status send_answer(const QueryAnswerMessage& answer) override;
+  void on_query(std::function<void(const QueryRequestMessage&)> callback) override;
+  void on_answer(std::function<void(const QueryAnswerMessage&)> callback) override;
   std::vector<RobotPresence> robots() const override {
     std::lock_guard<std::mutex> lock(mutex_);
     std::vector<RobotPresence> out;
@@ -204,6 +264,8 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   mutable std::mutex mutex_;
   std::map<fdds::InstanceHandle_t, RobotPresence> robots_;
   std::function<void(PresenceChange, const RobotPresence&)> presence_callback_;
+  Channel<msg::QueryRequest, msg::QueryRequestPubSubType> queries_;
+  Channel<msg::QueryAnswer, msg::QueryAnswerPubSubType> answers_;
 };
 
 DdsWriter::~DdsWriter() {
@@ -274,12 +336,18 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& op
   }
   plane->start_presence();
   if (plane->presence_reader_ == nullptr) return Error(ErrorCode::kInternal, "cannot create the presence reader");
+  if (!plane->queries_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueriesTopic) ||
+      !plane->answers_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueryAnswersTopic)) {
+    return Error(ErrorCode::kInternal, "cannot create the query topics");
+  }
   return std::unique_ptr<DataPlane>(std::move(plane));
 }
 
 DdsDataPlane::~DdsDataPlane() {
   if (participant_ == nullptr) return;
   if (presence_reader_ != nullptr) presence_reader_->set_listener(nullptr);
+  queries_.stop();
+  answers_.stop();
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
@@ -453,6 +521,46 @@ void DdsDataPlane::on_data_available(fdds::DataReader* reader) {
     }
     if (joined && cb) cb(PresenceChange::kJoined, p);
   }
+}
+
+Status DdsDataPlane::send_query(const QueryRequestMessage& r) {
+  msg::QueryRequest m;
+  m.query_id(r.query_id);
+  m.consumer(r.consumer);
+  m.query(r.query);
+  m.deadline(r.deadline);
+  if (!queries_.write(m)) return Error(ErrorCode::kInternal, "cannot publish query " + r.query_id);
+  return {};
+}
+
+Status DdsDataPlane::send_answer(const QueryAnswerMessage& a) {
+  msg::QueryAnswer m;
+  m.query_id(a.query_id);
+  m.producer(a.producer);
+  m.instance(a.instance);
+  m.topic(a.topic);
+  m.type_name(a.type_name);
+  m.accepted(a.accepted);
+  m.reason(a.reason);
+  m.rate_hz(a.rate_hz);
+  m.cost(a.cost);
+  if (!answers_.write(m)) return Error(ErrorCode::kInternal, "cannot publish the answer to " + a.query_id);
+  return {};
+}
+
+void DdsDataPlane::on_query(std::function<void(const QueryRequestMessage&)> callback) {
+  queries_.on_message([cb = std::move(callback)](const msg::QueryRequest& m) {
+    if (cb) cb({m.query_id(), m.consumer(), m.query(), m.deadline()});
+  });
+}
+
+void DdsDataPlane::on_answer(std::function<void(const QueryAnswerMessage&)> callback) {
+  answers_.on_message([cb = std::move(callback)](const msg::QueryAnswer& m) {
+    if (cb) {
+      cb({m.query_id(), m.producer(), m.instance(), m.topic(), m.type_name(), m.accepted(), m.reason(), m.rate_hz(),
+          m.cost()});
+    }
+  });
 }
 
 void DdsDataPlane::forget(const fdds::InstanceHandle_t& writer) {
