@@ -1,5 +1,6 @@
 #include "query_service.hpp"
 
+#include <algorithm>
 #include <chrono>
 
 #include <spdlog/spdlog.h>
@@ -76,6 +77,13 @@ Status QueryService::feed(const std::string& instance, const std::string& port, 
 }
 
 void QueryService::handle_query(const QueryRequestMessage& request) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (request.consumer == robot_id_ && published_.empty()) return;  // our own broadcast, nothing to offer
+    if (std::find(answered_.begin(), answered_.end(), request.query_id) != answered_.end()) return;  // a repeat
+    answered_.push_back(request.query_id);
+    if (answered_.size() > 1000) answered_.pop_front();
+  }
   auto q = parse_query(request.query);
   Status valid = q ? q->validate(types_) : q.status();
   if (!valid.ok()) {
@@ -110,19 +118,30 @@ Result<std::vector<QueryAnswerMessage>> QueryService::ask(const Query& query, do
   COMUTAR_RETURN_IF_ERROR(query.validate(types_));
   if (!(timeout > 0.0)) return Error(ErrorCode::kInvalidArgument, "a query needs a positive answer deadline");
   const std::string id = robot_id_ + "/" + std::to_string(next_query_++);
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    pending_[id];
-  }
-  Status sent = plane_.send_query({id, robot_id_, query.to_string(), timeout});
+  const QueryRequestMessage request{id, robot_id_, query.to_string(), timeout};
+  const std::chrono::steady_clock::time_point deadline =
+      std::chrono::steady_clock::now() +
+      std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(timeout));
   std::unique_lock<std::mutex> lock(mutex_);
-  if (sent.ok()) {
-    answers_changed_.wait_for(lock, std::chrono::duration<double>(timeout),
-                              [&] { return pending_[id].size() >= enough; });
+  pending_[id];
+  // The query topic is volatile: a producer whose reader has not matched yet would miss a single
+  // broadcast, so the query is repeated until the deadline. Producers answer each id once.
+  while (pending_[id].size() < enough) {
+    lock.unlock();
+    Status sent = plane_.send_query(request);
+    lock.lock();
+    if (!sent.ok()) {
+      pending_.erase(id);
+      return sent.error();
+    }
+    const std::chrono::steady_clock::time_point next =
+        std::min(deadline, std::chrono::steady_clock::now() +
+                               std::chrono::duration_cast<std::chrono::steady_clock::duration>(kQueryRepeat));
+    answers_changed_.wait_until(lock, next, [&] { return pending_[id].size() >= enough; });
+    if (std::chrono::steady_clock::now() >= deadline) break;
   }
   std::vector<QueryAnswerMessage> out = std::move(pending_[id]);
   pending_.erase(id);  // answers after the deadline are dropped in handle_answer
-  if (!sent.ok()) return sent.error();
   return out;
 }
 

@@ -5,7 +5,9 @@
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
+#include <deque>
 #include <functional>
 #include <map>
 #include <memory>
@@ -42,6 +44,9 @@ class Connection {
 
 class QueryService {
  public:
+  // How often ask() repeats its broadcast while it waits for answers.
+  static constexpr std::chrono::milliseconds kQueryRepeat{100};
+
   using Clock = std::function<double()>;
   // `clock` gives seconds; by default a steady wall clock.
   QueryService(DataPlane& plane, const InformationTypeRegistry& types, std::string robot_id, Clock clock = {});
@@ -90,6 +95,7 @@ class QueryService {
   // Answers being collected, by query id.
   std::condition_variable answers_changed_;
   std::map<std::string, std::vector<QueryAnswerMessage>> pending_;
+  std::deque<std::string> answered_;  // query ids already answered (repeats are ignored)
 };
 
 }  // namespace comutar

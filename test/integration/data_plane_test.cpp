@@ -14,6 +14,7 @@
 #include "comutar/types.hpp"
 #include "connection_qos.hpp"
 #include "data_plane.hpp"
+#include "test_support.hpp"
 
 namespace comutar {
 namespace {
@@ -29,10 +30,7 @@ bool wait_until(const std::function<bool()>& done, std::chrono::milliseconds tim
   return done();
 }
 
-int domain_for_this_test() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return 100 + static_cast<int>(std::hash<std::string>{}(std::string(info->test_suite_name()) + info->name()) % 120);
-}
+int domain_for_this_test() { return test::unique_domain(100); }
 
 Query q(const char* text) { return parse_query(text).value(); }
 

@@ -8,6 +8,7 @@
 
 #include "comutar/types.hpp"
 #include "query_service.hpp"
+#include "test_support.hpp"
 
 namespace comutar {
 namespace {
@@ -36,9 +37,8 @@ Record pose(const std::string& id, double x, double t) {
 class QueryServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
     DataPlaneOptions o;
-    o.domain_id = 60 + static_cast<int>(std::hash<std::string>{}(info->name()) % 30);
+    o.domain_id = test::unique_domain(100);
     o.liveliness_lease = 1.0;
     producer_plane = std::move(DataPlane::create(o, types).value());
     consumer_plane = std::move(DataPlane::create(o, types).value());
@@ -111,13 +111,17 @@ TEST_F(QueryServiceTest, BadQueriesAreClearErrors) {
   ASSERT_FALSE(zero_rate.ok());
   EXPECT_NE(zero_rate.error().message().find("must be positive"), std::string::npos);
   EXPECT_FALSE(consumer->ask(q("ROBOT_POSE,ANY,ANY,ANY,1Hz,ANY,ONCE"), 0.0).ok());
-  // A peer that sends garbage: the producer ignores it, counts it, and keeps serving.
+  // Once the peers have matched (a first query got its answer), a peer sends garbage: the
+  // producer ignores it, counts it, and keeps serving.
+  auto fine = consumer->ask(q("ROBOT_POSE,ANY,ANY,ANY,ANY,ANY,ONCE"), 5.0, 1);
+  ASSERT_TRUE(fine.ok());
+  ASSERT_EQ(fine->size(), 1u);
   ASSERT_TRUE(consumer_plane->send_query({"evil/1", "evil", "NOT A QUERY", 1.0}).ok());
   ASSERT_TRUE(consumer_plane->send_query({"evil/2", "evil", "PIZZA,ANY,ANY,ANY,1Hz,ANY,ONCE", 1.0}).ok());
   ASSERT_TRUE(wait_until([&] { return producer->malformed_queries() == 2; }));
-  auto fine = consumer->ask(q("ROBOT_POSE,ANY,ANY,ANY,ANY,ANY,ONCE"), 5.0, 1);
-  ASSERT_TRUE(fine.ok());
-  EXPECT_EQ(fine->size(), 1u);
+  auto again = consumer->ask(q("ROBOT_POSE,ANY,ANY,ANY,ANY,ANY,ONCE"), 5.0, 1);
+  ASSERT_TRUE(again.ok());
+  EXPECT_EQ(again->size(), 1u);
   // An answer of another type than the query's is refused.
   QueryAnswerMessage wrong = fine->front();
   wrong.type_name = "range-data";

@@ -13,16 +13,14 @@
 #include "comutar/types.hpp"
 #include "connection_qos.hpp"
 #include "data_plane.hpp"
+#include "test_support.hpp"
 
 namespace comutar {
 namespace {
 
 using namespace std::chrono_literals;
 
-int domain_for_this_test() {
-  const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
-  return 221 + static_cast<int>(std::hash<std::string>{}(info->name()) % 10);
-}
+int domain_for_this_test() { return test::unique_domain(220); }
 
 struct Child {
   int code = -1;

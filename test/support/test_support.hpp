@@ -81,3 +81,26 @@ class ScriptedOdometry final : public OdometrySource {
 };
 
 }  // namespace comutar::test
+
+namespace comutar::test {
+
+// A DDS domain id no other test of this binary uses: `base` plus the test's position in the
+// binary's test list. ctest runs tests in parallel processes; binaries use disjoint bases.
+inline int unique_domain(int base) {
+  const ::testing::UnitTest* unit = ::testing::UnitTest::GetInstance();
+  const ::testing::TestInfo* current = unit->current_test_info();
+  int index = 0;
+  for (int s = 0; s < unit->total_test_suite_count(); ++s) {
+    const ::testing::TestSuite* suite = unit->GetTestSuite(s);
+    for (int t = 0; t < suite->total_test_count(); ++t) {
+      const ::testing::TestInfo* info = suite->GetTestInfo(t);
+      if (std::string(info->test_suite_name()) == current->test_suite_name() && std::string(info->name()) == current->name()) {
+        return base + index;
+      }
+      ++index;
+    }
+  }
+  return base + index;
+}
+
+}  // namespace comutar::test
