@@ -51,6 +51,7 @@ endif()
 
 add_subdirectory(idl)
 add_subdirectory(core)
+add_subdirectory(sim)
 if(COMUTAR_BUILD_TESTS)
   add_subdirectory(test/support)
 endif()

@@ -11,6 +11,8 @@ comutar_add_test(unit_tests LABELS unit SOURCES
   unit/connection_qos_test.cpp
   LIBRARIES comutar_msgs)
 
+comutar_add_test(sim_tests LABELS unit SOURCES unit/sim_test.cpp LIBRARIES comutar_sim)
+
 comutar_add_test(integration_tests LABELS integration SOURCES
   integration/plugin_loader_test.cpp
   integration/robot_test.cpp

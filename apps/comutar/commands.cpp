@@ -1,10 +1,18 @@
 #include "commands.hpp"
 
+#include <atomic>
+#include <chrono>
 #include <fstream>
+#include <iomanip>
+#include <mutex>
+#include <thread>
 #include <iostream>
 #include <sstream>
 
+#include "comutar/types.hpp"
+#include "connection_qos.hpp"
 #include "describe.hpp"
+#include "query_service.hpp"
 #include "embedded_runtime.hpp"
 #include "manifest.hpp"
 #include "plugin_loader.hpp"
@@ -181,6 +189,148 @@ int demo(const CommonOptions& common, const DemoOptions& options) {
     std::cout << "\n";
   }
   return 0;
+}
+
+int explain(const ExplainOptions& options) {
+  auto q = parse_query(options.query);
+  if (!q) {
+    std::cerr << "error: " << q.error().message() << "\n";
+    return 1;
+  }
+  const InformationTypeRegistry types = InformationTypeRegistry::with_builtins();
+  Status valid = q->validate(types);
+  if (!valid.ok()) {
+    std::cerr << "error: " << valid.message() << "\n";
+    return 1;
+  }
+  const InformationType& type = *types.find(q->type);
+  std::cout << "query      " << q->to_string() << "\n";
+  std::cout << "type       " << type.name << " (" << type.idl_type << ", ~" << type.nominal_sample_bytes << " B/sample)\n";
+  std::cout << "kind       " << (q->reactive() ? "reactive" : "deliberative") << ", "
+            << (q->instantaneous() ? "instantaneous" : "time-extended") << "\n";
+  std::cout << "φ_comm     " << q->bandwidth_mbps(type.nominal_sample_bytes) << " Mb/s\n";
+  std::cout << "φ_pos      " << q->position_demand(options.sensor_range).describe() << " (sensor range "
+            << options.sensor_range << " m)\n";
+  std::cout << "reader QoS " << derive_reader_qos(*q, type, options.producer_rate_hz).describe() << "\n";
+  return 0;
+}
+
+namespace {
+
+Result<std::unique_ptr<DataPlane>> open_plane(const DomainOptions& d, const InformationTypeRegistry& types,
+                                              const std::string& name) {
+  DataPlaneOptions o;
+  o.domain_id = d.domain;
+  o.participant_name = name;
+  return DataPlane::create(o, types);
+}
+
+void print_sample(const Sample& s) {
+  std::cout << std::fixed << std::setprecision(3) << "[" << s.stamp() << "] " << s.type() << " ";
+  if (const auto* p = s.get<RobotPose>()) {
+    std::cout << p->robot_id << " x=" << p->pose.x << " y=" << p->pose.y << " theta=" << p->pose.theta;
+  } else if (const auto* r = s.get<RangeData>()) {
+    float nearest = r->range_max;
+    for (float v : r->ranges) {
+      if (v >= r->range_min && v < nearest) nearest = v;
+    }
+    std::cout << r->ranges.size() << " ranges, nearest " << nearest << " m, origin (" << r->origin.x << ", "
+              << r->origin.y << ")";
+  } else if (const auto* b = s.get<BoxPose>()) {
+    std::cout << b->box_id << " x=" << b->pose.x << " y=" << b->pose.y << " theta=" << b->pose.theta;
+  } else if (const auto* o = s.get<Obstacles>()) {
+    std::cout << o->obstacles.size() << " obstacles";
+  }
+  std::cout << std::defaultfloat << "\n" << std::flush;
+}
+
+}  // namespace
+
+int robots(const DomainOptions& domain) {
+  const InformationTypeRegistry types = InformationTypeRegistry::with_builtins();
+  auto plane = open_plane(domain, types, "comutar-cli");
+  if (!plane) {
+    std::cerr << "error: " << plane.error().message() << "\n";
+    return 1;
+  }
+  std::this_thread::sleep_for(std::chrono::duration<double>(domain.wait));
+  auto seen = (*plane)->robots();
+  std::cout << seen.size() << " robot(s) on domain " << domain.domain << "\n";
+  for (const auto& r : seen) {
+    std::cout << r.robot_id << "\n";
+    for (const auto& res : r.resources) {
+      std::cout << "  resource " << res.name << " (" << res.kind << ")";
+      if (res.capacity) std::cout << " capacity " << *res.capacity;
+      std::cout << "\n";
+    }
+    for (const auto& a : r.actions) {
+      std::cout << "  action " << a.instance << " (" << a.action << ")";
+      for (const auto& t : a.output_types) std::cout << " -> " << t;
+      for (const auto& t : a.tasks) std::cout << " [task " << t << "]";
+      std::cout << "\n";
+    }
+  }
+  return 0;
+}
+
+int echo(const DomainOptions& domain, const EchoOptions& options) {
+  auto q = parse_query(options.query);
+  if (!q) {
+    std::cerr << "error: " << q.error().message() << "\n";
+    return 1;
+  }
+  const InformationTypeRegistry types = InformationTypeRegistry::with_builtins();
+  auto plane = open_plane(domain, types, "comutar-echo");
+  if (!plane) {
+    std::cerr << "error: " << plane.error().message() << "\n";
+    return 1;
+  }
+  QueryService service(**plane, types, "echo-" + std::to_string(::getpid()));
+  auto answers = service.ask(*q, domain.wait, 1);
+  if (!answers) {
+    std::cerr << "error: " << answers.error().message() << "\n";
+    return 1;
+  }
+  if (answers->empty()) {
+    std::cerr << "error: no producer on domain " << domain.domain << " answered within " << domain.wait << " s\n";
+    return 1;
+  }
+  const QueryAnswerMessage& a = answers->front();
+  std::cout << "connected to " << a.producer << "/" << a.instance << " on " << a.topic << "\n" << std::flush;
+  std::atomic<std::size_t> received{0};
+  std::atomic<bool> lost{false};
+  std::mutex out;
+  ReaderEvents events;
+  events.on_sample = [&](const Sample& s) {
+    std::lock_guard<std::mutex> lock(out);
+    if (options.count > 0 && received >= options.count) return;
+    print_sample(s);
+    ++received;
+  };
+  events.on_deadline_missed = [&] {
+    std::lock_guard<std::mutex> lock(out);
+    std::cout << "deadline missed: the producer is silent\n" << std::flush;
+  };
+  events.on_liveliness = [&](int alive) {
+    if (alive == 0) lost = true;
+  };
+  auto connection = service.connect(*q, a, events);
+  if (!connection) {
+    std::cerr << "error: " << connection.error().message() << "\n";
+    return 1;
+  }
+  // Until the count is reached, the query's duration ends, or the producer goes away.
+  const double max_wait = q->instantaneous() ? domain.wait + 5.0 : q->duration + domain.wait;
+  const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(max_wait);
+  while (std::chrono::steady_clock::now() < end) {
+    if (options.count > 0 && received >= options.count) break;
+    service.tick();
+    if (!(*connection)->open() || lost) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+  (*connection)->close();
+  std::cout << received << " sample(s)" << (lost ? ", producer lost" : "") << "\n";
+  return received > 0 ? 0 : 1;
 }
 
 }  // namespace comutar::cli

@@ -24,7 +24,26 @@ struct DemoOptions {
   std::filesystem::path scenario;
 };
 
+struct ExplainOptions {
+  std::string query;
+  double producer_rate_hz = 0.0;  // to show downsampling; 0 = unknown
+  double sensor_range = 8.0;      // for the position demand
+};
+
+struct DomainOptions {
+  int domain = 0;
+  double wait = 2.0;  // seconds to listen for robots or answers
+};
+
+struct EchoOptions {
+  std::string query;
+  std::size_t count = 0;  // stop after this many samples; 0 = until the query's duration ends
+};
+
 int validate(const CommonOptions& common, const ValidateOptions& options);
+int explain(const ExplainOptions& options);
+int robots(const DomainOptions& domain);
+int echo(const DomainOptions& domain, const EchoOptions& options);
 int plugin_info(const CommonOptions& common, const PluginInfoOptions& options);
 int demo(const CommonOptions& common, const DemoOptions& options);
 

@@ -22,8 +22,34 @@ int main(int argc, char** argv) {
   auto* d = app.add_subcommand("demo", "compose a scenario's robots and run its scripted admissions");
   d->add_option("scenario", demo.scenario, "scenario JSON file")->required();
 
+  comutar::cli::DomainOptions domain;
+  auto add_domain = [&](CLI::App* cmd) {
+    cmd->add_option("-d,--domain", domain.domain, "DDS domain id")->check(CLI::Range(0, 232));
+    cmd->add_option("-w,--wait", domain.wait, "seconds to wait for robots or answers")->check(CLI::PositiveNumber);
+  };
+
+  comutar::cli::ExplainOptions explain;
+  auto* query = app.add_subcommand("query", "work with queries in the paper's notation");
+  query->require_subcommand(1);
+  auto* x = query->add_subcommand("explain", "parse a query and show its demands and the QoS it implies");
+  x->add_option("query", explain.query, "e.g. \"RANGE_DATA,ANY,[0:-1s],ANY,10Hz,1cm,20s\"")->required();
+  x->add_option("--producer-rate", explain.producer_rate_hz, "producer's rate, Hz");
+  x->add_option("--sensor-range", explain.sensor_range, "producer's sensor range, m");
+
+  auto* r = app.add_subcommand("robots", "list the robots announced on a DDS domain, with their actions");
+  add_domain(r);
+
+  comutar::cli::EchoOptions echo;
+  auto* e = app.add_subcommand("echo", "broadcast a query, connect to the first producer that answers, print samples");
+  e->add_option("query", echo.query, "the query")->required();
+  e->add_option("-n,--count", echo.count, "stop after this many samples");
+  add_domain(e);
+
   CLI11_PARSE(app, argc, argv);
   if (v->parsed()) return comutar::cli::validate(common, validate);
   if (p->parsed()) return comutar::cli::plugin_info(common, info);
+  if (x->parsed()) return comutar::cli::explain(explain);
+  if (r->parsed()) return comutar::cli::robots(domain);
+  if (e->parsed()) return comutar::cli::echo(domain, echo);
   return comutar::cli::demo(common, demo);
 }

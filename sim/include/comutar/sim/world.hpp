@@ -1,0 +1,36 @@
+// The simulator's world: static obstacles in a planar, walled area. Worlds are JSON files,
+// validated like manifests (every error with its JSON path).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "comutar/result.hpp"
+
+namespace comutar::sim {
+
+struct Obstacle {
+  enum class Shape { kCircle, kBox } shape = Shape::kCircle;
+  std::string id;
+  double x = 0.0, y = 0.0;
+  double radius = 0.0;                       // circle
+  double length = 0.0, width = 0.0, theta = 0.0;  // box (length along its own x axis)
+};
+
+struct WorldSpec {
+  std::string name;
+  double x0 = -10.0, x1 = 10.0, y0 = -10.0, y1 = 10.0;  // walls around the area
+  std::vector<Obstacle> obstacles;
+};
+
+struct WorldIssue {
+  std::string path;
+  std::string message;
+};
+
+// Parses and validates: positive sizes, finite numbers, obstacles inside the walls, unknown keys.
+Result<WorldSpec> parse_world(const std::string& json_text, std::vector<WorldIssue>* issues = nullptr);
+Result<WorldSpec> load_world(const std::filesystem::path& file);
+
+}  // namespace comutar::sim

@@ -1,0 +1,143 @@
+#include "comutar/sim/world.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <fstream>
+#include <set>
+#include <sstream>
+
+#include <nlohmann/json.hpp>
+
+namespace comutar::sim {
+namespace {
+
+using nlohmann::json;
+
+class Checker {
+ public:
+  explicit Checker(std::vector<WorldIssue>& issues) : issues_(issues) {}
+  void error(const std::string& path, const std::string& message) { issues_.push_back({path, message}); }
+  void only(const json& j, const std::string& path, std::initializer_list<const char*> keys) {
+    for (const auto& [k, v] : j.items()) {
+      bool ok = false;
+      for (const char* a : keys) ok = ok || k == a;
+      if (!ok) error(path + "/" + k, "unknown key");
+    }
+  }
+  std::optional<double> number(const json& j, const char* key, const std::string& path, bool required,
+                               bool positive = false) {
+    auto it = j.find(key);
+    if (it == j.end()) {
+      if (required) error(path + "/" + key, "is required");
+      return std::nullopt;
+    }
+    if (!it->is_number()) {
+      error(path + "/" + key, "expected a number");
+      return std::nullopt;
+    }
+    const double v = it->get<double>();
+    if (!std::isfinite(v)) {
+      error(path + "/" + key, "is not finite");
+      return std::nullopt;
+    }
+    if (positive && v <= 0) {
+      std::ostringstream os;
+      os << v << " must be positive";
+      error(path + "/" + key, os.str());
+      return std::nullopt;
+    }
+    return v;
+  }
+
+ private:
+  std::vector<WorldIssue>& issues_;
+};
+
+}  // namespace
+
+Result<WorldSpec> parse_world(const std::string& text, std::vector<WorldIssue>* out_issues) {
+  std::vector<WorldIssue> issues;
+  Checker c(issues);
+  WorldSpec w;
+  json j;
+  try {
+    j = json::parse(text);
+  } catch (const json::parse_error& e) {
+    issues.push_back({"/", std::string("malformed JSON: ") + e.what()});
+  }
+  if (issues.empty() && !j.is_object()) c.error("/", "expected an object");
+  if (issues.empty()) {
+    c.only(j, "", {"name", "bounds", "obstacles"});
+    if (auto n = j.find("name"); n != j.end() && n->is_string()) w.name = n->get<std::string>();
+    if (auto b = j.find("bounds"); b != j.end()) {
+      if (!b->is_array() || b->size() != 4 || !std::all_of(b->begin(), b->end(), [](const json& v) { return v.is_number(); })) {
+        c.error("/bounds", "expected [x0, x1, y0, y1]");
+      } else {
+        w.x0 = (*b)[0].get<double>();
+        w.x1 = (*b)[1].get<double>();
+        w.y0 = (*b)[2].get<double>();
+        w.y1 = (*b)[3].get<double>();
+        if (!(w.x1 > w.x0 && w.y1 > w.y0)) c.error("/bounds", "needs x1 > x0 and y1 > y0");
+      }
+    }
+    if (auto obs = j.find("obstacles"); obs != j.end()) {
+      if (!obs->is_array()) {
+        c.error("/obstacles", "expected an array");
+      } else {
+        std::set<std::string> ids;
+        for (std::size_t i = 0; i < obs->size(); ++i) {
+          const std::string p = "/obstacles/" + std::to_string(i);
+          const json& o = (*obs)[i];
+          if (!o.is_object()) {
+            c.error(p, "expected an object");
+            continue;
+          }
+          Obstacle ob;
+          ob.id = o.value("id", "obstacle" + std::to_string(i));
+          if (!ids.insert(ob.id).second) c.error(p + "/id", "duplicate obstacle id '" + ob.id + "'");
+          const std::string shape = o.value("shape", "");
+          auto x = c.number(o, "x", p, true);
+          auto y = c.number(o, "y", p, true);
+          if (shape == "circle") {
+            c.only(o, p, {"id", "shape", "x", "y", "radius"});
+            ob.shape = Obstacle::Shape::kCircle;
+            ob.radius = c.number(o, "radius", p, true, true).value_or(0.0);
+          } else if (shape == "box") {
+            c.only(o, p, {"id", "shape", "x", "y", "length", "width", "theta"});
+            ob.shape = Obstacle::Shape::kBox;
+            ob.length = c.number(o, "length", p, true, true).value_or(0.0);
+            ob.width = c.number(o, "width", p, true, true).value_or(0.0);
+            ob.theta = c.number(o, "theta", p, false).value_or(0.0);
+          } else {
+            c.error(p + "/shape", "expected \"circle\" or \"box\"");
+            continue;
+          }
+          if (!x || !y) continue;
+          ob.x = *x;
+          ob.y = *y;
+          if (ob.x < w.x0 || ob.x > w.x1 || ob.y < w.y0 || ob.y > w.y1) c.error(p, "lies outside the world's bounds");
+          w.obstacles.push_back(ob);
+        }
+      }
+    }
+  }
+  if (out_issues != nullptr) *out_issues = issues;
+  if (!issues.empty()) {
+    std::string text_out = "world is invalid:";
+    for (const auto& i : issues) text_out += "\n  " + i.path + ": " + i.message;
+    return Error(ErrorCode::kInvalidArgument, text_out);
+  }
+  return w;
+}
+
+Result<WorldSpec> load_world(const std::filesystem::path& file) {
+  std::ifstream in(file);
+  if (!in) return Error(ErrorCode::kNotFound, "cannot open world file " + file.string());
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  auto w = parse_world(ss.str());
+  if (!w) return Error(w.error().code(), file.string() + ": " + w.error().message());
+  return w;
+}
+
+}  // namespace comutar::sim

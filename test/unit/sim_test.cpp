@@ -1,0 +1,127 @@
+// The kinematic simulator: worlds validated with paths, exact laser ray casting, unicycle
+// motion within limits, collisions, odometry, determinism by seed.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "comutar/sim/simulator.hpp"
+
+namespace comutar::sim {
+namespace {
+
+WorldSpec room() {
+  auto w = parse_world(R"({"name": "room", "bounds": [-5, 5, -5, 5],
+    "obstacles": [{"id": "pillar", "shape": "circle", "x": 3, "y": 0, "radius": 0.5},
+                  {"id": "crate", "shape": "box", "x": 0, "y": 3, "length": 2, "width": 1}]})");
+  EXPECT_TRUE(w.ok()) << (w.ok() ? "" : w.error().message());
+  return w.value();
+}
+
+TEST(World, ReportsEveryErrorWithItsPath) {
+  std::vector<WorldIssue> issues;
+  auto w = parse_world(R"({"bounds": [5, -5, 0, 1], "colour": 1,
+    "obstacles": [{"shape": "circle", "x": 0, "y": 0, "radius": -1},
+                  {"shape": "box", "x": "NaN", "y": 0, "length": 1, "width": 0},
+                  {"shape": "hexagon", "x": 0, "y": 0},
+                  {"id": "far", "shape": "circle", "x": 50, "y": 0, "radius": 1, "mass": 3}]})", &issues);
+  ASSERT_FALSE(w.ok());
+  auto has = [&](const std::string& path, const std::string& words) {
+    return std::any_of(issues.begin(), issues.end(), [&](const WorldIssue& i) {
+      return i.path == path && i.message.find(words) != std::string::npos;
+    });
+  };
+  EXPECT_TRUE(has("/bounds", "x1 > x0")) << w.error().message();
+  EXPECT_TRUE(has("/colour", "unknown key")) << w.error().message();
+  EXPECT_TRUE(has("/obstacles/0/radius", "-1 must be positive")) << w.error().message();
+  EXPECT_TRUE(has("/obstacles/1/x", "expected a number")) << w.error().message();
+  EXPECT_TRUE(has("/obstacles/1/width", "must be positive")) << w.error().message();
+  EXPECT_TRUE(has("/obstacles/2/shape", "circle")) << w.error().message();
+  EXPECT_TRUE(has("/obstacles/3/mass", "unknown key")) << w.error().message();
+  EXPECT_FALSE(parse_world("{not json").ok());
+  EXPECT_FALSE(load_world("/nonexistent/world.json").ok());
+}
+
+TEST(Simulator, LaserMeasuresWallsCirclesBoxesAndRobots) {
+  Simulator sim(room(), 0.05, 1);
+  EXPECT_NEAR(*sim.cast(0, 0, 0.0, 10), 2.5, 1e-9) << "the pillar at x=3, r=0.5";
+  EXPECT_NEAR(*sim.cast(0, 0, M_PI / 2, 10), 2.5, 1e-9) << "the crate's near face at y=2.5";
+  EXPECT_NEAR(*sim.cast(0, 0, M_PI, 10), 5.0, 1e-9) << "the west wall";
+  EXPECT_NEAR(*sim.cast(0, 0, -M_PI / 4, 10), 5.0 * std::sqrt(2.0), 1e-9) << "the corner";
+  EXPECT_FALSE(sim.cast(0, 0, M_PI, 4.0).has_value()) << "beyond max range";
+  RobotSpec other{"r2", {-2, 0, 0}};
+  ASSERT_TRUE(sim.add_robot(other).ok());
+  EXPECT_NEAR(*sim.cast(0, 0, M_PI, 10), 1.8, 1e-9) << "r2's footprint";
+  EXPECT_NEAR(*sim.cast(0, 0, M_PI, 10, "r2"), 5.0, 1e-9);
+}
+
+TEST(Simulator, ScanIsWhatTheLaserSees) {
+  Simulator sim(room(), 0.05, 1);
+  RobotSpec r{"r1", {0, 0, 0}};
+  r.laser.beams = 3;
+  r.laser.fov = M_PI;
+  ASSERT_TRUE(sim.add_robot(r).ok());
+  Devices d = sim.devices("r1");
+  ASSERT_NE(d.range_sensor, nullptr);
+  auto scan = d.range_sensor->scan(0.0);
+  ASSERT_TRUE(scan.has_value());
+  ASSERT_EQ(scan->ranges.size(), 3u);
+  EXPECT_NEAR(scan->ranges[0], 5.0, 1e-5) << "facing -y: the south wall";
+  EXPECT_NEAR(scan->ranges[1], 2.5, 1e-5) << "ahead: the pillar";
+  EXPECT_NEAR(scan->ranges[2], 2.5, 1e-5) << "facing +y: the crate";
+  sim.halt_laser("r1");
+  EXPECT_FALSE(d.range_sensor->scan(0.1).has_value());
+  EXPECT_EQ(sim.devices("ghost").range_sensor, nullptr);
+}
+
+TEST(Simulator, MotionRespectsLimitsAndObstacles) {
+  Simulator sim(room(), 0.1, 1);
+  RobotSpec r{"r1", {0, 0, 0}};
+  r.max_linear_velocity = 0.5;
+  r.max_linear_acceleration = 1.0;
+  ASSERT_TRUE(sim.add_robot(r).ok());
+  Devices d = sim.devices("r1");
+  d.drive->command(2.0, 0.0);  // asks for more than the robot can
+  sim.step();
+  EXPECT_NEAR(sim.pose("r1")->x, 0.01, 1e-9) << "accelerates at 1 m/s^2 for 0.1 s";
+  for (int i = 0; i < 100; ++i) sim.step();
+  // The pillar's surface is at 2.5, the footprint's radius 0.2: it stops short of 2.3.
+  EXPECT_LE(sim.pose("r1")->x, 2.3 + 1e-9);
+  EXPECT_GT(sim.pose("r1")->x, 2.2);
+  auto odom = d.odometry->pose(sim.time());
+  EXPECT_NEAR(odom->pose.x, sim.pose("r1")->x, 1e-9) << "noise-free odometry follows the truth";
+  d.drive->command(0.0, 1.0);
+  for (int i = 0; i < 10; ++i) sim.step();
+  EXPECT_GT(sim.pose("r1")->theta, 0.5) << "it can still turn in place";
+}
+
+TEST(Simulator, RefusesImpossiblePlacements) {
+  Simulator sim(room(), 0.1, 1);
+  EXPECT_FALSE(sim.add_robot({"in_pillar", {3, 0, 0}}).ok());
+  EXPECT_FALSE(sim.add_robot({"in_wall", {4.9, 0, 0}}).ok());
+  EXPECT_FALSE(sim.add_robot({"nan", {std::nan(""), 0, 0}}).ok());
+  RobotSpec neg{"neg", {0, 0, 0}};
+  neg.radius = -1;
+  EXPECT_FALSE(sim.add_robot(neg).ok());
+  ASSERT_TRUE(sim.add_robot({"r1", {0, 0, 0}}).ok());
+  EXPECT_FALSE(sim.add_robot({"r1", {1, 1, 0}}).ok()) << "duplicate id";
+  EXPECT_FALSE(sim.add_robot({"r2", {0.1, 0, 0}}).ok()) << "overlaps r1";
+}
+
+TEST(Simulator, SameSeedSameRun) {
+  auto run = [](unsigned seed) {
+    Simulator sim(room(), 0.05, seed);
+    RobotSpec r{"r1", {-2, -2, 0.3}};
+    r.odometry_noise = 0.05;
+    r.laser.noise_stddev = 0.01;
+    EXPECT_TRUE(sim.add_robot(r).ok());
+    Devices d = sim.devices("r1");
+    d.drive->command(0.4, 0.2);
+    for (int i = 0; i < 50; ++i) sim.step();
+    return std::make_pair(d.odometry->pose(0)->pose.x, d.range_sensor->scan(0)->ranges[90]);
+  };
+  EXPECT_EQ(run(7), run(7));
+  EXPECT_NE(run(7), run(8));
+}
+
+}  // namespace
+}  // namespace comutar::sim
