@@ -40,3 +40,9 @@ add_test(NAME external_plugin
           ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(external_plugin PROPERTIES LABELS integration TIMEOUT 600 RUN_SERIAL ON)
 add_subdirectory(interop)
+
+# The distributed mode: two robot processes on one DDS domain.
+add_test(NAME distributed_two_robots
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/distributed.sh $<TARGET_FILE:comutar>
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/distributed 230)
+set_tests_properties(distributed_two_robots PROPERTIES LABELS "integration;dds" TIMEOUT 60)

@@ -28,7 +28,9 @@ void add_search_paths(PluginLoader& loader, const CommonOptions& common) {
   for (const auto& p : common.plugin_paths) loader.add_search_path(p);
 }
 
-void add_shipped_paths(PluginLoader& loader, const CommonOptions& common) {
+}  // namespace
+
+void add_shipped_plugin_path(PluginLoader& loader, const CommonOptions& common) {
   std::error_code ec;
   fs::path exe = fs::canonical("/proc/self/exe", ec);
   if (ec) exe = fs::absolute(common.executable);
@@ -37,6 +39,8 @@ void add_shipped_paths(PluginLoader& loader, const CommonOptions& common) {
   const fs::path dir = (bin / COMUTAR_PLUGIN_DIR_FROM_BIN).lexically_normal();
   if (fs::is_directory(dir, ec)) loader.add_search_path(dir);
 }
+
+namespace {
 
 std::string read_text(const fs::path& file, bool& ok) {
   std::ifstream in(file);
@@ -86,7 +90,7 @@ int validate(const CommonOptions& common, const ValidateOptions& options) {
       print_issues(scenario.errors);
       return 1;
     }
-    add_shipped_paths(loader, common);
+    add_shipped_plugin_path(loader, common);
     for (const auto& place : scenario.value->robots) problems += check_robot(place.robot, loader, catalog);
     if (problems == 0) {
       std::cout << "ok: scenario " << scenario.value->name << " (" << scenario.value->robots.size() << " robots, "
@@ -98,7 +102,7 @@ int validate(const CommonOptions& common, const ValidateOptions& options) {
       print_issues(robot.errors);
       return 1;
     }
-    add_shipped_paths(loader, common);
+    add_shipped_plugin_path(loader, common);
     problems = check_robot(*robot.value, loader, catalog);
     if (problems == 0) {
       std::cout << "ok: robot " << robot.value->id << " (" << robot.value->actions.size() << " actions, "
@@ -112,7 +116,7 @@ int plugin_info(const CommonOptions& common, const PluginInfoOptions& options) {
   Catalog catalog;
   PluginLoader loader(catalog);
   add_search_paths(loader, common);
-  add_shipped_paths(loader, common);
+  add_shipped_plugin_path(loader, common);
   auto info = loader.load(options.plugin);
   if (!info) {
     std::cerr << "error: " << info.error().to_string() << "\n";
@@ -131,7 +135,7 @@ int demo(const CommonOptions& common, const DemoOptions& options) {
   Catalog catalog;
   PluginLoader loader(catalog);
   add_search_paths(loader, common);
-  add_shipped_paths(loader, common);
+  add_shipped_plugin_path(loader, common);
   auto runtime = EmbeddedRuntime::create(*scenario.value, loader, catalog);
   if (!runtime) {
     std::cerr << "error: " << runtime.error().message() << "\n";

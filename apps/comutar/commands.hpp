@@ -5,6 +5,10 @@
 #include <string>
 #include <vector>
 
+namespace comutar {
+class PluginLoader;
+}
+
 namespace comutar::cli {
 
 struct CommonOptions {
@@ -40,7 +44,22 @@ struct EchoOptions {
   std::size_t count = 0;  // stop after this many samples; 0 = until the query's duration ends
 };
 
+struct RobotOptions {
+  std::filesystem::path manifest;
+  std::filesystem::path world;          // empty: an empty 20 m x 20 m room
+  std::vector<double> pose{0, 0, 0};    // start pose in the world
+  std::vector<std::string> activate;    // action instances to start
+  double duration = 0;                  // s of simulated time; 0 = until interrupted
+  double time_step = 0.05;              // s
+  unsigned seed = 1;
+  std::string query;                    // optional: query another robot and print what arrives
+};
+
+// Adds the plugins installed beside the executable (build tree or install tree) to the search.
+void add_shipped_plugin_path(PluginLoader& loader, const CommonOptions& common);
+
 int validate(const CommonOptions& common, const ValidateOptions& options);
+int robot(const CommonOptions& common, const DomainOptions& domain, const RobotOptions& options);
 int explain(const ExplainOptions& options);
 int robots(const DomainOptions& domain);
 int echo(const DomainOptions& domain, const EchoOptions& options);

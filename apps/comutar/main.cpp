@@ -45,7 +45,20 @@ int main(int argc, char** argv) {
   e->add_option("-n,--count", echo.count, "stop after this many samples");
   add_domain(e);
 
+  comutar::cli::RobotOptions robot;
+  auto* rb = app.add_subcommand("robot", "run one robot in this process on the simulator (distributed mode)");
+  rb->add_option("manifest", robot.manifest, "robot manifest")->required();
+  rb->add_option("--world", robot.world, "world file for the simulator");
+  rb->add_option("--pose", robot.pose, "start pose x y theta")->expected(3);
+  rb->add_option("-a,--activate", robot.activate, "action instances to activate")->delimiter(',');
+  rb->add_option("-t,--duration", robot.duration, "seconds to run (0: until interrupted)");
+  rb->add_option("--time-step", robot.time_step, "control period, s")->check(CLI::PositiveNumber);
+  rb->add_option("--seed", robot.seed, "seed of the simulator's random sources");
+  rb->add_option("-q,--query", robot.query, "query the domain and print the samples that arrive");
+  add_domain(rb);
+
   CLI11_PARSE(app, argc, argv);
+  if (rb->parsed()) return comutar::cli::robot(common, domain, robot);
   if (v->parsed()) return comutar::cli::validate(common, validate);
   if (p->parsed()) return comutar::cli::plugin_info(common, info);
   if (x->parsed()) return comutar::cli::explain(explain);

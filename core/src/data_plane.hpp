@@ -104,7 +104,8 @@ class DataPlane {
 
   // Announces this participant's robot (TRANSIENT_LOCAL: late joiners see it) and keeps it alive.
   virtual Status announce(const RobotPresence& robot) = 0;
-  // Robots joining (announced) and leaving (liveliness lost or participant removed).
+  // Robots joining (announced) and leaving (liveliness lost or participant removed). Robots
+  // already known when the callback is set are reported as joining at once.
   virtual void on_presence(std::function<void(PresenceChange, const RobotPresence&)> callback) = 0;
   virtual std::vector<RobotPresence> robots() const = 0;
 

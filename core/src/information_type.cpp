@@ -5,13 +5,15 @@ namespace comutar {
 InformationTypeRegistry InformationTypeRegistry::with_builtins() {
   InformationTypeRegistry r;
   // Nominal sizes are the CDR size of a typical sample (header + payload), used for φ_comm.
-  (void)r.add({"range-data", "a planar laser scan", "comutar::msg::dds_::RangeData_", 72 + 360 * 4, "frame_id",
-               "origin_x", "origin_y"});
+  // A scan or an obstacle set is about no particular target: a query's id selects the producing
+  // robot (its topic), not a field.
+  (void)r.add({"range-data", "a planar laser scan", "comutar::msg::dds_::RangeData_", 72 + 360 * 4, "", "origin_x",
+               "origin_y"});
   (void)r.add({"robot-pose", "a robot's planar pose with covariance", "comutar::msg::dds_::RobotPose_", 136,
                "robot_id", "x", "y"});
   (void)r.add({"box-pose", "a box's planar pose and size", "comutar::msg::dds_::BoxPose_", 104, "box_id", "x", "y"});
-  (void)r.add({"obstacles", "obstacles as circles in a frame", "comutar::msg::dds_::Obstacles_", 32 + 64 * 24,
-               "frame_id", "", ""});
+  (void)r.add({"obstacles", "obstacles as circles in a frame", "comutar::msg::dds_::Obstacles_", 32 + 64 * 24, "", "",
+               ""});
   return r;
 }
 

@@ -209,8 +209,16 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
                                                       const ConnectionQos& qos, ReaderEvents events) override;
   Status announce(const RobotPresence& robot) override;
   void on_presence(std::function<void(PresenceChange, const RobotPresence&)> callback) override {
-    std::lock_guard<std::mutex> lock(mutex_);
-    presence_callback_ = std::move(callback);
+    std::vector<RobotPresence> known;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      presence_callback_ = callback;
+      for (const auto& [handle, r] : robots_) known.push_back(r);
+    }
+    // Robots discovered before the callback was set are reported as joining now.
+    if (callback) {
+      for (const auto& r : known) callback(PresenceChange::kJoined, r);
+    }
   }
   Status send_query(const QueryRequestMessage& request) override;
   Status send_answer(const QueryAnswerMessage& answer) override;

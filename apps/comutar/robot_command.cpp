@@ -1,0 +1,173 @@
+// `comutar robot`: one robot per process (the distributed mode). The simulator runs in this
+// process for this robot's body; the robot's data, presence and queries go over DDS.
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <iostream>
+#include <mutex>
+#include <thread>
+
+#include "comutar/sim/simulator.hpp"
+#include "commands.hpp"
+#include "plugin_loader.hpp"
+#include "robot_node.hpp"
+
+namespace comutar::cli {
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+sim::RobotSpec body_of(const RobotManifest& m, const std::vector<double>& pose) {
+  sim::RobotSpec s;
+  s.id = m.id;
+  s.start = {pose[0], pose[1], pose[2]};
+  s.radius = m.footprint.shape == "circle" ? m.footprint.radius
+                                           : 0.5 * std::hypot(m.footprint.length, m.footprint.width);
+  s.max_linear_velocity = m.kinematics.max_linear_velocity;
+  s.max_angular_velocity = m.kinematics.max_angular_velocity;
+  s.max_linear_acceleration = m.kinematics.max_linear_acceleration;
+  s.max_angular_acceleration = m.kinematics.max_angular_acceleration;
+  for (const auto& a : m.actions) {  // the laser the robot's read_laser drives
+    if (a.action != "read_laser") continue;
+    if (auto it = a.params.find("beams"); it != a.params.end() && std::holds_alternative<std::int64_t>(it->second)) {
+      s.laser.beams = static_cast<int>(std::get<std::int64_t>(it->second));
+    }
+  }
+  return s;
+}
+
+}  // namespace
+
+int robot(const CommonOptions& common, const DomainOptions& domain, const RobotOptions& options) {
+  auto manifest = load_robot_manifest(options.manifest);
+  if (!manifest.ok()) {
+    for (const auto& e : manifest.errors) std::cerr << "error: " << e.to_string() << "\n";
+    return 1;
+  }
+  const RobotManifest& m = *manifest.value;
+  Catalog catalog;
+  PluginLoader loader(catalog);
+  for (const auto& p : common.plugin_paths) loader.add_search_path(p);
+  for (const auto& dir : plugin_search_paths(m)) loader.add_search_path(dir);
+  add_shipped_plugin_path(loader, common);
+  for (const auto& plugin : m.plugins) {
+    auto info = loader.load(plugin);
+    if (!info) {
+      std::cerr << "error: " << info.error().message() << "\n";
+      return 1;
+    }
+  }
+  sim::WorldSpec world{"empty", -10, 10, -10, 10, {}};
+  if (!options.world.empty()) {
+    auto w = sim::load_world(options.world);
+    if (!w) {
+      std::cerr << "error: " << w.error().message() << "\n";
+      return 1;
+    }
+    world = *w;
+  }
+  sim::Simulator simulator(world, options.time_step, options.seed);
+  Status placed = simulator.add_robot(body_of(m, options.pose));
+  if (!placed.ok()) {
+    std::cerr << "error: " << placed.message() << "\n";
+    return 1;
+  }
+  RobotNodeOptions node_options;
+  node_options.dds.domain_id = domain.domain;
+  auto node = RobotNode::create(m, catalog, simulator.devices(m.id), node_options, [&] { return simulator.time(); });
+  if (!node) {
+    std::cerr << "error: " << node.error().message() << "\n";
+    return 1;
+  }
+  std::mutex out;
+  auto say = [&](const std::string& line) {
+    std::lock_guard<std::mutex> lock(out);
+    std::cout << "[" << m.id << " t=" << simulator.time() << "] " << line << "\n" << std::flush;
+  };
+  (*node)->plane().on_presence([&](PresenceChange c, const RobotPresence& p) {
+    if (p.robot_id != m.id) say("robot " + p.robot_id + (c == PresenceChange::kJoined ? " joined" : " left"));
+  });
+  for (const auto& inst : options.activate) {
+    Status s = (*node)->activate(inst, simulator.time());
+    if (!s.ok()) {
+      std::cerr << "error: cannot activate " << inst << ": " << s.message() << "\n";
+      return 1;
+    }
+    say("activated " + inst);
+  }
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+
+  // The query, if any, runs beside the control loop: answers come while the robot keeps going.
+  std::shared_ptr<Connection> connection;
+  std::atomic<std::size_t> received{0};
+  std::thread asker;
+  if (!options.query.empty()) {
+    auto q = parse_query(options.query);
+    if (!q) {
+      std::cerr << "error: " << q.error().message() << "\n";
+      return 1;
+    }
+    asker = std::thread([&, query = *q] {
+      auto answers = (*node)->queries().ask(query, domain.wait, 1);
+      if (!answers || answers->empty()) {
+        say(answers ? "no answer to " + query.to_string() : "query failed: " + answers.error().message());
+        return;
+      }
+      const auto& a = answers->front();
+      ReaderEvents events;
+      events.on_sample = [&](const Sample& s) {
+        ++received;
+        std::string extra;
+        if (const auto* r = s.get<RangeData>()) extra = " ranges=" + std::to_string(r->ranges.size());
+        say("sample " + s.type() + " stamp=" + std::to_string(s.stamp()) + extra);
+      };
+      events.on_deadline_missed = [&] { say("deadline missed on " + a.topic); };
+      auto c = (*node)->queries().connect(query, a, events);
+      if (!c) {
+        say("connect failed: " + c.error().message());
+        return;
+      }
+      say("connected to " + a.producer + "/" + a.instance + " on " + a.topic + " (" + (*c)->qos().describe() + ")");
+      std::lock_guard<std::mutex> lock(out);
+      connection = *c;
+    });
+  }
+
+  // Real time: one tick per time step of wall clock.
+  const auto period = std::chrono::duration<double>(options.time_step);
+  auto next = std::chrono::steady_clock::now();
+  bool was_open = false;
+  while (!g_stop && (options.duration <= 0 || simulator.time() < options.duration - 1e-9)) {
+    simulator.step();
+    (*node)->step(simulator.time());
+    {
+      std::lock_guard<std::mutex> lock(out);
+      if (connection && connection->open()) was_open = true;
+    }
+    if (was_open) {
+      std::shared_ptr<Connection> c;
+      {
+        std::lock_guard<std::mutex> lock(out);
+        c = connection;
+      }
+      if (c && !c->open()) {
+        say("connection closed after its duration, " + std::to_string(received.load()) + " samples");
+        was_open = false;
+      }
+    }
+    next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+    std::this_thread::sleep_until(next);
+  }
+  if (asker.joinable()) asker.join();
+  for (const auto& inst : options.activate) {
+    for (const auto& port : (*node)->robot().manifest_of(inst)->outputs) {
+      say("published " + std::to_string((*node)->published(inst, port.name)) + " samples on " + inst + "/" + port.name);
+    }
+  }
+  say("stopped");
+  return 0;
+}
+
+}  // namespace comutar::cli

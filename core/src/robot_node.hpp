@@ -1,0 +1,64 @@
+// One robot on the DDS domain (the distributed mode, one process per robot): its composed
+// Robot, a sensor database per action output published on rt/<robot>/<instance>/<port>, the
+// query protocol, and its presence announcement.
+#pragma once
+
+#include <map>
+#include <memory>
+#include <string>
+
+#include "catalog.hpp"
+#include "data_plane.hpp"
+#include "manifest.hpp"
+#include "query_service.hpp"
+#include "robot.hpp"
+
+namespace comutar {
+
+struct RobotNodeOptions {
+  DataPlaneOptions dds;
+  std::size_t database_depth = 100;  // samples each sensor database keeps
+  double database_window = 10.0;     // seconds each sensor database keeps
+};
+
+class RobotNode final : public ResourceDirectory {
+ public:
+  // `clock` is the node's time (the simulator's in simulation); it stamps queries and databases.
+  static Result<std::unique_ptr<RobotNode>> create(const RobotManifest& manifest, const Catalog& catalog,
+                                                   Devices devices, const RobotNodeOptions& options,
+                                                   QueryService::Clock clock);
+  ~RobotNode() override;
+
+  Robot& robot() { return *robot_; }
+  DataPlane& plane() { return *plane_; }
+  QueryService& queries() { return *queries_; }
+
+  // Activates an action instance (and the producers it needs) at time t.
+  Status activate(const std::string& instance, Time t);
+  // One control tick: steps the robot, then stores and publishes every new output sample.
+  void step(Time t);
+  // How many samples this node has published on `instance/port`.
+  std::size_t published(const std::string& instance, const std::string& port) const;
+
+  // Cross-robot demands travel to their owner with the auction (not yet): only our own ledger.
+  ResourceLedger* ledger_of_robot(std::string_view id) override;
+  ResourceLedger* environment_ledger() override { return nullptr; }
+
+ private:
+  RobotNode() = default;
+  struct Output {
+    std::string instance, port;
+    double last_stamp = -1.0;
+    std::size_t count = 0;
+  };
+  std::unique_ptr<DataPlane> plane_;
+  std::unique_ptr<QueryService> queries_;
+  std::unique_ptr<Robot> robot_;
+  std::vector<Output> outputs_;
+  const InformationTypeRegistry* types_ = nullptr;
+};
+
+// What a sample is about and where it was produced, for the sensor database's metadata checks.
+Record record_of(const Sample& sample, const std::string& robot_id);
+
+}  // namespace comutar
