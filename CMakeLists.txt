@@ -61,4 +61,8 @@ if(COMUTAR_BUILD_TESTS)
   add_subdirectory(test)
 endif()
 
+if(COMUTAR_BUILD_BENCH)
+  add_subdirectory(bench)
+endif()
+
 include(ComutarPackage)

@@ -280,6 +280,24 @@ TEST_F(DataPlaneTest, RobotsJoiningAndLeavingAreEvents) {
   EXPECT_EQ(events[1], std::make_pair(PresenceChange::kLeft, std::string("r1")));
 }
 
+// A peer that publishes another type under our topic's name: DDS never matches the two, the
+// consumer receives nothing it cannot decode, and nothing breaks.
+TEST_F(DataPlaneTest, PeerPublishingAnotherTypeOnOurTopicIsNeverDelivered) {
+  auto w = producer->create_writer("rt/r1/laser/scan", "robot-pose", derive_writer_qos(10, 5, 10));
+  ASSERT_TRUE(w.ok());
+  Inbox inbox;
+  ConnectionQos qos = derive_reader_qos(q("RANGE_DATA,ANY,[0:-1s],ANY,10Hz,ANY,20s"), *types.find("range-data"), 10);
+  auto r = consumer->create_reader("rt/r1/laser/scan", "range-data", qos, inbox.events());
+  ASSERT_TRUE(r.ok()) << r.error().message();
+  for (int i = 0; i < 20; ++i) {
+    ASSERT_TRUE((*w)->write(pose_sample("r1", i, 0, 0.1 * i)).ok());
+    std::this_thread::sleep_for(10ms);
+  }
+  EXPECT_EQ((*w)->matched_readers(), 0u);
+  EXPECT_EQ((*r)->matched_writers(), 0u);
+  EXPECT_EQ(inbox.size(), 0u);
+}
+
 TEST_F(DataPlaneTest, BadInputsAreClearErrors) {
   ConnectionQos qos;
   auto unknown = consumer->create_reader("rt/x", "temperature", qos, {});

@@ -122,7 +122,10 @@ TEST_F(QueryServiceTest, BadQueriesAreClearErrors) {
   auto again = consumer->ask(q("ROBOT_POSE,ANY,ANY,ANY,ANY,ANY,ONCE"), 5.0, 1);
   ASSERT_TRUE(again.ok());
   EXPECT_EQ(again->size(), 1u);
-  // An answer of another type than the query's is refused.
+  // An answer naming a type nobody knows, or another type than the query's, is refused.
+  QueryAnswerMessage hologram = fine->front();
+  hologram.type_name = "hologram";
+  EXPECT_FALSE(consumer->connect(q("ROBOT_POSE,ANY,ANY,ANY,ANY,ANY,ONCE"), hologram, {}).ok());
   QueryAnswerMessage wrong = fine->front();
   wrong.type_name = "range-data";
   EXPECT_FALSE(consumer->connect(q("ROBOT_POSE,ANY,ANY,ANY,ANY,ANY,ONCE"), wrong, {}).ok());

@@ -61,7 +61,8 @@ class DdsDataPlane;
 class DdsWriter final : public SampleWriter, public fdds::DataWriterListener {
  public:
   DdsWriter(DdsDataPlane& plane, std::string topic, const dds::TypeBinding& binding, fdds::TypeSupport support)
-      : plane_(plane), topic_(std::move(topic)), binding_(binding), support_(std::move(support)) {}
+      : plane_(plane), topic_(std::move(topic)), binding_(binding), support_(std::move(support)),
+        data_(support_->createData()) {}
   ~DdsWriter() override;
   Status write(const Sample& sample) override;
   std::size_t matched_readers() const override { return matched_.load(); }
@@ -79,6 +80,7 @@ class DdsWriter final : public SampleWriter, public fdds::DataWriterListener {
   fdds::TypeSupport support_;
   std::atomic<std::size_t> matched_{0};
   std::mutex mutex_;
+  void* data_;  // one reused sample buffer: no allocation per write
 };
 
 class DdsReader final : public SampleReader, public fdds::DataReaderListener {
@@ -86,13 +88,14 @@ class DdsReader final : public SampleReader, public fdds::DataReaderListener {
   DdsReader(DdsDataPlane& plane, std::string topic, const dds::TypeBinding& binding, fdds::TypeSupport support,
             ReaderEvents events, std::optional<double> downsample)
       : plane_(plane), topic_(std::move(topic)), binding_(binding), support_(std::move(support)),
-        events_(std::move(events)), downsample_(downsample) {}
+        events_(std::move(events)), downsample_(downsample), data_(support_->createData()) {}
   ~DdsReader() override;
   std::size_t matched_writers() const override { return matched_.load(); }
   const std::string& topic() const override { return topic_; }
 
   void on_data_available(fdds::DataReader* r) override {
-    void* data = support_->createData();
+    // Listener calls for one reader never overlap, so one reused buffer suffices.
+    void* data = data_;
     fdds::SampleInfo info;
     while (r->take_next_sample(data, &info) == ReturnCode::RETCODE_OK) {
       if (!info.valid_data) continue;
@@ -109,7 +112,6 @@ class DdsReader final : public SampleReader, public fdds::DataReaderListener {
       last_ = s->stamp();
       if (events_.on_sample) events_.on_sample(*s);
     }
-    support_->deleteData(data);
   }
   void on_requested_deadline_missed(fdds::DataReader*, const fdds::RequestedDeadlineMissedStatus&) override {
     if (events_.on_deadline_missed) events_.on_deadline_missed();
@@ -140,6 +142,7 @@ class DdsReader final : public SampleReader, public fdds::DataReaderListener {
   std::optional<double> downsample_;
   std::optional<double> last_;
   std::atomic<std::size_t> matched_{0};
+  void* data_;
 };
 
 // A framework message topic with one writer and one reader in this participant.
@@ -282,14 +285,13 @@ DdsWriter::~DdsWriter() {
     plane_.publisher()->delete_datawriter(writer);
     plane_.release_topic(t);
   }
+  support_->deleteData(data_);
 }
 
 Status DdsWriter::write(const Sample& sample) {
   std::lock_guard<std::mutex> lock(mutex_);
-  void* data = support_->createData();
-  Status s = binding_.to_dds(sample, data);
-  if (s.ok() && !writer->write(data)) s = Error(ErrorCode::kInternal, topic_ + ": DataWriter::write failed");
-  support_->deleteData(data);
+  Status s = binding_.to_dds(sample, data_);
+  if (s.ok() && !writer->write(data_)) s = Error(ErrorCode::kInternal, topic_ + ": DataWriter::write failed");
   return s;
 }
 
@@ -300,6 +302,7 @@ DdsReader::~DdsReader() {
   }
   if (filtered != nullptr) plane_.participant()->delete_contentfilteredtopic(filtered);
   plane_.release_topic(topic_handle);
+  support_->deleteData(data_);
 }
 
 Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& options, const InformationTypeRegistry& types) {

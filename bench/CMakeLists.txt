@@ -1,0 +1,11 @@
+# Benchmarks: figures printed by harnesses, never asserted in tests. The baseline in
+# data_plane_latency uses Fast DDS directly, on purpose: it is what the data plane is measured against.
+add_executable(data_plane_latency data_plane_latency.cpp)
+target_link_libraries(data_plane_latency PRIVATE comutar_host comutar_msgs fastrtps fastcdr)
+comutar_set_warnings(data_plane_latency)
+
+if(COMUTAR_BUILD_TESTS)
+  # A short run so that the harness itself keeps working; label `slow` keeps it out of the default run.
+  add_test(NAME bench_data_plane_smoke COMMAND data_plane_latency --samples 200 --rounds 1 --domain 231)
+  set_tests_properties(bench_data_plane_smoke PROPERTIES LABELS "slow;bench" TIMEOUT 120)
+endif()
