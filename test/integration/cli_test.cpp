@@ -69,6 +69,26 @@ TEST(Cli, DemoPrintsAdmissionsAndRefusalsWithReasons) {
   EXPECT_NE(r.out.find("bandwidth@r1"), std::string::npos) << "a cross-robot demand\n" << r.out;
 }
 
+TEST(Cli, QueryExplainShowsDemandsAndQos) {
+  CliRun r = run_cli("query explain \"OBSTACLES,ANY,[0:-1s],[0:2,0:2],15Hz,1cm,20s\" --producer-rate 30");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("reactive, time-extended"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("reliability=best_effort durability=volatile history=keep_last(15)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("downsample="), std::string::npos) << r.out;
+  CliRun bad = run_cli("query explain \"OBSTACLES,ANY,[0:-1s],ANY,fast,1cm,20s\"");
+  EXPECT_EQ(bad.code, 1);
+  EXPECT_NE(bad.out.find("column 27: expected a rate"), std::string::npos) << bad.out;
+  CliRun unknown = run_cli("query explain \"SMELL,ANY,ANY,ANY,1Hz,ANY,ONCE\"");
+  EXPECT_EQ(unknown.code, 1);
+  EXPECT_NE(unknown.out.find("unknown information type 'smell'"), std::string::npos) << unknown.out;
+}
+
+TEST(Cli, EchoWithoutProducerSaysSo) {
+  CliRun r = run_cli("echo \"RANGE_DATA,ANY,[0:-1s],ANY,5Hz,ANY,1s\" -d 229 -w 0.5");
+  EXPECT_EQ(r.code, 1);
+  EXPECT_NE(r.out.find("no producer on domain 229 answered within 0.5 s"), std::string::npos) << r.out;
+}
+
 TEST(Cli, BadCommandLineIsAUsageError) {
   CliRun r = run_cli("frobnicate");
   EXPECT_NE(r.code, 0);
