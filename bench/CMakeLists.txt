@@ -6,6 +6,6 @@ comutar_set_warnings(data_plane_latency)
 
 if(COMUTAR_BUILD_TESTS)
   # A short run so that the harness itself keeps working; label `slow` keeps it out of the default run.
-  add_test(NAME bench_data_plane_smoke COMMAND data_plane_latency --samples 200 --rounds 1 --domain 231)
+  add_test(NAME bench_data_plane_smoke COMMAND data_plane_latency --samples 200 --rounds 1 --domain 226)
   set_tests_properties(bench_data_plane_smoke PROPERTIES LABELS "slow;bench" TIMEOUT 120)
 endif()

@@ -84,6 +84,27 @@ double paced(std::size_t n, double rate, Fn&& publish) {
   return send.empty() ? 0.0 : send[send.size() / 2];
 }
 
+// Paced samples for latency, then back to back for 0.5 s for throughput.
+template <class Fn>
+Stats measure(Recorder& rec, std::size_t n, double rate, Fn&& publish) {
+  const double send_us = paced(n, rate, publish);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  std::vector<double> lat;
+  {
+    std::lock_guard<std::mutex> lock(rec.m);
+    lat = rec.latencies;
+  }
+  const std::size_t got = rec.count;
+  const auto t0 = Clock::now();
+  std::size_t i = 0;
+  while (Clock::now() - t0 < std::chrono::milliseconds(500)) publish(i++);
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  const double tput = static_cast<double>(rec.count - got) / 0.5;
+  Stats out = summarize(lat, got, tput);
+  out.send_us = send_us;
+  return out;
+}
+
 // ---- comutar: a query connection to a published sensor database ----
 Stats run_comutar(int domain, std::size_t n, double rate) {
   const InformationTypeRegistry types = InformationTypeRegistry::with_builtins();
@@ -110,24 +131,8 @@ Stats run_comutar(int domain, std::size_t n, double rate) {
     p.stamp = now_s();
     (void)producer.feed("localize", "pose", record_of(Sample::of(p, p.stamp), "prod"));
   };
-  const double send_us = paced(n, rate, publish);
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  std::vector<double> lat;
-  {
-    std::lock_guard<std::mutex> lock(rec.m);
-    lat = rec.latencies;
-  }
-  const std::size_t got = rec.count;
-  // Throughput: back to back for 0.5 s (the connection has no downsampling: same rate as asked).
-  const std::size_t before = rec.count;
-  const auto t0 = Clock::now();
-  std::size_t i = 0;
-  while (Clock::now() - t0 < std::chrono::milliseconds(500)) publish(i++);
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  const double tput = static_cast<double>(rec.count - before) / 0.5;
+  Stats out = measure(rec, n, rate, publish);
   c->close();
-  Stats out = summarize(lat, got, tput);
-  out.send_us = send_us;
   return out;
 }
 
@@ -147,6 +152,10 @@ Stats run_raw(int domain, std::size_t n, double rate) {
   auto* f = fdds::DomainParticipantFactory::get_instance();
   fdds::DomainParticipant* pp = f->create_participant(domain, f->get_default_participant_qos());
   fdds::DomainParticipant* cp = f->create_participant(domain, f->get_default_participant_qos());
+  if (pp == nullptr || cp == nullptr) {
+    std::fprintf(stderr, "cannot create participants on domain %d\n", domain);
+    std::exit(1);
+  }
   fdds::TypeSupport t1(new comutar::msg::RobotPosePubSubType());
   fdds::TypeSupport t2(new comutar::msg::RobotPosePubSubType());
   for (auto* t : {&t1, &t2}) {
@@ -196,27 +205,12 @@ Stats run_raw(int domain, std::size_t n, double rate) {
     m.stamp().nanosec(static_cast<uint32_t>((t - static_cast<int32_t>(t)) * 1e9));
     w->write(&m);
   };
-  const double send_us = paced(n, rate, publish);
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  std::vector<double> lat;
-  {
-    std::lock_guard<std::mutex> lock(rec.m);
-    lat = rec.latencies;
-  }
-  const std::size_t got = rec.count;
-  const std::size_t before = rec.count;
-  const auto t0 = Clock::now();
-  std::size_t i = 0;
-  while (Clock::now() - t0 < std::chrono::milliseconds(500)) publish(i++);
-  std::this_thread::sleep_for(std::chrono::milliseconds(200));
-  const double tput = static_cast<double>(rec.count - before) / 0.5;
+  Stats out = measure(rec, n, rate, publish);
   r->set_listener(nullptr);
   pp->delete_contained_entities();
   cp->delete_contained_entities();
   f->delete_participant(pp);
   f->delete_participant(cp);
-  Stats out = summarize(lat, got, tput);
-  out.send_us = send_us;
   return out;
 }
 
@@ -244,6 +238,10 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--rounds")) rounds = std::stoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--rate")) rate = std::stod(argv[i + 1]);
     if (!std::strcmp(argv[i], "--domain")) domain = std::stoi(argv[i + 1]);
+  }
+  if (domain < 0 || domain > 231 || samples == 0 || rounds < 1 || !(rate > 0)) {
+    std::fprintf(stderr, "usage: data_plane_latency [--samples N>0] [--rounds R>0] [--rate HZ>0] [--domain 0..231]\n");
+    return 2;
   }
   std::printf("robot-pose samples at %.0f Hz, %zu per round, %d rounds, two participants in one process\n", rate,
               samples, rounds);

@@ -1,4 +1,5 @@
 #include "manifest.hpp"
+#include "format.hpp"
 
 #include <cmath>
 #include <fstream>
@@ -24,12 +25,6 @@ const char* json_type(const json& j) {
     case json::value_t::number_float: return "a number";
     default: return "a value";
   }
-}
-
-std::string num_text(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
 }
 
 // Reads JSON into structs, recording every problem instead of stopping at the first.
@@ -111,11 +106,11 @@ class Reader {
       return std::nullopt;
     }
     if (positive && d <= 0) {
-      error(path, num_text(d) + " must be positive");
+      error(path, format_number(d) + " must be positive");
       return std::nullopt;
     }
     if (non_negative && d < 0) {
-      error(path, num_text(d) + " must not be negative");
+      error(path, format_number(d) + " must not be negative");
       return std::nullopt;
     }
     return d;

@@ -1,4 +1,5 @@
 #include "comutar/query.hpp"
+#include "format.hpp"
 
 #include <algorithm>
 #include <cctype>
@@ -15,12 +16,6 @@ std::string lower(std::string_view s) {
 }
 
 bool is_any(std::string_view s) { return lower(s) == "any" || s == "*"; }
-
-std::string num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
 
 // One comma-separated field of the query, with its column for error messages.
 struct Field {
@@ -239,14 +234,14 @@ class QueryParser {
 std::string length(double metres) {
   if (metres == 0.0) return "0";
   const double cm = metres * 100.0;
-  if (metres != 0.0 && std::abs(metres) < 1.0 && std::abs(cm - std::round(cm)) < 1e-9) return num(std::round(cm)) + "cm";
-  return num(metres) + "m";
+  if (metres != 0.0 && std::abs(metres) < 1.0 && std::abs(cm - std::round(cm)) < 1e-9) return format_number(std::round(cm)) + "cm";
+  return format_number(metres) + "m";
 }
 
 std::string seconds(double s) {
-  if (s != 0.0 && std::abs(s) >= 60.0 && std::fmod(std::abs(s), 60.0) == 0.0) return num(s / 60.0) + "min";
+  if (s != 0.0 && std::abs(s) >= 60.0 && std::fmod(std::abs(s), 60.0) == 0.0) return format_number(s / 60.0) + "min";
   if (s == 0.0) return "0";
-  return num(s) + "s";
+  return format_number(s) + "s";
 }
 
 }  // namespace
@@ -285,7 +280,7 @@ std::string Query::to_string() const {
                       length(position->y1) + "]"
                 : "ANY";
   s += ",";
-  s += rate_hz ? num(*rate_hz) + "Hz" : "ANY";
+  s += rate_hz ? format_number(*rate_hz) + "Hz" : "ANY";
   s += ",";
   s += error ? length(*error) : "ANY";
   s += ",";
@@ -300,14 +295,14 @@ Status Query::validate(const InformationTypeRegistry& types) const {
     return Error(ErrorCode::kNotFound, "query for unknown information type '" + type + "' (known: " + known + ")");
   }
   if (rate_hz && !(std::isfinite(*rate_hz) && *rate_hz > 0.0)) {
-    return Error(ErrorCode::kInvalidArgument, "rate " + num(*rate_hz) + " Hz must be positive");
+    return Error(ErrorCode::kInvalidArgument, "rate " + format_number(*rate_hz) + " Hz must be positive");
   }
   if (time) {
     if (!std::isfinite(time->newest) || !std::isfinite(time->oldest)) {
       return Error(ErrorCode::kInvalidArgument, "time window bounds must be finite");
     }
     if (time->newest > 0.0) {
-      return Error(ErrorCode::kInvalidArgument, "time window [" + num(time->newest) + "s:" + num(time->oldest) +
+      return Error(ErrorCode::kInvalidArgument, "time window [" + format_number(time->newest) + "s:" + format_number(time->oldest) +
                                                     "s] ends in the future; offsets are 0 (now) or negative (past)");
     }
   }
@@ -317,15 +312,15 @@ Status Query::validate(const InformationTypeRegistry& types) const {
       return Error(ErrorCode::kInvalidArgument, "region bounds must be finite");
     }
     if (b.x1 < b.x0 || b.y1 < b.y0) {
-      return Error(ErrorCode::kInvalidArgument, "region [" + num(b.x0) + ":" + num(b.x1) + "," + num(b.y0) + ":" +
-                                                    num(b.y1) + "] ends before it starts");
+      return Error(ErrorCode::kInvalidArgument, "region [" + format_number(b.x0) + ":" + format_number(b.x1) + "," + format_number(b.y0) + ":" +
+                                                    format_number(b.y1) + "] ends before it starts");
     }
   }
   if (error && !(std::isfinite(*error) && *error >= 0.0)) {
-    return Error(ErrorCode::kInvalidArgument, "error " + num(*error) + " m must not be negative");
+    return Error(ErrorCode::kInvalidArgument, "error " + format_number(*error) + " m must not be negative");
   }
   if (!(std::isfinite(duration) && duration >= 0.0)) {
-    return Error(ErrorCode::kInvalidArgument, "duration " + num(duration) + " s must not be negative");
+    return Error(ErrorCode::kInvalidArgument, "duration " + format_number(duration) + " s must not be negative");
   }
   return {};
 }

@@ -1,4 +1,5 @@
 #include "comutar/resource.hpp"
+#include "format.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -8,12 +9,6 @@
 
 namespace comutar {
 namespace {
-
-std::string fmt(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
 
 bool finite_box(const Aabb& b) {
   return std::isfinite(b.x0) && std::isfinite(b.x1) && std::isfinite(b.y0) && std::isfinite(b.y1);
@@ -89,8 +84,8 @@ bool Region::empty() const {
 
 std::string Region::describe() const {
   if (empty()) return "∅";
-  std::string s = bounds_ ? "[" + fmt(bounds_->x0) + ":" + fmt(bounds_->x1) + ", " + fmt(bounds_->y0) + ":" +
-                                fmt(bounds_->y1) + "]"
+  std::string s = bounds_ ? "[" + format_number(bounds_->x0) + ":" + format_number(bounds_->x1) + ", " + format_number(bounds_->y0) + ":" +
+                                format_number(bounds_->y1) + "]"
                           : std::string("plane");
   if (!keep_out_.empty()) s += " minus " + std::to_string(keep_out_.size()) + " disc(s)";
   return s;
@@ -115,7 +110,7 @@ bool ScalarResourceKind::fits(const ResourceValue& total, const ResourceValue& c
 Result<ResourceValue> ScalarResourceKind::capacity_from(std::optional<double> number) const {
   if (!number) return Error(ErrorCode::kInvalidArgument, "a " + name_ + " resource needs a capacity");
   if (!std::isfinite(*number)) return Error(ErrorCode::kInvalidArgument, "capacity is not a finite number");
-  if (*number < 0) return Error(ErrorCode::kInvalidArgument, "capacity " + fmt(*number) + " is negative");
+  if (*number < 0) return Error(ErrorCode::kInvalidArgument, "capacity " + format_number(*number) + " is negative");
   return ResourceValue(*number);
 }
 
@@ -123,14 +118,14 @@ Status ScalarResourceKind::check_value(const ResourceValue& value) const {
   const double* v = std::get_if<double>(&value);
   if (v == nullptr) return Error(ErrorCode::kInvalidArgument, name_ + " demand is not a number");
   if (!std::isfinite(*v)) return Error(ErrorCode::kInvalidArgument, name_ + " demand is not finite");
-  if (*v < 0) return Error(ErrorCode::kInvalidArgument, name_ + " demand " + fmt(*v) + " is negative");
+  if (*v < 0) return Error(ErrorCode::kInvalidArgument, name_ + " demand " + format_number(*v) + " is negative");
   return {};
 }
 
 std::string ScalarResourceKind::describe(const ResourceValue& value) const {
   const double* v = std::get_if<double>(&value);
   if (v == nullptr) return "<not a number>";
-  return unit_.empty() ? fmt(*v) : fmt(*v) + " " + unit_;
+  return unit_.empty() ? format_number(*v) : format_number(*v) + " " + unit_;
 }
 
 // ---- Position kind -----------------------------------------------------------------------------

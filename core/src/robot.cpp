@@ -7,6 +7,22 @@
 
 namespace comutar {
 
+namespace {
+
+// Runs a plugin hook; an exception it throws becomes a kPluginError naming the hook.
+template <class Fn>
+Status guarded(const char* hook, Fn&& fn) {
+  try {
+    return fn();
+  } catch (const std::exception& e) {
+    return Error(ErrorCode::kPluginError, std::string(hook) + " threw: " + e.what());
+  } catch (...) {
+    return Error(ErrorCode::kPluginError, std::string(hook) + " threw a non-standard exception");
+  }
+}
+
+}  // namespace
+
 const char* to_string(ActionState state) noexcept {
   switch (state) {
     case ActionState::kIdle: return "idle";
@@ -144,14 +160,8 @@ Result<std::unique_ptr<Robot>> Robot::compose(const RobotManifest& manifest, con
     }
     inst->action = std::move(*created);
     inst->ctx = std::make_unique<Context>(*robot, *inst);
-    Status configured;
-    try {
-      configured = inst->action->configure(*inst->ctx);
-    } catch (const std::exception& e) {
-      configured = Error(ErrorCode::kPluginError, std::string("configure threw: ") + e.what());
-    } catch (...) {
-      configured = Error(ErrorCode::kPluginError, "configure threw a non-standard exception");
-    }
+    Instance& created_inst = *inst;
+    Status configured = guarded("configure", [&] { return created_inst.action->configure(*created_inst.ctx); });
     if (!configured.ok()) {
       issues.push_back({manifest.source.string(), path, spec.name + ": " + configured.message()});
       continue;
@@ -283,13 +293,11 @@ Result<std::map<ResourceLedger*, std::vector<Demand>>> Robot::demands_of(const P
   std::map<ResourceLedger*, std::vector<Demand>> out;
   for (Instance* inst : plan.order) {
     std::vector<ConstraintFunction> phis;
-    try {
+    Status got = guarded("constraints()", [&] {
       phis = inst->action->constraints(*inst->ctx);
-    } catch (const std::exception& e) {
-      return Error(ErrorCode::kPluginError, inst->holder + ": constraints() threw: " + e.what());
-    } catch (...) {
-      return Error(ErrorCode::kPluginError, inst->holder + ": constraints() threw");
-    }
+      return Status();
+    });
+    if (!got.ok()) return Error(got.error().code(), inst->holder + ": " + got.message());
     for (ConstraintFunction& phi : phis) {
       const ResourceRef& ref = phi.target();
       const bool declared = std::any_of(inst->manifest.constraints.begin(), inst->manifest.constraints.end(),
@@ -422,22 +430,16 @@ Status Robot::activate(std::string_view instance, Time t) {
   std::vector<Instance*> started;
   for (Instance* inst : chain) {
     if (inst->state == ActionState::kActive) continue;
-    Status s;
-    try {
-      s = inst->action->activate(*inst->ctx);
-    } catch (const std::exception& e) {
-      s = Error(ErrorCode::kPluginError, std::string("activate threw: ") + e.what());
-    } catch (...) {
-      s = Error(ErrorCode::kPluginError, "activate threw a non-standard exception");
-    }
+    Status s = guarded("activate", [&] { return inst->action->activate(*inst->ctx); });
     if (!s.ok()) {
       inst->last_error = s.message();
       for (auto it = started.rbegin(); it != started.rend(); ++it) {
-        try {
-          (*it)->action->deactivate(*(*it)->ctx);
-        } catch (...) {
-        }
-        (*it)->state = ActionState::kAdmitted;
+        Instance* started_inst = *it;
+        (void)guarded("deactivate", [&] {
+          started_inst->action->deactivate(*started_inst->ctx);
+          return Status();
+        });
+        started_inst->state = ActionState::kAdmitted;
       }
       if (!was_admitted) (void)release(instance, t);
       return Error(s.error().code(), inst->holder + ": " + s.message());
@@ -450,13 +452,11 @@ Status Robot::activate(std::string_view instance, Time t) {
 
 void Robot::free_instance(Instance& inst, Time t) {
   if (inst.state == ActionState::kActive) {
-    try {
+    Status s = guarded("deactivate", [&] {
       inst.action->deactivate(*inst.ctx);
-    } catch (const std::exception& e) {
-      spdlog::warn("[{}] deactivate threw: {}", inst.holder, e.what());
-    } catch (...) {
-      spdlog::warn("[{}] deactivate threw", inst.holder);
-    }
+      return Status();
+    });
+    if (!s.ok()) spdlog::warn("[{}] {}", inst.holder, s.message());
   }
   for (ResourceLedger* l : inst.reserved_on) l->release(inst.holder);
   inst.reserved_on.clear();
@@ -486,14 +486,7 @@ void Robot::step(Time t) {
   now_ = t;
   for (Instance* inst : activation_order()) {
     if (inst->state != ActionState::kActive) continue;
-    Status s;
-    try {
-      s = inst->action->step(*inst->ctx);
-    } catch (const std::exception& e) {
-      s = Error(ErrorCode::kPluginError, std::string("step threw: ") + e.what());
-    } catch (...) {
-      s = Error(ErrorCode::kPluginError, "step threw a non-standard exception");
-    }
+    Status s = guarded("step", [&] { return inst->action->step(*inst->ctx); });
     if (s.ok()) continue;
     spdlog::error("[{}] stopped at t={}: {}", inst->holder, t, s.message());
     inst->last_error = s.message();

@@ -1,16 +1,11 @@
 #include "sensor_database.hpp"
+#include "format.hpp"
 
 #include <algorithm>
 #include <sstream>
 
 namespace comutar {
 namespace {
-
-std::string num(double v) {
-  std::ostringstream os;
-  os << v;
-  return os.str();
-}
 
 bool overlaps(const Aabb& a, const Aabb& b) {
   return a.x0 <= b.x1 && b.x0 <= a.x1 && a.y0 <= b.y1 && b.y0 <= a.y1;
@@ -101,16 +96,16 @@ Status SensorDatabase::can_serve(const Query& q, Time now) const {
   }
   if (q.rate_hz && metadata_.rate_hz + 1e-9 < *q.rate_hz) {
     return Error(ErrorCode::kFailedPrecondition,
-                 "produces at " + num(metadata_.rate_hz) + " Hz, the query asks for " + num(*q.rate_hz) + " Hz");
+                 "produces at " + format_number(metadata_.rate_hz) + " Hz, the query asks for " + format_number(*q.rate_hz) + " Hz");
   }
   if (q.error && metadata_.error > *q.error + 1e-12) {
     return Error(ErrorCode::kFailedPrecondition,
-                 "its error is " + num(metadata_.error) + " m, the query admits " + num(*q.error) + " m");
+                 "its error is " + format_number(metadata_.error) + " m, the query admits " + format_number(*q.error) + " m");
   }
   if (q.time) {
     if (-q.time->oldest > window_ + 1e-9) {
-      return Error(ErrorCode::kFailedPrecondition, "keeps " + num(window_) + " s of history, the query reaches back " +
-                                                       num(-q.time->oldest) + " s");
+      return Error(ErrorCode::kFailedPrecondition, "keeps " + format_number(window_) + " s of history, the query reaches back " +
+                                                       format_number(-q.time->oldest) + " s");
     }
     if (q.instantaneous()) {
       const bool any = std::any_of(history_.begin(), history_.end(), [&](const Record& r) { return matches(q, r, now); });

@@ -4,9 +4,12 @@
 
 #include <gtest/gtest.h>
 
+#include <chrono>
+#include <functional>
 #include <map>
 #include <memory>
 #include <string>
+#include <thread>
 
 #include "catalog.hpp"
 #include "manifest.hpp"
@@ -22,6 +25,17 @@ inline std::string test_plugin_file(const std::string& name) {
   return std::string(COMUTAR_TEST_PLUGIN_DIR) + "/lib" + name + ".so";
 }
 inline std::string source_path(const std::string& rel) { return std::string(COMUTAR_SOURCE_DIR) + "/" + rel; }
+
+// Polls `done` until it holds or `timeout` passes: tests wait for events, never a fixed time.
+inline bool wait_until(const std::function<bool()>& done,
+                       std::chrono::milliseconds timeout = std::chrono::milliseconds(5000)) {
+  const auto end = std::chrono::steady_clock::now() + timeout;
+  while (std::chrono::steady_clock::now() < end) {
+    if (done()) return true;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return done();
+}
 
 // Robots and the environment of one test, resolved in process.
 class Directory final : public ResourceDirectory {
