@@ -8,6 +8,7 @@ add_library(comutar_core SHARED
   src/dds/type_bindings.cpp
   src/describe.cpp
   src/embedded_runtime.cpp
+  src/feasibility/position_feasibility.cpp
   src/information_type.cpp
   src/manifest.cpp
   src/plugin_loader.cpp
@@ -25,7 +26,7 @@ target_include_directories(comutar_core PUBLIC
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_include_directories(comutar_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # Fast DDS and the generated types stay private: plugins and apps never see them.
-target_link_libraries(comutar_core PRIVATE comutar_msgs fastrtps fastcdr nlohmann_json::nlohmann_json spdlog::spdlog
+target_link_libraries(comutar_core PRIVATE comutar_msgs fastrtps fastcdr fcl nlohmann_json::nlohmann_json spdlog::spdlog
   ${CMAKE_DL_LIBS})
 set_target_properties(comutar_core PROPERTIES
   OUTPUT_NAME comutar_core

@@ -9,6 +9,7 @@ comutar_add_test(unit_tests LABELS unit SOURCES
   unit/query_test.cpp
   unit/sensor_database_test.cpp
   unit/connection_qos_test.cpp
+  unit/position_feasibility_test.cpp
   LIBRARIES comutar_msgs)
 
 comutar_add_test(sim_tests LABELS unit SOURCES unit/sim_test.cpp LIBRARIES comutar_sim)

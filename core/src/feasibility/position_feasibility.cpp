@@ -1,0 +1,107 @@
+#include "feasibility/position_feasibility.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fcl/fcl.h>
+
+namespace comutar {
+
+struct PositionFeasibility::Impl {
+  double radius;
+  std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacles;
+  fcl::DynamicAABBTreeCollisionManagerd manager;
+  mutable fcl::CollisionObjectd footprint;
+
+  explicit Impl(double r)
+      : radius(r), footprint(std::make_shared<fcl::Cylinderd>(r, 1.0), fcl::Transform3d::Identity()) {}
+
+  static fcl::Transform3d planar(double x, double y, double theta) {
+    fcl::Transform3d tf = fcl::Transform3d::Identity();
+    tf.translation() = fcl::Vector3d(x, y, 0.0);
+    tf.linear() = fcl::AngleAxisd(theta, fcl::Vector3d::UnitZ()).toRotationMatrix();
+    return tf;
+  }
+
+  bool hits(double x, double y) const {
+    // The footprint is a disc: only its translation changes.
+    footprint.setTranslation(fcl::Vector3d(x, y, 0.0));
+    footprint.computeAABB();
+    fcl::DefaultCollisionData<double> data;
+    manager.collide(&footprint, &data, fcl::DefaultCollisionFunction<double>);
+    return data.result.isCollision();
+  }
+};
+
+PositionFeasibility::PositionFeasibility(double footprint_radius) : impl_(std::make_unique<Impl>(footprint_radius)) {}
+PositionFeasibility::~PositionFeasibility() = default;
+
+void PositionFeasibility::set_obstacles(const std::vector<ObstacleShape>& obstacles) {
+  impl_->manager.clear();
+  impl_->obstacles.clear();
+  for (const ObstacleShape& o : obstacles) {
+    std::shared_ptr<fcl::CollisionGeometryd> geom;
+    if (o.kind == ObstacleShape::Kind::kCircle) {
+      geom = std::make_shared<fcl::Cylinderd>(o.radius, 1.0);
+    } else {
+      geom = std::make_shared<fcl::Boxd>(o.length, o.width, 1.0);
+    }
+    auto obj = std::make_unique<fcl::CollisionObjectd>(geom, Impl::planar(o.x, o.y, o.theta));
+    obj->computeAABB();
+    impl_->manager.registerObject(obj.get());
+    impl_->obstacles.push_back(std::move(obj));
+  }
+  impl_->manager.setup();
+}
+
+std::size_t PositionFeasibility::obstacle_count() const { return impl_->obstacles.size(); }
+
+bool PositionFeasibility::collides(const Pose2D& pose) const { return impl_->hits(pose.x, pose.y); }
+
+FeasibilityResult PositionFeasibility::evaluate(const Pose2D& pose, double v, double w, const KinematicLimits& limits,
+                                                const DynamicWindowOptions& window, const Region& admissible,
+                                                const CandidateScore& score) const {
+  FeasibilityResult out;
+  // The dynamic window: velocities reachable within one control period, within the limits.
+  const double v_lo = std::max(limits.allow_reverse ? -limits.max_linear_velocity : 0.0,
+                               v - limits.max_linear_acceleration * window.control_period);
+  const double v_hi = std::min(limits.max_linear_velocity, v + limits.max_linear_acceleration * window.control_period);
+  const double w_lo = std::max(-limits.max_angular_velocity, w - limits.max_angular_acceleration * window.control_period);
+  const double w_hi = std::min(limits.max_angular_velocity, w + limits.max_angular_acceleration * window.control_period);
+  const int nv = std::max(1, window.linear_samples);
+  const int nw = std::max(1, window.angular_samples);
+  MotionCandidate c;
+  c.path.reserve(static_cast<std::size_t>(window.horizon_steps));
+  for (int i = 0; i < nv; ++i) {
+    c.v = nv == 1 ? v_lo : v_lo + (v_hi - v_lo) * i / (nv - 1);
+    for (int j = 0; j < nw; ++j) {
+      c.w = nw == 1 ? w_lo : w_lo + (w_hi - w_lo) * j / (nw - 1);
+      ++out.sampled;
+      c.path.clear();
+      Pose2D p = pose;
+      bool ok = true;
+      for (int k = 0; k < window.horizon_steps && ok; ++k) {
+        const double mid = p.theta + 0.5 * c.w * window.step;
+        p.x += c.v * window.step * std::cos(mid);
+        p.y += c.v * window.step * std::sin(mid);
+        p.theta = std::remainder(p.theta + c.w * window.step, 2 * M_PI);
+        c.path.push_back(p);
+        // The region first: it is cheap, and a candidate outside it needs no collision check.
+        if (!admissible.contains(p.x, p.y)) {
+          ++out.outside;
+          ok = false;
+        } else if (impl_->hits(p.x, p.y)) {
+          ++out.blocked;
+          ok = false;
+        }
+      }
+      if (!ok) continue;
+      ++out.admissible;
+      c.score = score ? score(c) : 0.0;
+      if (!out.best || c.score > out.best->score) out.best = c;
+    }
+  }
+  return out;
+}
+
+}  // namespace comutar

@@ -1,0 +1,77 @@
+// Position feasibility: the dynamic window, FCL collision checks over the horizon, the
+// actions' admissible region, the best command, and conflicts (Figs. 1-2).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "feasibility/position_feasibility.hpp"
+
+namespace comutar {
+namespace {
+
+// Prefers going fast toward +x.
+double forward(const MotionCandidate& c) { return c.path.back().x; }
+
+TEST(PositionFeasibility, ChecksTheFootprintAgainstCirclesAndBoxes) {
+  PositionFeasibility f(0.2);
+  f.set_obstacles({{ObstacleShape::Kind::kCircle, 2, 0, 0.5}, {ObstacleShape::Kind::kBox, 0, 3, 0, 2, 1, 0}});
+  EXPECT_EQ(f.obstacle_count(), 2u);
+  EXPECT_FALSE(f.collides({0, 0, 0}));
+  EXPECT_TRUE(f.collides({1.4, 0, 0})) << "0.2 + 0.5 > 0.6";
+  EXPECT_FALSE(f.collides({1.2, 0, 0}));
+  EXPECT_TRUE(f.collides({0.9, 2.4, 0})) << "within 0.2 of the box's face at y = 2.5";
+  EXPECT_FALSE(f.collides({0, 2.2, 0}));
+  EXPECT_FALSE(f.collides({1.3, 3.4, 0})) << "beyond the box's end at x = 1";
+}
+
+TEST(PositionFeasibility, SamplesTheDynamicWindowWithinTheLimits) {
+  PositionFeasibility f(0.2);
+  KinematicLimits lim;  // 0.5 m/s, 1.5 rad/s, 1 m/s^2, 3 rad/s^2
+  DynamicWindowOptions win;
+  auto r = f.evaluate({0, 0, 0}, 0.0, 0.0, lim, win, Region::everywhere(), forward);
+  EXPECT_EQ(r.sampled, 225u);
+  EXPECT_EQ(r.admissible, 225u);
+  ASSERT_TRUE(r.best.has_value());
+  EXPECT_NEAR(r.best->v, 0.1, 1e-9) << "from rest, 1 m/s^2 over 0.1 s";
+  EXPECT_NEAR(r.best->w, 0.0, 1e-9);
+  EXPECT_EQ(r.best->path.size(), 10u);
+  auto fast = f.evaluate({0, 0, 0}, 0.5, 0.0, lim, win, Region::everywhere(), forward);
+  EXPECT_NEAR(fast.best->v, 0.5, 1e-9) << "never above the limit";
+}
+
+TEST(PositionFeasibility, AvoidsObstaclesOnThePath) {
+  PositionFeasibility f(0.2);
+  f.set_obstacles({{ObstacleShape::Kind::kCircle, 1.6, 0, 0.3}});
+  KinematicLimits lim;
+  DynamicWindowOptions win;
+  win.horizon_steps = 40;  // 4 s ahead
+  auto r = f.evaluate({0, 0, 0}, 0.5, 0.0, lim, win, Region::everywhere(), forward);
+  EXPECT_GT(r.blocked, 0u) << "straight ahead runs into the obstacle";
+  ASSERT_TRUE(r.best.has_value());
+  EXPECT_GT(std::abs(r.best->w), 0.2) << "the best admissible command turns away";
+  for (const Pose2D& p : r.best->path) EXPECT_FALSE(f.collides(p));
+  // Too close and too fast to turn away in time: every candidate is blocked.
+  f.set_obstacles({{ObstacleShape::Kind::kCircle, 0.9, 0, 0.3}});
+  EXPECT_TRUE(f.evaluate({0, 0, 0}, 0.5, 0.0, lim, win, Region::everywhere(), forward).conflict());
+}
+
+TEST(PositionFeasibility, StaysInTheRegionTheActionsAdmitAndReportsConflicts) {
+  PositionFeasibility f(0.2);
+  KinematicLimits lim;
+  DynamicWindowOptions win;
+  // A surveillance action keeps the robot in y in [-0.05, 0.05] (Fig. 1): only straight-ish lines.
+  Region corridor = Region::box(-10, 10, -0.05, 0.05);
+  auto r = f.evaluate({0, 0, 0}, 0.5, 0.0, lim, win, corridor, forward);
+  ASSERT_TRUE(r.best.has_value());
+  EXPECT_GT(r.outside, 0u);
+  for (const Pose2D& p : r.best->path) EXPECT_TRUE(corridor.contains(p.x, p.y));
+  // A keep-out disc ahead (avoid_obstacle's constraint) and the corridor: nothing is admissible
+  // at full speed -> a conflict the runtime must resolve by stalling an action.
+  Region blocked = corridor.intersect(Region::everywhere().keep_out({0.6, 0, 0.3}));
+  auto c = f.evaluate({0, 0, 0}, 0.5, 0.0, lim, win, blocked, forward);
+  EXPECT_TRUE(c.conflict());
+  EXPECT_EQ(c.admissible, 0u);
+}
+
+}  // namespace
+}  // namespace comutar
