@@ -109,9 +109,21 @@ std::optional<RangeData> Simulator::Body::Laser::scan(Time t) {
   d.range_max = static_cast<float>(l.range_max);
   d.ranges.resize(static_cast<std::size_t>(l.beams));
   std::normal_distribution<double> noise(0.0, l.noise_stddev);
+  // Only shapes that come within range can be hit: find them once per scan, not once per beam.
+  std::vector<const Obstacle*> near_obstacles;
+  for (const Obstacle& o : sim->world_.obstacles) {
+    const double extent = o.shape == Obstacle::Shape::kCircle ? o.radius : 0.5 * std::hypot(o.length, o.width);
+    if (std::hypot(o.x - body->pose.x, o.y - body->pose.y) - extent <= l.range_max) near_obstacles.push_back(&o);
+  }
+  std::vector<const Body*> near_bodies;
+  for (const auto& b : sim->bodies_) {
+    if (b.get() != body && std::hypot(b->pose.x - body->pose.x, b->pose.y - body->pose.y) - b->spec.radius <= l.range_max) {
+      near_bodies.push_back(b.get());
+    }
+  }
   for (int i = 0; i < l.beams; ++i) {
     const double a = body->pose.theta + d.angle_min + i * static_cast<double>(d.angle_increment);
-    auto hit = sim->cast(body->pose.x, body->pose.y, a, l.range_max, body->spec.id);
+    auto hit = sim->cast_among(body->pose.x, body->pose.y, a, l.range_max, near_obstacles, near_bodies);
     double r = hit ? *hit : kInf;
     if (hit && l.noise_stddev > 0) r = std::max(l.range_min, r + noise(sim->rng_));
     d.ranges[static_cast<std::size_t>(i)] = hit ? static_cast<float>(r) : std::numeric_limits<float>::infinity();
@@ -232,6 +244,18 @@ void Simulator::halt_laser(const std::string& robot, bool halted) {
 }
 
 std::optional<double> Simulator::cast(double x, double y, double angle, double max_range, const std::string& ignore) const {
+  std::vector<const Obstacle*> obstacles;
+  for (const Obstacle& o : world_.obstacles) obstacles.push_back(&o);
+  std::vector<const Body*> bodies;
+  for (const auto& b : bodies_) {
+    if (b->spec.id != ignore) bodies.push_back(b.get());
+  }
+  return cast_among(x, y, angle, max_range, obstacles, bodies);
+}
+
+std::optional<double> Simulator::cast_among(double x, double y, double angle, double max_range,
+                                            const std::vector<const Obstacle*>& obstacles,
+                                            const std::vector<const Body*>& bodies) const {
   const double dx = std::cos(angle);
   const double dy = std::sin(angle);
   double best = kInf;
@@ -240,13 +264,11 @@ std::optional<double> Simulator::cast(double x, double y, double angle, double m
   if (dx < -1e-12) best = std::min(best, (world_.x0 - x) / dx);
   if (dy > 1e-12) best = std::min(best, (world_.y1 - y) / dy);
   if (dy < -1e-12) best = std::min(best, (world_.y0 - y) / dy);
-  for (const Obstacle& o : world_.obstacles) {
-    best = std::min(best, o.shape == Obstacle::Shape::kCircle ? ray_circle(x, y, dx, dy, o.x, o.y, o.radius)
-                                                              : ray_box(x, y, dx, dy, o));
+  for (const Obstacle* o : obstacles) {
+    best = std::min(best, o->shape == Obstacle::Shape::kCircle ? ray_circle(x, y, dx, dy, o->x, o->y, o->radius)
+                                                               : ray_box(x, y, dx, dy, *o));
   }
-  for (const auto& b : bodies_) {
-    if (b->spec.id != ignore) best = std::min(best, ray_circle(x, y, dx, dy, b->pose.x, b->pose.y, b->spec.radius));
-  }
+  for (const Body* b : bodies) best = std::min(best, ray_circle(x, y, dx, dy, b->pose.x, b->pose.y, b->spec.radius));
   if (best > max_range) return std::nullopt;
   return std::max(best, 0.0);
 }

@@ -59,6 +59,10 @@ class Simulator {
   Body* find(const std::string& robot);
   const Body* find(const std::string& robot) const;
   bool collides(const Body& body, double x, double y) const;
+  // One ray against the walls and the given shapes only (a scan prunes to those within range).
+  std::optional<double> cast_among(double x, double y, double angle, double max_range,
+                                   const std::vector<const Obstacle*>& obstacles,
+                                   const std::vector<const Body*>& bodies) const;
 
   WorldSpec world_;
   double dt_;
