@@ -88,7 +88,7 @@ void BM_Exact2dBaseline(benchmark::State& state) {
   for (auto _ : state) {
     admissible = 0;
     MotionCandidate best;
-    double best_score = -1e300;
+    double best_score = -1e300;  // NOLINT
     const double v0 = 0.3, w0 = 0.1;
     const double vlo = std::max(0.0, v0 - 0.1), vhi = std::min(0.5, v0 + 0.1);
     const double wlo = std::max(-1.5, w0 - 0.3), whi = std::min(1.5, w0 + 0.3);

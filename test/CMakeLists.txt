@@ -47,3 +47,7 @@ add_test(NAME distributed_two_robots
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/distributed.sh $<TARGET_FILE:comutar>
           ${CMAKE_CURRENT_SOURCE_DIR}/data/distributed 230)
 set_tests_properties(distributed_two_robots PROPERTIES LABELS "integration;dds" TIMEOUT 60)
+
+comutar_add_test(motion_tests LABELS integration SOURCES integration/motion_test.cpp LIBRARIES comutar_sim)
+add_dependencies(motion_tests comutar_test_plugins comutar_read_laser comutar_localize comutar_detect_obstacle
+  comutar_avoid_obstacle comutar_transport comutar_survey)

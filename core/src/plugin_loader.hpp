@@ -11,7 +11,8 @@
 
 namespace comutar {
 
-inline constexpr std::uint32_t kCorePluginAbiVersion = 1;
+// What this core was built with (plugins that set the macro otherwise are refused).
+inline constexpr std::uint32_t kCorePluginAbiVersion = COMUTAR_PLUGIN_ABI_VERSION;
 inline constexpr const char* kPluginPathVariable = "COMUTAR_PLUGIN_PATH";
 
 struct PluginInfo {

@@ -100,20 +100,28 @@ std::size_t ResourceLedger::release(std::string_view holder) {
   return before - demands_.size();
 }
 
+std::optional<ResourceValue> ResourceLedger::load(std::string_view resource, Time t,
+                                                  const std::set<std::string>& excluding) const {
+  auto it = resources_.find(resource);
+  if (it == resources_.end()) return std::nullopt;
+  const ResourceKind& kind = *it->second.kind;
+  ResourceValue total = kind.identity();
+  for (const Demand& d : demands_) {
+    if (d.resource != resource || excluding.count(d.holder) != 0) continue;
+    try {
+      ResourceValue v = d.phi(t);
+      if (kind.check_value(v).ok()) total = kind.compose(total, v);
+    } catch (...) {
+      // A throwing φ was refused at admission; if it starts throwing later it adds nothing here.
+    }
+  }
+  return total;
+}
+
 std::vector<ResourceUsage> ResourceLedger::usage(Time t) const {
   std::vector<ResourceUsage> out;
   for (const auto& [name, entry] : resources_) {
-    ResourceValue total = entry.kind->identity();
-    for (const Demand& d : demands_) {
-      if (d.resource != name) continue;
-      try {
-        ResourceValue v = d.phi(t);
-        if (entry.kind->check_value(v).ok()) total = entry.kind->compose(total, v);
-      } catch (...) {
-        // A throwing φ was refused at admission; if it starts throwing later it adds nothing here.
-      }
-    }
-    out.push_back({name, std::string(entry.kind->name()), entry.capacity, total});
+    out.push_back({name, std::string(entry.kind->name()), entry.capacity, *load(name, t)});
   }
   return out;
 }

@@ -4,6 +4,8 @@
 #pragma once
 
 #include <map>
+#include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -46,6 +48,9 @@ class ResourceLedger {
   std::size_t release(std::string_view holder);
 
   std::vector<ResourceUsage> usage(Time t) const;
+  // ⊕ of the demands on one resource at t, leaving out some holders (actions being stalled);
+  // nullopt when this owner has no such resource.
+  std::optional<ResourceValue> load(std::string_view resource, Time t, const std::set<std::string>& excluding = {}) const;
   std::vector<std::string> holders() const;
   std::size_t demand_count() const { return demands_.size(); }
 

@@ -1,6 +1,7 @@
 #include "robot.hpp"
 
 #include <algorithm>
+#include <cmath>
 #include <functional>
 
 #include <spdlog/spdlog.h>
@@ -47,6 +48,7 @@ struct Robot::Instance {
   std::map<std::string, Sample> outputs;                              // port -> latest sample
   std::set<ResourceLedger*> reserved_on;
   std::string last_error;
+  std::uint64_t admitted_seq = 0;
 
   bool admitted() const { return state == ActionState::kAdmitted || state == ActionState::kActive; }
 };
@@ -206,6 +208,17 @@ std::string Robot::last_error(std::string_view instance) const {
 const ActionManifest* Robot::manifest_of(std::string_view instance) const {
   const Instance* i = find(instance);
   return i == nullptr ? nullptr : &i->manifest;
+}
+
+double Robot::progress(std::string_view instance) const {
+  const Instance* i = find(instance);
+  if (i == nullptr) return 0.0;
+  double p = 0.0;
+  (void)guarded("progress", [&] {
+    p = i->action->progress();
+    return Status();
+  });
+  return std::isfinite(p) ? std::clamp(p, 0.0, 1.0) : 0.0;
 }
 
 std::optional<Sample> Robot::latest(std::string_view instance, std::string_view port) const {
@@ -381,6 +394,7 @@ Result<Admission> Robot::admit(std::string_view instance, Time t) {
   for (Instance* inst : plan.order) {
     inst->state = ActionState::kAdmitted;
     inst->last_error.clear();
+    inst->admitted_seq = ++admissions_;
   }
   for (auto& [consumer, producer] : plan.links) {
     consumer.first->inputs[consumer.second] = {producer.first->name, producer.second};
@@ -493,6 +507,84 @@ void Robot::step(Time t) {
     free_instance(*inst, t);
     inst->state = ActionState::kFailed;
   }
+  if (feasibility_) control(t);
+}
+
+void Robot::enable_motion(MotionSettings settings) {
+  motion_ = std::move(settings);
+  feasibility_ = std::make_unique<PositionFeasibility>(motion_.footprint_radius, motion_.safety_margin);
+  feasibility_->set_obstacles(motion_.map);
+}
+
+void Robot::control(Time t) {
+  MotionReport report;
+  report.t = t;
+  auto stop = [&](std::string why) {
+    if (devices_.drive != nullptr) devices_.drive->command(0.0, 0.0);
+    report.stopped_because = std::move(why);
+    last_motion_ = report;
+  };
+  if (devices_.drive == nullptr) return stop("no drive");
+  // The pose estimate: the newest robot-pose an active action produced.
+  std::optional<RobotPose> pose;
+  for (const auto& inst : instances_) {
+    if (inst->state != ActionState::kActive) continue;
+    for (const auto& [port, sample] : inst->outputs) {
+      const RobotPose* p = sample.get<RobotPose>();
+      if (p != nullptr && (!pose || p->stamp > pose->stamp)) pose = *p;
+    }
+  }
+  if (!pose) return stop("no pose estimate");
+  // Who is in the game: active actions; the latest admitted lose first in a conflict.
+  std::vector<Instance*> players;
+  for (auto& inst : instances_) {
+    if (inst->state == ActionState::kActive) players.push_back(inst.get());
+  }
+  std::sort(players.begin(), players.end(), [](Instance* a, Instance* b) { return a->admitted_seq > b->admitted_seq; });
+  std::set<std::string> excluded;  // holders
+  std::set<std::string> stalled;   // instance names
+  FeasibilityResult result;
+  bool any_scored = false;
+  for (std::size_t round = 0;; ++round) {
+    auto region_value = ledger_.load("position", t, excluded);
+    const Region region = region_value ? std::get<Region>(*region_value) : Region::everywhere();
+    auto score = [&](const MotionCandidate& c) {
+      double total = 0.0;
+      for (Instance* inst : players) {
+        if (stalled.count(inst->name) != 0) continue;
+        std::optional<double> s;
+        (void)guarded("score_motion", [&] {
+          s = inst->action->score_motion(c, *inst->ctx);
+          return Status();
+        });
+        if (s && std::isfinite(*s)) {
+          total += *s;
+          any_scored = true;
+        }
+      }
+      return total;
+    };
+    result = feasibility_->evaluate(pose->pose, last_motion_.v, last_motion_.w, motion_.limits, motion_.window, region,
+                                    score);
+    if (!result.conflict() || round >= players.size()) break;
+    // A conflict: leave out the lowest-priority action not yet left out, and try again.
+    Instance* loser = players[round];
+    stalled.insert(loser->name);
+    excluded.insert(loser->holder);
+  }
+  report.sampled = result.sampled;
+  report.admissible = result.admissible;
+  report.stalled.assign(stalled.begin(), stalled.end());
+  for (const std::string& name : stalled) {
+    if (stalled_.count(name) == 0) stall_log_.emplace_back(t, name);
+  }
+  stalled_ = stalled;
+  if (result.conflict()) return stop("no admissible motion");
+  if (!any_scored) return stop("no active action asks for motion");
+  report.v = result.best->v;
+  report.w = result.best->w;
+  devices_.drive->command(report.v, report.w);
+  last_motion_ = report;
 }
 
 }  // namespace comutar

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "catalog.hpp"
+#include "feasibility/position_feasibility.hpp"
 #include "manifest.hpp"
 #include "resource_ledger.hpp"
 
@@ -25,6 +26,25 @@ class ResourceDirectory {
 };
 
 enum class ActionState { kIdle, kAdmitted, kActive, kFailed };
+
+// Motion control: every tick the robot samples its dynamic window, keeps the candidates inside
+// the ∩ of its position constraints (its ledger's "position" resource) and clear of the map's
+// obstacles, and drives the one its active actions score best.
+struct MotionSettings {
+  double footprint_radius = 0.2;
+  double safety_margin = 0.05;  // m added to the footprint in collision checks
+  KinematicLimits limits;
+  DynamicWindowOptions window;
+  std::vector<ObstacleShape> map;  // obstacles the robot knows of (a map); detected ones come as constraints
+};
+
+struct MotionReport {
+  Time t = 0;
+  double v = 0, w = 0;  // the command sent
+  std::size_t sampled = 0, admissible = 0;
+  std::vector<std::string> stalled;  // actions left out this tick to resolve a conflict
+  std::string stopped_because;       // non-empty when the robot was told to stop
+};
 const char* to_string(ActionState state) noexcept;
 
 class Robot {
@@ -46,6 +66,8 @@ class Robot {
   Result<ActionState> state(std::string_view instance) const;
   std::string last_error(std::string_view instance) const;
   const ActionManifest* manifest_of(std::string_view instance) const;
+  // The action's own progress estimate in [0, 1] (0 for an unknown instance or a throwing action).
+  double progress(std::string_view instance) const;
 
   // Could `instance`, with the producers its inputs need, be admitted now? Changes nothing.
   Admission can_admit(std::string_view instance, Time t);
@@ -60,6 +82,12 @@ class Robot {
   void step(Time t);
 
   std::optional<Sample> latest(std::string_view instance, std::string_view port) const;
+
+  // Turns on motion control in step(); the robot needs a drive device and a robot-pose producer.
+  void enable_motion(MotionSettings settings);
+  const MotionReport& last_motion() const { return last_motion_; }
+  // Every (time, instance) at which an action began to be stalled by a position conflict.
+  const std::vector<std::pair<Time, std::string>>& stall_log() const { return stall_log_; }
 
   // Deactivates everything and releases every reservation, here and on other robots. Called by
   // the destructor; a runtime hosting several robots calls it on all of them before destroying
@@ -80,6 +108,7 @@ class Robot {
   Result<std::map<ResourceLedger*, std::vector<Demand>>> demands_of(const Plan& plan, Time t);
   void free_instance(Instance& inst, Time t);
   std::vector<Instance*> activation_order();
+  void control(Time t);
 
   RobotManifest manifest_;
   ResourceDirectory& directory_;
@@ -87,6 +116,12 @@ class Robot {
   ResourceLedger ledger_;
   Time now_ = 0.0;  // the time of the call in progress, what contexts report as now()
   std::vector<std::unique_ptr<Instance>> instances_;
+  std::uint64_t admissions_ = 0;  // admission counter: later admitted, lower priority in a conflict
+  std::unique_ptr<PositionFeasibility> feasibility_;
+  MotionSettings motion_;
+  MotionReport last_motion_;
+  std::set<std::string> stalled_;
+  std::vector<std::pair<Time, std::string>> stall_log_;
 };
 
 }  // namespace comutar

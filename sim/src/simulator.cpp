@@ -68,7 +68,7 @@ struct Simulator::Body {
   Pose2D pose;
   double v = 0.0, w = 0.0;          // current velocities
   double cmd_v = 0.0, cmd_w = 0.0;  // commanded
-  Pose2D odom;                      // dead reckoning, starts at 0 in the odometry frame
+  Pose2D odom;                      // dead reckoning; the odometry frame is the world's at the start
   bool laser_halted = false;
 
   struct Laser final : RangeSensor {
@@ -180,6 +180,7 @@ Status Simulator::add_robot(const RobotSpec& spec) {
   auto body = std::make_unique<Body>();
   body->spec = spec;
   body->pose = spec.start;
+  body->odom = spec.start;
   body->laser.sim = this;
   body->laser.body = body.get();
   body->odometry.body = body.get();

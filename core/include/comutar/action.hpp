@@ -15,6 +15,7 @@
 #include "comutar/constraint.hpp"
 #include "comutar/devices.hpp"
 #include "comutar/information_type.hpp"
+#include "comutar/motion.hpp"
 #include "comutar/result.hpp"
 
 namespace comutar {
@@ -153,6 +154,11 @@ class Action {
   virtual double cost_estimate(const TaskSpec& /*task*/, const ActionContext& /*ctx*/) const { return 1.0; }
   // Progress toward the task this action accomplishes, in [0, 1]; never decreases (paper §III-E).
   virtual double progress() const { return 0.0; }
+  // How well a motion candidate serves this action, higher is better; nullopt when the action
+  // does not care how the robot moves. Called every control tick for admissible candidates only.
+  virtual std::optional<double> score_motion(const MotionCandidate& /*candidate*/, const ActionContext& /*ctx*/) const {
+    return std::nullopt;
+  }
 };
 
 }  // namespace comutar

@@ -5,6 +5,7 @@
 #include "comutar/constraint.hpp"
 #include "comutar/devices.hpp"
 #include "comutar/information_type.hpp"
+#include "comutar/motion.hpp"
 #include "comutar/plugin.hpp"
 #include "comutar/query.hpp"
 #include "comutar/resource.hpp"

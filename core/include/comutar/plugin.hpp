@@ -14,8 +14,9 @@
 #include "comutar/resource.hpp"
 
 // Bumped whenever a change to the SDK headers breaks binary compatibility with built plugins.
+// 2: Action::score_motion (a new virtual).
 #ifndef COMUTAR_PLUGIN_ABI_VERSION
-#define COMUTAR_PLUGIN_ABI_VERSION 1
+#define COMUTAR_PLUGIN_ABI_VERSION 2
 #endif
 
 namespace comutar {

@@ -33,7 +33,8 @@ struct PositionFeasibility::Impl {
   }
 };
 
-PositionFeasibility::PositionFeasibility(double footprint_radius) : impl_(std::make_unique<Impl>(footprint_radius)) {}
+PositionFeasibility::PositionFeasibility(double footprint_radius, double margin)
+    : impl_(std::make_unique<Impl>(footprint_radius + margin)) {}
 PositionFeasibility::~PositionFeasibility() = default;
 
 void PositionFeasibility::set_obstacles(const std::vector<ObstacleShape>& obstacles) {
@@ -70,6 +71,9 @@ FeasibilityResult PositionFeasibility::evaluate(const Pose2D& pose, double v, do
   const double w_hi = std::min(limits.max_angular_velocity, w + limits.max_angular_acceleration * window.control_period);
   const int nv = std::max(1, window.linear_samples);
   const int nw = std::max(1, window.angular_samples);
+  // Already outside the admissible region (a keep-out disc grew around the robot): a candidate
+  // is then admissible if it ends back inside, so that the robot can leave.
+  const bool escaping = !admissible.contains(pose.x, pose.y);
   MotionCandidate c;
   c.path.reserve(static_cast<std::size_t>(window.horizon_steps));
   for (int i = 0; i < nv; ++i) {
@@ -87,7 +91,8 @@ FeasibilityResult PositionFeasibility::evaluate(const Pose2D& pose, double v, do
         p.theta = std::remainder(p.theta + c.w * window.step, 2 * M_PI);
         c.path.push_back(p);
         // The region first: it is cheap, and a candidate outside it needs no collision check.
-        if (!admissible.contains(p.x, p.y)) {
+        const bool last = k + 1 == window.horizon_steps;
+        if ((!escaping || last) && !admissible.contains(p.x, p.y)) {
           ++out.outside;
           ok = false;
         } else if (impl_->hits(p.x, p.y)) {
@@ -97,8 +102,11 @@ FeasibilityResult PositionFeasibility::evaluate(const Pose2D& pose, double v, do
       }
       if (!ok) continue;
       ++out.admissible;
-      c.score = score ? score(c) : 0.0;
-      if (!out.best || c.score > out.best->score) out.best = c;
+      const double sc = score ? score(c) : 0.0;
+      if (!out.best || sc > out.best_score) {
+        out.best = c;
+        out.best_score = sc;
+      }
     }
   }
   return out;

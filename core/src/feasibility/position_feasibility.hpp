@@ -11,6 +11,7 @@
 #include <optional>
 #include <vector>
 
+#include "comutar/motion.hpp"
 #include "comutar/resource.hpp"
 #include "comutar/types.hpp"
 
@@ -37,18 +38,13 @@ struct DynamicWindowOptions {
   double step = 0.1;            // s per step
 };
 
-struct MotionCandidate {
-  double v = 0, w = 0;
-  std::vector<Pose2D> path;  // poses at each horizon step
-  double score = 0;
-};
-
 struct FeasibilityResult {
   std::size_t sampled = 0;
-  std::size_t outside = 0;     // leave the region the active actions admit
+  std::size_t outside = 0;     // leave the region the active actions admit (or, starting outside it, do not return)
   std::size_t blocked = 0;     // hit an obstacle within the horizon
   std::size_t admissible = 0;  // inside the region and collision free all along
-  std::optional<MotionCandidate> best;
+  std::optional<MotionCandidate> best;  // the admissible candidate with the highest score
+  double best_score = 0.0;
   bool conflict() const { return !best.has_value(); }
 };
 
@@ -57,7 +53,9 @@ using CandidateScore = std::function<double(const MotionCandidate&)>;
 
 class PositionFeasibility {
  public:
-  explicit PositionFeasibility(double footprint_radius);
+  // Candidates are checked with the footprint inflated by `margin`, which covers the motion
+  // between two checked poses of the horizon.
+  explicit PositionFeasibility(double footprint_radius, double margin = 0.0);
   ~PositionFeasibility();
   PositionFeasibility(const PositionFeasibility&) = delete;
   PositionFeasibility& operator=(const PositionFeasibility&) = delete;

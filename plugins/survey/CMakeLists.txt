@@ -1,0 +1,4 @@
+comutar_add_plugin(comutar_survey SOURCES survey.cpp)
+if(COMUTAR_BUILD_TESTS)
+  comutar_add_plugin_test(survey)
+endif()

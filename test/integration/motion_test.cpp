@@ -1,0 +1,154 @@
+// Real plugins driving a simulated robot through the runtime's motion control: position
+// constraints intersected, candidates checked with FCL, commands to the drive (Figs. 7-8).
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "comutar/sim/simulator.hpp"
+#include "robot.hpp"
+#include "test_support.hpp"
+
+namespace comutar {
+namespace {
+
+const char* kWorld = R"({"name": "fig7", "bounds": [-8, 8, -6, 6],
+  "obstacles": [{"id": "a", "shape": "circle", "x": -1.5, "y": 0.2, "radius": 0.4},
+                {"id": "b", "shape": "box", "x": 2.5, "y": -0.2, "length": 0.8, "width": 0.8}]})";
+
+const char* kRobot = R"({
+  "id": "r1",
+  "kinematics": {"max_linear_velocity": 0.5, "max_angular_velocity": 1.5, "max_linear_acceleration": 1.0,
+                 "max_angular_acceleration": 3.0},
+  "footprint": {"shape": "circle", "radius": 0.2},
+  "resources": {"bandwidth": {"capacity": 100}, "cpu": {"capacity": 2}, "energy": {"capacity": 50}, "position": {}},
+  "actions": [
+    {"name": "laser", "action": "read_laser", "params": {"rate_hz": 10, "beams": 181}},
+    {"name": "localize", "action": "localize", "params": {"rate_hz": 20}},
+    {"name": "detect", "action": "detect_obstacle"},
+    {"name": "avoid", "action": "avoid_obstacle", "params": {"robot_radius": 0.2, "safety_margin": 0.1, "memory": 0.5}},
+    {"name": "transport", "action": "transport", "params": {"trips": 1, "corridor": 3}},
+    {"name": "survey", "action": "survey", "params": {"x0": -3, "x1": 3, "y0": -3, "y1": 3, "sensing_radius": 1.0}},
+    {"name": "box", "action": "region_demand", "params": {"x0": 4, "x1": 6, "y0": -1, "y1": 1}}
+  ]})";
+
+class MotionTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    for (const char* p : {"comutar_read_laser", "comutar_localize", "comutar_detect_obstacle", "comutar_avoid_obstacle",
+                          "comutar_transport", "comutar_survey"}) {
+      ASSERT_TRUE(loader.load(test::plugin_file(p)).ok()) << p;
+    }
+    ASSERT_TRUE(loader.load(test::test_plugin_file("test_demands")).ok());
+    world = sim::parse_world(kWorld).value();
+    simulator = std::make_unique<sim::Simulator>(world, 0.05, 3);
+    sim::RobotSpec body{"r1", {-5, 0, 0}};
+    ASSERT_TRUE(simulator->add_robot(body).ok());
+    robot = test::compose(kRobot, catalog, dir, simulator->devices("r1"));
+    ASSERT_TRUE(robot);
+    MotionSettings m;
+    m.footprint_radius = 0.2;
+    for (const auto& o : world.obstacles) {
+      m.map.push_back({o.shape == sim::Obstacle::Shape::kCircle ? ObstacleShape::Kind::kCircle : ObstacleShape::Kind::kBox,
+                       o.x, o.y, o.radius, o.length, o.width, o.theta});
+    }
+    robot->enable_motion(m);
+  }
+  // Clearance between the robot's footprint and the nearest obstacle (negative: collision).
+  double clearance() const {
+    const Pose2D p = *simulator->pose("r1");
+    double best = 1e9;
+    for (const auto& o : world.obstacles) {
+      if (o.shape == sim::Obstacle::Shape::kCircle) {
+        best = std::min(best, std::hypot(p.x - o.x, p.y - o.y) - o.radius - 0.2);
+      } else {
+        const double qx = std::clamp(p.x, o.x - o.length / 2, o.x + o.length / 2);
+        const double qy = std::clamp(p.y, o.y - o.width / 2, o.y + o.width / 2);
+        best = std::min(best, std::hypot(p.x - qx, p.y - qy) - 0.2);
+      }
+    }
+    return best;
+  }
+  void tick() {
+    simulator->step();
+    robot->step(simulator->time());
+  }
+
+  Catalog catalog;
+  PluginLoader loader{catalog};
+  test::Directory dir;
+  sim::WorldSpec world;
+  std::unique_ptr<sim::Simulator> simulator;
+  std::unique_ptr<Robot> robot;
+};
+
+TEST_F(MotionTest, TransportsAroundObstaclesWithoutCollision) {
+  ASSERT_TRUE(robot->activate("localize", 0).ok());
+  ASSERT_TRUE(robot->activate("transport", 0).ok());
+  ASSERT_TRUE(robot->activate("avoid", 0).ok());
+  double min_clearance = 1e9;
+  while (simulator->time() < 90 && robot->progress("transport") < 1.0) {
+    tick();
+    min_clearance = std::min(min_clearance, clearance());
+    if (std::getenv("MOTION_DEBUG") && static_cast<int>(simulator->time() * 20) % 20 == 0) {
+      const auto p = *simulator->pose("r1");
+      const auto& m = robot->last_motion();
+      std::printf("t=%.1f x=%.2f y=%.2f th=%.2f v=%.2f w=%.2f adm=%zu/%zu stop=%s stalled=%zu clr=%.2f\n", simulator->time(),
+                  p.x, p.y, p.theta, m.v, m.w, m.admissible, m.sampled, m.stopped_because.c_str(), m.stalled.size(),
+                  clearance());
+    }
+  }
+  EXPECT_DOUBLE_EQ(robot->progress("transport"), 1.0) << "reached (5, 0) by t=" << simulator->time()
+                                                        << ", pose x=" << simulator->pose("r1")->x;
+  EXPECT_GT(min_clearance, 0.0) << "the footprint never touched an obstacle";
+  EXPECT_LT(simulator->time(), 60.0);
+}
+
+TEST_F(MotionTest, AddingSurveyWhileTransportingDriftsOffTheLineAndBothProgress) {
+  ASSERT_TRUE(robot->activate("localize", 0).ok());
+  ASSERT_TRUE(robot->activate("transport", 0).ok());
+  ASSERT_TRUE(robot->activate("avoid", 0).ok());
+  while (simulator->time() < 3) tick();
+  const double transport_before = robot->progress("transport");
+  ASSERT_TRUE(robot->activate("survey", simulator->time()).ok()) << "its constraints intersect: the robot multitasks";
+  double max_offset = 0;
+  double min_clearance = 1e9;
+  while (simulator->time() < 40) {
+    tick();
+    max_offset = std::max(max_offset, std::abs(simulator->pose("r1")->y));
+    min_clearance = std::min(min_clearance, clearance());
+  }
+  EXPECT_GT(max_offset, 0.5) << "survey pulls the robot off the waypoint line";
+  EXPECT_LE(max_offset, 3.0 + 0.2 + 1e-6) << "but never out of transport's corridor";
+  EXPECT_GT(robot->progress("survey"), 0.2);
+  EXPECT_GE(robot->progress("transport"), transport_before);
+  EXPECT_GT(min_clearance, 0.0);
+}
+
+TEST_F(MotionTest, ConflictStallsTheLowerPriorityAction) {
+  ASSERT_TRUE(robot->activate("localize", 0).ok());
+  ASSERT_TRUE(robot->activate("transport", 0).ok());
+  // Admitted last (lower priority): a region that intersects the corridor but that the robot,
+  // at x = -5, is far outside. No candidate can satisfy it now: it is stalled, transport goes on.
+  ASSERT_TRUE(robot->activate("box", 0).ok());
+  for (int i = 0; i < 40; ++i) tick();
+  const MotionReport& m = robot->last_motion();
+  EXPECT_EQ(m.stalled, std::vector<std::string>{"box"});
+  EXPECT_TRUE(m.stopped_because.empty()) << m.stopped_because;
+  EXPECT_GT(m.v, 0.0);
+  ASSERT_FALSE(robot->stall_log().empty());
+  EXPECT_EQ(robot->stall_log().front().second, "box");
+  EXPECT_GT(simulator->pose("r1")->x, -5.0 + 0.5);
+}
+
+TEST_F(MotionTest, RobotStaysPutUnlessAnActionAsksForMotion) {
+  for (int i = 0; i < 5; ++i) tick();
+  EXPECT_EQ(robot->last_motion().stopped_because, "no pose estimate") << "nothing localizes it yet";
+  ASSERT_TRUE(robot->activate("localize", simulator->time()).ok());
+  ASSERT_TRUE(robot->activate("avoid", simulator->time()).ok());  // constrains, but wants no motion
+  for (int i = 0; i < 20; ++i) tick();
+  EXPECT_EQ(robot->last_motion().stopped_because, "no active action asks for motion");
+  EXPECT_NEAR(simulator->pose("r1")->x, -5.0, 1e-9);
+}
+
+}  // namespace
+}  // namespace comutar
