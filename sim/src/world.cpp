@@ -53,7 +53,57 @@ class Checker {
   std::vector<WorldIssue>& issues_;
 };
 
+// The four corners of a box obstacle.
+std::vector<std::pair<double, double>> corners(const Obstacle& o) {
+  const double c = std::cos(o.theta), s = std::sin(o.theta);
+  std::vector<std::pair<double, double>> out;
+  for (double sx : {-0.5, 0.5}) {
+    for (double sy : {-0.5, 0.5}) {
+      const double lx = sx * o.length, ly = sy * o.width;
+      out.emplace_back(o.x + c * lx - s * ly, o.y + s * lx + c * ly);
+    }
+  }
+  return out;
+}
+
+bool circle_box(const Obstacle& circle, const Obstacle& box) {
+  const double c = std::cos(-box.theta), s = std::sin(-box.theta);
+  const double lx = c * (circle.x - box.x) - s * (circle.y - box.y);
+  const double ly = s * (circle.x - box.x) + c * (circle.y - box.y);
+  const double qx = std::clamp(lx, -box.length / 2, box.length / 2);
+  const double qy = std::clamp(ly, -box.width / 2, box.width / 2);
+  return std::hypot(lx - qx, ly - qy) < circle.radius;
+}
+
+bool box_box(const Obstacle& a, const Obstacle& b) {
+  const auto ca = corners(a), cb = corners(b);
+  // Separating axes: the two edge directions of each box.
+  for (double theta : {a.theta, a.theta + M_PI / 2, b.theta, b.theta + M_PI / 2}) {
+    const double ax = std::cos(theta), ay = std::sin(theta);
+    auto project = [&](const std::vector<std::pair<double, double>>& pts) {
+      double lo = 1e300, hi = -1e300;
+      for (auto [x, y] : pts) {
+        lo = std::min(lo, x * ax + y * ay);
+        hi = std::max(hi, x * ax + y * ay);
+      }
+      return std::make_pair(lo, hi);
+    };
+    const auto [alo, ahi] = project(ca);
+    const auto [blo, bhi] = project(cb);
+    if (ahi <= blo || bhi <= alo) return false;
+  }
+  return true;
+}
+
 }  // namespace
+
+bool overlap(const Obstacle& a, const Obstacle& b) {
+  using Shape = Obstacle::Shape;
+  if (a.shape == Shape::kCircle && b.shape == Shape::kCircle) return std::hypot(a.x - b.x, a.y - b.y) < a.radius + b.radius;
+  if (a.shape == Shape::kCircle) return circle_box(a, b);
+  if (b.shape == Shape::kCircle) return circle_box(b, a);
+  return box_box(a, b);
+}
 
 Result<WorldSpec> parse_world(const std::string& text, std::vector<WorldIssue>* out_issues) {
   std::vector<WorldIssue> issues;
@@ -67,7 +117,14 @@ Result<WorldSpec> parse_world(const std::string& text, std::vector<WorldIssue>* 
   }
   if (issues.empty() && !j.is_object()) c.error("/", "expected an object");
   if (issues.empty()) {
-    c.only(j, "", {"name", "bounds", "obstacles"});
+    c.only(j, "", {"name", "bounds", "obstacles", "allow_overlap"});
+    if (auto a = j.find("allow_overlap"); a != j.end()) {
+      if (!a->is_boolean()) {
+        c.error("/allow_overlap", "expected a boolean");
+      } else {
+        w.allow_overlap = a->get<bool>();
+      }
+    }
     if (auto n = j.find("name"); n != j.end() && n->is_string()) w.name = n->get<std::string>();
     if (auto b = j.find("bounds"); b != j.end()) {
       if (!b->is_array() || b->size() != 4 || !std::all_of(b->begin(), b->end(), [](const json& v) { return v.is_number(); })) {
@@ -116,6 +173,13 @@ Result<WorldSpec> parse_world(const std::string& text, std::vector<WorldIssue>* 
           ob.x = *x;
           ob.y = *y;
           if (ob.x < w.x0 || ob.x > w.x1 || ob.y < w.y0 || ob.y > w.y1) c.error(p, "lies outside the world's bounds");
+          if (!w.allow_overlap) {
+            for (std::size_t k = 0; k < w.obstacles.size(); ++k) {
+              if (overlap(ob, w.obstacles[k])) {
+                c.error(p, "overlaps obstacle '" + w.obstacles[k].id + "' (set \"allow_overlap\": true if intended)");
+              }
+            }
+          }
           w.obstacles.push_back(ob);
         }
       }

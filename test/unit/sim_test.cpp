@@ -41,6 +41,37 @@ TEST(World, ReportsEveryErrorWithItsPath) {
   EXPECT_FALSE(load_world("/nonexistent/world.json").ok());
 }
 
+TEST(World, OverlappingObstaclesAreAnErrorUnlessAllowed) {
+  const char* text = R"({"bounds": [-5, 5, -5, 5], %s "obstacles": [
+    {"id": "c1", "shape": "circle", "x": 0, "y": 0, "radius": 1},
+    {"id": "c2", "shape": "circle", "x": 1.5, "y": 0, "radius": 1},
+    {"id": "b1", "shape": "box", "x": 3, "y": 3, "length": 2, "width": 1, "theta": 0.7853981633974483},
+    {"id": "b2", "shape": "box", "x": 3.9, "y": 3.9, "length": 2, "width": 1},
+    {"id": "far", "shape": "box", "x": -3.5, "y": -3.5, "length": 1, "width": 1}]})";
+  char buf[1024];
+  std::snprintf(buf, sizeof buf, text, "");
+  std::vector<WorldIssue> issues;
+  auto w = parse_world(buf, &issues);
+  ASSERT_FALSE(w.ok());
+  ASSERT_EQ(issues.size(), 2u) << w.error().message();
+  EXPECT_EQ(issues[0].path, "/obstacles/1");
+  EXPECT_NE(issues[0].message.find("overlaps obstacle 'c1'"), std::string::npos);
+  EXPECT_EQ(issues[1].path, "/obstacles/3");
+  EXPECT_NE(issues[1].message.find("overlaps obstacle 'b1'"), std::string::npos);
+  std::snprintf(buf, sizeof buf, text, "\"allow_overlap\": true,");
+  EXPECT_TRUE(parse_world(buf).ok());
+  // Exact tests against a unit circle at the origin and a 1 m x 1 m box on the diagonal.
+  Obstacle circle{Obstacle::Shape::kCircle, "c", 0, 0, 1.0};
+  Obstacle box{Obstacle::Shape::kBox, "b", 1.2, 1.2, 0, 1, 1, 0};
+  EXPECT_TRUE(overlap(circle, box)) << "its corner (0.7, 0.7) is 0.99 from the centre";
+  box.theta = M_PI / 4;
+  EXPECT_FALSE(overlap(circle, box)) << "turned 45 degrees it shows a face 1.197 away";
+  Obstacle tilted{Obstacle::Shape::kBox, "t", 1.9, 1.9, 0, 1, 1, 0};
+  EXPECT_TRUE(overlap(box, tilted)) << "a corner of the tilted box enters the other";
+  tilted.x = tilted.y = 2.3;
+  EXPECT_FALSE(overlap(box, tilted));
+}
+
 TEST(Simulator, LaserMeasuresWallsCirclesBoxesAndRobots) {
   Simulator sim(room(), 0.05, 1);
   EXPECT_NEAR(*sim.cast(0, 0, 0.0, 10), 2.5, 1e-9) << "the pillar at x=3, r=0.5";

@@ -22,14 +22,19 @@ struct WorldSpec {
   std::string name;
   double x0 = -10.0, x1 = 10.0, y0 = -10.0, y1 = 10.0;  // walls around the area
   std::vector<Obstacle> obstacles;
+  bool allow_overlap = false;  // static obstacles may overlap only when the world says so
 };
+
+// Do two obstacles overlap? Exact for circles and oriented boxes (separating axes).
+bool overlap(const Obstacle& a, const Obstacle& b);
 
 struct WorldIssue {
   std::string path;
   std::string message;
 };
 
-// Parses and validates: positive sizes, finite numbers, obstacles inside the walls, unknown keys.
+// Parses and validates: positive sizes, finite numbers, obstacles inside the walls and not
+// overlapping each other (unless "allow_overlap": true), unknown keys.
 Result<WorldSpec> parse_world(const std::string& json_text, std::vector<WorldIssue>* issues = nullptr);
 Result<WorldSpec> load_world(const std::filesystem::path& file);
 
