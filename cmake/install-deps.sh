@@ -15,7 +15,7 @@ packages=(
   # tests: GoogleTest, JSON Schema validation of example manifests, Cyclone DDS interop
   libgtest-dev libgmock-dev python3 python3-jsonschema cyclonedds-dev cyclonedds-tools
   # benchmarks and figures
-  libbenchmark-dev
+  libbenchmark-dev gnuplot-nox
 )
 
 missing=()

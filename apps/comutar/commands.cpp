@@ -13,6 +13,7 @@
 #include "connection_qos.hpp"
 #include "describe.hpp"
 #include "query_service.hpp"
+#include "sim_run.hpp"
 #include "embedded_runtime.hpp"
 #include "manifest.hpp"
 #include "plugin_loader.hpp"
@@ -30,14 +31,18 @@ void add_search_paths(PluginLoader& loader, const CommonOptions& common) {
 
 }  // namespace
 
-void add_shipped_plugin_path(PluginLoader& loader, const CommonOptions& common) {
+fs::path shipped_plugin_dir(const CommonOptions& common) {
   std::error_code ec;
   fs::path exe = fs::canonical("/proc/self/exe", ec);
   if (ec) exe = fs::absolute(common.executable);
-  const fs::path bin = exe.parent_path();
   // The build tree mirrors the install tree: bin/comutar and <libdir>/comutar/plugins/.
-  const fs::path dir = (bin / COMUTAR_PLUGIN_DIR_FROM_BIN).lexically_normal();
-  if (fs::is_directory(dir, ec)) loader.add_search_path(dir);
+  const fs::path dir = (exe.parent_path() / COMUTAR_PLUGIN_DIR_FROM_BIN).lexically_normal();
+  return fs::is_directory(dir, ec) ? dir : fs::path();
+}
+
+void add_shipped_plugin_path(PluginLoader& loader, const CommonOptions& common) {
+  const fs::path dir = shipped_plugin_dir(common);
+  if (!dir.empty()) loader.add_search_path(dir);
 }
 
 namespace {
@@ -169,13 +174,13 @@ int demo(const CommonOptions& common, const DemoOptions& options) {
   int admitted = 0;
   int refused = 0;
   rt.run_script([&](const ScriptEvent& ev) {
-    const char* verb = ev.step.op == ScriptOp::kAdmit ? "admit" : "release";
+    const char* verb = to_string(ev.step.op);
     std::cout << "\n[t=" << ev.step.at << " s] " << verb << " " << ev.step.robot << "/" << ev.step.action << ": ";
     if (ev.step.op == ScriptOp::kRelease) {
       std::cout << (ev.ok ? "released" : "FAILED: " + ev.error) << "\n";
       return;
     }
-    std::cout << (ev.ok ? "ADMITTED" : "REFUSED") << "\n";
+    std::cout << (ev.ok ? (ev.step.op == ScriptOp::kActivate ? "ACTIVATED" : "ADMITTED") : "REFUSED") << "\n";
     (ev.ok ? admitted : refused)++;
     for (const auto& line : ev.admission.explanations) std::cout << "    " << line << "\n";
     for (const auto& line : ev.admission.refusals) {
@@ -335,6 +340,25 @@ int echo(const DomainOptions& domain, const EchoOptions& options) {
   (*connection)->close();
   std::cout << received << " sample(s)" << (lost ? ", producer lost" : "") << "\n";
   return received > 0 ? 0 : 1;
+}
+
+int simulate(const CommonOptions& common, const SimOptions& options) {
+  SimRunOptions o{options.scenario, options.out, options.seed, !options.no_images};
+  auto run = SimRun::create(o, common.plugin_paths, shipped_plugin_dir(common));
+  if (!run) {
+    std::cerr << "error: " << run.error().message() << "\n";
+    return 1;
+  }
+  auto summary = (*run)->run();
+  if (!summary) {
+    std::cerr << "error: " << summary.error().message() << "\n";
+    return 1;
+  }
+  for (const auto& line : summary->lines) std::cout << line << "\n";
+  std::cout << std::fixed << std::setprecision(1) << summary->duration << " s simulated in " << summary->wall_seconds
+            << " s (" << std::setprecision(0) << summary->duration / std::max(summary->wall_seconds, 1e-9)
+            << "x real time)\n";
+  return 0;
 }
 
 }  // namespace comutar::cli

@@ -55,8 +55,18 @@ struct RobotOptions {
   std::string query;                    // optional: query another robot and print what arrives
 };
 
-// Adds the plugins installed beside the executable (build tree or install tree) to the search.
+// The plugins installed beside the executable (build tree or install tree), or empty.
+std::filesystem::path shipped_plugin_dir(const CommonOptions& common);
+// Adds that folder to the search.
 void add_shipped_plugin_path(PluginLoader& loader, const CommonOptions& common);
+
+struct SimOptions {
+  std::filesystem::path scenario;
+  std::filesystem::path out;
+  unsigned seed = 1;
+  bool no_images = false;
+};
+int simulate(const CommonOptions& common, const SimOptions& options);
 
 int validate(const CommonOptions& common, const ValidateOptions& options);
 int robot(const CommonOptions& common, const DomainOptions& domain, const RobotOptions& options);

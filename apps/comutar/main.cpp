@@ -57,7 +57,15 @@ int main(int argc, char** argv) {
   rb->add_option("-q,--query", robot.query, "query the domain and print the samples that arrive");
   add_domain(rb);
 
+  comutar::cli::SimOptions sim;
+  auto* sm = app.add_subcommand("sim", "run a scenario embedded on the simulator; log it and draw its figures");
+  sm->add_option("scenario", sim.scenario, "scenario JSON file (with a world)")->required();
+  sm->add_option("-o,--out", sim.out, "folder for trajectory.csv, progress.csv and the PNG figures");
+  sm->add_option("--seed", sim.seed, "seed of the simulator's random sources");
+  sm->add_flag("--no-images", sim.no_images, "write the logs only");
+
   CLI11_PARSE(app, argc, argv);
+  if (sm->parsed()) return comutar::cli::simulate(common, sim);
   if (rb->parsed()) return comutar::cli::robot(common, domain, robot);
   if (v->parsed()) return comutar::cli::validate(common, validate);
   if (p->parsed()) return comutar::cli::plugin_info(common, info);

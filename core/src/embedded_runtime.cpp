@@ -5,7 +5,8 @@
 namespace comutar {
 
 Result<std::unique_ptr<EmbeddedRuntime>> EmbeddedRuntime::create(const ScenarioManifest& scenario,
-                                                                  PluginLoader& loader, const Catalog& catalog) {
+                                                                  PluginLoader& loader, const Catalog& catalog,
+                                                                  const DeviceProvider& devices) {
   std::unique_ptr<EmbeddedRuntime> rt(new EmbeddedRuntime(scenario));
   std::vector<std::string> problems;
   for (const ResourceSpec& r : scenario.environment) {
@@ -28,7 +29,7 @@ Result<std::unique_ptr<EmbeddedRuntime>> EmbeddedRuntime::create(const ScenarioM
   }
   if (problems.empty()) {
     for (const RobotPlacement& place : scenario.robots) {
-      auto robot = Robot::compose(place.robot, catalog, *rt);
+      auto robot = Robot::compose(place.robot, catalog, *rt, devices ? devices(place) : Devices{});
       if (!robot) {
         problems.push_back(robot.error().message());
       } else {
@@ -74,28 +75,33 @@ std::vector<std::pair<std::string, std::string>> EmbeddedRuntime::capable_of(std
   return out;
 }
 
+ScriptEvent EmbeddedRuntime::apply(const ScriptStep& step) {
+  ScriptEvent ev;
+  ev.step = step;
+  Robot* r = robot(step.robot);
+  if (r == nullptr) {
+    ev.error = "no robot '" + step.robot + "'";
+  } else if (step.op == ScriptOp::kRelease) {
+    Status s = r->release(step.action, step.at);
+    ev.ok = s.ok();
+    if (!s.ok()) ev.error = s.message();
+  } else {
+    ev.admission = r->can_admit(step.action, step.at);
+    if (ev.admission.admitted()) {
+      Status s = step.op == ScriptOp::kActivate ? r->activate(step.action, step.at) : r->admit(step.action, step.at).status();
+      ev.ok = s.ok();
+      if (!s.ok()) ev.error = s.message();
+    }
+  }
+  return ev;
+}
+
 std::vector<ScriptEvent> EmbeddedRuntime::run_script(const std::function<void(const ScriptEvent&)>& on_event) {
   std::vector<ScriptStep> steps = scenario_.script;
   std::stable_sort(steps.begin(), steps.end(), [](const ScriptStep& a, const ScriptStep& b) { return a.at < b.at; });
   std::vector<ScriptEvent> events;
   for (const ScriptStep& step : steps) {
-    ScriptEvent ev;
-    ev.step = step;
-    Robot* r = robot(step.robot);
-    if (r == nullptr) {
-      ev.error = "no robot '" + step.robot + "'";
-    } else if (step.op == ScriptOp::kAdmit) {
-      ev.admission = r->can_admit(step.action, step.at);
-      if (ev.admission.admitted()) {
-        auto a = r->admit(step.action, step.at);
-        ev.ok = a.ok();
-        if (!a) ev.error = a.error().message();
-      }
-    } else {
-      Status s = r->release(step.action, step.at);
-      ev.ok = s.ok();
-      if (!s.ok()) ev.error = s.message();
-    }
+    ScriptEvent ev = apply(step);
     if (on_event) on_event(ev);
     events.push_back(std::move(ev));
   }

@@ -26,8 +26,10 @@ class EmbeddedRuntime final : public ResourceDirectory {
  public:
   // Loads every robot's plugins (its plugin_paths first, then the loader's search paths) and
   // composes the robots; every robot's problems are reported together.
+  // `devices` gives each robot its sensors and drive (the simulator's, in simulation).
+  using DeviceProvider = std::function<Devices(const RobotPlacement&)>;
   static Result<std::unique_ptr<EmbeddedRuntime>> create(const ScenarioManifest& scenario, PluginLoader& loader,
-                                                         const Catalog& catalog);
+                                                         const Catalog& catalog, const DeviceProvider& devices = {});
 
   ~EmbeddedRuntime() override;
   EmbeddedRuntime(const EmbeddedRuntime&) = delete;
@@ -45,6 +47,8 @@ class EmbeddedRuntime final : public ResourceDirectory {
 
   // Runs the scenario's script in time order (stable for equal times), reporting each step.
   std::vector<ScriptEvent> run_script(const std::function<void(const ScriptEvent&)>& on_event = {});
+  // Carries out one script step now.
+  ScriptEvent apply(const ScriptStep& step);
 
  private:
   explicit EmbeddedRuntime(ScenarioManifest scenario) : scenario_(std::move(scenario)), environment_("environment") {}

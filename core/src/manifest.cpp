@@ -267,6 +267,15 @@ std::string issues_text(const std::vector<ManifestIssue>& errors) {
 
 }  // namespace
 
+const char* to_string(ScriptOp op) noexcept {
+  switch (op) {
+    case ScriptOp::kAdmit: return "admit";
+    case ScriptOp::kActivate: return "activate";
+    case ScriptOp::kRelease: return "release";
+  }
+  return "?";
+}
+
 std::string ManifestIssue::to_string() const {
   return (file.empty() ? std::string() : file + ": ") + path + ": " + message;
 }
@@ -392,17 +401,17 @@ ManifestResult<ScenarioManifest> parse_scenario_manifest(const std::string& json
         const std::string p = "/script/" + std::to_string(i);
         const json& sj = (*it)[i];
         if (!r.expect_object(sj, p)) continue;
-        r.only_keys(sj, p, {"at", "robot", "admit", "release"});
+        r.only_keys(sj, p, {"at", "robot", "admit", "activate", "release"});
         ScriptStep step;
         step.at = r.number(sj, "at", p, false, false, true).value_or(0.0);
         step.robot = r.identifier(sj, "robot", p, true).value_or("");
-        const bool admit = sj.contains("admit");
-        const bool release = sj.contains("release");
-        if (admit == release) {
-          r.error(p, "needs exactly one of 'admit' or 'release'");
+        const int ops = static_cast<int>(sj.contains("admit")) + static_cast<int>(sj.contains("activate")) +
+                        static_cast<int>(sj.contains("release"));
+        if (ops != 1) {
+          r.error(p, "needs exactly one of 'admit', 'activate' or 'release'");
         } else {
-          step.op = admit ? ScriptOp::kAdmit : ScriptOp::kRelease;
-          step.action = r.identifier(sj, admit ? "admit" : "release", p, true).value_or("");
+          step.op = sj.contains("admit") ? ScriptOp::kAdmit : sj.contains("activate") ? ScriptOp::kActivate : ScriptOp::kRelease;
+          step.action = r.identifier(sj, to_string(step.op), p, true).value_or("");
         }
         if (!step.robot.empty() && robot_ids.count(step.robot) == 0 && !robot_ids.empty()) {
           r.error(p + "/robot", "no robot '" + step.robot + "' in /robots");

@@ -82,7 +82,7 @@ struct TaskEntry {
   std::map<std::string, ParamValue, std::less<>> params;
 };
 
-enum class ScriptOp { kAdmit, kRelease };
+enum class ScriptOp { kAdmit, kActivate, kRelease };
 
 struct ScriptStep {
   double at = 0.0;
@@ -90,6 +90,7 @@ struct ScriptStep {
   ScriptOp op = ScriptOp::kAdmit;
   std::string action;  // instance name on that robot
 };
+const char* to_string(ScriptOp op) noexcept;
 
 struct ScenarioManifest {
   std::string name;

@@ -535,12 +535,22 @@ void Robot::control(Time t) {
     }
   }
   if (!pose) return stop("no pose estimate");
-  // Who is in the game: active actions; the latest admitted lose first in a conflict.
+  // Who is in the game: active actions. In a conflict only those constraining position can be
+  // the cause, and among them the latest admitted lose first.
   std::vector<Instance*> players;
   for (auto& inst : instances_) {
     if (inst->state == ActionState::kActive) players.push_back(inst.get());
   }
-  std::sort(players.begin(), players.end(), [](Instance* a, Instance* b) { return a->admitted_seq > b->admitted_seq; });
+  std::vector<Instance*> constraining;
+  for (Instance* inst : players) {
+    const bool holds_position = std::any_of(inst->manifest.constraints.begin(), inst->manifest.constraints.end(),
+                                            [](const ConstraintDecl& d) {
+                                              return d.owner == ResourceOwner::kSelf && d.kind == "position";
+                                            });
+    if (holds_position) constraining.push_back(inst);
+  }
+  std::sort(constraining.begin(), constraining.end(),
+            [](Instance* a, Instance* b) { return a->admitted_seq > b->admitted_seq; });
   std::set<std::string> excluded;  // holders
   std::set<std::string> stalled;   // instance names
   FeasibilityResult result;
@@ -566,9 +576,9 @@ void Robot::control(Time t) {
     };
     result = feasibility_->evaluate(pose->pose, last_motion_.v, last_motion_.w, motion_.limits, motion_.window, region,
                                     score);
-    if (!result.conflict() || round >= players.size()) break;
-    // A conflict: leave out the lowest-priority action not yet left out, and try again.
-    Instance* loser = players[round];
+    if (!result.conflict() || round >= constraining.size()) break;
+    // A conflict: leave out the lowest-priority constraining action not yet left out, and retry.
+    Instance* loser = constraining[round];
     stalled.insert(loser->name);
     excluded.insert(loser->holder);
   }

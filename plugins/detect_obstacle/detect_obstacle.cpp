@@ -23,6 +23,8 @@ class DetectObstacle final : public Action {
         .params = {ParamSpec::number("cluster_gap", 0.3, 0.01, 5.0, "m", "largest jump between returns of one obstacle"),
                    ParamSpec::integer("min_points", 2, 1, 1000, "fewest returns that make an obstacle"),
                    ParamSpec::number("min_radius", 0.05, 0.0, 10.0, "m", "smallest reported radius"),
+                   ParamSpec::number("max_radius", 0.5, 0.05, 100.0, "m",
+                                     "runs of returns (walls) longer than twice this are split into several circles"),
                    ParamSpec::flag("watch_region", false, "keep a region within sensor range"),
                    ParamSpec::number("watch_x0", 0.0, -1e6, 1e6, "m", "watched region, map frame"),
                    ParamSpec::number("watch_x1", 0.0, -1e6, 1e6, "m", "watched region, map frame"),
@@ -69,6 +71,7 @@ class DetectObstacle final : public Action {
     out.stamp = scan.stamp;
     out.frame_id = scan.frame_id;
     const double gap = p.number("cluster_gap");
+    const double max_span = 2.0 * p.number("max_radius");
     const auto min_points = static_cast<std::size_t>(p.integer("min_points"));
     std::vector<std::pair<double, double>> cluster;
     auto flush = [&] {
@@ -96,7 +99,10 @@ class DetectObstacle final : public Action {
       const double a = scan.origin.theta + scan.angle_min + static_cast<double>(i) * scan.angle_increment;
       const double x = scan.origin.x + range * std::cos(a);
       const double y = scan.origin.y + range * std::sin(a);
-      if (!cluster.empty() && std::hypot(x - cluster.back().first, y - cluster.back().second) > gap) flush();
+      if (!cluster.empty() && (std::hypot(x - cluster.back().first, y - cluster.back().second) > gap ||
+                               std::hypot(x - cluster.front().first, y - cluster.front().second) > max_span)) {
+        flush();
+      }
       cluster.emplace_back(x, y);
     }
     flush();

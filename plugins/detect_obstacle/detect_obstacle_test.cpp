@@ -54,6 +54,27 @@ TEST_F(DetectObstacleTest, SegmentsAScanIntoCircles) {
   EXPECT_NEAR(std::hypot(o->obstacles[1].x - 1.0, o->obstacles[1].y), 3.0, 0.01);
 }
 
+TEST_F(DetectObstacleTest, SplitsAWallIntoCirclesOfBoundedRadius) {
+  auto r = test::compose(kRobot, catalog, dir, Devices{&sensor, nullptr, nullptr});
+  // A wall 2 m ahead seen over +-45 degrees: one long run of returns, about 4 m wide.
+  sensor.next.range_min = 0.1F;
+  sensor.next.range_max = 8.0F;
+  sensor.next.angle_min = static_cast<float>(-M_PI / 4);
+  sensor.next.angle_increment = static_cast<float>(M_PI / 2 / 90);
+  for (int i = 0; i <= 90; ++i) {
+    sensor.next.ranges.push_back(static_cast<float>(2.0 / std::cos(-M_PI / 4 + i * M_PI / 2 / 90)));
+  }
+  ASSERT_TRUE(r->activate("detect", 0).ok());
+  r->step(0.0);
+  r->step(0.1);
+  const Obstacles* o = r->latest("detect", "obstacles")->get<Obstacles>();
+  ASSERT_GE(o->obstacles.size(), 4u) << "a 4 m wall is split into pieces of at most 1 m";
+  for (const Circle& c : o->obstacles) {
+    EXPECT_LE(c.radius, 1.0 + 1e-9);
+    EXPECT_NEAR(c.x, 2.0, 0.1) << "every piece lies on the wall";
+  }
+}
+
 TEST_F(DetectObstacleTest, WatchedRegionsConstrainPosition) {
   auto r = test::compose(kRobot, catalog, dir, Devices{&sensor, nullptr, nullptr});
   ASSERT_TRUE(r->admit("near", 0).ok());

@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <filesystem>
 #include <cstdio>
 #include <string>
 
@@ -87,6 +88,23 @@ TEST(Cli, EchoWithoutProducerSaysSo) {
   CliRun r = run_cli("echo \"RANGE_DATA,ANY,[0:-1s],ANY,5Hz,ANY,1s\" -d 229 -w 0.5");
   EXPECT_EQ(r.code, 1);
   EXPECT_NE(r.out.find("no producer on domain 229 answered within 0.5 s"), std::string::npos) << r.out;
+}
+
+TEST(Cli, SimRunsTheTransportSurveyScenarioAndDrawsItsFigures) {
+  namespace fs = std::filesystem;
+  const fs::path out = fs::temp_directory_path() / ("comutar_sim_" + std::to_string(::getpid()));
+  CliRun r = run_cli("sim " + source_path("scenarios/transport_survey/scenario.json") + " -o " + out.string());
+  ASSERT_EQ(r.code, 0) << r.out;
+  // Deterministic by seed: the robot finishes both tasks it runs at once.
+  EXPECT_NE(r.out.find("transport 100%"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("survey 100%"), std::string::npos) << r.out;
+  for (const char* f : {"trajectory.csv", "progress.csv", "trajectories.png", "actions.png", "progress.png"}) {
+    EXPECT_GT(fs::exists(out / f) ? fs::file_size(out / f) : 0u, 100u) << f;
+  }
+  fs::remove_all(out);
+  CliRun no_world = run_cli("sim " + source_path("scenarios/admission_demo/scenario.json"));
+  EXPECT_EQ(no_world.code, 1);
+  EXPECT_NE(no_world.out.find("needs a \"world\""), std::string::npos) << no_world.out;
 }
 
 TEST(Cli, BadCommandLineIsAUsageError) {

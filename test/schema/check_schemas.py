@@ -14,7 +14,7 @@ import jsonschema
 def main() -> int:
     root = pathlib.Path(sys.argv[1] if len(sys.argv) > 1 else ".")
     schemas = {name: json.loads((root / "docs/schemas" / f"{name}.schema.json").read_text())
-               for name in ("robot", "scenario")}
+               for name in ("robot", "scenario", "world")}
     store = {s["$id"]: s for s in schemas.values()}
     validators = {}
     for name, schema in schemas.items():
@@ -23,10 +23,15 @@ def main() -> int:
         validators[name] = jsonschema.Draft202012Validator(schema, resolver=resolver)
 
     def kind_of(doc):
-        return "scenario" if isinstance(doc, dict) and "robots" in doc else "robot"
+        if isinstance(doc, dict) and "robots" in doc:
+            return "scenario"
+        if isinstance(doc, dict) and ("bounds" in doc or "obstacles" in doc):
+            return "world"
+        return "robot"
 
     examples = sorted(list((root / "scenarios").rglob("*.json")) + list((root / "docs/examples").rglob("*.json"))
-                      + list((root / "test/data/valid").glob("*.json")))
+                      + list((root / "test/data/valid").glob("*.json"))
+                      + list((root / "test/data/distributed").glob("*.json")))
     failures = 0
     for path in examples:
         doc = json.loads(path.read_text())

@@ -188,6 +188,7 @@ TEST(ManifestSchemas, ParserRejectsWhatTheSchemaRejects) {
   int checked = 0;
   for (const auto& entry : fs::directory_iterator(test::source_path("test/data/schema_invalid"))) {
     const fs::path& p = entry.path();
+    if (p.filename().string().find("_world") != std::string::npos) continue;  // worlds: sim_test
     std::ifstream in(p);
     const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
     const bool ok = detect_manifest_kind(text) == "scenario" ? parse_scenario_manifest(text, p).ok()

@@ -41,6 +41,13 @@ TEST(World, ReportsEveryErrorWithItsPath) {
   EXPECT_FALSE(load_world("/nonexistent/world.json").ok());
 }
 
+TEST(World, RejectsWhatTheWorldSchemaRejects) {
+  auto w = load_world(std::string(COMUTAR_SOURCE_DIR) + "/test/data/schema_invalid/negative_radius_world.json");
+  ASSERT_FALSE(w.ok());
+  EXPECT_NE(w.error().message().find("/obstacles/0/radius"), std::string::npos) << w.error().message();
+  EXPECT_TRUE(load_world(std::string(COMUTAR_SOURCE_DIR) + "/scenarios/transport_survey/world.json").ok());
+}
+
 TEST(World, OverlappingObstaclesAreAnErrorUnlessAllowed) {
   const char* text = R"({"bounds": [-5, 5, -5, 5], %s "obstacles": [
     {"id": "c1", "shape": "circle", "x": 0, "y": 0, "radius": 1},

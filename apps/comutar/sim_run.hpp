@@ -1,0 +1,65 @@
+// The in-process bridge between the simulator and the embedded runtime: every robot of a
+// scenario gets its body in the world, the simulator's devices and motion control; the run is
+// recorded (trajectories, running actions, progress) and rendered as images with gnuplot.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "comutar/sim/simulator.hpp"
+#include "embedded_runtime.hpp"
+
+namespace comutar::cli {
+
+struct SimRunOptions {
+  std::filesystem::path scenario;
+  std::filesystem::path out;  // folder for the log and the images; empty: none
+  unsigned seed = 1;
+  bool images = true;
+};
+
+struct SimRunSummary {
+  double duration = 0;
+  std::size_t ticks = 0;
+  double wall_seconds = 0;
+  std::vector<std::string> lines;  // human-readable results
+};
+
+class SimRun {
+ public:
+  static Result<std::unique_ptr<SimRun>> create(const SimRunOptions& options, const std::vector<std::string>& plugin_paths,
+                                                const std::filesystem::path& shipped_plugins);
+  Result<SimRunSummary> run();
+
+ private:
+  SimRun() = default;
+  void record(double t);
+  Status write_outputs(SimRunSummary& summary) const;
+
+  SimRunOptions options_;
+  Catalog catalog_;
+  std::unique_ptr<PluginLoader> loader_;
+  ScenarioManifest scenario_;
+  sim::WorldSpec world_;
+  std::unique_ptr<sim::Simulator> simulator_;
+  std::unique_ptr<EmbeddedRuntime> runtime_;
+  struct Row {
+    double t;
+    std::string robot;
+    Pose2D pose;
+    std::size_t active;
+    std::string actions;  // '|'-joined active instances
+  };
+  struct ProgressRow {
+    double t;
+    std::string robot, instance;
+    double progress;
+  };
+  std::vector<Row> rows_;
+  std::vector<ProgressRow> progress_;
+  std::vector<std::string> script_log_;
+};
+
+}  // namespace comutar::cli
