@@ -11,31 +11,13 @@
 #include "commands.hpp"
 #include "plugin_loader.hpp"
 #include "robot_node.hpp"
+#include "sim_run.hpp"
 
 namespace comutar::cli {
 namespace {
 
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
-
-sim::RobotSpec body_of(const RobotManifest& m, const std::vector<double>& pose) {
-  sim::RobotSpec s;
-  s.id = m.id;
-  s.start = {pose[0], pose[1], pose[2]};
-  s.radius = m.footprint.shape == "circle" ? m.footprint.radius
-                                           : 0.5 * std::hypot(m.footprint.length, m.footprint.width);
-  s.max_linear_velocity = m.kinematics.max_linear_velocity;
-  s.max_angular_velocity = m.kinematics.max_angular_velocity;
-  s.max_linear_acceleration = m.kinematics.max_linear_acceleration;
-  s.max_angular_acceleration = m.kinematics.max_angular_acceleration;
-  for (const auto& a : m.actions) {  // the laser the robot's read_laser drives
-    if (a.action != "read_laser") continue;
-    if (auto it = a.params.find("beams"); it != a.params.end() && std::holds_alternative<std::int64_t>(it->second)) {
-      s.laser.beams = static_cast<int>(std::get<std::int64_t>(it->second));
-    }
-  }
-  return s;
-}
 
 }  // namespace
 
@@ -68,7 +50,7 @@ int robot(const CommonOptions& common, const DomainOptions& domain, const RobotO
     world = *w;
   }
   sim::Simulator simulator(world, options.time_step, options.seed);
-  Status placed = simulator.add_robot(body_of(m, options.pose));
+  Status placed = simulator.add_robot(body_of(m, {options.pose[0], options.pose[1], options.pose[2]}));
   if (!placed.ok()) {
     std::cerr << "error: " << placed.message() << "\n";
     return 1;

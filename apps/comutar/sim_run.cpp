@@ -11,13 +11,10 @@
 #include "plugin_loader.hpp"
 
 namespace comutar::cli {
-namespace {
-
-sim::RobotSpec body_of(const RobotPlacement& place) {
-  const RobotManifest& m = place.robot;
+sim::RobotSpec body_of(const RobotManifest& m, const Pose2D& start) {
   sim::RobotSpec s;
   s.id = m.id;
-  s.start = place.pose.value_or(Pose2D{});
+  s.start = start;
   s.radius = m.footprint.shape == "circle" ? m.footprint.radius : 0.5 * std::hypot(m.footprint.length, m.footprint.width);
   s.max_linear_velocity = m.kinematics.max_linear_velocity;
   s.max_angular_velocity = m.kinematics.max_angular_velocity;
@@ -31,8 +28,6 @@ sim::RobotSpec body_of(const RobotPlacement& place) {
   }
   return s;
 }
-
-}  // namespace
 
 Result<std::unique_ptr<SimRun>> SimRun::create(const SimRunOptions& options, const std::vector<std::string>& plugin_paths,
                                                const std::filesystem::path& shipped_plugins) {
@@ -50,7 +45,7 @@ Result<std::unique_ptr<SimRun>> SimRun::create(const SimRunOptions& options, con
   run->world_ = *world;
   run->simulator_ = std::make_unique<sim::Simulator>(run->world_, run->scenario_.time_step, options.seed);
   for (const auto& place : run->scenario_.robots) {
-    Status s = run->simulator_->add_robot(body_of(place));
+    Status s = run->simulator_->add_robot(body_of(place.robot, place.pose.value_or(Pose2D{})));
     if (!s.ok()) return s.error();
   }
   run->loader_ = std::make_unique<PluginLoader>(run->catalog_);
@@ -70,7 +65,7 @@ Result<std::unique_ptr<SimRun>> SimRun::create(const SimRunOptions& options, con
   }
   for (const auto& place : run->scenario_.robots) {
     MotionSettings m;
-    m.footprint_radius = body_of(place).radius;
+    m.footprint_radius = body_of(place.robot, place.pose.value_or(Pose2D{})).radius;
     m.window.horizon_steps = 20;  // 2 s: fewer local minima behind obstacles than 1 s
     m.limits = {place.robot.kinematics.max_linear_velocity, place.robot.kinematics.max_angular_velocity,
                 place.robot.kinematics.max_linear_acceleration, place.robot.kinematics.max_angular_acceleration, false};

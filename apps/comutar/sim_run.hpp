@@ -13,6 +13,10 @@
 
 namespace comutar::cli {
 
+// A robot's simulated body from its manifest: footprint (a rectangle becomes its circumscribed
+// circle), kinematic limits, and the laser its read_laser instance drives.
+sim::RobotSpec body_of(const RobotManifest& manifest, const Pose2D& start);
+
 struct SimRunOptions {
   std::filesystem::path scenario;
   std::filesystem::path out;  // folder for the log and the images; empty: none
