@@ -1,6 +1,6 @@
 add_subdirectory(plugins)
 
-comutar_add_test(unit_tests LABELS unit SOURCES
+comutar_add_test(unit_tests LABEL unit SOURCES
   unit/resource_test.cpp
   unit/resource_ledger_test.cpp
   unit/action_test.cpp
@@ -12,13 +12,13 @@ comutar_add_test(unit_tests LABELS unit SOURCES
   unit/position_feasibility_test.cpp
   LIBRARIES comutar_msgs)
 
-comutar_add_test(sim_tests LABELS unit SOURCES unit/sim_test.cpp LIBRARIES comutar_sim)
+comutar_add_test(sim_tests LABEL unit SOURCES unit/sim_test.cpp LIBRARIES comutar_sim)
 
-comutar_add_test(integration_tests LABELS integration SOURCES
+comutar_add_test(integration_tests LABEL integration SOURCES
   integration/plugin_loader_test.cpp
   integration/robot_test.cpp
   integration/cli_test.cpp)
-comutar_add_test(data_plane_tests LABELS integration dds SOURCES
+comutar_add_test(data_plane_tests LABEL integration SOURCES
   integration/data_plane_test.cpp
   integration/query_service_test.cpp)
 
@@ -48,6 +48,6 @@ add_test(NAME distributed_two_robots
           ${CMAKE_CURRENT_SOURCE_DIR}/data/distributed 230)
 set_tests_properties(distributed_two_robots PROPERTIES LABELS "integration;dds" TIMEOUT 60)
 
-comutar_add_test(motion_tests LABELS integration SOURCES integration/motion_test.cpp LIBRARIES comutar_sim)
+comutar_add_test(motion_tests LABEL integration SOURCES integration/motion_test.cpp LIBRARIES comutar_sim)
 add_dependencies(motion_tests comutar_test_plugins comutar_read_laser comutar_localize comutar_detect_obstacle
   comutar_avoid_obstacle comutar_transport comutar_survey)

@@ -44,9 +44,12 @@ Result<std::unique_ptr<SimRun>> SimRun::create(const SimRunOptions& options, con
   if (!world) return world.error();
   run->world_ = *world;
   run->simulator_ = std::make_unique<sim::Simulator>(run->world_, run->scenario_.time_step, options.seed);
-  for (const auto& place : run->scenario_.robots) {
+  for (std::size_t i = 0; i < run->scenario_.robots.size(); ++i) {
+    const RobotPlacement& place = run->scenario_.robots[i];
     Status s = run->simulator_->add_robot(body_of(place.robot, place.pose.value_or(Pose2D{})));
-    if (!s.ok()) return s.error();
+    if (!s.ok()) {
+      return Error(s.error().code(), options.scenario.string() + ": /robots/" + std::to_string(i) + "/pose: " + s.message());
+    }
   }
   run->loader_ = std::make_unique<PluginLoader>(run->catalog_);
   for (const auto& p : plugin_paths) run->loader_->add_search_path(p);

@@ -3,6 +3,7 @@
 
 #include <array>
 #include <filesystem>
+#include <fstream>
 #include <cstdio>
 #include <string>
 
@@ -102,6 +103,17 @@ TEST(Cli, SimRunsTheTransportSurveyScenarioAndDrawsItsFigures) {
     EXPECT_GT(fs::exists(out / f) ? fs::file_size(out / f) : 0u, 100u) << f;
   }
   fs::remove_all(out);
+  // A robot placed inside an obstacle: the error names the placement's path.
+  const fs::path bad = fs::temp_directory_path() / ("comutar_bad_sim_" + std::to_string(::getpid()));
+  fs::create_directories(bad);
+  fs::copy_file(source_path("scenarios/transport_survey/world.json"), bad / "world.json");
+  fs::copy_file(source_path("scenarios/transport_survey/r1.json"), bad / "r1.json");
+  std::ofstream(bad / "scenario.json") << R"({"name": "bad", "world": "world.json",
+    "robots": [{"manifest": "r1.json", "pose": [-1.5, 0.2, 0]}]})";
+  CliRun inside = run_cli("sim " + (bad / "scenario.json").string() + " --no-images");
+  EXPECT_EQ(inside.code, 1);
+  EXPECT_NE(inside.out.find("/robots/0/pose: robot 'r1' starts inside"), std::string::npos) << inside.out;
+  fs::remove_all(bad);
   CliRun no_world = run_cli("sim " + source_path("scenarios/admission_demo/scenario.json"));
   EXPECT_EQ(no_world.code, 1);
   EXPECT_NE(no_world.out.find("needs a \"world\""), std::string::npos) << no_world.out;

@@ -18,6 +18,6 @@ idlc_generate(TARGET comutar_cyclone_types FILES "${ros2_idl_dir}/RobotPose.idl"
 add_executable(cyclone_peer cyclone_peer.c)
 target_link_libraries(cyclone_peer PRIVATE comutar_cyclone_types CycloneDDS::ddsc)
 
-comutar_add_test(interop_tests LABELS interop SOURCES interop_test.cpp)
+comutar_add_test(interop_tests LABEL interop SOURCES interop_test.cpp)
 add_dependencies(interop_tests cyclone_peer)
 target_compile_definitions(interop_tests PRIVATE CYCLONE_PEER="$<TARGET_FILE:cyclone_peer>")
