@@ -41,13 +41,24 @@ QueryService::QueryService(DataPlane& plane, const InformationTypeRegistry& type
     const auto start = std::chrono::steady_clock::now();
     clock_ = [start] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   }
-  plane_.on_query([this](const QueryRequestMessage& r) { handle_query(r); });
-  plane_.on_answer([this](const QueryAnswerMessage& a) { handle_answer(a); });
+  plane_.on_query([this, guard = guard_](const QueryRequestMessage& r) {
+    std::lock_guard<std::recursive_mutex> lock(guard->mutex);
+    if (guard->alive) handle_query(r);
+  });
+  plane_.on_answer([this, guard = guard_](const QueryAnswerMessage& a) {
+    std::lock_guard<std::recursive_mutex> lock(guard->mutex);
+    if (guard->alive) handle_answer(a);
+  });
 }
 
 QueryService::~QueryService() {
   plane_.on_query({});
   plane_.on_answer({});
+  {
+    // Waits for a callback already running, and stops any that starts later.
+    std::lock_guard<std::recursive_mutex> lock(guard_->mutex);
+    guard_->alive = false;
+  }
   std::lock_guard<std::mutex> lock(mutex_);
   for (auto& weak : connections_) {
     if (auto c = weak.lock()) c->close();
@@ -80,14 +91,18 @@ void QueryService::handle_query(const QueryRequestMessage& request) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (request.consumer == robot_id_ && published_.empty()) return;  // our own broadcast, nothing to offer
-    if (std::find(answered_.begin(), answered_.end(), request.query_id) != answered_.end()) return;  // a repeat
-    answered_.push_back(request.query_id);
-    if (answered_.size() > 1000) answered_.pop_front();
+    // A repeat of a query we already found malformed is not counted again.
+    if (std::find(malformed_ids_.begin(), malformed_ids_.end(), request.query_id) != malformed_ids_.end()) return;
   }
   auto q = parse_query(request.query);
   Status valid = q ? q->validate(types_) : q.status();
   if (!valid.ok()) {
     // A peer's malformed or unknown query: nobody here can serve it; say so in the log only.
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      malformed_ids_.push_back(request.query_id);
+      if (malformed_ids_.size() > 1000) malformed_ids_.pop_front();
+    }
     ++malformed_;
     spdlog::warn("[{}] ignoring query {} from {}: {}", robot_id_, request.query_id, request.consumer, valid.message());
     return;
@@ -110,7 +125,13 @@ void QueryService::handle_answer(const QueryAnswerMessage& answer) {
   std::lock_guard<std::mutex> lock(mutex_);
   auto it = pending_.find(answer.query_id);
   if (it == pending_.end()) return;  // not ours, or its deadline passed
-  if (answer.accepted) it->second.push_back(answer);
+  if (!answer.accepted) return;
+  // Producers answer every repeat of a query (an answer sent before our reader matched is lost):
+  // keep one answer per producer database.
+  const bool seen = std::any_of(it->second.begin(), it->second.end(), [&](const QueryAnswerMessage& a) {
+    return a.producer == answer.producer && a.instance == answer.instance && a.topic == answer.topic;
+  });
+  if (!seen) it->second.push_back(answer);
   answers_changed_.notify_all();
 }
 

@@ -44,7 +44,8 @@ class Connection {
 
 class QueryService {
  public:
-  // How often ask() repeats its broadcast while it waits for answers.
+  // How often ask() repeats its broadcast while it waits for answers. Producers answer every
+  // repeat; the consumer keeps one answer per producer database.
   static constexpr std::chrono::milliseconds kQueryRepeat{100};
 
   using Clock = std::function<double()>;
@@ -83,6 +84,14 @@ class QueryService {
   void handle_query(const QueryRequestMessage& request);
   void handle_answer(const QueryAnswerMessage& answer);
 
+  // DDS threads may be inside a callback while the service is destroyed: callbacks run under
+  // this guard's lock and do nothing once `alive` is false. Recursive, because answering our own
+  // query delivers the answer to us synchronously, on the same thread (intra-process DDS).
+  struct Guard {
+    std::recursive_mutex mutex;
+    bool alive = true;
+  };
+  std::shared_ptr<Guard> guard_ = std::make_shared<Guard>();
   DataPlane& plane_;
   const InformationTypeRegistry& types_;
   std::string robot_id_;
@@ -95,7 +104,7 @@ class QueryService {
   // Answers being collected, by query id.
   std::condition_variable answers_changed_;
   std::map<std::string, std::vector<QueryAnswerMessage>> pending_;
-  std::deque<std::string> answered_;  // query ids already answered (repeats are ignored)
+  std::deque<std::string> malformed_ids_;  // malformed queries already counted (repeats are not)
 };
 
 }  // namespace comutar
