@@ -89,13 +89,6 @@ TEST_F(MotionTest, TransportsAroundObstaclesWithoutCollision) {
   while (simulator->time() < 90 && robot->progress("transport") < 1.0) {
     tick();
     min_clearance = std::min(min_clearance, clearance());
-    if (std::getenv("MOTION_DEBUG") && static_cast<int>(simulator->time() * 20) % 20 == 0) {
-      const auto p = *simulator->pose("r1");
-      const auto& m = robot->last_motion();
-      std::printf("t=%.1f x=%.2f y=%.2f th=%.2f v=%.2f w=%.2f adm=%zu/%zu stop=%s stalled=%zu clr=%.2f\n", simulator->time(),
-                  p.x, p.y, p.theta, m.v, m.w, m.admissible, m.sampled, m.stopped_because.c_str(), m.stalled.size(),
-                  clearance());
-    }
   }
   EXPECT_DOUBLE_EQ(robot->progress("transport"), 1.0) << "reached (5, 0) by t=" << simulator->time()
                                                         << ", pose x=" << simulator->pose("r1")->x;
