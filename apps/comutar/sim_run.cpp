@@ -94,8 +94,7 @@ void SimRun::record(double t) {
 
 Result<SimRunSummary> SimRun::run() {
   SimRunSummary summary;
-  std::vector<ScriptStep> steps = scenario_.script;
-  std::stable_sort(steps.begin(), steps.end(), [](const ScriptStep& a, const ScriptStep& b) { return a.at < b.at; });
+  const std::vector<ScriptStep> steps = runtime_->script_in_time_order();
   std::size_t next_step = 0;
   const auto wall0 = std::chrono::steady_clock::now();
   const double dt = scenario_.time_step;

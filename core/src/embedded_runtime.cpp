@@ -96,11 +96,15 @@ ScriptEvent EmbeddedRuntime::apply(const ScriptStep& step) {
   return ev;
 }
 
-std::vector<ScriptEvent> EmbeddedRuntime::run_script(const std::function<void(const ScriptEvent&)>& on_event) {
+std::vector<ScriptStep> EmbeddedRuntime::script_in_time_order() const {
   std::vector<ScriptStep> steps = scenario_.script;
   std::stable_sort(steps.begin(), steps.end(), [](const ScriptStep& a, const ScriptStep& b) { return a.at < b.at; });
+  return steps;
+}
+
+std::vector<ScriptEvent> EmbeddedRuntime::run_script(const std::function<void(const ScriptEvent&)>& on_event) {
   std::vector<ScriptEvent> events;
-  for (const ScriptStep& step : steps) {
+  for (const ScriptStep& step : script_in_time_order()) {
     ScriptEvent ev = apply(step);
     if (on_event) on_event(ev);
     events.push_back(std::move(ev));

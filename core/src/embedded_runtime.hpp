@@ -47,6 +47,8 @@ class EmbeddedRuntime final : public ResourceDirectory {
 
   // Runs the scenario's script in time order (stable for equal times), reporting each step.
   std::vector<ScriptEvent> run_script(const std::function<void(const ScriptEvent&)>& on_event = {});
+  // The scenario's script in time order (stable for equal times).
+  std::vector<ScriptStep> script_in_time_order() const;
   // Carries out one script step now.
   ScriptEvent apply(const ScriptStep& step);
 

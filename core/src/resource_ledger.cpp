@@ -4,6 +4,24 @@
 #include <set>
 
 namespace comutar {
+namespace {
+
+// φ(t) of one demand, checked against its kind; the error says why it is unusable.
+Result<ResourceValue> evaluate(const Demand& d, const ResourceKind& kind, Time t) {
+  ResourceValue v;
+  try {
+    v = d.phi(t);
+  } catch (const std::exception& e) {
+    return Error(ErrorCode::kPluginError, std::string("threw: ") + e.what());
+  } catch (...) {
+    return Error(ErrorCode::kPluginError, "threw");
+  }
+  Status s = kind.check_value(v);
+  if (!s.ok()) return s.error();
+  return v;
+}
+
+}  // namespace
 
 void Admission::merge(Admission other) {
   refusals.insert(refusals.end(), other.refusals.begin(), other.refusals.end());
@@ -43,27 +61,17 @@ Admission ResourceLedger::check(const std::vector<Demand>& extra, Time t) const 
     std::string terms;
     bool malformed = false;
     auto add = [&](const Demand& d, bool proposed) {
-      ResourceValue v;
-      try {
-        v = d.phi(t);
-      } catch (const std::exception& e) {
-        out.refusals.push_back("φ of " + d.holder + " on " + name + "@" + owner_ + " threw: " + e.what());
-        malformed = true;
-        return;
-      } catch (...) {
-        out.refusals.push_back("φ of " + d.holder + " on " + name + "@" + owner_ + " threw");
+      auto v = evaluate(d, kind, t);
+      if (!v) {
+        const std::string where = d.holder + " on " + name + "@" + owner_;
+        out.refusals.push_back(v.error().code() == ErrorCode::kPluginError ? "φ of " + where + " " + v.error().message()
+                                                                           : where + ": " + v.error().message());
         malformed = true;
         return;
       }
-      Status s = kind.check_value(v);
-      if (!s.ok()) {
-        out.refusals.push_back(d.holder + " on " + name + "@" + owner_ + ": " + s.message());
-        malformed = true;
-        return;
-      }
-      total = kind.compose(total, v);
+      total = kind.compose(total, *v);
       if (!terms.empty()) terms += " " + std::string(kind.compose_symbol()) + " ";
-      terms += kind.describe(v) + " [" + (proposed ? "+" : "") + d.holder + "]";
+      terms += kind.describe(*v) + " [" + (proposed ? "+" : "") + d.holder + "]";
     };
     for (const Demand& d : demands_) {
       if (d.resource == name) add(d, false);
@@ -108,12 +116,8 @@ std::optional<ResourceValue> ResourceLedger::load(std::string_view resource, Tim
   ResourceValue total = kind.identity();
   for (const Demand& d : demands_) {
     if (d.resource != resource || excluding.count(d.holder) != 0) continue;
-    try {
-      ResourceValue v = d.phi(t);
-      if (kind.check_value(v).ok()) total = kind.compose(total, v);
-    } catch (...) {
-      // A throwing φ was refused at admission; if it starts throwing later it adds nothing here.
-    }
+    // A φ that throws or misbehaves was refused at admission; if it starts later, it adds nothing.
+    if (auto v = evaluate(d, kind, t)) total = kind.compose(total, *v);
   }
   return total;
 }

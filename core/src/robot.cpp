@@ -404,7 +404,7 @@ Result<Admission> Robot::admit(std::string_view instance, Time t) {
   return a;
 }
 
-std::vector<Robot::Instance*> Robot::activation_order() {
+std::vector<Robot::Instance*> Robot::producers_first(const std::vector<Instance*>& roots) {
   std::vector<Instance*> order;
   std::set<Instance*> seen;
   std::function<void(Instance*)> visit = [&](Instance* inst) {
@@ -414,10 +414,16 @@ std::vector<Robot::Instance*> Robot::activation_order() {
     }
     order.push_back(inst);
   };
-  for (auto& inst : instances_) {
-    if (inst->admitted()) visit(inst.get());
-  }
+  for (Instance* root : roots) visit(root);
   return order;
+}
+
+std::vector<Robot::Instance*> Robot::activation_order() {
+  std::vector<Instance*> admitted;
+  for (auto& inst : instances_) {
+    if (inst->admitted()) admitted.push_back(inst.get());
+  }
+  return producers_first(admitted);
 }
 
 Status Robot::activate(std::string_view instance, Time t) {
@@ -431,16 +437,7 @@ Status Robot::activate(std::string_view instance, Time t) {
   }
   root->requested = true;
   // The chain under root, producers first.
-  std::vector<Instance*> chain;
-  std::set<Instance*> seen;
-  std::function<void(Instance*)> visit = [&](Instance* inst) {
-    if (!seen.insert(inst).second) return;
-    for (auto& [port, src] : inst->inputs) {
-      if (Instance* p = find(src.first)) visit(p);
-    }
-    chain.push_back(inst);
-  };
-  visit(root);
+  const std::vector<Instance*> chain = producers_first({root});
   std::vector<Instance*> started;
   for (Instance* inst : chain) {
     if (inst->state == ActionState::kActive) continue;

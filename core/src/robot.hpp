@@ -107,6 +107,7 @@ class Robot {
   bool admissible(const Plan& plan, Time t);
   Result<std::map<ResourceLedger*, std::vector<Demand>>> demands_of(const Plan& plan, Time t);
   void free_instance(Instance& inst, Time t);
+  std::vector<Instance*> producers_first(const std::vector<Instance*>& roots);
   std::vector<Instance*> activation_order();
   void control(Time t);
 
