@@ -20,6 +20,7 @@ sim::RobotSpec body_of(const RobotManifest& m, const Pose2D& start) {
   s.max_angular_velocity = m.kinematics.max_angular_velocity;
   s.max_linear_acceleration = m.kinematics.max_linear_acceleration;
   s.max_angular_acceleration = m.kinematics.max_angular_acceleration;
+  s.push_force = m.kinematics.max_push_force;
   for (const auto& a : m.actions) {
     if (a.action != "read_laser") continue;
     if (auto it = a.params.find("beams"); it != a.params.end() && std::holds_alternative<std::int64_t>(it->second)) {

@@ -207,7 +207,7 @@ void read_robot(Reader& r, const json& j, RobotManifest& m) {
 
   if (auto it = j.find("kinematics"); it != j.end() && r.expect_object(*it, "/kinematics")) {
     r.only_keys(*it, "/kinematics", {"model", "max_linear_velocity", "max_angular_velocity",
-                                     "max_linear_acceleration", "max_angular_acceleration"});
+                                     "max_linear_acceleration", "max_angular_acceleration", "max_push_force"});
     KinematicsSpec& k = m.kinematics;
     k.model = r.text(*it, "model", "/kinematics", false).value_or(k.model);
     if (k.model != "differential_drive" && k.model != "unicycle") {
@@ -217,6 +217,8 @@ void read_robot(Reader& r, const json& j, RobotManifest& m) {
     k.max_angular_velocity = r.number(*it, "max_angular_velocity", "/kinematics", false, true).value_or(k.max_angular_velocity);
     k.max_linear_acceleration = r.number(*it, "max_linear_acceleration", "/kinematics", false, true).value_or(k.max_linear_acceleration);
     k.max_angular_acceleration = r.number(*it, "max_angular_acceleration", "/kinematics", false, true).value_or(k.max_angular_acceleration);
+    k.max_push_force = r.number(*it, "max_push_force", "/kinematics", false).value_or(k.max_push_force);
+    if (k.max_push_force < 0) r.error("/kinematics/max_push_force", "must not be negative");
   }
   if (auto it = j.find("footprint"); it != j.end() && r.expect_object(*it, "/footprint")) {
     FootprintSpec& f = m.footprint;

@@ -36,6 +36,7 @@ struct KinematicsSpec {
   double max_angular_velocity = 1.5;       // rad/s
   double max_linear_acceleration = 1.0;    // m/s^2
   double max_angular_acceleration = 3.0;   // rad/s^2
+  double max_push_force = 20.0;            // N, against a movable box
 };
 
 struct FootprintSpec {

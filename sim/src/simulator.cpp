@@ -1,6 +1,7 @@
 #include "comutar/sim/simulator.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
 
@@ -51,17 +52,41 @@ double ray_box(double px, double py, double dx, double dy, const Obstacle& o) {
   return std::max(tmin, 0.0);
 }
 
-bool circle_hits_box(double x, double y, double r, const Obstacle& o) {
-  const double c = std::cos(-o.theta);
-  const double s = std::sin(-o.theta);
-  const double lx = c * (x - o.x) - s * (y - o.y);
-  const double ly = s * (x - o.x) + c * (y - o.y);
+// The point of an oriented box closest to (x, y), in world coordinates.
+std::pair<double, double> closest_on_box(double x, double y, const Obstacle& o) {
+  const double c = std::cos(o.theta);
+  const double s = std::sin(o.theta);
+  const double lx = c * (x - o.x) + s * (y - o.y);
+  const double ly = -s * (x - o.x) + c * (y - o.y);
   const double qx = std::clamp(lx, -o.length / 2, o.length / 2);
   const double qy = std::clamp(ly, -o.width / 2, o.width / 2);
-  return std::hypot(lx - qx, ly - qy) < r;
+  return {o.x + c * qx - s * qy, o.y + s * qx + c * qy};
+}
+
+bool circle_hits_box(double x, double y, double r, const Obstacle& o) {
+  const auto [qx, qy] = closest_on_box(x, y, o);
+  return std::hypot(x - qx, y - qy) < r;
+}
+
+bool box_inside(const Obstacle& o, const WorldSpec& w) {
+  const double c = std::cos(o.theta), s = std::sin(o.theta);
+  for (double sx : {-0.5, 0.5}) {
+    for (double sy : {-0.5, 0.5}) {
+      const double x = o.x + c * sx * o.length - s * sy * o.width;
+      const double y = o.y + s * sx * o.length + c * sy * o.width;
+      if (x < w.x0 || x > w.x1 || y < w.y0 || y > w.y1) return false;
+    }
+  }
+  return true;
 }
 
 }  // namespace
+
+struct Simulator::BoxState {
+  MovableBox spec;
+  Obstacle now;
+  std::vector<std::string> pushers;  // during the last step
+};
 
 struct Simulator::Body {
   RobotSpec spec;
@@ -115,6 +140,10 @@ std::optional<RangeData> Simulator::Body::Laser::scan(Time t) {
     const double extent = o.shape == Obstacle::Shape::kCircle ? o.radius : 0.5 * std::hypot(o.length, o.width);
     if (std::hypot(o.x - body->pose.x, o.y - body->pose.y) - extent <= l.range_max) near_obstacles.push_back(&o);
   }
+  for (const BoxState& b : sim->boxes_) {
+    const double extent = 0.5 * std::hypot(b.now.length, b.now.width);
+    if (std::hypot(b.now.x - body->pose.x, b.now.y - body->pose.y) - extent <= l.range_max) near_obstacles.push_back(&b.now);
+  }
   std::vector<const Body*> near_bodies;
   for (const auto& b : sim->bodies_) {
     if (b.get() != body && std::hypot(b->pose.x - body->pose.x, b->pose.y - body->pose.y) - b->spec.radius <= l.range_max) {
@@ -131,8 +160,20 @@ std::optional<RangeData> Simulator::Body::Laser::scan(Time t) {
   return d;
 }
 
+// What a robot would do this step, before contacts are resolved.
+struct Simulator::Intent {
+  Body* body = nullptr;
+  double nx = 0, ny = 0;    // where it would be
+  double ux = 0, uy = 0;    // its velocity
+  double turned = 0;
+  int box = -1;             // the box it drives into, if any
+  bool carried = false;     // that box moved with it
+};
+
 Simulator::Simulator(WorldSpec world, double time_step, unsigned seed)
-    : world_(std::move(world)), dt_(time_step), rng_(seed) {}
+    : world_(std::move(world)), dt_(time_step), rng_(seed) {
+  for (const MovableBox& b : world_.boxes) boxes_.push_back({b, b.shape, {}});
+}
 
 Simulator::~Simulator() = default;
 
@@ -185,15 +226,131 @@ Status Simulator::add_robot(const RobotSpec& spec) {
   body->laser.body = body.get();
   body->odometry.body = body.get();
   body->drive.body = body.get();
-  if (collides(*body, spec.start.x, spec.start.y)) {
-    return Error(ErrorCode::kInvalidArgument, "robot '" + spec.id + "' starts inside a wall, an obstacle or a robot");
+  if (spec.push_force < 0 || !std::isfinite(spec.push_force)) {
+    return Error(ErrorCode::kInvalidArgument, "robot '" + spec.id + "': push_force must be finite and not negative");
+  }
+  if (collides(*body, spec.start.x, spec.start.y) || box_hit(spec.start.x, spec.start.y, spec.radius) >= 0) {
+    return Error(ErrorCode::kInvalidArgument,
+                 "robot '" + spec.id + "' starts inside a wall, an obstacle, a box or a robot");
   }
   bodies_.push_back(std::move(body));
   return {};
 }
 
+int Simulator::box_hit(double x, double y, double r) const {
+  for (std::size_t k = 0; k < boxes_.size(); ++k) {
+    if (circle_hits_box(x, y, r, boxes_[k].now)) return static_cast<int>(k);
+  }
+  return -1;
+}
+
+bool Simulator::box_blocked(std::size_t index, const Obstacle& moved, const std::vector<const Body*>& pushers) const {
+  if (!box_inside(moved, world_)) return true;
+  for (const Obstacle& o : world_.obstacles) {
+    if (overlap(moved, o)) return true;
+  }
+  for (std::size_t k = 0; k < boxes_.size(); ++k) {
+    if (k != index && overlap(moved, boxes_[k].now)) return true;
+  }
+  for (const auto& b : bodies_) {
+    if (std::find(pushers.begin(), pushers.end(), b.get()) == pushers.end() &&
+        circle_hits_box(b->pose.x, b->pose.y, b->spec.radius, moved)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+void Simulator::push_boxes(std::vector<Intent>& intents) {
+  for (std::size_t k = 0; k < boxes_.size(); ++k) {
+    BoxState& box = boxes_[k];
+    box.pushers.clear();
+    // Each pusher: contact normal n (into the box), lever r × n, normal speed n · u, force.
+    struct Contact {
+      Intent* in;
+      double nx, ny, lever, speed, force;
+    };
+    std::vector<Contact> contacts;
+    double fx = 0, fy = 0;
+    for (Intent& in : intents) {
+      if (in.box != static_cast<int>(k)) continue;
+      const Pose2D& p = in.body->pose;
+      const auto [qx, qy] = closest_on_box(p.x, p.y, box.now);
+      const double d = std::hypot(qx - p.x, qy - p.y);
+      if (d < 1e-9) continue;  // its centre is inside: no meaningful normal, it cannot push
+      const double nx = (qx - p.x) / d, ny = (qy - p.y) / d;
+      const double along = std::cos(p.theta) * nx + std::sin(p.theta) * ny;
+      // The box must give way by as much as the footprint would enter it this step.
+      const auto [ex, ey] = closest_on_box(in.nx, in.ny, box.now);
+      const double depth = in.body->spec.radius - std::hypot(in.nx - ex, in.ny - ey);
+      const double speed = depth / dt_;
+      if (along <= 0 || depth <= 0 || in.ux * nx + in.uy * ny <= 0) continue;
+      const double f = in.body->spec.push_force * along;
+      fx += f * nx;
+      fy += f * ny;
+      contacts.push_back({&in, nx, ny, (qx - box.now.x) * ny - (qy - box.now.y) * nx, speed, f});
+    }
+    if (contacts.empty() || std::hypot(fx, fy) <= box.spec.resistance()) continue;
+    // The rigid motion x = (vx, vy, ρω) of least norm with n_i · (v + ω × r_i) = n_i · u_i for
+    // every contact: x = Aᵀ (A Aᵀ + λI)⁻¹ b, A's rows (n_x, n_y, (r × n) / ρ), ρ the box's
+    // radius of gyration (so that turning and sliding are weighed in the same unit).
+    const double rho = std::sqrt((box.now.length * box.now.length + box.now.width * box.now.width) / 12.0);
+    const std::size_t m = contacts.size();
+    std::vector<std::array<double, 3>> a(m);
+    std::vector<double> g(m * m), b(m), y(m);
+    for (std::size_t i = 0; i < m; ++i) {
+      a[i] = {contacts[i].nx, contacts[i].ny, contacts[i].lever / rho};
+      b[i] = contacts[i].speed;
+    }
+    for (std::size_t i = 0; i < m; ++i) {
+      for (std::size_t j = 0; j < m; ++j) {
+        g[i * m + j] = a[i][0] * a[j][0] + a[i][1] * a[j][1] + a[i][2] * a[j][2] + (i == j ? 1e-6 : 0.0);
+      }
+    }
+    // Gaussian elimination with partial pivoting on the small m × m system.
+    for (std::size_t c = 0; c < m; ++c) {
+      std::size_t piv = c;
+      for (std::size_t r = c + 1; r < m; ++r) {
+        if (std::abs(g[r * m + c]) > std::abs(g[piv * m + c])) piv = r;
+      }
+      for (std::size_t j = 0; j < m; ++j) std::swap(g[c * m + j], g[piv * m + j]);
+      std::swap(b[c], b[piv]);
+      for (std::size_t r = c + 1; r < m; ++r) {
+        const double f = g[r * m + c] / g[c * m + c];
+        for (std::size_t j = c; j < m; ++j) g[r * m + j] -= f * g[c * m + j];
+        b[r] -= f * b[c];
+      }
+    }
+    for (std::size_t c = m; c-- > 0;) {
+      double acc = b[c];
+      for (std::size_t j = c + 1; j < m; ++j) acc -= g[c * m + j] * y[j];
+      y[c] = acc / g[c * m + c];
+    }
+    double vx = 0, vy = 0, rw = 0;
+    for (std::size_t i = 0; i < m; ++i) {
+      vx += a[i][0] * y[i];
+      vy += a[i][1] * y[i];
+      rw += a[i][2] * y[i];
+    }
+    Obstacle moved = box.now;
+    moved.x += vx * dt_;
+    moved.y += vy * dt_;
+    moved.theta = std::remainder(moved.theta + rw / rho * dt_, 2 * M_PI);
+    std::vector<const Body*> who;
+    for (const Contact& c : contacts) who.push_back(c.in->body);
+    if (box_blocked(k, moved, who)) continue;
+    box.now = moved;
+    for (const Contact& c : contacts) {
+      c.in->carried = true;
+      box.pushers.push_back(c.in->body->spec.id);
+    }
+  }
+}
+
 void Simulator::step() {
   std::normal_distribution<double> unit(0.0, 1.0);
+  std::vector<Intent> intents;
+  intents.reserve(bodies_.size());
   for (auto& b : bodies_) {
     const RobotSpec& s = b->spec;
     auto approach = [&](double current, double target, double vmax, double amax) {
@@ -205,17 +362,59 @@ void Simulator::step() {
     b->w = approach(b->w, b->cmd_w, s.max_angular_velocity, s.max_angular_acceleration);
     // Midpoint integration of the unicycle.
     const double mid = b->pose.theta + 0.5 * b->w * dt_;
-    const double nx = b->pose.x + b->v * dt_ * std::cos(mid);
-    const double ny = b->pose.y + b->v * dt_ * std::sin(mid);
-    double moved = b->v * dt_;
-    if (collides(*b, nx, ny)) {
-      b->v = 0.0;  // blocked: it turns in place but does not advance
-      moved = 0.0;
-    } else {
-      b->pose.x = nx;
-      b->pose.y = ny;
+    Intent in;
+    in.body = b.get();
+    in.ux = b->v * std::cos(mid);
+    in.uy = b->v * std::sin(mid);
+    in.nx = b->pose.x + in.ux * dt_;
+    in.ny = b->pose.y + in.uy * dt_;
+    in.turned = b->w * dt_;
+    if (!collides(*b, in.nx, in.ny)) in.box = box_hit(in.nx, in.ny, s.radius);
+    intents.push_back(in);
+  }
+  push_boxes(intents);
+  for (Intent& in : intents) {
+    Body* b = in.body;
+    const RobotSpec& s = b->spec;
+    const double x0 = b->pose.x, y0 = b->pose.y;
+    bool placed = false;
+    if (in.carried) {
+      // Its box moved with it; step out of any overlap the box's motion left along the normal.
+      double x = in.nx, y = in.ny;
+      const Obstacle& o = boxes_[static_cast<std::size_t>(in.box)].now;
+      const auto [qx, qy] = closest_on_box(x, y, o);
+      const double d = std::hypot(x - qx, y - qy);
+      if (d > 1e-9 && d < s.radius) {
+        x = qx + (x - qx) / d * (s.radius + 1e-9);
+        y = qy + (y - qy) / d * (s.radius + 1e-9);
+      }
+      if (!collides(*b, x, y) && box_hit(x, y, s.radius) < 0) {
+        b->pose.x = x;
+        b->pose.y = y;
+        placed = true;
+      }
+    } else if (!collides(*b, in.nx, in.ny) && box_hit(in.nx, in.ny, s.radius) < 0) {
+      b->pose.x = in.nx;
+      b->pose.y = in.ny;
+      placed = true;
     }
-    const double turned = b->w * dt_;
+    if (!placed) {
+      // Blocked: it advances to the contact (the longest free part of the step) and stalls.
+      double lo = 0.0, hi = 1.0;
+      for (int i = 0; i < 12; ++i) {
+        const double mid = 0.5 * (lo + hi);
+        const double x = x0 + mid * (in.nx - x0), y = y0 + mid * (in.ny - y0);
+        (collides(*b, x, y) || box_hit(x, y, s.radius) >= 0 ? hi : lo) = mid;
+      }
+      const double x = x0 + lo * (in.nx - x0), y = y0 + lo * (in.ny - y0);
+      if (lo > 0 && !collides(*b, x, y) && box_hit(x, y, s.radius) < 0) {
+        b->pose.x = x;
+        b->pose.y = y;
+      }
+      b->v = 0.0;  // the wheels stall; it may still turn in place
+    }
+    const double moved = std::copysign(std::hypot(b->pose.x - x0, b->pose.y - y0), b->v >= 0 ? 1.0 : -1.0);
+    const double turned = in.turned;
     b->pose.theta = std::remainder(b->pose.theta + turned, 2 * M_PI);
     // Odometry integrates what the wheels did, with noise proportional to it.
     const double om = moved + (s.odometry_noise > 0 ? s.odometry_noise * std::abs(moved) * unit(rng_) : 0.0);
@@ -226,6 +425,26 @@ void Simulator::step() {
     b->odom.theta = std::remainder(b->odom.theta + ot, 2 * M_PI);
   }
   time_ += dt_;
+}
+
+std::optional<Obstacle> Simulator::box(const std::string& id) const {
+  for (const BoxState& b : boxes_) {
+    if (b.now.id == id) return b.now;
+  }
+  return std::nullopt;
+}
+
+std::vector<Obstacle> Simulator::boxes() const {
+  std::vector<Obstacle> out;
+  for (const BoxState& b : boxes_) out.push_back(b.now);
+  return out;
+}
+
+std::vector<std::string> Simulator::pushers(const std::string& id) const {
+  for (const BoxState& b : boxes_) {
+    if (b.now.id == id) return b.pushers;
+  }
+  return {};
 }
 
 std::optional<Pose2D> Simulator::pose(const std::string& robot) const {
@@ -247,6 +466,7 @@ void Simulator::halt_laser(const std::string& robot, bool halted) {
 std::optional<double> Simulator::cast(double x, double y, double angle, double max_range, const std::string& ignore) const {
   std::vector<const Obstacle*> obstacles;
   for (const Obstacle& o : world_.obstacles) obstacles.push_back(&o);
+  for (const BoxState& b : boxes_) obstacles.push_back(&b.now);
   std::vector<const Body*> bodies;
   for (const auto& b : bodies_) {
     if (b->spec.id != ignore) bodies.push_back(b.get());

@@ -117,7 +117,7 @@ Result<WorldSpec> parse_world(const std::string& text, std::vector<WorldIssue>* 
   }
   if (issues.empty() && !j.is_object()) c.error("/", "expected an object");
   if (issues.empty()) {
-    c.only(j, "", {"name", "bounds", "obstacles", "allow_overlap"});
+    c.only(j, "", {"name", "bounds", "obstacles", "boxes", "allow_overlap"});
     if (auto a = j.find("allow_overlap"); a != j.end()) {
       if (!a->is_boolean()) {
         c.error("/allow_overlap", "expected a boolean");
@@ -181,6 +181,50 @@ Result<WorldSpec> parse_world(const std::string& text, std::vector<WorldIssue>* 
             }
           }
           w.obstacles.push_back(ob);
+        }
+      }
+    }
+  }
+  if (issues.empty()) {
+    if (auto boxes = j.find("boxes"); boxes != j.end()) {
+      if (!boxes->is_array()) {
+        c.error("/boxes", "expected an array");
+      } else {
+        for (std::size_t i = 0; i < boxes->size(); ++i) {
+          const std::string p = "/boxes/" + std::to_string(i);
+          const json& o = (*boxes)[i];
+          if (!o.is_object()) {
+            c.error(p, "expected an object");
+            continue;
+          }
+          c.only(o, p, {"id", "x", "y", "theta", "length", "width", "mass", "friction"});
+          MovableBox b;
+          b.shape.shape = Obstacle::Shape::kBox;
+          b.shape.id = o.value("id", "box" + std::to_string(i));
+          auto x = c.number(o, "x", p, true);
+          auto y = c.number(o, "y", p, true);
+          b.shape.theta = c.number(o, "theta", p, false).value_or(0.0);
+          b.shape.length = c.number(o, "length", p, true, true).value_or(0.0);
+          b.shape.width = c.number(o, "width", p, true, true).value_or(0.0);
+          b.mass = c.number(o, "mass", p, false, true).value_or(b.mass);
+          b.friction = c.number(o, "friction", p, false, true).value_or(b.friction);
+          if (!x || !y || b.shape.length <= 0 || b.shape.width <= 0) continue;
+          b.shape.x = *x;
+          b.shape.y = *y;
+          if (std::any_of(w.obstacles.begin(), w.obstacles.end(), [&](const Obstacle& ob) { return ob.id == b.shape.id; }) ||
+              std::any_of(w.boxes.begin(), w.boxes.end(), [&](const MovableBox& ob) { return ob.shape.id == b.shape.id; })) {
+            c.error(p + "/id", "duplicate id '" + b.shape.id + "'");
+          }
+          bool inside = true;
+          for (const auto& [cx, cy] : corners(b.shape)) inside = inside && cx > w.x0 && cx < w.x1 && cy > w.y0 && cy < w.y1;
+          if (!inside) c.error(p, "does not lie inside the world's bounds");
+          for (const Obstacle& ob : w.obstacles) {
+            if (overlap(b.shape, ob)) c.error(p, "overlaps obstacle '" + ob.id + "'");
+          }
+          for (const MovableBox& ob : w.boxes) {
+            if (overlap(b.shape, ob.shape)) c.error(p, "overlaps box '" + ob.shape.id + "'");
+          }
+          w.boxes.push_back(b);
         }
       }
     }

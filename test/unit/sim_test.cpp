@@ -145,6 +145,92 @@ TEST(Simulator, RefusesImpossiblePlacements) {
   EXPECT_FALSE(sim.add_robot({"r2", {0.1, 0, 0}}).ok()) << "overlaps r1";
 }
 
+// A 1.2 m x 0.6 m box of `mass` kg with its -x face at x = 0 (friction 0.8: 5 kg resists 39 N).
+WorldSpec box_world(double mass) {
+  char text[512];
+  std::snprintf(text, sizeof text, R"({"bounds": [-5, 8, -5, 5],
+    "boxes": [{"id": "big", "x": 0.3, "y": 0, "length": 0.6, "width": 1.2, "mass": %g, "friction": 0.8}]})", mass);
+  auto w = parse_world(text);
+  EXPECT_TRUE(w.ok()) << (w.ok() ? "" : w.error().message());
+  return w.value();
+}
+
+// Drives every robot straight ahead for `seconds`; returns how far the box moved along x.
+double push(Simulator& sim, const std::vector<std::string>& robots, double seconds) {
+  const double x0 = sim.box("big")->x;
+  for (const auto& r : robots) sim.devices(r).drive->command(0.3, 0.0);
+  for (int i = 0; i < static_cast<int>(seconds / sim.time_step()); ++i) sim.step();
+  return sim.box("big")->x - x0;
+}
+
+TEST(World, MovableBoxesAreValidatedWithTheirPaths) {
+  std::vector<WorldIssue> issues;
+  auto w = parse_world(R"({"bounds": [-5, 5, -5, 5],
+    "obstacles": [{"id": "pillar", "shape": "circle", "x": 2, "y": 0, "radius": 0.5}],
+    "boxes": [{"id": "b0", "x": 2, "y": 0.2, "length": 1, "width": 1},
+              {"id": "b1", "x": -2, "y": 0, "length": 1, "width": 1, "mass": -3},
+              {"id": "b2", "x": 4.8, "y": 0, "length": 1, "width": 1},
+              {"id": "b3", "x": -2.2, "y": 0.3, "length": 1, "width": 1, "colour": "blue"},
+              {"id": "pillar", "x": 0, "y": -3, "length": 1, "width": 0}]})", &issues);
+  ASSERT_FALSE(w.ok());
+  auto has = [&](const std::string& path, const std::string& words) {
+    return std::any_of(issues.begin(), issues.end(), [&](const WorldIssue& i) {
+      return i.path == path && i.message.find(words) != std::string::npos;
+    });
+  };
+  EXPECT_TRUE(has("/boxes/0", "overlaps obstacle 'pillar'")) << w.error().message();
+  EXPECT_TRUE(has("/boxes/1/mass", "must be positive")) << w.error().message();
+  EXPECT_TRUE(has("/boxes/2", "inside the world's bounds")) << w.error().message();
+  EXPECT_TRUE(has("/boxes/3", "overlaps box 'b1'")) << w.error().message();
+  EXPECT_TRUE(has("/boxes/3/colour", "unknown key")) << w.error().message();
+  EXPECT_TRUE(has("/boxes/4/width", "must be positive")) << w.error().message();
+}
+
+TEST(Simulator, OneRobotCannotPushTheHeavyBoxTwoCan) {
+  {
+    Simulator sim(box_world(5.0), 0.05, 1);
+    ASSERT_TRUE(sim.add_robot({"left", {-0.5, 0.3, 0}}).ok());
+    EXPECT_NEAR(push(sim, {"left"}, 5.0), 0.0, 1e-12) << "20 N against 39 N of friction";
+    EXPECT_NEAR(sim.pose("left")->x, -0.2, 2e-3) << "it drives up to the face and stalls there";
+    EXPECT_TRUE(sim.pushers("big").empty());
+  }
+  {
+    Simulator sim(box_world(5.0), 0.05, 1);
+    ASSERT_TRUE(sim.add_robot({"left", {-0.5, 0.3, 0}}).ok());
+    ASSERT_TRUE(sim.add_robot({"right", {-0.5, -0.3, 0}}).ok());
+    const double moved = push(sim, {"left", "right"}, 5.0);
+    EXPECT_GT(moved, 1.0) << "40 N together beat 39 N";
+    EXPECT_NEAR(sim.box("big")->theta, 0.0, 1e-6) << "a symmetric push does not turn the box";
+    EXPECT_NEAR(sim.box("big")->y, 0.0, 1e-6);
+    EXPECT_EQ(sim.pushers("big").size(), 2u);
+    EXPECT_NEAR(sim.pose("left")->x, sim.box("big")->x - 0.5, 2e-3) << "the pushers stay at the face";
+  }
+  {
+    Simulator sim(box_world(2.0), 0.05, 1);
+    ASSERT_TRUE(sim.add_robot({"middle", {-0.5, 0.0, 0}}).ok());
+    EXPECT_GT(push(sim, {"middle"}, 5.0), 1.0) << "one robot moves a light box";
+    EXPECT_NEAR(sim.box("big")->theta, 0.0, 1e-6);
+  }
+  {
+    Simulator sim(box_world(2.0), 0.05, 1);
+    ASSERT_TRUE(sim.add_robot({"left", {-0.5, 0.3, 0}}).ok());
+    EXPECT_GT(push(sim, {"left"}, 2.0), 0.1);
+    EXPECT_LT(sim.box("big")->theta, -0.05) << "pushed off centre, on its left half, the box turns clockwise";
+  }
+}
+
+TEST(Simulator, BoxesStopAtWallsAndAreSeenByTheLaser) {
+  Simulator sim(box_world(1.0), 0.05, 1);
+  ASSERT_TRUE(sim.add_robot({"r1", {-0.5, 0, 0}}).ok());
+  auto scan = sim.devices("r1").range_sensor->scan(0);
+  ASSERT_TRUE(scan.has_value());
+  EXPECT_NEAR(scan->ranges[90], 0.5, 1e-6) << "the middle beam meets the box's face";
+  push(sim, {"r1"}, 60.0);
+  EXPECT_LE(sim.box("big")->x + 0.3, 8.0 + 1e-9) << "the box stops at the wall";
+  EXPECT_GT(sim.box("big")->x + 0.3, 7.9);
+  EXPECT_FALSE(sim.add_robot({"r2", {sim.box("big")->x, 0, 0}}).ok()) << "no robot may start inside a box";
+}
+
 TEST(Simulator, SameSeedSameRun) {
   auto run = [](unsigned seed) {
     Simulator sim(room(), 0.05, seed);

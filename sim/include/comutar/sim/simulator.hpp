@@ -1,6 +1,14 @@
 // A deterministic planar simulator: unicycle robots with velocity and acceleration limits and
-// a circular footprint, a 2-D laser per robot (exact ray casting against walls, obstacles and
-// other robots), odometry with noise. Fixed time step, every random source seeded, no DDS.
+// a circular footprint, movable boxes, a 2-D laser per robot (exact ray casting against walls,
+// obstacles, boxes and other robots), odometry with noise. Fixed time step, every random source
+// seeded, no DDS.
+//
+// Contact model (quasi-static, frictionless contacts, Coulomb friction with the floor): a robot
+// driving forward into a box pushes along the contact normal with at most its push_force. The
+// box moves only while the pushing forces together exceed its friction (mu m g); it then takes
+// the rigid motion (translation and rotation) that best matches the pushers' normal velocities
+// at their contact points. A box that would hit a wall, an obstacle, another box or a robot that
+// is not pushing it stays, and so do its pushers.
 #pragma once
 
 #include <memory>
@@ -30,6 +38,7 @@ struct RobotSpec {
   double max_linear_acceleration = 1.0, max_angular_acceleration = 3.0;
   LaserSpec laser{};
   double odometry_noise = 0.0;  // stddev per metre travelled (position) and per radian (heading)
+  double push_force = 20.0;     // N: the most it can push a box with
 };
 
 class Simulator {
@@ -48,6 +57,11 @@ class Simulator {
 
   // Ground truth and sensing for one robot (by id); null devices for an unknown robot.
   std::optional<Pose2D> pose(const std::string& robot) const;
+  // A movable box's current shape and pose (by id), and all of them.
+  std::optional<Obstacle> box(const std::string& id) const;
+  std::vector<Obstacle> boxes() const;
+  // The robots pushing a box during the last step.
+  std::vector<std::string> pushers(const std::string& box) const;
   Devices devices(const std::string& robot);
   // Range to the first hit along a ray, or nullopt beyond max_range; `ignore` skips one robot.
   std::optional<double> cast(double x, double y, double angle, double max_range, const std::string& ignore = {}) const;
@@ -58,7 +72,12 @@ class Simulator {
   struct Body;
   Body* find(const std::string& robot);
   const Body* find(const std::string& robot) const;
-  bool collides(const Body& body, double x, double y) const;
+  struct BoxState;
+  struct Intent;
+  bool collides(const Body& body, double x, double y) const;  // walls, obstacles, other robots
+  int box_hit(double x, double y, double r) const;            // the first box a disc overlaps, or -1
+  bool box_blocked(std::size_t index, const Obstacle& moved, const std::vector<const Body*>& pushers) const;
+  void push_boxes(std::vector<Intent>& intents);
   // One ray against the walls and the given shapes only (a scan prunes to those within range).
   std::optional<double> cast_among(double x, double y, double angle, double max_range,
                                    const std::vector<const Obstacle*>& obstacles,
@@ -69,6 +88,7 @@ class Simulator {
   double time_ = 0.0;
   std::mt19937 rng_;
   std::vector<std::unique_ptr<Body>> bodies_;
+  std::vector<BoxState> boxes_;
 };
 
 }  // namespace comutar::sim
