@@ -16,7 +16,8 @@ endfunction()
 
 # comutar_add_plugin_test(<plugin>): plugins/<plugin>/<plugin>_test.cpp against the built .so.
 function(comutar_add_plugin_test plugin)
-  comutar_add_test(${plugin}_test SOURCES ${plugin}_test.cpp LABEL plugin)
+  cmake_parse_arguments(ARG "" "" "LIBRARIES" ${ARGN})
+  comutar_add_test(${plugin}_test SOURCES ${plugin}_test.cpp LABEL plugin LIBRARIES ${ARG_LIBRARIES})
   target_compile_definitions(${plugin}_test PRIVATE COMUTAR_PLUGIN_FILE="$<TARGET_FILE:comutar_${plugin}>")
   add_dependencies(${plugin}_test comutar_${plugin})
 endfunction()

@@ -2,6 +2,8 @@
 add_subdirectory(read_laser)
 add_subdirectory(localize)
 add_subdirectory(detect_obstacle)
+add_subdirectory(detect_box)
+add_subdirectory(push_box)
 add_subdirectory(avoid_obstacle)
 add_subdirectory(relay_data)
 add_subdirectory(transport)

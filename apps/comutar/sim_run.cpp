@@ -91,6 +91,7 @@ void SimRun::record(double t) {
     }
     rows_.push_back({t, robot->id(), p, active, names});
   }
+  for (const sim::Obstacle& b : simulator_->boxes()) box_rows_.push_back({t, b});
 }
 
 Result<SimRunSummary> SimRun::run() {
@@ -136,6 +137,15 @@ Result<SimRunSummary> SimRun::run() {
     if (!m.stopped_because.empty()) line << ", stopped: " << m.stopped_because;
     summary.lines.push_back(line.str());
   }
+  for (const sim::Obstacle& b : simulator_->boxes()) {
+    std::ostringstream line;
+    const sim::Obstacle& start = std::find_if(world_.boxes.begin(), world_.boxes.end(), [&](const sim::MovableBox& m) {
+                                   return m.shape.id == b.id;
+                                 })->shape;
+    line << std::fixed << std::setprecision(3) << "box " << b.id << " at (" << b.x << ", " << b.y << ", " << b.theta
+         << " rad), moved " << std::hypot(b.x - start.x, b.y - start.y) << " m";
+    summary.lines.push_back(line.str());
+  }
   if (!options_.out.empty()) COMUTAR_RETURN_IF_ERROR(write_outputs(summary));
   return summary;
 }
@@ -170,6 +180,27 @@ Status SimRun::write_outputs(SimRunSummary& summary) const {
       std::ofstream(options_.out / ("progress_" + r.robot + "_" + r.instance + ".csv"), std::ios::app)
           << r.t << "," << r.progress << "\n";
     }
+    {
+      std::ofstream bc(options_.out / "boxes.csv");
+      bc << "t,box,x,y,theta\n";
+      for (const BoxRow& r : box_rows_) bc << r.t << "," << r.box.id << "," << r.box.x << "," << r.box.y << "," << r.box.theta << "\n";
+      // Box outlines, every 5 s and at the end, and each box's path.
+      std::ofstream bo(options_.out / "boxes.dat");
+      for (std::size_t i = 0; i < box_rows_.size(); ++i) {
+        const BoxRow& r = box_rows_[i];
+        const bool last_of_box = std::none_of(box_rows_.begin() + static_cast<std::ptrdiff_t>(i) + 1, box_rows_.end(),
+                                              [&](const BoxRow& o) { return o.box.id == r.box.id; });
+        if (std::fmod(r.t + 1e-6, 5.0) > 0.1 && !last_of_box && i >= simulator_->boxes().size()) continue;
+        const double c = std::cos(r.box.theta), sn = std::sin(r.box.theta);
+        for (int k = 0; k <= 4; ++k) {
+          const double sx = (k % 4 == 1 || k % 4 == 2) ? 0.5 : -0.5;
+          const double sy = (k % 4 >= 2) ? 0.5 : -0.5;
+          bo << r.box.x + c * sx * r.box.length - sn * sy * r.box.width << ","
+             << r.box.y + sn * sx * r.box.length + c * sy * r.box.width << "\n";
+        }
+        bo << "\n\n";
+      }
+    }
     std::ofstream w(options_.out / "world.dat");  // obstacle outlines, one polygon per block
     for (const auto& o : world_.obstacles) {
       const int n = o.shape == sim::Obstacle::Shape::kCircle ? 32 : 4;
@@ -199,6 +230,9 @@ Status SimRun::write_outputs(SimRunSummary& summary) const {
     gp << "set xrange [" << world_.x0 << ":" << world_.x1 << "]\nset yrange [" << world_.y0 << ":" << world_.y1 << "]\n";
     gp << "plot '" << (options_.out / "world.dat").string() << "' using 1:2 with filledcurves "
        << "fc rgb '#999999' notitle";
+    if (!box_rows_.empty()) {
+      gp << ", '" << (options_.out / "boxes.dat").string() << "' using 1:2 with lines lc rgb '#3060c0' title 'box (every 5 s)'";
+    }
     for (const auto& robot : runtime_->robots()) {
       gp << ", '" << (options_.out / ("trajectory_" + robot->id() + ".csv")).string()
          << "' using 2:3 with lines lw 2 title '" << robot->id() << "'";

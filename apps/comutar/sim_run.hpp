@@ -61,7 +61,12 @@ class SimRun {
     std::string robot, instance;
     double progress;
   };
+  struct BoxRow {
+    double t;
+    sim::Obstacle box;
+  };
   std::vector<Row> rows_;
+  std::vector<BoxRow> box_rows_;
   std::vector<ProgressRow> progress_;
   std::vector<std::string> script_log_;
 };

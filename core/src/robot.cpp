@@ -550,6 +550,7 @@ void Robot::control(Time t) {
             [](Instance* a, Instance* b) { return a->admitted_seq > b->admitted_seq; });
   std::set<std::string> excluded;  // holders
   std::set<std::string> stalled;   // instance names
+  std::set<Instance*> refusers;    // refused a candidate in velocity space
   FeasibilityResult result;
   bool any_scored = false;
   for (std::size_t round = 0;; ++round) {
@@ -571,8 +572,31 @@ void Robot::control(Time t) {
       }
       return total;
     };
+    auto admits = [&](const MotionCandidate& c) {
+      for (Instance* inst : players) {
+        if (stalled.count(inst->name) != 0) continue;
+        bool ok = true;
+        (void)guarded("admits_motion", [&] {
+          ok = inst->action->admits_motion(c, *inst->ctx);
+          return Status();
+        });
+        if (!ok) {
+          refusers.insert(inst);
+          return false;
+        }
+      }
+      return true;
+    };
     result = feasibility_->evaluate(pose->pose, last_motion_.v, last_motion_.w, motion_.limits, motion_.window, region,
-                                    score);
+                                    score, admits);
+    // Actions that refused candidates constrain the motion too: they may lose a conflict.
+    for (Instance* inst : refusers) {
+      if (std::find(constraining.begin(), constraining.end(), inst) == constraining.end()) {
+        constraining.push_back(inst);
+        std::sort(constraining.begin() + static_cast<std::ptrdiff_t>(round), constraining.end(),
+                  [](Instance* a, Instance* b) { return a->admitted_seq > b->admitted_seq; });
+      }
+    }
     if (!result.conflict() || round >= constraining.size()) break;
     // A conflict: leave out the lowest-priority constraining action not yet left out, and retry.
     Instance* loser = constraining[round];

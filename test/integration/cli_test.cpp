@@ -2,9 +2,11 @@
 #include <gtest/gtest.h>
 
 #include <array>
+#include <cmath>
 #include <filesystem>
 #include <fstream>
 #include <cstdio>
+#include <optional>
 #include <string>
 
 #include "test_support.hpp"
@@ -117,6 +119,43 @@ TEST(Cli, SimRunsTheTransportSurveyScenarioAndDrawsItsFigures) {
   CliRun no_world = run_cli("sim " + source_path("scenarios/admission_demo/scenario.json"));
   EXPECT_EQ(no_world.code, 1);
   EXPECT_NE(no_world.out.find("needs a \"world\""), std::string::npos) << no_world.out;
+}
+
+// The box line of a `comutar sim` summary: "box <id> at (x, y, theta rad), moved d m".
+std::optional<std::array<double, 4>> box_result(const std::string& out, const std::string& id) {
+  const std::string head = "box " + id + " at (";
+  const auto at = out.find(head);
+  if (at == std::string::npos) return std::nullopt;
+  std::array<double, 4> v{};
+  if (std::sscanf(out.c_str() + at + head.size(), "%lf, %lf, %lf rad), moved %lf", &v[0], &v[1], &v[2], &v[3]) != 4) {
+    return std::nullopt;
+  }
+  return v;
+}
+
+TEST(Cli, TwoRobotsPushTheLargeBoxToItsGoalOneAloneCannot) {
+  namespace fs = std::filesystem;
+  const fs::path out = fs::temp_directory_path() / ("comutar_box_" + std::to_string(::getpid()));
+  CliRun two = run_cli("sim " + source_path("scenarios/box_push/scenario.json") + " -o " + out.string());
+  ASSERT_EQ(two.code, 0) << two.out;
+  auto box = box_result(two.out, "big");
+  ASSERT_TRUE(box.has_value()) << two.out;
+  // The box starts at (0, 0) turned 0.08 rad; the goal is (3, 0) at heading 0.
+  EXPECT_NEAR((*box)[0], 3.0, 0.1) << two.out;
+  EXPECT_NEAR((*box)[1], 0.0, 0.1) << two.out;
+  EXPECT_NEAR((*box)[2], 0.0, 5 * M_PI / 180) << two.out;
+  EXPECT_NE(two.out.find("left at"), std::string::npos);
+  EXPECT_NE(two.out.find("push_box 100%"), std::string::npos) << two.out;
+  for (const char* f : {"boxes.csv", "trajectories.png"}) {
+    EXPECT_GT(fs::exists(out / f) ? fs::file_size(out / f) : 0u, 100u) << f;
+  }
+  fs::remove_all(out);
+  CliRun one = run_cli("sim " + source_path("scenarios/box_push/alone.json") + " --no-images");
+  ASSERT_EQ(one.code, 0) << one.out;
+  auto still = box_result(one.out, "big");
+  ASSERT_TRUE(still.has_value()) << one.out;
+  EXPECT_LT((*still)[3], 0.001) << "20 N against 39 N of friction: " << one.out;
+  EXPECT_NE(one.out.find("push_box 0%"), std::string::npos) << one.out;
 }
 
 TEST(Cli, BadCommandLineIsAUsageError) {

@@ -159,6 +159,11 @@ class Action {
   virtual std::optional<double> score_motion(const MotionCandidate& /*candidate*/, const ActionContext& /*ctx*/) const {
     return std::nullopt;
   }
+  // A constraint in velocity space (paper §III-A.3): may the robot move as `candidate` says
+  // while this action runs? The runtime keeps only candidates that every active action admits,
+  // inside the ∩ of the position constraints and clear of obstacles; an empty intersection is a
+  // conflict, resolved by stalling the lowest-priority action that constrains the motion.
+  virtual bool admits_motion(const MotionCandidate& /*candidate*/, const ActionContext& /*ctx*/) const { return true; }
 };
 
 }  // namespace comutar

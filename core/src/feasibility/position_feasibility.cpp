@@ -61,7 +61,7 @@ bool PositionFeasibility::collides(const Pose2D& pose) const { return impl_->hit
 
 FeasibilityResult PositionFeasibility::evaluate(const Pose2D& pose, double v, double w, const KinematicLimits& limits,
                                                 const DynamicWindowOptions& window, const Region& admissible,
-                                                const CandidateScore& score) const {
+                                                const CandidateScore& score, const CandidateFilter& admits) const {
   FeasibilityResult out;
   // The dynamic window: velocities reachable within one control period, within the limits.
   const double v_lo = std::max(limits.allow_reverse ? -limits.max_linear_velocity : 0.0,
@@ -101,6 +101,10 @@ FeasibilityResult PositionFeasibility::evaluate(const Pose2D& pose, double v, do
         }
       }
       if (!ok) continue;
+      if (admits && !admits(c)) {
+        ++out.refused;
+        continue;
+      }
       ++out.admissible;
       const double sc = score ? score(c) : 0.0;
       if (!out.best || sc > out.best_score) {

@@ -1,8 +1,8 @@
 // Position feasibility (paper §III-A.3, Figs. 1-2): the position resource checked in velocity
 // space. The dynamic window of (v, ω) reachable in one control period is sampled; each
 // candidate's footprint is forward-simulated over a short horizon and checked with FCL against
-// obstacles, and against the region where every active action admits the robot (⊕ = ∩ of their
-// constraints). Among the admissible candidates the one that serves the actions best is chosen;
+// obstacles, against the region where every active action admits the robot (⊕ = ∩ of their
+// constraints), and against the actions' admissible sets in velocity space. Among the admissible candidates the one that serves the actions best is chosen;
 // none admissible is a conflict. FCL stays behind this interface (only this folder includes it).
 #pragma once
 
@@ -42,6 +42,7 @@ struct FeasibilityResult {
   std::size_t sampled = 0;
   std::size_t outside = 0;     // leave the region the active actions admit (or, starting outside it, do not return)
   std::size_t blocked = 0;     // hit an obstacle within the horizon
+  std::size_t refused = 0;     // outside an action's admissible set in velocity space
   std::size_t admissible = 0;  // inside the region and collision free all along
   std::optional<MotionCandidate> best;  // the admissible candidate with the highest score
   double best_score = 0.0;
@@ -50,6 +51,9 @@ struct FeasibilityResult {
 
 // Higher is better; called only for admissible candidates.
 using CandidateScore = std::function<double(const MotionCandidate&)>;
+// The velocity-space constraints: false leaves a candidate out (called for collision-free ones
+// inside the region).
+using CandidateFilter = std::function<bool(const MotionCandidate&)>;
 
 class PositionFeasibility {
  public:
@@ -67,7 +71,7 @@ class PositionFeasibility {
   bool collides(const Pose2D& pose) const;
   FeasibilityResult evaluate(const Pose2D& pose, double v, double w, const KinematicLimits& limits,
                              const DynamicWindowOptions& window, const Region& admissible,
-                             const CandidateScore& score) const;
+                             const CandidateScore& score, const CandidateFilter& admits = {}) const;
 
  private:
   struct Impl;
