@@ -24,6 +24,15 @@ Status guarded(const char* hook, Fn&& fn) {
 
 }  // namespace
 
+// A port of type * takes its instance's "type" parameter when the action declares one (the
+// paper's export/import data: the same action for any information type).
+std::string resolved_type(const ActionManifest& manifest, const Parameters& params, const Port& port) {
+  if (port.type != kAnyType) return port.type;
+  const ParamSpec* spec = manifest.find_param("type");
+  if (spec == nullptr || spec->type != ParamType::kString || !params.has("type")) return port.type;
+  return params.text("type");
+}
+
 const char* to_string(ActionState state) noexcept {
   switch (state) {
     case ActionState::kIdle: return "idle";
@@ -45,6 +54,7 @@ struct Robot::Instance {
   bool requested = false;             // admitted for its own sake, not only as a producer
   std::set<std::string> needed_by;    // admitted consumers of its outputs
   std::map<std::string, std::pair<std::string, std::string>> inputs;  // port -> (producer, port)
+  std::map<std::string, std::shared_ptr<InputFeed>> feeds;            // port -> feed from outside
   std::map<std::string, Sample> outputs;                              // port -> latest sample
   std::set<ResourceLedger*> reserved_on;
   std::string last_error;
@@ -61,6 +71,15 @@ class Robot::Context final : public ActionContext {
   const std::string& instance_name() const override { return inst_.name; }
   const Parameters& params() const override { return inst_.params; }
   std::optional<Sample> input(std::string_view port) const override {
+    if (auto f = inst_.feeds.find(std::string(port)); f != inst_.feeds.end()) {
+      auto sample = f->second->latest();
+      if (!sample) return std::nullopt;
+      for (const Port& p : inst_.manifest.inputs) {
+        const std::string type = resolved_type(inst_.manifest, inst_.params, p);
+        if (p.name == port && type != kAnyType && type != sample->type()) return std::nullopt;  // wrong type: unusable
+      }
+      return sample;
+    }
     auto it = inst_.inputs.find(std::string(port));
     if (it == inst_.inputs.end()) return std::nullopt;
     const Instance* producer = robot_.find(it->second.first);
@@ -77,8 +96,9 @@ class Robot::Context final : public ActionContext {
     if (decl == nullptr) {
       return Error(ErrorCode::kInvalidArgument, inst_.name + " has no output port '" + std::string(port) + "'");
     }
-    if (decl->type != kAnyType && decl->type != sample.type()) {
-      return Error(ErrorCode::kInvalidArgument, inst_.name + ": output '" + decl->name + "' carries " + decl->type +
+    const std::string type = resolved_type(inst_.manifest, inst_.params, *decl);
+    if (type != kAnyType && type != sample.type()) {
+      return Error(ErrorCode::kInvalidArgument, inst_.name + ": output '" + decl->name + "' carries " + type +
                                                     ", not " + sample.type());
     }
     inst_.outputs[decl->name] = std::move(sample);
@@ -235,7 +255,9 @@ Status Robot::plan_chain(Instance& inst, Plan& plan, std::set<std::string>& visi
     return Error(ErrorCode::kFailedPrecondition, "cyclic input dependency through '" + inst.name + "'");
   }
   for (const Port& in : inst.manifest.inputs) {
-    if (in.type == kAnyType) {
+    if (inst.feeds.count(in.name) != 0) continue;  // fed from another robot
+    const std::string in_type = resolved_type(inst.manifest, inst.params, in);
+    if (in_type == kAnyType) {
       return Error(ErrorCode::kFailedPrecondition, inst.name + ": input '" + in.name +
                                                        "' accepts any type and needs a query to say which");
     }
@@ -244,7 +266,7 @@ Status Robot::plan_chain(Instance& inst, Plan& plan, std::set<std::string>& visi
     for (auto& other : instances_) {
       if (other.get() == &inst) continue;
       for (const Port& out : other->manifest.outputs) {
-        if (out.type == in.type) candidates.emplace_back(other.get(), out.name);
+        if (resolved_type(other->manifest, other->params, out) == in_type) candidates.emplace_back(other.get(), out.name);
       }
     }
     std::stable_sort(candidates.begin(), candidates.end(), [&](const auto& a, const auto& b) {
@@ -276,7 +298,7 @@ Status Robot::plan_chain(Instance& inst, Plan& plan, std::set<std::string>& visi
     }
     if (!connected) {
       visiting.erase(inst.name);
-      return Error(ErrorCode::kFailedPrecondition, "input '" + in.name + "' (" + in.type + ") of '" + inst.name +
+      return Error(ErrorCode::kFailedPrecondition, "input '" + in.name + "' (" + in_type + ") of '" + inst.name +
                                                        "' has no producer on robot " + id() + why);
     }
   }
@@ -481,6 +503,23 @@ void Robot::free_instance(Instance& inst, Time t) {
     p->needed_by.erase(inst.name);
     if (!p->requested && p->needed_by.empty() && p->admitted()) free_instance(*p, t);
   }
+}
+
+Status Robot::connect_feed(std::string_view instance, std::string_view port, std::shared_ptr<InputFeed> feed) {
+  Instance* inst = find(instance);
+  if (inst == nullptr) return Error(ErrorCode::kNotFound, id() + " has no action instance '" + std::string(instance) + "'");
+  const bool declared = std::any_of(inst->manifest.inputs.begin(), inst->manifest.inputs.end(),
+                                    [&](const Port& p) { return p.name == port; });
+  if (!declared) {
+    return Error(ErrorCode::kInvalidArgument, inst->name + " has no input port '" + std::string(port) + "'");
+  }
+  if (!feed) return Error(ErrorCode::kInvalidArgument, "no feed for " + inst->name + "/" + std::string(port));
+  inst->feeds[std::string(port)] = std::move(feed);
+  return {};
+}
+
+void Robot::disconnect_feed(std::string_view instance, std::string_view port) {
+  if (Instance* inst = find(instance)) inst->feeds.erase(std::string(port));
 }
 
 Status Robot::release(std::string_view instance, Time t) {

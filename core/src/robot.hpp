@@ -27,6 +27,16 @@ class ResourceDirectory {
 
 enum class ActionState { kIdle, kAdmitted, kActive, kFailed };
 
+// An input fed from outside the robot: another robot's action output, in process (the embedded
+// runtime) or through a data-plane connection (a query's answer). Wired by whoever formed the
+// coalition; an input with a feed needs no producer on this robot.
+class InputFeed {
+ public:
+  virtual ~InputFeed() = default;
+  virtual std::optional<Sample> latest() const = 0;
+  virtual std::string describe() const = 0;  // e.g. "right/export_box/data"
+};
+
 // Motion control: every tick the robot samples its dynamic window, keeps the candidates inside
 // the ∩ of its position constraints (its ledger's "position" resource) and clear of the map's
 // obstacles, and drives the one its active actions score best.
@@ -82,6 +92,11 @@ class Robot {
   void step(Time t);
 
   std::optional<Sample> latest(std::string_view instance, std::string_view port) const;
+
+  // Feeds an input of `instance` from outside the robot (replacing any earlier feed); the
+  // input's type must match the feed's samples, which Context::input checks as they arrive.
+  Status connect_feed(std::string_view instance, std::string_view port, std::shared_ptr<InputFeed> feed);
+  void disconnect_feed(std::string_view instance, std::string_view port);
 
   // Turns on motion control in step(); the robot needs a drive device and a robot-pose producer.
   void enable_motion(MotionSettings settings);

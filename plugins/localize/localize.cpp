@@ -51,15 +51,11 @@ class Localize final : public Action {
     auto odom = ctx.devices().odometry->pose(ctx.now());
     if (!odom) return {};
     const Parameters& p = ctx.params();
-    const double c = std::cos(start_.theta);
-    const double s = std::sin(start_.theta);
     RobotPose out;
     out.stamp = ctx.now();
     out.frame_id = "map";
     out.robot_id = ctx.robot_id();
-    out.pose.x = start_.x + c * odom->pose.x - s * odom->pose.y;
-    out.pose.y = start_.y + s * odom->pose.x + c * odom->pose.y;
-    out.pose.theta = std::remainder(start_.theta + odom->pose.theta, 2 * M_PI);
+    out.pose = compose(start_, odom->pose);
     const double sp = p.number("position_stddev");
     const double sh = p.number("heading_stddev");
     out.covariance = {sp * sp, 0, 0, 0, sp * sp, 0, 0, 0, sh * sh};

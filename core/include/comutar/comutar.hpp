@@ -4,6 +4,7 @@
 #include "comutar/action.hpp"
 #include "comutar/constraint.hpp"
 #include "comutar/devices.hpp"
+#include "comutar/frames.hpp"
 #include "comutar/information_type.hpp"
 #include "comutar/motion.hpp"
 #include "comutar/plugin.hpp"
