@@ -89,7 +89,7 @@ void SimRun::record(double t) {
       names += (active++ ? "|" : "") + inst;
       if (!robot->manifest_of(inst)->tasks.empty()) progress_.push_back({t, robot->id(), inst, robot->progress(inst)});
     }
-    rows_.push_back({t, robot->id(), p, active, names});
+    rows_.push_back({t, robot->id(), p, active, names, robot->last_motion()});
   }
   for (const sim::Obstacle& b : simulator_->boxes()) box_rows_.push_back({t, b});
 }
@@ -173,7 +173,13 @@ Status SimRun::write_outputs(SimRunSummary& summary) const {
     for (const auto& robot : runtime_->robots()) {
       std::ofstream tr(options_.out / ("trajectory_" + robot->id() + ".csv"));
       for (const Row& r : rows_) {
-        if (r.robot == robot->id()) tr << r.t << "," << r.pose.x << "," << r.pose.y << "," << r.active << "\n";
+        if (r.robot != robot->id()) continue;
+        const MotionReport& m = r.motion;
+        const double n = m.sampled > 0 ? static_cast<double>(m.sampled) : 1.0;
+        // Columns 5-8: shares of the dynamic window admissible, outside the region, blocked by
+        // obstacles, refused in velocity space (Fig. 8).
+        tr << r.t << "," << r.pose.x << "," << r.pose.y << "," << r.active << "," << m.admissible / n << ","
+           << m.outside / n << "," << m.blocked / n << "," << m.refused / n << "\n";
       }
     }
     for (const ProgressRow& r : progress_) {
@@ -247,7 +253,18 @@ Status SimRun::write_outputs(SimRunSummary& summary) const {
          << "' using 1:4 with steps lw 2 title '" << robot->id() << "'";
       first = false;
     }
-    gp << "\nset output '" << (options_.out / "progress.png").string() << "'\n";
+    gp << "\nset output '" << (options_.out / "availability.png").string() << "'\n";
+    gp << "set title 'Position resource available in the next control period (share of the dynamic window)'\n";
+    gp << "set ylabel 'share of candidates'\nset yrange [0:1.05]\nplot ";
+    first = true;
+    for (const auto& robot : runtime_->robots()) {
+      const std::string f = (options_.out / ("trajectory_" + robot->id() + ".csv")).string();
+      gp << (first ? "" : ", ") << "'" << f << "' using 1:5 with lines lw 2 title '" << robot->id() << " admissible', '" << f
+         << "' using 1:6 with lines lw 1 dt 2 title '" << robot->id() << " outside the actions'' region', '" << f
+         << "' using 1:7 with lines lw 1 dt 3 title '" << robot->id() << " blocked by obstacles'";
+      first = false;
+    }
+    gp << "\nunset yrange\nset output '" << (options_.out / "progress.png").string() << "'\n";
     gp << "set title 'Task progress'\nset ylabel 'progress'\nset yrange [0:1.05]\nplot ";
     std::vector<std::pair<std::string, std::string>> series;
     for (const ProgressRow& r : progress_) {
@@ -273,7 +290,7 @@ Status SimRun::write_outputs(SimRunSummary& summary) const {
   if (status != 0) {
     return Error(ErrorCode::kInternal, "gnuplot failed (install gnuplot-nox, or pass --no-images): " + output);
   }
-  summary.lines.push_back("wrote trajectories.png, actions.png, progress.png in " + options_.out.string());
+  summary.lines.push_back("wrote trajectories.png, actions.png, availability.png, progress.png in " + options_.out.string());
   return {};
 }
 

@@ -55,6 +55,7 @@ class SimRun {
     Pose2D pose;
     std::size_t active;
     std::string actions;  // '|'-joined active instances
+    MotionReport motion;  // the dynamic window of its last control tick
   };
   struct ProgressRow {
     double t;

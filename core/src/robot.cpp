@@ -643,6 +643,9 @@ void Robot::control(Time t) {
     excluded.insert(loser->holder);
   }
   report.sampled = result.sampled;
+  report.outside = result.outside;
+  report.blocked = result.blocked;
+  report.refused = result.refused;
   report.admissible = result.admissible;
   report.stalled.assign(stalled.begin(), stalled.end());
   for (const std::string& name : stalled) {

@@ -51,7 +51,10 @@ struct MotionSettings {
 struct MotionReport {
   Time t = 0;
   double v = 0, w = 0;  // the command sent
-  std::size_t sampled = 0, admissible = 0;
+  // The dynamic window this tick (paper Fig. 8: the position resource available until the next
+  // tick): candidates sampled, left out by the region, by obstacles, by velocity-space
+  // constraints, and admissible.
+  std::size_t sampled = 0, outside = 0, blocked = 0, refused = 0, admissible = 0;
   std::vector<std::string> stalled;  // actions left out this tick to resolve a conflict
   std::string stopped_because;       // non-empty when the robot was told to stop
 };

@@ -1,6 +1,7 @@
 // survey (Table II, §IV-C): pass close to every point of a rectangular area at least once. It
 // does not restrict position (Fig. 8): it scores motion by the new area a candidate would cover,
-// and, where nothing new is in reach, by getting closer to the nearest uncovered cell.
+// and, where nothing new is in reach, by getting closer to the nearest uncovered cell. Its sensor
+// may limit the speed of a pass (max_speed): a constraint in velocity space.
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -25,6 +26,8 @@ class Survey final : public Action {
                    ParamSpec::number("cell", 0.5, 0.05, 100.0, "m", "grid resolution"),
                    ParamSpec::number("sensing_radius", 1.0, 0.05, 100.0, "m", "cells this close are covered"),
                    ParamSpec::number("weight", 1.0, 0.0, 1000.0, "", "weight of its motion score"),
+                   ParamSpec::number("max_speed", 100.0, 0.01, 100.0, "m/s",
+                                     "fastest pass its sensor allows (a velocity-space constraint); no limit by default"),
                    ParamSpec::number("cpu", 0.1, 0.0, 8.0, "cores", "processing")},
         .constraints = {{ResourceOwner::kSelf, "cpu", "cpu", "processing"}},
     };
@@ -78,6 +81,11 @@ class Survey final : public Action {
     }
     const double area = static_cast<double>(fresh) * cell_ * cell_;
     return ctx.params().number("weight") * (area + (nearest_now - nearest_then));
+  }
+
+  // Velocity space: no faster than its sensor allows while there is area left to cover.
+  bool admits_motion(const MotionCandidate& c, const ActionContext& ctx) const override {
+    return covered_count_ == covered_.size() || std::abs(c.v) <= ctx.params().number("max_speed") + 1e-9;
   }
 
   std::vector<ConstraintFunction> constraints(const ActionContext& ctx) const override {

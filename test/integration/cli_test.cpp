@@ -101,7 +101,7 @@ TEST(Cli, SimRunsTheTransportSurveyScenarioAndDrawsItsFigures) {
   // Deterministic by seed: the robot finishes both tasks it runs at once.
   EXPECT_NE(r.out.find("transport 100%"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("survey 100%"), std::string::npos) << r.out;
-  for (const char* f : {"trajectory.csv", "progress.csv", "trajectories.png", "actions.png", "progress.png"}) {
+  for (const char* f : {"trajectory.csv", "progress.csv", "trajectories.png", "actions.png", "availability.png", "progress.png"}) {
     EXPECT_GT(fs::exists(out / f) ? fs::file_size(out / f) : 0u, 100u) << f;
   }
   fs::remove_all(out);

@@ -28,6 +28,7 @@ const char* kRobot = R"({
     {"name": "avoid", "action": "avoid_obstacle", "params": {"robot_radius": 0.2, "safety_margin": 0.1, "memory": 0.5}},
     {"name": "transport", "action": "transport", "params": {"trips": 1, "corridor": 3}},
     {"name": "survey", "action": "survey", "params": {"x0": -3, "x1": 3, "y0": -3, "y1": 3, "sensing_radius": 1.0}},
+    {"name": "slow_survey", "action": "survey", "params": {"x0": -3, "x1": 3, "y0": -3, "y1": 3, "max_speed": 0.05}},
     {"name": "box", "action": "region_demand", "params": {"x0": 4, "x1": 6, "y0": -1, "y1": 1}}
   ]})";
 
@@ -131,6 +132,37 @@ TEST_F(MotionTest, ConflictStallsTheLowerPriorityAction) {
   ASSERT_FALSE(robot->stall_log().empty());
   EXPECT_EQ(robot->stall_log().front().second, "box");
   EXPECT_GT(simulator->pose("r1")->x, -5.0 + 0.5);
+}
+
+TEST_F(MotionTest, VelocitySpaceConstraintsIntersectAndAnEmptyOneIsStalled) {
+  ASSERT_TRUE(robot->activate("localize", 0).ok());
+  ASSERT_TRUE(robot->activate("transport", 0).ok());
+  for (int i = 0; i < 60; ++i) tick();
+  ASSERT_GT(robot->last_motion().v, 0.4) << "transport alone drives at full speed";
+  // A survey whose sensor allows 0.05 m/s: from 0.5 m/s the dynamic window (one control period
+  // of deceleration) holds no such candidate. The survey, admitted last, is stalled.
+  ASSERT_TRUE(robot->activate("slow_survey", simulator->time()).ok());
+  tick();
+  const MotionReport& m = robot->last_motion();
+  EXPECT_EQ(m.stalled, std::vector<std::string>{"slow_survey"});
+  EXPECT_GT(m.v, 0.3) << "transport goes on";
+  ASSERT_FALSE(robot->stall_log().empty());
+  EXPECT_EQ(robot->stall_log().back().second, "slow_survey");
+  // With the robot stopped first, the same limit intersects with transport: it slows down.
+  ASSERT_TRUE(robot->release("slow_survey", simulator->time()).ok());
+  ASSERT_TRUE(robot->release("transport", simulator->time()).ok());
+  for (int i = 0; i < 20; ++i) tick();
+  ASSERT_TRUE(robot->activate("transport", simulator->time()).ok());
+  ASSERT_TRUE(robot->activate("slow_survey", simulator->time()).ok());
+  double fastest = 0;
+  for (int i = 0; i < 60; ++i) {
+    tick();
+    fastest = std::max(fastest, robot->last_motion().v);
+    EXPECT_TRUE(robot->last_motion().stalled.empty());
+  }
+  EXPECT_GT(fastest, 0.0);
+  EXPECT_LE(fastest, 0.05 + 1e-9) << "the ∩ of the velocity constraints holds";
+  EXPECT_GT(robot->last_motion().refused, 0u);
 }
 
 TEST_F(MotionTest, RobotStaysPutUnlessAnActionAsksForMotion) {
