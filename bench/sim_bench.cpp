@@ -12,7 +12,7 @@ namespace {
 using namespace comutar;
 
 sim::WorldSpec warehouse() {
-  sim::WorldSpec w{"bench", -25, 25, -25, 25, {}};
+  sim::WorldSpec w{"bench", -25, 25, -25, 25, {}, {}, false};
   for (int i = 0; i < 20; ++i) {
     sim::Obstacle o;
     o.id = "o" + std::to_string(i);

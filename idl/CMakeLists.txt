@@ -4,4 +4,5 @@ comutar_generate_idl(comutar_msgs IDL
   RangeData.idl
   BoxPose.idl
   Obstacles.idl
+  VelocityCommand.idl
   Framework.idl)

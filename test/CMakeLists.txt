@@ -47,6 +47,11 @@ add_test(NAME distributed_two_robots
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/distributed.sh $<TARGET_FILE:comutar>
           ${CMAKE_CURRENT_SOURCE_DIR}/data/distributed 230)
 set_tests_properties(distributed_two_robots PROPERTIES LABELS "integration;dds" TIMEOUT 60)
+# The simulator as its own process: two bridged robots push the box over DDS.
+add_test(NAME sim_bridge_box_push
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/sim_bridge.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/box_push 231)
+set_tests_properties(sim_bridge_box_push PROPERTIES LABELS "integration;dds" TIMEOUT 90)
 
 comutar_add_test(motion_tests LABEL integration SOURCES integration/motion_test.cpp LIBRARIES comutar_sim)
 add_dependencies(motion_tests comutar_test_plugins comutar_read_laser comutar_localize comutar_detect_obstacle

@@ -53,6 +53,7 @@ struct RobotOptions {
   double time_step = 0.05;              // s
   unsigned seed = 1;
   std::string query;                    // optional: query another robot and print what arrives
+  bool sim_bridge = false;              // the body lives in `comutar sim-server`, over DDS
 };
 
 // The plugins installed beside the executable (build tree or install tree), or empty.
@@ -67,6 +68,8 @@ struct SimOptions {
   bool no_images = false;
 };
 int simulate(const CommonOptions& common, const SimOptions& options);
+struct SimServerOptions;
+int sim_server(const DomainOptions& domain, const SimServerOptions& options);
 
 int validate(const CommonOptions& common, const ValidateOptions& options);
 int robot(const CommonOptions& common, const DomainOptions& domain, const RobotOptions& options);

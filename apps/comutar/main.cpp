@@ -2,6 +2,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "sim_bridge.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"comutar: multi-robot task allocation and coordination"};
@@ -55,8 +56,16 @@ int main(int argc, char** argv) {
   rb->add_option("--time-step", robot.time_step, "control period, s")->check(CLI::PositiveNumber);
   rb->add_option("--seed", robot.seed, "seed of the simulator's random sources");
   rb->add_option("-q,--query", robot.query, "query the domain and print the samples that arrive");
+  rb->add_flag("--sim-bridge", robot.sim_bridge, "the body is simulated by comutar sim-server on the domain");
   add_domain(rb);
 
+  comutar::cli::SimServerOptions server;
+  auto* ss = app.add_subcommand("sim-server", "run a scenario's world and bodies on DDS for robots started with --sim-bridge");
+  ss->add_option("scenario", server.scenario, "scenario JSON file (world and robot placements)")->required();
+  ss->add_option("--speed", server.speed, "simulated seconds per wall-clock second")->check(CLI::PositiveNumber);
+  ss->add_option("-t,--duration", server.duration, "seconds of simulated time (default: the scenario's)");
+  ss->add_option("--seed", server.seed, "seed of the simulator's random sources");
+  add_domain(ss);
   comutar::cli::SimOptions sim;
   auto* sm = app.add_subcommand("sim", "run a scenario embedded on the simulator; log it and draw its figures");
   sm->add_option("scenario", sim.scenario, "scenario JSON file (with a world)")->required();
@@ -66,6 +75,7 @@ int main(int argc, char** argv) {
 
   CLI11_PARSE(app, argc, argv);
   if (sm->parsed()) return comutar::cli::simulate(common, sim);
+  if (ss->parsed()) return comutar::cli::sim_server(domain, server);
   if (rb->parsed()) return comutar::cli::robot(common, domain, robot);
   if (v->parsed()) return comutar::cli::validate(common, validate);
   if (p->parsed()) return comutar::cli::plugin_info(common, info);

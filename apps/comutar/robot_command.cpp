@@ -1,5 +1,6 @@
-// `comutar robot`: one robot per process (the distributed mode). The simulator runs in this
-// process for this robot's body; the robot's data, presence and queries go over DDS.
+// `comutar robot`: one robot per process (the distributed mode). The robot's body is simulated
+// in this process, or (--sim-bridge) in `comutar sim-server` over DDS, where every robot's body
+// shares one world; the robot's data, presence and queries go over DDS.
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -11,6 +12,7 @@
 #include "commands.hpp"
 #include "plugin_loader.hpp"
 #include "robot_node.hpp"
+#include "sim_bridge.hpp"
 #include "sim_run.hpp"
 
 namespace comutar::cli {
@@ -40,7 +42,8 @@ int robot(const CommonOptions& common, const DomainOptions& domain, const RobotO
       return 1;
     }
   }
-  sim::WorldSpec world{"empty", -10, 10, -10, 10, {}};
+  sim::WorldSpec world;
+  world.name = "empty";
   if (!options.world.empty()) {
     auto w = sim::load_world(options.world);
     if (!w) {
@@ -49,29 +52,55 @@ int robot(const CommonOptions& common, const DomainOptions& domain, const RobotO
     }
     world = *w;
   }
+  // The body: simulated here, or in `comutar sim-server` behind the DDS bridge (whose odometry
+  // stamps are then this robot's clock).
   sim::Simulator simulator(world, options.time_step, options.seed);
-  Status placed = simulator.add_robot(body_of(m, {options.pose[0], options.pose[1], options.pose[2]}));
-  if (!placed.ok()) {
-    std::cerr << "error: " << placed.message() << "\n";
-    return 1;
+  if (!options.sim_bridge) {
+    Status placed = simulator.add_robot(body_of(m, {options.pose[0], options.pose[1], options.pose[2]}));
+    if (!placed.ok()) {
+      std::cerr << "error: " << placed.message() << "\n";
+      return 1;
+    }
   }
+  std::shared_ptr<BridgeDevices> bridge;
+  auto now = [&] { return bridge ? bridge->clock().value_or(0.0) : simulator.time(); };
   RobotNodeOptions node_options;
   node_options.dds.domain_id = domain.domain;
-  auto node = RobotNode::create(m, catalog, simulator.devices(m.id), node_options, [&] { return simulator.time(); });
+  auto node = RobotNode::create(m, catalog, options.sim_bridge ? Devices{} : simulator.devices(m.id), node_options, now);
   if (!node) {
     std::cerr << "error: " << node.error().message() << "\n";
     return 1;
   }
+  if (options.sim_bridge) {
+    auto b = BridgeDevices::create((*node)->plane(), m.id);
+    if (!b) {
+      std::cerr << "error: " << b.error().message() << "\n";
+      return 1;
+    }
+    bridge = std::move(*b);
+    (*node)->robot().set_devices(bridge->devices());
+    // Wait for the simulator's first odometry: until then there is no clock.
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(domain.wait);
+    while (!bridge->clock() && std::chrono::steady_clock::now() < give_up && !g_stop) {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    if (!bridge->clock()) {
+      std::cerr << "error: no simulator publishes " << sim_topic(m.id, "odom") << " on domain " << domain.domain
+                << " (start comutar sim-server first, or raise --wait)\n";
+      return 1;
+    }
+  }
+  if (options.sim_bridge || !options.world.empty()) (*node)->robot().enable_motion(motion_of(m, world));
   std::mutex out;
   auto say = [&](const std::string& line) {
     std::lock_guard<std::mutex> lock(out);
-    std::cout << "[" << m.id << " t=" << simulator.time() << "] " << line << "\n" << std::flush;
+    std::cout << "[" << m.id << " t=" << now() << "] " << line << "\n" << std::flush;
   };
   (*node)->plane().on_presence([&](PresenceChange c, const RobotPresence& p) {
     if (p.robot_id != m.id) say("robot " + p.robot_id + (c == PresenceChange::kJoined ? " joined" : " left"));
   });
   for (const auto& inst : options.activate) {
-    Status s = (*node)->activate(inst, simulator.time());
+    Status s = (*node)->activate(inst, now());
     if (!s.ok()) {
       std::cerr << "error: cannot activate " << inst << ": " << s.message() << "\n";
       return 1;
@@ -121,9 +150,21 @@ int robot(const CommonOptions& common, const DomainOptions& domain, const RobotO
   const auto period = std::chrono::duration<double>(options.time_step);
   auto next = std::chrono::steady_clock::now();
   bool was_open = false;
-  while (!g_stop && (options.duration <= 0 || simulator.time() < options.duration - 1e-9)) {
-    simulator.step();
-    (*node)->step(simulator.time());
+  double stepped = -1.0;
+  while (!g_stop && (options.duration <= 0 || now() < options.duration - 1e-9)) {
+    if (bridge) {
+      // Step whenever the simulator's clock has moved on by a control period.
+      const double t = now();
+      if (t < stepped + options.time_step - 1e-6) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+        continue;
+      }
+      stepped = t;
+      (*node)->step(t);
+    } else {
+      simulator.step();
+      (*node)->step(simulator.time());
+    }
     {
       std::lock_guard<std::mutex> lock(out);
       if (connection && connection->open()) was_open = true;
@@ -139,6 +180,7 @@ int robot(const CommonOptions& common, const DomainOptions& domain, const RobotO
         was_open = false;
       }
     }
+    if (bridge) continue;  // paced by the simulator
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
     std::this_thread::sleep_until(next);
   }

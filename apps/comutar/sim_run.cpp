@@ -30,6 +30,19 @@ sim::RobotSpec body_of(const RobotManifest& m, const Pose2D& start) {
   return s;
 }
 
+MotionSettings motion_of(const RobotManifest& manifest, const sim::WorldSpec& world) {
+  MotionSettings m;
+  m.footprint_radius = body_of(manifest, Pose2D{}).radius;
+  m.window.horizon_steps = 20;  // 2 s: fewer local minima behind obstacles than 1 s
+  const KinematicsSpec& k = manifest.kinematics;
+  m.limits = {k.max_linear_velocity, k.max_angular_velocity, k.max_linear_acceleration, k.max_angular_acceleration, false};
+  for (const auto& o : world.obstacles) {
+    m.map.push_back({o.shape == sim::Obstacle::Shape::kCircle ? ObstacleShape::Kind::kCircle : ObstacleShape::Kind::kBox,
+                     o.x, o.y, o.radius, o.length, o.width, o.theta});
+  }
+  return m;
+}
+
 Result<std::unique_ptr<SimRun>> SimRun::create(const SimRunOptions& options, const std::vector<std::string>& plugin_paths,
                                                const std::filesystem::path& shipped_plugins) {
   std::unique_ptr<SimRun> run(new SimRun());
@@ -62,19 +75,8 @@ Result<std::unique_ptr<SimRun>> SimRun::create(const SimRunOptions& options, con
   if (!runtime) return runtime.error();
   run->runtime_ = std::move(*runtime);
   // Every robot knows the world's static obstacles (its map) and drives with motion control.
-  std::vector<ObstacleShape> map;
-  for (const auto& o : run->world_.obstacles) {
-    map.push_back({o.shape == sim::Obstacle::Shape::kCircle ? ObstacleShape::Kind::kCircle : ObstacleShape::Kind::kBox,
-                   o.x, o.y, o.radius, o.length, o.width, o.theta});
-  }
   for (const auto& place : run->scenario_.robots) {
-    MotionSettings m;
-    m.footprint_radius = body_of(place.robot, place.pose.value_or(Pose2D{})).radius;
-    m.window.horizon_steps = 20;  // 2 s: fewer local minima behind obstacles than 1 s
-    m.limits = {place.robot.kinematics.max_linear_velocity, place.robot.kinematics.max_angular_velocity,
-                place.robot.kinematics.max_linear_acceleration, place.robot.kinematics.max_angular_acceleration, false};
-    m.map = map;
-    run->runtime_->robot(place.robot.id)->enable_motion(m);
+    run->runtime_->robot(place.robot.id)->enable_motion(motion_of(place.robot, run->world_));
   }
   return run;
 }
@@ -178,8 +180,9 @@ Status SimRun::write_outputs(SimRunSummary& summary) const {
         const double n = m.sampled > 0 ? static_cast<double>(m.sampled) : 1.0;
         // Columns 5-8: shares of the dynamic window admissible, outside the region, blocked by
         // obstacles, refused in velocity space (Fig. 8).
-        tr << r.t << "," << r.pose.x << "," << r.pose.y << "," << r.active << "," << m.admissible / n << ","
-           << m.outside / n << "," << m.blocked / n << "," << m.refused / n << "\n";
+        auto share = [&](std::size_t k) { return static_cast<double>(k) / n; };
+        tr << r.t << "," << r.pose.x << "," << r.pose.y << "," << r.active << "," << share(m.admissible) << ","
+           << share(m.outside) << "," << share(m.blocked) << "," << share(m.refused) << "\n";
       }
     }
     for (const ProgressRow& r : progress_) {

@@ -16,6 +16,8 @@ namespace comutar::cli {
 // A robot's simulated body from its manifest: footprint (a rectangle becomes its circumscribed
 // circle), kinematic limits, and the laser its read_laser instance drives.
 sim::RobotSpec body_of(const RobotManifest& manifest, const Pose2D& start);
+// Its motion control: footprint, limits, and the world's static obstacles as its map.
+MotionSettings motion_of(const RobotManifest& manifest, const sim::WorldSpec& world);
 
 struct SimRunOptions {
   std::filesystem::path scenario;

@@ -14,6 +14,8 @@ InformationTypeRegistry InformationTypeRegistry::with_builtins() {
   (void)r.add({"box-pose", "a box's planar pose and size", "comutar::msg::dds_::BoxPose_", 104, "box_id", "x", "y"});
   (void)r.add({"obstacles", "obstacles as circles in a frame", "comutar::msg::dds_::Obstacles_", 32 + 64 * 24, "", "",
                ""});
+  (void)r.add({"velocity-command", "a planar drive command", "comutar::msg::dds_::VelocityCommand_", 40, "robot_id", "",
+               ""});
   return r;
 }
 

@@ -58,9 +58,18 @@ struct Obstacles {
   std::vector<Circle> obstacles;
 };
 
+// A drive command (m/s, rad/s), what a robot sends a simulator or a driver over the data plane.
+struct VelocityCommand {
+  double stamp = 0.0;
+  std::string robot_id;
+  double linear = 0.0;
+  double angular = 0.0;
+};
+
 }  // namespace comutar
 
 COMUTAR_INFORMATION_TYPE(comutar::RobotPose, "robot-pose");
 COMUTAR_INFORMATION_TYPE(comutar::RangeData, "range-data");
 COMUTAR_INFORMATION_TYPE(comutar::BoxPose, "box-pose");
 COMUTAR_INFORMATION_TYPE(comutar::Obstacles, "obstacles");
+COMUTAR_INFORMATION_TYPE(comutar::VelocityCommand, "velocity-command");

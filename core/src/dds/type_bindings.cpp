@@ -7,6 +7,8 @@
 
 #include "comutar/msg/BoxPosePubSubTypes.h"
 #include "comutar/msg/BoxPoseTypeObject.h"
+#include "comutar/msg/VelocityCommandPubSubTypes.h"
+#include "comutar/msg/VelocityCommandTypeObject.h"
 #include "comutar/msg/ObstaclesTypeObject.h"
 #include "comutar/msg/RangeDataTypeObject.h"
 #include "comutar/msg/RobotPoseTypeObject.h"
@@ -154,6 +156,16 @@ Obstacles obstacles_from(const msg::Obstacles& d) {
   return v;
 }
 
+void command_to(const VelocityCommand& v, msg::VelocityCommand& d) {
+  d.stamp(to_time(v.stamp));
+  d.robot_id(v.robot_id);
+  d.linear(v.linear);
+  d.angular(v.angular);
+}
+VelocityCommand command_from(const msg::VelocityCommand& d) {
+  return {from_time(d.stamp()), d.robot_id(), d.linear(), d.angular()};
+}
+
 const std::map<std::string, TypeBinding, std::less<>>& bindings() {
   static const std::map<std::string, TypeBinding, std::less<>> all = [] {
     std::map<std::string, TypeBinding, std::less<>> m;
@@ -164,7 +176,10 @@ const std::map<std::string, TypeBinding, std::less<>>& bindings() {
                           make<BoxPose, msg::BoxPose, msg::BoxPosePubSubType>(
                               &box_to, &box_from, &msg::GetBoxPoseIdentifier, &msg::GetBoxPoseObject),
                           make<Obstacles, msg::Obstacles, msg::ObstaclesPubSubType>(
-                              &obstacles_to, &obstacles_from, &msg::GetObstaclesIdentifier, &msg::GetObstaclesObject)}) {
+                              &obstacles_to, &obstacles_from, &msg::GetObstaclesIdentifier, &msg::GetObstaclesObject),
+                          make<VelocityCommand, msg::VelocityCommand, msg::VelocityCommandPubSubType>(
+                              &command_to, &command_from, &msg::GetVelocityCommandIdentifier,
+                              &msg::GetVelocityCommandObject)}) {
       std::string key = b.information_type;
       m.emplace(std::move(key), std::move(b));
     }
