@@ -18,6 +18,7 @@ add_library(comutar_core SHARED
   src/resource_ledger.cpp
   src/result.cpp
   src/robot.cpp
+  src/auction.cpp
   src/robot_node.cpp
   src/sensor_database.cpp)
 add_library(comutar::core ALIAS comutar_core)

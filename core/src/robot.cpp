@@ -48,6 +48,7 @@ struct Robot::Instance {
   std::string holder;  // "<robot>/<instance>", the name its reservations go by
   ActionManifest manifest;
   Parameters params;
+  Parameters base_params;  // from the robot manifest, before any task's
   std::shared_ptr<Action> action;
   std::unique_ptr<Context> ctx;
   ActionState state = ActionState::kIdle;
@@ -149,6 +150,7 @@ Result<std::unique_ptr<Robot>> Robot::compose(const RobotManifest& manifest, con
   if (!issues.empty()) return fail();
 
   std::unique_ptr<Robot> robot(new Robot(manifest, directory, devices));
+  robot->catalog_ = &catalog;
   for (const ResourceSpec& r : manifest.resources) {
     auto kind = catalog.kinds().find(r.kind);
     auto cap = kind->capacity_from(r.capacity);
@@ -175,6 +177,7 @@ Result<std::unique_ptr<Robot>> Robot::compose(const RobotManifest& manifest, con
       }
     }
     inst->params = Parameters(std::move(values));
+    inst->base_params = inst->params;
     auto created = catalog.create(spec.action);
     if (!created) {
       issues.push_back({manifest.source.string(), path, created.error().message()});
@@ -503,6 +506,128 @@ void Robot::free_instance(Instance& inst, Time t) {
     p->needed_by.erase(inst.name);
     if (!p->requested && p->needed_by.empty() && p->admitted()) free_instance(*p, t);
   }
+}
+
+Status Robot::configure_for_task(std::string_view instance, const TaskSpec& task) {
+  Instance* inst = find(instance);
+  if (inst == nullptr) return Error(ErrorCode::kNotFound, id() + " has no action instance '" + std::string(instance) + "'");
+  if (inst->admitted()) {
+    return Error(ErrorCode::kFailedPrecondition, inst->holder + " is " + to_string(inst->state) + ": cannot take a task");
+  }
+  auto values = inst->base_params.values();
+  for (const auto& [k, v] : task.params.values()) {
+    const ParamSpec* spec = inst->manifest.find_param(k);
+    if (spec == nullptr) continue;  // the task says more than this action needs
+    ParamValue value = v;
+    if (spec->type == ParamType::kDouble && std::holds_alternative<std::int64_t>(v)) {
+      value = static_cast<double>(std::get<std::int64_t>(v));
+    }
+    Status ok = spec->check(value);
+    if (!ok.ok()) return Error(ErrorCode::kInvalidArgument, "task " + task.id + ": parameter " + k + ": " + ok.message());
+    values[k] = value;
+  }
+  auto created = catalog_->create(inst->manifest.name);
+  if (!created) return created.error();
+  std::shared_ptr<Action> action = std::move(*created);
+  Parameters old_params = inst->params;
+  std::shared_ptr<Action> old_action = inst->action;
+  inst->params = Parameters(std::move(values));
+  inst->action = action;
+  Status configured = guarded("configure", [&] { return action->configure(*inst->ctx); });
+  if (!configured.ok()) {
+    inst->params = std::move(old_params);
+    inst->action = std::move(old_action);
+    return Error(configured.error().code(), "task " + task.id + ": " + inst->name + ": " + configured.message());
+  }
+  return {};
+}
+
+Result<double> Robot::cost_estimate(std::string_view instance, const TaskSpec& task) const {
+  const Instance* inst = find(instance);
+  if (inst == nullptr) return Error(ErrorCode::kNotFound, id() + " has no action instance '" + std::string(instance) + "'");
+  double cost = 0.0;
+  Status s = guarded("cost_estimate", [&] {
+    cost = inst->action->cost_estimate(task, *inst->ctx);
+    return Status();
+  });
+  if (!s.ok()) return s.error();
+  if (!std::isfinite(cost) || cost < 0) {
+    return Error(ErrorCode::kPluginError, inst->holder + " bid a cost of " + std::to_string(cost) +
+                                              " for task " + task.id + ": a cost must be finite and not negative");
+  }
+  return cost;
+}
+
+bool Robot::resolvable(const Instance& inst, std::set<std::string>& visiting, std::vector<MissingInput>* missing) const {
+  if (!visiting.insert(inst.name).second) return false;
+  bool ok = true;
+  for (const Port& in : inst.manifest.inputs) {
+    if (inst.feeds.count(in.name) != 0) continue;
+    const std::string type = resolved_type(inst.manifest, inst.params, in);
+    const Instance* chosen = nullptr;
+    // A producer already feeding this input, else the first whose own chain resolves.
+    if (auto it = inst.inputs.find(in.name); it != inst.inputs.end()) chosen = find(it->second.first);
+    for (const auto& other : instances_) {
+      if (chosen != nullptr) break;
+      if (other.get() == &inst || other->state == ActionState::kFailed) continue;
+      for (const Port& out : other->manifest.outputs) {
+        if (resolved_type(other->manifest, other->params, out) != type) continue;
+        std::set<std::string> v = visiting;
+        if (resolvable(*other, v, nullptr)) chosen = other.get();
+        break;
+      }
+    }
+    if (chosen != nullptr) continue;
+    ok = false;
+    if (missing == nullptr) continue;
+    // Nothing resolves: report the deepest gap along the first candidate, or this input.
+    const Instance* first = nullptr;
+    for (const auto& other : instances_) {
+      if (other.get() == &inst || other->state == ActionState::kFailed || visiting.count(other->name) != 0) continue;
+      for (const Port& out : other->manifest.outputs) {
+        if (first == nullptr && resolved_type(other->manifest, other->params, out) == type) first = other.get();
+      }
+    }
+    std::set<std::string> v = visiting;
+    if (first == nullptr || resolvable(*first, v, missing)) {
+      std::string from;
+      if (const ParamSpec* f = inst.manifest.find_param("from_action"); f != nullptr && f->type == ParamType::kString) {
+        from = inst.params.text("from_action");
+      }
+      missing->push_back({inst.name, in.name, type, from});
+    }
+  }
+  visiting.erase(inst.name);
+  return ok;
+}
+
+std::vector<Robot::MissingInput> Robot::missing_inputs(std::string_view instance) const {
+  std::vector<MissingInput> out;
+  const Instance* inst = find(instance);
+  if (inst == nullptr) return out;
+  std::set<std::string> visiting;
+  resolvable(*inst, visiting, &out);
+  return out;
+}
+
+std::string Robot::port_type(std::string_view instance, const Port& port) const {
+  const Instance* inst = find(instance);
+  return inst == nullptr ? port.type : resolved_type(inst->manifest, inst->params, port);
+}
+
+std::vector<std::string> Robot::chain_of(std::string_view instance) const {
+  std::vector<std::string> out;
+  const Instance* root = find(instance);
+  if (root == nullptr) return out;
+  std::function<void(const Instance*)> visit = [&](const Instance* inst) {
+    if (std::find(out.begin(), out.end(), inst->name) != out.end()) return;
+    for (const auto& [port, src] : inst->inputs) {
+      if (const Instance* p = find(src.first)) visit(p);
+    }
+    out.push_back(inst->name);
+  };
+  visit(root);
+  return out;
 }
 
 Status Robot::connect_feed(std::string_view instance, std::string_view port, std::shared_ptr<InputFeed> feed) {

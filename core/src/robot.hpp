@@ -96,6 +96,27 @@ class Robot {
 
   std::optional<Sample> latest(std::string_view instance, std::string_view port) const;
 
+  // Re-creates and configures an idle instance with the robot manifest's parameters overridden
+  // by a task's (only parameters the action declares; each checked against its spec). The
+  // instance keeps its old configuration when that fails.
+  Status configure_for_task(std::string_view instance, const TaskSpec& task);
+  // The instance's cost for `task` (Action::cost_estimate); an error when it is not finite and
+  // non-negative, or the action throws.
+  Result<double> cost_estimate(std::string_view instance, const TaskSpec& task) const;
+  // Inputs along the instance's chain of local producers that nothing on this robot can produce
+  // and no feed serves: (instance, port, information type). Empty when the chain is complete.
+  // A consumer that declares a text parameter "from_action" takes that input only from
+  // instances of that action (import_data takes map-frame data from export_data only).
+  struct MissingInput {
+    std::string instance, port, type;
+    std::string producer_action;  // the consumer's "from_action" parameter, when it declares one
+  };
+  std::vector<MissingInput> missing_inputs(std::string_view instance) const;
+  // The information type a port of the instance carries (a * port: its "type" parameter).
+  std::string port_type(std::string_view instance, const Port& port) const;
+  // The local producers `instance` would use now (its chain, itself included, producers first).
+  std::vector<std::string> chain_of(std::string_view instance) const;
+
   // Feeds an input of `instance` from outside the robot (replacing any earlier feed); the
   // input's type must match the feed's samples, which Context::input checks as they arrive.
   Status connect_feed(std::string_view instance, std::string_view port, std::shared_ptr<InputFeed> feed);
@@ -118,6 +139,7 @@ class Robot {
   struct Plan;
 
   Robot(RobotManifest manifest, ResourceDirectory& directory, Devices devices);
+  bool resolvable(const Instance& inst, std::set<std::string>& visiting, std::vector<MissingInput>* missing) const;
   Instance* find(std::string_view name);
   const Instance* find(std::string_view name) const;
   Status plan_chain(Instance& inst, Plan& plan, std::set<std::string>& visiting, Time t);
@@ -130,6 +152,7 @@ class Robot {
   void control(Time t);
 
   RobotManifest manifest_;
+  const Catalog* catalog_ = nullptr;
   ResourceDirectory& directory_;
   Devices devices_;
   ResourceLedger ledger_;

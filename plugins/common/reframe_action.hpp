@@ -38,6 +38,10 @@ class ReframeAction final : public Action {
                    ParamSpec::number("cpu", 0.02, 0.0, 8.0, "cores", "processing")},
         .constraints = {{ResourceOwner::kSelf, "cpu", "cpu", "re-framing"}},
     };
+    if (!kExport) {
+      m.params.push_back(ParamSpec::text("from_action", "export_data",
+                                         "takes its data only from instances of this action (map-frame data)"));
+    }
     if (kExport) {
       m.params.push_back(ParamSpec::integer("sample_bytes", 96, 1, 1 << 20, "bytes per sample on the wire"));
       m.constraints.push_back({ResourceOwner::kSelf, "bandwidth", "bandwidth", "rate × sample size, to teammates"});

@@ -173,9 +173,36 @@ class PoseConsumer final : public Action {
   double last_x_ = 0.0;
 };
 
+// A task action with a scripted bid: its cost (or NaN, infinity) and a bandwidth demand, so that
+// auctions can be run on known costs and capacities.
+class PricedTask final : public NoOp {
+ public:
+  static ActionManifest manifest() {
+    return {.name = "priced_task",
+            .description = "accomplishes 'priced' tasks at a cost given by its parameters",
+            .tasks = {"priced"},
+            .params = {ParamSpec::number("cost", 1.0, -1e9, 1e9, "", "its bid"),
+                       ParamSpec::text("bid", "number", "number, nan or infinity"),
+                       ParamSpec::number("mbps", 10.0, 0.0, 1e6, "Mb/s", "bandwidth while it runs"),
+                       ParamSpec::flag("throws", false, "cost_estimate throws")},
+            .constraints = {{ResourceOwner::kSelf, "bandwidth", "bandwidth", "mbps"}}};
+  }
+  std::vector<ConstraintFunction> constraints(const ActionContext& ctx) const override {
+    return {ConstraintFunction::constant(ResourceRef::self("bandwidth"), "bandwidth", ctx.params().number("mbps"))};
+  }
+  double cost_estimate(const TaskSpec& /*task*/, const ActionContext& ctx) const override {
+    if (ctx.params().flag("throws")) throw std::runtime_error("no idea what it costs");
+    const std::string& mode = ctx.params().text("bid");
+    if (mode == "nan") return std::nan("");
+    if (mode == "infinity") return HUGE_VAL;
+    return ctx.params().number("cost");
+  }
+};
+
 }  // namespace
 
 COMUTAR_PLUGIN("test_demands", r) {
+  r.add_action<PricedTask>();
   r.add_action<BandwidthDemand>();
   r.add_action<RampDemand>();
   r.add_action<RemoteBandwidthDemand>();

@@ -1,0 +1,245 @@
+// The auction (paper Alg. 1) on real robots composed from manifests, with real plugins, in
+// process: the cheapest admissible bid wins and nobody else keeps a reservation; task parameters
+// configure the bidders; absurd bids are refused; many tasks never overbook a resource; a busy
+// robot multitasks when its constraints allow; a task whose winner needs another robot's data
+// is allocated to the two-robot coalition (Fig. 4), which then runs.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "auction.hpp"
+#include "comutar/sim/simulator.hpp"
+#include "test_support.hpp"
+
+namespace comutar {
+namespace {
+
+class AuctionTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    ASSERT_TRUE(loader.load(test::test_plugin_file("test_demands")).ok());
+    for (const char* p : {"comutar_read_laser", "comutar_localize", "comutar_detect_box", "comutar_push_box",
+                          "comutar_export_data", "comutar_import_data"}) {
+      ASSERT_TRUE(loader.load(test::plugin_file(p)).ok()) << p;
+    }
+  }
+  // A robot with `capacity` Mb/s and priced_task instances p0..p(n-1) given as JSON params.
+  Robot& priced_robot(const std::string& id, double capacity, const std::vector<std::string>& params) {
+    std::string json = R"({"id": ")" + id + R"(", "resources": {"bandwidth": {"capacity": )" + std::to_string(capacity) +
+                       R"(}}, "actions": [)";
+    for (std::size_t i = 0; i < params.size(); ++i) {
+      json += (i ? ", " : "") + std::string(R"({"name": "p)") + std::to_string(i) + R"(", "action": "priced_task", "params": )" +
+              params[i] + "}";
+    }
+    json += "]}";
+    return add(test::compose(json, catalog, dir));
+  }
+  Robot& add(std::unique_ptr<Robot> r) {
+    robots.push_back(std::move(r));
+    participants.push_back(std::make_unique<AuctionParticipant>(*robots.back()));
+    market.add(participants.back().get());
+    return *robots.back();
+  }
+  // Load and capacity of every scalar resource of every robot: nothing over capacity.
+  void expect_within_capacity(Time t) {
+    for (const auto& r : robots) {
+      for (const ResourceUsage& u : r->ledger().usage(t)) {
+        if (!std::holds_alternative<double>(u.capacity)) continue;
+        EXPECT_LE(std::get<double>(u.load), std::get<double>(u.capacity) + 1e-9) << r->id() << "/" << u.resource;
+      }
+    }
+  }
+  static TaskSpec task(const std::string& id, const std::string& kind, Parameters params = {}) {
+    return TaskSpec{id, kind, std::move(params)};
+  }
+
+  void TearDown() override {
+    for (auto& r : robots) r->shutdown(100.0);
+  }
+
+  Catalog catalog;
+  PluginLoader loader{catalog};
+  test::Directory dir;
+  std::vector<std::unique_ptr<Robot>> robots;
+  std::vector<std::unique_ptr<AuctionParticipant>> participants;
+  InProcessMarket market;
+  Auctioneer auctioneer{market};
+};
+
+TEST_F(AuctionTest, CheapestAdmissibleBidWinsAndLosersHoldNothing) {
+  Robot& r1 = priced_robot("r1", 100, {R"({"cost": 5})"});
+  Robot& r2 = priced_robot("r2", 100, {R"({"cost": 3})"});
+  auto out = auctioneer.run(task("t1", "priced"), 0.0);
+  ASSERT_TRUE(out.ok()) << out.error().message();
+  ASSERT_TRUE(out->winner.has_value());
+  EXPECT_EQ(out->winner->bidder, "r2");
+  EXPECT_DOUBLE_EQ(out->winner->cost, 3.0);
+  EXPECT_EQ(out->bids.size(), 2u);
+  EXPECT_EQ(*r2.state("p0"), ActionState::kActive);
+  EXPECT_EQ(*r1.state("p0"), ActionState::kIdle);
+  EXPECT_TRUE(r1.ledger().holders().empty()) << "the loser's tentative reservation is released";
+  EXPECT_EQ(r2.ledger().holders(), std::vector<std::string>{"r2/p0"});
+  EXPECT_GE(out->messages, 6u) << "announce to 2, 2 bids, award to 2";
+  // Alg. 1's first test uses the task's parameters: 150 Mb/s fits neither robot.
+  auto none = auctioneer.run(task("t2", "priced", Parameters({{"mbps", 150.0}})), 0.0);
+  ASSERT_TRUE(none.ok());
+  EXPECT_FALSE(none->winner.has_value());
+  ASSERT_EQ(none->refusals.size(), 2u);
+  EXPECT_NE(none->refusals[0].find("bandwidth"), std::string::npos) << none->refusals[0];
+}
+
+TEST_F(AuctionTest, TaskParametersDecideWhoCanBid) {
+  Robot& small = priced_robot("small", 50, {R"({"cost": 1})"});
+  Robot& big = priced_robot("big", 200, {R"({"cost": 9})"});
+  auto out = auctioneer.run(task("t", "priced", Parameters({{"mbps", 80.0}})), 0.0);
+  ASSERT_TRUE(out.ok());
+  ASSERT_TRUE(out->winner.has_value());
+  EXPECT_EQ(out->winner->bidder, "big") << "the cheaper robot cannot carry 80 Mb/s";
+  EXPECT_EQ(*big.state("p0"), ActionState::kActive);
+  EXPECT_EQ(*small.state("p0"), ActionState::kIdle);
+  EXPECT_DOUBLE_EQ(std::get<double>(big.ledger().usage(0.0).front().load), 80.0) << "configured from the task";
+}
+
+TEST_F(AuctionTest, AbsurdBidsAreRefusedWithTheirReason) {
+  priced_robot("nan", 100, {R"({"bid": "nan"})"});
+  priced_robot("inf", 100, {R"({"bid": "infinity"})"});
+  priced_robot("neg", 100, {R"({"cost": -4})"});
+  priced_robot("throws", 100, {R"({"throws": true})"});
+  Robot& sane = priced_robot("sane", 100, {R"({"cost": 7})"});
+  auto out = auctioneer.run(task("t", "priced"), 0.0);
+  ASSERT_TRUE(out.ok());
+  ASSERT_TRUE(out->winner.has_value());
+  EXPECT_EQ(out->winner->bidder, "sane");
+  ASSERT_EQ(out->refusals.size(), 4u);
+  for (const std::string& r : out->refusals) {
+    const bool explained = r.find("must be finite and not negative") != std::string::npos || r.find("threw") != std::string::npos;
+    EXPECT_TRUE(explained) << r;
+  }
+  for (const auto& r : robots) {
+    if (r.get() != &sane) {
+      EXPECT_TRUE(r->ledger().holders().empty()) << r->id() << " keeps nothing reserved";
+    }
+  }
+}
+
+TEST_F(AuctionTest, ATaskIdAllocatedTwiceIsRefused) {
+  priced_robot("r1", 100, {R"({})", R"({})"});
+  ASSERT_TRUE(auctioneer.run(task("same", "priced"), 0.0).ok());
+  auto again = auctioneer.run(task("same", "priced"), 0.0);
+  ASSERT_FALSE(again.ok());
+  EXPECT_EQ(again.error().code(), ErrorCode::kAlreadyExists);
+  EXPECT_EQ(*robots[0]->state("p1"), ActionState::kIdle) << "the second announcement reserved nothing";
+}
+
+TEST_F(AuctionTest, ManyTasksAreAllocatedWithoutOverbooking) {
+  // Three robots of 100 Mb/s with four 30 Mb/s actions each: three fit on a robot at a time.
+  for (const char* id : {"a", "b", "c"}) {
+    priced_robot(id, 100, {R"({"mbps": 30, "cost": 1})", R"({"mbps": 30, "cost": 2})", R"({"mbps": 30, "cost": 3})",
+                           R"({"mbps": 30, "cost": 4})"});
+  }
+  std::size_t allocated = 0;
+  for (int i = 0; i < 12; ++i) {
+    auto out = auctioneer.run(task("t" + std::to_string(i), "priced"), 0.0);
+    ASSERT_TRUE(out.ok());
+    allocated += out->winner ? 1 : 0;
+    expect_within_capacity(0.0);
+  }
+  EXPECT_EQ(allocated, 9u) << "9 x 30 Mb/s fit, the 4th action of each robot never does";
+  for (const auto& r : robots) EXPECT_EQ(r->ledger().holders().size(), 3u) << r->id();
+  // Giving a task up frees its robot for the next one.
+  const std::string owner = auctioneer.awarded().at("t0").bidder;
+  auctioneer.release("t0", 1.0);
+  auto next = auctioneer.run(task("t12", "priced"), 1.0);
+  ASSERT_TRUE(next.ok());
+  ASSERT_TRUE(next->winner.has_value());
+  EXPECT_EQ(next->winner->bidder, owner);
+  expect_within_capacity(1.0);
+}
+
+TEST_F(AuctionTest, ABusyRobotMultitasksWhenItsConstraintsStillIntersect) {
+  Robot& r1 = priced_robot("r1", 100, {R"({"mbps": 40, "cost": 1})", R"({"mbps": 40, "cost": 1})", R"({"mbps": 40, "cost": 1})"});
+  Robot& r2 = priced_robot("r2", 100, {R"({"mbps": 40, "cost": 5})"});
+  ASSERT_EQ(auctioneer.run(task("a", "priced"), 0.0)->winner->bidder, "r1");
+  ASSERT_EQ(auctioneer.run(task("b", "priced"), 0.0)->winner->bidder, "r1") << "80 of 100 Mb/s: r1 runs both";
+  EXPECT_EQ(*r1.state("p0"), ActionState::kActive);
+  EXPECT_EQ(*r1.state("p1"), ActionState::kActive);
+  auto c = auctioneer.run(task("c", "priced"), 0.0);
+  ASSERT_TRUE(c->winner.has_value());
+  EXPECT_EQ(c->winner->bidder, "r2") << "a third 40 Mb/s task does not fit r1, which does not bid";
+  EXPECT_EQ(*r1.state("p2"), ActionState::kIdle);
+  EXPECT_EQ(*r2.state("p0"), ActionState::kActive);
+}
+
+TEST_F(AuctionTest, ARobotThatLeftIsNotAsked) {
+  priced_robot("r1", 100, {R"({"cost": 5})"});
+  Robot& r2 = priced_robot("r2", 100, {R"({"cost": 1})"});
+  market.remove("r2");
+  auto out = auctioneer.run(task("t", "priced"), 0.0);
+  ASSERT_TRUE(out.ok());
+  EXPECT_EQ(out->winner->bidder, "r1");
+  EXPECT_TRUE(r2.ledger().holders().empty());
+}
+
+// Fig. 4: the pusher has no laser; its push_box needs a box-pose that only the other robot can
+// produce (detect_box, exported in the map frame), which it imports into its own frame.
+TEST_F(AuctionTest, ATaskNeedingAnotherRobotsDataIsAllocatedToTheCoalitionWhichRuns) {
+  auto world = sim::parse_world(R"({"bounds": [-5, 5, -5, 5],
+    "boxes": [{"id": "big", "x": 1.0, "y": 0.0, "length": 0.6, "width": 1.2, "mass": 1}]})");
+  ASSERT_TRUE(world.ok());
+  sim::Simulator simulator(*world, 0.05, 1);
+  ASSERT_TRUE(simulator.add_robot({"watcher", {0.0, -0.3, 0.0}}).ok());
+  ASSERT_TRUE(simulator.add_robot({"pusher", {0.0, 0.3, 0.0}}).ok());
+  const char* resources = R"("resources": {"bandwidth": {"capacity": 10}, "cpu": {"capacity": 1}, "energy": {"capacity": 100}})";
+  Robot& watcher = add(test::compose(std::string(R"({"id": "watcher", )") + resources + R"(,
+    "actions": [{"name": "laser", "action": "read_laser"}, {"name": "localize", "action": "localize"},
+                {"name": "detect", "action": "detect_box"}, {"name": "export", "action": "export_data"}]})",
+                                     catalog, dir, simulator.devices("watcher")));
+  Robot& pusher = add(test::compose(std::string(R"({"id": "pusher", )") + resources + R"(,
+    "actions": [{"name": "localize", "action": "localize"}, {"name": "import", "action": "import_data"},
+                {"name": "push", "action": "push_box"}]})",
+                                    catalog, dir, simulator.devices("pusher")));
+  auto out = auctioneer.run(task("push", "push-box", Parameters({{"goal_x", 3.0}})), 0.0);
+  ASSERT_TRUE(out.ok());
+  ASSERT_TRUE(out->winner.has_value()) << (out->refusals.empty() ? "" : out->refusals[0]);
+  EXPECT_EQ(out->winner->bidder, "pusher");
+  std::vector<std::string> coalition = out->winner->coalition;
+  std::sort(coalition.begin(), coalition.end());
+  EXPECT_EQ(coalition, (std::vector<std::string>{"pusher/import", "pusher/localize", "pusher/push", "watcher/detect",
+                                                 "watcher/export", "watcher/laser", "watcher/localize"}));
+  EXPECT_GT(out->messages, 6u) << "the coalition request and its answer count too";
+  EXPECT_EQ(*watcher.state("export"), ActionState::kActive);
+  EXPECT_EQ(*pusher.state("push"), ActionState::kActive);
+  for (int i = 0; i < 6; ++i) {
+    simulator.step();
+    watcher.step(simulator.time());
+    pusher.step(simulator.time());
+  }
+  auto imported = pusher.latest("import", "data");
+  ASSERT_TRUE(imported.has_value()) << "the watcher's box reached the pusher";
+  ASSERT_NE(imported->get<BoxPose>(), nullptr);
+  EXPECT_NEAR(imported->get<BoxPose>()->pose.x, 1.0, 0.03);
+  // Giving the task up releases the coalition on both robots.
+  auctioneer.release("push", 1.0);
+  EXPECT_TRUE(watcher.ledger().holders().empty());
+  EXPECT_TRUE(pusher.ledger().holders().empty());
+  EXPECT_EQ(*watcher.state("export"), ActionState::kIdle);
+}
+
+TEST_F(AuctionTest, NoCoalitionWhenNobodyProducesTheMissingInput) {
+  const char* resources = R"("resources": {"bandwidth": {"capacity": 10}, "cpu": {"capacity": 1}, "energy": {"capacity": 100}})";
+  test::ScriptedOdometry odom;
+  Robot& pusher = add(test::compose(std::string(R"({"id": "pusher", )") + resources + R"(,
+    "actions": [{"name": "localize", "action": "localize"}, {"name": "import", "action": "import_data"},
+                {"name": "push", "action": "push_box"}]})",
+                                    catalog, dir, Devices{nullptr, &odom, nullptr}));
+  priced_robot("other", 100, {R"({})"});
+  auto out = auctioneer.run(task("push", "push-box"), 0.0);
+  ASSERT_TRUE(out.ok());
+  EXPECT_FALSE(out->winner.has_value());
+  ASSERT_FALSE(out->refusals.empty());
+  EXPECT_NE(out->refusals[0].find("no robot produces box-pose"), std::string::npos) << out->refusals[0];
+  EXPECT_TRUE(pusher.ledger().holders().empty());
+}
+
+}  // namespace
+}  // namespace comutar
