@@ -100,6 +100,9 @@ Result<SimRunSummary> SimRun::run() {
   SimRunSummary summary;
   const std::vector<ScriptStep> steps = runtime_->script_in_time_order();
   std::size_t next_step = 0;
+  const bool auctions = scenario_.allocation == "auction";
+  const std::vector<TaskEntry> tasks = auctions ? runtime_->tasks_in_time_order() : std::vector<TaskEntry>{};
+  std::size_t next_task = 0;
   const auto wall0 = std::chrono::steady_clock::now();
   const double dt = scenario_.time_step;
   const int record_every = std::max(1, static_cast<int>(std::lround(0.1 / dt)));
@@ -114,6 +117,23 @@ Result<SimRunSummary> SimRun::run() {
            << ": " << (ev.ok ? "ok" : "refused");
       for (const auto& r : ev.admission.refusals) line << " (" << r << ")";
       if (!ev.error.empty()) line << " (" << ev.error << ")";
+      script_log_.push_back(line.str());
+    }
+    while (next_task < tasks.size() && tasks[next_task].at <= t + 1e-9) {
+      const TaskEntry& task = tasks[next_task++];
+      auto out = runtime_->auction(task, t);
+      std::ostringstream line;
+      line << "t=" << std::fixed << std::setprecision(1) << t << " auction " << task.id << " (" << task.kind << "): ";
+      if (!out) {
+        line << "refused (" << out.error().message() << ")";
+      } else if (!out->winner) {
+        line << "no bid";
+        for (const auto& r : out->refusals) line << " (" << r << ")";
+      } else {
+        line << "won by " << out->winner->bidder << "/" << out->winner->instance << " at cost " << std::setprecision(2)
+             << out->winner->cost << ", " << out->bids.size() << " bid(s), " << out->messages << " messages, coalition";
+        for (const auto& m : out->winner->coalition) line << " " << m;
+      }
       script_log_.push_back(line.str());
     }
     simulator_->step();

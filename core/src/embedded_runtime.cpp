@@ -42,7 +42,22 @@ Result<std::unique_ptr<EmbeddedRuntime>> EmbeddedRuntime::create(const ScenarioM
     for (const auto& p : problems) text += "\n  " + p;
     return Error(ErrorCode::kInvalidArgument, text);
   }
+  for (auto& r : rt->robots_) {
+    rt->participants_.push_back(std::make_unique<AuctionParticipant>(*r));
+    rt->market_.add(rt->participants_.back().get());
+  }
+  rt->auctioneer_ = std::make_unique<Auctioneer>(rt->market_);
   return rt;
+}
+
+std::vector<TaskEntry> EmbeddedRuntime::tasks_in_time_order() const {
+  std::vector<TaskEntry> out = scenario_.tasks;
+  std::stable_sort(out.begin(), out.end(), [](const TaskEntry& a, const TaskEntry& b) { return a.at < b.at; });
+  return out;
+}
+
+Result<AuctionOutcome> EmbeddedRuntime::auction(const TaskEntry& task, Time t) {
+  return auctioneer_->run(TaskSpec{task.id, task.kind, Parameters(task.params)}, t);
 }
 
 EmbeddedRuntime::~EmbeddedRuntime() {

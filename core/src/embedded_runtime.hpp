@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "auction.hpp"
 #include "catalog.hpp"
 #include "manifest.hpp"
 #include "plugin_loader.hpp"
@@ -52,11 +53,20 @@ class EmbeddedRuntime final : public ResourceDirectory {
   // Carries out one script step now.
   ScriptEvent apply(const ScriptStep& step);
 
+  // The scenario's tasks in insertion order (stable for equal times).
+  std::vector<TaskEntry> tasks_in_time_order() const;
+  // Auctions one task among every robot now (Alg. 1, in process).
+  Result<AuctionOutcome> auction(const TaskEntry& task, Time t);
+  Auctioneer& auctioneer() { return *auctioneer_; }
+
  private:
   explicit EmbeddedRuntime(ScenarioManifest scenario) : scenario_(std::move(scenario)), environment_("environment") {}
   ScenarioManifest scenario_;
   ResourceLedger environment_;
   std::vector<std::unique_ptr<Robot>> robots_;
+  std::vector<std::unique_ptr<AuctionParticipant>> participants_;
+  InProcessMarket market_;
+  std::unique_ptr<Auctioneer> auctioneer_;
 };
 
 }  // namespace comutar

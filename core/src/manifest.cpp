@@ -318,7 +318,14 @@ ManifestResult<ScenarioManifest> parse_scenario_manifest(const std::string& json
   ScenarioManifest s;
   s.source = source;
   if (!r.expect_object(j, "")) return out;
-  r.only_keys(j, "", {"name", "description", "world", "duration", "time_step", "environment", "robots", "tasks", "script"});
+  r.only_keys(j, "", {"name", "description", "world", "duration", "time_step", "environment", "robots", "tasks",
+                      "allocation", "script"});
+  if (auto a = r.text(j, "allocation", "", false)) {
+    s.allocation = *a;
+    if (s.allocation != "script" && s.allocation != "auction") {
+      r.error("/allocation", "'" + s.allocation + "' is not an allocation (script, auction)");
+    }
+  }
   s.name = r.identifier(j, "name", "", true).value_or("");
   s.description = r.text(j, "description", "", false).value_or("");
   s.world = r.text(j, "world", "", false).value_or("");

@@ -102,6 +102,9 @@ struct ScenarioManifest {
   std::vector<ResourceSpec> environment;  // resources of l = 0
   std::vector<RobotPlacement> robots;
   std::vector<TaskEntry> tasks;
+  // How tasks find their robots: "script" (the script activates actions) or "auction" (each
+  // task is auctioned at its insertion time, Alg. 1).
+  std::string allocation = "script";
   std::vector<ScriptStep> script;
   std::filesystem::path source;
 };

@@ -68,17 +68,8 @@ class Survey final : public Action {
     const Pose2D& end = c.path.back();
     for_cells_near(end.x, end.y, [&](std::size_t i) { fresh += covered_[i] ? 0 : 1; });
     // Nothing new in reach: head for the nearest uncovered cell (metres gained over the horizon).
-    double nearest_now = std::numeric_limits<double>::infinity();
-    double nearest_then = std::numeric_limits<double>::infinity();
-    for (int ix = 0; ix < nx_; ++ix) {
-      for (int iy = 0; iy < ny_; ++iy) {
-        if (covered_[index(ix, iy)]) continue;
-        const double cx = x0_ + (ix + 0.5) * cell_;
-        const double cy = y0_ + (iy + 0.5) * cell_;
-        nearest_now = std::min(nearest_now, std::hypot(here_.x - cx, here_.y - cy));
-        nearest_then = std::min(nearest_then, std::hypot(end.x - cx, end.y - cy));
-      }
-    }
+    const double nearest_now = nearest_uncovered(here_);
+    const double nearest_then = nearest_uncovered(end);
     const double area = static_cast<double>(fresh) * cell_ * cell_;
     return ctx.params().number("weight") * (area + (nearest_now - nearest_then));
   }
@@ -92,8 +83,14 @@ class Survey final : public Action {
     return {ConstraintFunction::constant(ResourceRef::self("cpu"), "cpu", ctx.params().number("cpu"))};
   }
 
-  double cost_estimate(const TaskSpec& /*task*/, const ActionContext& /*ctx*/) const override {
-    return static_cast<double>(covered_.size() - covered_count_) * cell_;  // ~ metres of sweeping left
+  // Metres of sweeping left, plus the drive to the nearest uncovered cell when the robot's pose
+  // is known (its pose input, from a running localize).
+  double cost_estimate(const TaskSpec& /*task*/, const ActionContext& ctx) const override {
+    const double sweep = static_cast<double>(covered_.size() - covered_count_) * cell_;
+    std::optional<Pose2D> at = have_pose_ ? std::optional<Pose2D>(here_) : std::nullopt;
+    if (auto p = ctx.input_as<RobotPose>("pose")) at = p->pose;
+    if (!at || covered_count_ == covered_.size()) return sweep;
+    return sweep + nearest_uncovered(*at);
   }
 
   double progress() const override {
@@ -101,6 +98,18 @@ class Survey final : public Action {
   }
 
  private:
+  // Distance from p to the centre of the nearest cell not covered yet (infinity when none is left).
+  double nearest_uncovered(const Pose2D& p) const {
+    double nearest = std::numeric_limits<double>::infinity();
+    for (int ix = 0; ix < nx_; ++ix) {
+      for (int iy = 0; iy < ny_; ++iy) {
+        if (!covered_[index(ix, iy)]) {
+          nearest = std::min(nearest, std::hypot(p.x - (x0_ + (ix + 0.5) * cell_), p.y - (y0_ + (iy + 0.5) * cell_)));
+        }
+      }
+    }
+    return nearest;
+  }
   std::size_t index(int ix, int iy) const { return static_cast<std::size_t>(ix * ny_ + iy); }
   template <class Fn>
   void for_cells_near(double x, double y, Fn&& fn) const {

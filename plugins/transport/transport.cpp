@@ -76,10 +76,13 @@ class Transport final : public Action {
             ConstraintFunction::constant(ResourceRef::self("position"), "position", corridor)};
   }
 
-  double cost_estimate(const TaskSpec& /*task*/, const ActionContext& /*ctx*/) const override {
-    // Distance still to drive: to the current waypoint, then the remaining legs.
+  double cost_estimate(const TaskSpec& /*task*/, const ActionContext& ctx) const override {
+    // Distance still to drive: to the current waypoint, then the remaining legs. Where the
+    // robot is: its pose input (a running localize) when there is one yet.
     const double leg = std::hypot(waypoints_[1].x - waypoints_[0].x, waypoints_[1].y - waypoints_[0].y);
-    const double to_goal = have_pose_ ? std::hypot(here_.x - waypoints_[target_].x, here_.y - waypoints_[target_].y) : leg;
+    std::optional<Pose2D> at = have_pose_ ? std::optional<Pose2D>(here_) : std::nullopt;
+    if (auto p = ctx.input_as<RobotPose>("pose")) at = p->pose;
+    const double to_goal = at ? std::hypot(at->x - waypoints_[target_].x, at->y - waypoints_[target_].y) : leg;
     return to_goal + leg * static_cast<double>(2 * std::max<std::int64_t>(0, trips_wanted_ - trips_done_) - 1);
   }
 

@@ -158,6 +158,17 @@ TEST(Cli, TwoRobotsPushTheLargeBoxToItsGoalOneAloneCannot) {
   EXPECT_NE(one.out.find("push_box 0%"), std::string::npos) << one.out;
 }
 
+TEST(Cli, SimAllocatesTasksByAuctionAndARobotMultitasks) {
+  CliRun r = run_cli("sim " + source_path("scenarios/transport_survey/auction.json") + " --no-images");
+  ASSERT_EQ(r.code, 0) << r.out;
+  // Robot 1 stands at the producer: it wins the transport; at 15 s, mid-transport and inside
+  // the area, it also wins the survey over the idle robot 2, and runs both (Fig. 9(b)).
+  EXPECT_NE(r.out.find("auction transport (transport): won by r1/transport"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("auction survey (survey): won by r1/survey"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("2 bid(s)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("transport 100%, survey 100%"), std::string::npos) << r.out;
+}
+
 TEST(Cli, BadCommandLineIsAUsageError) {
   CliRun r = run_cli("frobnicate");
   EXPECT_NE(r.code, 0);

@@ -153,6 +153,7 @@ TEST(ScenarioManifest, ReportsErrorsInsideReferencedRobotsAndScript) {
     "robots": [{"manifest": "bad_robot.json", "pose": [0, 0]}, {"manifest": "missing.json"}],
     "tasks": [{"id": "t", "kind": "survey", "at": -3}, {"id": "t", "kind": "survey"}],
     "script": [{"robot": "r1", "admit": "a", "release": "b"}],
+    "allocation": "lottery",
     "weather": "rain"
   })";
   auto s = load_scenario_manifest(dir / "scenario.json");
@@ -167,6 +168,7 @@ TEST(ScenarioManifest, ReportsErrorsInsideReferencedRobotsAndScript) {
   EXPECT_TRUE(has_issue(e, "/tasks/1/id", "duplicate task id")) << dump(e);
   EXPECT_TRUE(has_issue(e, "/script/0", "exactly one of")) << dump(e);
   EXPECT_TRUE(has_issue(e, "/weather", "unknown key")) << dump(e);
+  EXPECT_TRUE(has_issue(e, "/allocation", "not an allocation")) << dump(e);
   fs::remove_all(dir);
 }
 
