@@ -65,6 +65,13 @@ Result<std::unique_ptr<SimRun>> SimRun::create(const SimRunOptions& options, con
       return Error(s.error().code(), options.scenario.string() + ": /robots/" + std::to_string(i) + "/pose: " + s.message());
     }
   }
+  for (std::size_t i = 0; i < run->scenario_.faults.size(); ++i) {
+    const std::string& who = run->scenario_.faults[i].robot;
+    if (!run->simulator_->pose(who)) {
+      return Error(ErrorCode::kInvalidArgument,
+                   options.scenario.string() + ": /faults/" + std::to_string(i) + "/robot: no robot '" + who + "'");
+    }
+  }
   run->loader_ = std::make_unique<PluginLoader>(run->catalog_);
   for (const auto& p : plugin_paths) run->loader_->add_search_path(p);
   if (!shipped_plugins.empty()) run->loader_->add_search_path(shipped_plugins);
@@ -101,8 +108,9 @@ Result<SimRunSummary> SimRun::run() {
   const std::vector<ScriptStep> steps = runtime_->script_in_time_order();
   std::size_t next_step = 0;
   const bool auctions = scenario_.allocation == "auction";
-  const std::vector<TaskEntry> tasks = auctions ? runtime_->tasks_in_time_order() : std::vector<TaskEntry>{};
-  std::size_t next_task = 0;
+  std::vector<FaultEntry> faults = scenario_.faults;
+  std::stable_sort(faults.begin(), faults.end(), [](const FaultEntry& a, const FaultEntry& b) { return a.at < b.at; });
+  std::size_t next_fault = 0;
   const auto wall0 = std::chrono::steady_clock::now();
   const double dt = scenario_.time_step;
   const int record_every = std::max(1, static_cast<int>(std::lround(0.1 / dt)));
@@ -119,22 +127,16 @@ Result<SimRunSummary> SimRun::run() {
       if (!ev.error.empty()) line << " (" << ev.error << ")";
       script_log_.push_back(line.str());
     }
-    while (next_task < tasks.size() && tasks[next_task].at <= t + 1e-9) {
-      const TaskEntry& task = tasks[next_task++];
-      auto out = runtime_->auction(task, t);
+    while (next_fault < faults.size() && faults[next_fault].at <= t + 1e-9) {
+      const FaultEntry& f = faults[next_fault++];
+      simulator_->halt_laser(f.robot);
       std::ostringstream line;
-      line << "t=" << std::fixed << std::setprecision(1) << t << " auction " << task.id << " (" << task.kind << "): ";
-      if (!out) {
-        line << "refused (" << out.error().message() << ")";
-      } else if (!out->winner) {
-        line << "no bid";
-        for (const auto& r : out->refusals) line << " (" << r << ")";
-      } else {
-        line << "won by " << out->winner->bidder << "/" << out->winner->instance << " at cost " << std::setprecision(2)
-             << out->winner->cost << ", " << out->bids.size() << " bid(s), " << out->messages << " messages, coalition";
-        for (const auto& m : out->winner->coalition) line << " " << m;
-      }
+      line << "t=" << std::fixed << std::setprecision(1) << t << " fault: " << f.robot << "'s " << f.halt << " halted";
       script_log_.push_back(line.str());
+      fault_times_.push_back(t);
+    }
+    if (auctions) {
+      for (std::string& line : runtime_->tick_tasks(t)) script_log_.push_back(std::move(line));
     }
     simulator_->step();
     t = simulator_->time();
@@ -157,6 +159,32 @@ Result<SimRunSummary> SimRun::run() {
     line << ", " << robot->stall_log().size() << " stall(s)";
     const MotionReport& m = robot->last_motion();
     if (!m.stopped_because.empty()) line << ", stopped: " << m.stopped_because;
+    summary.lines.push_back(line.str());
+  }
+  if (auctions) {
+    double total = 0.0;
+    bool all = true;
+    for (const auto& r : runtime_->task_records()) {
+      std::ostringstream line;
+      line << std::fixed << std::setprecision(1) << "task " << r.spec.id << ": ";
+      if (r.completed_at) {
+        line << "completed at t=" << *r.completed_at << " by " << r.holder->bidder;
+        total = std::max(total, *r.completed_at);
+      } else {
+        all = false;
+        line << "not completed (" << std::setprecision(0) << 100 * r.progress << "% by its current holder)";
+      }
+      line << ", allocated " << r.allocations << " time(s)";
+      if (!r.gave_up.empty()) line << ", given up by " << *r.gave_up.begin();
+      summary.lines.push_back(line.str());
+    }
+    std::ostringstream line;
+    line << std::fixed << std::setprecision(1);
+    if (all) {
+      line << "all tasks completed: total " << total << " s";
+    } else {
+      line << "not every task completed";
+    }
     summary.lines.push_back(line.str());
   }
   for (const sim::Obstacle& b : simulator_->boxes()) {
@@ -269,6 +297,10 @@ Status SimRun::write_outputs(SimRunSummary& summary) const {
     gp << "\nset size noratio\nset autoscale\nunset xrange\nunset yrange\n";
     gp << "set output '" << (options_.out / "actions.png").string() << "'\n";
     gp << "set title 'Running actions per robot'\nset xlabel 't (s)'\nset ylabel 'running actions'\n";
+    for (double ft : fault_times_) {
+      gp << "set arrow from " << ft << ", graph 0 to " << ft << ", graph 1 nohead lc rgb 'red' dt 2\n";
+      gp << "set label 'fault' at " << ft << ", graph 0.95 offset 0.5,0 tc rgb 'red'\n";
+    }
     gp << "plot ";
     bool first = true;
     for (const auto& robot : runtime_->robots()) {
@@ -276,7 +308,7 @@ Status SimRun::write_outputs(SimRunSummary& summary) const {
          << "' using 1:4 with steps lw 2 title '" << robot->id() << "'";
       first = false;
     }
-    gp << "\nset output '" << (options_.out / "availability.png").string() << "'\n";
+    gp << "\nunset arrow\nunset label\nset output '" << (options_.out / "availability.png").string() << "'\n";
     gp << "set title 'Position resource available in the next control period (share of the dynamic window)'\n";
     gp << "set ylabel 'share of candidates'\nset yrange [0:1.05]\nplot ";
     first = true;

@@ -72,6 +72,7 @@ class SimRun {
   std::vector<BoxRow> box_rows_;
   std::vector<ProgressRow> progress_;
   std::vector<std::string> script_log_;
+  std::vector<double> fault_times_;  // marked on the running-actions figure
 };
 
 }  // namespace comutar::cli

@@ -58,12 +58,12 @@ namespace {
 // Connects the inputs of `instance`'s chain that no local producer serves to producers other
 // robots offer (the cheapest each), recursively; false, with everything given back, when an
 // input finds no producer.
-bool borrow_inputs(AuctionParticipant& self, const std::string& instance, const std::string& task_id, Market& market,
-                   Time t, int depth, Borrowed& out, std::string* why) {
+bool borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInput>& option, const std::string& task_id,
+                Market& market, Time t, int depth, Borrowed& out, std::string* why) {
   Robot& robot = self.robot();
-  for (const Robot::MissingInput& m : robot.missing_inputs(instance)) {
+  for (const Robot::MissingInput& m : option) {
     if (depth >= market.max_depth) {
-      if (why) *why = instance + ": input " + m.instance + "/" + m.port + " needs a producer deeper than the limit";
+      if (why) *why = "input " + m.instance + "/" + m.port + " needs a producer deeper than the limit";
       return false;
     }
     std::optional<ProducerOffer> best;
@@ -83,8 +83,8 @@ bool borrow_inputs(AuctionParticipant& self, const std::string& instance, const 
     }
     if (!best) {
       if (why) {
-        *why = instance + ": no robot produces " + m.type + (m.producer_action.empty() ? "" : " with " + m.producer_action) +
-               " for " + m.instance + "/" + m.port;
+        *why = "no robot produces " + m.type + (m.producer_action.empty() ? "" : " with " + m.producer_action) + " for " +
+               m.instance + "/" + m.port;
       }
       return false;
     }
@@ -99,6 +99,30 @@ bool borrow_inputs(AuctionParticipant& self, const std::string& instance, const 
     out.cost += best->cost;
   }
   return true;
+}
+
+void give_back(AuctionParticipant& self, const std::string& task_id, Market& market, const Borrowed& b, Time t);
+
+// Connects the inputs of `instance`'s chain that no local producer serves to producers other
+// robots offer (the cheapest each), trying the ways of completing the chain in turn; false,
+// with everything given back, when none works.
+bool borrow_inputs(AuctionParticipant& self, const std::string& instance, const std::string& task_id, Market& market,
+                   Time t, int depth, Borrowed& out, std::string* why) {
+  const auto options = self.robot().missing_inputs(instance);
+  if (options.empty()) return true;
+  std::string reason;
+  for (const auto& option : options) {
+    Borrowed attempt;
+    std::string r;
+    if (borrow_one(self, option, task_id, market, t, depth, attempt, &r)) {
+      out = std::move(attempt);
+      return true;
+    }
+    give_back(self, task_id, market, attempt, t);
+    if (reason.empty()) reason = r;
+  }
+  if (why) *why = instance + ": " + reason;
+  return false;
 }
 
 void give_back(AuctionParticipant& self, const std::string& task_id, Market& market, const Borrowed& b, Time t) {
@@ -132,8 +156,8 @@ std::optional<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market,
   for (const std::string& inst : robot_.instances()) {
     const ActionManifest* m = robot_.manifest_of(inst);
     if (std::find(m->tasks.begin(), m->tasks.end(), task.kind) == m->tasks.end()) continue;
-    if (*robot_.state(inst) != ActionState::kIdle && *robot_.state(inst) != ActionState::kFailed) {
-      reason = inst + " is busy";
+    if (*robot_.state(inst) != ActionState::kIdle) {
+      reason = inst + " is " + to_string(*robot_.state(inst));
       continue;
     }
     Status configured = robot_.configure_for_task(inst, task);
@@ -286,7 +310,7 @@ void AuctionParticipant::release_task(const std::string& task_id, Time t) {
   }
 }
 
-Result<AuctionOutcome> Auctioneer::run(const TaskSpec& task, Time t) {
+Result<AuctionOutcome> Auctioneer::run(const TaskSpec& task, Time t, const std::set<std::string>& excluded) {
   if (task.id.empty()) return Error(ErrorCode::kInvalidArgument, "a task needs an id");
   if (awarded_.count(task.id) != 0) {
     return Error(ErrorCode::kAlreadyExists, "task " + task.id + " is already allocated to " + awarded_[task.id].bidder);
@@ -297,6 +321,10 @@ Result<AuctionOutcome> Auctioneer::run(const TaskSpec& task, Time t) {
   const auto participants = market_.participants();
   out.messages += participants.size();  // the announcement reaches every robot
   for (AuctionParticipant* p : participants) {
+    if (excluded.count(p->id()) != 0) {
+      out.refusals.push_back(p->id() + ": not asked");
+      continue;
+    }
     std::string why;
     auto b = p->bid(task, market_, t, 0, &why);
     ++out.messages;  // a bid or a refusal

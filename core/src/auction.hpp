@@ -15,6 +15,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -107,7 +108,8 @@ struct AuctionOutcome {
 class Auctioneer {
  public:
   explicit Auctioneer(Market& market) : market_(market) {}
-  Result<AuctionOutcome> run(const TaskSpec& task, Time t);
+  // Robots in `excluded` are not asked (one that gave this task up; busy ones without multitasking).
+  Result<AuctionOutcome> run(const TaskSpec& task, Time t, const std::set<std::string>& excluded = {});
   // The coalition holding each task (awarded and not released).
   const std::map<std::string, Bid>& awarded() const { return awarded_; }
   // Gives a task up: every member releases it.

@@ -1,6 +1,7 @@
 #include "embedded_runtime.hpp"
 
 #include <algorithm>
+#include <cstdio>
 
 namespace comutar {
 
@@ -54,6 +55,122 @@ std::vector<TaskEntry> EmbeddedRuntime::tasks_in_time_order() const {
   std::vector<TaskEntry> out = scenario_.tasks;
   std::stable_sort(out.begin(), out.end(), [](const TaskEntry& a, const TaskEntry& b) { return a.at < b.at; });
   return out;
+}
+
+namespace {
+
+std::string fmt(double v, int digits = 1) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+}  // namespace
+
+void EmbeddedRuntime::allocate(TaskRecord& r, Time t, std::vector<std::string>& log) {
+  std::set<std::string> excluded = r.gave_up;
+  if (!scenario_.supervision.multitask) {
+    for (const TaskRecord& other : records_) {
+      if (&other != &r && other.state == TaskRecord::State::kRunning && other.holder) excluded.insert(other.holder->bidder);
+    }
+  }
+  auto out = auctioneer_->run(r.spec, t, excluded);
+  std::string line = "t=" + fmt(t) + " auction " + r.spec.id + " (" + r.spec.kind + "): ";
+  if (!out) {
+    line += "refused (" + out.error().message() + ")";
+    r.state = TaskRecord::State::kPending;
+  } else if (!out->winner) {
+    line += "no bid";
+    for (const auto& why : out->refusals) line += " (" + why + ")";
+    r.state = TaskRecord::State::kPending;
+  } else {
+    line += "won by " + out->winner->bidder + "/" + out->winner->instance + " at cost " + fmt(out->winner->cost, 2) + ", " +
+            std::to_string(out->bids.size()) + " bid(s), " + std::to_string(out->messages) + " messages, coalition";
+    for (const auto& m : out->winner->coalition) line += " " + m;
+    r.state = TaskRecord::State::kRunning;
+    r.holder = out->winner;
+    r.progress = 0.0;
+    r.improved_at = t;
+    ++r.allocations;
+  }
+  r.next_try = t + 1.0;
+  log.push_back(line);
+}
+
+std::vector<std::string> EmbeddedRuntime::tick_tasks(Time t) {
+  std::vector<std::string> log;
+  if (!records_ready_) {
+    for (const TaskEntry& e : tasks_in_time_order()) {
+      TaskRecord r;
+      r.spec = TaskSpec{e.id, e.kind, Parameters(e.params)};
+      r.inserted = e.at;
+      records_.push_back(std::move(r));
+    }
+    records_ready_ = true;
+  }
+  const SupervisionSpec& sv = scenario_.supervision;
+  for (TaskRecord& r : records_) {
+    using State = TaskRecord::State;
+    if (r.state == State::kWaiting && r.inserted <= t + 1e-9) allocate(r, t, log);
+    if (r.state == State::kPending && t + 1e-9 >= r.next_try) allocate(r, t, log);
+    if (r.state != State::kRunning || !r.holder) continue;
+    // A member that stopped: failed or silent for longer than stale_after.
+    std::string broken;
+    for (const std::string& member : r.holder->coalition) {
+      const auto slash = member.find('/');
+      Robot* robot = this->robot(member.substr(0, slash));
+      const std::string inst = member.substr(slash + 1);
+      if (robot == nullptr) {
+        broken = member + " is gone";
+        break;
+      }
+      auto st = robot->state(inst);
+      const ActionState state = st ? *st : ActionState::kFailed;
+      if (state == ActionState::kFailed) {
+        broken = member + " failed (" + robot->last_error(inst) + ")";
+        break;
+      }
+      if (state != ActionState::kActive || robot->manifest_of(inst)->outputs.empty()) continue;
+      const double since = robot->active_since(inst).value_or(t);
+      const double last = std::max(since, robot->last_output(inst).value_or(since));
+      if (t - last > sv.stale_after) {
+        broken = member + " stopped producing (nothing for " + fmt(t - last) + " s)";
+        (void)robot->fail(inst, "produced nothing for " + fmt(t - last) + " s", t);
+        break;
+      }
+    }
+    if (!broken.empty()) {
+      log.push_back("t=" + fmt(t) + " task " + r.spec.id + ": " + broken + "; the coalition re-forms");
+      auctioneer_->release(r.spec.id, t);
+      r.holder.reset();
+      allocate(r, t, log);
+      continue;
+    }
+    Robot* winner = this->robot(r.holder->bidder);
+    const double p = winner->progress(r.holder->instance);
+    if (p >= 1.0 - 1e-9) {
+      r.state = State::kCompleted;
+      r.completed_at = t;
+      r.progress = 1.0;
+      log.push_back("t=" + fmt(t) + " task " + r.spec.id + " completed by " + r.holder->bidder + "/" + r.holder->instance);
+      auctioneer_->release(r.spec.id, t);
+      continue;
+    }
+    if (p > r.progress + sv.min_progress) {
+      r.progress = p;
+      r.improved_at = t;
+    } else if (sv.give_up_after > 0 && t - r.improved_at > sv.give_up_after) {
+      const Parameters rest = winner->remaining(r.holder->instance, r.spec);
+      log.push_back("t=" + fmt(t) + " task " + r.spec.id + ": " + r.holder->bidder + " made no progress for " +
+                    fmt(t - r.improved_at) + " s at " + fmt(100 * p, 0) + "%; it gives the task up for re-auction");
+      r.gave_up.insert(r.holder->bidder);
+      auctioneer_->release(r.spec.id, t);
+      r.spec.params = rest;
+      r.holder.reset();
+      allocate(r, t, log);
+    }
+  }
+  return log;
 }
 
 Result<AuctionOutcome> EmbeddedRuntime::auction(const TaskEntry& task, Time t) {

@@ -59,6 +59,28 @@ class EmbeddedRuntime final : public ResourceDirectory {
   Result<AuctionOutcome> auction(const TaskEntry& task, Time t);
   Auctioneer& auctioneer() { return *auctioneer_; }
 
+  // The life of a task under "allocation": "auction" (paper §III-E): inserted at its time,
+  // auctioned (again every second while nobody can take it), watched while it runs: a coalition
+  // member that stops producing is declared failed and the task re-auctioned (the coalition
+  // re-forms); a task whose progress stalls for supervision.give_up_after is given up and what
+  // remains re-auctioned among the other robots; a finished task releases its coalition.
+  struct TaskRecord {
+    TaskSpec spec;
+    double inserted = 0.0;
+    enum class State { kWaiting, kPending, kRunning, kCompleted } state = State::kWaiting;
+    std::optional<Bid> holder;
+    double progress = 0.0;  // of the current holder
+    double improved_at = 0.0;
+    double next_try = 0.0;
+    std::optional<double> completed_at;
+    std::set<std::string> gave_up;  // robots that gave it up
+    std::size_t allocations = 0;
+  };
+  // Inserts the tasks due at t, retries pending ones, supervises running ones; returns what
+  // happened, one line per event.
+  std::vector<std::string> tick_tasks(Time t);
+  const std::vector<TaskRecord>& task_records() const { return records_; }
+
  private:
   explicit EmbeddedRuntime(ScenarioManifest scenario) : scenario_(std::move(scenario)), environment_("environment") {}
   ScenarioManifest scenario_;
@@ -67,6 +89,9 @@ class EmbeddedRuntime final : public ResourceDirectory {
   std::vector<std::unique_ptr<AuctionParticipant>> participants_;
   InProcessMarket market_;
   std::unique_ptr<Auctioneer> auctioneer_;
+  std::vector<TaskRecord> records_;
+  bool records_ready_ = false;
+  void allocate(TaskRecord& r, Time t, std::vector<std::string>& log);
 };
 
 }  // namespace comutar

@@ -319,7 +319,39 @@ ManifestResult<ScenarioManifest> parse_scenario_manifest(const std::string& json
   s.source = source;
   if (!r.expect_object(j, "")) return out;
   r.only_keys(j, "", {"name", "description", "world", "duration", "time_step", "environment", "robots", "tasks",
-                      "allocation", "script"});
+                      "allocation", "supervision", "faults", "script"});
+  if (auto it = j.find("supervision"); it != j.end() && r.expect_object(*it, "/supervision")) {
+    r.only_keys(*it, "/supervision", {"multitask", "stale_after", "give_up_after", "min_progress"});
+    SupervisionSpec& sv = s.supervision;
+    if (auto m = it->find("multitask"); m != it->end()) {
+      if (m->is_boolean()) {
+        sv.multitask = m->get<bool>();
+      } else {
+        r.error("/supervision/multitask", "expected a boolean");
+      }
+    }
+    sv.stale_after = r.number(*it, "stale_after", "/supervision", false, true).value_or(sv.stale_after);
+    sv.give_up_after = r.number(*it, "give_up_after", "/supervision", false, false, true).value_or(sv.give_up_after);
+    sv.min_progress = r.number(*it, "min_progress", "/supervision", false, false, true).value_or(sv.min_progress);
+  }
+  if (auto it = j.find("faults"); it != j.end()) {
+    if (!it->is_array()) {
+      r.error("/faults", std::string("expected an array, got ") + json_type(*it));
+    } else {
+      for (std::size_t i = 0; i < it->size(); ++i) {
+        const std::string p = "/faults/" + std::to_string(i);
+        const json& fj = (*it)[i];
+        if (!r.expect_object(fj, p)) continue;
+        r.only_keys(fj, p, {"at", "robot", "halt"});
+        FaultEntry f;
+        f.at = r.number(fj, "at", p, true, false, true).value_or(0.0);
+        f.robot = r.identifier(fj, "robot", p, true).value_or("");
+        f.halt = r.text(fj, "halt", p, true).value_or("");
+        if (!f.halt.empty() && f.halt != "laser") r.error(p + "/halt", "'" + f.halt + "' cannot be halted (laser)");
+        s.faults.push_back(std::move(f));
+      }
+    }
+  }
   if (auto a = r.text(j, "allocation", "", false)) {
     s.allocation = *a;
     if (s.allocation != "script" && s.allocation != "auction") {

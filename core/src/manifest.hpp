@@ -93,6 +93,21 @@ struct ScriptStep {
 };
 const char* to_string(ScriptOp op) noexcept;
 
+// A fault injected into the simulator (experiments): a robot's laser halts at `at`.
+struct FaultEntry {
+  double at = 0.0;
+  std::string robot;
+  std::string halt;  // the device: "laser"
+};
+
+// How the runtime watches allocated tasks (paper §III-E).
+struct SupervisionSpec {
+  bool multitask = true;       // false: a robot running a task does not bid (previous work, run (a))
+  double stale_after = 1.0;    // s a coalition member may stay silent before it counts as stopped
+  double give_up_after = 0.0;  // s without progress before the task is given up; 0: never
+  double min_progress = 0.005; // what counts as progress in that window
+};
+
 struct ScenarioManifest {
   std::string name;
   std::string description;
@@ -105,6 +120,8 @@ struct ScenarioManifest {
   // How tasks find their robots: "script" (the script activates actions) or "auction" (each
   // task is auctioned at its insertion time, Alg. 1).
   std::string allocation = "script";
+  SupervisionSpec supervision;
+  std::vector<FaultEntry> faults;
   std::vector<ScriptStep> script;
   std::filesystem::path source;
 };

@@ -33,6 +33,14 @@ std::string resolved_type(const ActionManifest& manifest, const Parameters& para
   return params.text("type");
 }
 
+// Can this instance produce for actions on its own robot? Not when it failed, nor when its
+// action declares a flag "remote_only" that is set (export_data feeds teammates only).
+bool serves_locally(const ActionManifest& manifest, const Parameters& params, ActionState state) {
+  if (state == ActionState::kFailed) return false;
+  const ParamSpec* spec = manifest.find_param("remote_only");
+  return spec == nullptr || spec->type != ParamType::kBool || !params.flag("remote_only");
+}
+
 const char* to_string(ActionState state) noexcept {
   switch (state) {
     case ActionState::kIdle: return "idle";
@@ -60,6 +68,7 @@ struct Robot::Instance {
   std::set<ResourceLedger*> reserved_on;
   std::string last_error;
   std::uint64_t admitted_seq = 0;
+  Time active_since = 0.0;
 
   bool admitted() const { return state == ActionState::kAdmitted || state == ActionState::kActive; }
 };
@@ -267,7 +276,7 @@ Status Robot::plan_chain(Instance& inst, Plan& plan, std::set<std::string>& visi
     // Candidates on this robot that output the type: already running ones first.
     std::vector<std::pair<Instance*, std::string>> candidates;
     for (auto& other : instances_) {
-      if (other.get() == &inst) continue;
+      if (other.get() == &inst || !serves_locally(other->manifest, other->params, other->state)) continue;
       for (const Port& out : other->manifest.outputs) {
         if (resolved_type(other->manifest, other->params, out) == in_type) candidates.emplace_back(other.get(), out.name);
       }
@@ -481,6 +490,7 @@ Status Robot::activate(std::string_view instance, Time t) {
       return Error(s.error().code(), inst->holder + ": " + s.message());
     }
     inst->state = ActionState::kActive;
+    inst->active_since = t;
     started.push_back(inst);
   }
   return {};
@@ -558,56 +568,82 @@ Result<double> Robot::cost_estimate(std::string_view instance, const TaskSpec& t
   return cost;
 }
 
-bool Robot::resolvable(const Instance& inst, std::set<std::string>& visiting, std::vector<MissingInput>* missing) const {
+bool Robot::resolvable(const Instance& inst, std::set<std::string>& visiting) const {
   if (!visiting.insert(inst.name).second) return false;
   bool ok = true;
   for (const Port& in : inst.manifest.inputs) {
     if (inst.feeds.count(in.name) != 0) continue;
     const std::string type = resolved_type(inst.manifest, inst.params, in);
-    const Instance* chosen = nullptr;
-    // A producer already feeding this input, else the first whose own chain resolves.
-    if (auto it = inst.inputs.find(in.name); it != inst.inputs.end()) chosen = find(it->second.first);
+    bool found = false;
     for (const auto& other : instances_) {
-      if (chosen != nullptr) break;
-      if (other.get() == &inst || other->state == ActionState::kFailed) continue;
+      if (found) break;
+      if (other.get() == &inst || !serves_locally(other->manifest, other->params, other->state)) continue;
       for (const Port& out : other->manifest.outputs) {
         if (resolved_type(other->manifest, other->params, out) != type) continue;
         std::set<std::string> v = visiting;
-        if (resolvable(*other, v, nullptr)) chosen = other.get();
+        found = resolvable(*other, v);
         break;
       }
     }
-    if (chosen != nullptr) continue;
-    ok = false;
-    if (missing == nullptr) continue;
-    // Nothing resolves: report the deepest gap along the first candidate, or this input.
-    const Instance* first = nullptr;
-    for (const auto& other : instances_) {
-      if (other.get() == &inst || other->state == ActionState::kFailed || visiting.count(other->name) != 0) continue;
-      for (const Port& out : other->manifest.outputs) {
-        if (first == nullptr && resolved_type(other->manifest, other->params, out) == type) first = other.get();
-      }
-    }
-    std::set<std::string> v = visiting;
-    if (first == nullptr || resolvable(*first, v, missing)) {
-      std::string from;
-      if (const ParamSpec* f = inst.manifest.find_param("from_action"); f != nullptr && f->type == ParamType::kString) {
-        from = inst.params.text("from_action");
-      }
-      missing->push_back({inst.name, in.name, type, from});
-    }
+    ok = ok && found;
   }
   visiting.erase(inst.name);
   return ok;
 }
 
-std::vector<Robot::MissingInput> Robot::missing_inputs(std::string_view instance) const {
-  std::vector<MissingInput> out;
+std::vector<std::vector<Robot::MissingInput>> Robot::gap_options(const Instance& inst, std::set<std::string>& visiting) const {
+  std::vector<std::vector<MissingInput>> options{{}};
+  visiting.insert(inst.name);
+  for (const Port& in : inst.manifest.inputs) {
+    if (inst.feeds.count(in.name) != 0) continue;
+    const std::string type = resolved_type(inst.manifest, inst.params, in);
+    std::vector<std::vector<MissingInput>> mine;
+    bool local = false;
+    for (const auto& other : instances_) {
+      if (local) break;
+      if (other.get() == &inst || !serves_locally(other->manifest, other->params, other->state) ||
+          visiting.count(other->name) != 0) {
+        continue;
+      }
+      bool produces = false;
+      for (const Port& out : other->manifest.outputs) produces = produces || resolved_type(other->manifest, other->params, out) == type;
+      if (!produces) continue;
+      std::set<std::string> v = visiting;
+      if (resolvable(*other, v)) {
+        local = true;
+        break;
+      }
+      v = visiting;
+      for (auto& option : gap_options(*other, v)) mine.push_back(std::move(option));
+    }
+    if (local) continue;
+    std::string from;
+    if (const ParamSpec* f = inst.manifest.find_param("from_action"); f != nullptr && f->type == ParamType::kString) {
+      from = inst.params.text("from_action");
+    }
+    mine.push_back({MissingInput{inst.name, in.name, type, from}});  // or feed this input itself
+    std::vector<std::vector<MissingInput>> combined;
+    for (const auto& a : options) {
+      for (const auto& b : mine) {
+        if (combined.size() >= 16) break;  // enough alternatives to try
+        auto both = a;
+        both.insert(both.end(), b.begin(), b.end());
+        combined.push_back(std::move(both));
+      }
+    }
+    options = std::move(combined);
+  }
+  visiting.erase(inst.name);
+  return options;
+}
+
+std::vector<std::vector<Robot::MissingInput>> Robot::missing_inputs(std::string_view instance) const {
   const Instance* inst = find(instance);
-  if (inst == nullptr) return out;
+  if (inst == nullptr) return {};
   std::set<std::string> visiting;
-  resolvable(*inst, visiting, &out);
-  return out;
+  if (resolvable(*inst, visiting)) return {};
+  visiting.clear();
+  return gap_options(*inst, visiting);
 }
 
 std::string Robot::port_type(std::string_view instance, const Port& port) const {
@@ -655,6 +691,57 @@ Status Robot::release(std::string_view instance, Time t) {
   if (!inst->needed_by.empty()) return {};  // still feeding an admitted consumer
   free_instance(*inst, t);
   return {};
+}
+
+Status Robot::fail(std::string_view instance, const std::string& reason, Time t) {
+  now_ = t;
+  Instance* inst = find(instance);
+  if (inst == nullptr) return Error(ErrorCode::kNotFound, id() + " has no action instance '" + std::string(instance) + "'");
+  spdlog::warn("[{}] failed at t={}: {}", inst->holder, t, reason);
+  // Its consumers lose it: they are released too (their coalition has to re-form).
+  for (auto& other : instances_) {
+    if (other.get() == inst) continue;
+    for (const auto& [port, src] : other->inputs) {
+      if (src.first == inst->name && other->admitted()) {
+        other->last_error = "its producer " + inst->name + " failed";
+        break;
+      }
+    }
+  }
+  inst->needed_by.clear();
+  inst->requested = false;
+  free_instance(*inst, t);
+  inst->outputs.clear();  // nothing it produced before stands for it now
+  inst->state = ActionState::kFailed;
+  inst->last_error = reason;
+  return {};
+}
+
+Parameters Robot::remaining(std::string_view instance, const TaskSpec& task) const {
+  const Instance* inst = find(instance);
+  if (inst == nullptr) return task.params;
+  std::map<std::string, ParamValue, std::less<>> out = task.params.values();
+  (void)guarded("remaining", [&] {
+    out = inst->action->remaining(task);
+    return Status();
+  });
+  return Parameters(std::move(out));
+}
+
+std::optional<Time> Robot::last_output(std::string_view instance) const {
+  const Instance* inst = find(instance);
+  if (inst == nullptr) return std::nullopt;
+  std::optional<Time> newest;
+  for (const auto& [port, sample] : inst->outputs) {
+    if (!newest || sample.stamp() > *newest) newest = sample.stamp();
+  }
+  return newest;
+}
+
+std::optional<Time> Robot::active_since(std::string_view instance) const {
+  const Instance* inst = find(instance);
+  if (inst == nullptr || inst->state != ActionState::kActive) return std::nullopt;
+  return inst->active_since;
 }
 
 void Robot::step(Time t) {

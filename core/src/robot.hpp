@@ -95,6 +95,15 @@ class Robot {
   void step(Time t);
 
   std::optional<Sample> latest(std::string_view instance, std::string_view port) const;
+  // What is left of `task` if the instance gives it up (Action::remaining); the task's own
+  // parameters when the action throws.
+  Parameters remaining(std::string_view instance, const TaskSpec& task) const;
+  // The newest stamp among the instance's outputs, and since when it is active.
+  std::optional<Time> last_output(std::string_view instance) const;
+  std::optional<Time> active_since(std::string_view instance) const;
+  // Declares an instance failed (a producer that stopped): it is deactivated and released, and
+  // stays out of every chain and bid until the robot is recomposed.
+  Status fail(std::string_view instance, const std::string& reason, Time t);
 
   // Re-creates and configures an idle instance with the robot manifest's parameters overridden
   // by a task's (only parameters the action declares; each checked against its spec). The
@@ -103,15 +112,17 @@ class Robot {
   // The instance's cost for `task` (Action::cost_estimate); an error when it is not finite and
   // non-negative, or the action throws.
   Result<double> cost_estimate(std::string_view instance, const TaskSpec& task) const;
-  // Inputs along the instance's chain of local producers that nothing on this robot can produce
-  // and no feed serves: (instance, port, information type). Empty when the chain is complete.
-  // A consumer that declares a text parameter "from_action" takes that input only from
-  // instances of that action (import_data takes map-frame data from export_data only).
+  // Inputs along the instance's chain that nothing on this robot can produce and no feed
+  // serves: (instance, port, information type). Empty when the chain is complete; otherwise
+  // the alternative sets of inputs to feed from other robots, in the order to try them (through
+  // each local candidate producer first, then the input itself). A consumer that declares a text
+  // parameter "from_action" takes that input only from instances of that action (import_data
+  // takes map-frame data from export_data only).
   struct MissingInput {
     std::string instance, port, type;
     std::string producer_action;  // the consumer's "from_action" parameter, when it declares one
   };
-  std::vector<MissingInput> missing_inputs(std::string_view instance) const;
+  std::vector<std::vector<MissingInput>> missing_inputs(std::string_view instance) const;
   // The information type a port of the instance carries (a * port: its "type" parameter).
   std::string port_type(std::string_view instance, const Port& port) const;
   // The local producers `instance` would use now (its chain, itself included, producers first).
@@ -139,7 +150,8 @@ class Robot {
   struct Plan;
 
   Robot(RobotManifest manifest, ResourceDirectory& directory, Devices devices);
-  bool resolvable(const Instance& inst, std::set<std::string>& visiting, std::vector<MissingInput>* missing) const;
+  bool resolvable(const Instance& inst, std::set<std::string>& visiting) const;
+  std::vector<std::vector<MissingInput>> gap_options(const Instance& inst, std::set<std::string>& visiting) const;
   Instance* find(std::string_view name);
   const Instance* find(std::string_view name) const;
   Status plan_chain(Instance& inst, Plan& plan, std::set<std::string>& visiting, Time t);

@@ -43,6 +43,7 @@ class ReframeAction final : public Action {
                                          "takes its data only from instances of this action (map-frame data)"));
     }
     if (kExport) {
+      m.params.push_back(ParamSpec::flag("remote_only", true, "its output feeds teammates, not actions on this robot"));
       m.params.push_back(ParamSpec::integer("sample_bytes", 96, 1, 1 << 20, "bytes per sample on the wire"));
       m.constraints.push_back({ResourceOwner::kSelf, "bandwidth", "bandwidth", "rate × sample size, to teammates"});
     }

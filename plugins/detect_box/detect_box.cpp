@@ -132,7 +132,14 @@ class DetectBox final : public Action {
       const Point& b = pts[piece.last];
       const double sa = (a.x - cx) * dx + (a.y - cy) * dy;
       const double sb = (b.x - cx) * dx + (b.y - cy) * dy;
-      auto corner = [&](const Point& end, long outward) -> std::optional<double> {
+      // A corner estimate along the face, and whether it is clear: the next beam sees far past
+      // it (or nothing), rather than something at about the same range that may be beside the
+      // box (a teammate touching the face hides its end without being nearer).
+      struct Corner {
+        double s;
+        bool clear;
+      };
+      auto corner = [&](const Point& end, long outward) -> std::optional<Corner> {
         const long j = static_cast<long>(end.beam) + outward;
         if (j < 0 || j >= static_cast<long>(scan.ranges.size())) return std::nullopt;  // the view ends here
         const double r_end = std::hypot(end.x - scan.origin.x, end.y - scan.origin.y);
@@ -152,17 +159,23 @@ class DetectBox final : public Action {
         }
         const double limit = 0.25 * face;  // never trust a crossing far beyond the end
         s_cross = std::clamp(s_cross, s_end - limit, s_end + limit);
-        return 0.5 * (s_end + s_cross);
+        const bool clear = !returned || scan.ranges[jj] > r_end + 0.3;
+        return Corner{0.5 * (s_end + s_cross), clear};
       };
-      const auto ca = corner(a, -1);
-      const auto cb = corner(b, +1);
+      auto ca = corner(a, -1);
+      auto cb = corner(b, +1);
+      // Both ends look like corners but the face is shorter than it is: one end is hidden. Keep
+      // the clear one.
+      if (ca && cb && std::abs(std::abs(cb->s - ca->s) - face) > 0.1 && ca->clear != cb->clear) {
+        (ca->clear ? cb : ca).reset();
+      }
       double s_mid;
       if (ca && cb) {
-        s_mid = 0.5 * (*ca + *cb);
+        s_mid = 0.5 * (ca->s + cb->s);
       } else if (ca) {
-        s_mid = *ca + (sb > sa ? 0.5 : -0.5) * face;
+        s_mid = ca->s + (sb > sa ? 0.5 : -0.5) * face;
       } else if (cb) {
-        s_mid = *cb + (sa > sb ? 0.5 : -0.5) * face;
+        s_mid = cb->s + (sa > sb ? 0.5 : -0.5) * face;
       } else {
         continue;  // no corner in view: the box's place along its face is unknown
       }

@@ -90,10 +90,12 @@ class PushBox final : public Action {
     const double c = std::cos(box_.pose.theta), s = std::sin(box_.pose.theta);
     const double behind = (spot.x - here_.x) * c + (spot.y - here_.y) * s;
     const double aside = std::abs(-(spot.x - here_.x) * s + (spot.y - here_.y) * c);
+    const double on_face = std::abs(-(here_.x - box_.pose.x) * s + (here_.y - box_.pose.y) * c);  // from the face's middle
     const double misaligned = std::abs(wrap(box_.pose.theta - here_.theta));
-    if (phase_ == Phase::kApproach && std::abs(behind) < 0.08 && aside < 0.2 && misaligned < 0.25) {
+    if (phase_ == Phase::kApproach && std::abs(behind) < 0.08 && (aside < 0.2 || on_face < 0.5 * box_.width - 0.05) &&
+        misaligned < 0.25) {
       phase_ = Phase::kPush;
-    } else if (phase_ == Phase::kPush && (behind > 0.3 || aside > 0.4)) {
+    } else if (phase_ == Phase::kPush && (behind > 0.3 || on_face > 0.5 * box_.width + 0.1)) {
       phase_ = Phase::kApproach;  // lost the face: go back to its place
     }
     if (phase_ == Phase::kPush) command_ = push_command(p, along);

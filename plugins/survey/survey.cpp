@@ -93,6 +93,28 @@ class Survey final : public Action {
     return sweep + nearest_uncovered(*at);
   }
 
+  // Given up, what is left is the bounding box of the cells not covered yet: the re-auctioned
+  // survey starts from there, not from scratch.
+  std::map<std::string, ParamValue, std::less<>> remaining(const TaskSpec& task) const override {
+    auto out = task.params.values();
+    int ix0 = nx_, ix1 = -1, iy0 = ny_, iy1 = -1;
+    for (int ix = 0; ix < nx_; ++ix) {
+      for (int iy = 0; iy < ny_; ++iy) {
+        if (covered_[index(ix, iy)]) continue;
+        ix0 = std::min(ix0, ix);
+        ix1 = std::max(ix1, ix);
+        iy0 = std::min(iy0, iy);
+        iy1 = std::max(iy1, iy);
+      }
+    }
+    if (ix1 < 0) return out;  // nothing left
+    out["x0"] = x0_ + ix0 * cell_;
+    out["x1"] = x0_ + (ix1 + 1) * cell_;
+    out["y0"] = y0_ + iy0 * cell_;
+    out["y1"] = y0_ + (iy1 + 1) * cell_;
+    return out;
+  }
+
   double progress() const override {
     return covered_.empty() ? 0.0 : static_cast<double>(covered_count_) / static_cast<double>(covered_.size());
   }

@@ -166,7 +166,30 @@ TEST(Cli, SimAllocatesTasksByAuctionAndARobotMultitasks) {
   EXPECT_NE(r.out.find("auction transport (transport): won by r1/transport"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("auction survey (survey): won by r1/survey"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("2 bid(s)"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("transport 100%, survey 100%"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("task transport: completed at t="), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("task survey: completed at t="), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("all tasks completed"), std::string::npos) << r.out;
+}
+
+TEST(Cli, BoxReachesItsGoalDespiteALaserFailureTheCoalitionReforms) {
+  CliRun r = run_cli("sim " + source_path("scenarios/box_push/fault.json") + " --no-images");
+  ASSERT_EQ(r.code, 0) << r.out;
+  EXPECT_NE(r.out.find("fault: left's laser halted"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("task push_left: left/laser stopped producing"), std::string::npos) << r.out;
+  // Fig. 6: import_data replaces the halted detect_box on the left, export_data starts on the right.
+  const auto again = r.out.find("auction push_left (push-box): won by left/push_box", r.out.find("re-forms"));
+  ASSERT_NE(again, std::string::npos) << r.out;
+  const std::string line = r.out.substr(again, r.out.find('\n', again) - again);
+  EXPECT_NE(line.find("left/import_data"), std::string::npos) << line;
+  EXPECT_NE(line.find("right/export_data"), std::string::npos) << line;
+  EXPECT_EQ(line.find("left/detect_box"), std::string::npos) << line;
+  EXPECT_EQ(line.find("left/laser"), std::string::npos) << line;
+  auto box = box_result(r.out, "big");
+  ASSERT_TRUE(box.has_value()) << r.out;
+  EXPECT_NEAR((*box)[0], 3.0, 0.1) << r.out;
+  EXPECT_NEAR((*box)[1], 0.0, 0.1) << r.out;
+  EXPECT_NEAR((*box)[2], 0.0, 5 * M_PI / 180) << r.out;
+  EXPECT_NE(r.out.find("all tasks completed"), std::string::npos) << r.out;
 }
 
 TEST(Cli, BadCommandLineIsAUsageError) {

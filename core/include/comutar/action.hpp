@@ -154,6 +154,11 @@ class Action {
   virtual double cost_estimate(const TaskSpec& /*task*/, const ActionContext& /*ctx*/) const { return 1.0; }
   // Progress toward the task this action accomplishes, in [0, 1]; never decreases (paper §III-E).
   virtual double progress() const { return 0.0; }
+  // What is left of `task` when this action gives it up, as the parameters of the task to
+  // re-auction (a survey: the area not covered yet); by default the task as it was.
+  virtual std::map<std::string, ParamValue, std::less<>> remaining(const TaskSpec& task) const {
+    return task.params.values();
+  }
   // How well a motion candidate serves this action, higher is better; nullopt when the action
   // does not care how the robot moves. Called every control tick for admissible candidates only.
   virtual std::optional<double> score_motion(const MotionCandidate& /*candidate*/, const ActionContext& /*ctx*/) const {

@@ -16,7 +16,7 @@
 // Bumped whenever a change to the SDK headers breaks binary compatibility with built plugins.
 // 2: Action::score_motion (a new virtual).
 #ifndef COMUTAR_PLUGIN_ABI_VERSION
-#define COMUTAR_PLUGIN_ABI_VERSION 3
+#define COMUTAR_PLUGIN_ABI_VERSION 4
 #endif
 
 namespace comutar {
