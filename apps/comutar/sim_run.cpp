@@ -143,6 +143,15 @@ Result<SimRunSummary> SimRun::run() {
     for (const auto& robot : runtime_->robots()) robot->step(t);
     if (tick % static_cast<std::size_t>(record_every) == 0) record(t);
     ++summary.ticks;
+    // Under auction every task has an end: stop once all of them are done.
+    const auto& records = runtime_->task_records();
+    if (auctions && !records.empty() &&
+        std::all_of(records.begin(), records.end(), [](const EmbeddedRuntime::TaskRecord& r) {
+          return r.state == EmbeddedRuntime::TaskRecord::State::kCompleted;
+        })) {
+      record(t);
+      break;
+    }
   }
   summary.duration = t;
   summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();

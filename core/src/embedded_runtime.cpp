@@ -68,6 +68,8 @@ std::string fmt(double v, int digits = 1) {
 }  // namespace
 
 void EmbeddedRuntime::allocate(TaskRecord& r, Time t, std::vector<std::string>& log) {
+  // Once every robot has given the task up, they may all try again.
+  if (!r.gave_up.empty() && r.gave_up.size() >= robots_.size()) r.gave_up.clear();
   std::set<std::string> excluded = r.gave_up;
   if (!scenario_.supervision.multitask) {
     for (const TaskRecord& other : records_) {
@@ -80,9 +82,13 @@ void EmbeddedRuntime::allocate(TaskRecord& r, Time t, std::vector<std::string>& 
     line += "refused (" + out.error().message() + ")";
     r.state = TaskRecord::State::kPending;
   } else if (!out->winner) {
-    line += "no bid";
-    for (const auto& why : out->refusals) line += " (" + why + ")";
+    std::string why;
+    for (const auto& w : out->refusals) why += " (" + w + ")";
     r.state = TaskRecord::State::kPending;
+    r.next_try = t + 1.0;
+    if (why == r.last_refusal) return;  // retried every second; said once
+    r.last_refusal = why;
+    line += "no bid" + why + "; retried every second";
   } else {
     line += "won by " + out->winner->bidder + "/" + out->winner->instance + " at cost " + fmt(out->winner->cost, 2) + ", " +
             std::to_string(out->bids.size()) + " bid(s), " + std::to_string(out->messages) + " messages, coalition";
@@ -91,6 +97,7 @@ void EmbeddedRuntime::allocate(TaskRecord& r, Time t, std::vector<std::string>& 
     r.holder = out->winner;
     r.progress = 0.0;
     r.improved_at = t;
+    r.last_refusal.clear();
     ++r.allocations;
   }
   r.next_try = t + 1.0;

@@ -75,6 +75,7 @@ class EmbeddedRuntime final : public ResourceDirectory {
     std::optional<double> completed_at;
     std::set<std::string> gave_up;  // robots that gave it up
     std::size_t allocations = 0;
+    std::string last_refusal;  // a retry that ends the same way is not logged again
   };
   // Inserts the tasks due at t, retries pending ones, supervises running ones; returns what
   // happened, one line per event.

@@ -797,8 +797,29 @@ void Robot::control(Time t) {
                                             });
     if (holds_position) constraining.push_back(inst);
   }
-  std::sort(constraining.begin(), constraining.end(),
-            [](Instance* a, Instance* b) { return a->admitted_seq > b->admitted_seq; });
+  // Who loses first: actions that do not ask for motion (stalling one of them still leaves the
+  // robot a reason to move; stalling the one that drives it leaves the robot standing in the
+  // same conflict for ever), then the latest admitted.
+  std::map<Instance*, bool> drives;
+  {
+    MotionCandidate here;
+    here.path.push_back(pose->pose);
+    for (Instance* inst : constraining) {
+      std::optional<double> s;
+      (void)guarded("score_motion", [&] {
+        s = inst->action->score_motion(here, *inst->ctx);
+        return Status();
+      });
+      drives[inst] = s.has_value();
+    }
+  }
+  auto loses_first = [&](Instance* a, Instance* b) {
+    const bool da = drives.count(a) != 0 && drives[a];
+    const bool db = drives.count(b) != 0 && drives[b];
+    if (da != db) return !da;
+    return a->admitted_seq > b->admitted_seq;
+  };
+  std::sort(constraining.begin(), constraining.end(), loses_first);
   std::set<std::string> excluded;  // holders
   std::set<std::string> stalled;   // instance names
   std::set<Instance*> refusers;    // refused a candidate in velocity space
@@ -844,8 +865,7 @@ void Robot::control(Time t) {
     for (Instance* inst : refusers) {
       if (std::find(constraining.begin(), constraining.end(), inst) == constraining.end()) {
         constraining.push_back(inst);
-        std::sort(constraining.begin() + static_cast<std::ptrdiff_t>(round), constraining.end(),
-                  [](Instance* a, Instance* b) { return a->admitted_seq > b->admitted_seq; });
+        std::sort(constraining.begin() + static_cast<std::ptrdiff_t>(round), constraining.end(), loses_first);
       }
     }
     if (!result.conflict() || round >= constraining.size()) break;

@@ -28,6 +28,9 @@ class Survey final : public Action {
                    ParamSpec::number("weight", 1.0, 0.0, 1000.0, "", "weight of its motion score"),
                    ParamSpec::number("max_speed", 100.0, 0.01, 100.0, "m/s",
                                      "fastest pass its sensor allows (a velocity-space constraint); no limit by default"),
+                   ParamSpec::text("covered", "",
+                                   "cells already covered, one '0' or '1' per cell, row by row in x: a survey re-opened "
+                                   "over what another robot left"),
                    ParamSpec::number("cpu", 0.1, 0.0, 8.0, "cores", "processing")},
         .constraints = {{ResourceOwner::kSelf, "cpu", "cpu", "processing"}},
     };
@@ -44,7 +47,19 @@ class Survey final : public Action {
     nx_ = std::max(1, static_cast<int>(std::ceil(w / cell_)));
     ny_ = std::max(1, static_cast<int>(std::ceil(h / cell_)));
     covered_.assign(static_cast<std::size_t>(nx_ * ny_), false);
+    covered_count_ = 0;
     radius_ = p.number("sensing_radius");
+    const std::string& done = p.text("covered");
+    if (!done.empty()) {
+      if (done.size() != covered_.size() || done.find_first_not_of("01") != std::string::npos) {
+        return Error(ErrorCode::kInvalidArgument, "'covered' must hold one 0 or 1 for each of the " +
+                                                      std::to_string(covered_.size()) + " cells");
+      }
+      for (std::size_t i = 0; i < covered_.size(); ++i) {
+        covered_[i] = done[i] == '1';
+        covered_count_ += covered_[i] ? 1 : 0;
+      }
+    }
     return {};
   }
 
@@ -93,25 +108,13 @@ class Survey final : public Action {
     return sweep + nearest_uncovered(*at);
   }
 
-  // Given up, what is left is the bounding box of the cells not covered yet: the re-auctioned
-  // survey starts from there, not from scratch.
+  // Given up, what is left is the same area with the cells covered so far marked: the survey
+  // re-opened over it starts from there, not from scratch.
   std::map<std::string, ParamValue, std::less<>> remaining(const TaskSpec& task) const override {
     auto out = task.params.values();
-    int ix0 = nx_, ix1 = -1, iy0 = ny_, iy1 = -1;
-    for (int ix = 0; ix < nx_; ++ix) {
-      for (int iy = 0; iy < ny_; ++iy) {
-        if (covered_[index(ix, iy)]) continue;
-        ix0 = std::min(ix0, ix);
-        ix1 = std::max(ix1, ix);
-        iy0 = std::min(iy0, iy);
-        iy1 = std::max(iy1, iy);
-      }
-    }
-    if (ix1 < 0) return out;  // nothing left
-    out["x0"] = x0_ + ix0 * cell_;
-    out["x1"] = x0_ + (ix1 + 1) * cell_;
-    out["y0"] = y0_ + iy0 * cell_;
-    out["y1"] = y0_ + (iy1 + 1) * cell_;
+    std::string done(covered_.size(), '0');
+    for (std::size_t i = 0; i < covered_.size(); ++i) done[i] = covered_[i] ? '1' : '0';
+    out["covered"] = done;
     return out;
   }
 

@@ -49,11 +49,13 @@ class Transport final : public Action {
     auto pose = ctx.input_as<RobotPose>("pose");
     if (!pose) return {};
     here_ = pose->pose;
-    have_pose_ = true;
     const Pose2D& goal = waypoints_[target_];
+    if (!have_pose_) leg_start_ = std::hypot(here_.x - goal.x, here_.y - goal.y);  // the way to the first waypoint
+    have_pose_ = true;
     if (std::hypot(here_.x - goal.x, here_.y - goal.y) <= ctx.params().number("tolerance")) {
       if (target_ == 1) ++trips_done_;
       target_ = 1 - target_;
+      leg_start_ = std::hypot(waypoints_[1].x - waypoints_[0].x, waypoints_[1].y - waypoints_[0].y);
     }
     return {};
   }
@@ -86,11 +88,17 @@ class Transport final : public Action {
     return to_goal + leg * static_cast<double>(2 * std::max<std::int64_t>(0, trips_wanted_ - trips_done_) - 1);
   }
 
-  // Trips done, with the leg in progress counted as half a trip once the producer was reached.
+  // Trips done, with the trip in progress counted by distance: the leg to the producer is its
+  // first half, the leg to the consumer its second. Never decreases.
   double progress() const override {
     if (trips_wanted_ <= 0) return 0.0;
-    const double partial = target_ == 1 ? 0.5 : 0.0;
-    return std::min(1.0, (static_cast<double>(trips_done_) + partial) / static_cast<double>(trips_wanted_));
+    double partial = target_ == 1 ? 0.5 : 0.0;
+    if (have_pose_ && !done() && leg_start_ > 0) {
+      const Pose2D& to = waypoints_[target_];
+      partial += 0.5 * std::clamp(1.0 - std::hypot(here_.x - to.x, here_.y - to.y) / leg_start_, 0.0, 1.0);
+    }
+    best_ = std::max(best_, std::min(1.0, (static_cast<double>(trips_done_) + partial) / static_cast<double>(trips_wanted_)));
+    return done() ? 1.0 : best_;
   }
 
  private:
@@ -101,6 +109,8 @@ class Transport final : public Action {
   std::int64_t trips_wanted_ = 1;
   Pose2D here_;
   bool have_pose_ = false;
+  mutable double best_ = 0.0;  // progress() is const and must not decrease
+  double leg_start_ = 0.0;     // how far the current waypoint was when the leg began
 };
 
 }  // namespace

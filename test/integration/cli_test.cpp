@@ -6,6 +6,7 @@
 #include <filesystem>
 #include <fstream>
 #include <cstdio>
+#include <cstdlib>
 #include <optional>
 #include <string>
 
@@ -158,17 +159,32 @@ TEST(Cli, TwoRobotsPushTheLargeBoxToItsGoalOneAloneCannot) {
   EXPECT_NE(one.out.find("push_box 0%"), std::string::npos) << one.out;
 }
 
-TEST(Cli, SimAllocatesTasksByAuctionAndARobotMultitasks) {
-  CliRun r = run_cli("sim " + source_path("scenarios/transport_survey/auction.json") + " --no-images");
-  ASSERT_EQ(r.code, 0) << r.out;
-  // Robot 1 stands at the producer: it wins the transport; at 15 s, mid-transport and inside
-  // the area, it also wins the survey over the idle robot 2, and runs both (Fig. 9(b)).
-  EXPECT_NE(r.out.find("auction transport (transport): won by r1/transport"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("auction survey (survey): won by r1/survey"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("2 bid(s)"), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("task transport: completed at t="), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("task survey: completed at t="), std::string::npos) << r.out;
-  EXPECT_NE(r.out.find("all tasks completed"), std::string::npos) << r.out;
+// The total of "all tasks completed: total <t> s", or a negative number.
+double total_of(const std::string& out) {
+  const auto at = out.find("all tasks completed: total ");
+  return at == std::string::npos ? -1.0 : std::atof(out.c_str() + at + 27);
+}
+
+TEST(Cli, SequentialMultitaskingAndGiveUpRunsOrderAsInTheirFigure) {
+  // Fig. 9: (a) one task after the other, (b) robot 1 runs both at once, (c) as (b) but robot 1
+  // gives the survey up and robot 2 finishes the remaining area.
+  CliRun a = run_cli("sim " + source_path("scenarios/transport_survey/run_a.json") + " --no-images");
+  CliRun b = run_cli("sim " + source_path("scenarios/transport_survey/run_b.json") + " --no-images");
+  CliRun c = run_cli("sim " + source_path("scenarios/transport_survey/run_c.json") + " --no-images");
+  ASSERT_EQ(a.code, 0) << a.out;
+  ASSERT_EQ(b.code, 0) << b.out;
+  ASSERT_EQ(c.code, 0) << c.out;
+  EXPECT_NE(a.out.find("auction survey (survey): no bid (r1: not asked)"), std::string::npos)
+      << "without multitasking the busy robot does not bid\n" << a.out;
+  EXPECT_NE(b.out.find("auction survey (survey): won by r1/survey"), std::string::npos) << b.out;
+  EXPECT_NE(c.out.find("task survey: r1 made no progress"), std::string::npos) << c.out;
+  EXPECT_NE(c.out.find("auction survey (survey): won by r2/survey"), std::string::npos) << c.out;
+  const double ta = total_of(a.out), tb = total_of(b.out), tc = total_of(c.out);
+  ASSERT_GT(ta, 0) << a.out;
+  ASSERT_GT(tb, 0) << b.out;
+  ASSERT_GT(tc, 0) << c.out;
+  EXPECT_LE(tb, 0.85 * ta) << "multitasking saves at least 15%";
+  EXPECT_LT(tc, tb) << "handing the rest of the survey to robot 2 saves more";
 }
 
 TEST(Cli, BoxReachesItsGoalDespiteALaserFailureTheCoalitionReforms) {
