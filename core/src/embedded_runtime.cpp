@@ -43,9 +43,12 @@ Result<std::unique_ptr<EmbeddedRuntime>> EmbeddedRuntime::create(const ScenarioM
     for (const auto& p : problems) text += "\n  " + p;
     return Error(ErrorCode::kInvalidArgument, text);
   }
-  for (auto& r : rt->robots_) {
-    rt->participants_.push_back(std::make_unique<AuctionParticipant>(*r));
-    rt->market_.add(rt->participants_.back().get());
+  for (std::size_t i = 0; i < rt->robots_.size(); ++i) {
+    rt->participants_.push_back(std::make_unique<AuctionParticipant>(*rt->robots_[i]));
+    if (scenario.robots[i].join_at <= 0) {  // the others join in tick_tasks at their time
+      rt->market_.add(rt->participants_.back().get());
+      rt->joined_.insert(scenario.robots[i].robot.id);
+    }
   }
   rt->auctioneer_ = std::make_unique<Auctioneer>(rt->market_);
   return rt;
@@ -114,6 +117,36 @@ std::vector<std::string> EmbeddedRuntime::tick_tasks(Time t) {
       records_.push_back(std::move(r));
     }
     records_ready_ = true;
+  }
+  // Robots come and go: one joins the market at its join_at; one leaving stops cleanly, and
+  // every task with a member on it is re-auctioned among those still there.
+  for (std::size_t i = 0; i < scenario_.robots.size(); ++i) {
+    const RobotPlacement& place = scenario_.robots[i];
+    const std::string& id = place.robot.id;
+    if (joined_.count(id) == 0 && place.join_at <= t + 1e-9) {
+      joined_.insert(id);
+      market_.add(participants_[i].get());
+      if (place.join_at > 0) log.push_back("t=" + fmt(t) + " robot " + id + " joined");
+    }
+    if (left_.count(id) == 0 && place.leave_at && *place.leave_at <= t + 1e-9) {
+      left_.insert(id);
+      market_.remove(id);
+      log.push_back("t=" + fmt(t) + " robot " + id + " leaves");
+      for (TaskRecord& r : records_) {
+        if (r.state != TaskRecord::State::kRunning || !r.holder) continue;
+        const bool member = std::any_of(r.holder->coalition.begin(), r.holder->coalition.end(),
+                                        [&](const std::string& m) { return m.rfind(id + "/", 0) == 0; });
+        if (!member) continue;
+        Robot* winner = this->robot(r.holder->bidder);
+        if (winner != nullptr) r.spec.params = winner->remaining(r.holder->instance, r.spec);
+        auctioneer_->release(r.spec.id, t);
+        participants_[i]->release_task(r.spec.id, t);
+        r.holder.reset();
+        log.push_back("t=" + fmt(t) + " task " + r.spec.id + ": a member left; what remains is re-auctioned");
+        allocate(r, t, log);
+      }
+      robots_[i]->shutdown(t);
+    }
   }
   const SupervisionSpec& sv = scenario_.supervision;
   for (TaskRecord& r : records_) {

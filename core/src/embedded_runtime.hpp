@@ -92,6 +92,7 @@ class EmbeddedRuntime final : public ResourceDirectory {
   std::unique_ptr<Auctioneer> auctioneer_;
   std::vector<TaskRecord> records_;
   bool records_ready_ = false;
+  std::set<std::string> joined_, left_;
   void allocate(TaskRecord& r, Time t, std::vector<std::string>& log);
 };
 

@@ -379,9 +379,14 @@ ManifestResult<ScenarioManifest> parse_scenario_manifest(const std::string& json
       const std::string p = "/robots/" + std::to_string(i);
       const json& rj = (*it)[i];
       if (!r.expect_object(rj, p)) continue;
-      r.only_keys(rj, p, {"manifest", "pose"});
+      r.only_keys(rj, p, {"manifest", "pose", "join_at", "leave_at"});
       RobotPlacement place;
       place.manifest = r.text(rj, "manifest", p, true).value_or("");
+      place.join_at = r.number(rj, "join_at", p, false, false, true).value_or(0.0);
+      if (rj.contains("leave_at")) {
+        place.leave_at = r.number(rj, "leave_at", p, false, false, true);
+        if (place.leave_at && *place.leave_at <= place.join_at) r.error(p + "/leave_at", "must come after join_at");
+      }
       if (auto pose = rj.find("pose"); pose != rj.end()) {
         if (!pose->is_array() || pose->size() != 3) {
           r.error(p + "/pose", "expected [x, y, theta]");

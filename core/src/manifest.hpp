@@ -73,6 +73,8 @@ struct RobotManifest {
 struct RobotPlacement {
   std::string manifest;  // as written
   std::optional<Pose2D> pose;
+  double join_at = 0.0;             // s: when it joins the auctions (its body is in the world all along)
+  std::optional<double> leave_at;   // s: when it stops cleanly, releasing its tasks
   RobotManifest robot;
 };
 

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <sstream>
 
 #include "comutar/constraint.hpp"
@@ -64,6 +65,18 @@ bool Region::contains(double x, double y) const {
   return std::none_of(keep_out_.begin(), keep_out_.end(), [&](const Disc& d) {
     return std::hypot(x - d.x, y - d.y) < d.radius;
   });
+}
+
+double Region::outside_by(double x, double y) const {
+  if (nowhere_) return std::numeric_limits<double>::infinity();
+  double worst = 0.0;
+  if (bounds_) {
+    const double dx = std::max({bounds_->x0 - x, 0.0, x - bounds_->x1});
+    const double dy = std::max({bounds_->y0 - y, 0.0, y - bounds_->y1});
+    worst = std::hypot(dx, dy);
+  }
+  for (const Disc& d : keep_out_) worst = std::max(worst, d.radius - std::hypot(x - d.x, y - d.y));
+  return worst;
 }
 
 bool Region::empty() const {

@@ -88,6 +88,13 @@ class Transport final : public Action {
     return to_goal + leg * static_cast<double>(2 * std::max<std::int64_t>(0, trips_wanted_ - trips_done_) - 1);
   }
 
+  // Given up (or its robot leaving), what is left is the trips not done yet.
+  std::map<std::string, ParamValue, std::less<>> remaining(const TaskSpec& task) const override {
+    auto out = task.params.values();
+    out["trips"] = std::max<std::int64_t>(1, trips_wanted_ - trips_done_);
+    return out;
+  }
+
   // Trips done, with the trip in progress counted by distance: the leg to the producer is its
   // first half, the leg to the consumer its second. Never decreases.
   double progress() const override {

@@ -187,6 +187,19 @@ TEST(Cli, SequentialMultitaskingAndGiveUpRunsOrderAsInTheirFigure) {
   EXPECT_LT(tc, tb) << "handing the rest of the survey to robot 2 saves more";
 }
 
+TEST(Cli, ARobotJoinsLaterAndTakesOverTheTasksOfOneThatLeaves) {
+  CliRun r = run_cli("sim " + source_path("scenarios/transport_survey/come_and_go.json") + " --no-images");
+  ASSERT_EQ(r.code, 0) << r.out;
+  // Robot 2 is not in the first auction (it joins at 10 s); robot 1 leaves at 30 s cleanly.
+  EXPECT_NE(r.out.find("t=0.1 auction transport (transport): won by r1/transport at cost 31.00, 1 bid(s)"),
+            std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("t=10.0 robot r2 joined"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("t=30.0 robot r1 leaves"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("t=30.0 auction transport (transport): won by r2/transport"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("task transport: completed at"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("by r2, allocated 2 time(s)"), std::string::npos) << r.out;
+}
+
 TEST(Cli, BoxReachesItsGoalDespiteALaserFailureTheCoalitionReforms) {
   CliRun r = run_cli("sim " + source_path("scenarios/box_push/fault.json") + " --no-images");
   ASSERT_EQ(r.code, 0) << r.out;

@@ -121,16 +121,33 @@ TEST_F(MotionTest, AddingSurveyWhileTransportingDriftsOffTheLineAndBothProgress)
 TEST_F(MotionTest, ConflictStallsTheLowerPriorityAction) {
   ASSERT_TRUE(robot->activate("localize", 0).ok());
   ASSERT_TRUE(robot->activate("transport", 0).ok());
-  // Admitted last (lower priority): a region that intersects the corridor but that the robot,
-  // at x = -5, is far outside. No candidate can satisfy it now: it is stalled, transport goes on.
-  ASSERT_TRUE(robot->activate("box", 0).ok());
   for (int i = 0; i < 40; ++i) tick();
+  ASSERT_GT(robot->last_motion().v, 0.4);
+  // Admitted last: a 0.6 m box around the robot, which at 0.5 m/s cannot stay in it over the
+  // horizon (it cannot brake hard enough within one control period). No candidate satisfies
+  // both: the box, which asks for no motion, is stalled; transport goes on.
+  const Pose2D at = *simulator->pose("r1");
+  ASSERT_TRUE(robot->configure_for_task("box", TaskSpec{"hold", "", Parameters({{"x0", at.x - 0.3}, {"x1", at.x + 0.3},
+                                                                                  {"y0", at.y - 0.3}, {"y1", at.y + 0.3}})})
+                  .ok());
+  ASSERT_TRUE(robot->activate("box", simulator->time()).ok());
+  for (int i = 0; i < 10; ++i) tick();
   const MotionReport& m = robot->last_motion();
   EXPECT_EQ(m.stalled, std::vector<std::string>{"box"});
   EXPECT_TRUE(m.stopped_because.empty()) << m.stopped_because;
   EXPECT_GT(m.v, 0.0);
   ASSERT_FALSE(robot->stall_log().empty());
   EXPECT_EQ(robot->stall_log().front().second, "box");
+}
+
+TEST_F(MotionTest, ARobotOutsideItsRegionDrivesTowardIt) {
+  ASSERT_TRUE(robot->activate("localize", 0).ok());
+  ASSERT_TRUE(robot->activate("transport", 0).ok());
+  // Intersecting the corridor, far ahead of the robot at x = -5: it may not be reached within
+  // the horizon, but every candidate that gets nearer is admissible.
+  ASSERT_TRUE(robot->activate("box", 0).ok());
+  for (int i = 0; i < 40; ++i) tick();
+  EXPECT_TRUE(robot->last_motion().stalled.empty());
   EXPECT_GT(simulator->pose("r1")->x, -5.0 + 0.5);
 }
 

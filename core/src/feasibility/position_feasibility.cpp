@@ -71,9 +71,11 @@ FeasibilityResult PositionFeasibility::evaluate(const Pose2D& pose, double v, do
   const double w_hi = std::min(limits.max_angular_velocity, w + limits.max_angular_acceleration * window.control_period);
   const int nv = std::max(1, window.linear_samples);
   const int nw = std::max(1, window.angular_samples);
-  // Already outside the admissible region (a keep-out disc grew around the robot): a candidate
-  // is then admissible if it ends back inside, so that the robot can leave.
+  // Already outside the admissible region (a keep-out disc grew around the robot, or a task
+  // whose corridor it is not in yet): a candidate is then admissible if it ends inside or at
+  // least nearer to it, so that the robot can get there.
   const bool escaping = !admissible.contains(pose.x, pose.y);
+  const double outside_now = escaping ? admissible.outside_by(pose.x, pose.y) : 0.0;
   MotionCandidate c;
   c.path.reserve(static_cast<std::size_t>(window.horizon_steps));
   for (int i = 0; i < nv; ++i) {
@@ -92,7 +94,8 @@ FeasibilityResult PositionFeasibility::evaluate(const Pose2D& pose, double v, do
         c.path.push_back(p);
         // The region first: it is cheap, and a candidate outside it needs no collision check.
         const bool last = k + 1 == window.horizon_steps;
-        if ((!escaping || last) && !admissible.contains(p.x, p.y)) {
+        if ((!escaping || last) && !admissible.contains(p.x, p.y) &&
+            (!escaping || admissible.outside_by(p.x, p.y) > outside_now - 1e-3)) {
           ++out.outside;
           ok = false;
         } else if (impl_->hits(p.x, p.y)) {
