@@ -369,7 +369,9 @@ void Simulator::step() {
     in.nx = b->pose.x + in.ux * dt_;
     in.ny = b->pose.y + in.uy * dt_;
     in.turned = b->w * dt_;
-    if (!collides(*b, in.nx, in.ny)) in.box = box_hit(in.nx, in.ny, s.radius);
+    // Walls, obstacles and robots are checked once, when the move is applied; here only whether
+    // it drives into a box (there is nothing to check in a world without boxes).
+    if (!boxes_.empty()) in.box = box_hit(in.nx, in.ny, s.radius);
     intents.push_back(in);
   }
   push_boxes(intents);
