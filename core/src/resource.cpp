@@ -63,7 +63,7 @@ bool Region::contains(double x, double y) const {
   if (nowhere_) return false;
   if (bounds_ && (x < bounds_->x0 || x > bounds_->x1 || y < bounds_->y0 || y > bounds_->y1)) return false;
   return std::none_of(keep_out_.begin(), keep_out_.end(), [&](const Disc& d) {
-    return std::hypot(x - d.x, y - d.y) < d.radius;
+    return (x - d.x) * (x - d.x) + (y - d.y) * (y - d.y) < d.radius * d.radius;
   });
 }
 

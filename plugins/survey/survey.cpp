@@ -74,6 +74,7 @@ class Survey final : public Action {
         ++covered_count_;
       }
     });
+    nearest_now_ = nearest_uncovered(here_);  // the same for every candidate scored this tick
     return {};
   }
 
@@ -83,7 +84,7 @@ class Survey final : public Action {
     const Pose2D& end = c.path.back();
     for_cells_near(end.x, end.y, [&](std::size_t i) { fresh += covered_[i] ? 0 : 1; });
     // Nothing new in reach: head for the nearest uncovered cell (metres gained over the horizon).
-    const double nearest_now = nearest_uncovered(here_);
+    const double nearest_now = nearest_now_;
     const double nearest_then = nearest_uncovered(end);
     const double area = static_cast<double>(fresh) * cell_ * cell_;
     return ctx.params().number("weight") * (area + (nearest_now - nearest_then));
@@ -125,15 +126,16 @@ class Survey final : public Action {
  private:
   // Distance from p to the centre of the nearest cell not covered yet (infinity when none is left).
   double nearest_uncovered(const Pose2D& p) const {
-    double nearest = std::numeric_limits<double>::infinity();
+    double nearest = std::numeric_limits<double>::infinity();  // squared, until the end
     for (int ix = 0; ix < nx_; ++ix) {
+      const double dx = p.x - (x0_ + (ix + 0.5) * cell_);
       for (int iy = 0; iy < ny_; ++iy) {
-        if (!covered_[index(ix, iy)]) {
-          nearest = std::min(nearest, std::hypot(p.x - (x0_ + (ix + 0.5) * cell_), p.y - (y0_ + (iy + 0.5) * cell_)));
-        }
+        if (covered_[index(ix, iy)]) continue;
+        const double dy = p.y - (y0_ + (iy + 0.5) * cell_);
+        nearest = std::min(nearest, dx * dx + dy * dy);
       }
     }
-    return nearest;
+    return std::sqrt(nearest);
   }
   std::size_t index(int ix, int iy) const { return static_cast<std::size_t>(ix * ny_ + iy); }
   template <class Fn>
@@ -146,7 +148,7 @@ class Survey final : public Action {
       for (int iy = iy0; iy <= iy1; ++iy) {
         const double cx = x0_ + (ix + 0.5) * cell_;
         const double cy = y0_ + (iy + 0.5) * cell_;
-        if (std::hypot(x - cx, y - cy) <= radius_) fn(index(ix, iy));
+        if ((x - cx) * (x - cx) + (y - cy) * (y - cy) <= radius_ * radius_) fn(index(ix, iy));
       }
     }
   }
@@ -155,6 +157,7 @@ class Survey final : public Action {
   int nx_ = 0, ny_ = 0;
   std::vector<bool> covered_;
   std::size_t covered_count_ = 0;
+  double nearest_now_ = 0.0;
   Pose2D here_;
   bool have_pose_ = false;
 };

@@ -18,10 +18,10 @@ if "$comutar" robot "$dir/left.json" --sim-bridge -d "$domain" -w 1 -t 5 > "$wor
 fi
 grep -q "no simulator publishes rt/sim/left/odom" "$work/lonely.log" || fail "unclear error without a simulator"
 
-"$comutar" sim-server "$dir/scenario.json" -d "$domain" --speed 2 -t 34 > "$work/sim.log" 2>&1 &
+"$comutar" sim-server "$dir/scenario.json" -d "$domain" --speed 1.25 -t 30 > "$work/sim.log" 2>&1 &
 pids+=($!)
 for side in left right; do
-  "$comutar" robot "$dir/$side.json" --sim-bridge --world "$dir/world.json" -a push_box -d "$domain" -w 10 -t 32 \
+  "$comutar" robot "$dir/$side.json" --sim-bridge --world "$dir/world.json" -a push_box -d "$domain" -w 10 -t 28 \
     > "$work/$side.log" 2>&1 &
   pids+=($!)
 done

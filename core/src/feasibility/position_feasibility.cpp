@@ -86,11 +86,20 @@ FeasibilityResult PositionFeasibility::evaluate(const Pose2D& pose, double v, do
       c.path.clear();
       Pose2D p = pose;
       bool ok = true;
+      // Midpoint integration with the heading turned by a constant step: rotate the heading's
+      // unit vector instead of evaluating sin and cos at every step.
+      const double turn = c.w * window.step;
+      const double ct = std::cos(turn), st = std::sin(turn);
+      double hx = std::cos(pose.theta + 0.5 * turn), hy = std::sin(pose.theta + 0.5 * turn);  // mid-step heading
       for (int k = 0; k < window.horizon_steps && ok; ++k) {
-        const double mid = p.theta + 0.5 * c.w * window.step;
-        p.x += c.v * window.step * std::cos(mid);
-        p.y += c.v * window.step * std::sin(mid);
-        p.theta = std::remainder(p.theta + c.w * window.step, 2 * M_PI);
+        p.x += c.v * window.step * hx;
+        p.y += c.v * window.step * hy;
+        p.theta += turn;
+        if (p.theta > M_PI) p.theta -= 2 * M_PI;
+        if (p.theta <= -M_PI) p.theta += 2 * M_PI;
+        const double nx = hx * ct - hy * st;
+        hy = hx * st + hy * ct;
+        hx = nx;
         c.path.push_back(p);
         // The region first: it is cheap, and a candidate outside it needs no collision check.
         const bool last = k + 1 == window.horizon_steps;
