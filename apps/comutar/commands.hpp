@@ -62,7 +62,7 @@ std::filesystem::path shipped_plugin_dir(const CommonOptions& common);
 void add_shipped_plugin_path(PluginLoader& loader, const CommonOptions& common);
 
 struct SimOptions {
-  std::filesystem::path scenario;
+  std::vector<std::filesystem::path> scenarios;  // several: each into out/<name>, and a comparison
   std::filesystem::path out;
   unsigned seed = 1;
   bool no_images = false;

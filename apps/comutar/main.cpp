@@ -68,7 +68,10 @@ int main(int argc, char** argv) {
   add_domain(ss);
   comutar::cli::SimOptions sim;
   auto* sm = app.add_subcommand("sim", "run a scenario embedded on the simulator; log it and draw its figures");
-  sm->add_option("scenario", sim.scenario, "scenario JSON file (with a world)")->required();
+  sm->add_option("scenario", sim.scenarios,
+                 "scenario JSON file (with a world); several: each runs into OUT/<file name> and "
+                 "OUT/comparison.png compares their task progress")
+      ->required();
   sm->add_option("-o,--out", sim.out, "folder for trajectory.csv, progress.csv and the PNG figures");
   sm->add_option("--seed", sim.seed, "seed of the simulator's random sources");
   sm->add_flag("--no-images", sim.no_images, "write the logs only");

@@ -101,6 +101,12 @@ void SimRun::record(double t) {
     rows_.push_back({t, robot->id(), p, active, names, robot->last_motion()});
   }
   for (const sim::Obstacle& b : simulator_->boxes()) box_rows_.push_back({t, b});
+  const auto& records = runtime_->task_records();
+  if (!records.empty()) {
+    double sum = 0.0;
+    for (const auto& r : records) sum += r.state == EmbeddedRuntime::TaskRecord::State::kCompleted ? 1.0 : r.progress;
+    task_progress_.emplace_back(t, sum / static_cast<double>(records.size()));
+  }
 }
 
 Result<SimRunSummary> SimRun::run() {
@@ -205,6 +211,7 @@ Result<SimRunSummary> SimRun::run() {
          << " rad), moved " << std::hypot(b.x - start.x, b.y - start.y) << " m";
     summary.lines.push_back(line.str());
   }
+  summary.task_progress = task_progress_;
   if (!options_.out.empty()) COMUTAR_RETURN_IF_ERROR(write_outputs(summary));
   return summary;
 }
@@ -290,7 +297,7 @@ Status SimRun::write_outputs(SimRunSummary& summary) const {
   const fs::path script = options_.out / "figures.gp";
   {
     std::ofstream gp(script);
-    gp << "set datafile separator ','\nset terminal pngcairo size 900,600\n";
+    gp << "set datafile separator ','\nset terminal pngcairo size 900,600 noenhanced\n";
     gp << "set output '" << (options_.out / "trajectories.png").string() << "'\n";
     gp << "set title 'Trajectories'\nset size ratio -1\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n";
     gp << "set xrange [" << world_.x0 << ":" << world_.x1 << "]\nset yrange [" << world_.y0 << ":" << world_.y1 << "]\n";

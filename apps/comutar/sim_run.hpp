@@ -31,6 +31,8 @@ struct SimRunSummary {
   std::size_t ticks = 0;
   double wall_seconds = 0;
   std::vector<std::string> lines;  // human-readable results
+  // Under auction: the mean progress of all tasks over time (done 1, not yet inserted 0).
+  std::vector<std::pair<double, double>> task_progress;
 };
 
 class SimRun {
@@ -73,6 +75,7 @@ class SimRun {
   std::vector<ProgressRow> progress_;
   std::vector<std::string> script_log_;
   std::vector<double> fault_times_;  // marked on the running-actions figure
+  std::vector<std::pair<double, double>> task_progress_;
 };
 
 }  // namespace comutar::cli

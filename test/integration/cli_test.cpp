@@ -180,6 +180,19 @@ TEST(Cli, SequentialMultitaskingAndGiveUpRunsOrderAsInTheirFigure) {
   EXPECT_NE(c.out.find("task survey: r1 made no progress"), std::string::npos) << c.out;
   EXPECT_NE(c.out.find("auction survey (survey): won by r2/survey"), std::string::npos) << c.out;
   const double ta = total_of(a.out), tb = total_of(b.out), tc = total_of(c.out);
+  // Several scenarios in one command: each into its own folder, and the comparison figure.
+  namespace fs = std::filesystem;
+  const fs::path out = fs::temp_directory_path() / ("comutar_fig9_" + std::to_string(::getpid()));
+  CliRun both = run_cli("sim " + source_path("scenarios/box_push/fault.json") + " " +
+                        source_path("scenarios/transport_survey/come_and_go.json") + " -o " + out.string());
+  ASSERT_EQ(both.code, 0) << both.out;
+  EXPECT_NE(both.out.find("== fault"), std::string::npos) << both.out;
+  EXPECT_NE(both.out.find("== come_and_go"), std::string::npos) << both.out;
+  for (const fs::path& f : {out / "comparison.csv", out / "comparison.png", out / "fault" / "actions.png",
+                           out / "come_and_go" / "progress.png"}) {
+    EXPECT_GT(fs::exists(f) ? fs::file_size(f) : 0u, 100u) << f;
+  }
+  fs::remove_all(out);
   ASSERT_GT(ta, 0) << a.out;
   ASSERT_GT(tb, 0) << b.out;
   ASSERT_GT(tc, 0) << c.out;
