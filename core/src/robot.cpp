@@ -755,7 +755,9 @@ void Robot::step(Time t) {
     free_instance(*inst, t);
     inst->state = ActionState::kFailed;
   }
-  if (feasibility_) control(t);
+  // Motion control runs once per control period (the dynamic window is what the accelerations
+  // reach in that time); between two, the drive keeps its command.
+  if (feasibility_ && (last_motion_.t == 0.0 || t - last_motion_.t >= motion_.window.control_period - 1e-9)) control(t);
 }
 
 void Robot::enable_motion(MotionSettings settings) {
