@@ -55,9 +55,9 @@ std::shared_ptr<InputFeed> InProcessMarket::feed(const ProducerOffer& producer) 
 
 namespace {
 
-// Connects the inputs of `instance`'s chain that no local producer serves to producers other
-// robots offer (the cheapest each), recursively; false, with everything given back, when an
-// input finds no producer.
+// Feeds every input of one way of completing a chain from the cheapest producer another robot
+// offers (whose own chain is completed the same way, one level deeper); false at the first input
+// nobody can feed. What was taken is in `out`, for the caller to give back.
 bool borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInput>& option, const std::string& task_id,
                 Market& market, Time t, int depth, Borrowed& out, std::string* why) {
   Robot& robot = self.robot();

@@ -59,9 +59,6 @@ class AuctionParticipant {
   void settle(const std::string& task_id, const std::optional<Bid>& winner, Time t);
   // Releases what a task holds here (a task given up, a robot stopping).
   void release_task(const std::string& task_id, Time t);
-  // Tasks (and "<task>#<instance>" offers) whose members on this robot hold reservations.
-  const std::map<std::string, std::vector<std::string>>& held() const { return held_; }
-
  private:
   Robot& robot_;
   // task id -> instances on this robot reserved for it (tentatively or, once won, running).

@@ -107,6 +107,12 @@ void EmbeddedRuntime::allocate(TaskRecord& r, Time t, std::vector<std::string>& 
   log.push_back(line);
 }
 
+void EmbeddedRuntime::reauction(TaskRecord& r, Time t, std::vector<std::string>& log) {
+  auctioneer_->release(r.spec.id, t);
+  r.holder.reset();
+  allocate(r, t, log);
+}
+
 std::vector<std::string> EmbeddedRuntime::tick_tasks(Time t) {
   std::vector<std::string> log;
   if (!records_ready_) {
@@ -139,11 +145,9 @@ std::vector<std::string> EmbeddedRuntime::tick_tasks(Time t) {
         if (!member) continue;
         Robot* winner = this->robot(r.holder->bidder);
         if (winner != nullptr) r.spec.params = winner->remaining(r.holder->instance, r.spec);
-        auctioneer_->release(r.spec.id, t);
-        participants_[i]->release_task(r.spec.id, t);
-        r.holder.reset();
+        participants_[i]->release_task(r.spec.id, t);  // it is off the market: release it by hand
         log.push_back("t=" + fmt(t) + " task " + r.spec.id + ": a member left; what remains is re-auctioned");
-        allocate(r, t, log);
+        reauction(r, t, log);
       }
       robots_[i]->shutdown(t);
     }
@@ -181,9 +185,7 @@ std::vector<std::string> EmbeddedRuntime::tick_tasks(Time t) {
     }
     if (!broken.empty()) {
       log.push_back("t=" + fmt(t) + " task " + r.spec.id + ": " + broken + "; the coalition re-forms");
-      auctioneer_->release(r.spec.id, t);
-      r.holder.reset();
-      allocate(r, t, log);
+      reauction(r, t, log);
       continue;
     }
     Robot* winner = this->robot(r.holder->bidder);
@@ -204,17 +206,11 @@ std::vector<std::string> EmbeddedRuntime::tick_tasks(Time t) {
       log.push_back("t=" + fmt(t) + " task " + r.spec.id + ": " + r.holder->bidder + " made no progress for " +
                     fmt(t - r.improved_at) + " s at " + fmt(100 * p, 0) + "%; it gives the task up for re-auction");
       r.gave_up.insert(r.holder->bidder);
-      auctioneer_->release(r.spec.id, t);
       r.spec.params = rest;
-      r.holder.reset();
-      allocate(r, t, log);
+      reauction(r, t, log);
     }
   }
   return log;
-}
-
-Result<AuctionOutcome> EmbeddedRuntime::auction(const TaskEntry& task, Time t) {
-  return auctioneer_->run(TaskSpec{task.id, task.kind, Parameters(task.params)}, t);
 }
 
 EmbeddedRuntime::~EmbeddedRuntime() {

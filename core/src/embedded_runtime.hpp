@@ -55,10 +55,6 @@ class EmbeddedRuntime final : public ResourceDirectory {
 
   // The scenario's tasks in insertion order (stable for equal times).
   std::vector<TaskEntry> tasks_in_time_order() const;
-  // Auctions one task among every robot now (Alg. 1, in process).
-  Result<AuctionOutcome> auction(const TaskEntry& task, Time t);
-  Auctioneer& auctioneer() { return *auctioneer_; }
-
   // The life of a task under "allocation": "auction" (paper §III-E): inserted at its time,
   // auctioned (again every second while nobody can take it), watched while it runs: a coalition
   // member that stops producing is declared failed and the task re-auctioned (the coalition
@@ -94,6 +90,8 @@ class EmbeddedRuntime final : public ResourceDirectory {
   bool records_ready_ = false;
   std::set<std::string> joined_, left_;
   void allocate(TaskRecord& r, Time t, std::vector<std::string>& log);
+  // Releases the task's coalition everywhere and auctions it again (r.spec as it is now).
+  void reauction(TaskRecord& r, Time t, std::vector<std::string>& log);
 };
 
 }  // namespace comutar

@@ -801,27 +801,27 @@ void Robot::control(Time t) {
   }
   // Who loses first: actions that do not ask for motion (stalling one of them still leaves the
   // robot a reason to move; stalling the one that drives it leaves the robot standing in the
-  // same conflict for ever), then the latest admitted.
+  // same conflict for ever), then the latest admitted. Asked only when a conflict has to be
+  // resolved, once per action and tick.
   std::map<Instance*, bool> drives;
-  {
+  auto wants_motion = [&](Instance* inst) {
+    auto it = drives.find(inst);
+    if (it != drives.end()) return it->second;
     MotionCandidate here;
     here.path.push_back(pose->pose);
-    for (Instance* inst : constraining) {
-      std::optional<double> s;
-      (void)guarded("score_motion", [&] {
-        s = inst->action->score_motion(here, *inst->ctx);
-        return Status();
-      });
-      drives[inst] = s.has_value();
-    }
-  }
+    std::optional<double> s;
+    (void)guarded("score_motion", [&] {
+      s = inst->action->score_motion(here, *inst->ctx);
+      return Status();
+    });
+    return drives[inst] = s.has_value();
+  };
   auto loses_first = [&](Instance* a, Instance* b) {
-    const bool da = drives.count(a) != 0 && drives[a];
-    const bool db = drives.count(b) != 0 && drives[b];
+    const bool da = wants_motion(a);
+    const bool db = wants_motion(b);
     if (da != db) return !da;
     return a->admitted_seq > b->admitted_seq;
   };
-  std::sort(constraining.begin(), constraining.end(), loses_first);
   std::set<std::string> excluded;  // holders
   std::set<std::string> stalled;   // instance names
   std::set<Instance*> refusers;    // refused a candidate in velocity space
@@ -865,12 +865,10 @@ void Robot::control(Time t) {
                                     score, admits);
     // Actions that refused candidates constrain the motion too: they may lose a conflict.
     for (Instance* inst : refusers) {
-      if (std::find(constraining.begin(), constraining.end(), inst) == constraining.end()) {
-        constraining.push_back(inst);
-        std::sort(constraining.begin() + static_cast<std::ptrdiff_t>(round), constraining.end(), loses_first);
-      }
+      if (std::find(constraining.begin(), constraining.end(), inst) == constraining.end()) constraining.push_back(inst);
     }
     if (!result.conflict() || round >= constraining.size()) break;
+    std::sort(constraining.begin() + static_cast<std::ptrdiff_t>(round), constraining.end(), loses_first);
     // A conflict: leave out the lowest-priority constraining action not yet left out, and retry.
     Instance* loser = constraining[round];
     stalled.insert(loser->name);

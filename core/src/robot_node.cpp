@@ -39,10 +39,12 @@ Result<std::unique_ptr<RobotNode>> RobotNode::create(const RobotManifest& manife
     const ActionManifest* m = node->robot_->manifest_of(inst);
     RobotPresence::ActionInfo info{inst, m->name, {}, m->tasks};
     for (const Port& out : m->outputs) {
-      info.output_types.push_back(out.type);
-      if (out.type == kAnyType || !catalog.types().contains(out.type)) continue;
+      // A port of type * carries what its instance's "type" parameter says (export_data).
+      const std::string type = node->robot_->port_type(inst, out);
+      info.output_types.push_back(type);
+      if (type == kAnyType || !catalog.types().contains(type)) continue;
       // The database's rate and error come from the instance's parameters when it declares them.
-      DatabaseMetadata meta{out.type, {manifest.id}, std::nullopt, 0.0, 0.0};
+      DatabaseMetadata meta{type, {manifest.id}, std::nullopt, 0.0, 0.0};
       for (const ActionInstanceSpec& spec : manifest.actions) {
         if (spec.name != inst) continue;
         const ParamSpec* rate = m->find_param("rate_hz");

@@ -66,7 +66,10 @@ class PushBox final : public Action {
     const Parameters& p = ctx.params();
     auto pose = ctx.input_as<RobotPose>("pose");
     auto box = ctx.input_as<BoxPose>("box");
-    if (pose) here_ = pose->pose, have_pose_ = true;
+    if (pose) {
+      here_ = pose->pose;
+      have_pose_ = true;
+    }
     fresh_ = box && ctx.now() - box->stamp <= p.number("box_timeout");
     if (!fresh_ || !have_pose_) return {};
     box_ = *box;
