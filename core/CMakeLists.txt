@@ -19,6 +19,7 @@ add_library(comutar_core SHARED
   src/result.cpp
   src/robot.cpp
   src/auction.cpp
+  src/dds_market.cpp
   src/robot_node.cpp
   src/sensor_database.cpp)
 add_library(comutar::core ALIAS comutar_core)

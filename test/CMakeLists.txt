@@ -55,6 +55,11 @@ add_test(NAME sim_bridge_box_push
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/sim_bridge.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/box_push 231)
 set_tests_properties(sim_bridge_box_push PROPERTIES LABELS "integration;dds" TIMEOUT 90)
+# Fig. 4 across processes: the auction over DDS forms export_data -> import_data between robots.
+add_test(NAME auction_fig4_distributed
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/auction_fig4.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/box_push 229)
+set_tests_properties(auction_fig4_distributed PROPERTIES LABELS "integration;dds" TIMEOUT 90)
 
 comutar_add_test(motion_tests LABEL integration SOURCES integration/motion_test.cpp LIBRARIES comutar_sim)
 add_dependencies(motion_tests comutar_test_plugins comutar_read_laser comutar_localize comutar_detect_obstacle

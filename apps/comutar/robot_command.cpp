@@ -96,6 +96,7 @@ int robot(const CommonOptions& common, const DomainOptions& domain, const RobotO
     std::lock_guard<std::mutex> lock(out);
     std::cout << "[" << m.id << " t=" << now() << "] " << line << "\n" << std::flush;
   };
+  (*node)->market().on_event(say);
   (*node)->plane().on_presence([&](PresenceChange c, const RobotPresence& p) {
     if (p.robot_id != m.id) say("robot " + p.robot_id + (c == PresenceChange::kJoined ? " joined" : " left"));
   });
@@ -191,6 +192,10 @@ int robot(const CommonOptions& common, const DomainOptions& domain, const RobotO
     }
   }
   say("stopped");
+  // The bridge's writers belong to the node's participant: the robot stops (its last commands
+  // go out), then the bridge goes, then the node.
+  (*node)->stop(now());
+  bridge.reset();
   return 0;
 }
 

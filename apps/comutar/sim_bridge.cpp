@@ -1,12 +1,17 @@
 #include "sim_bridge.hpp"
 
+#include <atomic>
 #include <chrono>
 #include <iomanip>
 #include <iostream>
+#include <set>
+#include <sstream>
 #include <thread>
 
 #include "comutar/sim/simulator.hpp"
+#include "auction.hpp"
 #include "commands.hpp"
+#include "dds_market.hpp"
 #include "manifest.hpp"
 #include "sim_run.hpp"
 
@@ -184,6 +189,71 @@ int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
     bodies.push_back(std::move(b));
   }
   const double duration = options.duration > 0 ? options.duration : sc.duration;
+  // The clock starts once every robot of the scenario is on the domain (or after --wait), so
+  // that a run does not depend on how fast the robot processes start.
+  {
+    std::set<std::string> missing;
+    for (const auto& b : bodies) missing.insert(b->id);
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(domain.wait);
+    while (!missing.empty() && std::chrono::steady_clock::now() < give_up) {
+      for (const RobotPresence& p : (*plane)->robots()) missing.erase(p.robot_id);
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+    for (const auto& id : missing) std::cout << "[sim] robot " << id << " is not on the domain; starting without it\n";
+  }
+  // With "allocation": "auction" this process is also the scenario's auctioneer: each task is
+  // announced over DDS at its time (on a thread of its own, so that several auctions may be
+  // open at once while the world keeps stepping) and announced again every second while nobody
+  // can take it.
+  std::atomic<double> now{0.0};
+  std::atomic<bool> stopping{false};
+  std::mutex out;
+  std::unique_ptr<DdsMarket> market;
+  std::unique_ptr<Auctioneer> auctioneer;
+  std::vector<std::thread> auctions;
+  if (sc.allocation == "auction") {
+    market = std::make_unique<DdsMarket>(**plane, "auctioneer", nullptr, nullptr, [&] { return now.load(); });
+    auctioneer = std::make_unique<Auctioneer>(*market);
+    for (const TaskEntry& e : sc.tasks) {
+      auctions.emplace_back([&, e] {
+        const TaskSpec task{e.id, e.kind, Parameters(e.params)};
+        double next_try = e.at;
+        std::string said;
+        while (!stopping) {
+          if (now.load() < next_try) {
+            std::this_thread::sleep_for(std::chrono::milliseconds(5));
+            continue;
+          }
+          const auto started = std::chrono::steady_clock::now();
+          auto outcome = auctioneer->run(task, now.load());
+          const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
+          std::ostringstream line;  // what happened; said again only when it changes
+          line << std::fixed;
+          if (!outcome) {
+            line << "refused (" << outcome.error().message() << ")";
+          } else if (outcome->winner) {
+            line << "won by " << outcome->winner->bidder << "/" << outcome->winner->instance << " at cost "
+                 << std::setprecision(2) << outcome->winner->cost << " in " << std::setprecision(1) << ms << " ms (wall), "
+                 << outcome->bids.size() << " bid(s), " << outcome->messages << " messages, coalition";
+            for (const auto& m : outcome->winner->coalition) line << " " << m;
+          } else {
+            line << (outcome->refusals.empty() ? "no robot on the domain" : "no bid");
+            for (const auto& r : outcome->refusals) line << " (" << r << ")";
+            line << "; retried every second";
+          }
+          if (line.str() != said) {
+            std::lock_guard<std::mutex> lock(out);
+            std::cout << std::fixed << std::setprecision(1) << "[sim t=" << now.load() << "] auction " << e.id << " ("
+                      << e.kind << "): " << line.str() << "\n"
+                      << std::flush;
+          }
+          said = line.str();
+          if (!outcome || outcome->winner) break;
+          next_try = now.load() + 1.0;
+        }
+      });
+    }
+  }
   std::cout << "[sim] " << bodies.size() << " robot(s) on domain " << domain.domain << ", " << duration << " s at "
             << options.speed << "x real time\n"
             << std::flush;
@@ -202,6 +272,7 @@ int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
     }
     simulator.step();
     const double t = simulator.time();
+    now = t;
     for (auto& b : bodies) {
       if (auto o = b->devices.odometry->pose(t)) (void)b->odom->write(Sample::of(*o, t));
       if (t + 1e-9 >= b->next_scan) {
@@ -212,6 +283,9 @@ int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
     std::this_thread::sleep_until(next);
   }
+  stopping = true;
+  for (auto& a : auctions) a.join();
+  std::lock_guard<std::mutex> lock(out);
   for (auto& b : bodies) {
     const Pose2D p = *simulator.pose(b->id);
     std::cout << std::fixed << std::setprecision(3) << "[sim] " << b->id << " at (" << p.x << ", " << p.y << ", "

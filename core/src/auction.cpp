@@ -1,6 +1,7 @@
 #include "auction.hpp"
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 
 #include <spdlog/spdlog.h>
@@ -9,11 +10,81 @@ namespace comutar {
 
 bool valid_cost(double cost) { return std::isfinite(cost) && cost >= 0.0; }
 
-AuctionParticipant* Market::find(const std::string& robot) {
-  for (AuctionParticipant* p : participants()) {
-    if (p->id() == robot) return p;
+namespace {
+
+double wall_seconds() {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count();
+}
+
+}  // namespace
+
+// Holds the robot's lock (when the participant has one) for a participant call; `Unlocked`
+// gives it up while the call waits for other robots.
+class ParticipantLock {
+ public:
+  explicit ParticipantLock(AuctionParticipant& p) : m_(p.mutex_) {
+    if (m_) m_->lock();
   }
-  return nullptr;
+  ~ParticipantLock() {
+    if (m_) m_->unlock();
+  }
+  ParticipantLock(const ParticipantLock&) = delete;
+  ParticipantLock& operator=(const ParticipantLock&) = delete;
+  class Unlocked {
+   public:
+    explicit Unlocked(AuctionParticipant& p) : m_(p.mutex_) {
+      if (m_) m_->unlock();
+    }
+    ~Unlocked() {
+      if (m_) m_->lock();
+    }
+    Unlocked(const Unlocked&) = delete;
+    Unlocked& operator=(const Unlocked&) = delete;
+
+   private:
+    std::mutex* m_;
+  };
+
+ private:
+  std::mutex* m_;
+};
+
+bool AuctionParticipant::claim(const std::string& instance) {
+  std::lock_guard<std::mutex> lock(state_mutex_);
+  return busy_.insert(instance).second;
+}
+
+void AuctionParticipant::unclaim(const std::string& instance) {
+  std::lock_guard<std::mutex> lock(state_mutex_);
+  busy_.erase(instance);
+}
+
+void AuctionParticipant::start_evaluation(const std::string& task_id) {
+  std::lock_guard<std::mutex> lock(state_mutex_);
+  ++inflight_[task_id];
+}
+
+bool AuctionParticipant::finish_evaluation(const std::string& task_id) {
+  std::lock_guard<std::mutex> lock(state_mutex_);
+  const bool late = stale_.count(task_id) != 0;
+  if (--inflight_[task_id] <= 0) {
+    inflight_.erase(task_id);
+    stale_.erase(task_id);
+  }
+  return late;
+}
+
+void AuctionParticipant::hold(const std::string& key, Held h) {
+  std::lock_guard<std::mutex> lock(state_mutex_);
+  h.since = wall_seconds();
+  held_[key] = std::move(h);
+}
+
+std::vector<std::string> AuctionParticipant::held_tasks() const {
+  std::lock_guard<std::mutex> lock(state_mutex_);
+  std::vector<std::string> out;
+  for (const auto& [key, h] : held_) out.push_back(key);
+  return out;
 }
 
 namespace {
@@ -21,7 +92,7 @@ namespace {
 // An input fed in process from another robot's output, for as long as that robot is on the market.
 class MarketFeed final : public InputFeed {
  public:
-  MarketFeed(Market& market, ProducerOffer producer) : market_(market), producer_(std::move(producer)) {}
+  MarketFeed(InProcessMarket& market, ProducerOffer producer) : market_(market), producer_(std::move(producer)) {}
   std::optional<Sample> latest() const override {
     AuctionParticipant* p = market_.find(producer_.robot);
     if (p == nullptr) return std::nullopt;  // the producer's robot has left
@@ -30,7 +101,7 @@ class MarketFeed final : public InputFeed {
   std::string describe() const override { return producer_.robot + "/" + producer_.instance + "/" + producer_.port; }
 
  private:
-  Market& market_;
+  InProcessMarket& market_;
   ProducerOffer producer_;
 };
 
@@ -41,23 +112,10 @@ struct Borrowed {
   double cost = 0.0;
 };
 
-}  // namespace
-
-void InProcessMarket::remove(const std::string& robot) {
-  participants_.erase(std::remove_if(participants_.begin(), participants_.end(),
-                                     [&](AuctionParticipant* p) { return p->id() == robot; }),
-                      participants_.end());
-}
-
-std::shared_ptr<InputFeed> InProcessMarket::feed(const ProducerOffer& producer) {
-  return std::make_shared<MarketFeed>(*this, producer);
-}
-
-namespace {
-
 // Feeds every input of one way of completing a chain from the cheapest producer another robot
 // offers (whose own chain is completed the same way, one level deeper); false at the first input
-// nobody can feed. What was taken is in `out`, for the caller to give back.
+// nobody can feed. What was taken is in `out`, for the caller to give back. Called with the
+// robot's lock held; gives it up while other robots answer.
 bool borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInput>& option, const std::string& task_id,
                 Market& market, Time t, int depth, Borrowed& out, std::string* why) {
   Robot& robot = self.robot();
@@ -66,19 +124,22 @@ bool borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInput>
       if (why) *why = "input " + m.instance + "/" + m.port + " needs a producer deeper than the limit";
       return false;
     }
+    std::vector<ProducerOffer> offers;
+    {
+      ParticipantLock::Unlocked unlocked(self);
+      offers = market.request_offers({task_id, self.id(), m.type, m.producer_action, depth + 1}, t);
+    }
     std::optional<ProducerOffer> best;
-    AuctionParticipant* best_from = nullptr;
-    for (AuctionParticipant* p : market.participants()) {
-      if (p == &self) continue;
-      market.messages += 2;  // the request and its answer
-      auto o = p->offer(m.type, m.producer_action, task_id, market, t, depth + 1);
-      if (!o) continue;
-      if (!best || o->cost < best->cost) {
-        if (best) best_from->release_task(task_id + "#" + best->instance, t);
+    for (const ProducerOffer& o : offers) {
+      if (!valid_cost(o.cost) || o.robot == self.id()) {
+        market.release_offer(task_id, o, t);
+        continue;
+      }
+      if (!best || o.cost < best->cost || (o.cost == best->cost && o.robot < best->robot)) {
+        if (best) market.release_offer(task_id, *best, t);
         best = o;
-        best_from = p;
       } else {
-        p->release_task(task_id + "#" + o->instance, t);
+        market.release_offer(task_id, o, t);
       }
     }
     if (!best) {
@@ -91,7 +152,7 @@ bool borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInput>
     Status fed = robot.connect_feed(m.instance, m.port, market.feed(*best));
     if (!fed.ok()) {
       if (why) *why = fed.message();
-      best_from->release_task(task_id + "#" + best->instance, t);
+      market.release_offer(task_id, *best, t);
       return false;
     }
     out.feeds.emplace_back(m.instance, m.port);
@@ -101,7 +162,10 @@ bool borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInput>
   return true;
 }
 
-void give_back(AuctionParticipant& self, const std::string& task_id, Market& market, const Borrowed& b, Time t);
+void give_back(AuctionParticipant& self, const std::string& task_id, Market& market, const Borrowed& b, Time t) {
+  for (const auto& [inst, port] : b.feeds) self.robot().disconnect_feed(inst, port);
+  for (const ProducerOffer& o : b.offers) market.release_offer(task_id, o, t);
+}
 
 // Connects the inputs of `instance`'s chain that no local producer serves to producers other
 // robots offer (the cheapest each), trying the ways of completing the chain in turn; false,
@@ -125,13 +189,6 @@ bool borrow_inputs(AuctionParticipant& self, const std::string& instance, const 
   return false;
 }
 
-void give_back(AuctionParticipant& self, const std::string& task_id, Market& market, const Borrowed& b, Time t) {
-  for (const auto& [inst, port] : b.feeds) self.robot().disconnect_feed(inst, port);
-  for (const ProducerOffer& o : b.offers) {
-    if (AuctionParticipant* p = market.find(o.robot)) p->release_task(task_id + "#" + o.instance, t);
-  }
-}
-
 // Σ of the chain members' cost estimates for the task (Alg. 1's bid), or an error.
 Result<double> chain_cost(Robot& robot, const std::string& instance, const TaskSpec& task) {
   double total = 0.0;
@@ -146,11 +203,16 @@ Result<double> chain_cost(Robot& robot, const std::string& instance, const TaskS
 }  // namespace
 
 std::optional<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market, Time t, int depth, std::string* why) {
+  ParticipantLock lock(*this);
   std::string reason = "no action of " + id() + " accomplishes '" + task.kind + "'";
-  if (held_.count(task.id) != 0) {
-    if (why) *why = id() + " already holds task " + task.id;
-    return std::nullopt;
+  {
+    std::lock_guard<std::mutex> state(state_mutex_);
+    if (held_.count(task.id) != 0) {
+      if (why) *why = id() + " already holds task " + task.id;
+      return std::nullopt;
+    }
   }
+  start_evaluation(task.id);
   std::optional<Bid> best;
   Borrowed best_borrowed;
   for (const std::string& inst : robot_.instances()) {
@@ -160,61 +222,75 @@ std::optional<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market,
       reason = inst + " is " + to_string(*robot_.state(inst));
       continue;
     }
+    if (!claim(inst)) {
+      reason = inst + " is being evaluated for another task";
+      continue;
+    }
     Status configured = robot_.configure_for_task(inst, task);
     if (!configured.ok()) {
       reason = configured.message();
+      unclaim(inst);
       continue;
     }
     Borrowed borrowed;
     if (!borrow_inputs(*this, inst, task.id, market, t, depth, borrowed, &reason)) {
       give_back(*this, task.id, market, borrowed, t);
+      unclaim(inst);
       continue;
     }
     auto admitted = robot_.admit(inst, t);  // Alg. 1's first test, reserving on every ledger touched
     if (!admitted) {
       reason = inst + ": " + admitted.error().message();
       give_back(*this, task.id, market, borrowed, t);
+      unclaim(inst);
       continue;
     }
     auto cost = chain_cost(robot_, inst, task);
-    if (!cost) {
-      reason = cost.error().message();
+    if (!cost || (best && *cost + borrowed.cost >= best->cost)) {
+      if (!cost) reason = cost.error().message();
       (void)robot_.release(inst, t);
       give_back(*this, task.id, market, borrowed, t);
-      continue;
-    }
-    const double total = *cost + borrowed.cost;
-    if (best && total >= best->cost) {
-      (void)robot_.release(inst, t);
-      give_back(*this, task.id, market, borrowed, t);
+      unclaim(inst);
       continue;
     }
     if (best) {
       (void)robot_.release(best->instance, t);
       give_back(*this, task.id, market, best_borrowed, t);
+      unclaim(best->instance);
     }
     Bid b;
     b.task_id = task.id;
     b.bidder = id();
     b.instance = inst;
-    b.cost = total;
+    b.cost = *cost + borrowed.cost;
     for (const std::string& member : robot_.chain_of(inst)) b.coalition.push_back(id() + "/" + member);
     for (const ProducerOffer& o : borrowed.offers) b.coalition.insert(b.coalition.end(), o.coalition.begin(), o.coalition.end());
     best = std::move(b);
     best_borrowed = borrowed;
   }
+  const bool late = finish_evaluation(task.id);  // settled while we were asking others?
   if (!best) {
     if (why) *why = reason;
     return std::nullopt;
   }
-  held_[task.id] = {best->instance};
-  fed_[task.id] = best_borrowed.feeds;
+  unclaim(best->instance);
+  if (late) {
+    (void)robot_.release(best->instance, t);
+    give_back(*this, task.id, market, best_borrowed, t);
+    if (why) *why = "task " + task.id + " closed before the bid was ready";
+    return std::nullopt;
+  }
+  hold(task.id, {{best->instance}, best_borrowed.feeds, false, 0.0});
   return best;
 }
 
 std::optional<ProducerOffer> AuctionParticipant::offer(const std::string& type, const std::string& from_action,
-                                                       const std::string& task_id, Market& market, Time t, int depth) {
+                                                       const std::string& task_id, Market& market, Time t, int depth,
+                                                       std::string* why) {
+  ParticipantLock lock(*this);
+  start_evaluation(task_id);
   const TaskSpec as_producer{task_id, "produce " + type, {}};
+  std::string reason = id() + " has no idle producer of " + type + (from_action.empty() ? "" : " with " + from_action);
   for (const std::string& inst : robot_.instances()) {
     if (*robot_.state(inst) != ActionState::kIdle) continue;
     const ActionManifest* m = robot_.manifest_of(inst);
@@ -223,35 +299,49 @@ std::optional<ProducerOffer> AuctionParticipant::offer(const std::string& type, 
     for (const Port& out : m->outputs) {
       if (robot_.port_type(inst, out) == type) port = &out;
     }
-    if (port == nullptr) continue;
+    if (port == nullptr || !claim(inst)) continue;
     Borrowed borrowed;
-    if (!borrow_inputs(*this, inst, task_id, market, t, depth, borrowed, nullptr)) {
+    if (!borrow_inputs(*this, inst, task_id, market, t, depth, borrowed, &reason)) {
       give_back(*this, task_id, market, borrowed, t);
+      unclaim(inst);
       continue;
     }
     auto admitted = robot_.admit(inst, t);
     if (!admitted) {
+      reason = inst + ": " + admitted.error().message();
       give_back(*this, task_id, market, borrowed, t);
+      unclaim(inst);
       continue;
     }
     auto cost = chain_cost(robot_, inst, as_producer);
     if (!cost) {
+      reason = cost.error().message();
       (void)robot_.release(inst, t);
       give_back(*this, task_id, market, borrowed, t);
+      unclaim(inst);
       continue;
+    }
+    unclaim(inst);
+    if (finish_evaluation(task_id)) {  // the task was settled while we asked others
+      (void)robot_.release(inst, t);
+      give_back(*this, task_id, market, borrowed, t);
+      if (why) *why = "task " + task_id + " closed before the offer was ready";
+      return std::nullopt;
     }
     ProducerOffer o{id(), inst, port->name, type, {}, *cost + borrowed.cost};
     for (const std::string& member : robot_.chain_of(inst)) o.coalition.push_back(id() + "/" + member);
     for (const ProducerOffer& b : borrowed.offers) o.coalition.insert(o.coalition.end(), b.coalition.begin(), b.coalition.end());
     // Held under "<task>#<instance>" until the bidder keeps it (settle) or gives it back.
-    held_[task_id + "#" + inst] = {inst};
-    fed_[task_id + "#" + inst] = borrowed.feeds;
+    hold(task_id + "#" + inst, {{inst}, borrowed.feeds, false, 0.0});
     return o;
   }
+  (void)finish_evaluation(task_id);
+  if (why) *why = reason;
   return std::nullopt;
 }
 
-void AuctionParticipant::settle(const std::string& task_id, const std::optional<Bid>& winner, Time t) {
+std::vector<std::string> AuctionParticipant::settle(const std::string& task_id, const std::optional<Bid>& winner, Time t) {
+  ParticipantLock lock(*this);
   std::vector<std::string> members;
   if (winner) {
     const std::string prefix = id() + "/";
@@ -259,16 +349,25 @@ void AuctionParticipant::settle(const std::string& task_id, const std::optional<
       if (m.rfind(prefix, 0) == 0) members.push_back(m.substr(prefix.size()));
     }
   }
-  // Everything this robot holds for the task: its own bid, and producers it offered.
-  std::vector<std::string> keys;
-  for (const auto& [key, insts] : held_) {
-    if (key == task_id || key.rfind(task_id + "#", 0) == 0) keys.push_back(key);
+  std::map<std::string, Held> mine;  // everything this robot holds for the task: its bid, producers it offered
+  {
+    std::lock_guard<std::mutex> state(state_mutex_);
+    if (inflight_.count(task_id) != 0) stale_.insert(task_id);
+    for (auto it = held_.begin(); it != held_.end();) {
+      if (!it->second.settled && (it->first == task_id || it->first.rfind(task_id + "#", 0) == 0)) {
+        mine.insert(*it);
+        it = held_.erase(it);
+      } else {
+        ++it;
+      }
+    }
   }
-  std::vector<std::string> kept;
-  std::vector<std::pair<std::string, std::string>> kept_feeds;
-  for (const std::string& key : keys) {
+  Held kept;
+  kept.settled = true;
+  std::vector<std::string> failed;
+  for (const auto& [key, h] : mine) {
     bool any = false;
-    for (const std::string& inst : held_[key]) {
+    for (const std::string& inst : h.instances) {
       if (std::find(members.begin(), members.end(), inst) == members.end()) {
         (void)robot_.release(inst, t);
         continue;
@@ -277,80 +376,190 @@ void AuctionParticipant::settle(const std::string& task_id, const std::optional<
       if (!s.ok()) {
         spdlog::error("[{}] task {}: {} won but cannot start: {}", id(), task_id, inst, s.message());
         (void)robot_.release(inst, t);
+        failed.push_back(id() + "/" + inst);
         continue;
       }
-      kept.push_back(inst);
+      kept.instances.push_back(inst);
       any = true;
     }
-    for (const auto& feed : fed_[key]) {
+    for (const auto& feed : h.feeds) {
       if (any) {
-        kept_feeds.push_back(feed);
+        kept.feeds.push_back(feed);
       } else {
         robot_.disconnect_feed(feed.first, feed.second);
       }
     }
-    held_.erase(key);
-    fed_.erase(key);
   }
-  if (!kept.empty()) {
-    held_[task_id] = kept;
-    fed_[task_id] = kept_feeds;
+  // A member named in the award that this robot does not hold (its hold expired) did not start.
+  for (const std::string& m : members) {
+    if (std::find(kept.instances.begin(), kept.instances.end(), m) != kept.instances.end()) continue;
+    bool tried = std::find(failed.begin(), failed.end(), id() + "/" + m) != failed.end();
+    bool is_chain_member = false;
+    for (const std::string& k : kept.instances) {
+      const auto chain = robot_.chain_of(k);
+      is_chain_member = is_chain_member || std::find(chain.begin(), chain.end(), m) != chain.end();
+    }
+    if (!tried && !is_chain_member) failed.push_back(id() + "/" + m);
   }
+  if (!kept.instances.empty()) hold(task_id, std::move(kept));
+  return failed;
 }
 
 void AuctionParticipant::release_task(const std::string& task_id, Time t) {
-  auto it = held_.find(task_id);
-  if (it != held_.end()) {
-    for (const std::string& inst : it->second) (void)robot_.release(inst, t);
+  ParticipantLock lock(*this);
+  std::optional<Held> h;
+  {
+    std::lock_guard<std::mutex> state(state_mutex_);
+    auto it = held_.find(task_id);
+    if (it == held_.end()) return;
+    h = std::move(it->second);
     held_.erase(it);
   }
-  if (auto f = fed_.find(task_id); f != fed_.end()) {
-    for (const auto& [inst, port] : f->second) robot_.disconnect_feed(inst, port);
-    fed_.erase(f);
-  }
+  for (const std::string& inst : h->instances) (void)robot_.release(inst, t);
+  for (const auto& [inst, port] : h->feeds) robot_.disconnect_feed(inst, port);
 }
+
+std::size_t AuctionParticipant::expire_tentative(double max_age, Time t) {
+  std::vector<std::string> old;
+  {
+    std::lock_guard<std::mutex> state(state_mutex_);
+    const double now = wall_seconds();
+    for (const auto& [key, h] : held_) {
+      if (!h.settled && now - h.since > max_age) old.push_back(key);
+    }
+  }
+  for (const std::string& key : old) {
+    spdlog::warn("[{}] {}: tentative reservation never settled; released", id(), key);
+    release_task(key, t);
+  }
+  return old.size();
+}
+
+// ---------------------------------------------------------------------------------------------
+
+void InProcessMarket::remove(const std::string& robot) {
+  participants_.erase(std::remove_if(participants_.begin(), participants_.end(),
+                                     [&](AuctionParticipant* p) { return p->id() == robot; }),
+                      participants_.end());
+}
+
+AuctionParticipant* InProcessMarket::find(const std::string& robot) {
+  for (AuctionParticipant* p : participants_) {
+    if (p->id() == robot) return p;
+  }
+  return nullptr;
+}
+
+std::shared_ptr<InputFeed> InProcessMarket::feed(const ProducerOffer& producer) {
+  return std::make_shared<MarketFeed>(*this, producer);
+}
+
+std::vector<ProducerOffer> InProcessMarket::request_offers(const OfferRequest& r, Time t) {
+  std::vector<ProducerOffer> out;
+  for (AuctionParticipant* p : participants_) {
+    if (p->id() == r.asker) continue;
+    messages_ += 2;  // the request and its answer
+    if (auto o = p->offer(r.type, r.from_action, r.task_id, *this, t, r.depth)) out.push_back(*o);
+  }
+  return out;
+}
+
+void InProcessMarket::release_offer(const std::string& task_id, const ProducerOffer& o, Time t) {
+  if (AuctionParticipant* p = find(o.robot)) p->release_task(task_id + "#" + o.instance, t);
+}
+
+std::vector<BidAnswer> InProcessMarket::collect_bids(const TaskSpec& task, Time t, const std::set<std::string>& excluded) {
+  std::vector<BidAnswer> out;
+  messages_ += participants_.size();  // the announcement reaches every robot
+  for (AuctionParticipant* p : participants_) {
+    if (excluded.count(p->id()) != 0) continue;
+    BidAnswer a{p->id(), std::nullopt, {}};
+    a.bid = p->bid(task, *this, t, 0, &a.why);
+    ++messages_;  // a bid or a refusal
+    out.push_back(std::move(a));
+  }
+  return out;
+}
+
+std::vector<std::string> InProcessMarket::award(const std::string& task_id, const std::optional<Bid>& winner, Time t) {
+  std::vector<std::string> failed;
+  messages_ += participants_.size();  // the award reaches every robot
+  for (AuctionParticipant* p : participants_) {
+    auto f = p->settle(task_id, winner, t);
+    failed.insert(failed.end(), f.begin(), f.end());
+  }
+  if (winner) {  // a member on a robot no longer on the market did not start
+    for (const std::string& m : winner->coalition) {
+      if (find(m.substr(0, m.find('/'))) == nullptr) failed.push_back(m);
+    }
+  }
+  return failed;
+}
+
+void InProcessMarket::release_task(const std::string& task_id, Time t) {
+  for (AuctionParticipant* p : participants_) p->release_task(task_id, t);
+}
+
+std::size_t InProcessMarket::take_message_count(const std::string&) { return std::exchange(messages_, 0); }
+
+// ---------------------------------------------------------------------------------------------
 
 Result<AuctionOutcome> Auctioneer::run(const TaskSpec& task, Time t, const std::set<std::string>& excluded) {
   if (task.id.empty()) return Error(ErrorCode::kInvalidArgument, "a task needs an id");
-  if (awarded_.count(task.id) != 0) {
-    return Error(ErrorCode::kAlreadyExists, "task " + task.id + " is already allocated to " + awarded_[task.id].bidder);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (awarded_.count(task.id) != 0) {
+      return Error(ErrorCode::kAlreadyExists, "task " + task.id + " is already allocated to " + awarded_[task.id].bidder);
+    }
+    if (!open_.insert(task.id).second) {
+      return Error(ErrorCode::kAlreadyExists, "task " + task.id + " is already being auctioned");
+    }
   }
   AuctionOutcome out;
   out.task_id = task.id;
-  market_.messages = 0;
-  const auto participants = market_.participants();
-  out.messages += participants.size();  // the announcement reaches every robot
-  for (AuctionParticipant* p : participants) {
-    if (excluded.count(p->id()) != 0) {
-      out.refusals.push_back(p->id() + ": not asked");
+  (void)market_.take_message_count(task.id);
+  for (const std::string& r : excluded) out.refusals.push_back(r + ": not asked");
+  for (BidAnswer& a : market_.collect_bids(task, t, excluded)) {
+    if (!a.bid) {
+      out.refusals.push_back(a.robot + ": " + a.why);
       continue;
     }
-    std::string why;
-    auto b = p->bid(task, market_, t, 0, &why);
-    ++out.messages;  // a bid or a refusal
-    if (!b) {
-      out.refusals.push_back(p->id() + ": " + why);
+    if (!valid_cost(a.bid->cost) || a.bid->task_id != task.id || a.bid->bidder != a.robot) {
+      out.refusals.push_back(a.robot + ": invalid bid (cost " + std::to_string(a.bid->cost) + ", task '" +
+                             a.bid->task_id + "')");
       continue;
     }
-    if (!valid_cost(b->cost) || b->task_id != task.id) {
-      out.refusals.push_back(p->id() + ": invalid bid (cost " + std::to_string(b->cost) + ")");
-      continue;
-    }
-    out.bids.push_back(*b);
+    out.bids.push_back(std::move(*a.bid));
   }
   for (const Bid& b : out.bids) {
     if (!out.winner || b.cost < out.winner->cost || (b.cost == out.winner->cost && b.bidder < out.winner->bidder)) {
       out.winner = b;
     }
   }
-  for (AuctionParticipant* p : participants) p->settle(task.id, out.winner, t);
-  out.messages += participants.size() + market_.messages;  // the award reaches every robot
+  const auto failed = market_.award(task.id, out.winner, t);
+  if (out.winner && !failed.empty()) {
+    // A winner that died (or could not start) since it bid: nothing of the task stays held.
+    std::string names;
+    for (const auto& f : failed) names += " " + f;
+    out.refusals.push_back(out.winner->bidder + ": won, but these members did not start:" + names);
+    market_.release_task(task.id, t);
+    out.winner.reset();
+  }
+  out.messages = market_.take_message_count(task.id);
+  std::lock_guard<std::mutex> lock(mutex_);
+  open_.erase(task.id);
   if (out.winner) awarded_[task.id] = *out.winner;
   return out;
 }
 
+std::map<std::string, Bid> Auctioneer::awarded() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return awarded_;
+}
+
 void Auctioneer::release(const std::string& task_id, Time t) {
-  for (AuctionParticipant* p : market_.participants()) p->release_task(task_id, t);
+  market_.release_task(task_id, t);
+  std::lock_guard<std::mutex> lock(mutex_);
   awarded_.erase(task_id);
 }
 

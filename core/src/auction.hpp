@@ -14,6 +14,7 @@
 #include <functional>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <set>
 #include <string>
@@ -40,10 +41,13 @@ struct ProducerOffer {
 
 class Market;
 
-// One robot's side of the auction.
+// One robot's side of the auction. In the distributed mode its calls come from several threads
+// (one per auction or request under way): `robot_mutex`, when given, is the lock that guards the
+// robot (its control loop holds it too); it is released while the participant waits for other
+// robots' answers, and instances being evaluated are kept from concurrent evaluations.
 class AuctionParticipant {
  public:
-  explicit AuctionParticipant(Robot& robot) : robot_(robot) {}
+  explicit AuctionParticipant(Robot& robot, std::mutex* robot_mutex = nullptr) : robot_(robot), mutex_(robot_mutex) {}
   Robot& robot() { return robot_; }
   const std::string& id() const { return robot_.id(); }
 
@@ -53,31 +57,78 @@ class AuctionParticipant {
   // Can this robot produce `type` for `task` (its producer's chain admitted, tentatively)?
   // `from_action`, when not empty, restricts the producer to instances of that action.
   std::optional<ProducerOffer> offer(const std::string& type, const std::string& from_action, const std::string& task_id,
-                                     Market& market, Time t, int depth);
+                                     Market& market, Time t, int depth, std::string* why = nullptr);
   // The auction's outcome for this robot: the winner's members activate; everything else this
-  // robot holds for the task is released.
-  void settle(const std::string& task_id, const std::optional<Bid>& winner, Time t);
-  // Releases what a task holds here (a task given up, a robot stopping).
+  // robot holds for the task is released. Returns the members of the winner on this robot that
+  // could not start (empty when all did, or none is here).
+  std::vector<std::string> settle(const std::string& task_id, const std::optional<Bid>& winner, Time t);
+  // Releases what a task holds here (a task given up, a robot stopping, an offer not taken).
   void release_task(const std::string& task_id, Time t);
+  // Releases tentative reservations (bids and offers never settled: a lost award, an auctioneer
+  // that died) held for longer than `max_age` seconds of wall time; returns how many.
+  std::size_t expire_tentative(double max_age, Time t);
+  // Task ids this robot holds something for (tentatively or running).
+  std::vector<std::string> held_tasks() const;
+
  private:
+  struct Held {
+    std::vector<std::string> instances;
+    std::vector<std::pair<std::string, std::string>> feeds;  // inputs fed from other robots: (instance, port)
+    bool settled = false;
+    double since = 0.0;  // wall-clock seconds, for expire_tentative
+  };
+  friend class ParticipantLock;
   Robot& robot_;
-  // task id -> instances on this robot reserved for it (tentatively or, once won, running).
-  std::map<std::string, std::vector<std::string>> held_;
-  // task id -> inputs fed from other robots: (instance, port).
-  std::map<std::string, std::vector<std::pair<std::string, std::string>>> fed_;
+  std::mutex* mutex_;
+  mutable std::mutex state_mutex_;            // guards held_, busy_, inflight_, stale_
+  std::map<std::string, Held> held_;          // by task id, or "<task>#<instance>" for an offer
+  std::set<std::string> busy_;                // instances being evaluated by a bid or offer
+  std::map<std::string, int> inflight_;       // task id -> bids and offers being evaluated for it
+  std::set<std::string> stale_;               // tasks settled while evaluations were in flight
+  bool claim(const std::string& instance);
+  void unclaim(const std::string& instance);
+  // Records an evaluation for the task; finish() says whether the task was settled meanwhile
+  // (its result came too late and must be given back).
+  void start_evaluation(const std::string& task_id);
+  bool finish_evaluation(const std::string& task_id);
+  void hold(const std::string& key, Held h);
 };
 
-// The robots an auction reaches.
+// What one robot said to an announcement: a bid, or why not.
+struct BidAnswer {
+  std::string robot;
+  std::optional<Bid> bid;
+  std::string why;
+};
+
+// A request for a producer of `type` for a bidder's chain, `depth` levels below the announcement.
+struct OfferRequest {
+  std::string task_id, asker, type, from_action;
+  int depth = 1;
+};
+
+// How the auction's messages travel: by direct calls (InProcessMarket) or over DDS (DdsMarket).
 class Market {
  public:
   virtual ~Market() = default;
-  virtual std::vector<AuctionParticipant*> participants() = 0;
-  AuctionParticipant* find(const std::string& robot);
-  // Feeds `consumer`'s input from `producer`'s output (in process, or a data-plane connection).
+  // Asks every robot but the asker for a producer; the offers that came in time, each holding a
+  // tentative reservation on its robot until it is released or settled.
+  virtual std::vector<ProducerOffer> request_offers(const OfferRequest& request, Time t) = 0;
+  // Gives an offer back: its robot releases what it holds for it.
+  virtual void release_offer(const std::string& task_id, const ProducerOffer& offer, Time t) = 0;
+  // Feeds a consumer's input from a producer's output (in process, or a data-plane connection).
   virtual std::shared_ptr<InputFeed> feed(const ProducerOffer& producer) = 0;
+  // Auctioneer side: announces `task` to every robot not in `excluded` and returns their answers.
+  virtual std::vector<BidAnswer> collect_bids(const TaskSpec& task, Time t, const std::set<std::string>& excluded) = 0;
+  // Announces the outcome; every robot settles. Returns the winner's members that did not
+  // start (refused, or their robot silent: dead).
+  virtual std::vector<std::string> award(const std::string& task_id, const std::optional<Bid>& winner, Time t) = 0;
+  // Every robot releases what it holds for the task.
+  virtual void release_task(const std::string& task_id, Time t) = 0;
   // How deep coalition requests may go (each level gets a shorter deadline in the DDS market).
   int max_depth = 3;
-  std::size_t messages = 0;  // coalition requests and answers in the auction under way
+  // Messages the auction of `task_id` has caused since it was announced (forgets them).
+  virtual std::size_t take_message_count(const std::string& task_id) = 0;
 };
 
 // Every robot of an embedded runtime, reached by direct calls.
@@ -85,11 +136,18 @@ class InProcessMarket final : public Market {
  public:
   void add(AuctionParticipant* p) { participants_.push_back(p); }
   void remove(const std::string& robot);
-  std::vector<AuctionParticipant*> participants() override { return participants_; }
+  AuctionParticipant* find(const std::string& robot);
+  std::vector<ProducerOffer> request_offers(const OfferRequest& request, Time t) override;
+  void release_offer(const std::string& task_id, const ProducerOffer& offer, Time t) override;
   std::shared_ptr<InputFeed> feed(const ProducerOffer& producer) override;
+  std::vector<BidAnswer> collect_bids(const TaskSpec& task, Time t, const std::set<std::string>& excluded) override;
+  std::vector<std::string> award(const std::string& task_id, const std::optional<Bid>& winner, Time t) override;
+  void release_task(const std::string& task_id, Time t) override;
+  std::size_t take_message_count(const std::string& task_id) override;
 
  private:
   std::vector<AuctionParticipant*> participants_;
+  std::size_t messages_ = 0;  // one auction at a time in process
 };
 
 struct AuctionOutcome {
@@ -108,12 +166,14 @@ class Auctioneer {
   // Robots in `excluded` are not asked (one that gave this task up; busy ones without multitasking).
   Result<AuctionOutcome> run(const TaskSpec& task, Time t, const std::set<std::string>& excluded = {});
   // The coalition holding each task (awarded and not released).
-  const std::map<std::string, Bid>& awarded() const { return awarded_; }
+  std::map<std::string, Bid> awarded() const;
   // Gives a task up: every member releases it.
   void release(const std::string& task_id, Time t);
 
  private:
   Market& market_;
+  mutable std::mutex mutex_;  // several auctions may run at once (one thread each)
+  std::set<std::string> open_;
   std::map<std::string, Bid> awarded_;
 };
 

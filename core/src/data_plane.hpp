@@ -29,6 +29,7 @@ std::string output_topic(const std::string& robot, const std::string& instance, 
 inline constexpr const char* kRobotsTopic = "rt/comutar/robots";
 inline constexpr const char* kQueriesTopic = "rt/comutar/queries";
 inline constexpr const char* kQueryAnswersTopic = "rt/comutar/query_answers";
+inline constexpr const char* kAuctionTopic = "rt/comutar/auction";
 
 class SampleWriter {
  public:
@@ -91,6 +92,20 @@ struct QueryAnswerMessage {
   double cost = 0;
 };
 
+// One message of the auction on rt/comutar/auction (idl/Framework.idl says what each kind carries).
+struct AuctionMessage {
+  std::string kind;  // announce, bid, refuse, request, offer, no_offer, release, award, started, withdraw
+  std::string auction_id, task_id, sender, recipient, request_id;
+  int depth = 0;
+  double deadline = 0.0;
+  std::string task_kind, params_json;
+  std::vector<std::string> excluded;
+  std::string type_name, from_action, winner, instance, port, topic;
+  double cost = 0.0;
+  std::vector<std::string> members;
+  std::string reason;
+};
+
 class DataPlane {
  public:
   virtual ~DataPlane() = default;
@@ -114,6 +129,11 @@ class DataPlane {
   virtual Status send_answer(const QueryAnswerMessage& answer) = 0;
   virtual void on_query(std::function<void(const QueryRequestMessage&)> callback) = 0;
   virtual void on_answer(std::function<void(const QueryAnswerMessage&)> callback) = 0;
+
+  // The auction's topic (RELIABLE, VOLATILE). Every participant receives every message, its own
+  // included (synchronously, on the writing thread): the callback must not block.
+  virtual Status send_auction(const AuctionMessage& message) = 0;
+  virtual void on_auction(std::function<void(const AuctionMessage&)> callback) = 0;
 };
 
 }  // namespace comutar

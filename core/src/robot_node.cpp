@@ -65,11 +65,26 @@ Result<std::unique_ptr<RobotNode>> RobotNode::create(const RobotManifest& manife
     const double* cap = std::get_if<double>(&u.capacity);
     presence.resources.push_back({u.resource, u.kind, cap ? std::optional<double>(*cap) : std::nullopt});
   }
+  node->participant_ = std::make_unique<AuctionParticipant>(*node->robot_, &node->mutex_);
+  QueryService* queries = node->queries_.get();
+  node->market_ = std::make_unique<DdsMarket>(*node->plane_, manifest.id, node->participant_.get(), queries,
+                                              [queries] { return queries->now(); }, options.market);
+  // Announced last: whoever sees the robot can auction to it.
   COMUTAR_RETURN_IF_ERROR(node->plane_->announce(presence));
   return node;
 }
 
+void RobotNode::stop(Time t) {
+  market_.reset();  // no auction message is handled from here on
+  if (robot_) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    robot_->shutdown(t);
+  }
+}
+
 RobotNode::~RobotNode() {
+  stop(queries_ ? queries_->now() : 0.0);
+  participant_.reset();
   queries_.reset();  // stop answering before the robot and the plane go
   robot_.reset();
   plane_.reset();
@@ -79,9 +94,13 @@ ResourceLedger* RobotNode::ledger_of_robot(std::string_view id) {
   return robot_ && id == robot_->id() ? &robot_->ledger() : nullptr;
 }
 
-Status RobotNode::activate(const std::string& instance, Time t) { return robot_->activate(instance, t); }
+Status RobotNode::activate(const std::string& instance, Time t) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return robot_->activate(instance, t);
+}
 
 void RobotNode::step(Time t) {
+  std::lock_guard<std::mutex> lock(mutex_);
   robot_->step(t);
   for (Output& o : outputs_) {
     auto s = robot_->latest(o.instance, o.port);

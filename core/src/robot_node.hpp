@@ -1,14 +1,16 @@
 // One robot on the DDS domain (the distributed mode, one process per robot): its composed
 // Robot, a sensor database per action output published on rt/<robot>/<instance>/<port>, the
-// query protocol, and its presence announcement.
+// query protocol, its presence announcement, and its end of the auction (DdsMarket).
 #pragma once
 
 #include <map>
 #include <memory>
 #include <string>
 
+#include "auction.hpp"
 #include "catalog.hpp"
 #include "data_plane.hpp"
+#include "dds_market.hpp"
 #include "manifest.hpp"
 #include "query_service.hpp"
 #include "robot.hpp"
@@ -19,6 +21,7 @@ struct RobotNodeOptions {
   DataPlaneOptions dds;
   std::size_t database_depth = 100;  // samples each sensor database keeps
   double database_window = 10.0;     // seconds each sensor database keeps
+  DdsMarketOptions market;           // how long auctions and coalition requests stay open
 };
 
 class RobotNode final : public ResourceDirectory {
@@ -32,9 +35,17 @@ class RobotNode final : public ResourceDirectory {
   Robot& robot() { return *robot_; }
   DataPlane& plane() { return *plane_; }
   QueryService& queries() { return *queries_; }
+  // The robot's end of the auction: it bids for announced tasks and offers its producers.
+  DdsMarket& market() { return *market_; }
+  AuctionParticipant& participant() { return *participant_; }
+  // The lock the control loop and the auction share; hold it to look at the robot from another thread.
+  std::mutex& mutex() { return mutex_; }
 
   // Activates an action instance (and the producers it needs) at time t.
   Status activate(const std::string& instance, Time t);
+  // Leaves the auction and stops every action (releasing what it holds); the node stays on the
+  // domain until destroyed. Called by the destructor.
+  void stop(Time t);
   // One control tick: steps the robot, then stores and publishes every new output sample.
   void step(Time t);
   // How many samples this node has published on `instance/port`.
@@ -54,6 +65,9 @@ class RobotNode final : public ResourceDirectory {
   std::unique_ptr<DataPlane> plane_;
   std::unique_ptr<QueryService> queries_;
   std::unique_ptr<Robot> robot_;
+  std::mutex mutex_;
+  std::unique_ptr<AuctionParticipant> participant_;
+  std::unique_ptr<DdsMarket> market_;
   std::vector<Output> outputs_;
   const InformationTypeRegistry* types_ = nullptr;
 };

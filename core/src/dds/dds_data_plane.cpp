@@ -149,7 +149,9 @@ class DdsReader final : public SampleReader, public fdds::DataReaderListener {
 template <class Msg, class PubSub>
 class Channel final : public fdds::DataReaderListener {
  public:
-  bool start(fdds::DomainParticipant* participant, fdds::Publisher* pub, fdds::Subscriber* sub, const char* name) {
+  // `depth` bounds the samples kept for a slow reader: past it, RELIABLE KEEP_LAST drops the oldest.
+  bool start(fdds::DomainParticipant* participant, fdds::Publisher* pub, fdds::Subscriber* sub, const char* name,
+             int32_t depth = 100) {
     type_ = fdds::TypeSupport(new PubSub());
     type_->auto_fill_type_information(false);
     type_->auto_fill_type_object(false);
@@ -160,13 +162,13 @@ class Channel final : public fdds::DataReaderListener {
     wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
     wq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
     wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-    wq.history().depth = 100;
+    wq.history().depth = depth;
     writer_ = pub->create_datawriter(topic_, wq);
     fdds::DataReaderQos rq = sub->get_default_datareader_qos();
     rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
     rq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
     rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-    rq.history().depth = 100;
+    rq.history().depth = depth;
     reader_ = sub->create_datareader(topic_, rq, this, fdds::StatusMask::data_available());
     return writer_ != nullptr && reader_ != nullptr;
   }
@@ -227,6 +229,8 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   Status send_answer(const QueryAnswerMessage& answer) override;
   void on_query(std::function<void(const QueryRequestMessage&)> callback) override;
   void on_answer(std::function<void(const QueryAnswerMessage&)> callback) override;
+  Status send_auction(const AuctionMessage& message) override;
+  void on_auction(std::function<void(const AuctionMessage&)> callback) override;
   std::vector<RobotPresence> robots() const override {
     std::lock_guard<std::mutex> lock(mutex_);
     std::vector<RobotPresence> out;
@@ -277,6 +281,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   std::function<void(PresenceChange, const RobotPresence&)> presence_callback_;
   Channel<msg::QueryRequest, msg::QueryRequestPubSubType> queries_;
   Channel<msg::QueryAnswer, msg::QueryAnswerPubSubType> answers_;
+  Channel<msg::AuctionMessage, msg::AuctionMessagePubSubType> auction_;
 };
 
 DdsWriter::~DdsWriter() {
@@ -348,8 +353,9 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& op
   plane->start_presence();
   if (plane->presence_reader_ == nullptr) return Error(ErrorCode::kInternal, "cannot create the presence reader");
   if (!plane->queries_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueriesTopic) ||
-      !plane->answers_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueryAnswersTopic)) {
-    return Error(ErrorCode::kInternal, "cannot create the query topics");
+      !plane->answers_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueryAnswersTopic) ||
+      !plane->auction_.start(plane->participant_, plane->publisher_, plane->subscriber_, kAuctionTopic, 5000)) {
+    return Error(ErrorCode::kInternal, "cannot create the query and auction topics");
   }
   return std::unique_ptr<DataPlane>(std::move(plane));
 }
@@ -358,6 +364,7 @@ DdsDataPlane::~DdsDataPlane() {
   if (participant_ == nullptr) return;
   if (presence_reader_ != nullptr) presence_reader_->set_listener(nullptr);
   queries_.stop();
+  auction_.stop();
   answers_.stop();
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
@@ -571,6 +578,60 @@ void DdsDataPlane::on_answer(std::function<void(const QueryAnswerMessage&)> call
       cb({m.query_id(), m.producer(), m.instance(), m.topic(), m.type_name(), m.accepted(), m.reason(), m.rate_hz(),
           m.cost()});
     }
+  });
+}
+
+Status DdsDataPlane::send_auction(const AuctionMessage& a) {
+  msg::AuctionMessage m;
+  m.kind(a.kind);
+  m.auction_id(a.auction_id);
+  m.task_id(a.task_id);
+  m.sender(a.sender);
+  m.recipient(a.recipient);
+  m.request_id(a.request_id);
+  m.depth(a.depth);
+  m.deadline(a.deadline);
+  m.task_kind(a.task_kind);
+  m.params_json(a.params_json);
+  m.excluded(a.excluded);
+  m.type_name(a.type_name);
+  m.from_action(a.from_action);
+  m.winner(a.winner);
+  m.instance(a.instance);
+  m.port(a.port);
+  m.topic(a.topic);
+  m.cost(a.cost);
+  m.members(a.members);
+  m.reason(a.reason);
+  if (!auction_.write(m)) return Error(ErrorCode::kInternal, "cannot publish the auction message " + a.kind);
+  return {};
+}
+
+void DdsDataPlane::on_auction(std::function<void(const AuctionMessage&)> callback) {
+  auction_.on_message([cb = std::move(callback)](const msg::AuctionMessage& m) {
+    if (!cb) return;
+    AuctionMessage a;
+    a.kind = m.kind();
+    a.auction_id = m.auction_id();
+    a.task_id = m.task_id();
+    a.sender = m.sender();
+    a.recipient = m.recipient();
+    a.request_id = m.request_id();
+    a.depth = m.depth();
+    a.deadline = m.deadline();
+    a.task_kind = m.task_kind();
+    a.params_json = m.params_json();
+    a.excluded = m.excluded();
+    a.type_name = m.type_name();
+    a.from_action = m.from_action();
+    a.winner = m.winner();
+    a.instance = m.instance();
+    a.port = m.port();
+    a.topic = m.topic();
+    a.cost = m.cost();
+    a.members = m.members();
+    a.reason = m.reason();
+    cb(a);
   });
 }
 

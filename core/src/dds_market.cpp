@@ -1,0 +1,525 @@
+#include "dds_market.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include <nlohmann/json.hpp>
+#include <spdlog/spdlog.h>
+
+namespace comutar {
+
+using nlohmann::json;
+
+std::string params_to_json(const Parameters& params) {
+  json j = json::object();
+  for (const auto& [name, v] : params.values()) {
+    std::visit([&, n = name](const auto& x) { j[n] = x; }, v);
+  }
+  return j.dump();
+}
+
+Result<Parameters> params_from_json(const std::string& text) {
+  json j = json::parse(text, nullptr, false);
+  if (j.is_discarded() || !j.is_object()) {
+    return Error(ErrorCode::kInvalidArgument, "task parameters are not a JSON object: " + text.substr(0, 80));
+  }
+  std::map<std::string, ParamValue, std::less<>> values;
+  for (const auto& [name, v] : j.items()) {
+    if (v.is_boolean()) {
+      values[name] = v.get<bool>();
+    } else if (v.is_number_integer()) {
+      values[name] = v.get<std::int64_t>();
+    } else if (v.is_number()) {
+      values[name] = v.get<double>();
+    } else if (v.is_string()) {
+      values[name] = v.get<std::string>();
+    } else {
+      return Error(ErrorCode::kInvalidArgument, "task parameter '" + name + "' is not a boolean, number or string");
+    }
+  }
+  return Parameters(std::move(values));
+}
+
+namespace {
+
+using SteadyClock = std::chrono::steady_clock;
+
+SteadyClock::time_point after(double seconds) {
+  return SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(seconds));
+}
+
+std::string robot_of(const std::string& member) { return member.substr(0, member.find('/')); }
+
+// An input fed from another robot's output over the data plane: a connection made with the QoS
+// the query "this type, from the last second, for as long as the task runs" implies.
+class DdsFeed final : public InputFeed {
+ public:
+  static std::shared_ptr<DdsFeed> open(QueryService& queries, const ProducerOffer& p) {
+    auto feed = std::shared_ptr<DdsFeed>(new DdsFeed(p));
+    Query q;
+    q.type = p.type;
+    q.time = TimeWindow{0.0, -1.0};
+    q.duration = 365.0 * 24 * 3600;  // the connection lasts until the feed is disconnected
+    QueryAnswerMessage answer;
+    answer.producer = p.robot;
+    answer.instance = p.instance;
+    answer.topic = output_topic(p.robot, p.instance, p.port);
+    answer.type_name = p.type;
+    answer.accepted = true;
+    answer.cost = p.cost;
+    ReaderEvents events;
+    std::weak_ptr<DdsFeed> weak = feed;
+    events.on_sample = [weak](const Sample& s) {
+      if (auto f = weak.lock()) {
+        std::lock_guard<std::mutex> lock(f->mutex_);
+        f->latest_ = s;
+      }
+    };
+    events.on_liveliness = [weak](int alive) {
+      if (auto f = weak.lock(); f && alive == 0) {
+        std::lock_guard<std::mutex> lock(f->mutex_);
+        f->latest_.reset();  // the producer's process is gone: its last sample says nothing now
+      }
+    };
+    auto c = queries.connect(q, answer, std::move(events));
+    if (!c) {
+      spdlog::error("cannot connect to {}: {}", answer.topic, c.error().message());
+      return feed;  // feeds nothing: the consumer's chain is declared failed for lack of input
+    }
+    feed->connection_ = *c;
+    return feed;
+  }
+  ~DdsFeed() override {
+    if (connection_) connection_->close();
+  }
+  std::optional<Sample> latest() const override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return latest_;
+  }
+  std::string describe() const override { return producer_.robot + "/" + producer_.instance + "/" + producer_.port; }
+
+ private:
+  explicit DdsFeed(ProducerOffer p) : producer_(std::move(p)) {}
+  ProducerOffer producer_;
+  std::shared_ptr<Connection> connection_;
+  mutable std::mutex mutex_;
+  std::optional<Sample> latest_;
+};
+
+}  // namespace
+
+DdsMarket::DdsMarket(DataPlane& plane, std::string id, AuctionParticipant* local, QueryService* queries, Clock clock,
+                     DdsMarketOptions options)
+    : plane_(plane), id_(std::move(id)), local_(local), queries_(queries), clock_(std::move(clock)),
+      options_(options) {
+  if (!clock_) {
+    const auto start = SteadyClock::now();
+    clock_ = [start] { return std::chrono::duration<double>(SteadyClock::now() - start).count(); };
+  }
+  if (local_ != nullptr) {
+    threads_.emplace_back([this] { serial_loop(); });
+    for (std::size_t i = 0; i < std::max<std::size_t>(1, options_.workers); ++i) {
+      threads_.emplace_back([this] { pool_loop(); });
+    }
+  }
+  plane_.on_auction([this, guard = guard_](const AuctionMessage& m) {
+    std::lock_guard<std::mutex> lock(guard->mutex);
+    if (guard->alive) receive(m);
+  });
+}
+
+DdsMarket::~DdsMarket() {
+  plane_.on_auction({});
+  {
+    std::lock_guard<std::mutex> lock(guard_->mutex);
+    guard_->alive = false;
+  }
+  {
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    stopping_ = true;
+  }
+  queue_changed_.notify_all();
+  answers_changed_.notify_all();
+  for (auto& t : threads_) t.join();
+}
+
+double DdsMarket::window_at(int depth) const { return options_.bid_window * std::pow(0.5, depth); }
+
+std::set<std::string> DdsMarket::live_robots() const {
+  std::set<std::string> out;
+  for (const RobotPresence& p : plane_.robots()) out.insert(p.robot_id);
+  return out;
+}
+
+DdsMarket::Stats DdsMarket::stats() const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return stats_;
+}
+
+void DdsMarket::on_event(std::function<void(const std::string&)> callback) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  on_event_ = std::move(callback);
+}
+
+void DdsMarket::send(AuctionMessage m) {
+  m.sender = m.sender.empty() ? id_ : m.sender;
+  Status s = plane_.send_auction(m);
+  if (!s.ok()) spdlog::error("[{}] {}", id_, s.message());
+}
+
+// Called on a DDS thread (or, for our own messages, on the writing thread): never blocks.
+void DdsMarket::receive(const AuctionMessage& m) {
+  std::vector<AuctionMessage> to_send;
+  bool for_local = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (auto c = counts_.find(m.task_id); c != counts_.end()) ++c->second;
+    if (!m.recipient.empty() && m.recipient != id_) return;
+    const bool answer = m.kind == "bid" || m.kind == "refuse" || m.kind == "offer" || m.kind == "no_offer" ||
+                        m.kind == "started";
+    if (answer) {
+      const std::string key = m.kind == "offer" || m.kind == "no_offer" ? m.request_id
+                              : m.kind == "started"                    ? m.auction_id + "/award"
+                                                                       : m.auction_id;
+      auto it = collectors_.find(key);
+      if (it == collectors_.end()) {
+        ++stats_.stray;
+        if (m.kind == "offer") {  // too late to be taken: its producer gives it back
+          ++stats_.late_offers_released;
+          AuctionMessage r;
+          r.kind = "release";
+          r.task_id = m.task_id;
+          r.recipient = m.sender;
+          r.instance = m.instance;
+          to_send.push_back(std::move(r));
+        }
+      } else if (it->second->answered.insert(m.sender).second) {
+        it->second->answers.push_back(m);
+        answers_changed_.notify_all();
+      }
+    } else if (local_ != nullptr) {
+      if (m.kind == "award") closed_auctions_.insert(m.auction_id);
+      for_local = true;
+    }
+  }
+  if (for_local) {
+    {
+      std::lock_guard<std::mutex> lock(queue_mutex_);
+      serial_.push_back(m);
+    }
+    queue_changed_.notify_all();
+  }
+  // Sending from here would deliver our own message back into receive(): the serial thread does it.
+  if (!to_send.empty()) {
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    for (auto& r : to_send) {
+      pool_.push_back([this, r] { send(r); });
+    }
+    queue_changed_.notify_all();
+  }
+}
+
+void DdsMarket::serial_loop() {
+  auto last_expiry = SteadyClock::now();
+  for (;;) {
+    std::optional<AuctionMessage> m;
+    {
+      std::unique_lock<std::mutex> lock(queue_mutex_);
+      queue_changed_.wait_for(lock, std::chrono::milliseconds(200), [&] { return stopping_ || !serial_.empty(); });
+      if (stopping_) return;
+      if (!serial_.empty()) {
+        m = std::move(serial_.front());
+        serial_.pop_front();
+      }
+    }
+    if (m) handle(*m);
+    if (SteadyClock::now() - last_expiry > std::chrono::seconds(1)) {
+      last_expiry = SteadyClock::now();
+      local_->expire_tentative(options_.hold_timeout, clock_());
+    }
+  }
+}
+
+void DdsMarket::pool_loop() {
+  for (;;) {
+    std::function<void()> job;
+    {
+      std::unique_lock<std::mutex> lock(queue_mutex_);
+      queue_changed_.wait(lock, [&] { return stopping_ || !pool_.empty(); });
+      if (stopping_) return;
+      job = std::move(pool_.front());
+      pool_.pop_front();
+    }
+    job();
+  }
+}
+
+// The local robot's side, in arrival order. Settlements are carried out here; evaluations that
+// wait on other robots go to the pool.
+void DdsMarket::handle(const AuctionMessage& m) {
+  if (m.kind == "announce") {
+    if (std::find(m.excluded.begin(), m.excluded.end(), id_) != m.excluded.end()) return;  // not asked
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      if (closed_auctions_.count(m.auction_id) != 0) return;  // already awarded: nothing to bid for
+    }
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    pool_.push_back([this, m] { answer_announce(m); });
+    queue_changed_.notify_all();
+  } else if (m.kind == "request") {
+    if (m.sender == id_) return;  // our own request
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    pool_.push_back([this, m] { answer_request(m); });
+    queue_changed_.notify_all();
+  } else if (m.kind == "release") {
+    local_->release_task(m.instance.empty() ? m.task_id : m.task_id + "#" + m.instance, clock_());
+  } else if (m.kind == "withdraw") {
+    local_->release_task(m.task_id, clock_());
+  } else if (m.kind == "award") {
+    std::optional<Bid> winner;
+    if (!m.winner.empty()) winner = Bid{m.task_id, m.winner, m.instance, m.members, m.cost};
+    const auto failed = local_->settle(m.task_id, winner, clock_());
+    bool member = false;
+    for (const std::string& x : m.members) member = member || robot_of(x) == id_;
+    if (member) {
+      std::string line = "task " + m.task_id + " (" + m.auction_id + "): in the coalition of " + m.winner + "/" +
+                         m.instance + (failed.empty() ? ", started" : ", could not start:");
+      for (const auto& f : failed) line += " " + f;
+      std::function<void(const std::string&)> cb;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        cb = on_event_;
+      }
+      if (cb) cb(line);
+      AuctionMessage s;
+      s.kind = "started";
+      s.auction_id = m.auction_id;
+      s.task_id = m.task_id;
+      s.recipient = m.sender;
+      s.members = failed;
+      send(std::move(s));
+    }
+  }
+}
+
+void DdsMarket::answer_announce(const AuctionMessage& m) {
+  AuctionMessage a;
+  a.auction_id = m.auction_id;
+  a.task_id = m.task_id;
+  a.recipient = m.sender;
+  auto params = params_from_json(m.params_json);
+  if (!params) {
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++stats_.undecodable;
+    }
+    a.kind = "refuse";
+    a.reason = params.error().message();
+    send(std::move(a));
+    return;
+  }
+  const TaskSpec task{m.task_id, m.task_kind, std::move(*params)};
+  std::string why;
+  auto bid = local_->bid(task, *this, clock_(), 0, &why);
+  if (bid) {
+    a.kind = "bid";
+    a.instance = bid->instance;
+    a.cost = bid->cost;
+    a.members = bid->coalition;
+  } else {
+    a.kind = "refuse";
+    a.reason = why;
+  }
+  send(std::move(a));
+}
+
+void DdsMarket::answer_request(const AuctionMessage& m) {
+  AuctionMessage a;
+  a.auction_id = m.auction_id;
+  a.task_id = m.task_id;
+  a.request_id = m.request_id;
+  a.recipient = m.sender;
+  std::string why;
+  auto o = local_->offer(m.type_name, m.from_action, m.task_id, *this, clock_(), m.depth, &why);
+  if (o) {
+    a.kind = "offer";
+    a.instance = o->instance;
+    a.port = o->port;
+    a.type_name = o->type;
+    a.topic = output_topic(id_, o->instance, o->port);
+    a.cost = o->cost;
+    a.members = o->coalition;
+  } else {
+    a.kind = "no_offer";
+    a.reason = why;
+  }
+  send(std::move(a));
+}
+
+std::shared_ptr<DdsMarket::Collector> DdsMarket::open(const std::string& key) {
+  auto c = std::make_shared<Collector>();
+  std::lock_guard<std::mutex> lock(mutex_);
+  collectors_[key] = c;
+  return c;
+}
+
+std::vector<AuctionMessage> DdsMarket::wait(const std::string& key, const std::shared_ptr<Collector>& c, double window,
+                                            const Expected& expected) {
+  const auto deadline = after(window);
+  std::unique_lock<std::mutex> lock(mutex_);
+  while (SteadyClock::now() < deadline) {
+    lock.unlock();
+    const std::set<std::string> want = expected();  // robots that leave meanwhile are not waited for
+    lock.lock();
+    if (std::all_of(want.begin(), want.end(), [&](const std::string& r) { return c->answered.count(r) != 0; })) break;
+    // Woken by every answer; presence is polled, since robots may leave without a word.
+    answers_changed_.wait_until(lock, std::min(deadline, SteadyClock::now() + std::chrono::milliseconds(20)));
+  }
+  collectors_.erase(key);
+  return c->answers;
+}
+
+std::vector<ProducerOffer> DdsMarket::request_offers(const OfferRequest& r, Time) {
+  std::string request_id;
+  std::string auction_id;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    request_id = id_ + "/q" + std::to_string(next_++);
+  }
+  auto c = open(request_id);
+  AuctionMessage m;
+  m.kind = "request";
+  m.task_id = r.task_id;
+  m.request_id = request_id;
+  m.depth = r.depth;
+  m.deadline = window_at(r.depth);
+  m.type_name = r.type;
+  m.from_action = r.from_action;
+  send(m);
+  const std::string asker = r.asker;
+  auto answers = wait(request_id, c, m.deadline, [&] {
+    auto live = live_robots();
+    live.erase(asker);
+    return live;
+  });
+  std::vector<ProducerOffer> out;
+  for (const AuctionMessage& a : answers) {
+    if (a.kind != "offer") continue;
+    out.push_back({a.sender, a.instance, a.port, a.type_name.empty() ? r.type : a.type_name, a.members, a.cost});
+  }
+  return out;
+}
+
+void DdsMarket::release_offer(const std::string& task_id, const ProducerOffer& o, Time) {
+  AuctionMessage m;
+  m.kind = "release";
+  m.task_id = task_id;
+  m.recipient = o.robot;
+  m.instance = o.instance;
+  send(std::move(m));
+}
+
+std::shared_ptr<InputFeed> DdsMarket::feed(const ProducerOffer& producer) {
+  if (queries_ == nullptr) return nullptr;
+  return DdsFeed::open(*queries_, producer);
+}
+
+std::vector<BidAnswer> DdsMarket::collect_bids(const TaskSpec& task, Time, const std::set<std::string>& excluded) {
+  std::string auction_id;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auction_id = id_ + "/" + std::to_string(next_++);
+    auction_of_[task.id] = auction_id;
+    counts_.try_emplace(task.id, 0);
+  }
+  auto c = open(auction_id);
+  AuctionMessage m;
+  m.kind = "announce";
+  m.auction_id = auction_id;
+  m.task_id = task.id;
+  m.deadline = options_.bid_window;
+  m.task_kind = task.kind;
+  m.params_json = params_to_json(task.params);
+  m.excluded.assign(excluded.begin(), excluded.end());
+  send(m);
+  auto answers = wait(auction_id, c, options_.bid_window, [&] {
+    auto live = live_robots();
+    for (const auto& e : excluded) live.erase(e);
+    return live;
+  });
+  std::vector<BidAnswer> out;
+  for (const AuctionMessage& a : answers) {
+    BidAnswer b{a.sender, std::nullopt, a.reason};
+    if (a.kind == "bid") b.bid = Bid{a.task_id, a.sender, a.instance, a.members, a.cost};
+    out.push_back(std::move(b));
+  }
+  // Robots that did not answer in time are reported as such.
+  const auto live = live_robots();
+  for (const std::string& r : live) {
+    if (excluded.count(r) != 0 || c->answered.count(r) != 0) continue;
+    out.push_back({r, std::nullopt, "no answer within " + std::to_string(options_.bid_window) + " s"});
+  }
+  return out;
+}
+
+std::vector<std::string> DdsMarket::award(const std::string& task_id, const std::optional<Bid>& winner, Time) {
+  std::string auction_id;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auction_id = auction_of_[task_id];
+    auction_of_.erase(task_id);
+  }
+  AuctionMessage m;
+  m.kind = "award";
+  m.auction_id = auction_id;
+  m.task_id = task_id;
+  if (!winner) {
+    send(std::move(m));
+    return {};
+  }
+  m.winner = winner->bidder;
+  m.instance = winner->instance;
+  m.cost = winner->cost;
+  m.members = winner->coalition;
+  std::set<std::string> robots;
+  for (const std::string& x : winner->coalition) robots.insert(robot_of(x));
+  auto c = open(auction_id + "/award");
+  send(std::move(m));
+  auto answers = wait(auction_id + "/award", c, options_.award_window, [&] {
+    std::set<std::string> want;
+    const auto live = live_robots();
+    for (const auto& r : robots) {
+      if (live.count(r) != 0) want.insert(r);  // a dead member will not answer: do not wait for it
+    }
+    return want;
+  });
+  std::vector<std::string> failed;
+  std::set<std::string> confirmed;
+  for (const AuctionMessage& a : answers) {
+    confirmed.insert(a.sender);
+    failed.insert(failed.end(), a.members.begin(), a.members.end());
+  }
+  for (const std::string& x : winner->coalition) {
+    if (confirmed.count(robot_of(x)) == 0) failed.push_back(x + " (no answer: its robot is gone)");
+  }
+  return failed;
+}
+
+void DdsMarket::release_task(const std::string& task_id, Time) {
+  AuctionMessage m;
+  m.kind = "withdraw";
+  m.task_id = task_id;
+  send(std::move(m));
+}
+
+std::size_t DdsMarket::take_message_count(const std::string& task_id) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = counts_.find(task_id);
+  if (it == counts_.end()) return 0;
+  const std::size_t n = it->second;
+  counts_.erase(it);
+  return n;
+}
+
+}  // namespace comutar

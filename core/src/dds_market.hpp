@@ -1,0 +1,126 @@
+// The auction over DDS (the distributed mode): every message of Alg. 1 is a sample on
+// rt/comutar/auction (idl/Framework.idl, docs/auction.md). A DdsMarket is one participant's end of
+// it: an auctioneer (a CLI, a scenario runner, or a robot) collects bids through it, and a robot's
+// DdsMarket answers announcements and coalition requests with its local AuctionParticipant.
+//
+// Rounds end in bounded time: an announcement is open for `bid_window` seconds and a request
+// `depth` levels down for bid_window / 2^depth, and each closes early once every live robot (as
+// the presence topic says) has answered. Answers that come late are dropped, and a late offer is
+// given back to its producer; tentative reservations that are never settled (a lost award, a dead
+// auctioneer) are released after `hold_timeout`.
+#pragma once
+
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "auction.hpp"
+#include "data_plane.hpp"
+#include "query_service.hpp"
+
+namespace comutar {
+
+struct DdsMarketOptions {
+  double bid_window = 1.0;    // s an announcement stays open at most
+  double award_window = 1.0;  // s the winner's members have to say they started
+  double hold_timeout = 10.0; // s after which a tentative reservation never settled is released
+  std::size_t workers = 4;    // threads evaluating bids and offers at once (a robot side)
+};
+
+class DdsMarket final : public Market {
+ public:
+  using Clock = std::function<double()>;
+  // `id` names this end (a robot id, or an auctioneer's). `local`, when given, is this process's
+  // robot, which then answers announcements and requests; `queries` connects the inputs it
+  // borrows from other robots. `clock` is the time given to the robot (the simulator's).
+  DdsMarket(DataPlane& plane, std::string id, AuctionParticipant* local, QueryService* queries, Clock clock,
+            DdsMarketOptions options = {});
+  ~DdsMarket() override;
+  DdsMarket(const DdsMarket&) = delete;
+  DdsMarket& operator=(const DdsMarket&) = delete;
+
+  std::vector<ProducerOffer> request_offers(const OfferRequest& request, Time t) override;
+  void release_offer(const std::string& task_id, const ProducerOffer& offer, Time t) override;
+  std::shared_ptr<InputFeed> feed(const ProducerOffer& producer) override;
+  std::vector<BidAnswer> collect_bids(const TaskSpec& task, Time t, const std::set<std::string>& excluded) override;
+  std::vector<std::string> award(const std::string& task_id, const std::optional<Bid>& winner, Time t) override;
+  void release_task(const std::string& task_id, Time t) override;
+  std::size_t take_message_count(const std::string& task_id) override;
+
+  // How long a request `depth` levels below the announcement stays open.
+  double window_at(int depth) const;
+  // The robots on the domain now (their presence announcements).
+  std::set<std::string> live_robots() const;
+
+  struct Stats {
+    std::size_t stray = 0;            // answers for no open round: late, or for an unknown task
+    std::size_t late_offers_released = 0;
+    std::size_t undecodable = 0;      // announcements whose parameters could not be read
+  };
+  Stats stats() const;
+  // What happens to the local robot (tasks won, members that could not start), one line each;
+  // called on the market's thread.
+  void on_event(std::function<void(const std::string&)> callback);
+
+ private:
+  struct Collector {
+    std::set<std::string> answered;  // senders
+    std::vector<AuctionMessage> answers;
+  };
+  using Expected = std::function<std::set<std::string>()>;
+  std::shared_ptr<Collector> open(const std::string& key);
+  // Waits until every expected sender answered or the window passed; closes the round.
+  std::vector<AuctionMessage> wait(const std::string& key, const std::shared_ptr<Collector>& c, double window,
+                                   const Expected& expected);
+  void receive(const AuctionMessage& m);
+  void handle(const AuctionMessage& m);  // on the serial thread
+  void answer_announce(const AuctionMessage& m);
+  void answer_request(const AuctionMessage& m);
+  void send(AuctionMessage m);
+  void serial_loop();
+  void pool_loop();
+
+  DataPlane& plane_;
+  std::string id_;
+  AuctionParticipant* local_;
+  QueryService* queries_;
+  Clock clock_;
+  DdsMarketOptions options_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable answers_changed_;
+  std::map<std::string, std::shared_ptr<Collector>> collectors_;
+  std::map<std::string, std::size_t> counts_;       // task id -> messages seen, while auctioning it
+  std::map<std::string, std::string> auction_of_;   // task id -> its round under way here
+  std::set<std::string> closed_auctions_;           // rounds awarded (a robot side)
+  std::uint64_t next_ = 1;
+  Stats stats_;
+  std::function<void(const std::string&)> on_event_;
+
+  // Messages for the local robot are handled in arrival order on one thread; the evaluations
+  // that wait on other robots (announcements, requests) go on to the pool.
+  std::mutex queue_mutex_;
+  std::condition_variable queue_changed_;
+  std::deque<AuctionMessage> serial_;
+  std::deque<std::function<void()>> pool_;
+  bool stopping_ = false;
+  std::vector<std::thread> threads_;
+  struct Guard {
+    std::mutex mutex;
+    bool alive = true;
+  };
+  std::shared_ptr<Guard> guard_ = std::make_shared<Guard>();
+};
+
+// Task parameters as the JSON text an announcement carries, and back.
+std::string params_to_json(const Parameters& params);
+Result<Parameters> params_from_json(const std::string& text);
+
+}  // namespace comutar
