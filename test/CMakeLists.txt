@@ -21,6 +21,8 @@ comutar_add_test(integration_tests LABEL integration SOURCES
 comutar_add_test(auction_tests LABEL integration SOURCES integration/auction_test.cpp LIBRARIES comutar_sim)
 add_dependencies(auction_tests comutar_test_plugins comutar_read_laser comutar_localize comutar_detect_box
   comutar_push_box comutar_export_data comutar_import_data)
+comutar_add_test(auction_dds_tests LABEL integration SOURCES integration/auction_dds_test.cpp)
+add_dependencies(auction_dds_tests comutar_test_plugins comutar_localize)
 comutar_add_test(data_plane_tests LABEL integration SOURCES
   integration/data_plane_test.cpp
   integration/query_service_test.cpp)

@@ -117,7 +117,7 @@ struct Borrowed {
 // nobody can feed. What was taken is in `out`, for the caller to give back. Called with the
 // robot's lock held; gives it up while other robots answer.
 bool borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInput>& option, const std::string& task_id,
-                Market& market, Time t, int depth, Borrowed& out, std::string* why) {
+                const std::string& round, Market& market, Time t, int depth, Borrowed& out, std::string* why) {
   Robot& robot = self.robot();
   for (const Robot::MissingInput& m : option) {
     if (depth >= market.max_depth) {
@@ -127,7 +127,7 @@ bool borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInput>
     std::vector<ProducerOffer> offers;
     {
       ParticipantLock::Unlocked unlocked(self);
-      offers = market.request_offers({task_id, self.id(), m.type, m.producer_action, depth + 1}, t);
+      offers = market.request_offers({task_id, self.id(), m.type, m.producer_action, depth + 1, round}, t);
     }
     std::optional<ProducerOffer> best;
     for (const ProducerOffer& o : offers) {
@@ -170,15 +170,15 @@ void give_back(AuctionParticipant& self, const std::string& task_id, Market& mar
 // Connects the inputs of `instance`'s chain that no local producer serves to producers other
 // robots offer (the cheapest each), trying the ways of completing the chain in turn; false,
 // with everything given back, when none works.
-bool borrow_inputs(AuctionParticipant& self, const std::string& instance, const std::string& task_id, Market& market,
-                   Time t, int depth, Borrowed& out, std::string* why) {
+bool borrow_inputs(AuctionParticipant& self, const std::string& instance, const std::string& task_id,
+                   const std::string& round, Market& market, Time t, int depth, Borrowed& out, std::string* why) {
   const auto options = self.robot().missing_inputs(instance);
   if (options.empty()) return true;
   std::string reason;
   for (const auto& option : options) {
     Borrowed attempt;
     std::string r;
-    if (borrow_one(self, option, task_id, market, t, depth, attempt, &r)) {
+    if (borrow_one(self, option, task_id, round, market, t, depth, attempt, &r)) {
       out = std::move(attempt);
       return true;
     }
@@ -202,16 +202,25 @@ Result<double> chain_cost(Robot& robot, const std::string& instance, const TaskS
 
 }  // namespace
 
-std::optional<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market, Time t, int depth, std::string* why) {
+std::optional<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market, Time t, int depth, std::string* why,
+                                           const std::string& round) {
   ParticipantLock lock(*this);
   std::string reason = "no action of " + id() + " accomplishes '" + task.kind + "'";
   {
     std::lock_guard<std::mutex> state(state_mutex_);
-    if (held_.count(task.id) != 0) {
-      if (why) *why = id() + " already holds task " + task.id;
+    if (held_.count(task.id) != 0 || !bidding_.insert(task.id).second) {
+      if (why) *why = id() + " already holds task " + task.id + " (or is bidding for it)";
       return std::nullopt;
     }
   }
+  struct EndBidding {
+    AuctionParticipant& self;
+    const std::string& task;
+    ~EndBidding() {
+      std::lock_guard<std::mutex> state(self.state_mutex_);
+      self.bidding_.erase(task);
+    }
+  } end_bidding{*this, task.id};
   start_evaluation(task.id);
   std::optional<Bid> best;
   Borrowed best_borrowed;
@@ -233,7 +242,7 @@ std::optional<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market,
       continue;
     }
     Borrowed borrowed;
-    if (!borrow_inputs(*this, inst, task.id, market, t, depth, borrowed, &reason)) {
+    if (!borrow_inputs(*this, inst, task.id, round, market, t, depth, borrowed, &reason)) {
       give_back(*this, task.id, market, borrowed, t);
       unclaim(inst);
       continue;
@@ -280,13 +289,13 @@ std::optional<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market,
     if (why) *why = "task " + task.id + " closed before the bid was ready";
     return std::nullopt;
   }
-  hold(task.id, {{best->instance}, best_borrowed.feeds, false, 0.0});
+  hold(task.id, {{best->instance}, best_borrowed.feeds, false, 0.0, round});
   return best;
 }
 
 std::optional<ProducerOffer> AuctionParticipant::offer(const std::string& type, const std::string& from_action,
                                                        const std::string& task_id, Market& market, Time t, int depth,
-                                                       std::string* why) {
+                                                       std::string* why, const std::string& round) {
   ParticipantLock lock(*this);
   start_evaluation(task_id);
   const TaskSpec as_producer{task_id, "produce " + type, {}};
@@ -301,7 +310,7 @@ std::optional<ProducerOffer> AuctionParticipant::offer(const std::string& type, 
     }
     if (port == nullptr || !claim(inst)) continue;
     Borrowed borrowed;
-    if (!borrow_inputs(*this, inst, task_id, market, t, depth, borrowed, &reason)) {
+    if (!borrow_inputs(*this, inst, task_id, round, market, t, depth, borrowed, &reason)) {
       give_back(*this, task_id, market, borrowed, t);
       unclaim(inst);
       continue;
@@ -332,7 +341,7 @@ std::optional<ProducerOffer> AuctionParticipant::offer(const std::string& type, 
     for (const std::string& member : robot_.chain_of(inst)) o.coalition.push_back(id() + "/" + member);
     for (const ProducerOffer& b : borrowed.offers) o.coalition.insert(o.coalition.end(), b.coalition.begin(), b.coalition.end());
     // Held under "<task>#<instance>" until the bidder keeps it (settle) or gives it back.
-    hold(task_id + "#" + inst, {{inst}, borrowed.feeds, false, 0.0});
+    hold(task_id + "#" + inst, {{inst}, borrowed.feeds, false, 0.0, round});
     return o;
   }
   (void)finish_evaluation(task_id);
@@ -340,7 +349,8 @@ std::optional<ProducerOffer> AuctionParticipant::offer(const std::string& type, 
   return std::nullopt;
 }
 
-std::vector<std::string> AuctionParticipant::settle(const std::string& task_id, const std::optional<Bid>& winner, Time t) {
+std::vector<std::string> AuctionParticipant::settle(const std::string& task_id, const std::optional<Bid>& winner, Time t,
+                                                    const std::string& round) {
   ParticipantLock lock(*this);
   std::vector<std::string> members;
   if (winner) {
@@ -354,7 +364,8 @@ std::vector<std::string> AuctionParticipant::settle(const std::string& task_id, 
     std::lock_guard<std::mutex> state(state_mutex_);
     if (inflight_.count(task_id) != 0) stale_.insert(task_id);
     for (auto it = held_.begin(); it != held_.end();) {
-      if (!it->second.settled && (it->first == task_id || it->first.rfind(task_id + "#", 0) == 0)) {
+      if (!it->second.settled && (round.empty() || it->second.round == round) &&
+          (it->first == task_id || it->first.rfind(task_id + "#", 0) == 0)) {
         mine.insert(*it);
         it = held_.erase(it);
       } else {
@@ -459,7 +470,7 @@ std::vector<ProducerOffer> InProcessMarket::request_offers(const OfferRequest& r
   for (AuctionParticipant* p : participants_) {
     if (p->id() == r.asker) continue;
     messages_ += 2;  // the request and its answer
-    if (auto o = p->offer(r.type, r.from_action, r.task_id, *this, t, r.depth)) out.push_back(*o);
+    if (auto o = p->offer(r.type, r.from_action, r.task_id, *this, t, r.depth, nullptr, r.round)) out.push_back(*o);
   }
   return out;
 }

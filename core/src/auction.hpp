@@ -53,15 +53,21 @@ class AuctionParticipant {
 
   // Alg. 1 on this robot: the cheapest complete coalition one of its idle actions can form for
   // `task`, with every member's resources reserved until settle(); nullopt when none can.
-  std::optional<Bid> bid(const TaskSpec& task, Market& market, Time t, int depth, std::string* why = nullptr);
+  // `round` names the auction round (over DDS, its announcement's id): a task id announced by
+  // two auctioneers is held once, and each round's award settles only what was held for it.
+  std::optional<Bid> bid(const TaskSpec& task, Market& market, Time t, int depth, std::string* why = nullptr,
+                         const std::string& round = {});
   // Can this robot produce `type` for `task` (its producer's chain admitted, tentatively)?
   // `from_action`, when not empty, restricts the producer to instances of that action.
   std::optional<ProducerOffer> offer(const std::string& type, const std::string& from_action, const std::string& task_id,
-                                     Market& market, Time t, int depth, std::string* why = nullptr);
+                                     Market& market, Time t, int depth, std::string* why = nullptr,
+                                     const std::string& round = {});
   // The auction's outcome for this robot: the winner's members activate; everything else this
   // robot holds for the task is released. Returns the members of the winner on this robot that
   // could not start (empty when all did, or none is here).
-  std::vector<std::string> settle(const std::string& task_id, const std::optional<Bid>& winner, Time t);
+  // An empty `round` settles whatever is held for the task.
+  std::vector<std::string> settle(const std::string& task_id, const std::optional<Bid>& winner, Time t,
+                                  const std::string& round = {});
   // Releases what a task holds here (a task given up, a robot stopping, an offer not taken).
   void release_task(const std::string& task_id, Time t);
   // Releases tentative reservations (bids and offers never settled: a lost award, an auctioneer
@@ -76,6 +82,7 @@ class AuctionParticipant {
     std::vector<std::pair<std::string, std::string>> feeds;  // inputs fed from other robots: (instance, port)
     bool settled = false;
     double since = 0.0;  // wall-clock seconds, for expire_tentative
+    std::string round;   // the auction round it was offered in
   };
   friend class ParticipantLock;
   Robot& robot_;
@@ -85,6 +92,7 @@ class AuctionParticipant {
   std::set<std::string> busy_;                // instances being evaluated by a bid or offer
   std::map<std::string, int> inflight_;       // task id -> bids and offers being evaluated for it
   std::set<std::string> stale_;               // tasks settled while evaluations were in flight
+  std::set<std::string> bidding_;             // tasks a bid is being evaluated for
   bool claim(const std::string& instance);
   void unclaim(const std::string& instance);
   // Records an evaluation for the task; finish() says whether the task was settled meanwhile
@@ -105,6 +113,7 @@ struct BidAnswer {
 struct OfferRequest {
   std::string task_id, asker, type, from_action;
   int depth = 1;
+  std::string round;  // the auction round the bidder's chain is for
 };
 
 // How the auction's messages travel: by direct calls (InProcessMarket) or over DDS (DdsMarket).

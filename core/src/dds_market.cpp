@@ -279,7 +279,7 @@ void DdsMarket::handle(const AuctionMessage& m) {
   } else if (m.kind == "award") {
     std::optional<Bid> winner;
     if (!m.winner.empty()) winner = Bid{m.task_id, m.winner, m.instance, m.members, m.cost};
-    const auto failed = local_->settle(m.task_id, winner, clock_());
+    const auto failed = local_->settle(m.task_id, winner, clock_(), m.auction_id);
     bool member = false;
     for (const std::string& x : m.members) member = member || robot_of(x) == id_;
     if (member) {
@@ -321,7 +321,7 @@ void DdsMarket::answer_announce(const AuctionMessage& m) {
   }
   const TaskSpec task{m.task_id, m.task_kind, std::move(*params)};
   std::string why;
-  auto bid = local_->bid(task, *this, clock_(), 0, &why);
+  auto bid = local_->bid(task, *this, clock_(), 0, &why, m.auction_id);
   if (bid) {
     a.kind = "bid";
     a.instance = bid->instance;
@@ -341,7 +341,7 @@ void DdsMarket::answer_request(const AuctionMessage& m) {
   a.request_id = m.request_id;
   a.recipient = m.sender;
   std::string why;
-  auto o = local_->offer(m.type_name, m.from_action, m.task_id, *this, clock_(), m.depth, &why);
+  auto o = local_->offer(m.type_name, m.from_action, m.task_id, *this, clock_(), m.depth, &why, m.auction_id);
   if (o) {
     a.kind = "offer";
     a.instance = o->instance;
@@ -390,6 +390,7 @@ std::vector<ProducerOffer> DdsMarket::request_offers(const OfferRequest& r, Time
   auto c = open(request_id);
   AuctionMessage m;
   m.kind = "request";
+  m.auction_id = r.round;
   m.task_id = r.task_id;
   m.request_id = request_id;
   m.depth = r.depth;

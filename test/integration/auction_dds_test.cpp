@@ -1,0 +1,413 @@
+// The auction over DDS (DdsMarket): real robot nodes, each with its own DDS participant, and an
+// auctioneer on another participant. The cheapest bid wins and the round closes as soon as every
+// live robot has answered; and each bad input or fault the protocol meets ends with a clear
+// outcome and nothing left reserved: absurd bids, bids for rounds that do not exist, an award to
+// a robot that died, an offer that comes too late or is never taken, a robot leaving mid-round,
+// two auctioneers announcing one task id, and many tasks announced at once.
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <chrono>
+#include <cmath>
+#include <thread>
+
+#include "auction.hpp"
+#include "dds_market.hpp"
+#include "robot_node.hpp"
+#include "test_support.hpp"
+
+namespace comutar {
+namespace {
+
+using namespace std::chrono_literals;
+
+double seconds_since(std::chrono::steady_clock::time_point start) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+}
+
+// A participant that pretends to be a robot: it announces itself and answers auction messages
+// as `respond` says, which is how a faulty or malicious peer is played.
+struct FakeRobot {
+  std::unique_ptr<DataPlane> plane;
+  std::mutex mutex;
+  std::vector<AuctionMessage> seen;  // every message addressed to it, or to everyone
+  std::function<std::optional<AuctionMessage>(const AuctionMessage&)> respond;
+
+  FakeRobot(const std::string& id, int domain, const InformationTypeRegistry& types) {
+    DataPlaneOptions o;
+    o.domain_id = domain;
+    o.participant_name = id;
+    o.liveliness_lease = 1.0;
+    auto p = DataPlane::create(o, types);
+    EXPECT_TRUE(p.ok());
+    plane = std::move(*p);
+    plane->on_auction([this, id](const AuctionMessage& m) {
+      if (m.sender == id || (!m.recipient.empty() && m.recipient != id)) return;
+      std::function<std::optional<AuctionMessage>(const AuctionMessage&)> r;
+      {
+        std::lock_guard<std::mutex> lock(mutex);
+        seen.push_back(m);
+        r = respond;
+      }
+      if (!r) return;
+      if (auto reply = r(m)) {
+        reply->sender = id;
+        std::thread([p = plane.get(), reply = *reply] { (void)p->send_auction(reply); }).detach();
+      }
+    });
+    RobotPresence presence;
+    presence.robot_id = id;
+    EXPECT_TRUE(plane->announce(presence).ok());
+  }
+  ~FakeRobot() { plane->on_auction({}); }
+  std::size_t count(const std::string& kind) {
+    std::lock_guard<std::mutex> lock(mutex);
+    return std::count_if(seen.begin(), seen.end(), [&](const AuctionMessage& m) { return m.kind == kind; });
+  }
+};
+
+// A bid for the announcement `m` at `cost` from a fake.
+AuctionMessage bid_for(const AuctionMessage& m, double cost, const std::string& fake) {
+  AuctionMessage b;
+  b.kind = "bid";
+  b.auction_id = m.auction_id;
+  b.task_id = m.task_id;
+  b.recipient = m.sender;
+  b.instance = "p0";
+  b.cost = cost;
+  b.members = {fake + "/p0"};
+  return b;
+}
+
+class AuctionDdsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    domain = test::unique_domain(160);
+    ASSERT_TRUE(loader.load(test::test_plugin_file("test_demands")).ok());
+    ASSERT_TRUE(loader.load(test::plugin_file("comutar_localize")).ok());
+    DataPlaneOptions o;
+    o.domain_id = domain;
+    o.participant_name = "auctioneer";
+    o.liveliness_lease = 1.0;
+    auto p = DataPlane::create(o, catalog.types());
+    ASSERT_TRUE(p.ok()) << p.error().message();
+    plane = std::move(*p);
+  }
+  void TearDown() override {
+    auctioneers.clear();
+    markets.clear();
+    nodes.clear();
+    planes.clear();
+  }
+  // A robot node with `capacity` Mb/s and priced_task instances p0..p(n-1).
+  RobotNode& priced_node(const std::string& id, double capacity, const std::vector<std::string>& params,
+                         bool with_localize = false) {
+    std::string json = R"({"id": ")" + id + R"(", "resources": {"bandwidth": {"capacity": )" + std::to_string(capacity) +
+                       R"(}, "cpu": {"capacity": 4}}, "actions": [)";
+    for (std::size_t i = 0; i < params.size(); ++i) {
+      json += (i ? ", " : "") + std::string(R"({"name": "p)") + std::to_string(i) + R"(", "action": "priced_task", "params": )" +
+              params[i] + "}";
+    }
+    if (with_localize) json += std::string(params.empty() ? "" : ", ") + R"({"name": "localize", "action": "localize"})";
+    json += "]}";
+    RobotNodeOptions o;
+    o.dds.domain_id = domain;
+    o.dds.liveliness_lease = 1.0;
+    o.market = options;
+    auto node = RobotNode::create(test::robot_manifest(json), catalog, Devices{}, o, {});
+    EXPECT_TRUE(node.ok()) << (node.ok() ? "" : node.error().message());
+    nodes.push_back(std::move(*node));
+    return *nodes.back();
+  }
+  // The first auctioneer uses `plane`; others have participants of their own (other processes).
+  Auctioneer& auctioneer(const std::string& id = "auctioneer") {
+    DataPlane* p = plane.get();
+    if (!markets.empty()) {
+      DataPlaneOptions o;
+      o.domain_id = domain;
+      o.participant_name = id;
+      auto extra = DataPlane::create(o, catalog.types());
+      EXPECT_TRUE(extra.ok());
+      planes.push_back(std::move(*extra));
+      p = planes.back().get();
+    }
+    markets.push_back(std::make_unique<DdsMarket>(*p, id, nullptr, nullptr, DdsMarket::Clock{}, options));
+    auctioneers.push_back(std::make_unique<Auctioneer>(*markets.back()));
+    return *auctioneers.back();
+  }
+  void wait_for_robots(std::size_t n) {
+    ASSERT_TRUE(test::wait_until([&] { return plane->robots().size() >= n; }, 10s)) << plane->robots().size();
+    for (auto& m : markets) ASSERT_TRUE(test::wait_until([&] { return m->live_robots().size() >= n; }, 10s));
+  }
+  static std::vector<std::string> holders(RobotNode& n) {
+    std::lock_guard<std::mutex> lock(n.mutex());
+    return n.robot().ledger().holders();
+  }
+  static ActionState state(RobotNode& n, const std::string& inst) {
+    std::lock_guard<std::mutex> lock(n.mutex());
+    return *n.robot().state(inst);
+  }
+  static TaskSpec task(const std::string& id, Parameters params = {}) { return TaskSpec{id, "priced", std::move(params)}; }
+
+  int domain = 0;
+  Catalog catalog;
+  PluginLoader loader{catalog};
+  DdsMarketOptions options{.bid_window = 3.0, .award_window = 1.0, .hold_timeout = 10.0, .workers = 4};
+  std::unique_ptr<DataPlane> plane;
+  std::vector<std::unique_ptr<DataPlane>> planes;
+  std::vector<std::unique_ptr<RobotNode>> nodes;
+  std::vector<std::unique_ptr<DdsMarket>> markets;
+  std::vector<std::unique_ptr<Auctioneer>> auctioneers;
+};
+
+TEST_F(AuctionDdsTest, CheapestBidWinsAndTheRoundClosesOnceEveryRobotAnswered) {
+  RobotNode& r1 = priced_node("r1", 100, {R"({"cost": 5})"});
+  RobotNode& r2 = priced_node("r2", 100, {R"({"cost": 3})"});
+  RobotNode& r3 = priced_node("r3", 10, {R"({"cost": 1, "mbps": 50})"});  // cheapest, but 50 Mb/s do not fit
+  Auctioneer& a = auctioneer();
+  wait_for_robots(3);
+  const auto start = std::chrono::steady_clock::now();
+  auto out = a.run(task("t1"), 0.0);
+  const double took = seconds_since(start);
+  ASSERT_TRUE(out.ok()) << out.error().message();
+  ASSERT_TRUE(out->winner.has_value());
+  EXPECT_EQ(out->winner->bidder, "r2");
+  EXPECT_DOUBLE_EQ(out->winner->cost, 3.0);
+  EXPECT_EQ(out->bids.size(), 2u);
+  ASSERT_EQ(out->refusals.size(), 1u);
+  EXPECT_NE(out->refusals[0].find("bandwidth"), std::string::npos) << out->refusals[0];
+  EXPECT_LT(took, options.bid_window) << "the round closes when all three answered, not at its window";
+  EXPECT_GE(out->messages, 6u) << "announce, three answers, award, started";
+  EXPECT_EQ(state(r2, "p0"), ActionState::kActive);
+  EXPECT_EQ(holders(r2), std::vector<std::string>{"r2/p0"});
+  EXPECT_TRUE(test::wait_until([&] { return holders(r1).empty() && holders(r3).empty(); }, 5s))
+      << "the losers' tentative reservations are released";
+  EXPECT_EQ(state(r1, "p0"), ActionState::kIdle);
+  // The task was handed over: the same id is not auctioned again while it is held.
+  auto again = a.run(task("t1"), 0.0);
+  EXPECT_FALSE(again.ok());
+  // Given up, every member releases it.
+  a.release("t1", 0.0);
+  EXPECT_TRUE(test::wait_until([&] { return holders(r2).empty(); }, 5s));
+}
+
+TEST_F(AuctionDdsTest, AbsurdBidsAreRefusedAndBidsForNoOpenRoundAreDropped) {
+  RobotNode& sane = priced_node("sane", 100, {R"({"cost": 7})"});
+  FakeRobot nan("nan", domain, catalog.types());
+  FakeRobot inf("inf", domain, catalog.types());
+  FakeRobot neg("neg", domain, catalog.types());
+  FakeRobot other("other_task", domain, catalog.types());
+  auto answer = [](double cost, const std::string& id) {
+    return [cost, id](const AuctionMessage& m) -> std::optional<AuctionMessage> {
+      if (m.kind != "announce") return std::nullopt;
+      return bid_for(m, cost, id);
+    };
+  };
+  nan.respond = answer(std::nan(""), "nan");
+  inf.respond = answer(HUGE_VAL, "inf");
+  neg.respond = answer(-4.0, "neg");
+  other.respond = [](const AuctionMessage& m) -> std::optional<AuctionMessage> {
+    if (m.kind != "announce") return std::nullopt;
+    AuctionMessage b = bid_for(m, 0.5, "other_task");
+    b.task_id = "some_other_task";  // inside the round, but for another task
+    return b;
+  };
+  Auctioneer& a = auctioneer();
+  wait_for_robots(5);
+  auto out = a.run(task("t"), 0.0);
+  ASSERT_TRUE(out.ok());
+  ASSERT_TRUE(out->winner.has_value());
+  EXPECT_EQ(out->winner->bidder, "sane");
+  int invalid = 0;
+  for (const std::string& r : out->refusals) invalid += r.find("invalid bid") != std::string::npos;
+  EXPECT_EQ(invalid, 4) << "NaN, infinite, negative and wrong-task bids";
+  EXPECT_EQ(holders(sane), std::vector<std::string>{"sane/p0"});
+
+  // A bid for a round nobody opened (or one already closed) is counted and dropped.
+  const auto before = markets.back()->stats().stray;
+  AuctionMessage stray;
+  stray.kind = "bid";
+  stray.auction_id = "auctioneer/999";
+  stray.task_id = "does_not_exist";
+  stray.sender = "nan";
+  stray.recipient = "auctioneer";
+  stray.cost = 1.0;
+  ASSERT_TRUE(nan.plane->send_auction(stray).ok());
+  EXPECT_TRUE(test::wait_until([&] { return markets.back()->stats().stray > before; }, 5s));
+  EXPECT_EQ(a.awarded().count("does_not_exist"), 0u);
+}
+
+TEST_F(AuctionDdsTest, AnAwardToARobotThatDiedIsWithdrawnAndNothingStaysReserved) {
+  RobotNode& r1 = priced_node("r1", 100, {R"({"cost": 5})"});
+  auto ghost = std::make_unique<FakeRobot>("ghost", domain, catalog.types());
+  ghost->respond = [](const AuctionMessage& m) -> std::optional<AuctionMessage> {
+    if (m.kind != "announce") return std::nullopt;
+    return bid_for(m, 0.1, "ghost");  // the cheapest bid; then it never says it started
+  };
+  Auctioneer& a = auctioneer();
+  wait_for_robots(2);
+  auto out = a.run(task("t"), 0.0);
+  ASSERT_TRUE(out.ok());
+  EXPECT_FALSE(out->winner.has_value()) << "a winner that does not start does not hold the task";
+  bool said = false;
+  for (const std::string& r : out->refusals) said = said || r.find("did not start") != std::string::npos;
+  EXPECT_TRUE(said);
+  EXPECT_TRUE(test::wait_until([&] { return holders(r1).empty(); }, 5s)) << "r1's losing bid is released";
+  EXPECT_TRUE(a.awarded().empty());
+  // The ghost's process dies; the task is announced again and the live robot takes it.
+  ghost.reset();
+  ASSERT_TRUE(test::wait_until([&] { return plane->robots().size() == 1; }, 10s));
+  auto retry = a.run(task("t"), 0.0);
+  ASSERT_TRUE(retry.ok());
+  ASSERT_TRUE(retry->winner.has_value());
+  EXPECT_EQ(retry->winner->bidder, "r1");
+  EXPECT_EQ(state(r1, "p0"), ActionState::kActive);
+}
+
+TEST_F(AuctionDdsTest, OffersThatAreLateOrNeverTakenAreGivenBack) {
+  options.hold_timeout = 0.5;
+  RobotNode& producer = priced_node("producer", 100, {}, /*with_localize=*/true);
+  RobotNode& consumer = priced_node("consumer", 100, {R"({"cost": 1})"});
+  FakeRobot asker("asker", domain, catalog.types());
+  wait_for_robots(3);
+  // A request for a robot pose: the producer offers localize, held tentatively.
+  AuctionMessage req;
+  req.kind = "request";
+  req.task_id = "t";
+  req.request_id = "asker/q1";
+  req.sender = "asker";
+  req.depth = 1;
+  req.deadline = 0.5;
+  req.type_name = "robot-pose";
+  ASSERT_TRUE(asker.plane->send_auction(req).ok());
+  ASSERT_TRUE(test::wait_until([&] { return asker.count("offer") == 1; }, 5s));
+  EXPECT_EQ(holders(producer), std::vector<std::string>{"producer/localize"});
+  // The asker never takes it nor says so (it died): the producer gives it back by itself.
+  EXPECT_TRUE(test::wait_until([&] { return holders(producer).empty(); }, 5s)) << "expired after hold_timeout";
+
+  // An offer that reaches a robot after its request closed is given back at once.
+  AuctionMessage late;
+  late.kind = "offer";
+  late.task_id = "t";
+  late.request_id = "consumer/q12345";  // no such request open
+  late.sender = "asker";
+  late.recipient = "consumer";
+  late.instance = "localize";
+  ASSERT_TRUE(asker.plane->send_auction(late).ok());
+  ASSERT_TRUE(test::wait_until([&] { return asker.count("release") == 1; }, 5s)) << "the late offer is released";
+  EXPECT_EQ(consumer.market().stats().late_offers_released, 1u);
+  // And a release reaches the producer's hold: a second request, then its release.
+  req.request_id = "asker/q2";
+  ASSERT_TRUE(asker.plane->send_auction(req).ok());
+  ASSERT_TRUE(test::wait_until([&] { return asker.count("offer") == 2; }, 5s));
+  AuctionMessage release;
+  release.kind = "release";
+  release.task_id = "t";
+  release.sender = "asker";
+  release.recipient = "producer";
+  release.instance = "localize";
+  ASSERT_TRUE(asker.plane->send_auction(release).ok());
+  EXPECT_TRUE(test::wait_until([&] { return holders(producer).empty(); }, 2s));
+}
+
+TEST_F(AuctionDdsTest, ARobotLeavingMidRoundDoesNotKeepItOpen) {
+  options.bid_window = 6.0;
+  priced_node("r1", 100, {R"({"cost": 5})"});
+  auto silent = std::make_unique<FakeRobot>("silent", domain, catalog.types());
+  std::atomic<bool> announced{false};
+  silent->respond = [&](const AuctionMessage& m) -> std::optional<AuctionMessage> {
+    if (m.kind == "announce") announced = true;
+    return std::nullopt;  // never answers
+  };
+  Auctioneer& a = auctioneer();
+  wait_for_robots(2);
+  std::thread killer([&] {
+    test::wait_until([&] { return announced.load(); }, 10s);
+    silent.reset();  // its process goes mid-round
+  });
+  const auto start = std::chrono::steady_clock::now();
+  auto out = a.run(task("t"), 0.0);
+  const double took = seconds_since(start);
+  killer.join();
+  ASSERT_TRUE(out.ok());
+  ASSERT_TRUE(out->winner.has_value());
+  EXPECT_EQ(out->winner->bidder, "r1");
+  EXPECT_LT(took, options.bid_window) << "the round closes once the robots still there have answered";
+}
+
+TEST_F(AuctionDdsTest, TwoAuctioneersAnnouncingOneTaskIdDoNotDoubleBook) {
+  RobotNode& r1 = priced_node("r1", 100, {R"({"cost": 5, "mbps": 60})", R"({"cost": 6, "mbps": 60})"});
+  Auctioneer& a = auctioneer("alice");
+  Auctioneer& b = auctioneer("bob");
+  wait_for_robots(1);
+  Result<AuctionOutcome> first = Error(ErrorCode::kInternal, "not run"), second = first;
+  std::thread ta([&] { first = a.run(task("same"), 0.0); });
+  std::thread tb([&] { second = b.run(task("same"), 0.0); });
+  ta.join();
+  tb.join();
+  ASSERT_TRUE(first.ok());
+  ASSERT_TRUE(second.ok());
+  const int won = first->winner.has_value() + second->winner.has_value();
+  std::string all;
+  for (const auto* o : {&*first, &*second}) {
+    for (const auto& r : o->refusals) all += "\n  " + r;
+  }
+  EXPECT_EQ(won, 1) << "one robot holds a task id once:" << all;
+  const auto& loser = first->winner ? *second : *first;
+  bool said = false;
+  for (const std::string& r : loser.refusals) said = said || r.find("already holds task same") != std::string::npos;
+  EXPECT_TRUE(said) << "the second auctioneer is told why:" << all;
+  EXPECT_TRUE(test::wait_until([&] { return holders(r1).size() == 1; }, 5s));
+}
+
+TEST_F(AuctionDdsTest, ManyTasksAnnouncedAtOnceAreAllocatedWithoutOverbooking) {
+  // Three robots of 100 Mb/s, each with three 40 Mb/s task instances: two fit per robot, six in all.
+  std::vector<RobotNode*> robots;
+  for (const char* id : {"a", "b", "c"}) {
+    robots.push_back(&priced_node(id, 100, {R"({"cost": 1, "mbps": 40})", R"({"cost": 2, "mbps": 40})",
+                                            R"({"cost": 3, "mbps": 40})"}));
+  }
+  Auctioneer& a = auctioneer();
+  wait_for_robots(3);
+  std::atomic<bool> done{false};
+  std::atomic<int> overbooked{0};
+  std::thread watch([&] {  // no resource over capacity at any instant
+    while (!done) {
+      for (RobotNode* r : robots) {
+        std::lock_guard<std::mutex> lock(r->mutex());
+        for (const ResourceUsage& u : r->robot().ledger().usage(0.0)) {
+          if (std::get<double>(u.load) > std::get<double>(u.capacity) + 1e-9) ++overbooked;
+        }
+      }
+      std::this_thread::sleep_for(1ms);
+    }
+  });
+  constexpr int kTasks = 9;
+  std::vector<Result<AuctionOutcome>> outs(kTasks, Error(ErrorCode::kInternal, "not run"));
+  std::vector<std::thread> threads;
+  for (int i = 0; i < kTasks; ++i) {
+    threads.emplace_back([&, i] { outs[i] = a.run(task("t" + std::to_string(i)), 0.0); });
+  }
+  for (auto& t : threads) t.join();
+  // Tasks that found every robot busy evaluating others are announced again, as a runner does.
+  for (int round = 0; round < 5; ++round) {
+    std::this_thread::sleep_for(200ms);  // the losers of the last rounds release what they held
+    for (int i = 0; i < kTasks; ++i) {
+      if (outs[i].ok() && !outs[i]->winner) outs[i] = a.run(task("t" + std::to_string(i)), 0.0);
+    }
+  }
+  done = true;
+  watch.join();
+  EXPECT_EQ(overbooked.load(), 0);
+  int won = 0;
+  for (const auto& o : outs) {
+    ASSERT_TRUE(o.ok());
+    won += o->winner.has_value();
+  }
+  EXPECT_EQ(won, 6) << "two 40 Mb/s tasks fit on each of three 100 Mb/s robots";
+  EXPECT_EQ(a.awarded().size(), 6u);
+  for (RobotNode* r : robots) EXPECT_EQ(holders(*r).size(), 2u) << r->robot().id();
+}
+
+}  // namespace
+}  // namespace comutar
