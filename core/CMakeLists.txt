@@ -21,7 +21,8 @@ add_library(comutar_core SHARED
   src/auction.cpp
   src/dds_market.cpp
   src/robot_node.cpp
-  src/sensor_database.cpp)
+  src/sensor_database.cpp
+  src/task_supervisor.cpp)
 add_library(comutar::core ALIAS comutar_core)
 target_include_directories(comutar_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>

@@ -293,6 +293,22 @@ std::optional<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market,
   return best;
 }
 
+std::optional<double> AuctionParticipant::estimate(const TaskSpec& task) {
+  ParticipantLock lock(*this);
+  std::optional<double> best;
+  for (const std::string& inst : robot_.instances()) {
+    const ActionManifest* m = robot_.manifest_of(inst);
+    if (std::find(m->tasks.begin(), m->tasks.end(), task.kind) == m->tasks.end()) continue;
+    if (*robot_.state(inst) != ActionState::kIdle || !claim(inst)) continue;
+    if (robot_.configure_for_task(inst, task).ok()) {
+      auto c = chain_cost(robot_, inst, task);
+      if (c && valid_cost(*c) && (!best || *c < *best)) best = *c;
+    }
+    unclaim(inst);
+  }
+  return best;
+}
+
 std::optional<ProducerOffer> AuctionParticipant::offer(const std::string& type, const std::string& from_action,
                                                        const std::string& task_id, Market& market, Time t, int depth,
                                                        std::string* why, const std::string& round) {

@@ -57,6 +57,9 @@ class AuctionParticipant {
   // two auctioneers is held once, and each round's award settles only what was held for it.
   std::optional<Bid> bid(const TaskSpec& task, Market& market, Time t, int depth, std::string* why = nullptr,
                          const std::string& round = {});
+  // The cheapest chain cost one of its idle actions would bid for `task`, without reserving
+  // anything or asking other robots (inputs they would serve are not counted); nullopt if none.
+  std::optional<double> estimate(const TaskSpec& task);
   // Can this robot produce `type` for `task` (its producer's chain admitted, tentatively)?
   // `from_action`, when not empty, restricts the producer to instances of that action.
   std::optional<ProducerOffer> offer(const std::string& type, const std::string& from_action, const std::string& task_id,

@@ -119,8 +119,9 @@ DdsMarket::DdsMarket(DataPlane& plane, std::string id, AuctionParticipant* local
   }
   if (local_ != nullptr) {
     threads_.emplace_back([this] { serial_loop(); });
+    threads_.emplace_back([this] { announce_loop(); });
     for (std::size_t i = 0; i < std::max<std::size_t>(1, options_.workers); ++i) {
-      threads_.emplace_back([this] { pool_loop(); });
+      threads_.emplace_back([this] { pool_loop(requests_); });
     }
   }
   plane_.on_auction([this, guard = guard_](const AuctionMessage& m) {
@@ -211,13 +212,7 @@ void DdsMarket::receive(const AuctionMessage& m) {
     queue_changed_.notify_all();
   }
   // Sending from here would deliver our own message back into receive(): the serial thread does it.
-  if (!to_send.empty()) {
-    std::lock_guard<std::mutex> lock(queue_mutex_);
-    for (auto& r : to_send) {
-      pool_.push_back([this, r] { send(r); });
-    }
-    queue_changed_.notify_all();
-  }
+  for (auto& r : to_send) post(requests_, [this, r] { send(r); });
 }
 
 void DdsMarket::serial_loop() {
@@ -241,18 +236,66 @@ void DdsMarket::serial_loop() {
   }
 }
 
-void DdsMarket::pool_loop() {
+void DdsMarket::pool_loop(std::deque<std::function<void()>>& queue) {
   for (;;) {
     std::function<void()> job;
     {
       std::unique_lock<std::mutex> lock(queue_mutex_);
-      queue_changed_.wait(lock, [&] { return stopping_ || !pool_.empty(); });
+      queue_changed_.wait(lock, [&] { return stopping_ || !queue.empty(); });
       if (stopping_) return;
-      job = std::move(pool_.front());
-      pool_.pop_front();
+      job = std::move(queue.front());
+      queue.pop_front();
     }
     job();
   }
+}
+
+void DdsMarket::announce_loop() {
+  for (;;) {
+    std::vector<AuctionMessage> batch;
+    {
+      std::unique_lock<std::mutex> lock(queue_mutex_);
+      queue_changed_.wait(lock, [&] { return stopping_ || !announces_.empty(); });
+      if (stopping_) return;
+      // Auctions announced together arrive within a millisecond or so of each other: gather them.
+      const auto gather = std::chrono::microseconds(static_cast<long>(options_.gather * 1e6));
+      if (gather.count() > 0) {
+        lock.unlock();
+        std::this_thread::sleep_for(gather);
+        lock.lock();
+      }
+      batch.assign(std::make_move_iterator(announces_.begin()), std::make_move_iterator(announces_.end()));
+      announces_.clear();
+    }
+    if (batch.size() > 1) {
+      std::vector<std::pair<double, std::size_t>> order;
+      for (std::size_t i = 0; i < batch.size(); ++i) {
+        auto params = params_from_json(batch[i].params_json);
+        std::optional<double> c;
+        if (params) c = local_->estimate(TaskSpec{batch[i].task_id, batch[i].task_kind, std::move(*params)});
+        order.emplace_back(c.value_or(HUGE_VAL), i);
+      }
+      std::stable_sort(order.begin(), order.end());
+      std::vector<AuctionMessage> ranked;
+      for (const auto& [c, i] : order) ranked.push_back(std::move(batch[i]));
+      batch = std::move(ranked);
+    }
+    for (const AuctionMessage& m : batch) {
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (closed_auctions_.count(m.auction_id) != 0) continue;
+      }
+      answer_announce(m);
+    }
+  }
+}
+
+void DdsMarket::post(std::deque<std::function<void()>>& queue, std::function<void()> job) {
+  {
+    std::lock_guard<std::mutex> lock(queue_mutex_);
+    queue.push_back(std::move(job));
+  }
+  queue_changed_.notify_all();
 }
 
 // The local robot's side, in arrival order. Settlements are carried out here; evaluations that
@@ -264,14 +307,14 @@ void DdsMarket::handle(const AuctionMessage& m) {
       std::lock_guard<std::mutex> lock(mutex_);
       if (closed_auctions_.count(m.auction_id) != 0) return;  // already awarded: nothing to bid for
     }
-    std::lock_guard<std::mutex> lock(queue_mutex_);
-    pool_.push_back([this, m] { answer_announce(m); });
+    {
+      std::lock_guard<std::mutex> lock(queue_mutex_);
+      announces_.push_back(m);
+    }
     queue_changed_.notify_all();
   } else if (m.kind == "request") {
     if (m.sender == id_) return;  // our own request
-    std::lock_guard<std::mutex> lock(queue_mutex_);
-    pool_.push_back([this, m] { answer_request(m); });
-    queue_changed_.notify_all();
+    post(requests_, [this, m] { answer_request(m); });
   } else if (m.kind == "release") {
     local_->release_task(m.instance.empty() ? m.task_id : m.task_id + "#" + m.instance, clock_());
   } else if (m.kind == "withdraw") {

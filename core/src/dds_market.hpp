@@ -31,7 +31,8 @@ struct DdsMarketOptions {
   double bid_window = 1.0;    // s an announcement stays open at most
   double award_window = 1.0;  // s the winner's members have to say they started
   double hold_timeout = 10.0; // s after which a tentative reservation never settled is released
-  std::size_t workers = 4;    // threads evaluating bids and offers at once (a robot side)
+  double gather = 0.001;      // s a robot waits for announcements arriving together before it ranks them
+  std::size_t workers = 4;    // threads evaluating offers for other robots' chains at once (a robot side)
 };
 
 class DdsMarket final : public Market {
@@ -85,7 +86,9 @@ class DdsMarket final : public Market {
   void answer_request(const AuctionMessage& m);
   void send(AuctionMessage m);
   void serial_loop();
-  void pool_loop();
+  void pool_loop(std::deque<std::function<void()>>& queue);
+  void announce_loop();
+  void post(std::deque<std::function<void()>>& queue, std::function<void()> job);
 
   DataPlane& plane_;
   std::string id_;
@@ -109,7 +112,11 @@ class DdsMarket final : public Market {
   std::mutex queue_mutex_;
   std::condition_variable queue_changed_;
   std::deque<AuctionMessage> serial_;
-  std::deque<std::function<void()>> pool_;
+  // Announcements waiting for a bid. The bidding thread takes all that are waiting at once and
+  // bids for them in the order of its own cost estimates: several auctions open at once then
+  // draw bids from different robots instead of every robot bidding for the first one it heard.
+  std::deque<AuctionMessage> announces_;
+  std::deque<std::function<void()>> requests_;  // offers and sends: never behind a bid that waits
   bool stopping_ = false;
   std::vector<std::thread> threads_;
   struct Guard {

@@ -70,59 +70,49 @@ std::string fmt(double v, int digits = 1) {
 
 }  // namespace
 
-void EmbeddedRuntime::allocate(TaskRecord& r, Time t, std::vector<std::string>& log) {
-  // Once every robot has given the task up, they may all try again.
-  if (!r.gave_up.empty() && r.gave_up.size() >= robots_.size()) r.gave_up.clear();
-  std::set<std::string> excluded = r.gave_up;
-  if (!scenario_.supervision.multitask) {
-    for (const TaskRecord& other : records_) {
-      if (&other != &r && other.state == TaskRecord::State::kRunning && other.holder) excluded.insert(other.holder->bidder);
+// The embedded mode's view of a coalition: the robots themselves.
+class EmbeddedRuntime::Observer final : public TaskObserver {
+ public:
+  explicit Observer(EmbeddedRuntime& rt) : rt_(rt) {}
+  std::string broken(const Bid& holder, Time t, double stale_after) override {
+    for (const std::string& member : holder.coalition) {
+      const auto slash = member.find('/');
+      Robot* robot = rt_.robot(member.substr(0, slash));
+      const std::string inst = member.substr(slash + 1);
+      if (robot == nullptr) return member + " is gone";
+      auto st = robot->state(inst);
+      const ActionState state = st ? *st : ActionState::kFailed;
+      if (state == ActionState::kFailed) return member + " failed (" + robot->last_error(inst) + ")";
+      if (state != ActionState::kActive || robot->manifest_of(inst)->outputs.empty()) continue;
+      const double since = robot->active_since(inst).value_or(t);
+      const double last = std::max(since, robot->last_output(inst).value_or(since));
+      if (t - last > stale_after) {
+        (void)robot->fail(inst, "produced nothing for " + fmt(t - last) + " s", t);
+        return member + " stopped producing (nothing for " + fmt(t - last) + " s)";
+      }
     }
+    return {};
   }
-  auto out = auctioneer_->run(r.spec, t, excluded);
-  std::string line = "t=" + fmt(t) + " auction " + r.spec.id + " (" + r.spec.kind + "): ";
-  if (!out) {
-    line += "refused (" + out.error().message() + ")";
-    r.state = TaskRecord::State::kPending;
-  } else if (!out->winner) {
-    std::string why;
-    for (const auto& w : out->refusals) why += " (" + w + ")";
-    r.state = TaskRecord::State::kPending;
-    r.next_try = t + 1.0;
-    if (why == r.last_refusal) return;  // retried every second; said once
-    r.last_refusal = why;
-    line += "no bid" + why + "; retried every second";
-  } else {
-    line += "won by " + out->winner->bidder + "/" + out->winner->instance + " at cost " + fmt(out->winner->cost, 2) + ", " +
-            std::to_string(out->bids.size()) + " bid(s), " + std::to_string(out->messages) + " messages, coalition";
-    for (const auto& m : out->winner->coalition) line += " " + m;
-    r.state = TaskRecord::State::kRunning;
-    r.holder = out->winner;
-    r.progress = 0.0;
-    r.improved_at = t;
-    r.last_refusal.clear();
-    ++r.allocations;
+  std::optional<double> progress(const Bid& holder, Time) override {
+    Robot* winner = rt_.robot(holder.bidder);
+    if (winner == nullptr) return std::nullopt;
+    return winner->progress(holder.instance);
   }
-  r.next_try = t + 1.0;
-  log.push_back(line);
-}
+  Parameters remaining(const Bid& holder, const TaskSpec& task) override {
+    Robot* winner = rt_.robot(holder.bidder);
+    return winner != nullptr ? winner->remaining(holder.instance, task) : task.params;
+  }
+  std::size_t robots() const override { return rt_.robots_.size(); }
 
-void EmbeddedRuntime::reauction(TaskRecord& r, Time t, std::vector<std::string>& log) {
-  auctioneer_->release(r.spec.id, t);
-  r.holder.reset();
-  allocate(r, t, log);
-}
+ private:
+  EmbeddedRuntime& rt_;
+};
 
 std::vector<std::string> EmbeddedRuntime::tick_tasks(Time t) {
   std::vector<std::string> log;
-  if (!records_ready_) {
-    for (const TaskEntry& e : tasks_in_time_order()) {
-      TaskRecord r;
-      r.spec = TaskSpec{e.id, e.kind, Parameters(e.params)};
-      r.inserted = e.at;
-      records_.push_back(std::move(r));
-    }
-    records_ready_ = true;
+  if (!supervisor_) {
+    observer_ = std::make_unique<Observer>(*this);
+    supervisor_ = std::make_unique<TaskSupervisor>(*auctioneer_, *observer_, scenario_.tasks, scenario_.supervision);
   }
   // Robots come and go: one joins the market at its join_at; one leaving stops cleanly, and
   // every task with a member on it is re-auctioned among those still there.
@@ -138,78 +128,16 @@ std::vector<std::string> EmbeddedRuntime::tick_tasks(Time t) {
       left_.insert(id);
       market_.remove(id);
       log.push_back("t=" + fmt(t) + " robot " + id + " leaves");
-      for (TaskRecord& r : records_) {
-        if (r.state != TaskRecord::State::kRunning || !r.holder) continue;
-        const bool member = std::any_of(r.holder->coalition.begin(), r.holder->coalition.end(),
-                                        [&](const std::string& m) { return m.rfind(id + "/", 0) == 0; });
-        if (!member) continue;
-        Robot* winner = this->robot(r.holder->bidder);
-        if (winner != nullptr) r.spec.params = winner->remaining(r.holder->instance, r.spec);
-        participants_[i]->release_task(r.spec.id, t);  // it is off the market: release it by hand
-        log.push_back("t=" + fmt(t) + " task " + r.spec.id + ": a member left; what remains is re-auctioned");
-        reauction(r, t, log);
+      // It is off the market: what it holds is released by hand.
+      for (std::string& line : supervisor_->robot_leaves(id, t, [&](const std::string& task) {
+             participants_[i]->release_task(task, t);
+           })) {
+        log.push_back(std::move(line));
       }
       robots_[i]->shutdown(t);
     }
   }
-  const SupervisionSpec& sv = scenario_.supervision;
-  for (TaskRecord& r : records_) {
-    using State = TaskRecord::State;
-    if (r.state == State::kWaiting && r.inserted <= t + 1e-9) allocate(r, t, log);
-    if (r.state == State::kPending && t + 1e-9 >= r.next_try) allocate(r, t, log);
-    if (r.state != State::kRunning || !r.holder) continue;
-    // A member that stopped: failed or silent for longer than stale_after.
-    std::string broken;
-    for (const std::string& member : r.holder->coalition) {
-      const auto slash = member.find('/');
-      Robot* robot = this->robot(member.substr(0, slash));
-      const std::string inst = member.substr(slash + 1);
-      if (robot == nullptr) {
-        broken = member + " is gone";
-        break;
-      }
-      auto st = robot->state(inst);
-      const ActionState state = st ? *st : ActionState::kFailed;
-      if (state == ActionState::kFailed) {
-        broken = member + " failed (" + robot->last_error(inst) + ")";
-        break;
-      }
-      if (state != ActionState::kActive || robot->manifest_of(inst)->outputs.empty()) continue;
-      const double since = robot->active_since(inst).value_or(t);
-      const double last = std::max(since, robot->last_output(inst).value_or(since));
-      if (t - last > sv.stale_after) {
-        broken = member + " stopped producing (nothing for " + fmt(t - last) + " s)";
-        (void)robot->fail(inst, "produced nothing for " + fmt(t - last) + " s", t);
-        break;
-      }
-    }
-    if (!broken.empty()) {
-      log.push_back("t=" + fmt(t) + " task " + r.spec.id + ": " + broken + "; the coalition re-forms");
-      reauction(r, t, log);
-      continue;
-    }
-    Robot* winner = this->robot(r.holder->bidder);
-    const double p = winner->progress(r.holder->instance);
-    if (p >= 1.0 - 1e-9) {
-      r.state = State::kCompleted;
-      r.completed_at = t;
-      r.progress = 1.0;
-      log.push_back("t=" + fmt(t) + " task " + r.spec.id + " completed by " + r.holder->bidder + "/" + r.holder->instance);
-      auctioneer_->release(r.spec.id, t);
-      continue;
-    }
-    if (p > r.progress + sv.min_progress) {
-      r.progress = p;
-      r.improved_at = t;
-    } else if (sv.give_up_after > 0 && t - r.improved_at > sv.give_up_after) {
-      const Parameters rest = winner->remaining(r.holder->instance, r.spec);
-      log.push_back("t=" + fmt(t) + " task " + r.spec.id + ": " + r.holder->bidder + " made no progress for " +
-                    fmt(t - r.improved_at) + " s at " + fmt(100 * p, 0) + "%; it gives the task up for re-auction");
-      r.gave_up.insert(r.holder->bidder);
-      r.spec.params = rest;
-      reauction(r, t, log);
-    }
-  }
+  for (std::string& line : supervisor_->tick(t)) log.push_back(std::move(line));
   return log;
 }
 

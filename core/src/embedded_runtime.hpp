@@ -13,6 +13,7 @@
 #include "manifest.hpp"
 #include "plugin_loader.hpp"
 #include "robot.hpp"
+#include "task_supervisor.hpp"
 
 namespace comutar {
 
@@ -55,28 +56,16 @@ class EmbeddedRuntime final : public ResourceDirectory {
 
   // The scenario's tasks in insertion order (stable for equal times).
   std::vector<TaskEntry> tasks_in_time_order() const;
-  // The life of a task under "allocation": "auction" (paper §III-E): inserted at its time,
-  // auctioned (again every second while nobody can take it), watched while it runs: a coalition
-  // member that stops producing is declared failed and the task re-auctioned (the coalition
-  // re-forms); a task whose progress stalls for supervision.give_up_after is given up and what
-  // remains re-auctioned among the other robots; a finished task releases its coalition.
-  struct TaskRecord {
-    TaskSpec spec;
-    double inserted = 0.0;
-    enum class State { kWaiting, kPending, kRunning, kCompleted } state = State::kWaiting;
-    std::optional<Bid> holder;
-    double progress = 0.0;  // of the current holder
-    double improved_at = 0.0;
-    double next_try = 0.0;
-    std::optional<double> completed_at;
-    std::set<std::string> gave_up;  // robots that gave it up
-    std::size_t allocations = 0;
-    std::string last_refusal;  // a retry that ends the same way is not logged again
-  };
+  // The life of a task under "allocation": "auction" (TaskSupervisor), with robots joining at
+  // their join_at and leaving at their leave_at.
+  using TaskRecord = comutar::TaskRecord;
   // Inserts the tasks due at t, retries pending ones, supervises running ones; returns what
   // happened, one line per event.
   std::vector<std::string> tick_tasks(Time t);
-  const std::vector<TaskRecord>& task_records() const { return records_; }
+  const std::vector<TaskRecord>& task_records() const {
+    static const std::vector<TaskRecord> none;
+    return supervisor_ ? supervisor_->records() : none;
+  }
 
  private:
   explicit EmbeddedRuntime(ScenarioManifest scenario) : scenario_(std::move(scenario)), environment_("environment") {}
@@ -86,12 +75,10 @@ class EmbeddedRuntime final : public ResourceDirectory {
   std::vector<std::unique_ptr<AuctionParticipant>> participants_;
   InProcessMarket market_;
   std::unique_ptr<Auctioneer> auctioneer_;
-  std::vector<TaskRecord> records_;
-  bool records_ready_ = false;
+  class Observer;
+  std::unique_ptr<TaskObserver> observer_;
+  std::unique_ptr<TaskSupervisor> supervisor_;
   std::set<std::string> joined_, left_;
-  void allocate(TaskRecord& r, Time t, std::vector<std::string>& log);
-  // Releases the task's coalition everywhere and auctions it again (r.spec as it is now).
-  void reauction(TaskRecord& r, Time t, std::vector<std::string>& log);
 };
 
 }  // namespace comutar

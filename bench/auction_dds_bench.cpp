@@ -1,0 +1,285 @@
+// The auction over DDS: N robots (localize + transport, the real plugins), each a RobotNode with
+// its own DDS participant, and an auctioneer on another participant; random single-robot
+// transport tasks as in auction_bench. Robots run in this process (--mode threads, one
+// participant each) or one process per robot (--mode processes: this binary re-executed with
+// --child). Prints, per fleet size:
+//   - award latency (announcement to award, the winner's "started" included) p50 and p99, one
+//     auction at a time;
+//   - tasks per second when all N tasks are announced at once (concurrent auctions; a task that
+//     found every robot busy evaluating others is announced again, as a runner does);
+//   - DDS samples per auction (announcement, answers, coalition requests, award, confirmations);
+//   - quality: total cost against the optimal assignment on the same costs;
+//   - the in-process baseline (InProcessMarket) on the same instance, measured in the same run.
+// Usage: auction_dds_bench [--robots 2,10,50] [--instances K] [--mode threads|processes]
+//                          [--domain D] [--seed S]
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <random>
+#include <sstream>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "auction.hpp"
+#include "auction_instances.hpp"
+#include "dds_market.hpp"
+#include "plugin_loader.hpp"
+#include "robot_node.hpp"
+
+extern char** environ;
+
+namespace {
+
+using namespace comutar;
+using namespace comutar::bench;
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+RobotManifest manifest_of(std::size_t i) {
+  char json[512];
+  std::snprintf(json, sizeof json, kRobot, ("r" + std::to_string(i)).c_str());
+  return *parse_robot_manifest(json).value;
+}
+
+// One robot on the domain: composed, localized at its pose, stepping until told to stop.
+struct Node {
+  std::unique_ptr<FixedOdometry> odometry;
+  std::unique_ptr<RobotNode> node;
+};
+
+std::unique_ptr<Node> make_node(const Catalog& catalog, std::size_t i, Pose2D at, int domain) {
+  auto n = std::make_unique<Node>();
+  n->odometry = std::make_unique<FixedOdometry>(at);
+  RobotNodeOptions o;
+  o.dds.domain_id = domain;
+  o.market.bid_window = 2.0;
+  auto node = RobotNode::create(manifest_of(i), catalog, Devices{nullptr, n->odometry.get(), nullptr}, o, {});
+  if (!node) {
+    std::fprintf(stderr, "cannot start robot %zu: %s\n", i, node.error().message().c_str());
+    std::exit(1);
+  }
+  n->node = std::move(*node);
+  (void)n->node->activate("localize", 0.0);
+  n->node->step(0.05);  // a pose estimate, so that bids know where the robot is
+  return n;
+}
+
+int run_child(const Catalog& catalog, std::size_t i, Pose2D at, int domain) {
+  auto n = make_node(catalog, i, at, domain);
+  static std::atomic<bool> stop{false};
+  signal(SIGTERM, [](int) { stop = true; });
+  while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  return 0;
+}
+
+struct Figures {
+  std::vector<double> latencies_ms;
+  double messages = 0.0;
+  std::size_t auctions = 0;
+  std::vector<double> ratios;
+  std::vector<double> throughput;  // tasks/s, all announced at once
+  std::vector<double> baseline_us;
+};
+
+// Runs every auction of one instance on `market` (sequential, then all at once).
+void measure(Market& market, const std::vector<Pose2D>& producers, const std::vector<Pose2D>& consumers,
+             const std::vector<std::vector<double>>& cost, Figures& f) {
+  const std::size_t n = producers.size();
+  Auctioneer auctioneer(market);
+  double total = 0.0;
+  for (std::size_t t = 0; t < n; ++t) {
+    const auto t0 = Clock::now();
+    auto out = auctioneer.run(transport_task("s" + std::to_string(t), producers[t], consumers[t]), 0.1);
+    const double ms = since(t0) * 1e3;
+    if (!out || !out->winner) {
+      std::fprintf(stderr, "task s%zu was not allocated%s\n", t, out ? "" : (": " + out.error().message()).c_str());
+      if (out) {
+        for (const auto& r : out->refusals) std::fprintf(stderr, "  %s\n", r.c_str());
+      }
+      std::exit(1);
+    }
+    f.latencies_ms.push_back(ms);
+    f.messages += static_cast<double>(out->messages);
+    ++f.auctions;
+    total += out->winner->cost;
+  }
+  f.ratios.push_back(total / optimal(cost));
+  for (std::size_t t = 0; t < n; ++t) auctioneer.release("s" + std::to_string(t), 0.2);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300 + 10 * n));  // every robot has released
+
+  // All at once: one thread per task, each announcing until its task is allocated.
+  std::atomic<std::size_t> allocated{0}, attempts{0};
+  const auto t0 = Clock::now();
+  std::vector<std::thread> threads;
+  for (std::size_t t = 0; t < n; ++t) {
+    threads.emplace_back([&, t] {
+      for (int attempt = 0; attempt < 50; ++attempt) {
+        auto out = auctioneer.run(transport_task("c" + std::to_string(t), producers[t], consumers[t]), 0.3);
+        ++attempts;
+        if (getenv("BENCH_DEBUG") && out && !out->winner) {
+          for (const auto& r : out->refusals) std::fprintf(stderr, "  c%zu: %s\n", t, r.c_str());
+        }
+        if (out && out->winner) {
+          ++allocated;
+          return;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    });
+  }
+  for (auto& th : threads) th.join();
+  const double wall = since(t0);
+  if (getenv("BENCH_DEBUG")) std::fprintf(stderr, "concurrent: %zu tasks, %zu auctions, %.3f s\n", n, attempts.load(), wall);
+  if (allocated != n) std::fprintf(stderr, "concurrent: %zu of %zu tasks allocated\n", allocated.load(), n);
+  f.throughput.push_back(static_cast<double>(allocated) / wall);
+  for (std::size_t t = 0; t < n; ++t) auctioneer.release("c" + std::to_string(t), 0.4);
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  int instances = 3;
+  unsigned seed = 1;
+  int domain = 210;
+  std::string mode = "threads";
+  std::vector<std::size_t> sizes{2, 10, 50};
+  long child = -1;
+  Pose2D child_pose;
+  for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--instances")) instances = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--seed")) seed = static_cast<unsigned>(std::atoi(argv[i + 1]));
+    if (!std::strcmp(argv[i], "--domain")) domain = std::atoi(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--mode")) mode = argv[i + 1];
+    if (!std::strcmp(argv[i], "--child")) child = std::atol(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--pose") && i + 2 < argc) {
+      child_pose = {std::atof(argv[i + 1]), std::atof(argv[i + 2]), 0.0};
+      ++i;
+    }
+    if (!std::strcmp(argv[i], "--robots")) {
+      sizes.clear();
+      std::stringstream ss(argv[i + 1]);
+      for (std::string tok; std::getline(ss, tok, ',');) sizes.push_back(static_cast<std::size_t>(std::stoul(tok)));
+    }
+  }
+  if (mode != "threads" && mode != "processes") {
+    std::fprintf(stderr, "--mode is threads or processes, not %s\n", mode.c_str());
+    return 2;
+  }
+  Catalog catalog;
+  PluginLoader loader(catalog);
+  loader.add_search_path(COMUTAR_PLUGIN_DIR);
+  for (const char* p : {"comutar_localize", "comutar_transport"}) {
+    auto info = loader.load(p);
+    if (!info) {
+      std::fprintf(stderr, "%s\n", info.error().message().c_str());
+      return 1;
+    }
+  }
+  if (child >= 0) return run_child(catalog, static_cast<std::size_t>(child), child_pose, domain);
+
+  std::mt19937 rng(seed);
+  std::uniform_real_distribution<double> coord(-20.0, 20.0);
+  auto random_pose = [&] { return Pose2D{coord(rng), coord(rng), 0.0}; };
+  std::printf("# auction_dds_bench: over DDS (domain %d), robots as %s, %d instance(s) per size, seed %u\n", domain,
+              mode == "threads" ? "participants in this process" : "one process each", instances, seed);
+  std::printf("%7s %10s %10s %10s %12s %10s %13s %12s\n", "robots", "p50_ms", "p99_ms", "tasks/s", "samples/auc",
+              "quality", "inproc_p50_ms", "dds/inproc");
+  for (std::size_t n : sizes) {
+    Figures f;
+    for (int k = 0; k < instances; ++k) {
+      std::vector<Pose2D> robots(n), producers(n), consumers(n);
+      for (auto& p : robots) p = random_pose();
+      for (std::size_t t = 0; t < n; ++t) {
+        producers[t] = random_pose();
+        consumers[t] = random_pose();
+      }
+      const auto cost = known_costs(robots, producers, consumers);
+      // The baseline: the same instance in process.
+      {
+        NoDirectory dir;
+        std::vector<std::unique_ptr<FixedOdometry>> odo;
+        std::vector<std::unique_ptr<Robot>> rs;
+        std::vector<std::unique_ptr<AuctionParticipant>> ps;
+        InProcessMarket market;
+        for (std::size_t i = 0; i < n; ++i) {
+          odo.push_back(std::make_unique<FixedOdometry>(robots[i]));
+          auto r = Robot::compose(manifest_of(i), catalog, dir, Devices{nullptr, odo.back().get(), nullptr});
+          rs.push_back(std::move(r).value());
+          (void)rs.back()->activate("localize", 0.0);
+          rs.back()->step(0.05);
+          ps.push_back(std::make_unique<AuctionParticipant>(*rs.back()));
+          market.add(ps.back().get());
+        }
+        Auctioneer a(market);
+        for (std::size_t t = 0; t < n; ++t) {
+          const auto t0 = Clock::now();
+          (void)a.run(transport_task("b" + std::to_string(t), producers[t], consumers[t]), 0.1);
+          f.baseline_us.push_back(since(t0) * 1e6);
+        }
+        for (auto& r : rs) r->shutdown(1.0);
+      }
+      // The fleet on DDS.
+      std::vector<std::unique_ptr<Node>> nodes;
+      std::vector<pid_t> children;
+      if (mode == "threads") {
+        for (std::size_t i = 0; i < n; ++i) nodes.push_back(make_node(catalog, i, robots[i], domain));
+      } else {
+        for (std::size_t i = 0; i < n; ++i) {
+          const std::string idx = std::to_string(i), dom = std::to_string(domain), x = std::to_string(robots[i].x),
+                            y = std::to_string(robots[i].y);
+          std::vector<char*> args{argv[0], const_cast<char*>("--child"), const_cast<char*>(idx.c_str()),
+                                  const_cast<char*>("--domain"), const_cast<char*>(dom.c_str()),
+                                  const_cast<char*>("--pose"), const_cast<char*>(x.c_str()), const_cast<char*>(y.c_str()),
+                                  nullptr};
+          pid_t pid = 0;
+          if (posix_spawn(&pid, argv[0], nullptr, nullptr, args.data(), environ) != 0) {
+            std::fprintf(stderr, "cannot start robot process %zu\n", i);
+            return 1;
+          }
+          children.push_back(pid);
+        }
+      }
+      {
+        DataPlaneOptions o;
+        o.domain_id = domain;
+        o.participant_name = "bench_auctioneer";
+        auto plane = DataPlane::create(o, catalog.types());
+        if (!plane) {
+          std::fprintf(stderr, "%s\n", plane.error().message().c_str());
+          return 1;
+        }
+        DdsMarketOptions mo;
+        mo.bid_window = 2.0;
+        DdsMarket market(**plane, "bench_auctioneer", nullptr, nullptr, {}, mo);
+        const auto t0 = Clock::now();
+        while (market.live_robots().size() < n && since(t0) < 60.0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        if (market.live_robots().size() < n) {
+          std::fprintf(stderr, "only %zu of %zu robots discovered\n", market.live_robots().size(), n);
+          return 1;
+        }
+        // Presence first, then the auction topic's endpoints: give discovery time to match them.
+        std::this_thread::sleep_for(std::chrono::milliseconds(500 + 20 * n));
+        measure(market, producers, consumers, cost, f);
+      }
+      nodes.clear();
+      for (pid_t pid : children) kill(pid, SIGTERM);
+      for (pid_t pid : children) waitpid(pid, nullptr, 0);
+    }
+    double quality = 0.0, tps = 0.0;
+    for (double r : f.ratios) quality += r / static_cast<double>(f.ratios.size());
+    for (double r : f.throughput) tps += r / static_cast<double>(f.throughput.size());
+    const double p50 = percentile(f.latencies_ms, 0.5), base = percentile(f.baseline_us, 0.5) * 1e-3;
+    std::printf("%7zu %10.2f %10.2f %10.0f %12.1f %10.3f %13.3f %11.0fx\n", n, p50, percentile(f.latencies_ms, 0.99), tps,
+                f.messages / static_cast<double>(f.auctions), quality, base, p50 / base);
+    std::fflush(stdout);
+  }
+  return 0;
+}

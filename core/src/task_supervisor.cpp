@@ -1,0 +1,135 @@
+#include "task_supervisor.hpp"
+
+#include <algorithm>
+#include <cstdio>
+
+namespace comutar {
+
+namespace {
+
+std::string fmt(double v, int digits = 1) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
+  return buf;
+}
+
+}  // namespace
+
+TaskSupervisor::TaskSupervisor(Auctioneer& auctioneer, TaskObserver& observer, const std::vector<TaskEntry>& tasks,
+                               SupervisionSpec supervision)
+    : auctioneer_(auctioneer), observer_(observer), supervision_(supervision) {
+  std::vector<TaskEntry> ordered = tasks;
+  std::stable_sort(ordered.begin(), ordered.end(), [](const TaskEntry& a, const TaskEntry& b) { return a.at < b.at; });
+  for (const TaskEntry& e : ordered) {
+    TaskRecord r;
+    r.spec = TaskSpec{e.id, e.kind, Parameters(e.params)};
+    r.inserted = e.at;
+    records_.push_back(std::move(r));
+  }
+}
+
+bool TaskSupervisor::all_completed() const {
+  return !records_.empty() && std::all_of(records_.begin(), records_.end(), [](const TaskRecord& r) {
+    return r.state == TaskRecord::State::kCompleted;
+  });
+}
+
+void TaskSupervisor::allocate(TaskRecord& r, Time t, std::vector<std::string>& log) {
+  // Once every robot has given the task up, they may all try again.
+  if (!r.gave_up.empty() && r.gave_up.size() >= observer_.robots()) r.gave_up.clear();
+  std::set<std::string> excluded = r.gave_up;
+  if (!supervision_.multitask) {
+    for (const TaskRecord& other : records_) {
+      if (&other != &r && other.state == TaskRecord::State::kRunning && other.holder) excluded.insert(other.holder->bidder);
+    }
+  }
+  auto out = auctioneer_.run(r.spec, t, excluded);
+  std::string line = "t=" + fmt(t) + " auction " + r.spec.id + " (" + r.spec.kind + "): ";
+  r.next_try = t + 1.0;
+  if (!out) {
+    line += "refused (" + out.error().message() + ")";
+    r.state = TaskRecord::State::kPending;
+  } else if (!out->winner) {
+    std::string why;
+    for (const auto& w : out->refusals) why += " (" + w + ")";
+    if (why.empty()) why = " (no robot on the market)";
+    r.state = TaskRecord::State::kPending;
+    if (why == r.last_refusal) return;  // retried every second; said once
+    r.last_refusal = why;
+    line += "no bid" + why + "; retried every second";
+  } else {
+    line += "won by " + out->winner->bidder + "/" + out->winner->instance + " at cost " + fmt(out->winner->cost, 2) + ", " +
+            std::to_string(out->bids.size()) + " bid(s), " + std::to_string(out->messages) + " messages, coalition";
+    for (const auto& m : out->winner->coalition) line += " " + m;
+    r.state = TaskRecord::State::kRunning;
+    r.holder = out->winner;
+    r.progress = 0.0;
+    r.improved_at = t;
+    r.last_refusal.clear();
+    ++r.allocations;
+  }
+  log.push_back(line);
+}
+
+void TaskSupervisor::reauction(TaskRecord& r, Time t, std::vector<std::string>& log) {
+  auctioneer_.release(r.spec.id, t);
+  r.holder.reset();
+  allocate(r, t, log);
+}
+
+std::vector<std::string> TaskSupervisor::robot_leaves(const std::string& robot, Time t,
+                                                      const std::function<void(const std::string&)>& release) {
+  std::vector<std::string> log;
+  for (TaskRecord& r : records_) {
+    if (r.state != TaskRecord::State::kRunning || !r.holder) continue;
+    const bool member = std::any_of(r.holder->coalition.begin(), r.holder->coalition.end(),
+                                    [&](const std::string& m) { return m.rfind(robot + "/", 0) == 0; });
+    if (!member) continue;
+    r.spec.params = observer_.remaining(*r.holder, r.spec);
+    if (release) release(r.spec.id);
+    log.push_back("t=" + fmt(t) + " task " + r.spec.id + ": a member left; what remains is re-auctioned");
+    reauction(r, t, log);
+  }
+  return log;
+}
+
+std::vector<std::string> TaskSupervisor::tick(Time t) {
+  std::vector<std::string> log;
+  const SupervisionSpec& sv = supervision_;
+  for (TaskRecord& r : records_) {
+    using State = TaskRecord::State;
+    if (r.state == State::kWaiting && r.inserted <= t + 1e-9) allocate(r, t, log);
+    if (r.state == State::kPending && t + 1e-9 >= r.next_try) allocate(r, t, log);
+    if (r.state != State::kRunning || !r.holder) continue;
+    const std::string broken = observer_.broken(*r.holder, t, sv.stale_after);
+    if (!broken.empty()) {
+      log.push_back("t=" + fmt(t) + " task " + r.spec.id + ": " + broken + "; the coalition re-forms");
+      r.spec.params = observer_.remaining(*r.holder, r.spec);
+      reauction(r, t, log);
+      continue;
+    }
+    const double p = observer_.progress(*r.holder, t).value_or(r.progress);
+    if (p >= 1.0 - 1e-9) {
+      r.state = State::kCompleted;
+      r.completed_at = t;
+      r.progress = 1.0;
+      log.push_back("t=" + fmt(t) + " task " + r.spec.id + " completed by " + r.holder->bidder + "/" + r.holder->instance);
+      auctioneer_.release(r.spec.id, t);
+      continue;
+    }
+    if (p > r.progress + sv.min_progress) {
+      r.progress = p;
+      r.improved_at = t;
+    } else if (sv.give_up_after > 0 && t - r.improved_at > sv.give_up_after) {
+      const Parameters rest = observer_.remaining(*r.holder, r.spec);
+      log.push_back("t=" + fmt(t) + " task " + r.spec.id + ": " + r.holder->bidder + " made no progress for " +
+                    fmt(t - r.improved_at) + " s at " + fmt(100 * p, 0) + "%; it gives the task up for re-auction");
+      r.gave_up.insert(r.holder->bidder);
+      r.spec.params = rest;
+      reauction(r, t, log);
+    }
+  }
+  return log;
+}
+
+}  // namespace comutar
