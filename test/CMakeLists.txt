@@ -62,6 +62,11 @@ add_test(NAME auction_fig4_distributed
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/auction_fig4.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/box_push 229)
 set_tests_properties(auction_fig4_distributed PROPERTIES LABELS "integration;dds" TIMEOUT 90)
+# A robot process killed mid-task: its task is re-auctioned and completed by another robot.
+add_test(NAME distributed_robot_killed
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/robot_killed.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 228)
+set_tests_properties(distributed_robot_killed PROPERTIES LABELS "integration;dds" TIMEOUT 150)
 
 comutar_add_test(motion_tests LABEL integration SOURCES integration/motion_test.cpp LIBRARIES comutar_sim)
 add_dependencies(motion_tests comutar_test_plugins comutar_read_laser comutar_localize comutar_detect_obstacle

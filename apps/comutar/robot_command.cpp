@@ -152,14 +152,21 @@ int robot(const CommonOptions& common, const DomainOptions& domain, const RobotO
   auto next = std::chrono::steady_clock::now();
   bool was_open = false;
   double stepped = -1.0;
+  auto last_tick = std::chrono::steady_clock::now();
   while (!g_stop && (options.duration <= 0 || now() < options.duration - 1e-9)) {
     if (bridge) {
       // Step whenever the simulator's clock has moved on by a control period.
       const double t = now();
       if (t < stepped + options.time_step - 1e-6) {
+        // The simulator's clock stands still: it has ended its run (or died). So does the robot.
+        if (std::chrono::steady_clock::now() - last_tick > std::chrono::seconds(3)) {
+          say("the simulator's clock has stood still for 3 s: stopping");
+          break;
+        }
         std::this_thread::sleep_for(std::chrono::milliseconds(2));
         continue;
       }
+      last_tick = std::chrono::steady_clock::now();
       stepped = t;
       (*node)->step(t);
     } else {

@@ -12,6 +12,7 @@
 #include "auction.hpp"
 #include "commands.hpp"
 #include "dds_market.hpp"
+#include "task_supervisor.hpp"
 #include "manifest.hpp"
 #include "sim_run.hpp"
 
@@ -201,59 +202,26 @@ int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
     }
     for (const auto& id : missing) std::cout << "[sim] robot " << id << " is not on the domain; starting without it\n";
   }
-  // With "allocation": "auction" this process is also the scenario's auctioneer: each task is
-  // announced over DDS at its time (on a thread of its own, so that several auctions may be
-  // open at once while the world keeps stepping) and announced again every second while nobody
-  // can take it.
+  // With "allocation": "auction" this process is also the scenario's auctioneer and supervisor
+  // (TaskSupervisor, as in the embedded mode): each task is announced over DDS at its time and
+  // again every second while nobody can take it, and watched through the robots' reports; a
+  // robot that leaves the domain (stopped, or its process killed) loses its tasks to re-auction.
+  // The world waits while an auction runs, so a run does not depend on how long auctions take.
   std::atomic<double> now{0.0};
-  std::atomic<bool> stopping{false};
-  std::mutex out;
   std::unique_ptr<DdsMarket> market;
   std::unique_ptr<Auctioneer> auctioneer;
-  std::vector<std::thread> auctions;
+  std::unique_ptr<DdsTaskObserver> observer;
+  std::unique_ptr<TaskSupervisor> supervisor;
   if (sc.allocation == "auction") {
     market = std::make_unique<DdsMarket>(**plane, "auctioneer", nullptr, nullptr, [&] { return now.load(); });
     auctioneer = std::make_unique<Auctioneer>(*market);
-    for (const TaskEntry& e : sc.tasks) {
-      auctions.emplace_back([&, e] {
-        const TaskSpec task{e.id, e.kind, Parameters(e.params)};
-        double next_try = e.at;
-        std::string said;
-        while (!stopping) {
-          if (now.load() < next_try) {
-            std::this_thread::sleep_for(std::chrono::milliseconds(5));
-            continue;
-          }
-          const auto started = std::chrono::steady_clock::now();
-          auto outcome = auctioneer->run(task, now.load());
-          const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - started).count();
-          std::ostringstream line;  // what happened; said again only when it changes
-          line << std::fixed;
-          if (!outcome) {
-            line << "refused (" << outcome.error().message() << ")";
-          } else if (outcome->winner) {
-            line << "won by " << outcome->winner->bidder << "/" << outcome->winner->instance << " at cost "
-                 << std::setprecision(2) << outcome->winner->cost << " in " << std::setprecision(1) << ms << " ms (wall), "
-                 << outcome->bids.size() << " bid(s), " << outcome->messages << " messages, coalition";
-            for (const auto& m : outcome->winner->coalition) line << " " << m;
-          } else {
-            line << (outcome->refusals.empty() ? "no robot on the domain" : "no bid");
-            for (const auto& r : outcome->refusals) line << " (" << r << ")";
-            line << "; retried every second";
-          }
-          if (line.str() != said) {
-            std::lock_guard<std::mutex> lock(out);
-            std::cout << std::fixed << std::setprecision(1) << "[sim t=" << now.load() << "] auction " << e.id << " ("
-                      << e.kind << "): " << line.str() << "\n"
-                      << std::flush;
-          }
-          said = line.str();
-          if (!outcome || outcome->winner) break;
-          next_try = now.load() + 1.0;
-        }
-      });
-    }
+    observer = std::make_unique<DdsTaskObserver>(*market);
+    supervisor = std::make_unique<TaskSupervisor>(*auctioneer, *observer, sc.tasks, sc.supervision);
   }
+  std::set<std::string> halted;  // robots whose laser the fault schedule halted
+  std::size_t next_fault = 0;
+  std::vector<FaultEntry> faults = sc.faults;
+  std::stable_sort(faults.begin(), faults.end(), [](const FaultEntry& x, const FaultEntry& y) { return x.at < y.at; });
   std::cout << "[sim] " << bodies.size() << " robot(s) on domain " << domain.domain << ", " << duration << " s at "
             << options.speed << "x real time\n"
             << std::flush;
@@ -273,9 +241,20 @@ int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
     simulator.step();
     const double t = simulator.time();
     now = t;
+    while (next_fault < faults.size() && faults[next_fault].at <= t + 1e-9) {
+      const FaultEntry& f = faults[next_fault++];
+      halted.insert(f.robot);
+      std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] fault: " << f.robot << "'s " << f.halt
+                << " halts (its scans stop)\n"
+                << std::flush;
+    }
+    if (supervisor) {
+      for (const std::string& line : supervisor->tick(t)) std::cout << "[sim] " << line << "\n" << std::flush;
+      if (supervisor->all_completed()) break;
+    }
     for (auto& b : bodies) {
       if (auto o = b->devices.odometry->pose(t)) (void)b->odom->write(Sample::of(*o, t));
-      if (t + 1e-9 >= b->next_scan) {
+      if (t + 1e-9 >= b->next_scan && halted.count(b->id) == 0) {
         b->next_scan = t + 0.1;  // 10 Hz, the laser's rate
         if (auto scan = b->devices.range_sensor->scan(t)) (void)b->scan->write(Sample::of(*scan, t));
       }
@@ -283,9 +262,27 @@ int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
     std::this_thread::sleep_until(next);
   }
-  stopping = true;
-  for (auto& a : auctions) a.join();
-  std::lock_guard<std::mutex> lock(out);
+  if (supervisor) {
+    for (const TaskRecord& r : supervisor->records()) {
+      std::cout << std::fixed << std::setprecision(1) << "[sim] task " << r.spec.id << ": ";
+      if (r.completed_at) {
+        std::cout << "completed at t=" << *r.completed_at << " by " << r.holder->bidder;
+      } else {
+        std::cout << "not completed (" << std::setprecision(0) << 100 * r.progress << "% by its current holder)";
+      }
+      std::cout << ", allocated " << r.allocations << " time(s)\n";
+    }
+    if (supervisor->all_completed()) {
+      std::cout << std::fixed << std::setprecision(1) << "[sim] all tasks completed: total " << simulator.time()
+                << " s\n";
+    } else {
+      std::cout << "[sim] not every task completed\n";
+    }
+    // Every robot lets go of what it still holds.
+    for (const TaskRecord& r : supervisor->records()) {
+      if (r.holder && !r.completed_at) auctioneer->release(r.spec.id, simulator.time());
+    }
+  }
   for (auto& b : bodies) {
     const Pose2D p = *simulator.pose(b->id);
     std::cout << std::fixed << std::setprecision(3) << "[sim] " << b->id << " at (" << p.x << ", " << p.y << ", "

@@ -80,6 +80,15 @@ void AuctionParticipant::hold(const std::string& key, Held h) {
   held_[key] = std::move(h);
 }
 
+std::vector<AuctionParticipant::Running> AuctionParticipant::running() const {
+  std::lock_guard<std::mutex> lock(state_mutex_);
+  std::vector<Running> out;
+  for (const auto& [key, h] : held_) {
+    if (h.settled && h.task) out.push_back({*h.task, h.lead, h.instances});
+  }
+  return out;
+}
+
 std::vector<std::string> AuctionParticipant::held_tasks() const {
   std::lock_guard<std::mutex> lock(state_mutex_);
   std::vector<std::string> out;
@@ -289,7 +298,7 @@ std::optional<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market,
     if (why) *why = "task " + task.id + " closed before the bid was ready";
     return std::nullopt;
   }
-  hold(task.id, {{best->instance}, best_borrowed.feeds, false, 0.0, round});
+  hold(task.id, {{best->instance}, best_borrowed.feeds, false, 0.0, round, task, {}});
   return best;
 }
 
@@ -357,7 +366,7 @@ std::optional<ProducerOffer> AuctionParticipant::offer(const std::string& type, 
     for (const std::string& member : robot_.chain_of(inst)) o.coalition.push_back(id() + "/" + member);
     for (const ProducerOffer& b : borrowed.offers) o.coalition.insert(o.coalition.end(), b.coalition.begin(), b.coalition.end());
     // Held under "<task>#<instance>" until the bidder keeps it (settle) or gives it back.
-    hold(task_id + "#" + inst, {{inst}, borrowed.feeds, false, 0.0, round});
+    hold(task_id + "#" + inst, {{inst}, borrowed.feeds, false, 0.0, round, std::nullopt, {}});
     return o;
   }
   (void)finish_evaluation(task_id);
@@ -393,6 +402,7 @@ std::vector<std::string> AuctionParticipant::settle(const std::string& task_id, 
   kept.settled = true;
   std::vector<std::string> failed;
   for (const auto& [key, h] : mine) {
+    if (h.task) kept.task = h.task;
     bool any = false;
     for (const std::string& inst : h.instances) {
       if (std::find(members.begin(), members.end(), inst) == members.end()) {
@@ -428,6 +438,11 @@ std::vector<std::string> AuctionParticipant::settle(const std::string& task_id, 
     }
     if (!tried && !is_chain_member) failed.push_back(id() + "/" + m);
   }
+  if (winner && winner->bidder == id() &&
+      std::find(kept.instances.begin(), kept.instances.end(), winner->instance) != kept.instances.end()) {
+    kept.lead = winner->instance;
+  }
+  if (!kept.task) kept.task = TaskSpec{task_id, {}, {}};
   if (!kept.instances.empty()) hold(task_id, std::move(kept));
   return failed;
 }

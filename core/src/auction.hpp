@@ -78,6 +78,14 @@ class AuctionParticipant {
   std::size_t expire_tentative(double max_age, Time t);
   // Task ids this robot holds something for (tentatively or running).
   std::vector<std::string> held_tasks() const;
+  // The tasks whose coalition runs members here: the task, the instance that accomplishes it
+  // when this robot won it (empty when it only serves a teammate), and the members here.
+  struct Running {
+    TaskSpec task;
+    std::string lead;
+    std::vector<std::string> members;
+  };
+  std::vector<Running> running() const;
 
  private:
   struct Held {
@@ -86,6 +94,8 @@ class AuctionParticipant {
     bool settled = false;
     double since = 0.0;  // wall-clock seconds, for expire_tentative
     std::string round;   // the auction round it was offered in
+    std::optional<TaskSpec> task;  // a bid's task (an offer only knows the task id)
+    std::string lead;              // once won: the instance accomplishing the task here
   };
   friend class ParticipantLock;
   Robot& robot_;

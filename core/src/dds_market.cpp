@@ -177,6 +177,11 @@ void DdsMarket::receive(const AuctionMessage& m) {
     std::lock_guard<std::mutex> lock(mutex_);
     if (auto c = counts_.find(m.task_id); c != counts_.end()) ++c->second;
     if (!m.recipient.empty() && m.recipient != id_) return;
+    if (m.kind == "progress") {
+      Report r{m.sender, m.instance, m.cost, m.params_json, m.members, clock_()};
+      reports_[{m.task_id, m.sender}] = std::move(r);
+      return;
+    }
     const bool answer = m.kind == "bid" || m.kind == "refuse" || m.kind == "offer" || m.kind == "no_offer" ||
                         m.kind == "started";
     if (answer) {
@@ -555,6 +560,68 @@ void DdsMarket::release_task(const std::string& task_id, Time) {
   m.kind = "withdraw";
   m.task_id = task_id;
   send(std::move(m));
+}
+
+void DdsMarket::report_progress(Robot& robot, Time) {
+  if (local_ == nullptr) return;
+  for (const AuctionParticipant::Running& r : local_->running()) {
+    AuctionMessage m;
+    m.kind = "progress";
+    m.task_id = r.task.id;
+    m.instance = r.lead;
+    m.cost = -1.0;
+    if (!r.lead.empty()) {
+      m.cost = robot.progress(r.lead);
+      m.params_json = params_to_json(robot.remaining(r.lead, r.task));
+    }
+    for (const std::string& inst : r.members) {
+      auto st = robot.state(inst);
+      if (st && *st == ActionState::kFailed) m.members.push_back(id_ + "/" + inst + " (" + robot.last_error(inst) + ")");
+    }
+    send(std::move(m));
+  }
+}
+
+std::optional<DdsMarket::Report> DdsMarket::report(const std::string& task_id, const std::string& robot) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = reports_.find({task_id, robot});
+  if (it == reports_.end()) return std::nullopt;
+  return it->second;
+}
+
+std::string DdsTaskObserver::broken(const Bid& holder, Time t, double stale_after) {
+  const auto live = market_.live_robots();
+  std::set<std::string> robots;
+  for (const std::string& m : holder.coalition) robots.insert(robot_of(m));
+  for (const std::string& r : robots) {
+    if (live.count(r) == 0) return r + " is gone (it left the domain)";
+    if (auto rep = market_.report(holder.task_id, r); rep && !rep->failed.empty()) {
+      std::string what = rep->failed.front();
+      return what + " failed";
+    }
+  }
+  const std::string key = holder.task_id + "@" + holder.bidder;
+  const double first = first_seen_.try_emplace(key, t).first->second;
+  auto rep = market_.report(holder.task_id, holder.bidder);
+  const double last = rep && rep->received >= first ? rep->received : first;
+  if (t - last > std::max(2.0, stale_after)) {
+    first_seen_.erase(key);
+    return holder.bidder + " has not reported for " + std::to_string(static_cast<int>(t - last)) + " s";
+  }
+  return {};
+}
+
+std::optional<double> DdsTaskObserver::progress(const Bid& holder, Time) {
+  auto rep = market_.report(holder.task_id, holder.bidder);
+  if (!rep || rep->lead != holder.instance || rep->progress < 0) return std::nullopt;
+  return rep->progress;
+}
+
+Parameters DdsTaskObserver::remaining(const Bid& holder, const TaskSpec& task) {
+  auto rep = market_.report(holder.task_id, holder.bidder);
+  if (!rep || rep->remaining_json.empty()) return task.params;
+  auto p = params_from_json(rep->remaining_json);
+  return p ? *p : task.params;
 }
 
 std::size_t DdsMarket::take_message_count(const std::string& task_id) {

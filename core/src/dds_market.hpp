@@ -24,6 +24,7 @@
 #include "auction.hpp"
 #include "data_plane.hpp"
 #include "query_service.hpp"
+#include "task_supervisor.hpp"
 
 namespace comutar {
 
@@ -59,6 +60,19 @@ class DdsMarket final : public Market {
   double window_at(int depth) const;
   // The robots on the domain now (their presence announcements).
   std::set<std::string> live_robots() const;
+
+  // A robot's report on a task it runs members of (kind "progress", twice a second).
+  struct Report {
+    std::string robot, lead;       // lead: the instance accomplishing the task (empty: a helper)
+    double progress = -1.0;        // of the lead; -1 from a helper
+    std::string remaining_json;    // what is left if the lead gives up
+    std::vector<std::string> failed;  // members on that robot that failed
+    double received = 0.0;         // this market's clock when it came
+  };
+  // Robot side: reports every task the local robot runs members of.
+  void report_progress(Robot& robot, Time t);
+  // Auctioneer side: the newest report from `robot` on `task_id`.
+  std::optional<Report> report(const std::string& task_id, const std::string& robot) const;
 
   struct Stats {
     std::size_t stray = 0;            // answers for no open round: late, or for an unknown task
@@ -102,6 +116,7 @@ class DdsMarket final : public Market {
   std::map<std::string, std::shared_ptr<Collector>> collectors_;
   std::map<std::string, std::size_t> counts_;       // task id -> messages seen, while auctioning it
   std::map<std::string, std::string> auction_of_;   // task id -> its round under way here
+  std::map<std::pair<std::string, std::string>, Report> reports_;  // (task, robot) -> newest
   std::set<std::string> closed_auctions_;           // rounds awarded (a robot side)
   std::uint64_t next_ = 1;
   Stats stats_;
@@ -124,6 +139,22 @@ class DdsMarket final : public Market {
     bool alive = true;
   };
   std::shared_ptr<Guard> guard_ = std::make_shared<Guard>();
+};
+
+// The distributed mode's view of a coalition for TaskSupervisor: members whose robot left the
+// domain are gone; failures and progress come from the robots' reports, and a holder that has
+// not reported for longer than stale_after (at least 2 s) is taken as stopped.
+class DdsTaskObserver final : public TaskObserver {
+ public:
+  explicit DdsTaskObserver(DdsMarket& market) : market_(market) {}
+  std::string broken(const Bid& holder, Time t, double stale_after) override;
+  std::optional<double> progress(const Bid& holder, Time t) override;
+  Parameters remaining(const Bid& holder, const TaskSpec& task) override;
+  std::size_t robots() const override { return market_.live_robots().size(); }
+
+ private:
+  DdsMarket& market_;
+  std::map<std::string, double> first_seen_;  // "<task>@<bidder>" -> when the holder was first watched
 };
 
 // Task parameters as the JSON text an announcement carries, and back.

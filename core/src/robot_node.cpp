@@ -108,6 +108,10 @@ void RobotNode::step(Time t) {
     o.last_stamp = s->stamp();
     if (queries_->feed(o.instance, o.port, record_of(*s, robot_->id())).ok()) ++o.count;
   }
+  if (market_ && t + 1e-9 >= next_report_) {  // tasks it runs members of, twice a second
+    next_report_ = t + 0.5;
+    market_->report_progress(*robot_, t);
+  }
   queries_->tick();
 }
 

@@ -69,6 +69,7 @@ class RobotNode final : public ResourceDirectory {
   std::unique_ptr<AuctionParticipant> participant_;
   std::unique_ptr<DdsMarket> market_;
   std::vector<Output> outputs_;
+  double next_report_ = 0.0;
   const InformationTypeRegistry* types_ = nullptr;
 };
 

@@ -9,7 +9,6 @@
 #include "comutar/msg/BoxPoseTypeObject.h"
 #include "comutar/msg/VelocityCommandPubSubTypes.h"
 #include "comutar/msg/VelocityCommandTypeObject.h"
-#include "comutar/msg/ObstaclesTypeObject.h"
 #include "comutar/msg/RangeDataTypeObject.h"
 #include "comutar/msg/RobotPoseTypeObject.h"
 #include "comutar/msg/ObstaclesPubSubTypes.h"
@@ -45,6 +44,7 @@ TypeBinding make(void (*to)(const T&, D&), T (*from)(const D&), GetIdentifier id
     auto* t = new PubSub();
     auto* factory = eprosima::fastrtps::types::TypeObjectFactory::get_instance();
     for (bool complete : {true, false}) {
+      if (id == nullptr) break;  // no TypeObject: the type has no fields a content filter uses
       if (factory->get_type_object(t->getName(), complete) == nullptr) {
         factory->add_type_object(t->getName(), id(complete), object(complete));
       }
@@ -176,7 +176,9 @@ const std::map<std::string, TypeBinding, std::less<>>& bindings() {
                           make<BoxPose, msg::BoxPose, msg::BoxPosePubSubType>(
                               &box_to, &box_from, &msg::GetBoxPoseIdentifier, &msg::GetBoxPoseObject),
                           make<Obstacles, msg::Obstacles, msg::ObstaclesPubSubType>(
-                              &obstacles_to, &obstacles_from, &msg::GetObstaclesIdentifier, &msg::GetObstaclesObject),
+                              // Building the TypeObject of sequence<Circle> crashes in Fast DDS
+                              // 2.9.1's TypeObjectFactory; filters never look at obstacles.
+                              &obstacles_to, &obstacles_from, nullptr, nullptr),
                           make<VelocityCommand, msg::VelocityCommand, msg::VelocityCommandPubSubType>(
                               &command_to, &command_from, &msg::GetVelocityCommandIdentifier,
                               &msg::GetVelocityCommandObject)}) {
