@@ -57,11 +57,14 @@ add_test(NAME sim_bridge_box_push
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/sim_bridge.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/box_push 231)
 set_tests_properties(sim_bridge_box_push PROPERTIES LABELS "integration;dds" TIMEOUT 90)
-# Fig. 4 across processes: the auction over DDS forms export_data -> import_data between robots.
-add_test(NAME auction_fig4_distributed
-  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/auction_fig4.sh $<TARGET_FILE:comutar>
-          ${PROJECT_SOURCE_DIR}/scenarios/box_push 229)
-set_tests_properties(auction_fig4_distributed PROPERTIES LABELS "integration;dds" TIMEOUT 90)
+# Fig. 4 and Fig. 6 across processes: the auction over DDS forms export_data -> import_data.
+add_test(NAME box_push_distributed_fig4
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/box_push_distributed.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/box_push 229 fig4)
+add_test(NAME box_push_distributed_fault
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/box_push_distributed.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/box_push 224 fault)
+set_tests_properties(box_push_distributed_fig4 box_push_distributed_fault PROPERTIES LABELS "integration;dds" TIMEOUT 90)
 # A robot process killed mid-task: its task is re-auctioned and completed by another robot.
 add_test(NAME distributed_robot_killed
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/robot_killed.sh $<TARGET_FILE:comutar>

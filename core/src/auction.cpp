@@ -84,7 +84,7 @@ std::vector<AuctionParticipant::Running> AuctionParticipant::running() const {
   std::lock_guard<std::mutex> lock(state_mutex_);
   std::vector<Running> out;
   for (const auto& [key, h] : held_) {
-    if (h.settled && h.task) out.push_back({*h.task, h.lead, h.instances});
+    if (h.settled && h.task) out.push_back({*h.task, h.lead, h.instances, h.round});
   }
   return out;
 }
@@ -443,6 +443,7 @@ std::vector<std::string> AuctionParticipant::settle(const std::string& task_id, 
     kept.lead = winner->instance;
   }
   if (!kept.task) kept.task = TaskSpec{task_id, {}, {}};
+  kept.round = round;
   if (!kept.instances.empty()) hold(task_id, std::move(kept));
   return failed;
 }

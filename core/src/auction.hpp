@@ -30,6 +30,7 @@ struct Bid {
   std::string instance;                // the action that accomplishes the task
   std::vector<std::string> coalition;  // "<robot>/<instance>", every member holding a reservation
   double cost = 0.0;                   // total cost of the members (Alg. 1)
+  std::string round;                   // the auction round it answered (over DDS)
 };
 
 // A producer on another robot, offered for one input of a bidder's chain.
@@ -84,6 +85,7 @@ class AuctionParticipant {
     TaskSpec task;
     std::string lead;
     std::vector<std::string> members;
+    std::string round;  // the round that awarded it
   };
   std::vector<Running> running() const;
 

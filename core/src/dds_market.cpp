@@ -178,7 +178,7 @@ void DdsMarket::receive(const AuctionMessage& m) {
     if (auto c = counts_.find(m.task_id); c != counts_.end()) ++c->second;
     if (!m.recipient.empty() && m.recipient != id_) return;
     if (m.kind == "progress") {
-      Report r{m.sender, m.instance, m.cost, m.params_json, m.members, clock_()};
+      Report r{m.sender, m.instance, m.cost, m.params_json, m.members, clock_(), m.auction_id};
       reports_[{m.task_id, m.sender}] = std::move(r);
       return;
     }
@@ -326,7 +326,7 @@ void DdsMarket::handle(const AuctionMessage& m) {
     local_->release_task(m.task_id, clock_());
   } else if (m.kind == "award") {
     std::optional<Bid> winner;
-    if (!m.winner.empty()) winner = Bid{m.task_id, m.winner, m.instance, m.members, m.cost};
+    if (!m.winner.empty()) winner = Bid{m.task_id, m.winner, m.instance, m.members, m.cost, m.auction_id};
     const auto failed = local_->settle(m.task_id, winner, clock_(), m.auction_id);
     bool member = false;
     for (const std::string& x : m.members) member = member || robot_of(x) == id_;
@@ -500,7 +500,7 @@ std::vector<BidAnswer> DdsMarket::collect_bids(const TaskSpec& task, Time, const
   std::vector<BidAnswer> out;
   for (const AuctionMessage& a : answers) {
     BidAnswer b{a.sender, std::nullopt, a.reason};
-    if (a.kind == "bid") b.bid = Bid{a.task_id, a.sender, a.instance, a.members, a.cost};
+    if (a.kind == "bid") b.bid = Bid{a.task_id, a.sender, a.instance, a.members, a.cost, a.auction_id};
     out.push_back(std::move(b));
   }
   // Robots that did not answer in time are reported as such.
@@ -562,19 +562,25 @@ void DdsMarket::release_task(const std::string& task_id, Time) {
   send(std::move(m));
 }
 
-void DdsMarket::report_progress(Robot& robot, Time) {
+void DdsMarket::report_progress(Robot& robot, Time t) {
   if (local_ == nullptr) return;
   for (const AuctionParticipant::Running& r : local_->running()) {
     AuctionMessage m;
     m.kind = "progress";
     m.task_id = r.task.id;
+    m.auction_id = r.round;
     m.instance = r.lead;
     m.cost = -1.0;
     if (!r.lead.empty()) {
       m.cost = robot.progress(r.lead);
       m.params_json = params_to_json(robot.remaining(r.lead, r.task));
     }
+    std::set<std::string> chain;
     for (const std::string& inst : r.members) {
+      for (const std::string& c : robot.chain_of(inst)) chain.insert(c);
+    }
+    for (const std::string& inst : chain) {
+      (void)robot.fail_if_silent(inst, t, options_.stale_after);  // a halted sensor, as the embedded runtime sees it
       auto st = robot.state(inst);
       if (st && *st == ActionState::kFailed) m.members.push_back(id_ + "/" + inst + " (" + robot.last_error(inst) + ")");
     }
@@ -595,15 +601,16 @@ std::string DdsTaskObserver::broken(const Bid& holder, Time t, double stale_afte
   for (const std::string& m : holder.coalition) robots.insert(robot_of(m));
   for (const std::string& r : robots) {
     if (live.count(r) == 0) return r + " is gone (it left the domain)";
-    if (auto rep = market_.report(holder.task_id, r); rep && !rep->failed.empty()) {
+    // Reports on an earlier round's coalition say nothing about this one.
+    if (auto rep = market_.report(holder.task_id, r); rep && rep->round == holder.round && !rep->failed.empty()) {
       std::string what = rep->failed.front();
       return what + " failed";
     }
   }
-  const std::string key = holder.task_id + "@" + holder.bidder;
+  const std::string key = holder.task_id + "@" + holder.bidder + "@" + holder.round;
   const double first = first_seen_.try_emplace(key, t).first->second;
   auto rep = market_.report(holder.task_id, holder.bidder);
-  const double last = rep && rep->received >= first ? rep->received : first;
+  const double last = rep && rep->round == holder.round && rep->received >= first ? rep->received : first;
   if (t - last > std::max(2.0, stale_after)) {
     first_seen_.erase(key);
     return holder.bidder + " has not reported for " + std::to_string(static_cast<int>(t - last)) + " s";
@@ -613,13 +620,13 @@ std::string DdsTaskObserver::broken(const Bid& holder, Time t, double stale_afte
 
 std::optional<double> DdsTaskObserver::progress(const Bid& holder, Time) {
   auto rep = market_.report(holder.task_id, holder.bidder);
-  if (!rep || rep->lead != holder.instance || rep->progress < 0) return std::nullopt;
+  if (!rep || rep->round != holder.round || rep->lead != holder.instance || rep->progress < 0) return std::nullopt;
   return rep->progress;
 }
 
 Parameters DdsTaskObserver::remaining(const Bid& holder, const TaskSpec& task) {
   auto rep = market_.report(holder.task_id, holder.bidder);
-  if (!rep || rep->remaining_json.empty()) return task.params;
+  if (!rep || rep->round != holder.round || rep->remaining_json.empty()) return task.params;
   auto p = params_from_json(rep->remaining_json);
   return p ? *p : task.params;
 }

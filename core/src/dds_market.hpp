@@ -32,6 +32,7 @@ struct DdsMarketOptions {
   double bid_window = 1.0;    // s an announcement stays open at most
   double award_window = 1.0;  // s the winner's members have to say they started
   double hold_timeout = 10.0; // s after which a tentative reservation never settled is released
+  double stale_after = 1.0;   // s (robot clock) an active producer may output nothing before it counts as failed
   double gather = 0.001;      // s a robot waits for announcements arriving together before it ranks them
   std::size_t workers = 4;    // threads evaluating offers for other robots' chains at once (a robot side)
 };
@@ -68,6 +69,7 @@ class DdsMarket final : public Market {
     std::string remaining_json;    // what is left if the lead gives up
     std::vector<std::string> failed;  // members on that robot that failed
     double received = 0.0;         // this market's clock when it came
+    std::string round;             // the round whose coalition it reports on
   };
   // Robot side: reports every task the local robot runs members of.
   void report_progress(Robot& robot, Time t);

@@ -83,13 +83,7 @@ class EmbeddedRuntime::Observer final : public TaskObserver {
       auto st = robot->state(inst);
       const ActionState state = st ? *st : ActionState::kFailed;
       if (state == ActionState::kFailed) return member + " failed (" + robot->last_error(inst) + ")";
-      if (state != ActionState::kActive || robot->manifest_of(inst)->outputs.empty()) continue;
-      const double since = robot->active_since(inst).value_or(t);
-      const double last = std::max(since, robot->last_output(inst).value_or(since));
-      if (t - last > stale_after) {
-        (void)robot->fail(inst, "produced nothing for " + fmt(t - last) + " s", t);
-        return member + " stopped producing (nothing for " + fmt(t - last) + " s)";
-      }
+      if (auto why = robot->fail_if_silent(inst, t, stale_after)) return member + " stopped producing (" + *why + ")";
     }
     return {};
   }

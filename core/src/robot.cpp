@@ -892,4 +892,16 @@ void Robot::control(Time t) {
   last_motion_ = report;
 }
 
+std::optional<std::string> Robot::fail_if_silent(std::string_view instance, Time t, double stale_after) {
+  auto st = state(instance);
+  if (!st || *st != ActionState::kActive || manifest_of(instance)->outputs.empty()) return std::nullopt;
+  const double since = active_since(instance).value_or(t);
+  const double last = std::max(since, last_output(instance).value_or(since));
+  if (t - last <= stale_after) return std::nullopt;
+  char buf[64];
+  std::snprintf(buf, sizeof buf, "nothing for %.1f s", t - last);
+  (void)fail(instance, std::string("produced ") + buf, t);
+  return std::string(buf);
+}
+
 }  // namespace comutar

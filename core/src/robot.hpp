@@ -101,6 +101,9 @@ class Robot {
   // The newest stamp among the instance's outputs, and since when it is active.
   std::optional<Time> last_output(std::string_view instance) const;
   std::optional<Time> active_since(std::string_view instance) const;
+  // An active producer that has output nothing for longer than `stale_after` is declared failed
+  // (a halted sensor); returns why, or nullopt when it is fine (or produces nothing by design).
+  std::optional<std::string> fail_if_silent(std::string_view instance, Time t, double stale_after);
   // Declares an instance failed (a producer that stopped): it is deactivated and released, and
   // stays out of every chain and bid until the robot is recomposed.
   Status fail(std::string_view instance, const std::string& reason, Time t);

@@ -1,0 +1,47 @@
+#!/usr/bin/env bash
+# Box pushing with the auction over DDS, one process per robot and the simulator as its own
+# (`comutar sim-server`, the scenario's auctioneer). Two cases, the same outcome: the left push
+# ends up done by the two-robot coalition right/export_data -> left/import_data -> left/push_box,
+# whose box pose flows between the robot processes, and the box reaches its goal.
+#   fig4:  the left robot has no laser (Fig. 4): the auction forms that coalition at once.
+#   fault: the left robot's laser halts at 8 s (Fig. 6): its robot declares the silent producer
+#          failed, reports it, and the re-auction forms that coalition.
+# Usage: box_push_distributed.sh <comutar executable> <scenario dir> <domain id> fig4|fault
+set -euo pipefail
+comutar=$1
+dir=$2
+domain=$3
+case=$4
+work=$(mktemp -d "${TMPDIR:-/tmp}/comutar_push.XXXXXX")
+pids=()
+trap 'kill "${pids[@]}" 2>/dev/null || true; rm -rf "$work"' EXIT
+fail() { echo "FAIL: $*"; cat "$work"/*.log; exit 1; }
+if [[ "$case" == fig4 ]]; then scenario=fig4.json left=blind.json; else scenario=fault.json left=left.json; fi
+
+"$comutar" sim-server "$dir/$scenario" -d "$domain" -w 20 --speed 1.25 > "$work/sim.log" 2>&1 &
+pids+=($!)
+"$comutar" robot "$dir/$left" --sim-bridge --world "$dir/world.json" -d "$domain" -w 20 > "$work/left.log" 2>&1 &
+pids+=($!)
+"$comutar" robot "$dir/right.json" --sim-bridge --world "$dir/world.json" -d "$domain" -w 20 > "$work/right.log" 2>&1 &
+pids+=($!)
+wait "${pids[@]}"
+cat "$work/sim.log" "$work/left.log" "$work/right.log"
+grep -q "auction push_right (push-box): won by right/push_box" "$work/sim.log" || fail "push_right not won by right"
+if [[ "$case" == fault ]]; then
+  grep -q "fault: left's laser halts" "$work/sim.log" || fail "the fault was not injected"
+  grep -Eq "task push_left: left/(laser|detect_box) .*failed; the coalition re-forms" "$work/sim.log" ||
+    fail "the halted laser's chain was not declared failed"
+fi
+line=$(grep "auction push_left (push-box): won by" "$work/sim.log" | tail -1) || fail "push_left was not allocated"
+for member in left/push_box left/import_data right/export_data right/detect_box right/laser; do
+  [[ "$line" == *" $member"* ]] || fail "the coalition for push_left lacks $member: $line"
+done
+grep -q "task push_left .*in the coalition of left/push_box, started" "$work/right.log" ||
+  fail "the right robot did not start its members of the left push"
+grep -q "\[sim\] all tasks completed" "$work/sim.log" || fail "not every task completed"
+box=$(grep "\[sim\] box big at" "$work/sim.log" | sed 's/.*at (\([-0-9.]*\), \([-0-9.]*\), \([-0-9.]*\) rad).*/\1 \2 \3/')
+[[ -n "$box" ]] || fail "the simulator did not report the box"
+read -r x y theta <<< "$box"
+awk -v x="$x" -v y="$y" -v t="$theta" 'BEGIN { exit !(x > 2.9 && x < 3.1 && y > -0.1 && y < 0.1 && t > -0.0873 && t < 0.0873) }' ||
+  fail "box at ($x, $y, $theta), not within 0.1 m and 5 degrees of (3, 0, 0)"
+echo "box_push_distributed ($case): the coalition was formed over DDS and pushed the box to ($x, $y, $theta)"
