@@ -27,6 +27,8 @@
 #include <thread>
 #include <vector>
 
+#include <spdlog/spdlog.h>
+
 #include "auction.hpp"
 #include "auction_instances.hpp"
 #include "dds_market.hpp"
@@ -73,6 +75,7 @@ std::unique_ptr<Node> make_node(const Catalog& catalog, std::size_t i, Pose2D at
 }
 
 int run_child(const Catalog& catalog, std::size_t i, Pose2D at, int domain) {
+  spdlog::set_level(spdlog::level::err);  // the parent's stdout carries the figures
   auto n = make_node(catalog, i, at, domain);
   static std::atomic<bool> stop{false};
   signal(SIGTERM, [](int) { stop = true; });
@@ -112,6 +115,9 @@ void measure(Market& market, const std::vector<Pose2D>& producers, const std::ve
     total += out->winner->cost;
   }
   f.ratios.push_back(total / optimal(cost));
+  std::printf("# %zu robots: one auction at a time: p50 %.2f ms, p99 %.2f ms so far\n", n, percentile(f.latencies_ms, 0.5),
+              percentile(f.latencies_ms, 0.99));
+  std::fflush(stdout);
   for (std::size_t t = 0; t < n; ++t) auctioneer.release("s" + std::to_string(t), 0.2);
   std::this_thread::sleep_for(std::chrono::milliseconds(300 + 10 * n));  // every robot has released
 

@@ -370,6 +370,15 @@ void DdsMarket::answer_announce(const AuctionMessage& m) {
   const TaskSpec task{m.task_id, m.task_kind, std::move(*params)};
   std::string why;
   auto bid = local_->bid(task, *this, clock_(), 0, &why, m.auction_id);
+  bool closed = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    closed = closed_auctions_.count(m.auction_id) != 0;
+  }
+  if (bid && closed) {  // awarded while we bid: nothing to hold it for
+    local_->settle(m.task_id, std::nullopt, clock_(), m.auction_id);
+    return;
+  }
   if (bid) {
     a.kind = "bid";
     a.instance = bid->instance;
