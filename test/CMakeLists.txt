@@ -65,6 +65,11 @@ add_test(NAME box_push_distributed_fault
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/box_push_distributed.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/box_push 224 fault)
 set_tests_properties(box_push_distributed_fig4 box_push_distributed_fault PROPERTIES LABELS "integration;dds" TIMEOUT 90)
+# The command-line auctioneer against a robot process.
+add_test(NAME cli_announce
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/announce.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 223)
+set_tests_properties(cli_announce PROPERTIES LABELS "integration;dds" TIMEOUT 60)
 # A robot process killed mid-task: its task is re-auctioned and completed by another robot.
 add_test(NAME distributed_robot_killed
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/robot_killed.sh $<TARGET_FILE:comutar>

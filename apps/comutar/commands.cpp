@@ -1,22 +1,29 @@
 #include "commands.hpp"
 
+#include <unistd.h>
+
 #include <atomic>
 #include <chrono>
+#include <cmath>
+#include <cstdlib>
 #include <fstream>
 #include <iomanip>
-#include <mutex>
-#include <thread>
 #include <iostream>
+#include <map>
+#include <mutex>
 #include <sstream>
+#include <thread>
 
+#include "auction.hpp"
 #include "comutar/types.hpp"
 #include "connection_qos.hpp"
+#include "dds_market.hpp"
 #include "describe.hpp"
-#include "query_service.hpp"
-#include "sim_run.hpp"
 #include "embedded_runtime.hpp"
 #include "manifest.hpp"
 #include "plugin_loader.hpp"
+#include "query_service.hpp"
+#include "sim_run.hpp"
 
 namespace comutar::cli {
 namespace {
@@ -279,6 +286,72 @@ int robots(const DomainOptions& domain) {
       std::cout << "\n";
     }
   }
+  return 0;
+}
+
+int announce(const DomainOptions& domain, const AnnounceOptions& options) {
+  std::map<std::string, ParamValue, std::less<>> values;
+  for (const std::string& p : options.params) {
+    const auto eq = p.find('=');
+    if (eq == std::string::npos || eq == 0) {
+      std::cerr << "error: parameter '" << p << "' is not name=value\n";
+      return 2;
+    }
+    const std::string name = p.substr(0, eq), text = p.substr(eq + 1);
+    char* end = nullptr;
+    const double number = std::strtod(text.c_str(), &end);
+    if (text == "true" || text == "false") {
+      values[name] = text == "true";
+    } else if (!text.empty() && end != nullptr && *end == '\0') {
+      if (text.find_first_of(".eE") == std::string::npos) {
+        values[name] = static_cast<std::int64_t>(std::llround(number));
+      } else {
+        values[name] = number;
+      }
+    } else {
+      values[name] = text;
+    }
+  }
+  const InformationTypeRegistry types = InformationTypeRegistry::with_builtins();
+  auto plane = open_plane(domain, types, "comutar-announce");
+  if (!plane) {
+    std::cerr << "error: " << plane.error().message() << "\n";
+    return 1;
+  }
+  const std::string me = "cli-" + std::to_string(::getpid());
+  DdsMarketOptions mo;
+  mo.bid_window = options.window;
+  DdsMarket market(**plane, me, nullptr, nullptr, {}, mo);
+  // Robots first: an announcement nobody hears is not an auction.
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(domain.wait);
+  while (market.live_robots().empty() && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  if (market.live_robots().empty()) {
+    std::cerr << "error: no robot on domain " << domain.domain << " within " << domain.wait << " s\n";
+    return 1;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the auction topic's endpoints match
+  Auctioneer auctioneer(market);
+  const TaskSpec task{options.id.empty() ? me : options.id, options.kind, Parameters(std::move(values))};
+  const auto t0 = std::chrono::steady_clock::now();
+  auto out = auctioneer.run(task, 0.0);
+  const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
+  if (!out) {
+    std::cerr << "error: " << out.error().message() << "\n";
+    return 1;
+  }
+  std::cout << "task " << task.id << " (" << task.kind << ") announced to " << market.live_robots().size()
+            << " robot(s); " << out->bids.size() << " bid(s), " << out->messages << " messages, " << ms << " ms\n";
+  for (const auto& b : out->bids) std::cout << "  bid " << b.bidder << "/" << b.instance << " cost " << b.cost << "\n";
+  for (const auto& r : out->refusals) std::cout << "  no bid: " << r << "\n";
+  if (!out->winner) {
+    std::cout << "not allocated\n";
+    return 3;
+  }
+  std::cout << "won by " << out->winner->bidder << "/" << out->winner->instance << ", coalition";
+  for (const auto& m : out->winner->coalition) std::cout << " " << m;
+  std::cout << "\n";
   return 0;
 }
 

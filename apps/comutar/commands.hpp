@@ -44,6 +44,13 @@ struct EchoOptions {
   std::size_t count = 0;  // stop after this many samples; 0 = until the query's duration ends
 };
 
+struct AnnounceOptions {
+  std::string kind;                 // the task kind, e.g. transport
+  std::string id;                   // the task id (default: cli-<pid>)
+  std::vector<std::string> params;  // name=value; numbers, true/false, or text
+  double window = 1.0;              // s the announcement stays open
+};
+
 struct RobotOptions {
   std::filesystem::path manifest;
   std::filesystem::path world;          // empty: an empty 20 m x 20 m room
@@ -76,6 +83,7 @@ int robot(const CommonOptions& common, const DomainOptions& domain, const RobotO
 int explain(const ExplainOptions& options);
 int robots(const DomainOptions& domain);
 int echo(const DomainOptions& domain, const EchoOptions& options);
+int announce(const DomainOptions& domain, const AnnounceOptions& options);
 int plugin_info(const CommonOptions& common, const PluginInfoOptions& options);
 int demo(const CommonOptions& common, const DemoOptions& options);
 

@@ -46,6 +46,14 @@ int main(int argc, char** argv) {
   e->add_option("-n,--count", echo.count, "stop after this many samples");
   add_domain(e);
 
+  comutar::cli::AnnounceOptions announce;
+  auto* an = app.add_subcommand("announce", "auction one task to the robots on a DDS domain and print the outcome");
+  an->add_option("kind", announce.kind, "task kind, e.g. transport")->required();
+  an->add_option("--id", announce.id, "task id (default: cli-<pid>)");
+  an->add_option("-p,--param", announce.params, "task parameter name=value (repeatable)");
+  an->add_option("--window", announce.window, "seconds the announcement stays open")->check(CLI::PositiveNumber);
+  add_domain(an);
+
   comutar::cli::RobotOptions robot;
   auto* rb = app.add_subcommand("robot", "run one robot in this process on the simulator (distributed mode)");
   rb->add_option("manifest", robot.manifest, "robot manifest")->required();
@@ -85,5 +93,6 @@ int main(int argc, char** argv) {
   if (x->parsed()) return comutar::cli::explain(explain);
   if (r->parsed()) return comutar::cli::robots(domain);
   if (e->parsed()) return comutar::cli::echo(domain, echo);
+  if (an->parsed()) return comutar::cli::announce(domain, announce);
   return comutar::cli::demo(common, demo);
 }
