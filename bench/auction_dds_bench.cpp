@@ -122,17 +122,13 @@ void measure(Market& market, const std::vector<Pose2D>& producers, const std::ve
   std::this_thread::sleep_for(std::chrono::milliseconds(300 + 10 * n));  // every robot has released
 
   // All at once: one thread per task, each announcing until its task is allocated.
-  std::atomic<std::size_t> allocated{0}, attempts{0};
+  std::atomic<std::size_t> allocated{0};
   const auto t0 = Clock::now();
   std::vector<std::thread> threads;
   for (std::size_t t = 0; t < n; ++t) {
     threads.emplace_back([&, t] {
       for (int attempt = 0; attempt < 50; ++attempt) {
         auto out = auctioneer.run(transport_task("c" + std::to_string(t), producers[t], consumers[t]), 0.3);
-        ++attempts;
-        if (getenv("BENCH_DEBUG") && out && !out->winner) {
-          for (const auto& r : out->refusals) std::fprintf(stderr, "  c%zu: %s\n", t, r.c_str());
-        }
         if (out && out->winner) {
           ++allocated;
           return;
@@ -143,7 +139,6 @@ void measure(Market& market, const std::vector<Pose2D>& producers, const std::ve
   }
   for (auto& th : threads) th.join();
   const double wall = since(t0);
-  if (getenv("BENCH_DEBUG")) std::fprintf(stderr, "concurrent: %zu tasks, %zu auctions, %.3f s\n", n, attempts.load(), wall);
   if (allocated != n) std::fprintf(stderr, "concurrent: %zu of %zu tasks allocated\n", allocated.load(), n);
   f.throughput.push_back(static_cast<double>(allocated) / wall);
   for (std::size_t t = 0; t < n; ++t) auctioneer.release("c" + std::to_string(t), 0.4);

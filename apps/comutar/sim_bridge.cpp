@@ -5,7 +5,6 @@
 #include <iomanip>
 #include <iostream>
 #include <set>
-#include <sstream>
 #include <thread>
 
 #include "comutar/sim/simulator.hpp"

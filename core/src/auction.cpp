@@ -89,13 +89,6 @@ std::vector<AuctionParticipant::Running> AuctionParticipant::running() const {
   return out;
 }
 
-std::vector<std::string> AuctionParticipant::held_tasks() const {
-  std::lock_guard<std::mutex> lock(state_mutex_);
-  std::vector<std::string> out;
-  for (const auto& [key, h] : held_) out.push_back(key);
-  return out;
-}
-
 namespace {
 
 // An input fed in process from another robot's output, for as long as that robot is on the market.

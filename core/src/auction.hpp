@@ -77,8 +77,6 @@ class AuctionParticipant {
   // Releases tentative reservations (bids and offers never settled: a lost award, an auctioneer
   // that died) held for longer than `max_age` seconds of wall time; returns how many.
   std::size_t expire_tentative(double max_age, Time t);
-  // Task ids this robot holds something for (tentatively or running).
-  std::vector<std::string> held_tasks() const;
   // The tasks whose coalition runs members here: the task, the instance that accomplishes it
   // when this robot won it (empty when it only serves a teammate), and the members here.
   struct Running {

@@ -121,7 +121,7 @@ DdsMarket::DdsMarket(DataPlane& plane, std::string id, AuctionParticipant* local
     threads_.emplace_back([this] { serial_loop(); });
     threads_.emplace_back([this] { announce_loop(); });
     for (std::size_t i = 0; i < std::max<std::size_t>(1, options_.workers); ++i) {
-      threads_.emplace_back([this] { pool_loop(requests_); });
+      threads_.emplace_back([this] { pool_loop(); });
     }
   }
   plane_.on_auction([this, guard = guard_](const AuctionMessage& m) {
@@ -217,7 +217,7 @@ void DdsMarket::receive(const AuctionMessage& m) {
     queue_changed_.notify_all();
   }
   // Sending from here would deliver our own message back into receive(): the serial thread does it.
-  for (auto& r : to_send) post(requests_, [this, r] { send(r); });
+  for (auto& r : to_send) post([this, r] { send(r); });
 }
 
 void DdsMarket::serial_loop() {
@@ -241,15 +241,15 @@ void DdsMarket::serial_loop() {
   }
 }
 
-void DdsMarket::pool_loop(std::deque<std::function<void()>>& queue) {
+void DdsMarket::pool_loop() {
   for (;;) {
     std::function<void()> job;
     {
       std::unique_lock<std::mutex> lock(queue_mutex_);
-      queue_changed_.wait(lock, [&] { return stopping_ || !queue.empty(); });
+      queue_changed_.wait(lock, [&] { return stopping_ || !requests_.empty(); });
       if (stopping_) return;
-      job = std::move(queue.front());
-      queue.pop_front();
+      job = std::move(requests_.front());
+      requests_.pop_front();
     }
     job();
   }
@@ -295,10 +295,10 @@ void DdsMarket::announce_loop() {
   }
 }
 
-void DdsMarket::post(std::deque<std::function<void()>>& queue, std::function<void()> job) {
+void DdsMarket::post(std::function<void()> job) {
   {
     std::lock_guard<std::mutex> lock(queue_mutex_);
-    queue.push_back(std::move(job));
+    requests_.push_back(std::move(job));
   }
   queue_changed_.notify_all();
 }
@@ -319,7 +319,7 @@ void DdsMarket::handle(const AuctionMessage& m) {
     queue_changed_.notify_all();
   } else if (m.kind == "request") {
     if (m.sender == id_) return;  // our own request
-    post(requests_, [this, m] { answer_request(m); });
+    post([this, m] { answer_request(m); });
   } else if (m.kind == "release") {
     local_->release_task(m.instance.empty() ? m.task_id : m.task_id + "#" + m.instance, clock_());
   } else if (m.kind == "withdraw") {

@@ -102,9 +102,9 @@ class DdsMarket final : public Market {
   void answer_request(const AuctionMessage& m);
   void send(AuctionMessage m);
   void serial_loop();
-  void pool_loop(std::deque<std::function<void()>>& queue);
+  void pool_loop();
   void announce_loop();
-  void post(std::deque<std::function<void()>>& queue, std::function<void()> job);
+  void post(std::function<void()> job);
 
   DataPlane& plane_;
   std::string id_;

@@ -1,7 +1,8 @@
 #include "embedded_runtime.hpp"
 
 #include <algorithm>
-#include <cstdio>
+
+#include "format.hpp"
 
 namespace comutar {
 
@@ -54,22 +55,6 @@ Result<std::unique_ptr<EmbeddedRuntime>> EmbeddedRuntime::create(const ScenarioM
   return rt;
 }
 
-std::vector<TaskEntry> EmbeddedRuntime::tasks_in_time_order() const {
-  std::vector<TaskEntry> out = scenario_.tasks;
-  std::stable_sort(out.begin(), out.end(), [](const TaskEntry& a, const TaskEntry& b) { return a.at < b.at; });
-  return out;
-}
-
-namespace {
-
-std::string fmt(double v, int digits = 1) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-}  // namespace
-
 // The embedded mode's view of a coalition: the robots themselves.
 class EmbeddedRuntime::Observer final : public TaskObserver {
  public:
@@ -116,12 +101,12 @@ std::vector<std::string> EmbeddedRuntime::tick_tasks(Time t) {
     if (joined_.count(id) == 0 && place.join_at <= t + 1e-9) {
       joined_.insert(id);
       market_.add(participants_[i].get());
-      if (place.join_at > 0) log.push_back("t=" + fmt(t) + " robot " + id + " joined");
+      if (place.join_at > 0) log.push_back("t=" + format_fixed(t) + " robot " + id + " joined");
     }
     if (left_.count(id) == 0 && place.leave_at && *place.leave_at <= t + 1e-9) {
       left_.insert(id);
       market_.remove(id);
-      log.push_back("t=" + fmt(t) + " robot " + id + " leaves");
+      log.push_back("t=" + format_fixed(t) + " robot " + id + " leaves");
       // It is off the market: what it holds is released by hand.
       for (std::string& line : supervisor_->robot_leaves(id, t, [&](const std::string& task) {
              participants_[i]->release_task(task, t);

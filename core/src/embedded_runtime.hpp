@@ -54,8 +54,6 @@ class EmbeddedRuntime final : public ResourceDirectory {
   // Carries out one script step now.
   ScriptEvent apply(const ScriptStep& step);
 
-  // The scenario's tasks in insertion order (stable for equal times).
-  std::vector<TaskEntry> tasks_in_time_order() const;
   // The life of a task under "allocation": "auction" (TaskSupervisor), with robots joining at
   // their join_at and leaving at their leave_at.
   using TaskRecord = comutar::TaskRecord;

@@ -6,6 +6,8 @@
 
 #include <spdlog/spdlog.h>
 
+#include "format.hpp"
+
 namespace comutar {
 
 namespace {
@@ -898,10 +900,9 @@ std::optional<std::string> Robot::fail_if_silent(std::string_view instance, Time
   const double since = active_since(instance).value_or(t);
   const double last = std::max(since, last_output(instance).value_or(since));
   if (t - last <= stale_after) return std::nullopt;
-  char buf[64];
-  std::snprintf(buf, sizeof buf, "nothing for %.1f s", t - last);
-  (void)fail(instance, std::string("produced ") + buf, t);
-  return std::string(buf);
+  const std::string what = "nothing for " + format_fixed(t - last) + " s";
+  (void)fail(instance, "produced " + what, t);
+  return what;
 }
 
 }  // namespace comutar

@@ -1,19 +1,10 @@
 #include "task_supervisor.hpp"
 
 #include <algorithm>
-#include <cstdio>
+
+#include "format.hpp"
 
 namespace comutar {
-
-namespace {
-
-std::string fmt(double v, int digits = 1) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%.*f", digits, v);
-  return buf;
-}
-
-}  // namespace
 
 TaskSupervisor::TaskSupervisor(Auctioneer& auctioneer, TaskObserver& observer, const std::vector<TaskEntry>& tasks,
                                SupervisionSpec supervision)
@@ -44,7 +35,7 @@ void TaskSupervisor::allocate(TaskRecord& r, Time t, std::vector<std::string>& l
     }
   }
   auto out = auctioneer_.run(r.spec, t, excluded);
-  std::string line = "t=" + fmt(t) + " auction " + r.spec.id + " (" + r.spec.kind + "): ";
+  std::string line = "t=" + format_fixed(t) + " auction " + r.spec.id + " (" + r.spec.kind + "): ";
   r.next_try = t + 1.0;
   if (!out) {
     line += "refused (" + out.error().message() + ")";
@@ -58,7 +49,7 @@ void TaskSupervisor::allocate(TaskRecord& r, Time t, std::vector<std::string>& l
     r.last_refusal = why;
     line += "no bid" + why + "; retried every second";
   } else {
-    line += "won by " + out->winner->bidder + "/" + out->winner->instance + " at cost " + fmt(out->winner->cost, 2) + ", " +
+    line += "won by " + out->winner->bidder + "/" + out->winner->instance + " at cost " + format_fixed(out->winner->cost, 2) + ", " +
             std::to_string(out->bids.size()) + " bid(s), " + std::to_string(out->messages) + " messages, coalition";
     for (const auto& m : out->winner->coalition) line += " " + m;
     r.state = TaskRecord::State::kRunning;
@@ -87,7 +78,7 @@ std::vector<std::string> TaskSupervisor::robot_leaves(const std::string& robot, 
     if (!member) continue;
     r.spec.params = observer_.remaining(*r.holder, r.spec);
     if (release) release(r.spec.id);
-    log.push_back("t=" + fmt(t) + " task " + r.spec.id + ": a member left; what remains is re-auctioned");
+    log.push_back("t=" + format_fixed(t) + " task " + r.spec.id + ": a member left; what remains is re-auctioned");
     reauction(r, t, log);
   }
   return log;
@@ -103,7 +94,7 @@ std::vector<std::string> TaskSupervisor::tick(Time t) {
     if (r.state != State::kRunning || !r.holder) continue;
     const std::string broken = observer_.broken(*r.holder, t, sv.stale_after);
     if (!broken.empty()) {
-      log.push_back("t=" + fmt(t) + " task " + r.spec.id + ": " + broken + "; the coalition re-forms");
+      log.push_back("t=" + format_fixed(t) + " task " + r.spec.id + ": " + broken + "; the coalition re-forms");
       r.spec.params = observer_.remaining(*r.holder, r.spec);
       reauction(r, t, log);
       continue;
@@ -113,7 +104,7 @@ std::vector<std::string> TaskSupervisor::tick(Time t) {
       r.state = State::kCompleted;
       r.completed_at = t;
       r.progress = 1.0;
-      log.push_back("t=" + fmt(t) + " task " + r.spec.id + " completed by " + r.holder->bidder + "/" + r.holder->instance);
+      log.push_back("t=" + format_fixed(t) + " task " + r.spec.id + " completed by " + r.holder->bidder + "/" + r.holder->instance);
       auctioneer_.release(r.spec.id, t);
       continue;
     }
@@ -122,8 +113,8 @@ std::vector<std::string> TaskSupervisor::tick(Time t) {
       r.improved_at = t;
     } else if (sv.give_up_after > 0 && t - r.improved_at > sv.give_up_after) {
       const Parameters rest = observer_.remaining(*r.holder, r.spec);
-      log.push_back("t=" + fmt(t) + " task " + r.spec.id + ": " + r.holder->bidder + " made no progress for " +
-                    fmt(t - r.improved_at) + " s at " + fmt(100 * p, 0) + "%; it gives the task up for re-auction");
+      log.push_back("t=" + format_fixed(t) + " task " + r.spec.id + ": " + r.holder->bidder + " made no progress for " +
+                    format_fixed(t - r.improved_at) + " s at " + format_fixed(100 * p, 0) + "%; it gives the task up for re-auction");
       r.gave_up.insert(r.holder->bidder);
       r.spec.params = rest;
       reauction(r, t, log);
