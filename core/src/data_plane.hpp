@@ -134,6 +134,9 @@ class DataPlane {
   // included (synchronously, on the writing thread): the callback must not block.
   virtual Status send_auction(const AuctionMessage& message) = 0;
   virtual void on_auction(std::function<void(const AuctionMessage&)> callback) = 0;
+  // Readers matched with this participant's auction writer, its own included. A participant
+  // seen on the presence topic may not be matched here yet: what is sent to it now is lost.
+  virtual std::size_t auction_readers() const = 0;
 };
 
 }  // namespace comutar

@@ -163,6 +163,16 @@ void DdsMarket::on_event(std::function<void(const std::string&)> callback) {
   on_event_ = std::move(callback);
 }
 
+void DdsMarket::wait_for_readers(double window) const {
+  const auto deadline = after(window);
+  for (;;) {
+    const auto live = live_robots();
+    const std::size_t need = live.size() + (live.count(id_) != 0 ? 0 : 1);  // and our own reader
+    if (plane_.auction_readers() >= need || SteadyClock::now() >= deadline) return;
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+}
+
 void DdsMarket::send(AuctionMessage m) {
   m.sender = m.sender.empty() ? id_ : m.sender;
   Status s = plane_.send_auction(m);
@@ -454,6 +464,7 @@ std::vector<ProducerOffer> DdsMarket::request_offers(const OfferRequest& r, Time
   m.deadline = window_at(r.depth);
   m.type_name = r.type;
   m.from_action = r.from_action;
+  wait_for_readers(m.deadline / 2);
   send(m);
   const std::string asker = r.asker;
   auto answers = wait(request_id, c, m.deadline, [&] {
@@ -500,6 +511,7 @@ std::vector<BidAnswer> DdsMarket::collect_bids(const TaskSpec& task, Time, const
   m.task_kind = task.kind;
   m.params_json = params_to_json(task.params);
   m.excluded.assign(excluded.begin(), excluded.end());
+  wait_for_readers(options_.bid_window / 2);
   send(m);
   auto answers = wait(auction_id, c, options_.bid_window, [&] {
     auto live = live_robots();

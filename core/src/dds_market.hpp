@@ -101,6 +101,9 @@ class DdsMarket final : public Market {
   void answer_announce(const AuctionMessage& m);
   void answer_request(const AuctionMessage& m);
   void send(AuctionMessage m);
+  // Waits (at most `window`) until every live robot's auction reader is matched with our writer:
+  // a robot just discovered on the presence topic would otherwise miss what we send.
+  void wait_for_readers(double window) const;
   void serial_loop();
   void pool_loop();
   void announce_loop();

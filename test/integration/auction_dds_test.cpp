@@ -270,6 +270,9 @@ TEST_F(AuctionDdsTest, OffersThatAreLateOrNeverTakenAreGivenBack) {
   RobotNode& consumer = priced_node("consumer", 100, {R"({"cost": 1})"});
   FakeRobot asker("asker", domain, catalog.types());
   wait_for_robots(3);
+  // The fake sends raw messages: it waits itself until every participant's auction reader
+  // (auctioneer, producer, consumer, its own) is matched, or the request could be lost.
+  ASSERT_TRUE(test::wait_until([&] { return asker.plane->auction_readers() >= 4; }, 10s));
   // A request for a robot pose: the producer offers localize, held tentatively.
   AuctionMessage req;
   req.kind = "request";

@@ -147,7 +147,7 @@ class DdsReader final : public SampleReader, public fdds::DataReaderListener {
 
 // A framework message topic with one writer and one reader in this participant.
 template <class Msg, class PubSub>
-class Channel final : public fdds::DataReaderListener {
+class Channel final : public fdds::DataReaderListener, public fdds::DataWriterListener {
  public:
   // `depth` bounds the samples kept for a slow reader: past it, RELIABLE KEEP_LAST drops the oldest.
   bool start(fdds::DomainParticipant* participant, fdds::Publisher* pub, fdds::Subscriber* sub, const char* name,
@@ -163,7 +163,8 @@ class Channel final : public fdds::DataReaderListener {
     wq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
     wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     wq.history().depth = depth;
-    writer_ = pub->create_datawriter(topic_, wq);
+    writer_ = pub->create_datawriter(topic_, wq, static_cast<fdds::DataWriterListener*>(this),
+                                     fdds::StatusMask::publication_matched());
     fdds::DataReaderQos rq = sub->get_default_datareader_qos();
     rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
     rq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
@@ -176,6 +177,11 @@ class Channel final : public fdds::DataReaderListener {
     if (reader_ != nullptr) reader_->set_listener(nullptr);
   }
   bool write(Msg& m) { return writer_ != nullptr && writer_->write(&m); }
+  // Readers of this channel's writer (this participant's own included).
+  std::size_t matched() const { return matched_.load(); }
+  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
+    matched_ = static_cast<std::size_t>(std::max(0, s.current_count));
+  }
   void on_message(std::function<void(const Msg&)> cb) {
     std::lock_guard<std::mutex> lock(mutex_);
     callback_ = std::move(cb);
@@ -201,6 +207,7 @@ class Channel final : public fdds::DataReaderListener {
   fdds::DataReader* reader_ = nullptr;
   std::mutex mutex_;
   std::function<void(const Msg&)> callback_;
+  std::atomic<std::size_t> matched_{0};
 };
 
 class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
@@ -231,6 +238,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   void on_answer(std::function<void(const QueryAnswerMessage&)> callback) override;
   Status send_auction(const AuctionMessage& message) override;
   void on_auction(std::function<void(const AuctionMessage&)> callback) override;
+  std::size_t auction_readers() const override { return auction_.matched(); }
   std::vector<RobotPresence> robots() const override {
     std::lock_guard<std::mutex> lock(mutex_);
     std::vector<RobotPresence> out;
