@@ -20,6 +20,7 @@ add_library(comutar_core SHARED
   src/robot.cpp
   src/auction.cpp
   src/dds_market.cpp
+  src/demand_exchange.cpp
   src/robot_node.cpp
   src/sensor_database.cpp
   src/task_supervisor.cpp)

@@ -23,6 +23,8 @@ add_dependencies(auction_tests comutar_test_plugins comutar_read_laser comutar_l
   comutar_push_box comutar_export_data comutar_import_data)
 comutar_add_test(auction_dds_tests LABEL integration SOURCES integration/auction_dds_test.cpp)
 add_dependencies(auction_dds_tests comutar_test_plugins comutar_localize)
+comutar_add_test(coordination_dds_tests LABEL integration SOURCES integration/coordination_dds_test.cpp)
+add_dependencies(coordination_dds_tests comutar_test_plugins comutar_relay_data)
 comutar_add_test(data_plane_tests LABEL integration SOURCES
   integration/data_plane_test.cpp
   integration/query_service_test.cpp)
@@ -70,6 +72,11 @@ add_test(NAME cli_announce
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/announce.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 223)
 set_tests_properties(cli_announce PROPERTIES LABELS "integration;dds" TIMEOUT 60)
+# Coordination across processes: a relay's demands on its gateway, admitted by the gateway.
+add_test(NAME distributed_coordination
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/coordination.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/admission_demo 222)
+set_tests_properties(distributed_coordination PROPERTIES LABELS "integration;dds" TIMEOUT 60)
 # A robot process killed mid-task: its task is re-auctioned and completed by another robot.
 add_test(NAME distributed_robot_killed
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/robot_killed.sh $<TARGET_FILE:comutar>

@@ -97,6 +97,7 @@ int robot(const CommonOptions& common, const DomainOptions& domain, const RobotO
     std::cout << "[" << m.id << " t=" << now() << "] " << line << "\n" << std::flush;
   };
   (*node)->market().on_event(say);
+  (*node)->demands().on_event(say);
   (*node)->plane().on_presence([&](PresenceChange c, const RobotPresence& p) {
     if (p.robot_id != m.id) say("robot " + p.robot_id + (c == PresenceChange::kJoined ? " joined" : " left"));
   });

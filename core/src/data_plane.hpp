@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "comutar/information_type.hpp"
+#include "comutar/resource.hpp"
 #include "comutar/result.hpp"
 #include "connection_qos.hpp"
 
@@ -30,6 +31,7 @@ inline constexpr const char* kRobotsTopic = "rt/comutar/robots";
 inline constexpr const char* kQueriesTopic = "rt/comutar/queries";
 inline constexpr const char* kQueryAnswersTopic = "rt/comutar/query_answers";
 inline constexpr const char* kAuctionTopic = "rt/comutar/auction";
+inline constexpr const char* kDemandsTopic = "rt/comutar/demands";
 
 class SampleWriter {
  public:
@@ -106,6 +108,21 @@ struct AuctionMessage {
   std::string reason;
 };
 
+// Demands on another robot's resources, on rt/comutar/demands (idl/Framework.idl says what each
+// kind carries). Values are scalars or regions; a plugin-defined value cannot travel.
+struct DemandMessage {
+  struct Value {
+    std::string holder, resource, kind;
+    ResourceValue value;
+  };
+  std::string kind;  // check, reserve, reply, update, release, revoke
+  std::string request_id, sender, owner, holder;
+  std::vector<Value> demands;
+  bool admitted = false;
+  std::vector<std::string> refusals, explanations;
+  std::string reason;
+};
+
 class DataPlane {
  public:
   virtual ~DataPlane() = default;
@@ -137,6 +154,11 @@ class DataPlane {
   // Readers matched with this participant's auction writer, its own included. A participant
   // seen on the presence topic may not be matched here yet: what is sent to it now is lost.
   virtual std::size_t auction_readers() const = 0;
+
+  // The coordination topic (RELIABLE, VOLATILE), delivered like the auction's. Fails when a
+  // value is plugin-defined (it has no wire form).
+  virtual Status send_demand(const DemandMessage& message) = 0;
+  virtual void on_demand(std::function<void(const DemandMessage&)> callback) = 0;
 };
 
 }  // namespace comutar

@@ -31,21 +31,35 @@ struct Admission {
   void merge(Admission other);
 };
 
-class ResourceLedger {
+// Where the demands on one owner's resources are checked, reserved and released: the owner's
+// ledger in this process, or a proxy that carries them to the owner on another machine, which
+// admits and enforces them there (RemoteLedger, the distributed mode).
+class DemandTarget {
+ public:
+  virtual ~DemandTarget() = default;
+  virtual const std::string& owner() const = 0;
+  // The kind of one of the owner's resources; null when it has no such resource.
+  virtual std::shared_ptr<const ResourceKind> kind_of(std::string_view name) const = 0;
+  // Would `extra` fit together with everything reserved, at time t? Nothing changes.
+  virtual Admission check(const std::vector<Demand>& extra, Time t) const = 0;
+  // Checks, then records the demands; a refusal reserves nothing (kResourceExceeded).
+  virtual Status reserve(std::vector<Demand> demands, Time t) = 0;
+  // Drops every demand of `holder`; returns how many were dropped.
+  virtual std::size_t release(std::string_view holder) = 0;
+};
+
+class ResourceLedger final : public DemandTarget {
  public:
   explicit ResourceLedger(std::string owner) : owner_(std::move(owner)) {}
 
-  const std::string& owner() const { return owner_; }
+  const std::string& owner() const override { return owner_; }
   Status add_resource(std::string name, std::shared_ptr<const ResourceKind> kind, ResourceValue capacity);
   bool has_resource(std::string_view name) const { return resources_.find(name) != resources_.end(); }
-  std::shared_ptr<const ResourceKind> kind_of(std::string_view name) const;
+  std::shared_ptr<const ResourceKind> kind_of(std::string_view name) const override;
 
-  // Would `extra` fit together with everything reserved, at time t? Nothing changes.
-  Admission check(const std::vector<Demand>& extra, Time t) const;
-  // Checks, then records the demands; a refusal reserves nothing (kResourceExceeded).
-  Status reserve(std::vector<Demand> demands, Time t);
-  // Drops every demand of `holder`; returns how many were dropped.
-  std::size_t release(std::string_view holder);
+  Admission check(const std::vector<Demand>& extra, Time t) const override;
+  Status reserve(std::vector<Demand> demands, Time t) override;
+  std::size_t release(std::string_view holder) override;
 
   std::vector<ResourceUsage> usage(Time t) const;
   // ⊕ of the demands on one resource at t, leaving out some holders (actions being stalled);

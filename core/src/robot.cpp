@@ -67,7 +67,7 @@ struct Robot::Instance {
   std::map<std::string, std::pair<std::string, std::string>> inputs;  // port -> (producer, port)
   std::map<std::string, std::shared_ptr<InputFeed>> feeds;            // port -> feed from outside
   std::map<std::string, Sample> outputs;                              // port -> latest sample
-  std::set<ResourceLedger*> reserved_on;
+  std::set<DemandTarget*> reserved_on;
   std::string last_error;
   std::uint64_t admitted_seq = 0;
   Time active_since = 0.0;
@@ -337,9 +337,9 @@ bool Robot::admissible(const Plan& plan, Time t) {
   return true;
 }
 
-Result<std::map<ResourceLedger*, std::vector<Demand>>> Robot::demands_of(const Plan& plan, Time t) {
+Result<std::map<DemandTarget*, std::vector<Demand>>> Robot::demands_of(const Plan& plan, Time t) {
   now_ = t;
-  std::map<ResourceLedger*, std::vector<Demand>> out;
+  std::map<DemandTarget*, std::vector<Demand>> out;
   for (Instance* inst : plan.order) {
     std::vector<ConstraintFunction> phis;
     Status got = guarded("constraints()", [&] {
@@ -357,7 +357,7 @@ Result<std::map<ResourceLedger*, std::vector<Demand>>> Robot::demands_of(const P
         return Error(ErrorCode::kPluginError, inst->holder + " returned a constraint on " + ref.describe() + " (" +
                                                   phi.kind() + ") that its manifest does not declare");
       }
-      ResourceLedger* ledger = nullptr;
+      DemandTarget* ledger = nullptr;
       switch (ref.owner) {
         case ResourceOwner::kSelf: ledger = &ledger_; break;
         case ResourceOwner::kRobot:
@@ -415,11 +415,11 @@ Result<Admission> Robot::admit(std::string_view instance, Time t) {
     for (const auto& r : a.refusals) why += (why.empty() ? "" : "; ") + r;
     return Error(ErrorCode::kResourceExceeded, why);
   }
-  std::vector<ResourceLedger*> done;
+  std::vector<DemandTarget*> done;
   for (auto& [ledger, ds] : *demands) {
     Status s = ledger->reserve(ds, t);
     if (!s.ok()) {  // cannot happen single-threaded after check(); undo anyway
-      for (ResourceLedger* l : done) {
+      for (DemandTarget* l : done) {
         for (Instance* inst : plan.order) l->release(inst->holder);
       }
       return s.error();
@@ -506,7 +506,7 @@ void Robot::free_instance(Instance& inst, Time t) {
     });
     if (!s.ok()) spdlog::warn("[{}] {}", inst.holder, s.message());
   }
-  for (ResourceLedger* l : inst.reserved_on) l->release(inst.holder);
+  for (DemandTarget* l : inst.reserved_on) l->release(inst.holder);
   inst.reserved_on.clear();
   if (inst.state != ActionState::kFailed) inst.state = ActionState::kIdle;
   inst.requested = false;

@@ -17,12 +17,13 @@
 
 namespace comutar {
 
-// Finds the ledger that owns a resource outside the asking robot (another robot, or l = 0).
+// Finds where the demands on a resource outside the asking robot go (another robot, or l = 0):
+// its ledger in this process, or a proxy to its owner's process. Null when nobody owns it.
 class ResourceDirectory {
  public:
   virtual ~ResourceDirectory() = default;
-  virtual ResourceLedger* ledger_of_robot(std::string_view robot_id) = 0;
-  virtual ResourceLedger* environment_ledger() = 0;
+  virtual DemandTarget* ledger_of_robot(std::string_view robot_id) = 0;
+  virtual DemandTarget* environment_ledger() = 0;
 };
 
 enum class ActionState { kIdle, kAdmitted, kActive, kFailed };
@@ -160,7 +161,7 @@ class Robot {
   Status plan_chain(Instance& inst, Plan& plan, std::set<std::string>& visiting, Time t);
   Status build_plan(std::string_view instance, Plan& plan, Time t);
   bool admissible(const Plan& plan, Time t);
-  Result<std::map<ResourceLedger*, std::vector<Demand>>> demands_of(const Plan& plan, Time t);
+  Result<std::map<DemandTarget*, std::vector<Demand>>> demands_of(const Plan& plan, Time t);
   void free_instance(Instance& inst, Time t);
   std::vector<Instance*> producers_first(const std::vector<Instance*>& roots);
   std::vector<Instance*> activation_order();

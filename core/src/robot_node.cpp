@@ -65,6 +65,9 @@ Result<std::unique_ptr<RobotNode>> RobotNode::create(const RobotManifest& manife
     const double* cap = std::get_if<double>(&u.capacity);
     presence.resources.push_back({u.resource, u.kind, cap ? std::optional<double>(*cap) : std::nullopt});
   }
+  node->demands_ = std::make_unique<DemandExchange>(*node->plane_, *node->robot_, node->mutex_, catalog.kinds(),
+                                                    [queries = node->queries_.get()] { return queries->now(); },
+                                                    options.demands);
   node->participant_ = std::make_unique<AuctionParticipant>(*node->robot_, &node->mutex_);
   QueryService* queries = node->queries_.get();
   node->market_ = std::make_unique<DdsMarket>(*node->plane_, manifest.id, node->participant_.get(), queries,
@@ -76,6 +79,7 @@ Result<std::unique_ptr<RobotNode>> RobotNode::create(const RobotManifest& manife
 
 void RobotNode::stop(Time t) {
   market_.reset();  // no auction message is handled from here on
+  if (demands_) demands_->stop();  // holders of demands on us are told
   if (robot_) {
     std::lock_guard<std::mutex> lock(mutex_);
     robot_->shutdown(t);
@@ -87,11 +91,14 @@ RobotNode::~RobotNode() {
   participant_.reset();
   queries_.reset();  // stop answering before the robot and the plane go
   robot_.reset();
-  plane_.reset();
+  plane_.reset();    // no DDS callback runs from here on
+  demands_.reset();
 }
 
-ResourceLedger* RobotNode::ledger_of_robot(std::string_view id) {
-  return robot_ && id == robot_->id() ? &robot_->ledger() : nullptr;
+DemandTarget* RobotNode::ledger_of_robot(std::string_view id) {
+  if (!robot_) return nullptr;
+  if (id == robot_->id()) return &robot_->ledger();
+  return demands_ ? demands_->remote(id) : nullptr;
 }
 
 Status RobotNode::activate(const std::string& instance, Time t) {
@@ -102,6 +109,7 @@ Status RobotNode::activate(const std::string& instance, Time t) {
 void RobotNode::step(Time t) {
   std::lock_guard<std::mutex> lock(mutex_);
   robot_->step(t);
+  demands_->tick(t);
   for (Output& o : outputs_) {
     auto s = robot_->latest(o.instance, o.port);
     if (!s || s->stamp() <= o.last_stamp) continue;

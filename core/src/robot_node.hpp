@@ -11,6 +11,7 @@
 #include "catalog.hpp"
 #include "data_plane.hpp"
 #include "dds_market.hpp"
+#include "demand_exchange.hpp"
 #include "manifest.hpp"
 #include "query_service.hpp"
 #include "robot.hpp"
@@ -22,6 +23,7 @@ struct RobotNodeOptions {
   std::size_t database_depth = 100;  // samples each sensor database keeps
   double database_window = 10.0;     // seconds each sensor database keeps
   DdsMarketOptions market;           // how long auctions and coalition requests stay open
+  DemandExchangeOptions demands;     // coordination: demands on other robots' resources
 };
 
 class RobotNode final : public ResourceDirectory {
@@ -51,9 +53,10 @@ class RobotNode final : public ResourceDirectory {
   // How many samples this node has published on `instance/port`.
   std::size_t published(const std::string& instance, const std::string& port) const;
 
-  // Cross-robot demands travel to their owner with the auction (not yet): only our own ledger.
-  ResourceLedger* ledger_of_robot(std::string_view id) override;
-  ResourceLedger* environment_ledger() override { return nullptr; }
+  // Demands on another robot's resources travel to it (DemandExchange), which admits them.
+  DemandExchange& demands() { return *demands_; }
+  DemandTarget* ledger_of_robot(std::string_view id) override;
+  DemandTarget* environment_ledger() override { return nullptr; }
 
  private:
   RobotNode() = default;
@@ -68,6 +71,7 @@ class RobotNode final : public ResourceDirectory {
   std::mutex mutex_;
   std::unique_ptr<AuctionParticipant> participant_;
   std::unique_ptr<DdsMarket> market_;
+  std::unique_ptr<DemandExchange> demands_;  // outlives robot_, which points at its proxies
   std::vector<Output> outputs_;
   double next_report_ = 0.0;
   const InformationTypeRegistry* types_ = nullptr;

@@ -239,6 +239,8 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   Status send_auction(const AuctionMessage& message) override;
   void on_auction(std::function<void(const AuctionMessage&)> callback) override;
   std::size_t auction_readers() const override { return auction_.matched(); }
+  Status send_demand(const DemandMessage& message) override;
+  void on_demand(std::function<void(const DemandMessage&)> callback) override;
   std::vector<RobotPresence> robots() const override {
     std::lock_guard<std::mutex> lock(mutex_);
     std::vector<RobotPresence> out;
@@ -290,6 +292,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   Channel<msg::QueryRequest, msg::QueryRequestPubSubType> queries_;
   Channel<msg::QueryAnswer, msg::QueryAnswerPubSubType> answers_;
   Channel<msg::AuctionMessage, msg::AuctionMessagePubSubType> auction_;
+  Channel<msg::DemandMessage, msg::DemandMessagePubSubType> demands_;
 };
 
 DdsWriter::~DdsWriter() {
@@ -362,8 +365,9 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& op
   if (plane->presence_reader_ == nullptr) return Error(ErrorCode::kInternal, "cannot create the presence reader");
   if (!plane->queries_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueriesTopic) ||
       !plane->answers_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueryAnswersTopic) ||
-      !plane->auction_.start(plane->participant_, plane->publisher_, plane->subscriber_, kAuctionTopic, 5000)) {
-    return Error(ErrorCode::kInternal, "cannot create the query and auction topics");
+      !plane->auction_.start(plane->participant_, plane->publisher_, plane->subscriber_, kAuctionTopic, 5000) ||
+      !plane->demands_.start(plane->participant_, plane->publisher_, plane->subscriber_, kDemandsTopic, 1000)) {
+    return Error(ErrorCode::kInternal, "cannot create the query, auction and demand topics");
   }
   return std::unique_ptr<DataPlane>(std::move(plane));
 }
@@ -373,6 +377,7 @@ DdsDataPlane::~DdsDataPlane() {
   if (presence_reader_ != nullptr) presence_reader_->set_listener(nullptr);
   queries_.stop();
   auction_.stop();
+  demands_.stop();
   answers_.stop();
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
@@ -486,6 +491,8 @@ void DdsDataPlane::start_presence() {
   rq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
   rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   rq.history().depth = 1;
+  // Any writer's lease is accepted (a robot started with a longer one is still seen); its loss
+  // is detected on the lease that writer offers.
   rq.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
   rq.liveliness().lease_duration = duration(options_.liveliness_lease);
   presence_reader_ = subscriber_->create_datareader(robots_topic_, rq, this, fdds::StatusMask::all());
@@ -640,6 +647,74 @@ void DdsDataPlane::on_auction(std::function<void(const AuctionMessage&)> callbac
     a.members = m.members();
     a.reason = m.reason();
     cb(a);
+  });
+}
+
+Status DdsDataPlane::send_demand(const DemandMessage& d) {
+  msg::DemandMessage m;
+  m.kind(d.kind);
+  m.request_id(d.request_id);
+  m.sender(d.sender);
+  m.owner(d.owner);
+  m.holder(d.holder);
+  for (const DemandMessage::Value& v : d.demands) {
+    msg::DemandValue w;
+    w.holder(v.holder);
+    w.resource(v.resource);
+    w.kind(v.kind);
+    if (const double* amount = std::get_if<double>(&v.value)) {
+      w.scalar(true);
+      w.amount(*amount);
+    } else if (const Region* region = std::get_if<Region>(&v.value)) {
+      w.nowhere(region->is_nowhere());
+      if (const auto& b = region->bounds()) w.stay_in({b->x0, b->x1, b->y0, b->y1});
+      std::vector<double> discs;
+      for (const Disc& disc : region->keep_out_discs()) discs.insert(discs.end(), {disc.x, disc.y, disc.radius});
+      w.keep_out(std::move(discs));
+    } else {
+      return Error(ErrorCode::kInvalidArgument, "the demand on " + v.resource + "@" + d.owner + " is a plugin-defined " +
+                                                    v.kind + " value, which cannot travel to another robot");
+    }
+    m.demands().push_back(std::move(w));
+  }
+  m.admitted(d.admitted);
+  m.refusals(d.refusals);
+  m.explanations(d.explanations);
+  m.reason(d.reason);
+  if (!demands_.write(m)) return Error(ErrorCode::kInternal, "cannot publish the demand message " + d.kind);
+  return {};
+}
+
+void DdsDataPlane::on_demand(std::function<void(const DemandMessage&)> callback) {
+  demands_.on_message([cb = std::move(callback)](const msg::DemandMessage& m) {
+    if (!cb) return;
+    DemandMessage d;
+    d.kind = m.kind();
+    d.request_id = m.request_id();
+    d.sender = m.sender();
+    d.owner = m.owner();
+    d.holder = m.holder();
+    for (const msg::DemandValue& w : m.demands()) {
+      DemandMessage::Value v{w.holder(), w.resource(), w.kind(), 0.0};
+      if (!w.scalar()) {
+        Region region = w.nowhere() ? Region::nowhere() : Region::everywhere();
+        if (w.stay_in().size() == 4) {
+          region = region.intersect(Region::box(w.stay_in()[0], w.stay_in()[1], w.stay_in()[2], w.stay_in()[3]));
+        }
+        for (std::size_t i = 0; i + 2 < w.keep_out().size(); i += 3) {
+          region.keep_out({w.keep_out()[i], w.keep_out()[i + 1], w.keep_out()[i + 2]});
+        }
+        v.value = std::move(region);
+      } else {
+        v.value = w.amount();
+      }
+      d.demands.push_back(std::move(v));
+    }
+    d.admitted = m.admitted();
+    d.refusals = m.refusals();
+    d.explanations = m.explanations();
+    d.reason = m.reason();
+    cb(d);
   });
 }
 
