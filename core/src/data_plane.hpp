@@ -23,6 +23,9 @@ struct DataPlaneOptions {
   std::optional<std::string> profiles_file;
   enum class Transport { kDefault, kUdpLoopback, kSharedMemory } transport = Transport::kDefault;
   double liveliness_lease = 2.0;  // s; a writer silent (dead process) for longer is "not alive"
+  // When set, this participant's auction reader takes only messages for everyone or for this id
+  // (a content filter the writers apply): a robot does not receive the bids sent to others.
+  std::string auction_recipient;
 };
 
 // ROS 2 conventions: topics "rt/<namespace>/<name>", types "comutar::msg::dds_::Name_".

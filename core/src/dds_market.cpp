@@ -186,7 +186,10 @@ void DdsMarket::receive(const AuctionMessage& m) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     if (auto c = counts_.find(m.task_id); c != counts_.end()) ++c->second;
-    if (!m.recipient.empty() && m.recipient != id_) return;
+    if (!m.recipient.empty() && m.recipient != id_) {
+      ++stats_.overheard;
+      return;
+    }
     if (m.kind == "progress") {
       Report r{m.sender, m.instance, m.cost, m.params_json, m.members, clock_(), m.auction_id};
       reports_[{m.task_id, m.sender}] = std::move(r);

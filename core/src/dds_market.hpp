@@ -80,6 +80,7 @@ class DdsMarket final : public Market {
     std::size_t stray = 0;            // answers for no open round: late, or for an unknown task
     std::size_t late_offers_released = 0;
     std::size_t undecodable = 0;      // announcements whose parameters could not be read
+    std::size_t overheard = 0;        // messages for another participant that reached this one
   };
   Stats stats() const;
   // What happens to the local robot (tasks won, members that could not start), one line each;

@@ -25,6 +25,7 @@ Result<std::unique_ptr<RobotNode>> RobotNode::create(const RobotManifest& manife
   node->types_ = &catalog.types();
   DataPlaneOptions dds = options.dds;
   if (dds.participant_name == "comutar") dds.participant_name = manifest.id;
+  dds.auction_recipient = manifest.id;  // bids and offers for other robots are not sent here
   auto plane = DataPlane::create(dds, catalog.types());
   if (!plane) return plane.error();
   node->plane_ = std::move(*plane);

@@ -183,6 +183,9 @@ TEST_F(AuctionDdsTest, CheapestBidWinsAndTheRoundClosesOnceEveryRobotAnswered) {
   EXPECT_TRUE(test::wait_until([&] { return holders(r1).empty() && holders(r3).empty(); }, 5s))
       << "the losers' tentative reservations are released";
   EXPECT_EQ(state(r1, "p0"), ActionState::kIdle);
+  // The others' bids and the winner's confirmation were never delivered to r1 (a content filter
+  // on its auction reader, applied by the writers).
+  EXPECT_EQ(r1.market().stats().overheard, 0u);
   // The task was handed over: the same id is not auctioned again while it is held.
   auto again = a.run(task("t1"), 0.0);
   EXPECT_FALSE(again.ok());

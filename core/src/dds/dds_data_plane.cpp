@@ -21,7 +21,10 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
+#include <fastrtps/types/TypeObjectFactory.h>
+
 #include "comutar/msg/FrameworkPubSubTypes.h"
+#include "comutar/msg/FrameworkTypeObject.h"
 #include "data_plane.hpp"
 #include "type_bindings.hpp"
 
@@ -150,19 +153,29 @@ template <class Msg, class PubSub>
 class Channel final : public fdds::DataReaderListener, public fdds::DataWriterListener {
  public:
   // `depth` bounds the samples kept for a slow reader: past it, RELIABLE KEEP_LAST drops the oldest.
+  // A `recipient` makes the reader a content filter, "recipient = '' OR recipient = <it>": the
+  // writers then send it only what is for everyone or for it (writer-side filtering).
   bool start(fdds::DomainParticipant* participant, fdds::Publisher* pub, fdds::Subscriber* sub, const char* name,
-             int32_t depth = 100) {
+             int32_t depth = 100, const std::string& recipient = {}) {
     type_ = fdds::TypeSupport(new PubSub());
     type_->auto_fill_type_information(false);
     type_->auto_fill_type_object(false);
     if (type_.register_type(participant) != ReturnCode::RETCODE_OK) return false;
     topic_ = participant->create_topic(name, type_.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     if (topic_ == nullptr) return false;
+    fdds::TopicDescription* read_from = topic_;
+    if (!recipient.empty()) {
+      filtered_ = participant->create_contentfilteredtopic(std::string(name) + "/for_" + recipient, topic_,
+                                                           "recipient = '' OR recipient = %0", {"'" + recipient + "'"});
+      if (filtered_ == nullptr) return false;
+      read_from = filtered_;
+    }
     fdds::DataWriterQos wq = pub->get_default_datawriter_qos();
     wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
     wq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
     wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     wq.history().depth = depth;
+    wq.writer_resource_limits().reader_filters_allocation.maximum = 4096;  // filter for every robot's reader
     writer_ = pub->create_datawriter(topic_, wq, static_cast<fdds::DataWriterListener*>(this),
                                      fdds::StatusMask::publication_matched());
     fdds::DataReaderQos rq = sub->get_default_datareader_qos();
@@ -170,7 +183,7 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
     rq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
     rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     rq.history().depth = depth;
-    reader_ = sub->create_datareader(topic_, rq, this, fdds::StatusMask::data_available());
+    reader_ = sub->create_datareader(read_from, rq, this, fdds::StatusMask::data_available());
     return writer_ != nullptr && reader_ != nullptr;
   }
   void stop() {
@@ -203,6 +216,7 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
  private:
   fdds::TypeSupport type_;
   fdds::Topic* topic_ = nullptr;
+  fdds::ContentFilteredTopic* filtered_ = nullptr;
   fdds::DataWriter* writer_ = nullptr;
   fdds::DataReader* reader_ = nullptr;
   std::mutex mutex_;
@@ -321,6 +335,24 @@ DdsReader::~DdsReader() {
   support_->deleteData(data_);
 }
 
+namespace {
+
+// A content filter on the auction topic looks its TypeObject up under the ROS 2 name of the type.
+void register_auction_type_object() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    auto* factory = eprosima::fastrtps::types::TypeObjectFactory::get_instance();
+    const std::string name = msg::AuctionMessagePubSubType().getName();
+    for (bool complete : {true, false}) {
+      if (factory->get_type_object(name, complete) == nullptr) {
+        factory->add_type_object(name, msg::GetAuctionMessageIdentifier(complete), msg::GetAuctionMessageObject(complete));
+      }
+    }
+  });
+}
+
+}  // namespace
+
 Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& options, const InformationTypeRegistry& types) {
   if (options.domain_id < 0 || options.domain_id > 232) {
     return Error(ErrorCode::kInvalidArgument, "DDS domain id " + std::to_string(options.domain_id) + " outside [0, 232]");
@@ -362,10 +394,12 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& op
     return Error(ErrorCode::kInternal, "cannot create a DDS publisher or subscriber");
   }
   plane->start_presence();
+  register_auction_type_object();  // every writer filters for the readers that ask it to
   if (plane->presence_reader_ == nullptr) return Error(ErrorCode::kInternal, "cannot create the presence reader");
   if (!plane->queries_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueriesTopic) ||
       !plane->answers_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueryAnswersTopic) ||
-      !plane->auction_.start(plane->participant_, plane->publisher_, plane->subscriber_, kAuctionTopic, 5000) ||
+      !plane->auction_.start(plane->participant_, plane->publisher_, plane->subscriber_, kAuctionTopic, 5000,
+                             options.auction_recipient) ||
       !plane->demands_.start(plane->participant_, plane->publisher_, plane->subscriber_, kDemandsTopic, 1000)) {
     return Error(ErrorCode::kInternal, "cannot create the query, auction and demand topics");
   }
