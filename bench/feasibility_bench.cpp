@@ -1,6 +1,8 @@
 // Position feasibility for one robot and one control tick: 15 x 15 = 225 (v, ω) samples, a
-// 10-step horizon, 50 obstacles. FCL (broad phase + narrow phase) against a baseline measured in
-// the same run: exact 2-D circle/box tests over every obstacle, no broad phase.
+// 10-step horizon, 50 obstacles, their edges at least 1.2 m from the robot, or cluttered (0.1 m,
+// and one right ahead that blocks some candidates). FCL (broad phase + narrow phase, and the pose's clearance that spares the checks of
+// points nearer than it) against a baseline measured in the same run: exact 2-D circle/box
+// tests over every obstacle, no broad phase. Arguments: obstacles, free radius in cm.
 //   feasibility_bench --benchmark_repetitions=5 --benchmark_report_aggregates_only=true
 #include <benchmark/benchmark.h>
 
@@ -14,7 +16,7 @@ namespace {
 
 using namespace comutar;
 
-std::vector<ObstacleShape> scattered(int n, unsigned seed) {
+std::vector<ObstacleShape> scattered(int n, unsigned seed, double free_radius) {
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> pos(-10, 10);
   std::uniform_real_distribution<double> size(0.2, 0.8);
@@ -23,7 +25,7 @@ std::vector<ObstacleShape> scattered(int n, unsigned seed) {
     ObstacleShape o;
     o.x = pos(rng);
     o.y = pos(rng);
-    if (std::hypot(o.x, o.y) < 2.0) continue;  // keep the robot's start free
+    if (std::hypot(o.x, o.y) < free_radius + 0.8) continue;  // keep the robot's start free
     if (out.size() % 2 == 0) {
       o.kind = ObstacleShape::Kind::kCircle;
       o.radius = size(rng);
@@ -35,6 +37,8 @@ std::vector<ObstacleShape> scattered(int n, unsigned seed) {
     }
     out.push_back(o);
   }
+  // Cluttered: one more right ahead of the robot (heading 0.3 rad), within the horizon's reach.
+  if (free_radius < 0.5 && n > 0) out.front() = {ObstacleShape::Kind::kCircle, 0.7 * std::cos(0.3), 0.7 * std::sin(0.3), 0.2};
   return out;
 }
 
@@ -52,7 +56,7 @@ DynamicWindowOptions window() {
 
 void BM_FclFeasibility(benchmark::State& state) {
   PositionFeasibility f(0.25);
-  f.set_obstacles(scattered(static_cast<int>(state.range(0)), 7));
+  f.set_obstacles(scattered(static_cast<int>(state.range(0)), 7, static_cast<double>(state.range(1)) / 100));
   const Region region = Region::box(-9, 9, -9, 9);
   std::size_t admissible = 0;
   for (auto _ : state) {
@@ -62,7 +66,7 @@ void BM_FclFeasibility(benchmark::State& state) {
   }
   state.counters["admissible"] = static_cast<double>(admissible);
 }
-BENCHMARK(BM_FclFeasibility)->Arg(0)->Arg(50)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_FclFeasibility)->Args({0, 120})->Args({50, 120})->Args({50, 10})->Unit(benchmark::kMicrosecond);
 
 // The baseline: the same window, integration and region test, with exact 2-D footprint tests
 // against every obstacle at every step.
@@ -81,7 +85,7 @@ bool hits_2d(const std::vector<ObstacleShape>& obs, double r, double x, double y
 }
 
 void BM_Exact2dBaseline(benchmark::State& state) {
-  const auto obs = scattered(static_cast<int>(state.range(0)), 7);
+  const auto obs = scattered(static_cast<int>(state.range(0)), 7, static_cast<double>(state.range(1)) / 100);
   const Region region = Region::box(-9, 9, -9, 9);
   const DynamicWindowOptions w = window();
   std::size_t admissible = 0;
@@ -121,7 +125,7 @@ void BM_Exact2dBaseline(benchmark::State& state) {
   }
   state.counters["admissible"] = static_cast<double>(admissible);
 }
-BENCHMARK(BM_Exact2dBaseline)->Arg(0)->Arg(50)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_Exact2dBaseline)->Args({0, 120})->Args({50, 120})->Args({50, 10})->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 

@@ -79,6 +79,14 @@ double Region::outside_by(double x, double y) const {
   return worst;
 }
 
+double Region::clearance(double x, double y) const {
+  if (!contains(x, y)) return 0.0;
+  double clear = std::numeric_limits<double>::infinity();
+  if (bounds_) clear = std::min({x - bounds_->x0, bounds_->x1 - x, y - bounds_->y0, bounds_->y1 - y});
+  for (const Disc& d : keep_out_) clear = std::min(clear, std::hypot(x - d.x, y - d.y) - d.radius);
+  return std::max(0.0, clear);
+}
+
 bool Region::empty() const {
   if (nowhere_) return true;
   if (!bounds_) return false;  // the plane minus finitely many discs is never empty

@@ -73,5 +73,35 @@ TEST(PositionFeasibility, StaysInTheRegionTheActionsAdmitAndReportsConflicts) {
   EXPECT_EQ(c.admissible, 0u);
 }
 
+TEST(PositionFeasibility, CandidatesNearThePoseSkipNoCheckThatWouldFail) {
+  // Obstacles and keep-out discs within the horizon's reach, some near the start: the checks a
+  // candidate skips because it stays within the pose's clearance must not let a bad one in.
+  PositionFeasibility f(0.2);
+  f.set_obstacles({{ObstacleShape::Kind::kCircle, 1.0, 0.3, 0.25},
+                   {ObstacleShape::Kind::kBox, 0.4, -0.9, 0.5, 1.5, 0.3, 0.4},
+                   {ObstacleShape::Kind::kCircle, -0.8, 0.6, 0.2}});
+  Region region = Region::box(-1.5, 1.6, -1.2, 1.1);
+  region.keep_out({0.5, 0.7, 0.3}).keep_out({-0.4, -0.6, 0.25});
+  KinematicLimits lim;
+  lim.allow_reverse = true;
+  DynamicWindowOptions win;
+  win.horizon_steps = 30;
+  std::size_t checked = 0;
+  for (const Pose2D& start : {Pose2D{0, 0, 0}, Pose2D{0.2, 0.1, 1.0}, Pose2D{-0.3, 0.2, -2.0}}) {
+    for (double v : {-0.3, 0.0, 0.3, 0.5}) {
+      auto r = f.evaluate(start, v, 0.5, lim, win, region, forward, [&](const MotionCandidate& c) {
+        for (const Pose2D& p : c.path) {
+          EXPECT_TRUE(region.contains(p.x, p.y)) << p.x << ", " << p.y;
+          EXPECT_FALSE(f.collides(p)) << p.x << ", " << p.y;
+        }
+        ++checked;
+        return true;
+      });
+      EXPECT_EQ(r.sampled, r.outside + r.blocked + r.admissible);
+    }
+  }
+  EXPECT_GT(checked, 100u) << "enough candidates get through to check";
+}
+
 }  // namespace
 }  // namespace comutar

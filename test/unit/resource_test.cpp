@@ -59,6 +59,23 @@ TEST(Region, IntersectsBoxesAndKeepsOutDiscs) {
   EXPECT_FALSE(partly.empty());
 }
 
+TEST(Region, ClearanceIsHowFarAPointIsFromLeaving) {
+  Region r = Region::box(0, 10, 0, 4);
+  r.keep_out({5, 2, 1});
+  EXPECT_DOUBLE_EQ(r.clearance(2, 2), 2.0) << "2 from the box's sides, 3 - 1 from the disc";
+  EXPECT_DOUBLE_EQ(r.clearance(0.5, 2), 0.5);
+  EXPECT_DOUBLE_EQ(r.clearance(5, 3.5), 0.5) << "the disc's edge and the box's top, both 0.5 away";
+  EXPECT_DOUBLE_EQ(r.clearance(5, 2), 0.0) << "inside the keep-out disc";
+  EXPECT_DOUBLE_EQ(r.clearance(-1, 2), 0.0) << "outside the box";
+  EXPECT_TRUE(std::isinf(Region::everywhere().clearance(3, 4)));
+  EXPECT_DOUBLE_EQ(Region::nowhere().clearance(0, 0), 0.0);
+  // Every point nearer than the clearance is inside.
+  for (double a = 0; a < 6.3; a += 0.1) {
+    const double c = r.clearance(7, 1.5) * 0.999;
+    EXPECT_TRUE(r.contains(7 + c * std::cos(a), 1.5 + c * std::sin(a))) << a;
+  }
+}
+
 TEST(PositionKind, IntersectionMustNotBeEmpty) {
   PositionResourceKind pos;
   EXPECT_FALSE(pos.needs_capacity());

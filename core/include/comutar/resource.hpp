@@ -39,6 +39,9 @@ class Region {
   // How far (x, y) is from being inside: 0 inside, else the distance to the stay-in box or the
   // depth inside a keep-out disc, whichever is larger (infinity for nowhere).
   double outside_by(double x, double y) const;
+  // How far (x, y) is from leaving: every point nearer than this is inside too (0 outside,
+  // infinity for the whole plane).
+  double clearance(double x, double y) const;
   // Empty when the stay-in box is degenerate or the keep-out discs cover all of it (tested on
   // a grid of 1/64 of the box per side, so slivers narrower than that count as empty).
   bool empty() const;

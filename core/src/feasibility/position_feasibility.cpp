@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 
 #include <fcl/fcl.h>
 
@@ -30,6 +31,17 @@ struct PositionFeasibility::Impl {
     fcl::DefaultCollisionData<double> data;
     manager.collide(&footprint, &data, fcl::DefaultCollisionFunction<double>);
     return data.result.isCollision();
+  }
+
+  // The distance from the footprint at (x, y) to the nearest obstacle (0 when touching; infinity
+  // without obstacles), less a millimetre for the distance solver's tolerance.
+  double clearance(double x, double y) const {
+    if (obstacles.empty()) return std::numeric_limits<double>::infinity();
+    footprint.setTranslation(fcl::Vector3d(x, y, 0.0));
+    footprint.computeAABB();
+    fcl::DefaultDistanceData<double> data;
+    manager.distance(&footprint, &data, fcl::DefaultDistanceFunction<double>);
+    return std::max(0.0, data.result.min_distance - 1e-3);
   }
 };
 
@@ -76,6 +88,11 @@ FeasibilityResult PositionFeasibility::evaluate(const Pose2D& pose, double v, do
   // least nearer to it, so that the robot can get there.
   const bool escaping = !admissible.contains(pose.x, pose.y);
   const double outside_now = escaping ? admissible.outside_by(pose.x, pose.y) : 0.0;
+  // Every point nearer to the pose than these is inside the region, and clear of the map: the
+  // checks below are skipped for it, with the same outcome (most candidates never get near).
+  const double region_clear = escaping ? 0.0 : admissible.clearance(pose.x, pose.y);
+  const double map_clear = impl_->clearance(pose.x, pose.y);
+  const double region_clear2 = region_clear * region_clear, map_clear2 = map_clear * map_clear;
   MotionCandidate c;
   c.path.reserve(static_cast<std::size_t>(window.horizon_steps));
   for (int i = 0; i < nv; ++i) {
@@ -103,11 +120,12 @@ FeasibilityResult PositionFeasibility::evaluate(const Pose2D& pose, double v, do
         c.path.push_back(p);
         // The region first: it is cheap, and a candidate outside it needs no collision check.
         const bool last = k + 1 == window.horizon_steps;
-        if ((!escaping || last) && !admissible.contains(p.x, p.y) &&
+        const double moved2 = (p.x - pose.x) * (p.x - pose.x) + (p.y - pose.y) * (p.y - pose.y);
+        if ((!escaping || last) && moved2 >= region_clear2 && !admissible.contains(p.x, p.y) &&
             (!escaping || admissible.outside_by(p.x, p.y) > outside_now - 1e-3)) {
           ++out.outside;
           ok = false;
-        } else if (impl_->hits(p.x, p.y)) {
+        } else if (moved2 >= map_clear2 && impl_->hits(p.x, p.y)) {
           ++out.blocked;
           ok = false;
         }
