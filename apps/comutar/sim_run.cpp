@@ -81,6 +81,8 @@ Result<std::unique_ptr<SimRun>> SimRun::create(const SimRunOptions& options, con
                                          });
   if (!runtime) return runtime.error();
   run->runtime_ = std::move(*runtime);
+  run->record_.motion = true;
+  for (const auto& place : run->scenario_.robots) run->record_.robots.push_back(place.robot.id);
   // Every robot knows the world's static obstacles (its map) and drives with motion control.
   for (const auto& place : run->scenario_.robots) {
     run->runtime_->robot(place.robot.id)->enable_motion(motion_of(place.robot, run->world_));
@@ -96,11 +98,11 @@ void SimRun::record(double t) {
     for (const auto& inst : robot->instances()) {
       if (*robot->state(inst) != ActionState::kActive) continue;
       names += (active++ ? "|" : "") + inst;
-      if (!robot->manifest_of(inst)->tasks.empty()) progress_.push_back({t, robot->id(), inst, robot->progress(inst)});
+      if (!robot->manifest_of(inst)->tasks.empty()) record_.progress.push_back({t, robot->id(), inst, robot->progress(inst)});
     }
-    rows_.push_back({t, robot->id(), p, active, names, robot->last_motion()});
+    record_.rows.push_back({t, robot->id(), p, active, names, robot->last_motion()});
   }
-  for (const sim::Obstacle& b : simulator_->boxes()) box_rows_.push_back({t, b});
+  for (const sim::Obstacle& b : simulator_->boxes()) record_.boxes.push_back({t, b});
   const auto& records = runtime_->task_records();
   if (!records.empty()) {
     double sum = 0.0;
@@ -139,7 +141,7 @@ Result<SimRunSummary> SimRun::run() {
       std::ostringstream line;
       line << "t=" << std::fixed << std::setprecision(1) << t << " fault: " << f.robot << "'s " << f.halt << " halted";
       script_log_.push_back(line.str());
-      fault_times_.push_back(t);
+      record_.faults.push_back(t);
     }
     if (auctions) {
       for (std::string& line : runtime_->tick_tasks(t)) script_log_.push_back(std::move(line));
@@ -212,157 +214,10 @@ Result<SimRunSummary> SimRun::run() {
     summary.lines.push_back(line.str());
   }
   summary.task_progress = task_progress_;
-  if (!options_.out.empty()) COMUTAR_RETURN_IF_ERROR(write_outputs(summary));
+  if (!options_.out.empty()) {
+    COMUTAR_RETURN_IF_ERROR(write_run_outputs(options_.out, world_, record_, options_.images, summary.lines));
+  }
   return summary;
-}
-
-Status SimRun::write_outputs(SimRunSummary& summary) const {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::create_directories(options_.out, ec);
-  if (ec) return Error(ErrorCode::kInvalidArgument, "cannot create " + options_.out.string() + ": " + ec.message());
-  for (const auto& entry : fs::directory_iterator(options_.out, ec)) {
-    const std::string name = entry.path().filename().string();
-    if (name.rfind("progress_", 0) == 0 || name.rfind("trajectory_", 0) == 0) fs::remove(entry.path(), ec);
-  }
-  {
-    std::ofstream f(options_.out / "trajectory.csv");
-    f << "t,robot,x,y,theta,active,actions\n";
-    for (const Row& r : rows_) {
-      f << r.t << "," << r.robot << "," << r.pose.x << "," << r.pose.y << "," << r.pose.theta << "," << r.active << ","
-        << r.actions << "\n";
-    }
-    std::ofstream g(options_.out / "progress.csv");
-    g << "t,robot,instance,progress\n";
-    for (const ProgressRow& r : progress_) g << r.t << "," << r.robot << "," << r.instance << "," << r.progress << "\n";
-    // gnuplot draws a line through consecutive rows: one file per robot and per task action.
-    for (const auto& robot : runtime_->robots()) {
-      std::ofstream tr(options_.out / ("trajectory_" + robot->id() + ".csv"));
-      for (const Row& r : rows_) {
-        if (r.robot != robot->id()) continue;
-        const MotionReport& m = r.motion;
-        const double n = m.sampled > 0 ? static_cast<double>(m.sampled) : 1.0;
-        // Columns 5-8: shares of the dynamic window admissible, outside the region, blocked by
-        // obstacles, refused in velocity space (Fig. 8).
-        auto share = [&](std::size_t k) { return static_cast<double>(k) / n; };
-        tr << r.t << "," << r.pose.x << "," << r.pose.y << "," << r.active << "," << share(m.admissible) << ","
-           << share(m.outside) << "," << share(m.blocked) << "," << share(m.refused) << "\n";
-      }
-    }
-    for (const ProgressRow& r : progress_) {
-      std::ofstream(options_.out / ("progress_" + r.robot + "_" + r.instance + ".csv"), std::ios::app)
-          << r.t << "," << r.progress << "\n";
-    }
-    {
-      std::ofstream bc(options_.out / "boxes.csv");
-      bc << "t,box,x,y,theta\n";
-      for (const BoxRow& r : box_rows_) bc << r.t << "," << r.box.id << "," << r.box.x << "," << r.box.y << "," << r.box.theta << "\n";
-      // Box outlines, every 5 s and at the end, and each box's path.
-      std::ofstream bo(options_.out / "boxes.dat");
-      for (std::size_t i = 0; i < box_rows_.size(); ++i) {
-        const BoxRow& r = box_rows_[i];
-        const bool last_of_box = std::none_of(box_rows_.begin() + static_cast<std::ptrdiff_t>(i) + 1, box_rows_.end(),
-                                              [&](const BoxRow& o) { return o.box.id == r.box.id; });
-        if (std::fmod(r.t + 1e-6, 5.0) > 0.1 && !last_of_box && i >= simulator_->boxes().size()) continue;
-        const double c = std::cos(r.box.theta), sn = std::sin(r.box.theta);
-        for (int k = 0; k <= 4; ++k) {
-          const double sx = (k % 4 == 1 || k % 4 == 2) ? 0.5 : -0.5;
-          const double sy = (k % 4 >= 2) ? 0.5 : -0.5;
-          bo << r.box.x + c * sx * r.box.length - sn * sy * r.box.width << ","
-             << r.box.y + sn * sx * r.box.length + c * sy * r.box.width << "\n";
-        }
-        bo << "\n\n";
-      }
-    }
-    std::ofstream w(options_.out / "world.dat");  // obstacle outlines, one polygon per block
-    for (const auto& o : world_.obstacles) {
-      const int n = o.shape == sim::Obstacle::Shape::kCircle ? 32 : 4;
-      for (int i = 0; i <= n; ++i) {
-        if (o.shape == sim::Obstacle::Shape::kCircle) {
-          const double a = 2 * M_PI * i / n;
-          w << o.x + o.radius * std::cos(a) << "," << o.y + o.radius * std::sin(a) << "\n";
-        } else {
-          const double sx = (i % 4 == 1 || i % 4 == 2) ? 0.5 : -0.5;
-          const double sy = (i % 4 >= 2) ? 0.5 : -0.5;
-          const double c = std::cos(o.theta), s = std::sin(o.theta);
-          w << o.x + c * sx * o.length - s * sy * o.width << "," << o.y + s * sx * o.length + c * sy * o.width << "\n";
-        }
-      }
-      w << "\n\n";
-    }
-  }
-  summary.lines.push_back("wrote " + (options_.out / "trajectory.csv").string() + ", progress.csv, world.dat");
-  if (!options_.images) return {};
-  // One gnuplot script renders the three figures (Fig. 6a/7b, 6b, 9 of the paper).
-  const fs::path script = options_.out / "figures.gp";
-  {
-    std::ofstream gp(script);
-    gp << "set datafile separator ','\nset terminal pngcairo size 900,600 noenhanced\n";
-    gp << "set output '" << (options_.out / "trajectories.png").string() << "'\n";
-    gp << "set title 'Trajectories'\nset size ratio -1\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n";
-    gp << "set xrange [" << world_.x0 << ":" << world_.x1 << "]\nset yrange [" << world_.y0 << ":" << world_.y1 << "]\n";
-    gp << "plot '" << (options_.out / "world.dat").string() << "' using 1:2 with filledcurves "
-       << "fc rgb '#999999' notitle";
-    if (!box_rows_.empty()) {
-      gp << ", '" << (options_.out / "boxes.dat").string() << "' using 1:2 with lines lc rgb '#3060c0' title 'box (every 5 s)'";
-    }
-    for (const auto& robot : runtime_->robots()) {
-      gp << ", '" << (options_.out / ("trajectory_" + robot->id() + ".csv")).string()
-         << "' using 2:3 with lines lw 2 title '" << robot->id() << "'";
-    }
-    gp << "\nset size noratio\nset autoscale\nunset xrange\nunset yrange\n";
-    gp << "set output '" << (options_.out / "actions.png").string() << "'\n";
-    gp << "set title 'Running actions per robot'\nset xlabel 't (s)'\nset ylabel 'running actions'\n";
-    for (double ft : fault_times_) {
-      gp << "set arrow from " << ft << ", graph 0 to " << ft << ", graph 1 nohead lc rgb 'red' dt 2\n";
-      gp << "set label 'fault' at " << ft << ", graph 0.95 offset 0.5,0 tc rgb 'red'\n";
-    }
-    gp << "plot ";
-    bool first = true;
-    for (const auto& robot : runtime_->robots()) {
-      gp << (first ? "" : ", ") << "'" << (options_.out / ("trajectory_" + robot->id() + ".csv")).string()
-         << "' using 1:4 with steps lw 2 title '" << robot->id() << "'";
-      first = false;
-    }
-    gp << "\nunset arrow\nunset label\nset output '" << (options_.out / "availability.png").string() << "'\n";
-    gp << "set title 'Position resource available in the next control period (share of the dynamic window)'\n";
-    gp << "set ylabel 'share of candidates'\nset yrange [0:1.05]\nplot ";
-    first = true;
-    for (const auto& robot : runtime_->robots()) {
-      const std::string f = (options_.out / ("trajectory_" + robot->id() + ".csv")).string();
-      gp << (first ? "" : ", ") << "'" << f << "' using 1:5 with lines lw 2 title '" << robot->id() << " admissible', '" << f
-         << "' using 1:6 with lines lw 1 dt 2 title '" << robot->id() << " outside the actions'' region', '" << f
-         << "' using 1:7 with lines lw 1 dt 3 title '" << robot->id() << " blocked by obstacles'";
-      first = false;
-    }
-    gp << "\nunset yrange\nset output '" << (options_.out / "progress.png").string() << "'\n";
-    gp << "set title 'Task progress'\nset ylabel 'progress'\nset yrange [0:1.05]\nplot ";
-    std::vector<std::pair<std::string, std::string>> series;
-    for (const ProgressRow& r : progress_) {
-      if (std::find(series.begin(), series.end(), std::make_pair(r.robot, r.instance)) == series.end()) {
-        series.emplace_back(r.robot, r.instance);
-      }
-    }
-    if (series.empty()) gp << "NaN notitle";
-    for (std::size_t i = 0; i < series.size(); ++i) {
-      gp << (i ? ", " : "") << "'"
-         << (options_.out / ("progress_" + series[i].first + "_" + series[i].second + ".csv")).string()
-         << "' using 1:2 with lines lw 2 title '" << series[i].first << "/" << series[i].second << "'";
-    }
-    gp << "\n";
-  }
-  const std::string cmd = "gnuplot '" + script.string() + "' 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  if (p == nullptr) return Error(ErrorCode::kInternal, "cannot run gnuplot");
-  std::string output;
-  char buf[512];
-  while (fgets(buf, sizeof buf, p) != nullptr) output += buf;
-  const int status = pclose(p);
-  if (status != 0) {
-    return Error(ErrorCode::kInternal, "gnuplot failed (install gnuplot-nox, or pass --no-images): " + output);
-  }
-  summary.lines.push_back("wrote trajectories.png, actions.png, availability.png, progress.png in " + options_.out.string());
-  return {};
 }
 
 }  // namespace comutar::cli

@@ -10,6 +10,7 @@
 
 #include "comutar/sim/simulator.hpp"
 #include "embedded_runtime.hpp"
+#include "run_record.hpp"
 
 namespace comutar::cli {
 
@@ -44,7 +45,6 @@ class SimRun {
  private:
   SimRun() = default;
   void record(double t);
-  Status write_outputs(SimRunSummary& summary) const;
 
   SimRunOptions options_;
   Catalog catalog_;
@@ -53,28 +53,8 @@ class SimRun {
   sim::WorldSpec world_;
   std::unique_ptr<sim::Simulator> simulator_;
   std::unique_ptr<EmbeddedRuntime> runtime_;
-  struct Row {
-    double t;
-    std::string robot;
-    Pose2D pose;
-    std::size_t active;
-    std::string actions;  // '|'-joined active instances
-    MotionReport motion;  // the dynamic window of its last control tick
-  };
-  struct ProgressRow {
-    double t;
-    std::string robot, instance;
-    double progress;
-  };
-  struct BoxRow {
-    double t;
-    sim::Obstacle box;
-  };
-  std::vector<Row> rows_;
-  std::vector<BoxRow> box_rows_;
-  std::vector<ProgressRow> progress_;
+  RunRecord record_;
   std::vector<std::string> script_log_;
-  std::vector<double> fault_times_;  // marked on the running-actions figure
   std::vector<std::pair<double, double>> task_progress_;
 };
 

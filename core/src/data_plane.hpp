@@ -109,6 +109,7 @@ struct AuctionMessage {
   double cost = 0.0;
   std::vector<std::string> members;
   std::string reason;
+  std::vector<std::string> active;  // progress: the robot's active instances
 };
 
 // Demands on another robot's resources, on rt/comutar/demands (idl/Framework.idl says what each

@@ -191,8 +191,9 @@ void DdsMarket::receive(const AuctionMessage& m) {
       return;
     }
     if (m.kind == "progress") {
-      Report r{m.sender, m.instance, m.cost, m.params_json, m.members, clock_(), m.auction_id};
-      reports_[{m.task_id, m.sender}] = std::move(r);
+      Report r{m.sender, m.instance, m.cost, m.params_json, m.members, clock_(), m.auction_id, m.active};
+      latest_[m.sender] = r;
+      if (!m.task_id.empty()) reports_[{m.task_id, m.sender}] = std::move(r);
       return;
     }
     const bool answer = m.kind == "bid" || m.kind == "refuse" || m.kind == "offer" || m.kind == "no_offer" ||
@@ -588,13 +589,26 @@ void DdsMarket::release_task(const std::string& task_id, Time) {
 
 void DdsMarket::report_progress(Robot& robot, Time t) {
   if (local_ == nullptr) return;
-  for (const AuctionParticipant::Running& r : local_->running()) {
+  std::vector<std::string> active;
+  for (const std::string& inst : robot.instances()) {
+    if (auto st = robot.state(inst); st && *st == ActionState::kActive) active.push_back(inst);
+  }
+  const auto running = local_->running();
+  if (running.empty()) {  // nothing to report on: still say what runs here
+    AuctionMessage m;
+    m.kind = "progress";
+    m.cost = -1.0;
+    m.active = active;
+    send(std::move(m));
+  }
+  for (const AuctionParticipant::Running& r : running) {
     AuctionMessage m;
     m.kind = "progress";
     m.task_id = r.task.id;
     m.auction_id = r.round;
     m.instance = r.lead;
     m.cost = -1.0;
+    m.active = active;
     if (!r.lead.empty()) {
       m.cost = robot.progress(r.lead);
       m.params_json = params_to_json(robot.remaining(r.lead, r.task));
@@ -610,6 +624,13 @@ void DdsMarket::report_progress(Robot& robot, Time t) {
     }
     send(std::move(m));
   }
+}
+
+std::optional<DdsMarket::Report> DdsMarket::latest_report(const std::string& robot) const {
+  std::lock_guard<std::mutex> lock(mutex_);
+  auto it = latest_.find(robot);
+  if (it == latest_.end()) return std::nullopt;
+  return it->second;
 }
 
 std::optional<DdsMarket::Report> DdsMarket::report(const std::string& task_id, const std::string& robot) const {

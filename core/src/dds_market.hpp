@@ -70,11 +70,14 @@ class DdsMarket final : public Market {
     std::vector<std::string> failed;  // members on that robot that failed
     double received = 0.0;         // this market's clock when it came
     std::string round;             // the round whose coalition it reports on
+    std::vector<std::string> active;  // every active instance of the robot when it reported
   };
   // Robot side: reports every task the local robot runs members of.
   void report_progress(Robot& robot, Time t);
   // Auctioneer side: the newest report from `robot` on `task_id`.
   std::optional<Report> report(const std::string& task_id, const std::string& robot) const;
+  // The newest report of any kind from `robot` (what runs there), if any came.
+  std::optional<Report> latest_report(const std::string& robot) const;
 
   struct Stats {
     std::size_t stray = 0;            // answers for no open round: late, or for an unknown task
@@ -123,6 +126,7 @@ class DdsMarket final : public Market {
   std::map<std::string, std::size_t> counts_;       // task id -> messages seen, while auctioning it
   std::map<std::string, std::string> auction_of_;   // task id -> its round under way here
   std::map<std::pair<std::string, std::string>, Report> reports_;  // (task, robot) -> newest
+  std::map<std::string, Report> latest_;                           // robot -> newest of any kind
   std::set<std::string> closed_auctions_;           // rounds awarded (a robot side)
   std::uint64_t next_ = 1;
   Stats stats_;

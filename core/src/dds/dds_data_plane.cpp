@@ -652,6 +652,7 @@ Status DdsDataPlane::send_auction(const AuctionMessage& a) {
   m.cost(a.cost);
   m.members(a.members);
   m.reason(a.reason);
+  m.active(a.active);
   if (!auction_.write(m)) return Error(ErrorCode::kInternal, "cannot publish the auction message " + a.kind);
   return {};
 }
@@ -680,6 +681,7 @@ void DdsDataPlane::on_auction(std::function<void(const AuctionMessage&)> callbac
     a.cost = m.cost();
     a.members = m.members();
     a.reason = m.reason();
+    a.active = m.active();
     cb(a);
   });
 }
