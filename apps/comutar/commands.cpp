@@ -23,6 +23,7 @@
 #include "manifest.hpp"
 #include "plugin_loader.hpp"
 #include "query_service.hpp"
+#include "sim_bridge.hpp"
 #include "sim_run.hpp"
 
 namespace comutar::cli {
@@ -418,9 +419,34 @@ int echo(const DomainOptions& domain, const EchoOptions& options) {
 namespace {
 
 // Runs one scenario and prints its summary; the task progress series for a comparison.
-Result<std::vector<std::pair<double, double>>> simulate_one(const CommonOptions& common, const SimOptions& options,
+Result<std::vector<std::pair<double, double>>> simulate_one(const CommonOptions& common, const DomainOptions& domain,
+                                                            const SimOptions& options,
                                                             const std::filesystem::path& scenario,
                                                             const std::filesystem::path& out) {
+  if (options.processes) {
+    auto sc = load_scenario_manifest(scenario);
+    if (!sc.ok()) return Error(ErrorCode::kInvalidArgument, sc.error_text());
+    if (sc.value->allocation != "auction") {
+      return Error(ErrorCode::kInvalidArgument,
+                   scenario.string() + ": --processes runs scenarios whose tasks are auctioned (\"allocation\": "
+                                       "\"auction\"); a scripted scenario runs embedded only");
+    }
+    SimServerOptions so;
+    so.scenario = scenario;
+    so.speed = options.speed;
+    so.seed = options.seed;
+    so.out = out;
+    so.images = !options.no_images;
+    so.spawn_robots = true;
+    so.self = std::filesystem::read_symlink("/proc/self/exe");
+    so.plugin_paths = common.plugin_paths;
+    const SimServerResult r = run_sim_server(domain.domain, domain.wait, so);
+    if (r.code != 0) return Error(ErrorCode::kInternal, scenario.string() + ": the distributed run failed");
+    std::cout << std::fixed << std::setprecision(1) << r.duration << " s simulated in " << r.wall_seconds
+              << " s, one process per robot (" << std::setprecision(2) << r.duration / std::max(r.wall_seconds, 1e-9)
+              << "x real time)\n";
+    return r.task_progress;
+  }
   SimRunOptions o{scenario, out, options.seed, !options.no_images};
   auto run = SimRun::create(o, common.plugin_paths, shipped_plugin_dir(common));
   if (!run) return run.error();
@@ -435,10 +461,10 @@ Result<std::vector<std::pair<double, double>>> simulate_one(const CommonOptions&
 
 }  // namespace
 
-int simulate(const CommonOptions& common, const SimOptions& options) {
+int simulate(const CommonOptions& common, const DomainOptions& domain, const SimOptions& options) {
   namespace fs = std::filesystem;
   if (options.scenarios.size() == 1) {
-    auto r = simulate_one(common, options, options.scenarios.front(), options.out);
+    auto r = simulate_one(common, domain, options, options.scenarios.front(), options.out);
     if (!r) {
       std::cerr << "error: " << r.error().message() << "\n";
       return 1;
@@ -450,7 +476,7 @@ int simulate(const CommonOptions& common, const SimOptions& options) {
   for (const fs::path& scenario : options.scenarios) {
     const std::string name = scenario.stem().string();
     std::cout << "== " << name << "\n";
-    auto r = simulate_one(common, options, scenario, options.out.empty() ? fs::path() : options.out / name);
+    auto r = simulate_one(common, domain, options, scenario, options.out.empty() ? fs::path() : options.out / name);
     if (!r) {
       std::cerr << "error: " << r.error().message() << "\n";
       return 1;

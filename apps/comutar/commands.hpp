@@ -73,8 +73,11 @@ struct SimOptions {
   std::filesystem::path out;
   unsigned seed = 1;
   bool no_images = false;
+  // One process per robot, the simulator in this one (a sim-server that starts the robots).
+  bool processes = false;
+  double speed = 2.0;  // simulated seconds per wall-clock second, with `processes`
 };
-int simulate(const CommonOptions& common, const SimOptions& options);
+int simulate(const CommonOptions& common, const DomainOptions& domain, const SimOptions& options);
 struct SimServerOptions;
 int sim_server(const DomainOptions& domain, const SimServerOptions& options);
 

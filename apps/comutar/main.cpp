@@ -83,9 +83,16 @@ int main(int argc, char** argv) {
   sm->add_option("-o,--out", sim.out, "folder for trajectory.csv, progress.csv and the PNG figures");
   sm->add_option("--seed", sim.seed, "seed of the simulator's random sources");
   sm->add_flag("--no-images", sim.no_images, "write the logs only");
+  sm->add_flag("--processes", sim.processes,
+               "one process per robot (comutar robot --sim-bridge, started here), the simulator in this one");
+  sm->add_option("--speed", sim.speed, "with --processes: simulated seconds per wall-clock second")
+      ->check(CLI::PositiveNumber);
+  add_domain(sm);
+  ss->add_option("-o,--out", server.out, "record the run: logs and figures in this folder");
+  ss->add_flag("--no-images{false}", server.images, "with -o: write the logs only");
 
   CLI11_PARSE(app, argc, argv);
-  if (sm->parsed()) return comutar::cli::simulate(common, sim);
+  if (sm->parsed()) return comutar::cli::simulate(common, domain, sim);
   if (ss->parsed()) return comutar::cli::sim_server(domain, server);
   if (rb->parsed()) return comutar::cli::robot(common, domain, robot);
   if (v->parsed()) return comutar::cli::validate(common, validate);

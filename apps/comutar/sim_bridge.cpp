@@ -1,6 +1,13 @@
 #include "sim_bridge.hpp"
 
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
 #include <atomic>
+#include <cstring>
+#include <map>
 #include <chrono>
 #include <iomanip>
 #include <iostream>
@@ -13,6 +20,7 @@
 #include "dds_market.hpp"
 #include "task_supervisor.hpp"
 #include "manifest.hpp"
+#include "run_record.hpp"
 #include "sim_run.hpp"
 
 namespace comutar::cli {
@@ -22,6 +30,78 @@ std::string sim_topic(const std::string& robot, const char* what) { return "rt/s
 namespace {
 
 constexpr double kCommandTimeout = 0.3;  // s of simulated time
+
+// The robot processes a one-command distributed run starts: `comutar robot --sim-bridge`, one per
+// scenario robot, its output in out/<robot>.log (or discarded).
+class Robots {
+ public:
+  Robots(const SimServerOptions& options, std::filesystem::path world, int domain, double wait)
+      : options_(options), world_(std::move(world)), domain_(domain), wait_(wait) {}
+  ~Robots() { stop_all(); }
+  Status start(const RobotPlacement& place, double t) {
+    const std::filesystem::path dir = options_.scenario.parent_path();
+    std::vector<std::string> args{options_.self.string()};
+    for (const std::string& p : options_.plugin_paths) args.insert(args.end(), {"--plugin-path", p});
+    args.insert(args.end(), {"robot", (dir / place.manifest).string(), "--sim-bridge", "--world", world_.string(), "-d", std::to_string(domain_), "-w",
+                             std::to_string(std::max(wait_, 10.0))});
+    if (place.pose) {
+      args.insert(args.end(), {"--pose", std::to_string(place.pose->x), std::to_string(place.pose->y),
+                               std::to_string(place.pose->theta)});
+    }
+    const std::string log = options_.out.empty() ? "/dev/null" : (options_.out / (place.robot.id + ".log")).string();
+    posix_spawn_file_actions_t files;
+    posix_spawn_file_actions_init(&files);
+    posix_spawn_file_actions_addopen(&files, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_adddup2(&files, 1, 2);
+    std::vector<char*> argv;
+    for (std::string& a : args) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    pid_t pid = -1;
+    const int rc = posix_spawn(&pid, options_.self.c_str(), &files, nullptr, argv.data(), environ);
+    posix_spawn_file_actions_destroy(&files);
+    if (rc != 0) return Error(ErrorCode::kInternal, "cannot start the process of robot " + place.robot.id + ": " + std::strerror(rc));
+    std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] started robot " << place.robot.id
+              << " (pid " << pid << ", log " << log << ")\n"
+              << std::flush;
+    pids_[place.robot.id] = {pid, false};
+    return {};
+  }
+  bool started(const std::string& id) const { return pids_.count(id) != 0; }
+  bool running(const std::string& id) const {
+    auto it = pids_.find(id);
+    return it != pids_.end() && !it->second.stopped;
+  }
+  // Robots this process did not start are someone else's: what they report counts.
+  bool running_or_unspawned(const std::string& id) const { return !options_.spawn_robots || running(id); }
+  // A clean stop: the robot releases what it holds and leaves the domain (reaped at the end).
+  void stop(const std::string& id) {
+    auto it = pids_.find(id);
+    if (it == pids_.end() || it->second.stopped) return;
+    kill(it->second.pid, SIGTERM);
+    it->second.stopped = true;
+  }
+  void stop_all() {
+    for (auto& [id, child] : pids_) {
+      if (!child.stopped) kill(child.pid, SIGTERM);
+      child.stopped = true;
+    }
+    for (auto& [id, child] : pids_) {
+      if (child.pid > 0) waitpid(child.pid, nullptr, 0);
+      child.pid = 0;
+    }
+  }
+
+ private:
+  struct Child {
+    pid_t pid = 0;  // 0 once reaped
+    bool stopped = false;
+  };
+  const SimServerOptions& options_;
+  std::filesystem::path world_;
+  int domain_;
+  double wait_;
+  std::map<std::string, Child> pids_;
+};
 
 ConnectionQos sensor_qos() {
   ConnectionQos q;
@@ -118,31 +198,34 @@ std::optional<double> BridgeDevices::clock() const {
   return impl_->odom->stamp;
 }
 
-int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
+SimServerResult run_sim_server(int domain_id, double wait, const SimServerOptions& options) {
+  SimServerResult result;
+  const SimServerResult failed{1, 0.0, 0.0, {}};
+  const auto wall0 = std::chrono::steady_clock::now();
   auto scenario = load_scenario_manifest(options.scenario);
   if (!scenario.ok()) {
     std::cerr << "error: " << scenario.error_text() << "\n";
-    return 1;
+    return failed;
   }
   const ScenarioManifest& sc = *scenario.value;
   if (sc.world.empty()) {
     std::cerr << "error: " << options.scenario.string() << ": the simulator needs a \"world\"\n";
-    return 1;
+    return failed;
   }
   auto world = sim::load_world(options.scenario.parent_path() / sc.world);
   if (!world) {
     std::cerr << "error: " << world.error().message() << "\n";
-    return 1;
+    return failed;
   }
   sim::Simulator simulator(*world, sc.time_step, options.seed);
   DataPlaneOptions dds;
-  dds.domain_id = domain.domain;
+  dds.domain_id = domain_id;
   dds.participant_name = "comutar_sim";
   const auto types = InformationTypeRegistry::with_builtins();
   auto plane = DataPlane::create(dds, types);
   if (!plane) {
     std::cerr << "error: " << plane.error().message() << "\n";
-    return 1;
+    return failed;
   }
   struct Body {
     std::string id;
@@ -159,7 +242,7 @@ int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
     Status s = simulator.add_robot(body_of(place.robot, place.pose.value_or(Pose2D{})));
     if (!s.ok()) {
       std::cerr << "error: " << options.scenario.string() << ": /robots/" << i << "/pose: " << s.message() << "\n";
-      return 1;
+      return failed;
     }
     auto b = std::make_unique<Body>();
     b->id = place.robot.id;
@@ -168,7 +251,7 @@ int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
     auto ow = (*plane)->create_writer(sim_topic(b->id, "odom"), "robot-pose", sensor_qos());
     if (!sw || !ow) {
       std::cerr << "error: " << (!sw ? sw.error() : ow.error()).message() << "\n";
-      return 1;
+      return failed;
     }
     b->scan = std::move(*sw);
     b->odom = std::move(*ow);
@@ -183,18 +266,33 @@ int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
     auto cr = (*plane)->create_reader(sim_topic(b->id, "cmd_vel"), "velocity-command", command_qos(), ev);
     if (!cr) {
       std::cerr << "error: " << cr.error().message() << "\n";
-      return 1;
+      return failed;
     }
     b->cmd = std::move(*cr);
     bodies.push_back(std::move(b));
   }
   const double duration = options.duration > 0 ? options.duration : sc.duration;
+  Robots robots(options, options.scenario.parent_path() / sc.world, domain_id, wait);
+  if (options.spawn_robots) {
+    std::error_code ec;
+    if (!options.out.empty()) std::filesystem::create_directories(options.out, ec);
+    for (const RobotPlacement& place : sc.robots) {
+      if (place.join_at > 0) continue;
+      Status st = robots.start(place, 0.0);
+      if (!st.ok()) {
+        std::cerr << "error: " << st.message() << "\n";
+        return failed;
+      }
+    }
+  }
   // The clock starts once every robot of the scenario is on the domain (or after --wait), so
   // that a run does not depend on how fast the robot processes start.
   {
     std::set<std::string> missing;
-    for (const auto& b : bodies) missing.insert(b->id);
-    const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(domain.wait);
+    for (const RobotPlacement& place : sc.robots) {
+      if (place.join_at <= 0) missing.insert(place.robot.id);  // the others come later
+    }
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait);
     while (!missing.empty() && std::chrono::steady_clock::now() < give_up) {
       for (const RobotPresence& p : (*plane)->robots()) missing.erase(p.robot_id);
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
@@ -221,9 +319,41 @@ int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
   std::size_t next_fault = 0;
   std::vector<FaultEntry> faults = sc.faults;
   std::stable_sort(faults.begin(), faults.end(), [](const FaultEntry& x, const FaultEntry& y) { return x.at < y.at; });
-  std::cout << "[sim] " << bodies.size() << " robot(s) on domain " << domain.domain << ", " << duration << " s at "
+  std::cout << "[sim] " << bodies.size() << " robot(s) on domain " << domain_id << ", " << duration << " s at "
             << options.speed << "x real time\n"
             << std::flush;
+  // What the figures need, as this process sees it: bodies and boxes from the simulator, what
+  // runs on each robot from its reports, task progress from the supervisor.
+  RunRecord record_run;
+  for (const auto& b : bodies) record_run.robots.push_back(b->id);
+  double next_record = 0.0;
+  auto record = [&](double t) {
+    for (const auto& b : bodies) {
+      std::string names;
+      std::size_t active = 0;
+      if (market) {
+        if (auto rep = market->latest_report(b->id); rep && robots.running_or_unspawned(b->id)) {
+          for (const std::string& inst : rep->active) names += (active++ ? "|" : "") + inst;
+        }
+      }
+      record_run.rows.push_back({t, b->id, *simulator.pose(b->id), active, names, MotionReport{}});
+    }
+    for (const sim::Obstacle& box : simulator.boxes()) record_run.boxes.push_back({t, box});
+    if (supervisor) {
+      double sum = 0.0;
+      for (const TaskRecord& r : supervisor->records()) {
+        sum += r.completed_at ? 1.0 : r.progress;
+        if (r.holder && !r.completed_at) {
+          record_run.progress.push_back({t, r.holder->bidder, r.holder->instance, r.progress});
+        } else if (r.completed_at && *r.completed_at > t - 0.1 - 1e-9 && r.holder) {
+          record_run.progress.push_back({t, r.holder->bidder, r.holder->instance, 1.0});
+        }
+      }
+      if (!supervisor->records().empty()) {
+        result.task_progress.emplace_back(t, sum / static_cast<double>(supervisor->records().size()));
+      }
+    }
+  };
   const auto period = std::chrono::duration<double>(sc.time_step / options.speed);
   auto next = std::chrono::steady_clock::now();
   while (simulator.time() < duration - 1e-9) {
@@ -240,16 +370,39 @@ int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
     simulator.step();
     const double t = simulator.time();
     now = t;
+    if (options.spawn_robots) {
+      for (const RobotPlacement& place : sc.robots) {
+        if (place.join_at > 0 && place.join_at <= t + 1e-9 && !robots.started(place.robot.id)) {
+          std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] robot " << place.robot.id << " joins\n"
+                    << std::flush;
+          if (Status st = robots.start(place, t); !st.ok()) std::cerr << "error: " << st.message() << "\n";
+        }
+        if (place.leave_at && *place.leave_at <= t + 1e-9 && robots.running(place.robot.id)) {
+          std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] robot " << place.robot.id
+                    << " leaves (stopped cleanly)\n"
+                    << std::flush;
+          robots.stop(place.robot.id);
+        }
+      }
+    }
+    if (!options.out.empty() && t + 1e-9 >= next_record) {
+      next_record = t + 0.1;
+      record(t);
+    }
     while (next_fault < faults.size() && faults[next_fault].at <= t + 1e-9) {
       const FaultEntry& f = faults[next_fault++];
       halted.insert(f.robot);
+      record_run.faults.push_back(t);
       std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] fault: " << f.robot << "'s " << f.halt
                 << " halts (its scans stop)\n"
                 << std::flush;
     }
     if (supervisor) {
       for (const std::string& line : supervisor->tick(t)) std::cout << "[sim] " << line << "\n" << std::flush;
-      if (supervisor->all_completed()) break;
+      if (supervisor->all_completed()) {
+        if (!options.out.empty()) record(t);
+        break;
+      }
     }
     for (auto& b : bodies) {
       if (auto o = b->devices.odometry->pose(t)) (void)b->odom->write(Sample::of(*o, t));
@@ -282,6 +435,9 @@ int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
       if (r.holder && !r.completed_at) auctioneer->release(r.spec.id, simulator.time());
     }
   }
+  robots.stop_all();
+  result.duration = simulator.time();
+  result.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   for (auto& b : bodies) {
     const Pose2D p = *simulator.pose(b->id);
     std::cout << std::fixed << std::setprecision(3) << "[sim] " << b->id << " at (" << p.x << ", " << p.y << ", "
@@ -291,7 +447,20 @@ int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
     std::cout << std::fixed << std::setprecision(3) << "[sim] box " << box.id << " at (" << box.x << ", " << box.y << ", "
               << box.theta << " rad)\n";
   }
-  return 0;
+  if (!options.out.empty()) {
+    std::vector<std::string> lines;
+    Status written = write_run_outputs(options.out, *world, record_run, options.images, lines);
+    for (const std::string& line : lines) std::cout << "[sim] " << line << "\n";
+    if (!written.ok()) {
+      std::cerr << "error: " << written.message() << "\n";
+      result.code = 1;
+    }
+  }
+  return result;
+}
+
+int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
+  return run_sim_server(domain.domain, domain.wait, options).code;
 }
 
 }  // namespace comutar::cli
