@@ -72,6 +72,11 @@ add_test(NAME cli_announce
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/announce.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 223)
 set_tests_properties(cli_announce PROPERTIES LABELS "integration;dds" TIMEOUT 60)
+# Fig. 9 (a), (b), (c) one process per robot, from the one command; about 100 s.
+add_test(NAME distributed_fig9
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/fig9_distributed.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 219)
+set_tests_properties(distributed_fig9 PROPERTIES LABELS "integration;dds;slow" TIMEOUT 400)
 # Coordination across processes: a relay's demands on its gateway, admitted by the gateway.
 add_test(NAME distributed_coordination
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/coordination.sh $<TARGET_FILE:comutar>

@@ -327,6 +327,7 @@ SimServerResult run_sim_server(int domain_id, double wait, const SimServerOption
   RunRecord record_run;
   for (const auto& b : bodies) record_run.robots.push_back(b->id);
   double next_record = 0.0;
+  std::map<std::string, double> done_so_far;  // task id -> the most of it known done
   auto record = [&](double t) {
     for (const auto& b : bodies) {
       std::string names;
@@ -342,7 +343,11 @@ SimServerResult run_sim_server(int domain_id, double wait, const SimServerOption
     if (supervisor) {
       double sum = 0.0;
       for (const TaskRecord& r : supervisor->records()) {
-        sum += r.completed_at ? 1.0 : r.progress;
+        // A task re-auctioned over what remains keeps what was done: until the new holder's
+        // first report (up to 0.5 s) its progress reads 0, which is not the task's.
+        double& done = done_so_far[r.spec.id];
+        done = std::max(done, r.completed_at ? 1.0 : r.progress);
+        sum += done;
         if (r.holder && !r.completed_at) {
           record_run.progress.push_back({t, r.holder->bidder, r.holder->instance, r.progress});
         } else if (r.completed_at && *r.completed_at > t - 0.1 - 1e-9 && r.holder) {
