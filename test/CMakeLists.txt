@@ -72,6 +72,11 @@ add_test(NAME cli_announce
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/announce.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 223)
 set_tests_properties(cli_announce PROPERTIES LABELS "integration;dds" TIMEOUT 60)
+# Robots that come and go, one process per robot (about 25 s).
+add_test(NAME distributed_come_and_go
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/come_and_go_distributed.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 218)
+set_tests_properties(distributed_come_and_go PROPERTIES LABELS "integration;dds" TIMEOUT 120)
 # Fig. 9 (a), (b), (c) one process per robot, from the one command; about 100 s.
 add_test(NAME distributed_fig9
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/fig9_distributed.sh $<TARGET_FILE:comutar>
