@@ -93,7 +93,7 @@ class CoordinationDdsTest : public ::testing::Test {
   int domain = 0;
   Catalog catalog;
   PluginLoader loader{catalog};
-  DemandExchangeOptions demand_options{.reply_timeout = 2.0, .lease = 1.0, .refresh = 0.2};
+  DemandExchangeOptions demand_options{.reply_timeout = 2.0, .lease = 1.5, .refresh = 0.2};
   std::vector<std::unique_ptr<RobotNode>> nodes;
   std::vector<std::unique_ptr<DdsMarket>> markets;
   std::vector<std::unique_ptr<Auctioneer>> auctioneers;
