@@ -37,6 +37,7 @@ class CoordinationDdsTest : public ::testing::Test {
     domain = test::unique_domain(180);
     ASSERT_TRUE(loader.load(test::test_plugin_file("test_demands")).ok());
     ASSERT_TRUE(loader.load(test::plugin_file("comutar_relay_data")).ok());
+    ASSERT_TRUE(loader.load(test::test_plugin_file("test_custom_kind")).ok());
   }
   void TearDown() override {
     auctioneers.clear();
@@ -240,6 +241,19 @@ TEST_F(CoordinationDdsTest, ForgedAndMalformedDemandsAreRefusedAndReserveNothing
   run({&gw}, 2.0 * demand_options.lease);
   EXPECT_FALSE(holds(gw, "rogue/a"));
   (*rogue)->on_demand({});
+}
+
+TEST_F(CoordinationDdsTest, APluginDefinedValueCannotTravelAndIsRefusedWithAReason) {
+  RobotNode& gw = node(R"({"id": "gw", "resources": {"radio": {"kind": "radio-channels", "capacity": 2}},
+                           "actions": [{"name": "own", "action": "use_channel", "params": {"channel": 3}}]})");
+  RobotNode& src = node(R"({"id": "src", "actions": [{"name": "far", "action": "use_remote_channel",
+                                                      "params": {"robot": "gw", "channel": 4}}]})");
+  wait_for_peers(2);
+  Admission a = can_admit(src, "far");
+  ASSERT_FALSE(a.admitted());
+  EXPECT_NE(a.refusals[0].find("cannot travel to another robot"), std::string::npos) << a.refusals[0];
+  EXPECT_FALSE(src.activate("far", wall_now()).ok());
+  EXPECT_TRUE(holders(gw).empty());
 }
 
 TEST_F(CoordinationDdsTest, TheAuctionAllocatesTheRelayWhoseGatewayAdmitsIt) {

@@ -76,10 +76,29 @@ class UseChannel final : public Action {
   }
 };
 
+// The same on another robot's radio: a plugin-defined value that would have to travel.
+class UseRemoteChannel final : public Action {
+ public:
+  static ActionManifest manifest() {
+    return {.name = "use_remote_channel",
+            .description = "holds one radio channel on another robot",
+            .params = {ParamSpec::text("robot", "", "whose radio"), ParamSpec::integer("channel", 1, 1, 14, "channel number")},
+            .constraints = {{ResourceOwner::kRobot, "radio", "radio-channels", "one channel there"}}};
+  }
+  Status step(ActionContext&) override { return {}; }
+  std::vector<ConstraintFunction> constraints(const ActionContext& ctx) const override {
+    auto c = std::make_shared<Channels>();
+    c->used = {static_cast<int>(ctx.params().integer("channel"))};
+    return {ConstraintFunction::constant(ResourceRef::on_robot(ctx.params().text("robot"), "radio"), "radio-channels",
+                                         std::shared_ptr<const CustomResourceValue>(c))};
+  }
+};
+
 }  // namespace
 
 COMUTAR_PLUGIN("test_custom_kind", r) {
   r.add_resource_kind(std::make_shared<ChannelKind>());
   r.add_information_type({"channel-report", "which channels a radio hears", "comutar::msg::dds_::ChannelReport_", 64});
   r.add_action<UseChannel>();
+  r.add_action<UseRemoteChannel>();
 }
