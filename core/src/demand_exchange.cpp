@@ -328,17 +328,7 @@ void DemandExchange::handle(const DemandMessage& m) {
       it->second.values = fresh->second;
       return;
     }
-    std::vector<Demand> old;
-    for (std::size_t i = 0; i < it->second.values->size(); ++i) {
-      const auto& v = (*it->second.values)[i];
-      auto held = it->second.values;
-      old.push_back(Demand{v.holder, v.resource,
-                           ConstraintFunction(ResourceRef::on_robot(id_, v.resource), v.kind,
-                                              [held, i](Time) { return (*held)[i].value; }),
-                           nullptr});
-    }
     const Admission why = ledger.check(demands, t);
-    (void)ledger.reserve(old, t);  // what it held fitted before; revoke_guest releases it
     revoke_guest(m.holder, why.refusals.empty() ? "its new demands no longer fit" : why.refusals.front());
     return;
   }

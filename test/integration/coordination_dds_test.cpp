@@ -172,7 +172,7 @@ TEST_F(CoordinationDdsTest, AGatewayThatStopsFailsItsRelays) {
   (void)gw;
 }
 
-TEST_F(CoordinationDdsTest, ForgedAndMalformedDemandsAreRefusedAndReserveNothing) {
+TEST_F(CoordinationDdsTest, ForgedMalformedOrOutgrownDemandsAreRefusedAndReserveNothing) {
   RobotNode& gw = node(kGateway);
   DataPlaneOptions o;
   o.domain_id = domain;
@@ -185,9 +185,11 @@ TEST_F(CoordinationDdsTest, ForgedAndMalformedDemandsAreRefusedAndReserveNothing
   ASSERT_TRUE((*rogue)->announce(presence).ok());
   std::mutex mutex;
   std::map<std::string, DemandMessage> replies;
+  std::vector<DemandMessage> revokes;
   (*rogue)->on_demand([&](const DemandMessage& m) {
     std::lock_guard<std::mutex> lock(mutex);
     if (m.kind == "reply") replies[m.request_id] = m;
+    if (m.kind == "revoke") revokes.push_back(m);
   });
   ASSERT_TRUE(test::wait_until([&] { return gw.plane().robots().size() >= 2; }, 10s));
   auto reserve = [&](const std::string& id, std::vector<DemandMessage::Value> values) -> std::optional<DemandMessage> {
@@ -237,9 +239,34 @@ TEST_F(CoordinationDdsTest, ForgedAndMalformedDemandsAreRefusedAndReserveNothing
   ASSERT_TRUE((*rogue)->send_demand(release).ok());
   std::this_thread::sleep_for(300ms);
   EXPECT_TRUE(holds(gw, "rogue/a"));
-  // The rogue never renews it: the lease runs out.
-  run({&gw}, 2.0 * demand_options.lease);
+  // Renewed with a new value, the demand is admitted again (Eq. 5 with it in place of the old);
+  // a value that no longer fits is dropped, and its holder told why.
+  auto load = [&] {
+    std::lock_guard<std::mutex> lock(gw.mutex());
+    return std::get<double>(*gw.robot().ledger().load("bandwidth", wall_now()));
+  };
+  EXPECT_DOUBLE_EQ(load(), 5.0);
+  DemandMessage update;
+  update.kind = "update";
+  update.sender = "rogue";
+  update.owner = "gw";
+  update.holder = "rogue/a";
+  update.demands = {{"rogue/a", "bandwidth", "bandwidth", 8.0}};
+  ASSERT_TRUE((*rogue)->send_demand(update).ok());
+  EXPECT_TRUE(test::wait_until([&] { return load() == 8.0; }, 5s)) << load();
+  update.demands = {{"rogue/a", "bandwidth", "bandwidth", 1e6}};
+  ASSERT_TRUE((*rogue)->send_demand(update).ok());
+  ASSERT_TRUE(test::wait_until([&] {
+    std::lock_guard<std::mutex> lock(mutex);
+    return !revokes.empty();
+  }, 5s));
   EXPECT_FALSE(holds(gw, "rogue/a"));
+  EXPECT_DOUBLE_EQ(load(), 0.0);
+  {
+    std::lock_guard<std::mutex> lock(mutex);
+    EXPECT_EQ(revokes.front().holder, "rogue/a");
+    EXPECT_NE(revokes.front().reason.find("bandwidth@gw"), std::string::npos) << revokes.front().reason;
+  }
   (*rogue)->on_demand({});
 }
 
