@@ -120,6 +120,11 @@ TEST(Cli, SimRunsTheTransportSurveyScenarioAndDrawsItsFigures) {
   CliRun no_world = run_cli("sim " + source_path("scenarios/admission_demo/scenario.json"));
   EXPECT_EQ(no_world.code, 1);
   EXPECT_NE(no_world.out.find("needs a \"world\""), std::string::npos) << no_world.out;
+  // One process per robot needs the auction: a scripted scenario says so and starts nothing.
+  CliRun scripted = run_cli("sim " + source_path("scenarios/box_push/scenario.json") + " --processes -d 217 --no-images");
+  EXPECT_EQ(scripted.code, 1);
+  EXPECT_NE(scripted.out.find("--processes runs scenarios whose tasks are auctioned"), std::string::npos) << scripted.out;
+  EXPECT_EQ(scripted.out.find("started robot"), std::string::npos) << scripted.out;
 }
 
 // The box line of a `comutar sim` summary: "box <id> at (x, y, theta rad), moved d m".
