@@ -73,6 +73,26 @@ class Robots {
   }
   // Robots this process did not start are someone else's: what they report counts.
   bool running_or_unspawned(const std::string& id) const { return !options_.spawn_robots || running(id); }
+  // Robots whose process ended without being told to, and how ("exit status 1"), each once.
+  std::vector<std::pair<std::string, std::string>> exited() {
+    std::vector<std::pair<std::string, std::string>> out;
+    for (auto& [id, child] : pids_) {
+      if (child.stopped || child.pid <= 0) continue;
+      int status = 0;
+      if (waitpid(child.pid, &status, WNOHANG) != child.pid) continue;
+      child.pid = 0;
+      child.stopped = true;
+      out.emplace_back(id, WIFSIGNALED(status) ? "killed by signal " + std::to_string(WTERMSIG(status))
+                                               : "exit status " + std::to_string(WEXITSTATUS(status)));
+    }
+    return out;
+  }
+  void say_exited(const std::string& id, const std::string& how, double t) const {
+    std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] the process of robot " << id
+              << " ended on its own (" << how << ")"
+              << (options_.out.empty() ? "" : "; its log: " + (options_.out / (id + ".log")).string()) << "\n"
+              << std::flush;
+  }
   // A clean stop: the robot releases what it holds and leaves the domain (reaped at the end).
   void stop(const std::string& id) {
     auto it = pids_.find(id);
@@ -295,6 +315,10 @@ SimServerResult run_sim_server(int domain_id, double wait, const SimServerOption
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait);
     while (!missing.empty() && std::chrono::steady_clock::now() < give_up) {
       for (const RobotPresence& p : (*plane)->robots()) missing.erase(p.robot_id);
+      for (const auto& [id, how] : robots.exited()) {  // it will not come
+        robots.say_exited(id, how, 0.0);
+        missing.erase(id);
+      }
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     for (const auto& id : missing) std::cout << "[sim] robot " << id << " is not on the domain; starting without it\n";
@@ -376,6 +400,7 @@ SimServerResult run_sim_server(int domain_id, double wait, const SimServerOption
     const double t = simulator.time();
     now = t;
     if (options.spawn_robots) {
+      for (const auto& [id, how] : robots.exited()) robots.say_exited(id, how, t);
       for (const RobotPlacement& place : sc.robots) {
         if (place.join_at > 0 && place.join_at <= t + 1e-9 && !robots.started(place.robot.id)) {
           std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] robot " << place.robot.id << " joins\n"

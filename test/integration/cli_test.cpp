@@ -125,6 +125,23 @@ TEST(Cli, SimRunsTheTransportSurveyScenarioAndDrawsItsFigures) {
   EXPECT_EQ(scripted.code, 1);
   EXPECT_NE(scripted.out.find("--processes runs scenarios whose tasks are auctioned"), std::string::npos) << scripted.out;
   EXPECT_EQ(scripted.out.find("started robot"), std::string::npos) << scripted.out;
+  // A robot process that cannot start (its manifest names a plugin nobody has) is reported at
+  // once, with where its log is, and the run goes on without it.
+  const fs::path broken = fs::temp_directory_path() / ("comutar_broken_robot_" + std::to_string(::getpid()));
+  fs::create_directories(broken);
+  fs::copy_file(source_path("scenarios/transport_survey/world.json"), broken / "world.json");
+  std::ofstream(broken / "ghost.json") << R"({"id": "ghost", "plugins": ["comutar_no_such_plugin"], "actions": []})";
+  std::ofstream(broken / "scenario.json") << R"({"name": "broken", "world": "world.json", "duration": 2,
+    "allocation": "auction", "tasks": [{"id": "t", "kind": "transport", "at": 0.1}],
+    "robots": [{"manifest": "ghost.json", "pose": [-5, 0, 0]}]})";
+  CliRun ghost = run_cli("sim " + (broken / "scenario.json").string() + " --processes --speed 4 -d 216 -w 20 -o " +
+                         (broken / "out").string() + " --no-images");
+  EXPECT_NE(ghost.out.find("the process of robot ghost ended on its own (exit status 1)"), std::string::npos) << ghost.out;
+  EXPECT_NE(ghost.out.find("not every task completed"), std::string::npos) << ghost.out;
+  std::ifstream log(broken / "out" / "ghost.log");
+  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
+  EXPECT_NE(text.find("comutar_no_such_plugin"), std::string::npos) << text;
+  fs::remove_all(broken);
 }
 
 // The box line of a `comutar sim` summary: "box <id> at (x, y, theta rad), moved d m".
