@@ -308,14 +308,8 @@ void DemandExchange::handle(const DemandMessage& m) {
   }
   if (m.kind == "update") {
     auto it = guests_.find(m.holder);
-    if (it == guests_.end()) {
-      DemandMessage revoke;
-      revoke.kind = "revoke";
-      revoke.sender = id_;
-      revoke.owner = id_;
-      revoke.holder = m.holder;
-      revoke.reason = id_ + " holds no demands of " + m.holder;
-      send(revoke);
+    if (it == guests_.end()) {  // dropped here already (or never held): the holder must know
+      send_revoke(m.holder, id_ + " holds no demands of " + m.holder);
       return;
     }
     it->second.renewed = t;
@@ -375,6 +369,11 @@ void DemandExchange::revoke_guest(const std::string& holder, const std::string& 
     std::lock_guard<std::mutex> lock(mutex_);
     ++stats_.revoked;
   }
+  send_revoke(holder, reason);
+  event(id_ + " dropped " + holder + "'s demands: " + reason);
+}
+
+void DemandExchange::send_revoke(const std::string& holder, const std::string& reason) {
   DemandMessage m;
   m.kind = "revoke";
   m.sender = id_;
@@ -382,7 +381,6 @@ void DemandExchange::revoke_guest(const std::string& holder, const std::string& 
   m.holder = holder;
   m.reason = reason;
   send(m);
-  event(id_ + " dropped " + holder + "'s demands: " + reason);
 }
 
 void DemandExchange::tick(Time t) {

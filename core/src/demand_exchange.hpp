@@ -78,7 +78,8 @@ class DemandExchange {
   void receive(const DemandMessage& m);
   void serve();
   void handle(const DemandMessage& m);
-  void revoke_guest(const std::string& holder, const std::string& reason);
+  void revoke_guest(const std::string& holder, const std::string& reason);  // drops it here and tells the holder
+  void send_revoke(const std::string& holder, const std::string& reason);
   Result<DemandMessage> ask(DemandMessage request);
   void send(const DemandMessage& m);
   void event(const std::string& line);
