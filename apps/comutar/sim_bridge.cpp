@@ -349,6 +349,7 @@ SimServerResult run_sim_server(int domain_id, double wait, const SimServerOption
   // What the figures need, as this process sees it: bodies and boxes from the simulator, what
   // runs on each robot from its reports, task progress from the supervisor.
   RunRecord record_run;
+  record_run.motion = market != nullptr;  // the robots report their dynamic windows
   for (const auto& b : bodies) record_run.robots.push_back(b->id);
   double next_record = 0.0;
   std::map<std::string, double> done_so_far;  // task id -> the most of it known done
@@ -356,12 +357,20 @@ SimServerResult run_sim_server(int domain_id, double wait, const SimServerOption
     for (const auto& b : bodies) {
       std::string names;
       std::size_t active = 0;
+      MotionReport window;  // as the robot last reported it (Fig. 8)
       if (market) {
         if (auto rep = market->latest_report(b->id); rep && robots.running_or_unspawned(b->id)) {
           for (const std::string& inst : rep->active) names += (active++ ? "|" : "") + inst;
+          if (rep->window.size() == 5) {
+            window.sampled = rep->window[0];
+            window.outside = rep->window[1];
+            window.blocked = rep->window[2];
+            window.refused = rep->window[3];
+            window.admissible = rep->window[4];
+          }
         }
       }
-      record_run.rows.push_back({t, b->id, *simulator.pose(b->id), active, names, MotionReport{}});
+      record_run.rows.push_back({t, b->id, *simulator.pose(b->id), active, names, window});
     }
     for (const sim::Obstacle& box : simulator.boxes()) record_run.boxes.push_back({t, box});
     if (supervisor) {

@@ -3,6 +3,7 @@
 // (core/src/dds/) is the only code that does.
 #pragma once
 
+#include <cstdint>
 #include <functional>
 #include <memory>
 #include <optional>
@@ -110,6 +111,7 @@ struct AuctionMessage {
   std::vector<std::string> members;
   std::string reason;
   std::vector<std::string> active;  // progress: the robot's active instances
+  std::vector<std::uint32_t> window;  // progress: its last dynamic window (sampled, outside, blocked, refused, admissible)
 };
 
 // Demands on another robot's resources, on rt/comutar/demands (idl/Framework.idl says what each

@@ -191,7 +191,7 @@ void DdsMarket::receive(const AuctionMessage& m) {
       return;
     }
     if (m.kind == "progress") {
-      Report r{m.sender, m.instance, m.cost, m.params_json, m.members, clock_(), m.auction_id, m.active};
+      Report r{m.sender, m.instance, m.cost, m.params_json, m.members, clock_(), m.auction_id, m.active, m.window};
       latest_[m.sender] = r;
       if (!m.task_id.empty()) reports_[{m.task_id, m.sender}] = std::move(r);
       return;
@@ -593,12 +593,16 @@ void DdsMarket::report_progress(Robot& robot, Time t) {
   for (const std::string& inst : robot.instances()) {
     if (auto st = robot.state(inst); st && *st == ActionState::kActive) active.push_back(inst);
   }
+  const MotionReport& w = robot.last_motion();
+  auto n = [](std::size_t k) { return static_cast<std::uint32_t>(k); };
+  const std::vector<std::uint32_t> window{n(w.sampled), n(w.outside), n(w.blocked), n(w.refused), n(w.admissible)};
   const auto running = local_->running();
   if (running.empty()) {  // nothing to report on: still say what runs here
     AuctionMessage m;
     m.kind = "progress";
     m.cost = -1.0;
     m.active = active;
+    m.window = window;
     send(std::move(m));
   }
   for (const AuctionParticipant::Running& r : running) {
@@ -609,6 +613,7 @@ void DdsMarket::report_progress(Robot& robot, Time t) {
     m.instance = r.lead;
     m.cost = -1.0;
     m.active = active;
+    m.window = window;
     if (!r.lead.empty()) {
       m.cost = robot.progress(r.lead);
       m.params_json = params_to_json(robot.remaining(r.lead, r.task));

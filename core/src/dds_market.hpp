@@ -71,6 +71,7 @@ class DdsMarket final : public Market {
     double received = 0.0;         // this market's clock when it came
     std::string round;             // the round whose coalition it reports on
     std::vector<std::string> active;  // every active instance of the robot when it reported
+    std::vector<std::uint32_t> window;  // its last dynamic window: sampled, outside, blocked, refused, admissible
   };
   // Robot side: reports every task the local robot runs members of.
   void report_progress(Robot& robot, Time t);

@@ -24,7 +24,7 @@ if [[ "$case" == fig4 ]]; then scenario=fig4.json; else scenario=fault.json; fi
 cat "$work/sim.log" "$work/out/left.log" "$work/out/right.log"
 cp "$work/out/left.log" "$work/left.log"
 cp "$work/out/right.log" "$work/right.log"
-for f in trajectories.png actions.png progress.png trajectory.csv progress.csv; do
+for f in trajectories.png actions.png availability.png progress.png trajectory.csv progress.csv; do
   [[ -s "$work/out/$f" ]] || fail "no $f from the distributed run"
 done
 grep -q "one process per robot" "$work/sim.log" || fail "not a distributed run"

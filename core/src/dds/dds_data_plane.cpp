@@ -653,6 +653,7 @@ Status DdsDataPlane::send_auction(const AuctionMessage& a) {
   m.members(a.members);
   m.reason(a.reason);
   m.active(a.active);
+  m.window(a.window);
   if (!auction_.write(m)) return Error(ErrorCode::kInternal, "cannot publish the auction message " + a.kind);
   return {};
 }
@@ -682,6 +683,7 @@ void DdsDataPlane::on_auction(std::function<void(const AuctionMessage&)> callbac
     a.members = m.members();
     a.reason = m.reason();
     a.active = m.active();
+    a.window = m.window();
     cb(a);
   });
 }
