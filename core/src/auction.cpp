@@ -526,7 +526,7 @@ std::vector<std::string> InProcessMarket::award(const std::string& task_id, cons
   }
   if (winner) {  // a member on a robot no longer on the market did not start
     for (const std::string& m : winner->coalition) {
-      if (find(m.substr(0, m.find('/'))) == nullptr) failed.push_back(m);
+      if (find(robot_of(m)) == nullptr) failed.push_back(m);
     }
   }
   return failed;

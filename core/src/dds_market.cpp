@@ -49,8 +49,6 @@ SteadyClock::time_point after(double seconds) {
   return SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(seconds));
 }
 
-std::string robot_of(const std::string& member) { return member.substr(0, member.find('/')); }
-
 // An input fed from another robot's output over the data plane: a connection made with the QoS
 // the query "this type, from the last second, for as long as the task runs" implies.
 class DdsFeed final : public InputFeed {

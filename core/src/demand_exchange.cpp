@@ -51,8 +51,6 @@ Result<std::vector<DemandMessage::Value>> values_of(const std::vector<Demand>& d
   return out;
 }
 
-std::string robot_of_holder(const std::string& holder) { return holder.substr(0, holder.find('/')); }
-
 }  // namespace
 
 // The owner's resources as this robot sees them: a request per check and reservation.
@@ -242,7 +240,7 @@ void DemandExchange::receive(const DemandMessage& m) {
       cv_.notify_all();
     }
   } else if (m.kind == "revoke") {
-    if (robot_of_holder(m.holder) == id_) revocations_.push_back(m);
+    if (robot_of(m.holder) == id_) revocations_.push_back(m);
   } else if (m.owner == id_ && !stopping_) {
     inbox_.push_back(m);
     cv_.notify_all();
@@ -269,7 +267,7 @@ void DemandExchange::handle(const DemandMessage& m) {
   const Time t = clock_();
   ResourceLedger& ledger = robot_.ledger();
   if (m.kind == "release") {
-    if (robot_of_holder(m.holder) != m.sender) return;  // only a holder's own robot lets go of it
+    if (robot_of(m.holder) != m.sender) return;  // only a holder's own robot lets go of it
     if (guests_.erase(m.holder) > 0) {
       ledger.release(m.holder);
       event(m.holder + " released its demands on " + id_);
@@ -287,7 +285,7 @@ void DemandExchange::handle(const DemandMessage& m) {
   std::map<std::string, std::shared_ptr<std::vector<DemandMessage::Value>>> values;
   std::vector<Demand> demands;
   for (const DemandMessage::Value& v : m.demands) {
-    if (robot_of_holder(v.holder) != m.sender) {
+    if (robot_of(v.holder) != m.sender) {
       reply.refusals.push_back(m.sender + " sent a demand of " + v.holder + ", which is not its own");
       continue;
     }

@@ -61,9 +61,9 @@ class EmbeddedRuntime::Observer final : public TaskObserver {
   explicit Observer(EmbeddedRuntime& rt) : rt_(rt) {}
   std::string broken(const Bid& holder, Time t, double stale_after) override {
     for (const std::string& member : holder.coalition) {
-      const auto slash = member.find('/');
-      Robot* robot = rt_.robot(member.substr(0, slash));
-      const std::string inst = member.substr(slash + 1);
+      const std::string who = robot_of(member);
+      Robot* robot = rt_.robot(who);
+      const std::string inst = member.substr(who.size() + 1);
       if (robot == nullptr) return member + " is gone";
       auto st = robot->state(inst);
       const ActionState state = st ? *st : ActionState::kFailed;

@@ -28,6 +28,9 @@ class ResourceDirectory {
 
 enum class ActionState { kIdle, kAdmitted, kActive, kFailed };
 
+// The robot of a "<robot>/<action instance>" name (a coalition member, a demand's holder).
+inline std::string robot_of(const std::string& member) { return member.substr(0, member.find('/')); }
+
 // An input fed from outside the robot: another robot's action output, in process (the embedded
 // runtime) or through a data-plane connection (a query's answer). Wired by whoever formed the
 // coalition; an input with a feed needs no producer on this robot.
