@@ -454,21 +454,7 @@ SimServerResult run_sim_server(int domain_id, double wait, const SimServerOption
     std::this_thread::sleep_until(next);
   }
   if (supervisor) {
-    for (const TaskRecord& r : supervisor->records()) {
-      std::cout << std::fixed << std::setprecision(1) << "[sim] task " << r.spec.id << ": ";
-      if (r.completed_at) {
-        std::cout << "completed at t=" << *r.completed_at << " by " << r.holder->bidder;
-      } else {
-        std::cout << "not completed (" << std::setprecision(0) << 100 * r.progress << "% by its current holder)";
-      }
-      std::cout << ", allocated " << r.allocations << " time(s)\n";
-    }
-    if (supervisor->all_completed()) {
-      std::cout << std::fixed << std::setprecision(1) << "[sim] all tasks completed: total " << simulator.time()
-                << " s\n";
-    } else {
-      std::cout << "[sim] not every task completed\n";
-    }
+    for (const std::string& line : task_summary(supervisor->records())) std::cout << "[sim] " << line << "\n";
     // Every robot lets go of what it still holds.
     for (const TaskRecord& r : supervisor->records()) {
       if (r.holder && !r.completed_at) auctioneer->release(r.spec.id, simulator.time());

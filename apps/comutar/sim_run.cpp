@@ -179,30 +179,7 @@ Result<SimRunSummary> SimRun::run() {
     summary.lines.push_back(line.str());
   }
   if (auctions) {
-    double total = 0.0;
-    bool all = true;
-    for (const auto& r : runtime_->task_records()) {
-      std::ostringstream line;
-      line << std::fixed << std::setprecision(1) << "task " << r.spec.id << ": ";
-      if (r.completed_at) {
-        line << "completed at t=" << *r.completed_at << " by " << r.holder->bidder;
-        total = std::max(total, *r.completed_at);
-      } else {
-        all = false;
-        line << "not completed (" << std::setprecision(0) << 100 * r.progress << "% by its current holder)";
-      }
-      line << ", allocated " << r.allocations << " time(s)";
-      if (!r.gave_up.empty()) line << ", given up by " << *r.gave_up.begin();
-      summary.lines.push_back(line.str());
-    }
-    std::ostringstream line;
-    line << std::fixed << std::setprecision(1);
-    if (all) {
-      line << "all tasks completed: total " << total << " s";
-    } else {
-      line << "not every task completed";
-    }
-    summary.lines.push_back(line.str());
+    for (std::string& line : task_summary(runtime_->task_records())) summary.lines.push_back(std::move(line));
   }
   for (const sim::Obstacle& b : simulator_->boxes()) {
     std::ostringstream line;

@@ -123,4 +123,25 @@ std::vector<std::string> TaskSupervisor::tick(Time t) {
   return log;
 }
 
+std::vector<std::string> task_summary(const std::vector<TaskRecord>& records) {
+  std::vector<std::string> lines;
+  double total = 0.0;
+  bool all = true;
+  for (const TaskRecord& r : records) {
+    std::string line = "task " + r.spec.id + ": ";
+    if (r.completed_at) {
+      line += "completed at t=" + format_fixed(*r.completed_at) + " by " + r.holder->bidder;
+      total = std::max(total, *r.completed_at);
+    } else {
+      all = false;
+      line += "not completed (" + format_fixed(100 * r.progress, 0) + "% by its current holder)";
+    }
+    line += ", allocated " + std::to_string(r.allocations) + " time(s)";
+    if (!r.gave_up.empty()) line += ", given up by " + *r.gave_up.begin();
+    lines.push_back(std::move(line));
+  }
+  lines.push_back(all ? "all tasks completed: total " + format_fixed(total) + " s" : "not every task completed");
+  return lines;
+}
+
 }  // namespace comutar

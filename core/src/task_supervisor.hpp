@@ -45,6 +45,10 @@ class TaskObserver {
   virtual std::size_t robots() const = 0;
 };
 
+// One line per task (completed when and by whom, or how far its holder got; allocations; who
+// gave it up), then "all tasks completed: total T s" or "not every task completed".
+std::vector<std::string> task_summary(const std::vector<TaskRecord>& records);
+
 class TaskSupervisor {
  public:
   TaskSupervisor(Auctioneer& auctioneer, TaskObserver& observer, const std::vector<TaskEntry>& tasks,
