@@ -353,7 +353,7 @@ void DemandExchange::handle(const DemandMessage& m) {
     event(id_ + " refused " + m.sender + "'s " + m.kind + ": " + reply.refusals.front());
   } else if (m.kind == "reserve") {
     for (const auto& [holder, v] : values) {
-      guests_[holder] = Lease{m.sender, t, v};
+      guests_[holder] = Lease{t, v};
       event(id_ + " admitted " + holder + "'s demands on its resources (" + std::to_string(v->size()) + ")");
     }
   }
@@ -421,8 +421,8 @@ void DemandExchange::tick(Time t) {
     }
     std::vector<std::pair<std::string, std::string>> expired;
     for (const auto& [holder, lease] : guests_) {
-      if (live.count(lease.robot) == 0) {
-        expired.emplace_back(holder, lease.robot + " left the domain");
+      if (live.count(robot_of(holder)) == 0) {
+        expired.emplace_back(holder, robot_of(holder) + " left the domain");
       } else if (t - lease.renewed > options_.lease) {
         expired.emplace_back(holder, "not renewed for " + format_fixed(t - lease.renewed, 1) + " s");
       }

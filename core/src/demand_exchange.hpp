@@ -70,7 +70,6 @@ class DemandExchange {
  private:
   class RemoteLedger;
   struct Lease {
-    std::string robot;  // the holder's robot
     Time renewed = 0;
     std::shared_ptr<std::vector<DemandMessage::Value>> values;  // what the ledger's φs return
   };
