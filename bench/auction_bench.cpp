@@ -88,10 +88,10 @@ int main(int argc, char** argv) {
   auto random_pose = [&] { return Pose2D{coord(rng), coord(rng), 0.0}; };
 
   std::printf("# auction_bench: in process, localize + transport plugins, %d instances per size, seed %u\n", instances, seed);
-  std::printf("%8s %12s %12s %12s %12s %14s %12s\n", "robots", "quality", "worst", "p50_us", "p99_us", "tasks_per_s",
-              "msgs/auction");
+  std::printf("%8s %12s %12s %12s %12s %14s %12s %13s %13s\n", "robots", "quality", "worst", "p50_us", "p99_us", "tasks_per_s",
+              "msgs/auction", "joint_qual", "joint_worst");
   for (std::size_t n : sizes) {
-    std::vector<double> ratios, latencies;
+    std::vector<double> ratios, latencies, joint_ratios;
     double messages = 0.0;
     std::size_t auctions = 0;
     double busy_seconds = 0.0;
@@ -121,12 +121,41 @@ int main(int argc, char** argv) {
         total += out->winner->cost;
       }
       ratios.push_back(total / optimal(cost));
+      // The same tasks again, all in one joint round (and the ones left in another).
+      for (std::size_t t = 0; t < n; ++t) auctioneer.release("t" + std::to_string(t), 0.2);
+      std::vector<TaskSpec> left;
+      for (std::size_t t = 0; t < n; ++t) left.push_back(transport_task("j" + std::to_string(t), producers[t], consumers[t]));
+      double joint_total = 0.0;
+      for (int attempt = 0; attempt < 10 && !left.empty(); ++attempt) {
+        auto outs = auctioneer.run_round(left, 0.3);
+        if (!outs) {
+          std::fprintf(stderr, "joint round refused: %s\n", outs.error().message().c_str());
+          return 1;
+        }
+        std::vector<TaskSpec> again;
+        for (std::size_t j = 0; j < outs->size(); ++j) {
+          if ((*outs)[j].winner) {
+            joint_total += (*outs)[j].winner->cost;
+          } else {
+            again.push_back(left[j]);
+          }
+        }
+        left = std::move(again);
+      }
+      if (!left.empty()) {
+        std::fprintf(stderr, "joint: %zu tasks not allocated\n", left.size());
+        return 1;
+      }
+      joint_ratios.push_back(joint_total / optimal(cost));
     }
     double mean = 0.0;
     for (double r : ratios) mean += r / static_cast<double>(ratios.size());
-    std::printf("%8zu %12.3f %12.3f %12.1f %12.1f %14.0f %12.1f\n", n, mean, *std::max_element(ratios.begin(), ratios.end()),
-                percentile(latencies, 0.5), percentile(latencies, 0.99), static_cast<double>(auctions) / busy_seconds,
-                messages / static_cast<double>(auctions));
+    double joint_mean = 0.0;
+    for (double r : joint_ratios) joint_mean += r / static_cast<double>(joint_ratios.size());
+    std::printf("%8zu %12.3f %12.3f %12.1f %12.1f %14.0f %12.1f %13.3f %13.3f\n", n, mean,
+                *std::max_element(ratios.begin(), ratios.end()), percentile(latencies, 0.5), percentile(latencies, 0.99),
+                static_cast<double>(auctions) / busy_seconds, messages / static_cast<double>(auctions), joint_mean,
+                *std::max_element(joint_ratios.begin(), joint_ratios.end()));
   }
   return 0;
 }

@@ -89,6 +89,11 @@ struct Figures {
   std::size_t auctions = 0;
   std::vector<double> ratios;
   std::vector<double> throughput;  // tasks/s, all announced at once
+  std::vector<double> joint;       // tasks/s, all in one joint round (again for those left)
+  std::vector<double> joint_ratios;
+  std::size_t joint_rounds = 0;
+  std::size_t joint_tasks = 0;
+  double messages_joint = 0.0;
   std::vector<double> baseline_us;
 };
 
@@ -142,6 +147,37 @@ void measure(Market& market, const std::vector<Pose2D>& producers, const std::ve
   if (allocated != n) std::fprintf(stderr, "concurrent: %zu of %zu tasks allocated\n", allocated.load(), n);
   f.throughput.push_back(static_cast<double>(allocated) / wall);
   for (std::size_t t = 0; t < n; ++t) auctioneer.release("c" + std::to_string(t), 0.4);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300 + 10 * n));
+
+  // All in one joint round (and the ones left in another, as a runner does).
+  std::vector<TaskSpec> left;
+  for (std::size_t t = 0; t < n; ++t) left.push_back(transport_task("j" + std::to_string(t), producers[t], consumers[t]));
+  double joint_total = 0.0;
+  const auto j0 = Clock::now();
+  for (int attempt = 0; attempt < 50 && !left.empty(); ++attempt) {
+    auto outs = auctioneer.run_round(left, 0.5);
+    ++f.joint_rounds;
+    if (!outs) {
+      std::fprintf(stderr, "joint round refused: %s\n", outs.error().message().c_str());
+      std::exit(1);
+    }
+    f.messages_joint += static_cast<double>(outs->front().messages);
+    std::vector<TaskSpec> again;
+    for (std::size_t k = 0; k < outs->size(); ++k) {
+      if ((*outs)[k].winner) {
+        joint_total += (*outs)[k].winner->cost;
+      } else {
+        again.push_back(left[k]);
+      }
+    }
+    left = std::move(again);
+  }
+  const double joint_wall = since(j0);
+  if (!left.empty()) std::fprintf(stderr, "joint: %zu of %zu tasks allocated\n", n - left.size(), n);
+  f.joint.push_back(static_cast<double>(n - left.size()) / joint_wall);
+  f.joint_tasks += n;
+  if (left.empty()) f.joint_ratios.push_back(joint_total / optimal(cost));
+  for (std::size_t t = 0; t < n; ++t) auctioneer.release("j" + std::to_string(t), 0.6);
 }
 
 }  // namespace
@@ -191,8 +227,9 @@ int main(int argc, char** argv) {
   auto random_pose = [&] { return Pose2D{coord(rng), coord(rng), 0.0}; };
   std::printf("# auction_dds_bench: over DDS (domain %d), robots as %s, %d instance(s) per size, seed %u\n", domain,
               mode == "threads" ? "participants in this process" : "one process each", instances, seed);
-  std::printf("%7s %10s %10s %10s %12s %10s %13s %12s\n", "robots", "p50_ms", "p99_ms", "tasks/s", "samples/auc",
-              "quality", "inproc_p50_ms", "dds/inproc");
+  std::printf("%7s %10s %10s %10s %12s %10s %13s %12s %13s %12s %13s %11s\n", "robots", "p50_ms", "p99_ms", "tasks/s",
+              "samples/auc", "quality", "inproc_p50_ms", "dds/inproc", "joint_tasks/s", "joint_rounds", "joint_samples",
+              "joint_qual");
   for (std::size_t n : sizes) {
     Figures f;
     for (int k = 0; k < instances; ++k) {
@@ -274,12 +311,16 @@ int main(int argc, char** argv) {
       for (pid_t pid : children) kill(pid, SIGTERM);
       for (pid_t pid : children) waitpid(pid, nullptr, 0);
     }
-    double quality = 0.0, tps = 0.0;
+    double quality = 0.0, tps = 0.0, jtps = 0.0, jq = 0.0;
     for (double r : f.ratios) quality += r / static_cast<double>(f.ratios.size());
     for (double r : f.throughput) tps += r / static_cast<double>(f.throughput.size());
+    for (double r : f.joint) jtps += r / static_cast<double>(f.joint.size());
+    for (double r : f.joint_ratios) jq += r / static_cast<double>(f.joint_ratios.size());
     const double p50 = percentile(f.latencies_ms, 0.5), base = percentile(f.baseline_us, 0.5) * 1e-3;
-    std::printf("%7zu %10.2f %10.2f %10.0f %12.1f %10.3f %13.3f %11.0fx\n", n, p50, percentile(f.latencies_ms, 0.99), tps,
-                f.messages / static_cast<double>(f.auctions), quality, base, p50 / base);
+    std::printf("%7zu %10.2f %10.2f %10.0f %12.1f %10.3f %13.3f %11.0fx %13.0f %12.2f %13.1f %11.3f\n", n, p50,
+                percentile(f.latencies_ms, 0.99), tps, f.messages / static_cast<double>(f.auctions), quality, base,
+                p50 / base, jtps, static_cast<double>(f.joint_rounds) / static_cast<double>(f.joint.size()),
+                f.messages_joint / static_cast<double>(f.joint_tasks), jq);
     std::fflush(stdout);
   }
   return 0;

@@ -6,6 +6,7 @@ add_library(comutar_core SHARED
   src/connection_qos.cpp
   src/dds/dds_data_plane.cpp
   src/dds/type_bindings.cpp
+  src/dds/recipient_filter.cpp
   src/describe.cpp
   src/embedded_runtime.cpp
   src/feasibility/position_feasibility.cpp

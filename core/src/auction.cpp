@@ -295,7 +295,179 @@ std::optional<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market,
   return best;
 }
 
-std::optional<double> AuctionParticipant::estimate(const TaskSpec& task) {
+std::optional<Bid> AuctionParticipant::quote(const TaskSpec& task, Time t, std::string* why) {
+  ParticipantLock lock(*this);
+  {
+    std::lock_guard<std::mutex> state(state_mutex_);
+    if (held_.count(task.id) != 0) return std::nullopt;  // bid() says why
+  }
+  std::optional<Bid> best;
+  for (const std::string& inst : robot_.instances()) {
+    const ActionManifest* m = robot_.manifest_of(inst);
+    if (std::find(m->tasks.begin(), m->tasks.end(), task.kind) == m->tasks.end()) continue;
+    if (*robot_.state(inst) != ActionState::kIdle || !claim(inst)) continue;
+    struct Unclaim {
+      AuctionParticipant& self;
+      const std::string& inst;
+      ~Unclaim() { self.unclaim(inst); }
+    } unclaim_at_end{*this, inst};
+    if (Status s = robot_.configure_for_task(inst, task); !s.ok()) {
+      if (why) *why = s.message();
+      continue;
+    }
+    if (!robot_.missing_inputs(inst).empty()) {  // a chain with other robots is bid for held, never quoted
+      if (why) *why = inst + " needs inputs from other robots";
+      continue;
+    }
+    // Admitted (which connects its inputs to the local producers, so that its cost knows where
+    // the robot is), costed, and released again.
+    auto admitted = robot_.admit(inst, t);
+    if (!admitted) {
+      if (why) *why = inst + ": " + admitted.error().message();
+      continue;
+    }
+    auto cost = chain_cost(robot_, inst, task);
+    (void)robot_.release(inst, t);
+    if (!cost) {
+      if (why) *why = cost.error().message();
+      continue;
+    }
+    if (best && *cost >= best->cost) continue;
+    Bid b;
+    b.task_id = task.id;
+    b.bidder = id();
+    b.instance = inst;
+    b.cost = *cost;
+    b.held = false;
+    for (const std::string& member : robot_.chain_of(inst)) b.coalition.push_back(id() + "/" + member);
+    best = std::move(b);
+  }
+  return best;
+}
+
+std::vector<BidAnswer> AuctionParticipant::bid_round(const std::vector<TaskSpec>& tasks, Market& market, Time t,
+                                                     const std::string& round) {
+  // Alternatives are quoted first, while every action is still idle.
+  std::vector<std::optional<Bid>> quotes(tasks.size());
+  std::vector<std::string> quote_why(tasks.size());
+  std::vector<std::pair<double, std::size_t>> order;
+  for (std::size_t k = 0; k < tasks.size(); ++k) {
+    quotes[k] = quote(tasks[k], t, &quote_why[k]);
+    if (quotes[k]) quotes[k]->round = round;
+    order.emplace_back(quotes[k] ? quotes[k]->cost : estimate(tasks[k], t).value_or(HUGE_VAL), k);
+  }
+  std::stable_sort(order.begin(), order.end());
+  std::vector<BidAnswer> out(tasks.size());
+  Alternatives alternatives;
+  for (const auto& [c, k] : order) {
+    BidAnswer& a = out[k];
+    a.robot = id();
+    a.bid = bid(tasks[k], market, t, 0, &a.why, round);
+    if (a.bid || !quotes[k]) continue;
+    a.bid = quotes[k];
+    alternatives.quoted.emplace_back(tasks[k], *quotes[k]);
+  }
+  if (!alternatives.quoted.empty()) {
+    std::lock_guard<std::mutex> state(state_mutex_);
+    alternatives.since = wall_seconds();
+    alternatives_[round] = std::move(alternatives);
+  }
+  return out;
+}
+
+std::vector<std::string> AuctionParticipant::take(const TaskSpec& task, const Bid& won, Time t, const std::string& round) {
+  ParticipantLock lock(*this);
+  const std::string member = id() + "/" + won.instance;
+  auto state = robot_.state(won.instance);
+  if (!state || *state != ActionState::kIdle || !claim(won.instance)) {
+    spdlog::warn("[{}] task {}: {} won as an alternative but is no longer idle", id(), task.id, won.instance);
+    return {member};
+  }
+  struct Unclaim {
+    AuctionParticipant& self;
+    const std::string& inst;
+    ~Unclaim() { self.unclaim(inst); }
+  } unclaim_at_end{*this, won.instance};
+  Status s = robot_.configure_for_task(won.instance, task);
+  if (s.ok()) s = robot_.activate(won.instance, t);  // admitted again: what it needs may have gone meanwhile
+  if (!s.ok()) {
+    spdlog::warn("[{}] task {}: {} won as an alternative but cannot start now: {}", id(), task.id, won.instance,
+                 s.message());
+    (void)robot_.release(won.instance, t);
+    return {member};
+  }
+  Held h;
+  h.instances = {won.instance};
+  h.settled = true;
+  h.round = round;
+  h.task = task;
+  h.lead = won.instance;
+  hold(task.id, std::move(h));
+  return {};
+}
+
+std::map<std::string, std::vector<std::string>> AuctionParticipant::settle_round(
+    const std::vector<std::pair<std::string, std::optional<Bid>>>& awards, Time t, const std::string& round) {
+  Alternatives alternatives;
+  {
+    std::lock_guard<std::mutex> state(state_mutex_);
+    if (auto it = alternatives_.find(round); it != alternatives_.end()) {
+      alternatives = std::move(it->second);
+      alternatives_.erase(it);
+    }
+  }
+  auto won_alternative = [&](const std::optional<Bid>& w) -> const std::pair<TaskSpec, Bid>* {
+    if (!w || w->held || w->bidder != id()) return nullptr;
+    for (const auto& q : alternatives.quoted) {
+      if (q.first.id == w->task_id && q.second.instance == w->instance) return &q;
+    }
+    return nullptr;
+  };
+  std::map<std::string, std::vector<std::string>> failed;
+  // What this robot holds is settled first, so that the actions of lost bids are idle again
+  // when an alternative that won needs them.
+  for (const auto& [task_id, winner] : awards) {
+    if (won_alternative(winner) != nullptr) continue;
+    auto f = settle(task_id, winner && !winner->held && winner->bidder == id() ? std::nullopt : winner, t, round);
+    if (winner && !winner->held && winner->bidder == id()) f.push_back(id() + "/" + winner->instance);  // not quoted here
+    if (!f.empty()) failed[task_id] = std::move(f);
+  }
+  for (const auto& [task_id, winner] : awards) {
+    if (const auto* q = won_alternative(winner)) {
+      auto f = take(q->first, *winner, t, round);
+      if (!f.empty()) failed[task_id] = std::move(f);
+    }
+  }
+  return failed;
+}
+
+std::vector<std::optional<Bid>> joint_award(const std::vector<std::vector<Bid>>& bids) {
+  struct Candidate {
+    const Bid* bid;
+    std::size_t task;
+  };
+  std::vector<Candidate> all;
+  for (std::size_t k = 0; k < bids.size(); ++k) {
+    for (const Bid& b : bids[k]) all.push_back({&b, k});
+  }
+  std::stable_sort(all.begin(), all.end(), [](const Candidate& a, const Candidate& b) {
+    if (a.bid->cost != b.bid->cost) return a.bid->cost < b.bid->cost;
+    if (a.bid->bidder != b.bid->bidder) return a.bid->bidder < b.bid->bidder;
+    return a.task < b.task;
+  });
+  std::vector<std::optional<Bid>> winners(bids.size());
+  std::set<std::pair<std::string, std::string>> leads;  // (bidder, instance) that already won
+  for (const Candidate& c : all) {
+    if (winners[c.task] || leads.count({c.bid->bidder, c.bid->instance}) != 0) continue;
+    winners[c.task] = *c.bid;
+    leads.insert({c.bid->bidder, c.bid->instance});
+  }
+  return winners;
+}
+
+std::optional<double> AuctionParticipant::estimate(const TaskSpec& task, Time t) {
+  if (auto q = quote(task, t, nullptr)) return q->cost;
+  // A chain that needs other robots' data: its own members' estimates, not admitted.
   ParticipantLock lock(*this);
   std::optional<double> best;
   for (const std::string& inst : robot_.instances()) {
@@ -463,6 +635,9 @@ std::size_t AuctionParticipant::expire_tentative(double max_age, Time t) {
     for (const auto& [key, h] : held_) {
       if (!h.settled && now - h.since > max_age) old.push_back(key);
     }
+    for (auto it = alternatives_.begin(); it != alternatives_.end();) {  // they hold nothing: forgotten
+      it = now - it->second.since > max_age ? alternatives_.erase(it) : std::next(it);
+    }
   }
   for (const std::string& key : old) {
     spdlog::warn("[{}] {}: tentative reservation never settled; released", id(), key);
@@ -536,6 +711,37 @@ void InProcessMarket::release_task(const std::string& task_id, Time t) {
   for (AuctionParticipant* p : participants_) p->release_task(task_id, t);
 }
 
+Market::RoundAnswers InProcessMarket::collect_round(const std::vector<TaskSpec>& tasks, Time t,
+                                                   const std::set<std::string>& excluded) {
+  RoundAnswers out;
+  out.round = "round/" + std::to_string(++rounds_);
+  out.tasks.resize(tasks.size());
+  messages_ += participants_.size();  // one announcement of every task reaches every robot
+  for (AuctionParticipant* p : participants_) {
+    if (excluded.count(p->id()) != 0) continue;
+    auto answers = p->bid_round(tasks, *this, t, out.round);
+    ++messages_;  // one answer for every task
+    for (std::size_t k = 0; k < tasks.size(); ++k) out.tasks[k].push_back(std::move(answers[k]));
+  }
+  return out;
+}
+
+std::map<std::string, std::vector<std::string>> InProcessMarket::award_round(const std::string& round,
+                                                                             const Awards& awards, Time t) {
+  std::map<std::string, std::vector<std::string>> failed;
+  messages_ += participants_.size();  // one award of every task reaches every robot
+  for (AuctionParticipant* p : participants_) {
+    for (auto& [task, f] : p->settle_round(awards, t, round)) failed[task].insert(failed[task].end(), f.begin(), f.end());
+  }
+  for (const auto& [task, winner] : awards) {
+    if (!winner) continue;
+    for (const std::string& m : winner->coalition) {
+      if (find(robot_of(m)) == nullptr) failed[task].push_back(m);
+    }
+  }
+  return failed;
+}
+
 std::size_t InProcessMarket::take_message_count(const std::string&) { return std::exchange(messages_, 0); }
 
 // ---------------------------------------------------------------------------------------------
@@ -586,6 +792,76 @@ Result<AuctionOutcome> Auctioneer::run(const TaskSpec& task, Time t, const std::
   open_.erase(task.id);
   if (out.winner) awarded_[task.id] = *out.winner;
   return out;
+}
+
+Result<std::vector<AuctionOutcome>> Auctioneer::run_round(const std::vector<TaskSpec>& tasks, Time t,
+                                                          const std::set<std::string>& excluded) {
+  if (tasks.size() == 1) {
+    auto one = run(tasks.front(), t, excluded);
+    if (!one) return one.error();
+    return std::vector<AuctionOutcome>{std::move(*one)};
+  }
+  std::vector<AuctionOutcome> outs(tasks.size());
+  if (tasks.empty()) return outs;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::set<std::string> ids;
+    for (const TaskSpec& task : tasks) {
+      if (task.id.empty()) return Error(ErrorCode::kInvalidArgument, "a task needs an id");
+      if (!ids.insert(task.id).second) {
+        return Error(ErrorCode::kInvalidArgument, "task " + task.id + " appears twice in one round");
+      }
+      if (awarded_.count(task.id) != 0) {
+        return Error(ErrorCode::kAlreadyExists, "task " + task.id + " is already allocated to " + awarded_[task.id].bidder);
+      }
+      if (open_.count(task.id) != 0) return Error(ErrorCode::kAlreadyExists, "task " + task.id + " is already being auctioned");
+    }
+    open_.insert(ids.begin(), ids.end());
+  }
+  auto answers = market_.collect_round(tasks, t, excluded);
+  answers.tasks.resize(tasks.size());
+  std::vector<std::vector<Bid>> bids(tasks.size());
+  for (std::size_t k = 0; k < tasks.size(); ++k) {
+    AuctionOutcome& out = outs[k];
+    out.task_id = tasks[k].id;
+    for (const std::string& r : excluded) out.refusals.push_back(r + ": not asked");
+    for (BidAnswer& a : answers.tasks[k]) {
+      if (!a.bid) {
+        out.refusals.push_back(a.robot + ": " + a.why);
+        continue;
+      }
+      if (!valid_cost(a.bid->cost) || a.bid->task_id != tasks[k].id || a.bid->bidder != a.robot) {
+        out.refusals.push_back(a.robot + ": invalid bid (cost " + std::to_string(a.bid->cost) + ", task '" +
+                               a.bid->task_id + "')");
+        continue;
+      }
+      out.bids.push_back(std::move(*a.bid));
+    }
+    bids[k] = out.bids;
+  }
+  const auto winners = joint_award(bids);
+  Market::Awards awards;
+  for (std::size_t k = 0; k < tasks.size(); ++k) {
+    outs[k].winner = winners[k];
+    awards.emplace_back(tasks[k].id, winners[k]);
+  }
+  auto failed = market_.award_round(answers.round, awards, t);
+  for (AuctionOutcome& out : outs) {
+    auto f = failed.find(out.task_id);
+    if (!out.winner || f == failed.end() || f->second.empty()) continue;
+    std::string names;
+    for (const auto& m : f->second) names += " " + m;
+    out.refusals.push_back(out.winner->bidder + ": won, but these members did not start:" + names);
+    market_.release_task(out.task_id, t);
+    out.winner.reset();
+  }
+  outs.front().messages = market_.take_message_count(answers.round);
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const AuctionOutcome& out : outs) {
+    open_.erase(out.task_id);
+    if (out.winner) awarded_[out.task_id] = *out.winner;
+  }
+  return outs;
 }
 
 std::map<std::string, Bid> Auctioneer::awarded() const {

@@ -31,6 +31,9 @@ struct Bid {
   std::vector<std::string> coalition;  // "<robot>/<instance>", every member holding a reservation
   double cost = 0.0;                   // total cost of the members (Alg. 1)
   std::string round;                   // the auction round it answered (over DDS)
+  // False for an alternative in a joint round: a bid the robot holds nothing for, whose chain is
+  // admitted again (and may be refused) when it wins.
+  bool held = true;
 };
 
 // A producer on another robot, offered for one input of a bidder's chain.
@@ -41,6 +44,13 @@ struct ProducerOffer {
 };
 
 class Market;
+
+// What one robot said to an announcement: a bid, or why not.
+struct BidAnswer {
+  std::string robot;
+  std::optional<Bid> bid;
+  std::string why;
+};
 
 // One robot's side of the auction. In the distributed mode its calls come from several threads
 // (one per auction or request under way): `robot_mutex`, when given, is the lock that guards the
@@ -58,9 +68,21 @@ class AuctionParticipant {
   // two auctioneers is held once, and each round's award settles only what was held for it.
   std::optional<Bid> bid(const TaskSpec& task, Market& market, Time t, int depth, std::string* why = nullptr,
                          const std::string& round = {});
-  // The cheapest chain cost one of its idle actions would bid for `task`, without reserving
-  // anything or asking other robots (inputs they would serve are not counted); nullopt if none.
-  std::optional<double> estimate(const TaskSpec& task);
+  // A joint round (several tasks announced together): one answer per task, in the order given.
+  // Tasks are taken in the order of this robot's own costs; each is bid for as bid() does,
+  // holding its coalition, as long as an idle action remains to do it. A task this robot could
+  // do alone with an action already held for a cheaper one gets an alternative (`held` false):
+  // its cost, with nothing reserved. The auctioneer awards each action at most one task.
+  std::vector<BidAnswer> bid_round(const std::vector<TaskSpec>& tasks, Market& market, Time t, const std::string& round);
+  // The outcome of a joint round for this robot: every task is settled as settle() does, and an
+  // alternative of this robot that won is admitted again and started (or reported as failed).
+  // Returns, per task id, the members on this robot that could not start.
+  std::map<std::string, std::vector<std::string>> settle_round(
+      const std::vector<std::pair<std::string, std::optional<Bid>>>& awards, Time t, const std::string& round);
+  // The cheapest chain cost one of its idle actions would bid for `task`, holding nothing and
+  // asking no other robot: a chain of its own admitted and released again, a chain needing other
+  // robots' data costed without them; nullopt if none.
+  std::optional<double> estimate(const TaskSpec& task, Time t);
   // Can this robot produce `type` for `task` (its producer's chain admitted, tentatively)?
   // `from_action`, when not empty, restricts the producer to instances of that action.
   std::optional<ProducerOffer> offer(const std::string& type, const std::string& from_action, const std::string& task_id,
@@ -113,14 +135,19 @@ class AuctionParticipant {
   void start_evaluation(const std::string& task_id);
   bool finish_evaluation(const std::string& task_id);
   void hold(const std::string& key, Held h);
+  // The cheapest chain one idle action of this robot forms for `task` with its own producers,
+  // admitted and released again: an alternative's cost.
+  std::optional<Bid> quote(const TaskSpec& task, Time t, std::string* why);
+  // An alternative that won: admitted, started and held; the members that could not start.
+  std::vector<std::string> take(const TaskSpec& task, const Bid& won, Time t, const std::string& round);
+  struct Alternatives {
+    std::vector<std::pair<TaskSpec, Bid>> quoted;
+    double since = 0.0;  // wall-clock seconds, for expire_tentative
+  };
+  std::map<std::string, Alternatives> alternatives_;  // by round
 };
 
-// What one robot said to an announcement: a bid, or why not.
-struct BidAnswer {
-  std::string robot;
-  std::optional<Bid> bid;
-  std::string why;
-};
+
 
 // A request for a producer of `type` for a bidder's chain, `depth` levels below the announcement.
 struct OfferRequest {
@@ -147,6 +174,17 @@ class Market {
   virtual std::vector<std::string> award(const std::string& task_id, const std::optional<Bid>& winner, Time t) = 0;
   // Every robot releases what it holds for the task.
   virtual void release_task(const std::string& task_id, Time t) = 0;
+  // A joint round: `tasks` announced together to every robot not in `excluded`, each robot
+  // answering for all of them at once (AuctionParticipant::bid_round).
+  struct RoundAnswers {
+    std::string round;                          // the round's name (its message count's key)
+    std::vector<std::vector<BidAnswer>> tasks;  // per task, in the order given: every robot's answer
+  };
+  virtual RoundAnswers collect_round(const std::vector<TaskSpec>& tasks, Time t, const std::set<std::string>& excluded) = 0;
+  // Announces every task's outcome at once; returns, per task id, the winner's members that did not start.
+  using Awards = std::vector<std::pair<std::string, std::optional<Bid>>>;
+  virtual std::map<std::string, std::vector<std::string>> award_round(const std::string& round, const Awards& awards,
+                                                                       Time t) = 0;
   // How deep coalition requests may go (each level gets a shorter deadline in the DDS market).
   int max_depth = 3;
   // Messages the auction of `task_id` has caused since it was announced (forgets them).
@@ -165,10 +203,14 @@ class InProcessMarket final : public Market {
   std::vector<BidAnswer> collect_bids(const TaskSpec& task, Time t, const std::set<std::string>& excluded) override;
   std::vector<std::string> award(const std::string& task_id, const std::optional<Bid>& winner, Time t) override;
   void release_task(const std::string& task_id, Time t) override;
+  RoundAnswers collect_round(const std::vector<TaskSpec>& tasks, Time t, const std::set<std::string>& excluded) override;
+  std::map<std::string, std::vector<std::string>> award_round(const std::string& round, const Awards& awards,
+                                                              Time t) override;
   std::size_t take_message_count(const std::string& task_id) override;
 
  private:
   std::vector<AuctionParticipant*> participants_;
+  std::size_t rounds_ = 0;
   std::size_t messages_ = 0;  // one auction at a time in process
 };
 
@@ -187,6 +229,11 @@ class Auctioneer {
   explicit Auctioneer(Market& market) : market_(market) {}
   // Robots in `excluded` are not asked (one that gave this task up; busy ones without multitasking).
   Result<AuctionOutcome> run(const TaskSpec& task, Time t, const std::set<std::string>& excluded = {});
+  // Several tasks in one joint round: one announcement, one answer per robot, one award
+  // (joint_award). One task is run(). The round's messages are counted on the first outcome.
+  // An empty, repeated, open or allocated task id refuses the whole round.
+  Result<std::vector<AuctionOutcome>> run_round(const std::vector<TaskSpec>& tasks, Time t,
+                                                const std::set<std::string>& excluded = {});
   // The coalition holding each task (awarded and not released).
   std::map<std::string, Bid> awarded() const;
   // Gives a task up: every member releases it.
@@ -201,5 +248,11 @@ class Auctioneer {
 
 // A bid's cost must be a finite, non-negative number.
 bool valid_cost(double cost);
+
+// The award of a joint round: `bids[k]` are task k's valid bids. The cheapest bid of all is
+// awarded first, then the cheapest that remains, and so on (ties: lower robot id, then earlier
+// task); a bid whose lead action (bidder and instance) already won a task of the round is
+// passed over. Per task, its winner or nullopt.
+std::vector<std::optional<Bid>> joint_award(const std::vector<std::vector<Bid>>& bids);
 
 }  // namespace comutar

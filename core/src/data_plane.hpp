@@ -100,7 +100,9 @@ struct QueryAnswerMessage {
 
 // One message of the auction on rt/comutar/auction (idl/Framework.idl says what each kind carries).
 struct AuctionMessage {
-  std::string kind;  // announce, bid, refuse, request, offer, no_offer, release, award, started, withdraw
+  // announce, bid, refuse, request, offer, no_offer, release, award, started, withdraw, progress,
+  // answers (a joint round's, whose tasks are `entries`)
+  std::string kind;
   std::string auction_id, task_id, sender, recipient, request_id;
   int depth = 0;
   double deadline = 0.0;
@@ -112,6 +114,14 @@ struct AuctionMessage {
   std::string reason;
   std::vector<std::string> active;  // progress: the robot's active instances
   std::vector<std::uint32_t> window;  // progress: its last dynamic window (sampled, outside, blocked, refused, admissible)
+  struct Entry {  // one task of a joint round
+    std::string task_id, task_kind, params_json, bidder, instance;
+    double cost = 0.0;
+    std::vector<std::string> members;
+    bool held = true;
+    std::string reason;
+  };
+  std::vector<Entry> entries;
 };
 
 // Demands on another robot's resources, on rt/comutar/demands (idl/Framework.idl says what each

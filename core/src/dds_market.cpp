@@ -183,7 +183,7 @@ void DdsMarket::receive(const AuctionMessage& m) {
   bool for_local = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (auto c = counts_.find(m.task_id); c != counts_.end()) ++c->second;
+    if (auto c = counts_.find(m.task_id.empty() ? m.auction_id : m.task_id); c != counts_.end()) ++c->second;
     if (!m.recipient.empty() && m.recipient != id_) {
       ++stats_.overheard;
       return;
@@ -195,7 +195,7 @@ void DdsMarket::receive(const AuctionMessage& m) {
       return;
     }
     const bool answer = m.kind == "bid" || m.kind == "refuse" || m.kind == "offer" || m.kind == "no_offer" ||
-                        m.kind == "started";
+                        m.kind == "started" || m.kind == "answers";
     if (answer) {
       const std::string key = m.kind == "offer" || m.kind == "no_offer" ? m.request_id
                               : m.kind == "started"                    ? m.auction_id + "/award"
@@ -289,7 +289,7 @@ void DdsMarket::announce_loop() {
       for (std::size_t i = 0; i < batch.size(); ++i) {
         auto params = params_from_json(batch[i].params_json);
         std::optional<double> c;
-        if (params) c = local_->estimate(TaskSpec{batch[i].task_id, batch[i].task_kind, std::move(*params)});
+        if (params) c = local_->estimate(TaskSpec{batch[i].task_id, batch[i].task_kind, std::move(*params)}, clock_());
         order.emplace_back(c.value_or(HUGE_VAL), i);
       }
       std::stable_sort(order.begin(), order.end());
@@ -302,7 +302,11 @@ void DdsMarket::announce_loop() {
         std::lock_guard<std::mutex> lock(mutex_);
         if (closed_auctions_.count(m.auction_id) != 0) continue;
       }
-      answer_announce(m);
+      if (m.entries.empty()) {
+        answer_announce(m);
+      } else {
+        answer_round(m);
+      }
     }
   }
 }
@@ -336,6 +340,8 @@ void DdsMarket::handle(const AuctionMessage& m) {
     local_->release_task(m.instance.empty() ? m.task_id : m.task_id + "#" + m.instance, clock_());
   } else if (m.kind == "withdraw") {
     local_->release_task(m.task_id, clock_());
+  } else if (m.kind == "award" && !m.entries.empty()) {
+    settle_round(m);
   } else if (m.kind == "award") {
     std::optional<Bid> winner;
     if (!m.winner.empty()) winner = Bid{m.task_id, m.winner, m.instance, m.members, m.cost, m.auction_id};
@@ -346,12 +352,7 @@ void DdsMarket::handle(const AuctionMessage& m) {
       std::string line = "task " + m.task_id + " (" + m.auction_id + "): in the coalition of " + m.winner + "/" +
                          m.instance + (failed.empty() ? ", started" : ", could not start:");
       for (const auto& f : failed) line += " " + f;
-      std::function<void(const std::string&)> cb;
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        cb = on_event_;
-      }
-      if (cb) cb(line);
+      report_event(line);
       AuctionMessage s;
       s.kind = "started";
       s.auction_id = m.auction_id;
@@ -361,6 +362,90 @@ void DdsMarket::handle(const AuctionMessage& m) {
       send(std::move(s));
     }
   }
+}
+
+void DdsMarket::report_event(const std::string& line) {
+  std::function<void(const std::string&)> cb;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    cb = on_event_;
+  }
+  if (cb) cb(line);
+}
+
+void DdsMarket::settle_round(const AuctionMessage& m) {
+  Market::Awards awards;
+  for (const AuctionMessage::Entry& e : m.entries) {
+    std::optional<Bid> winner;
+    if (!e.bidder.empty()) winner = Bid{e.task_id, e.bidder, e.instance, e.members, e.cost, m.auction_id, e.held};
+    awards.emplace_back(e.task_id, std::move(winner));
+  }
+  auto failed = local_->settle_round(awards, clock_(), m.auction_id);
+  AuctionMessage s;
+  s.kind = "started";
+  s.auction_id = m.auction_id;
+  s.recipient = m.sender;
+  for (const auto& [task, winner] : awards) {
+    if (!winner) continue;
+    bool member = false;
+    for (const std::string& x : winner->coalition) member = member || robot_of(x) == id_;
+    if (!member) continue;
+    AuctionMessage::Entry e;
+    e.task_id = task;
+    if (auto f = failed.find(task); f != failed.end()) e.members = f->second;
+    std::string line = "task " + task + " (" + m.auction_id + "): in the coalition of " + winner->bidder + "/" +
+                       winner->instance + (e.members.empty() ? ", started" : ", could not start:");
+    for (const auto& f : e.members) line += " " + f;
+    report_event(line);
+    s.entries.push_back(std::move(e));
+  }
+  if (!s.entries.empty()) send(std::move(s));
+}
+
+void DdsMarket::answer_round(const AuctionMessage& m) {
+  AuctionMessage a;
+  a.kind = "answers";
+  a.auction_id = m.auction_id;
+  a.recipient = m.sender;
+  std::vector<TaskSpec> tasks;
+  std::vector<std::size_t> index;  // entry of each task
+  a.entries.resize(m.entries.size());
+  for (std::size_t k = 0; k < m.entries.size(); ++k) {
+    a.entries[k].task_id = m.entries[k].task_id;
+    auto params = params_from_json(m.entries[k].params_json);
+    if (!params) {
+      std::lock_guard<std::mutex> lock(mutex_);
+      ++stats_.undecodable;
+      a.entries[k].reason = params.error().message();
+      continue;
+    }
+    tasks.push_back(TaskSpec{m.entries[k].task_id, m.entries[k].task_kind, std::move(*params)});
+    index.push_back(k);
+  }
+  const auto answers = local_->bid_round(tasks, *this, clock_(), m.auction_id);
+  bool closed = false;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    closed = closed_auctions_.count(m.auction_id) != 0;
+  }
+  if (closed) {  // awarded while we bid: give everything back
+    Market::Awards none;
+    for (const TaskSpec& task : tasks) none.emplace_back(task.id, std::nullopt);
+    (void)local_->settle_round(none, clock_(), m.auction_id);
+    return;
+  }
+  for (std::size_t i = 0; i < answers.size() && i < index.size(); ++i) {
+    AuctionMessage::Entry& e = a.entries[index[i]];
+    if (answers[i].bid) {
+      e.instance = answers[i].bid->instance;
+      e.cost = answers[i].bid->cost;
+      e.members = answers[i].bid->coalition;
+      e.held = answers[i].bid->held;
+    } else {
+      e.reason = answers[i].why;
+    }
+  }
+  send(std::move(a));
 }
 
 void DdsMarket::answer_announce(const AuctionMessage& m) {
@@ -574,6 +659,103 @@ std::vector<std::string> DdsMarket::award(const std::string& task_id, const std:
   }
   for (const std::string& x : winner->coalition) {
     if (confirmed.count(robot_of(x)) == 0) failed.push_back(x + " (no answer: its robot is gone)");
+  }
+  return failed;
+}
+
+Market::RoundAnswers DdsMarket::collect_round(const std::vector<TaskSpec>& tasks, Time,
+                                             const std::set<std::string>& excluded) {
+  RoundAnswers out;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    out.round = id_ + "/" + std::to_string(next_++);
+    counts_.try_emplace(out.round, 0);
+  }
+  auto c = open(out.round);
+  AuctionMessage m;
+  m.kind = "announce";
+  m.auction_id = out.round;
+  m.deadline = options_.bid_window;
+  m.excluded.assign(excluded.begin(), excluded.end());
+  std::map<std::string, std::size_t> index;
+  for (const TaskSpec& task : tasks) {
+    index[task.id] = m.entries.size();
+    m.entries.push_back({task.id, task.kind, params_to_json(task.params), {}, {}, 0.0, {}, true, {}});
+  }
+  wait_for_readers(options_.bid_window / 2);
+  send(m);
+  auto answers = wait(out.round, c, options_.bid_window, [&] {
+    auto live = live_robots();
+    for (const auto& e : excluded) live.erase(e);
+    return live;
+  });
+  out.tasks.resize(tasks.size());
+  for (const AuctionMessage& a : answers) {
+    if (a.kind != "answers") continue;
+    std::set<std::size_t> answered;
+    for (const AuctionMessage::Entry& e : a.entries) {
+      auto it = index.find(e.task_id);
+      if (it == index.end() || !answered.insert(it->second).second) continue;  // not of this round, or said twice
+      BidAnswer b{a.sender, std::nullopt, e.reason};
+      if (!e.instance.empty()) b.bid = Bid{e.task_id, a.sender, e.instance, e.members, e.cost, out.round, e.held};
+      out.tasks[it->second].push_back(std::move(b));
+    }
+    for (std::size_t k = 0; k < tasks.size(); ++k) {
+      if (answered.count(k) == 0) out.tasks[k].push_back({a.sender, std::nullopt, "its answer did not mention the task"});
+    }
+  }
+  const auto live = live_robots();
+  for (const std::string& r : live) {
+    if (excluded.count(r) != 0 || c->answered.count(r) != 0) continue;
+    for (auto& task : out.tasks) {
+      task.push_back({r, std::nullopt, "no answer within " + std::to_string(options_.bid_window) + " s"});
+    }
+  }
+  return out;
+}
+
+std::map<std::string, std::vector<std::string>> DdsMarket::award_round(const std::string& round, const Awards& awards,
+                                                                       Time) {
+  AuctionMessage m;
+  m.kind = "award";
+  m.auction_id = round;
+  std::set<std::string> robots;  // of every coalition
+  for (const auto& [task, winner] : awards) {
+    AuctionMessage::Entry e;
+    e.task_id = task;
+    if (winner) {
+      e.bidder = winner->bidder;
+      e.instance = winner->instance;
+      e.cost = winner->cost;
+      e.members = winner->coalition;
+      e.held = winner->held;
+      for (const std::string& x : winner->coalition) robots.insert(robot_of(x));
+    }
+    m.entries.push_back(std::move(e));
+  }
+  auto c = open(round + "/award");
+  send(std::move(m));
+  auto answers = wait(round + "/award", c, options_.award_window, [&] {
+    std::set<std::string> want;
+    const auto live = live_robots();
+    for (const auto& r : robots) {
+      if (live.count(r) != 0) want.insert(r);
+    }
+    return want;
+  });
+  std::map<std::string, std::vector<std::string>> failed;
+  std::set<std::pair<std::string, std::string>> confirmed;  // (robot, task)
+  for (const AuctionMessage& a : answers) {
+    for (const AuctionMessage::Entry& e : a.entries) {
+      confirmed.insert({a.sender, e.task_id});
+      failed[e.task_id].insert(failed[e.task_id].end(), e.members.begin(), e.members.end());
+    }
+  }
+  for (const auto& [task, winner] : awards) {
+    if (!winner) continue;
+    for (const std::string& x : winner->coalition) {
+      if (confirmed.count({robot_of(x), task}) == 0) failed[task].push_back(x + " (no answer: its robot is gone)");
+    }
   }
   return failed;
 }

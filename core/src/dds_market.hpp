@@ -55,6 +55,9 @@ class DdsMarket final : public Market {
   std::vector<BidAnswer> collect_bids(const TaskSpec& task, Time t, const std::set<std::string>& excluded) override;
   std::vector<std::string> award(const std::string& task_id, const std::optional<Bid>& winner, Time t) override;
   void release_task(const std::string& task_id, Time t) override;
+  RoundAnswers collect_round(const std::vector<TaskSpec>& tasks, Time t, const std::set<std::string>& excluded) override;
+  std::map<std::string, std::vector<std::string>> award_round(const std::string& round, const Awards& awards,
+                                                              Time t) override;
   std::size_t take_message_count(const std::string& task_id) override;
 
   // How long a request `depth` levels below the announcement stays open.
@@ -104,6 +107,9 @@ class DdsMarket final : public Market {
   void receive(const AuctionMessage& m);
   void handle(const AuctionMessage& m);  // on the serial thread
   void answer_announce(const AuctionMessage& m);
+  void answer_round(const AuctionMessage& m);
+  void settle_round(const AuctionMessage& award);
+  void report_event(const std::string& line);
   void answer_request(const AuctionMessage& m);
   void send(AuctionMessage m);
   // Waits (at most `window`) until every live robot's auction reader is matched with our writer:

@@ -3,7 +3,8 @@
 // live robot has answered; and each bad input or fault the protocol meets ends with a clear
 // outcome and nothing left reserved: absurd bids, bids for rounds that do not exist, an award to
 // a robot that died, an offer that comes too late or is never taken, a robot leaving mid-round,
-// two auctioneers announcing one task id, and many tasks announced at once.
+// two auctioneers announcing one task id, and many tasks announced at once, in separate rounds
+// or in one joint round (with absurd answers and a winner that never starts).
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -413,6 +414,104 @@ TEST_F(AuctionDdsTest, ManyTasksAnnouncedAtOnceAreAllocatedWithoutOverbooking) {
   EXPECT_EQ(won, 6) << "two 40 Mb/s tasks fit on each of three 100 Mb/s robots";
   EXPECT_EQ(a.awarded().size(), 6u);
   for (RobotNode* r : robots) EXPECT_EQ(holders(*r).size(), 2u) << r->robot().id();
+}
+
+// Joint rounds over DDS: one announcement with every task, one answer per robot, one award.
+TEST_F(AuctionDdsTest, AJointRoundAllocatesManyTasksWithoutOverbooking) {
+  std::vector<RobotNode*> robots;
+  for (const char* id : {"a", "b", "c"}) {
+    robots.push_back(&priced_node(id, 100, {R"({"cost": 1, "mbps": 40})", R"({"cost": 2, "mbps": 40})",
+                                            R"({"cost": 3, "mbps": 40})"}));
+  }
+  Auctioneer& a = auctioneer();
+  wait_for_robots(3);
+  std::atomic<bool> done{false};
+  std::atomic<int> overbooked{0};
+  std::thread watch([&] {  // no resource over capacity at any instant
+    while (!done) {
+      for (RobotNode* r : robots) {
+        std::lock_guard<std::mutex> lock(r->mutex());
+        for (const ResourceUsage& u : r->robot().ledger().usage(0.0)) {
+          if (std::get<double>(u.load) > std::get<double>(u.capacity) + 1e-9) ++overbooked;
+        }
+      }
+      std::this_thread::sleep_for(1ms);
+    }
+  });
+  std::vector<TaskSpec> left;
+  for (int i = 0; i < 9; ++i) left.push_back(task("t" + std::to_string(i)));
+  std::size_t won = 0, rounds = 0, first_round_messages = 0;
+  for (bool progress = true; progress && !left.empty(); ++rounds) {
+    auto outs = a.run_round(left, 0.0);
+    ASSERT_TRUE(outs.ok()) << outs.error().message();
+    if (rounds == 0) first_round_messages = outs->front().messages;
+    std::vector<TaskSpec> again;
+    progress = false;
+    for (std::size_t i = 0; i < outs->size(); ++i) {
+      if ((*outs)[i].winner) {
+        ++won;
+        progress = true;
+      } else {
+        again.push_back(left[i]);
+      }
+    }
+    left = std::move(again);
+  }
+  done = true;
+  watch.join();
+  EXPECT_EQ(overbooked.load(), 0);
+  EXPECT_EQ(won, 6u) << "two 40 Mb/s tasks fit on each of three 100 Mb/s robots";
+  EXPECT_EQ(a.awarded().size(), 6u);
+  EXPECT_LE(rounds, 4u);
+  EXPECT_GE(first_round_messages, 5u) << "the announcement, three answers, the award";
+  EXPECT_LE(first_round_messages, 9u) << "and at most three confirmations: one sample each, whatever the tasks";
+  for (RobotNode* r : robots) {
+    EXPECT_TRUE(test::wait_until([&] { return holders(*r).size() == 2u; }, 5s)) << r->robot().id();
+  }
+}
+
+TEST_F(AuctionDdsTest, AJointRoundsAbsurdAnswersAreDroppedAndADeadWinnerHoldsNothing) {
+  RobotNode& r1 = priced_node("r1", 100, {R"({"cost": 5})"});
+  auto ghost = std::make_unique<FakeRobot>("ghost", domain, catalog.types());
+  ghost->respond = [](const AuctionMessage& m) -> std::optional<AuctionMessage> {
+    if (m.kind != "announce" || m.entries.size() != 2) return std::nullopt;
+    AuctionMessage r;
+    r.kind = "answers";
+    r.auction_id = m.auction_id;
+    r.recipient = m.sender;
+    AuctionMessage::Entry nan_bid{m.entries[0].task_id, {}, {}, {}, "p0", std::nan(""), {"ghost/p0"}, true, {}};
+    AuctionMessage::Entry cheap{m.entries[1].task_id, {}, {}, {}, "p0", 0.1, {"ghost/p0"}, false, {}};
+    AuctionMessage::Entry stranger{"no-such-task", {}, {}, {}, "p0", 0.0, {"ghost/p0"}, true, {}};
+    r.entries = {nan_bid, stranger, cheap, cheap};  // the repeated entry counts once
+    return r;  // and it never says it started
+  };
+  Auctioneer& a = auctioneer();
+  wait_for_robots(2);
+  auto outs = a.run_round({task("a"), task("b")}, 0.0);
+  ASSERT_TRUE(outs.ok()) << outs.error().message();
+  const AuctionOutcome& ta = (*outs)[0];
+  const AuctionOutcome& tb = (*outs)[1];
+  ASSERT_TRUE(ta.winner.has_value());
+  EXPECT_EQ(ta.winner->bidder, "r1") << "a NaN cost is not a bid";
+  bool invalid = false;
+  for (const std::string& r : ta.refusals) invalid = invalid || r.find("ghost: invalid bid") != std::string::npos;
+  EXPECT_TRUE(invalid);
+  EXPECT_FALSE(tb.winner.has_value()) << "the ghost won b but never started it";
+  bool said = false;
+  for (const std::string& r : tb.refusals) said = said || r.find("did not start") != std::string::npos;
+  EXPECT_TRUE(said);
+  EXPECT_EQ(tb.bids.size(), 2u) << "r1's alternative and the ghost's one bid";
+  EXPECT_EQ(state(r1, "p0"), ActionState::kActive);
+  EXPECT_TRUE(test::wait_until([&] { return holders(r1) == std::vector<std::string>{"r1/p0"}; }, 5s));
+  EXPECT_EQ(a.awarded().size(), 1u);
+  // b is announced again once the ghost is gone; r1 is busy with a, so nobody takes it, and
+  // nothing is held for it.
+  ghost.reset();
+  ASSERT_TRUE(test::wait_until([&] { return plane->robots().size() == 1; }, 10s));
+  auto retry = a.run_round({task("b"), task("c")}, 0.0);
+  ASSERT_TRUE(retry.ok());
+  EXPECT_FALSE((*retry)[0].winner.has_value());
+  EXPECT_EQ(holders(r1), std::vector<std::string>{"r1/p0"});
 }
 
 }  // namespace

@@ -241,5 +241,151 @@ TEST_F(AuctionTest, NoCoalitionWhenNobodyProducesTheMissingInput) {
   EXPECT_TRUE(pusher.ledger().holders().empty());
 }
 
+// Joint rounds: several tasks announced together, one answer per robot, one award.
+TEST_F(AuctionTest, AJointRoundGivesEachRobotsActionOneTaskAndAlternativesWin) {
+  Robot& r1 = priced_robot("r1", 100, {R"({"cost": 1})"});
+  Robot& r2 = priced_robot("r2", 100, {R"({"cost": 2})"});
+  auto outs = auctioneer.run_round({task("a", "priced"), task("b", "priced")}, 0.0);
+  ASSERT_TRUE(outs.ok()) << outs.error().message();
+  ASSERT_EQ(outs->size(), 2u);
+  ASSERT_TRUE((*outs)[0].winner.has_value());
+  ASSERT_TRUE((*outs)[1].winner.has_value()) << "r2's alternative for b wins: one round allocates both";
+  EXPECT_EQ((*outs)[0].winner->bidder, "r1");
+  EXPECT_TRUE((*outs)[0].winner->held);
+  EXPECT_EQ((*outs)[1].winner->bidder, "r2");
+  EXPECT_FALSE((*outs)[1].winner->held) << "r2 held a (its cheapest) and quoted b";
+  EXPECT_EQ((*outs)[0].bids.size(), 2u);
+  EXPECT_EQ((*outs)[1].bids.size(), 2u);
+  EXPECT_EQ((*outs)[0].messages, 6u) << "one announcement to 2, 2 answers, one award to 2";
+  EXPECT_EQ(*r1.state("p0"), ActionState::kActive);
+  EXPECT_EQ(*r2.state("p0"), ActionState::kActive);
+  EXPECT_EQ(r1.ledger().holders(), std::vector<std::string>{"r1/p0"});
+  EXPECT_EQ(r2.ledger().holders(), std::vector<std::string>{"r2/p0"}) << "a, which r2 held, was released";
+  ASSERT_EQ(participants[1]->running().size(), 1u);
+  EXPECT_EQ(participants[1]->running()[0].task.id, "b");
+  EXPECT_EQ(participants[1]->running()[0].lead, "p0");
+  EXPECT_EQ(auctioneer.awarded().size(), 2u);
+  // Given up, the alternative's task releases like any other.
+  auctioneer.release("b", 1.0);
+  EXPECT_TRUE(r2.ledger().holders().empty());
+}
+
+TEST_F(AuctionTest, AJointRoundOfManyTasksNeverOverbooks) {
+  // Three robots of 100 Mb/s with three 40 Mb/s actions each: two fit on a robot at a time.
+  for (const char* id : {"a", "b", "c"}) {
+    priced_robot(id, 100, {R"({"mbps": 40, "cost": 1})", R"({"mbps": 40, "cost": 2})", R"({"mbps": 40, "cost": 3})"});
+  }
+  std::vector<TaskSpec> left;
+  for (int i = 0; i < 9; ++i) left.push_back(task("t" + std::to_string(i), "priced"));
+  // Rounds of what is left, as a runner does, until a round allocates nothing.
+  std::size_t won = 0, rounds = 0;
+  for (bool progress = true; progress && !left.empty(); ++rounds) {
+    auto outs = auctioneer.run_round(left, 0.0);
+    ASSERT_TRUE(outs.ok());
+    expect_within_capacity(0.0);
+    std::vector<TaskSpec> again;
+    progress = false;
+    for (std::size_t i = 0; i < outs->size(); ++i) {
+      if ((*outs)[i].winner) {
+        ++won;
+        progress = true;
+      } else {
+        again.push_back(left[i]);
+      }
+    }
+    if (rounds == 0) {
+      EXPECT_GE(won, 3u) << "every robot takes a task in the first round";
+    }
+    left = std::move(again);
+  }
+  EXPECT_EQ(won, 6u) << "two 40 Mb/s tasks fit on each of three 100 Mb/s robots";
+  EXPECT_LE(rounds, 4u);
+  for (const auto& r : robots) EXPECT_EQ(r->ledger().holders().size(), 2u) << r->id();
+}
+
+TEST_F(AuctionTest, AJointRoundWithARepeatedOrAllocatedTaskIsRefusedWhole) {
+  Robot& r1 = priced_robot("r1", 100, {R"({})", R"({})"});
+  auto twice = auctioneer.run_round({task("x", "priced"), task("x", "priced")}, 0.0);
+  ASSERT_FALSE(twice.ok());
+  EXPECT_EQ(twice.error().code(), ErrorCode::kInvalidArgument);
+  EXPECT_NE(twice.error().message().find("appears twice"), std::string::npos);
+  ASSERT_TRUE(auctioneer.run(task("held", "priced"), 0.0).ok());
+  auto again = auctioneer.run_round({task("new", "priced"), task("held", "priced")}, 0.0);
+  ASSERT_FALSE(again.ok());
+  EXPECT_EQ(again.error().code(), ErrorCode::kAlreadyExists);
+  EXPECT_EQ(r1.ledger().holders().size(), 1u) << "the refused rounds reserved nothing";
+  auto empty_id = auctioneer.run_round({task("", "priced"), task("y", "priced")}, 0.0);
+  EXPECT_FALSE(empty_id.ok());
+}
+
+TEST_F(AuctionTest, AJointRoundsAbsurdCostsAreNotBids) {
+  priced_robot("nan", 100, {R"({"bid": "nan"})"});
+  priced_robot("neg", 100, {R"({"cost": -4})"});
+  priced_robot("throws", 100, {R"({"throws": true})"});
+  Robot& sane = priced_robot("sane", 100, {R"({"cost": 7})"});
+  auto outs = auctioneer.run_round({task("a", "priced"), task("b", "priced")}, 0.0);
+  ASSERT_TRUE(outs.ok());
+  ASSERT_TRUE((*outs)[0].winner.has_value());
+  EXPECT_EQ((*outs)[0].winner->bidder, "sane");
+  EXPECT_FALSE((*outs)[1].winner.has_value()) << "sane's one action takes one task of the round";
+  EXPECT_EQ((*outs)[1].bids.size(), 1u) << "sane's alternative for b, which lost to its own bid for a";
+  for (const auto& o : *outs) {
+    EXPECT_EQ(o.refusals.size(), 3u) << o.task_id;
+    for (const std::string& r : o.refusals) {
+      const bool explained = r.find("must be finite and not negative") != std::string::npos ||
+                             r.find("threw") != std::string::npos || r.find("sane") != std::string::npos;
+      EXPECT_TRUE(explained) << r;
+    }
+  }
+  for (const auto& r : robots) {
+    if (r.get() != &sane) {
+      EXPECT_TRUE(r->ledger().holders().empty()) << r->id() << " keeps nothing reserved";
+    }
+  }
+}
+
+// Bad awards of a joint round: an alternative this robot never quoted, and an action awarded two
+// tasks at once. Neither starts anything unexpected, and what did not start is reported.
+TEST_F(AuctionTest, AJointAwardThatCannotBeKeptReportsWhatDidNotStart) {
+  Robot& r1 = priced_robot("r1", 100, {R"({"cost": 1})"});
+  AuctionParticipant& p = *participants[0];
+  auto answers = p.bid_round({task("a", "priced"), task("b", "priced")}, market, 0.0, "rnd");
+  ASSERT_EQ(answers.size(), 2u);
+  ASSERT_TRUE(answers[0].bid.has_value());
+  ASSERT_TRUE(answers[1].bid.has_value());
+  EXPECT_TRUE(answers[0].bid->held);
+  EXPECT_FALSE(answers[1].bid->held) << "p0 is held for a; b gets an alternative";
+  EXPECT_EQ(answers[1].bid->instance, "p0");
+  Bid forged{"c", "r1", "p0", {"r1/p0"}, 1.0, "rnd", false};
+  auto failed = p.settle_round({{"a", answers[0].bid}, {"b", answers[1].bid}, {"c", forged}}, 0.0, "rnd");
+  EXPECT_EQ(failed.count("a"), 0u) << "a started";
+  ASSERT_EQ(failed.count("b"), 1u) << "p0 already runs a";
+  EXPECT_EQ(failed["b"], std::vector<std::string>{"r1/p0"});
+  ASSERT_EQ(failed.count("c"), 1u) << "c was never quoted here";
+  EXPECT_EQ(*r1.state("p0"), ActionState::kActive);
+  ASSERT_EQ(p.running().size(), 1u);
+  EXPECT_EQ(p.running()[0].task.id, "a");
+  EXPECT_EQ(r1.ledger().holders(), std::vector<std::string>{"r1/p0"});
+}
+
+TEST(JointAward, CheapestFirstAndOneTaskPerAction) {
+  auto bid = [](std::string task, std::string robot, std::string inst, double cost) {
+    return Bid{std::move(task), std::move(robot), std::move(inst), {}, cost, "r", true};
+  };
+  // r1 is cheapest for both; its one action takes t0 (cheaper), r2 takes t1.
+  auto w = joint_award({{bid("t0", "r1", "x", 1.0), bid("t0", "r2", "x", 5.0)},
+                        {bid("t1", "r1", "x", 2.0), bid("t1", "r2", "x", 3.0)}});
+  ASSERT_EQ(w.size(), 2u);
+  EXPECT_EQ(w[0]->bidder, "r1");
+  EXPECT_EQ(w[1]->bidder, "r2");
+  // Two actions of one robot may win two tasks; ties go to the lower robot id, then the earlier task.
+  w = joint_award({{bid("t0", "r2", "x", 1.0), bid("t0", "r1", "x", 1.0)}, {bid("t1", "r1", "y", 1.0)}, {}});
+  EXPECT_EQ(w[0]->bidder, "r1");
+  EXPECT_EQ(w[0]->instance, "x");
+  EXPECT_EQ(w[1]->bidder, "r1");
+  EXPECT_EQ(w[1]->instance, "y");
+  EXPECT_FALSE(w[2].has_value()) << "a task nobody bid for";
+}
+
 }  // namespace
 }  // namespace comutar

@@ -21,11 +21,10 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
-#include <fastrtps/types/TypeObjectFactory.h>
 
 #include "comutar/msg/FrameworkPubSubTypes.h"
-#include "comutar/msg/FrameworkTypeObject.h"
 #include "data_plane.hpp"
+#include "recipient_filter.hpp"
 #include "type_bindings.hpp"
 
 namespace comutar {
@@ -166,7 +165,8 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
     fdds::TopicDescription* read_from = topic_;
     if (!recipient.empty()) {
       filtered_ = participant->create_contentfilteredtopic(std::string(name) + "/for_" + recipient, topic_,
-                                                           "recipient = '' OR recipient = %0", {"'" + recipient + "'"});
+                                                           dds::kRecipientFilterExpression, {"'" + recipient + "'"},
+                                                           dds::kRecipientFilterClass);
       if (filtered_ == nullptr) return false;
       read_from = filtered_;
     }
@@ -337,20 +337,6 @@ DdsReader::~DdsReader() {
 
 namespace {
 
-// A content filter on the auction topic looks its TypeObject up under the ROS 2 name of the type.
-void register_auction_type_object() {
-  static std::once_flag once;
-  std::call_once(once, [] {
-    auto* factory = eprosima::fastrtps::types::TypeObjectFactory::get_instance();
-    const std::string name = msg::AuctionMessagePubSubType().getName();
-    for (bool complete : {true, false}) {
-      if (factory->get_type_object(name, complete) == nullptr) {
-        factory->add_type_object(name, msg::GetAuctionMessageIdentifier(complete), msg::GetAuctionMessageObject(complete));
-      }
-    }
-  });
-}
-
 }  // namespace
 
 Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& options, const InformationTypeRegistry& types) {
@@ -394,7 +380,12 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& op
     return Error(ErrorCode::kInternal, "cannot create a DDS publisher or subscriber");
   }
   plane->start_presence();
-  register_auction_type_object();  // every writer filters for the readers that ask it to
+  // Every writer filters for the readers that ask it to (writer-side filtering needs the filter
+  // class in the writer's participant too).
+  if (plane->participant_->register_content_filter_factory(dds::kRecipientFilterClass, &dds::recipient_filters()) !=
+      ReturnCode::RETCODE_OK) {
+    return Error(ErrorCode::kInternal, "cannot register the auction topic's recipient filter");
+  }
   if (plane->presence_reader_ == nullptr) return Error(ErrorCode::kInternal, "cannot create the presence reader");
   if (!plane->queries_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueriesTopic) ||
       !plane->answers_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueryAnswersTopic) ||
@@ -654,6 +645,19 @@ Status DdsDataPlane::send_auction(const AuctionMessage& a) {
   m.reason(a.reason);
   m.active(a.active);
   m.window(a.window);
+  for (const AuctionMessage::Entry& e : a.entries) {
+    msg::RoundEntry r;
+    r.task_id(e.task_id);
+    r.task_kind(e.task_kind);
+    r.params_json(e.params_json);
+    r.bidder(e.bidder);
+    r.instance(e.instance);
+    r.cost(e.cost);
+    r.members(e.members);
+    r.held(e.held);
+    r.reason(e.reason);
+    m.entries().push_back(std::move(r));
+  }
   if (!auction_.write(m)) return Error(ErrorCode::kInternal, "cannot publish the auction message " + a.kind);
   return {};
 }
@@ -684,6 +688,10 @@ void DdsDataPlane::on_auction(std::function<void(const AuctionMessage&)> callbac
     a.reason = m.reason();
     a.active = m.active();
     a.window = m.window();
+    for (const msg::RoundEntry& r : m.entries()) {
+      a.entries.push_back({r.task_id(), r.task_kind(), r.params_json(), r.bidder(), r.instance(), r.cost(), r.members(),
+                           r.held(), r.reason()});
+    }
     cb(a);
   });
 }

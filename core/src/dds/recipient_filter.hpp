@@ -1,0 +1,40 @@
+// The auction topic's content filter: a robot's reader takes what is for everyone (an empty
+// `recipient`) or for it. Fast DDS's built-in SQL filter deserializes every sample into a
+// DynamicData once per filtering reader, which costs milliseconds for a joint round's answers;
+// this one reads the five leading strings of the CDR payload and compares the fifth. The filter
+// expression is the SQL it stands for, so that DDS tools show what it does.
+#pragma once
+
+#include <fastdds/dds/topic/IContentFilterFactory.hpp>
+
+namespace comutar::dds {
+
+// The filter class name readers ask for; every comutar participant registers the factory, so
+// that writers filter for their readers (writer-side filtering).
+inline constexpr const char* kRecipientFilterClass = "COMUTAR_RECIPIENT";
+inline constexpr const char* kRecipientFilterExpression = "recipient = '' OR recipient = %0";
+
+// Filters samples of a type whose fifth member is the `recipient` string (msg::AuctionMessage:
+// kind, auction_id, task_id, sender, recipient). Its one parameter is the recipient, quoted or not.
+// Fast DDS's filter interfaces have no virtual destructor; instances are deleted as their own type.
+#pragma GCC diagnostic push
+#pragma GCC diagnostic ignored "-Wnon-virtual-dtor"
+class RecipientFilterFactory final : public eprosima::fastdds::dds::IContentFilterFactory {
+ public:
+  ReturnCode_t create_content_filter(const char* filter_class_name, const char* type_name,
+                                     const eprosima::fastdds::dds::TopicDataType* data_type,
+                                     const char* filter_expression, const ParameterSeq& filter_parameters,
+                                     eprosima::fastdds::dds::IContentFilter*& filter_instance) override;
+  ReturnCode_t delete_content_filter(const char* filter_class_name,
+                                     eprosima::fastdds::dds::IContentFilter* filter_instance) override;
+};
+#pragma GCC diagnostic pop
+
+// The factory every participant of this process registers (it outlives them all).
+RecipientFilterFactory& recipient_filters();
+
+// Whether a serialized sample is for `recipient` (exposed for tests): true for anything that
+// cannot be read, so that a malformed sample is never silently lost by the filter.
+bool for_recipient(const unsigned char* data, unsigned length, const std::string& recipient);
+
+}  // namespace comutar::dds
