@@ -290,13 +290,33 @@ int robots(const DomainOptions& domain) {
   return 0;
 }
 
-int announce(const DomainOptions& domain, const AnnounceOptions& options) {
+namespace {
+
+// The tasks `comutar announce` auctions: the command line's one, or a file's.
+Result<std::vector<TaskSpec>> announced_tasks(const AnnounceOptions& options, const std::string& me) {
+  if (options.kind.empty() == options.tasks_file.empty()) {
+    return Error(ErrorCode::kInvalidArgument, "give a task kind or --tasks FILE (one of them)");
+  }
+  std::vector<TaskSpec> tasks;
+  if (!options.tasks_file.empty()) {
+    if (!options.id.empty() || !options.params.empty()) {
+      return Error(ErrorCode::kInvalidArgument, "--id and -p describe a task on the command line, not --tasks");
+    }
+    auto file = load_tasks(options.tasks_file);
+    if (!file.ok()) {
+      std::string why;
+      for (const auto& e : file.errors) why += "\n  " + e.to_string();
+      return Error(ErrorCode::kInvalidArgument, options.tasks_file.string() + " is not a valid tasks file:" + why);
+    }
+    for (const TaskEntry& e : *file.value) tasks.push_back(TaskSpec{e.id, e.kind, Parameters(e.params)});
+    if (tasks.empty()) return Error(ErrorCode::kInvalidArgument, options.tasks_file.string() + " has no tasks");
+    return tasks;
+  }
   std::map<std::string, ParamValue, std::less<>> values;
   for (const std::string& p : options.params) {
     const auto eq = p.find('=');
     if (eq == std::string::npos || eq == 0) {
-      std::cerr << "error: parameter '" << p << "' is not name=value\n";
-      return 2;
+      return Error(ErrorCode::kInvalidArgument, "parameter '" + p + "' is not name=value");
     }
     const std::string name = p.substr(0, eq), text = p.substr(eq + 1);
     char* end = nullptr;
@@ -313,13 +333,25 @@ int announce(const DomainOptions& domain, const AnnounceOptions& options) {
       values[name] = text;
     }
   }
+  tasks.push_back(TaskSpec{options.id.empty() ? me : options.id, options.kind, Parameters(std::move(values))});
+  return tasks;
+}
+
+}  // namespace
+
+int announce(const DomainOptions& domain, const AnnounceOptions& options) {
+  const std::string me = "cli-" + std::to_string(::getpid());
+  auto tasks = announced_tasks(options, me);
+  if (!tasks) {
+    std::cerr << "error: " << tasks.error().message() << "\n";
+    return 2;
+  }
   const InformationTypeRegistry types = InformationTypeRegistry::with_builtins();
   auto plane = open_plane(domain, types, "comutar-announce");
   if (!plane) {
     std::cerr << "error: " << plane.error().message() << "\n";
     return 1;
   }
-  const std::string me = "cli-" + std::to_string(::getpid());
   DdsMarketOptions mo;
   mo.bid_window = options.window;
   DdsMarket market(**plane, me, nullptr, nullptr, {}, mo);
@@ -334,26 +366,45 @@ int announce(const DomainOptions& domain, const AnnounceOptions& options) {
   }
   std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the auction topic's endpoints match
   Auctioneer auctioneer(market);
-  const TaskSpec task{options.id.empty() ? me : options.id, options.kind, Parameters(std::move(values))};
   const auto t0 = std::chrono::steady_clock::now();
-  auto out = auctioneer.run(task, 0.0);
+  auto outs = auctioneer.run_round(*tasks, 0.0);
   const double ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
-  if (!out) {
-    std::cerr << "error: " << out.error().message() << "\n";
+  if (!outs) {
+    std::cerr << "error: " << outs.error().message() << "\n";
     return 1;
   }
-  std::cout << "task " << task.id << " (" << task.kind << ") announced to " << market.live_robots().size()
-            << " robot(s); " << out->bids.size() << " bid(s), " << out->messages << " messages, " << ms << " ms\n";
-  for (const auto& b : out->bids) std::cout << "  bid " << b.bidder << "/" << b.instance << " cost " << b.cost << "\n";
-  for (const auto& r : out->refusals) std::cout << "  no bid: " << r << "\n";
-  if (!out->winner) {
-    std::cout << "not allocated\n";
-    return 3;
+  if (outs->size() > 1) {
+    std::cout << outs->size() << " tasks in one joint round to " << market.live_robots().size() << " robot(s); "
+              << outs->front().messages << " messages, " << ms << " ms\n";
   }
-  std::cout << "won by " << out->winner->bidder << "/" << out->winner->instance << ", coalition";
-  for (const auto& m : out->winner->coalition) std::cout << " " << m;
-  std::cout << "\n";
-  return 0;
+  bool all = true;
+  for (std::size_t k = 0; k < outs->size(); ++k) {
+    const AuctionOutcome& out = (*outs)[k];
+    const TaskSpec& task = (*tasks)[k];
+    std::cout << "task " << task.id << " (" << task.kind << ")";
+    if (outs->size() == 1) {
+      std::cout << " announced to " << market.live_robots().size() << " robot(s); " << out.bids.size() << " bid(s), "
+                << out.messages << " messages, " << ms << " ms";
+    } else {
+      std::cout << ": " << out.bids.size() << " bid(s)";
+    }
+    std::cout << "\n";
+    for (const auto& b : out.bids) {
+      std::cout << "  bid " << b.bidder << "/" << b.instance << " cost " << b.cost << (b.held ? "" : " (alternative)")
+                << "\n";
+    }
+    for (const auto& r : out.refusals) std::cout << "  no bid: " << r << "\n";
+    if (!out.winner) {
+      std::cout << (outs->size() == 1 ? "" : "task " + task.id + ": ") << "not allocated\n";
+      all = false;
+      continue;
+    }
+    std::cout << (outs->size() == 1 ? "" : "task " + task.id + ": ") << "won by " << out.winner->bidder << "/"
+              << out.winner->instance << ", coalition";
+    for (const auto& m : out.winner->coalition) std::cout << " " << m;
+    std::cout << "\n";
+  }
+  return all ? 0 : 3;
 }
 
 int echo(const DomainOptions& domain, const EchoOptions& options) {

@@ -49,6 +49,7 @@ struct AnnounceOptions {
   std::string id;                   // the task id (default: cli-<pid>)
   std::vector<std::string> params;  // name=value; numbers, true/false, or text
   double window = 1.0;              // s the announcement stays open
+  std::filesystem::path tasks_file; // instead of kind/id/params: these tasks, in one joint round
 };
 
 struct RobotOptions {

@@ -47,8 +47,12 @@ int main(int argc, char** argv) {
   add_domain(e);
 
   comutar::cli::AnnounceOptions announce;
-  auto* an = app.add_subcommand("announce", "auction one task to the robots on a DDS domain and print the outcome");
-  an->add_option("kind", announce.kind, "task kind, e.g. transport")->required();
+  auto* an = app.add_subcommand("announce", "auction a task (or a file's tasks, in one joint round) to the robots on a "
+                                            "DDS domain and print the outcome");
+  an->add_option("kind", announce.kind, "task kind, e.g. transport");
+  an->add_option("--tasks", announce.tasks_file,
+                 "a JSON file whose \"tasks\" (a scenario's, or a file with only them) are auctioned together")
+      ->check(CLI::ExistingFile);
   an->add_option("--id", announce.id, "task id (default: cli-<pid>)");
   an->add_option("-p,--param", announce.params, "task parameter name=value (repeatable)");
   an->add_option("--window", announce.window, "seconds the announcement stays open")->check(CLI::PositiveNumber);

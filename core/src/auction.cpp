@@ -327,6 +327,7 @@ std::optional<Bid> AuctionParticipant::quote(const TaskSpec& task, Time t, std::
       continue;
     }
     auto cost = chain_cost(robot_, inst, task);
+    const auto chain = robot_.chain_of(inst);  // while its inputs are connected
     (void)robot_.release(inst, t);
     if (!cost) {
       if (why) *why = cost.error().message();
@@ -339,7 +340,7 @@ std::optional<Bid> AuctionParticipant::quote(const TaskSpec& task, Time t, std::
     b.instance = inst;
     b.cost = *cost;
     b.held = false;
-    for (const std::string& member : robot_.chain_of(inst)) b.coalition.push_back(id() + "/" + member);
+    for (const std::string& member : chain) b.coalition.push_back(id() + "/" + member);
     best = std::move(b);
   }
   return best;
@@ -855,7 +856,11 @@ Result<std::vector<AuctionOutcome>> Auctioneer::run_round(const std::vector<Task
     market_.release_task(out.task_id, t);
     out.winner.reset();
   }
-  outs.front().messages = market_.take_message_count(answers.round);
+  const std::size_t messages = market_.take_message_count(answers.round);
+  for (AuctionOutcome& out : outs) {
+    out.messages = messages;
+    out.round_tasks = tasks.size();
+  }
   std::lock_guard<std::mutex> lock(mutex_);
   for (const AuctionOutcome& out : outs) {
     open_.erase(out.task_id);

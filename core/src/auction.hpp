@@ -220,6 +220,8 @@ struct AuctionOutcome {
   std::vector<Bid> bids;                 // valid bids received
   std::vector<std::string> refusals;     // robots that did not bid, and why
   std::size_t messages = 0;              // announcement, bids or refusals, requests and offers, award
+                                         // (of the whole round, for a joint round)
+  std::size_t round_tasks = 1;           // tasks in its round (more than one: a joint round)
 };
 
 // Announces a task to every participant, awards the cheapest valid bid, and settles every robot.
@@ -230,7 +232,7 @@ class Auctioneer {
   // Robots in `excluded` are not asked (one that gave this task up; busy ones without multitasking).
   Result<AuctionOutcome> run(const TaskSpec& task, Time t, const std::set<std::string>& excluded = {});
   // Several tasks in one joint round: one announcement, one answer per robot, one award
-  // (joint_award). One task is run(). The round's messages are counted on the first outcome.
+  // (joint_award). One task is run(). Every outcome counts the whole round's messages.
   // An empty, repeated, open or allocated task id refuses the whole round.
   Result<std::vector<AuctionOutcome>> run_round(const std::vector<TaskSpec>& tasks, Time t,
                                                 const std::set<std::string>& excluded = {});

@@ -288,6 +288,7 @@ std::string ManifestResult<T>::error_text() const {
 }
 template struct ManifestResult<RobotManifest>;
 template struct ManifestResult<ScenarioManifest>;
+template struct ManifestResult<std::vector<TaskEntry>>;
 
 ManifestResult<RobotManifest> parse_robot_manifest(const std::string& json_text, const std::filesystem::path& source) {
   ManifestResult<RobotManifest> out;
@@ -306,6 +307,35 @@ ManifestResult<RobotManifest> load_robot_manifest(const std::filesystem::path& f
   if (!text) return {std::nullopt, {{file.string(), "/", text.error().message()}}};
   return parse_robot_manifest(*text, file);
 }
+
+namespace {
+
+// A manifest's "tasks": id, kind, insertion time, parameters; ids unique.
+void read_tasks(Reader& r, const json& j, std::vector<TaskEntry>& tasks) {
+  if (auto it = j.find("tasks"); it != j.end()) {
+    if (!it->is_array()) {
+      r.error("/tasks", std::string("expected an array, got ") + json_type(*it));
+    } else {
+      std::set<std::string> ids;
+      for (std::size_t i = 0; i < it->size(); ++i) {
+        const std::string p = "/tasks/" + std::to_string(i);
+        const json& tj = (*it)[i];
+        if (!r.expect_object(tj, p)) continue;
+        r.only_keys(tj, p, {"id", "kind", "at", "params"});
+        TaskEntry t;
+        t.id = r.identifier(tj, "id", p, true).value_or("");
+        t.kind = r.identifier(tj, "kind", p, true).value_or("");
+        t.at = r.number(tj, "at", p, false, false, true).value_or(0.0);
+        t.params = r.params(tj, p);
+        if (!t.id.empty() && !ids.insert(t.id).second) r.error(p + "/id", "duplicate task id '" + t.id + "'");
+        tasks.push_back(std::move(t));
+      }
+    }
+  }
+
+}
+
+}  // namespace
 
 ManifestResult<ScenarioManifest> parse_scenario_manifest(const std::string& json_text,
                                                          const std::filesystem::path& source) {
@@ -418,26 +448,7 @@ ManifestResult<ScenarioManifest> parse_scenario_manifest(const std::string& json
     }
   }
 
-  if (auto it = j.find("tasks"); it != j.end()) {
-    if (!it->is_array()) {
-      r.error("/tasks", std::string("expected an array, got ") + json_type(*it));
-    } else {
-      std::set<std::string> ids;
-      for (std::size_t i = 0; i < it->size(); ++i) {
-        const std::string p = "/tasks/" + std::to_string(i);
-        const json& tj = (*it)[i];
-        if (!r.expect_object(tj, p)) continue;
-        r.only_keys(tj, p, {"id", "kind", "at", "params"});
-        TaskEntry t;
-        t.id = r.identifier(tj, "id", p, true).value_or("");
-        t.kind = r.identifier(tj, "kind", p, true).value_or("");
-        t.at = r.number(tj, "at", p, false, false, true).value_or(0.0);
-        t.params = r.params(tj, p);
-        if (!t.id.empty() && !ids.insert(t.id).second) r.error(p + "/id", "duplicate task id '" + t.id + "'");
-        s.tasks.push_back(std::move(t));
-      }
-    }
-  }
+  read_tasks(r, j, s.tasks);
 
   if (auto it = j.find("script"); it != j.end()) {
     if (!it->is_array()) {
@@ -474,6 +485,28 @@ ManifestResult<ScenarioManifest> load_scenario_manifest(const std::filesystem::p
   auto text = read_file(file);
   if (!text) return {std::nullopt, {{file.string(), "/", text.error().message()}}};
   return parse_scenario_manifest(*text, file);
+}
+
+ManifestResult<std::vector<TaskEntry>> load_tasks(const std::filesystem::path& file) {
+  auto text = read_file(file);
+  if (!text) return {std::nullopt, {{file.string(), "/", text.error().message()}}};
+  ManifestResult<std::vector<TaskEntry>> out;
+  auto parsed = parse_json(*text, out.errors, file.string());
+  if (!parsed) return out;
+  if (parsed->is_object() && parsed->contains("robots")) {  // a whole scenario
+    auto scenario = parse_scenario_manifest(*text, file);
+    out.errors = std::move(scenario.errors);
+    if (scenario.value) out.value = std::move(scenario.value->tasks);
+    return out;
+  }
+  Reader r(out.errors, file.string());
+  if (!r.expect_object(*parsed, "")) return out;
+  r.only_keys(*parsed, "", {"tasks"});
+  if (!parsed->contains("tasks")) r.error("/tasks", "is required");
+  std::vector<TaskEntry> tasks;
+  read_tasks(r, *parsed, tasks);
+  if (out.errors.empty()) out.value = std::move(tasks);
+  return out;
 }
 
 std::vector<ManifestIssue> check_against_catalog(const RobotManifest& robot, const Catalog& catalog) {

@@ -135,6 +135,8 @@ ManifestResult<RobotManifest> load_robot_manifest(const std::filesystem::path& f
 ManifestResult<ScenarioManifest> parse_scenario_manifest(const std::string& json_text,
                                                          const std::filesystem::path& source = {});
 ManifestResult<ScenarioManifest> load_scenario_manifest(const std::filesystem::path& file);
+// The "tasks" of a scenario, or of a file that holds only {"tasks": [...]} (comutar announce --tasks).
+ManifestResult<std::vector<TaskEntry>> load_tasks(const std::filesystem::path& file);
 
 // Against what the plugins declare: known action types, parameters by name, type and range,
 // resource kinds, and that every resource an action constrains on its own robot exists.

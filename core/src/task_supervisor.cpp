@@ -1,6 +1,7 @@
 #include "task_supervisor.hpp"
 
 #include <algorithm>
+#include <map>
 
 #include "format.hpp"
 
@@ -25,7 +26,7 @@ bool TaskSupervisor::all_completed() const {
   });
 }
 
-void TaskSupervisor::allocate(TaskRecord& r, Time t, std::vector<std::string>& log) {
+std::set<std::string> TaskSupervisor::excluded_for(TaskRecord& r) const {
   // Once every robot has given the task up, they may all try again.
   if (!r.gave_up.empty() && r.gave_up.size() >= observer_.robots()) r.gave_up.clear();
   std::set<std::string> excluded = r.gave_up;
@@ -34,13 +35,54 @@ void TaskSupervisor::allocate(TaskRecord& r, Time t, std::vector<std::string>& l
       if (&other != &r && other.state == TaskRecord::State::kRunning && other.holder) excluded.insert(other.holder->bidder);
     }
   }
+  return excluded;
+}
+
+void TaskSupervisor::allocate(TaskRecord& r, Time t, std::vector<std::string>& log) {
+  const std::set<std::string> excluded = excluded_for(r);
   auto out = auctioneer_.run(r.spec, t, excluded);
+  if (!out) {
+    settle(r, t, out.error().message(), nullptr, log);
+  } else {
+    settle(r, t, {}, &*out, log);
+  }
+}
+
+void TaskSupervisor::allocate_together(const std::vector<TaskRecord*>& due, Time t, std::vector<std::string>& log) {
+  if (!supervision_.multitask) {  // one task per robot: each round must see the winners of the last
+    for (TaskRecord* r : due) allocate(*r, t, log);
+    return;
+  }
+  // Tasks that exclude the same robots share a joint round; a task alone has a round of its own.
+  std::map<std::set<std::string>, std::vector<TaskRecord*>> groups;
+  std::vector<std::set<std::string>> order;
+  for (TaskRecord* r : due) {
+    auto excluded = excluded_for(*r);
+    if (groups.count(excluded) == 0) order.push_back(excluded);
+    groups[excluded].push_back(r);
+  }
+  for (const auto& excluded : order) {
+    const auto& group = groups[excluded];
+    std::vector<TaskSpec> specs;
+    for (TaskRecord* r : group) specs.push_back(r->spec);
+    auto outs = auctioneer_.run_round(specs, t, excluded);
+    for (std::size_t k = 0; k < group.size(); ++k) {
+      if (!outs) {
+        settle(*group[k], t, outs.error().message(), nullptr, log);
+      } else {
+        settle(*group[k], t, {}, &(*outs)[k], log);
+      }
+    }
+  }
+}
+
+void TaskSupervisor::settle(TaskRecord& r, Time t, const std::string& error, const AuctionOutcome* out,
+                            std::vector<std::string>& log) {
   std::string line = "t=" + format_fixed(t) + " auction " + r.spec.id + " (" + r.spec.kind + "): ";
   r.next_try = t + 1.0;
-  if (!out) {
-    line += "refused (" + out.error().message() + ")";
-    r.state = TaskRecord::State::kPending;
-  } else if (!out->winner) {
+  if (out == nullptr) {
+    line += "refused (" + error + ")";
+    r.state = TaskRecord::State::kPending;  } else if (!out->winner) {
     std::string why;
     for (const auto& w : out->refusals) why += " (" + w + ")";
     if (why.empty()) why = " (no robot on the market)";
@@ -50,7 +92,8 @@ void TaskSupervisor::allocate(TaskRecord& r, Time t, std::vector<std::string>& l
     line += "no bid" + why + "; retried every second";
   } else {
     line += "won by " + out->winner->bidder + "/" + out->winner->instance + " at cost " + format_fixed(out->winner->cost, 2) + ", " +
-            std::to_string(out->bids.size()) + " bid(s), " + std::to_string(out->messages) + " messages, coalition";
+            std::to_string(out->bids.size()) + " bid(s), " + std::to_string(out->messages) + " messages" +
+            (out->round_tasks > 1 ? " (a joint round of " + std::to_string(out->round_tasks) + " tasks)" : "") + ", coalition";
     for (const auto& m : out->winner->coalition) line += " " + m;
     r.state = TaskRecord::State::kRunning;
     r.holder = out->winner;
@@ -87,10 +130,16 @@ std::vector<std::string> TaskSupervisor::robot_leaves(const std::string& robot, 
 std::vector<std::string> TaskSupervisor::tick(Time t) {
   std::vector<std::string> log;
   const SupervisionSpec& sv = supervision_;
+  using State = TaskRecord::State;
+  // Every task due now (inserted, or retried) is auctioned at once: one joint round.
+  std::vector<TaskRecord*> due;
   for (TaskRecord& r : records_) {
-    using State = TaskRecord::State;
-    if (r.state == State::kWaiting && r.inserted <= t + 1e-9) allocate(r, t, log);
-    if (r.state == State::kPending && t + 1e-9 >= r.next_try) allocate(r, t, log);
+    if ((r.state == State::kWaiting && r.inserted <= t + 1e-9) || (r.state == State::kPending && t + 1e-9 >= r.next_try)) {
+      due.push_back(&r);
+    }
+  }
+  if (!due.empty()) allocate_together(due, t, log);
+  for (TaskRecord& r : records_) {
     if (r.state != State::kRunning || !r.holder) continue;
     const std::string broken = observer_.broken(*r.holder, t, sv.stale_after);
     if (!broken.empty()) {

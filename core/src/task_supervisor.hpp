@@ -1,6 +1,6 @@
 // The life of a scenario's tasks under "allocation": "auction" (paper §III-E), the same in the
 // embedded and the distributed mode: each task is inserted at its time and auctioned (again every
-// second while nobody can take it); while it runs it is watched: a coalition member that is gone,
+// second while nobody can take it; the tasks due at the same time share one joint round); while it runs it is watched: a coalition member that is gone,
 // failed or silent makes the coalition re-form (the task is auctioned again); a task whose
 // progress stalls for give_up_after is given up and what remains auctioned among the other
 // robots; a finished task releases its coalition. How members and progress are seen is the
@@ -65,6 +65,11 @@ class TaskSupervisor {
 
  private:
   void allocate(TaskRecord& r, Time t, std::vector<std::string>& log);
+  // The tasks due at t, in joint rounds (one per set of excluded robots).
+  void allocate_together(const std::vector<TaskRecord*>& due, Time t, std::vector<std::string>& log);
+  // Records an auction's outcome (or the error that refused it) and logs it.
+  void settle(TaskRecord& r, Time t, const std::string& error, const AuctionOutcome* out, std::vector<std::string>& log);
+  std::set<std::string> excluded_for(TaskRecord& r) const;
   void reauction(TaskRecord& r, Time t, std::vector<std::string>& log);
   Auctioneer& auctioneer_;
   TaskObserver& observer_;

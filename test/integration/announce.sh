@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
-# `comutar announce` is an auctioneer on the command line: it auctions one task to the robots on
-# a domain and prints the outcome. A robot process (its own simulator) wins a transport and
-# starts it; a malformed parameter and an empty domain are clear errors.
+# `comutar announce` is an auctioneer on the command line: it auctions one task (or a file's
+# tasks, in one joint round) to the robots on a domain and prints the outcome. A robot process
+# (its own simulator) wins a transport and starts it; a second robot takes one of two tasks
+# announced together while the first is busy; a malformed parameter, a malformed tasks file, no
+# task at all and an empty domain are clear errors.
 # Usage: announce.sh <comutar executable> <scenario dir> <domain id>
 set -euo pipefail
 comutar=$1
@@ -15,6 +17,16 @@ fail() { echo "FAIL: $*"; cat "$work"/*.log; exit 1; }
 if "$comutar" announce transport -p trips -d "$domain" > "$work/bad.log" 2>&1; then fail "a malformed parameter was accepted"; fi
 grep -q "parameter 'trips' is not name=value" "$work/bad.log" || fail "unclear error for a malformed parameter"
 if "$comutar" announce transport -d "$domain" -w 1 > "$work/empty.log" 2>&1; then fail "an auction without robots succeeded"; fi
+set +e
+"$comutar" announce -d "$domain" > "$work/none.log" 2>&1
+[ $? = 2 ] || fail "an announcement without a task is not a usage error"
+echo '{"tasks": [{"id": "x"}]}' > "$work/bad_tasks.json"
+"$comutar" announce --tasks "$work/bad_tasks.json" -d "$domain" > "$work/bad_tasks.log" 2>&1
+[ $? = 2 ] || fail "a malformed tasks file is not a usage error"
+set -e
+grep -q "give a task kind or --tasks FILE" "$work/none.log" || fail "unclear error without a task"
+grep -q "is not a valid tasks file" "$work/bad_tasks.log" || fail "unclear error for a malformed tasks file"
+grep -q "kind" "$work/bad_tasks.log" || fail "the tasks file's error does not say what is missing"
 grep -q "no robot on domain $domain" "$work/empty.log" || fail "unclear error on an empty domain"
 
 "$comutar" robot "$dir/r1.json" --world "$dir/world.json" --pose -5 0 0 -d "$domain" -t 30 > "$work/r1.log" 2>&1 &
@@ -26,3 +38,26 @@ grep -q "won by r1/transport, coalition r1/localize r1/transport" "$work/announc
 for _ in $(seq 50); do grep -q "task t1 .*started" "$work/r1.log" && break; sleep 0.1; done
 grep -q "task t1 .*in the coalition of r1/transport, started" "$work/r1.log" || fail "r1 did not start the task"
 echo "announce: r1 won and started the transport"
+
+# Two tasks from a file, in one joint round: r2 joins; r1 still runs t1, so r2 takes one of
+# them and the other is not allocated (exit 3).
+"$comutar" robot "$dir/r2.json" --world "$dir/world.json" --pose 5 0 0 -d "$domain" -t 30 > "$work/r2.log" 2>&1 &
+pids+=($!)
+cat > "$work/tasks.json" <<'JSON'
+{"tasks": [
+  {"id": "t2", "kind": "transport", "params": {"producer_x": 5, "producer_y": 2, "consumer_x": -5, "consumer_y": 2, "trips": 1}},
+  {"id": "t3", "kind": "transport", "params": {"producer_x": 5, "producer_y": -2, "consumer_x": -5, "consumer_y": -2, "trips": 1}}
+]}
+JSON
+for _ in $(seq 40); do "$comutar" robots -d "$domain" -w 0.5 2>/dev/null | grep -qx "r2" && break; done
+set +e
+"$comutar" announce --tasks "$work/tasks.json" -d "$domain" -w 10 > "$work/joint.log" 2>&1
+code=$?
+set -e
+cat "$work/joint.log"
+[ "$code" = 3 ] || fail "a joint round with a task left over exited $code"
+grep -q "2 tasks in one joint round to 2 robot(s)" "$work/joint.log" || fail "not one joint round"
+[ "$(grep -c ': won by r2/transport' "$work/joint.log")" = 1 ] || fail "r2 did not take exactly one task"
+[ "$(grep -c ': not allocated' "$work/joint.log")" = 1 ] || fail "the other task was not left over"
+grep -q "no bid: r1: transport is active" "$work/joint.log" || fail "r1, busy, did not say why it did not bid"
+echo "announce: a joint round of two tasks gave r2 one of them"

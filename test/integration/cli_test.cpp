@@ -239,6 +239,14 @@ TEST(Cli, BoxReachesItsGoalDespiteALaserFailureTheCoalitionReforms) {
   CliRun r = run_cli("sim " + source_path("scenarios/box_push/fault.json") + " --no-images");
   ASSERT_EQ(r.code, 0) << r.out;
   EXPECT_NE(r.out.find("fault: left's laser halted"), std::string::npos) << r.out;
+  // Both tasks are due at t=0: one joint round allocates them, each with its robot's whole chain.
+  for (const char* side : {"left", "right"}) {
+    const auto at = r.out.find(std::string("t=0.0 auction push_") + side);
+    ASSERT_NE(at, std::string::npos) << r.out;
+    const std::string line = r.out.substr(at, r.out.find('\n', at) - at);
+    EXPECT_NE(line.find("(a joint round of 2 tasks)"), std::string::npos) << line;
+    EXPECT_NE(line.find(std::string(side) + "/laser " + side + "/detect_box"), std::string::npos) << line;
+  }
   EXPECT_NE(r.out.find("task push_left: left/laser stopped producing"), std::string::npos) << r.out;
   // Fig. 6: import_data replaces the halted detect_box on the left, export_data starts on the right.
   const auto again = r.out.find("auction push_left (push-box): won by left/push_box", r.out.find("re-forms"));

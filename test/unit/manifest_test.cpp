@@ -172,6 +172,31 @@ TEST(ScenarioManifest, ReportsErrorsInsideReferencedRobotsAndScript) {
   fs::remove_all(dir);
 }
 
+TEST(TasksFile, ReadsAScenariosTasksOrAFileOfTasksOnly) {
+  namespace fs = std::filesystem;
+  auto of_scenario = load_tasks(test::source_path("scenarios/box_push/fault.json"));
+  ASSERT_TRUE(of_scenario.ok()) << of_scenario.error_text();
+  ASSERT_EQ(of_scenario.value->size(), 2u);
+  EXPECT_EQ((*of_scenario.value)[1].id, "push_right");
+  fs::path dir = fs::temp_directory_path() / ("comutar_tasks_test_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "tasks.json") << R"({"tasks": [{"id": "a", "kind": "transport", "params": {"trips": 2}}]})";
+  auto only = load_tasks(dir / "tasks.json");
+  ASSERT_TRUE(only.ok()) << only.error_text();
+  ASSERT_EQ(only.value->size(), 1u);
+  EXPECT_EQ(std::get<std::int64_t>(only.value->front().params.at("trips")), 2);
+  std::ofstream(dir / "bad.json") << R"({"tasks": [{"id": "a"}, {"id": "a", "kind": "x"}], "robot": 1})";
+  auto bad = load_tasks(dir / "bad.json");
+  ASSERT_FALSE(bad.ok());
+  EXPECT_TRUE(has_issue(bad.errors, "/tasks/0/kind", "required")) << dump(bad.errors);
+  EXPECT_TRUE(has_issue(bad.errors, "/tasks/1/id", "duplicate task id")) << dump(bad.errors);
+  EXPECT_TRUE(has_issue(bad.errors, "/robot", "unknown key")) << dump(bad.errors);
+  std::ofstream(dir / "none.json") << R"({})";
+  EXPECT_TRUE(has_issue(load_tasks(dir / "none.json").errors, "/tasks", "required"));
+  EXPECT_FALSE(load_tasks(dir / "missing.json").ok());
+  fs::remove_all(dir);
+}
+
 TEST(DetectManifestKind, TellsRobotsFromScenarios) {
   EXPECT_EQ(detect_manifest_kind(kGoodRobot), "robot");
   EXPECT_EQ(detect_manifest_kind(R"({"name": "s", "robots": []})"), "scenario");
