@@ -11,7 +11,9 @@
 //   - quality: total cost against the optimal assignment on the same costs;
 //   - the in-process baseline (InProcessMarket) on the same instance, measured in the same run.
 // Usage: auction_dds_bench [--robots 2,10,50] [--instances K] [--mode threads|processes]
-//                          [--domain D] [--seed S]
+//                          [--domain D] [--seed S] [--independent 0|1]
+// --independent 0 skips the N independent auctions at once (with 50 processes on 2 cores their
+// rounds outlast their windows and nothing is allocated); the joint round still runs.
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -97,9 +99,37 @@ struct Figures {
   std::vector<double> baseline_us;
 };
 
-// Runs every auction of one instance on `market` (sequential, then all at once).
+// All at once: one thread per task, each announcing until its task is allocated.
+void run_independent(Auctioneer& auctioneer, const std::vector<Pose2D>& producers, const std::vector<Pose2D>& consumers,
+                     Figures& f) {
+  const std::size_t n = producers.size();
+  std::atomic<std::size_t> allocated{0};
+  const auto t0 = Clock::now();
+  std::vector<std::thread> threads;
+  for (std::size_t t = 0; t < n; ++t) {
+    threads.emplace_back([&, t] {
+      for (int attempt = 0; attempt < 50; ++attempt) {
+        auto out = auctioneer.run(transport_task("c" + std::to_string(t), producers[t], consumers[t]), 0.3);
+        if (out && out->winner) {
+          ++allocated;
+          return;
+        }
+        std::this_thread::sleep_for(std::chrono::milliseconds(2));
+      }
+    });
+  }
+  for (auto& th : threads) th.join();
+  const double wall = since(t0);
+  if (allocated != n) std::fprintf(stderr, "concurrent: %zu of %zu tasks allocated\n", allocated.load(), n);
+  f.throughput.push_back(static_cast<double>(allocated) / wall);
+  for (std::size_t t = 0; t < n; ++t) auctioneer.release("c" + std::to_string(t), 0.4);
+  std::this_thread::sleep_for(std::chrono::milliseconds(300 + 10 * n));
+}
+
+// Runs every auction of one instance on `market`: one at a time, then all at once as
+// independent auctions, then all in one joint round.
 void measure(Market& market, const std::vector<Pose2D>& producers, const std::vector<Pose2D>& consumers,
-             const std::vector<std::vector<double>>& cost, Figures& f) {
+             const std::vector<std::vector<double>>& cost, Figures& f, bool independent) {
   const std::size_t n = producers.size();
   Auctioneer auctioneer(market);
   double total = 0.0;
@@ -126,28 +156,7 @@ void measure(Market& market, const std::vector<Pose2D>& producers, const std::ve
   for (std::size_t t = 0; t < n; ++t) auctioneer.release("s" + std::to_string(t), 0.2);
   std::this_thread::sleep_for(std::chrono::milliseconds(300 + 10 * n));  // every robot has released
 
-  // All at once: one thread per task, each announcing until its task is allocated.
-  std::atomic<std::size_t> allocated{0};
-  const auto t0 = Clock::now();
-  std::vector<std::thread> threads;
-  for (std::size_t t = 0; t < n; ++t) {
-    threads.emplace_back([&, t] {
-      for (int attempt = 0; attempt < 50; ++attempt) {
-        auto out = auctioneer.run(transport_task("c" + std::to_string(t), producers[t], consumers[t]), 0.3);
-        if (out && out->winner) {
-          ++allocated;
-          return;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
-      }
-    });
-  }
-  for (auto& th : threads) th.join();
-  const double wall = since(t0);
-  if (allocated != n) std::fprintf(stderr, "concurrent: %zu of %zu tasks allocated\n", allocated.load(), n);
-  f.throughput.push_back(static_cast<double>(allocated) / wall);
-  for (std::size_t t = 0; t < n; ++t) auctioneer.release("c" + std::to_string(t), 0.4);
-  std::this_thread::sleep_for(std::chrono::milliseconds(300 + 10 * n));
+  if (independent) run_independent(auctioneer, producers, consumers, f);
 
   // All in one joint round (and the ones left in another, as a runner does).
   std::vector<TaskSpec> left;
@@ -189,12 +198,14 @@ int main(int argc, char** argv) {
   std::string mode = "threads";
   std::vector<std::size_t> sizes{2, 10, 50};
   long child = -1;
+  bool independent = true;
   Pose2D child_pose;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--instances")) instances = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--seed")) seed = static_cast<unsigned>(std::atoi(argv[i + 1]));
     if (!std::strcmp(argv[i], "--domain")) domain = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--mode")) mode = argv[i + 1];
+    if (!std::strcmp(argv[i], "--independent")) independent = std::atoi(argv[i + 1]) != 0;
     if (!std::strcmp(argv[i], "--child")) child = std::atol(argv[i + 1]);
     if (!std::strcmp(argv[i], "--pose") && i + 2 < argc) {
       child_pose = {std::atof(argv[i + 1]), std::atof(argv[i + 2]), 0.0};
@@ -305,7 +316,7 @@ int main(int argc, char** argv) {
         }
         // Presence first, then the auction topic's endpoints: give discovery time to match them.
         std::this_thread::sleep_for(std::chrono::milliseconds(500 + 20 * n));
-        measure(market, producers, consumers, cost, f);
+        measure(market, producers, consumers, cost, f, independent);
       }
       nodes.clear();
       for (pid_t pid : children) kill(pid, SIGTERM);
@@ -317,8 +328,9 @@ int main(int argc, char** argv) {
     for (double r : f.joint) jtps += r / static_cast<double>(f.joint.size());
     for (double r : f.joint_ratios) jq += r / static_cast<double>(f.joint_ratios.size());
     const double p50 = percentile(f.latencies_ms, 0.5), base = percentile(f.baseline_us, 0.5) * 1e-3;
-    std::printf("%7zu %10.2f %10.2f %10.0f %12.1f %10.3f %13.3f %11.0fx %13.0f %12.2f %13.1f %11.3f\n", n, p50,
-                percentile(f.latencies_ms, 0.99), tps, f.messages / static_cast<double>(f.auctions), quality, base,
+    const std::string tps_text = f.throughput.empty() ? "-" : std::to_string(static_cast<long>(std::lround(tps)));
+    std::printf("%7zu %10.2f %10.2f %10s %12.1f %10.3f %13.3f %11.0fx %13.0f %12.2f %13.1f %11.3f\n", n, p50,
+                percentile(f.latencies_ms, 0.99), tps_text.c_str(), f.messages / static_cast<double>(f.auctions), quality, base,
                 p50 / base, jtps, static_cast<double>(f.joint_rounds) / static_cast<double>(f.joint.size()),
                 f.messages_joint / static_cast<double>(f.joint_tasks), jq);
     std::fflush(stdout);
