@@ -123,29 +123,15 @@ int main(int argc, char** argv) {
       ratios.push_back(total / optimal(cost));
       // The same tasks again, all in one joint round (and the ones left in another).
       for (std::size_t t = 0; t < n; ++t) auctioneer.release("t" + std::to_string(t), 0.2);
-      std::vector<TaskSpec> left;
-      for (std::size_t t = 0; t < n; ++t) left.push_back(transport_task("j" + std::to_string(t), producers[t], consumers[t]));
-      double joint_total = 0.0;
-      for (int attempt = 0; attempt < 10 && !left.empty(); ++attempt) {
-        auto outs = auctioneer.run_round(left, 0.3);
-        if (!outs) {
-          std::fprintf(stderr, "joint round refused: %s\n", outs.error().message().c_str());
-          return 1;
-        }
-        std::vector<TaskSpec> again;
-        for (std::size_t j = 0; j < outs->size(); ++j) {
-          if ((*outs)[j].winner) {
-            joint_total += (*outs)[j].winner->cost;
-          } else {
-            again.push_back(left[j]);
-          }
-        }
-        left = std::move(again);
-      }
-      if (!left.empty()) {
-        std::fprintf(stderr, "joint: %zu tasks not allocated\n", left.size());
+      std::vector<TaskSpec> joint;
+      for (std::size_t t = 0; t < n; ++t) joint.push_back(transport_task("j" + std::to_string(t), producers[t], consumers[t]));
+      auto rounds = auctioneer.run_rounds(joint, 0.3, 10);
+      if (!rounds || rounds->allocated() != n) {
+        std::fprintf(stderr, "joint: %s\n", rounds ? "not every task was allocated" : rounds.error().message().c_str());
         return 1;
       }
+      double joint_total = 0.0;
+      for (const AuctionOutcome& o : rounds->tasks) joint_total += o.winner->cost;
       joint_ratios.push_back(joint_total / optimal(cost));
     }
     double mean = 0.0;

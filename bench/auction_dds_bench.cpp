@@ -159,33 +159,26 @@ void measure(Market& market, const std::vector<Pose2D>& producers, const std::ve
   if (independent) run_independent(auctioneer, producers, consumers, f);
 
   // All in one joint round (and the ones left in another, as a runner does).
-  std::vector<TaskSpec> left;
-  for (std::size_t t = 0; t < n; ++t) left.push_back(transport_task("j" + std::to_string(t), producers[t], consumers[t]));
-  double joint_total = 0.0;
+  std::vector<TaskSpec> joint;
+  for (std::size_t t = 0; t < n; ++t) joint.push_back(transport_task("j" + std::to_string(t), producers[t], consumers[t]));
   const auto j0 = Clock::now();
-  for (int attempt = 0; attempt < 50 && !left.empty(); ++attempt) {
-    auto outs = auctioneer.run_round(left, 0.5);
-    ++f.joint_rounds;
-    if (!outs) {
-      std::fprintf(stderr, "joint round refused: %s\n", outs.error().message().c_str());
-      std::exit(1);
-    }
-    f.messages_joint += static_cast<double>(outs->front().messages);
-    std::vector<TaskSpec> again;
-    for (std::size_t k = 0; k < outs->size(); ++k) {
-      if ((*outs)[k].winner) {
-        joint_total += (*outs)[k].winner->cost;
-      } else {
-        again.push_back(left[k]);
-      }
-    }
-    left = std::move(again);
-  }
+  auto rounds = auctioneer.run_rounds(joint, 0.5, 50);
   const double joint_wall = since(j0);
-  if (!left.empty()) std::fprintf(stderr, "joint: %zu of %zu tasks allocated\n", n - left.size(), n);
-  f.joint.push_back(static_cast<double>(n - left.size()) / joint_wall);
+  if (!rounds) {
+    std::fprintf(stderr, "joint round refused: %s\n", rounds.error().message().c_str());
+    std::exit(1);
+  }
+  const std::size_t allocated = rounds->allocated();
+  if (allocated != n) std::fprintf(stderr, "joint: %zu of %zu tasks allocated\n", allocated, n);
+  f.joint.push_back(static_cast<double>(allocated) / joint_wall);
+  f.joint_rounds += rounds->rounds;
   f.joint_tasks += n;
-  if (left.empty()) f.joint_ratios.push_back(joint_total / optimal(cost));
+  f.messages_joint += static_cast<double>(rounds->messages);
+  if (allocated == n) {
+    double joint_total = 0.0;
+    for (const AuctionOutcome& o : rounds->tasks) joint_total += o.winner->cost;
+    f.joint_ratios.push_back(joint_total / optimal(cost));
+  }
   for (std::size_t t = 0; t < n; ++t) auctioneer.release("j" + std::to_string(t), 0.6);
 }
 

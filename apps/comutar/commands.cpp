@@ -364,7 +364,25 @@ int announce(const DomainOptions& domain, const AnnounceOptions& options) {
     std::cerr << "error: no robot on domain " << domain.domain << " within " << domain.wait << " s\n";
     return 1;
   }
-  std::this_thread::sleep_for(std::chrono::milliseconds(300));  // the auction topic's endpoints match
+  // Discovery goes on: wait for `--robots` robots, or else until none has appeared for a second
+  // (within the wait), then give the auction topic's endpoints time to match.
+  auto known = market.live_robots().size();
+  auto settled = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+  for (;;) {
+    const auto now = std::chrono::steady_clock::now();
+    if (now >= give_up || (options.robots > 0 ? known >= options.robots : now >= settled)) break;
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    if (const auto n = market.live_robots().size(); n != known) {
+      known = n;
+      settled = std::chrono::steady_clock::now() + std::chrono::seconds(1);
+    }
+  }
+  if (options.robots > 0 && known < options.robots) {
+    std::cerr << "error: " << known << " of " << options.robots << " robot(s) on domain " << domain.domain << " within "
+              << domain.wait << " s\n";
+    return 1;
+  }
+  std::this_thread::sleep_for(std::chrono::milliseconds(300));
   Auctioneer auctioneer(market);
   const auto t0 = std::chrono::steady_clock::now();
   auto outs = auctioneer.run_round(*tasks, 0.0);

@@ -50,6 +50,7 @@ struct AnnounceOptions {
   std::vector<std::string> params;  // name=value; numbers, true/false, or text
   double window = 1.0;              // s the announcement stays open
   std::filesystem::path tasks_file; // instead of kind/id/params: these tasks, in one joint round
+  std::size_t robots = 0;           // wait for this many robots (0: until discovery settles)
 };
 
 struct RobotOptions {

@@ -56,6 +56,8 @@ int main(int argc, char** argv) {
   an->add_option("--id", announce.id, "task id (default: cli-<pid>)");
   an->add_option("-p,--param", announce.params, "task parameter name=value (repeatable)");
   an->add_option("--window", announce.window, "seconds the announcement stays open")->check(CLI::PositiveNumber);
+  an->add_option("--robots", announce.robots,
+                 "wait for this many robots before announcing (default: until no new one appears for 1 s)");
   add_domain(an);
 
   comutar::cli::RobotOptions robot;

@@ -869,6 +869,35 @@ Result<std::vector<AuctionOutcome>> Auctioneer::run_round(const std::vector<Task
   return outs;
 }
 
+std::size_t Auctioneer::Rounds::allocated() const {
+  return static_cast<std::size_t>(
+      std::count_if(tasks.begin(), tasks.end(), [](const AuctionOutcome& o) { return o.winner.has_value(); }));
+}
+
+Result<Auctioneer::Rounds> Auctioneer::run_rounds(const std::vector<TaskSpec>& tasks, Time t, std::size_t max_rounds,
+                                                  const std::set<std::string>& excluded) {
+  Rounds out;
+  out.tasks.resize(tasks.size());
+  std::vector<std::size_t> left(tasks.size());
+  for (std::size_t k = 0; k < tasks.size(); ++k) left[k] = k;
+  while (!left.empty() && out.rounds < max_rounds) {
+    std::vector<TaskSpec> specs;
+    for (std::size_t k : left) specs.push_back(tasks[k]);
+    auto outs = run_round(specs, t, excluded);
+    if (!outs) return outs.error();
+    ++out.rounds;
+    out.messages += outs->empty() ? 0 : outs->front().messages;
+    std::vector<std::size_t> again;
+    for (std::size_t i = 0; i < left.size(); ++i) {
+      if (!(*outs)[i].winner) again.push_back(left[i]);
+      out.tasks[left[i]] = std::move((*outs)[i]);
+    }
+    if (again.size() == left.size()) break;  // nobody could take any of them
+    left = std::move(again);
+  }
+  return out;
+}
+
 std::map<std::string, Bid> Auctioneer::awarded() const {
   std::lock_guard<std::mutex> lock(mutex_);
   return awarded_;

@@ -236,6 +236,17 @@ class Auctioneer {
   // An empty, repeated, open or allocated task id refuses the whole round.
   Result<std::vector<AuctionOutcome>> run_round(const std::vector<TaskSpec>& tasks, Time t,
                                                 const std::set<std::string>& excluded = {});
+  // Joint rounds of whatever is left, until every task is allocated, a round allocates none, or
+  // `max_rounds` ran. Per task (in the order given) the outcome of the round that allocated it,
+  // or of the last round it was in.
+  struct Rounds {
+    std::vector<AuctionOutcome> tasks;
+    std::size_t rounds = 0;
+    std::size_t messages = 0;  // of every round
+    std::size_t allocated() const;
+  };
+  Result<Rounds> run_rounds(const std::vector<TaskSpec>& tasks, Time t, std::size_t max_rounds,
+                            const std::set<std::string>& excluded = {});
   // The coalition holding each task (awarded and not released).
   std::map<std::string, Bid> awarded() const;
   // Gives a task up: every member releases it.

@@ -534,6 +534,32 @@ std::vector<AuctionMessage> DdsMarket::wait(const std::string& key, const std::s
   return c->answers;
 }
 
+std::vector<AuctionMessage> DdsMarket::announce_and_wait(AuctionMessage announce, const std::shared_ptr<Collector>& c,
+                                                         const std::set<std::string>& excluded) {
+  const std::string key = announce.auction_id;
+  wait_for_readers(options_.bid_window / 2);
+  send(std::move(announce));
+  return wait(key, c, options_.bid_window, [&] {
+    auto live = live_robots();
+    for (const auto& e : excluded) live.erase(e);
+    return live;
+  });
+}
+
+std::vector<AuctionMessage> DdsMarket::award_and_wait(AuctionMessage award, const std::set<std::string>& robots) {
+  const std::string key = award.auction_id + "/award";
+  auto c = open(key);
+  send(std::move(award));
+  return wait(key, c, options_.award_window, [&] {
+    std::set<std::string> want;
+    const auto live = live_robots();
+    for (const auto& r : robots) {
+      if (live.count(r) != 0) want.insert(r);  // a dead member will not answer: do not wait for it
+    }
+    return want;
+  });
+}
+
 std::vector<ProducerOffer> DdsMarket::request_offers(const OfferRequest& r, Time) {
   std::string request_id;
   std::string auction_id;
@@ -598,13 +624,7 @@ std::vector<BidAnswer> DdsMarket::collect_bids(const TaskSpec& task, Time, const
   m.task_kind = task.kind;
   m.params_json = params_to_json(task.params);
   m.excluded.assign(excluded.begin(), excluded.end());
-  wait_for_readers(options_.bid_window / 2);
-  send(m);
-  auto answers = wait(auction_id, c, options_.bid_window, [&] {
-    auto live = live_robots();
-    for (const auto& e : excluded) live.erase(e);
-    return live;
-  });
+  auto answers = announce_and_wait(std::move(m), c, excluded);
   std::vector<BidAnswer> out;
   for (const AuctionMessage& a : answers) {
     BidAnswer b{a.sender, std::nullopt, a.reason};
@@ -641,16 +661,7 @@ std::vector<std::string> DdsMarket::award(const std::string& task_id, const std:
   m.members = winner->coalition;
   std::set<std::string> robots;
   for (const std::string& x : winner->coalition) robots.insert(robot_of(x));
-  auto c = open(auction_id + "/award");
-  send(std::move(m));
-  auto answers = wait(auction_id + "/award", c, options_.award_window, [&] {
-    std::set<std::string> want;
-    const auto live = live_robots();
-    for (const auto& r : robots) {
-      if (live.count(r) != 0) want.insert(r);  // a dead member will not answer: do not wait for it
-    }
-    return want;
-  });
+  const auto answers = award_and_wait(std::move(m), robots);
   std::vector<std::string> failed;
   std::set<std::string> confirmed;
   for (const AuctionMessage& a : answers) {
@@ -682,13 +693,7 @@ Market::RoundAnswers DdsMarket::collect_round(const std::vector<TaskSpec>& tasks
     index[task.id] = m.entries.size();
     m.entries.push_back({task.id, task.kind, params_to_json(task.params), {}, {}, 0.0, {}, true, {}});
   }
-  wait_for_readers(options_.bid_window / 2);
-  send(m);
-  auto answers = wait(out.round, c, options_.bid_window, [&] {
-    auto live = live_robots();
-    for (const auto& e : excluded) live.erase(e);
-    return live;
-  });
+  auto answers = announce_and_wait(std::move(m), c, excluded);
   out.tasks.resize(tasks.size());
   for (const AuctionMessage& a : answers) {
     if (a.kind != "answers") continue;
@@ -733,16 +738,7 @@ std::map<std::string, std::vector<std::string>> DdsMarket::award_round(const std
     }
     m.entries.push_back(std::move(e));
   }
-  auto c = open(round + "/award");
-  send(std::move(m));
-  auto answers = wait(round + "/award", c, options_.award_window, [&] {
-    std::set<std::string> want;
-    const auto live = live_robots();
-    for (const auto& r : robots) {
-      if (live.count(r) != 0) want.insert(r);
-    }
-    return want;
-  });
+  const auto answers = award_and_wait(std::move(m), robots);
   std::map<std::string, std::vector<std::string>> failed;
   std::set<std::pair<std::string, std::string>> confirmed;  // (robot, task)
   for (const AuctionMessage& a : answers) {

@@ -104,6 +104,11 @@ class DdsMarket final : public Market {
   // Waits until every expected sender answered or the window passed; closes the round.
   std::vector<AuctionMessage> wait(const std::string& key, const std::shared_ptr<Collector>& c, double window,
                                    const Expected& expected);
+  // Announces (a round's collector `c` is open) and waits for every live robot not excluded.
+  std::vector<AuctionMessage> announce_and_wait(AuctionMessage announce, const std::shared_ptr<Collector>& c,
+                                                const std::set<std::string>& excluded);
+  // Sends an award and waits for a `started` from every live robot of the coalition(s).
+  std::vector<AuctionMessage> award_and_wait(AuctionMessage award, const std::set<std::string>& robots);
   void receive(const AuctionMessage& m);
   void handle(const AuctionMessage& m);  // on the serial thread
   void answer_announce(const AuctionMessage& m);

@@ -3,7 +3,7 @@
 # tasks, in one joint round) to the robots on a domain and prints the outcome. A robot process
 # (its own simulator) wins a transport and starts it; a second robot takes one of two tasks
 # announced together while the first is busy; a malformed parameter, a malformed tasks file, no
-# task at all and an empty domain are clear errors.
+# task at all, an empty domain and fewer robots than asked for are clear errors.
 # Usage: announce.sh <comutar executable> <scenario dir> <domain id>
 set -euo pipefail
 comutar=$1
@@ -38,6 +38,8 @@ grep -q "won by r1/transport, coalition r1/localize r1/transport" "$work/announc
 for _ in $(seq 50); do grep -q "task t1 .*started" "$work/r1.log" && break; sleep 0.1; done
 grep -q "task t1 .*in the coalition of r1/transport, started" "$work/r1.log" || fail "r1 did not start the task"
 echo "announce: r1 won and started the transport"
+if "$comutar" announce transport --robots 3 -d "$domain" -w 1 > "$work/few.log" 2>&1; then fail "announced without the robots asked for"; fi
+grep -q "1 of 3 robot(s) on domain $domain" "$work/few.log" || fail "unclear error when robots are missing"
 
 # Two tasks from a file, in one joint round: r2 joins; r1 still runs t1, so r2 takes one of
 # them and the other is not allocated (exit 3).
@@ -49,9 +51,8 @@ cat > "$work/tasks.json" <<'JSON'
   {"id": "t3", "kind": "transport", "params": {"producer_x": 5, "producer_y": -2, "consumer_x": -5, "consumer_y": -2, "trips": 1}}
 ]}
 JSON
-for _ in $(seq 40); do "$comutar" robots -d "$domain" -w 0.5 2>/dev/null | grep -qx "r2" && break; done
 set +e
-"$comutar" announce --tasks "$work/tasks.json" -d "$domain" -w 10 > "$work/joint.log" 2>&1
+"$comutar" announce --tasks "$work/tasks.json" --robots 2 -d "$domain" -w 10 > "$work/joint.log" 2>&1
 code=$?
 set -e
 cat "$work/joint.log"

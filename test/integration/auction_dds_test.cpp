@@ -149,6 +149,43 @@ class AuctionDdsTest : public ::testing::Test {
     return *n.robot().state(inst);
   }
   static TaskSpec task(const std::string& id, Parameters params = {}) { return TaskSpec{id, "priced", std::move(params)}; }
+  // Three robots of 100 Mb/s, each with three 40 Mb/s task instances: two fit per robot, six in all.
+  std::vector<RobotNode*> three_robots_for_six_tasks() {
+    std::vector<RobotNode*> robots;
+    for (const char* id : {"a", "b", "c"}) {
+      robots.push_back(&priced_node(id, 100, {R"({"cost": 1, "mbps": 40})", R"({"cost": 2, "mbps": 40})",
+                                              R"({"cost": 3, "mbps": 40})"}));
+    }
+    return robots;
+  }
+  // Counts, every millisecond until stopped, the resources of `robots` found over capacity.
+  class OverbookingWatch {
+   public:
+    explicit OverbookingWatch(std::vector<RobotNode*> robots) : robots_(std::move(robots)), thread_([this] { run(); }) {}
+    ~OverbookingWatch() { stop(); }
+    int stop() {
+      done_ = true;
+      if (thread_.joinable()) thread_.join();
+      return overbooked_;
+    }
+
+   private:
+    void run() {
+      while (!done_) {
+        for (RobotNode* r : robots_) {
+          std::lock_guard<std::mutex> lock(r->mutex());
+          for (const ResourceUsage& u : r->robot().ledger().usage(0.0)) {
+            if (std::get<double>(u.load) > std::get<double>(u.capacity) + 1e-9) ++overbooked_;
+          }
+        }
+        std::this_thread::sleep_for(1ms);
+      }
+    }
+    std::vector<RobotNode*> robots_;
+    std::atomic<bool> done_{false};
+    std::atomic<int> overbooked_{0};
+    std::thread thread_;
+  };
 
   int domain = 0;
   Catalog catalog;
@@ -368,27 +405,10 @@ TEST_F(AuctionDdsTest, TwoAuctioneersAnnouncingOneTaskIdDoNotDoubleBook) {
 }
 
 TEST_F(AuctionDdsTest, ManyTasksAnnouncedAtOnceAreAllocatedWithoutOverbooking) {
-  // Three robots of 100 Mb/s, each with three 40 Mb/s task instances: two fit per robot, six in all.
-  std::vector<RobotNode*> robots;
-  for (const char* id : {"a", "b", "c"}) {
-    robots.push_back(&priced_node(id, 100, {R"({"cost": 1, "mbps": 40})", R"({"cost": 2, "mbps": 40})",
-                                            R"({"cost": 3, "mbps": 40})"}));
-  }
+  std::vector<RobotNode*> robots = three_robots_for_six_tasks();
   Auctioneer& a = auctioneer();
   wait_for_robots(3);
-  std::atomic<bool> done{false};
-  std::atomic<int> overbooked{0};
-  std::thread watch([&] {  // no resource over capacity at any instant
-    while (!done) {
-      for (RobotNode* r : robots) {
-        std::lock_guard<std::mutex> lock(r->mutex());
-        for (const ResourceUsage& u : r->robot().ledger().usage(0.0)) {
-          if (std::get<double>(u.load) > std::get<double>(u.capacity) + 1e-9) ++overbooked;
-        }
-      }
-      std::this_thread::sleep_for(1ms);
-    }
-  });
+  OverbookingWatch watch(robots);  // no resource over capacity at any instant
   constexpr int kTasks = 9;
   std::vector<Result<AuctionOutcome>> outs(kTasks, Error(ErrorCode::kInternal, "not run"));
   std::vector<std::thread> threads;
@@ -403,9 +423,7 @@ TEST_F(AuctionDdsTest, ManyTasksAnnouncedAtOnceAreAllocatedWithoutOverbooking) {
       if (outs[i].ok() && !outs[i]->winner) outs[i] = a.run(task("t" + std::to_string(i)), 0.0);
     }
   }
-  done = true;
-  watch.join();
-  EXPECT_EQ(overbooked.load(), 0);
+  EXPECT_EQ(watch.stop(), 0);
   int won = 0;
   for (const auto& o : outs) {
     ASSERT_TRUE(o.ok());
@@ -418,53 +436,21 @@ TEST_F(AuctionDdsTest, ManyTasksAnnouncedAtOnceAreAllocatedWithoutOverbooking) {
 
 // Joint rounds over DDS: one announcement with every task, one answer per robot, one award.
 TEST_F(AuctionDdsTest, AJointRoundAllocatesManyTasksWithoutOverbooking) {
-  std::vector<RobotNode*> robots;
-  for (const char* id : {"a", "b", "c"}) {
-    robots.push_back(&priced_node(id, 100, {R"({"cost": 1, "mbps": 40})", R"({"cost": 2, "mbps": 40})",
-                                            R"({"cost": 3, "mbps": 40})"}));
-  }
+  std::vector<RobotNode*> robots = three_robots_for_six_tasks();
   Auctioneer& a = auctioneer();
   wait_for_robots(3);
-  std::atomic<bool> done{false};
-  std::atomic<int> overbooked{0};
-  std::thread watch([&] {  // no resource over capacity at any instant
-    while (!done) {
-      for (RobotNode* r : robots) {
-        std::lock_guard<std::mutex> lock(r->mutex());
-        for (const ResourceUsage& u : r->robot().ledger().usage(0.0)) {
-          if (std::get<double>(u.load) > std::get<double>(u.capacity) + 1e-9) ++overbooked;
-        }
-      }
-      std::this_thread::sleep_for(1ms);
-    }
-  });
-  std::vector<TaskSpec> left;
-  for (int i = 0; i < 9; ++i) left.push_back(task("t" + std::to_string(i)));
-  std::size_t won = 0, rounds = 0, first_round_messages = 0;
-  for (bool progress = true; progress && !left.empty(); ++rounds) {
-    auto outs = a.run_round(left, 0.0);
-    ASSERT_TRUE(outs.ok()) << outs.error().message();
-    if (rounds == 0) first_round_messages = outs->front().messages;
-    std::vector<TaskSpec> again;
-    progress = false;
-    for (std::size_t i = 0; i < outs->size(); ++i) {
-      if ((*outs)[i].winner) {
-        ++won;
-        progress = true;
-      } else {
-        again.push_back(left[i]);
-      }
-    }
-    left = std::move(again);
-  }
-  done = true;
-  watch.join();
-  EXPECT_EQ(overbooked.load(), 0);
+  OverbookingWatch watch(robots);  // no resource over capacity at any instant
+  std::vector<TaskSpec> tasks;
+  for (int i = 0; i < 9; ++i) tasks.push_back(task("t" + std::to_string(i)));
+  auto out = a.run_rounds(tasks, 0.0, 5);
+  ASSERT_TRUE(out.ok()) << out.error().message();
+  const std::size_t won = out->allocated(), rounds = out->rounds;
+  EXPECT_EQ(watch.stop(), 0);
   EXPECT_EQ(won, 6u) << "two 40 Mb/s tasks fit on each of three 100 Mb/s robots";
   EXPECT_EQ(a.awarded().size(), 6u);
   EXPECT_LE(rounds, 4u);
-  EXPECT_GE(first_round_messages, 5u) << "the announcement, three answers, the award";
-  EXPECT_LE(first_round_messages, 9u) << "and at most three confirmations: one sample each, whatever the tasks";
+  EXPECT_GE(out->messages, 5u * rounds) << "per round: the announcement, three answers, the award";
+  EXPECT_LE(out->messages, 9u * rounds) << "and at most three confirmations: one sample each, whatever the tasks";
   for (RobotNode* r : robots) {
     EXPECT_TRUE(test::wait_until([&] { return holders(*r).size() == 2u; }, 5s)) << r->robot().id();
   }

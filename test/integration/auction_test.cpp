@@ -275,29 +275,27 @@ TEST_F(AuctionTest, AJointRoundOfManyTasksNeverOverbooks) {
   for (const char* id : {"a", "b", "c"}) {
     priced_robot(id, 100, {R"({"mbps": 40, "cost": 1})", R"({"mbps": 40, "cost": 2})", R"({"mbps": 40, "cost": 3})"});
   }
+  std::vector<TaskSpec> tasks;
+  for (int i = 0; i < 9; ++i) tasks.push_back(task("t" + std::to_string(i), "priced"));
+  auto first = auctioneer.run_round(tasks, 0.0);
+  ASSERT_TRUE(first.ok());
+  expect_within_capacity(0.0);
   std::vector<TaskSpec> left;
-  for (int i = 0; i < 9; ++i) left.push_back(task("t" + std::to_string(i), "priced"));
-  // Rounds of what is left, as a runner does, until a round allocates nothing.
-  std::size_t won = 0, rounds = 0;
-  for (bool progress = true; progress && !left.empty(); ++rounds) {
-    auto outs = auctioneer.run_round(left, 0.0);
-    ASSERT_TRUE(outs.ok());
-    expect_within_capacity(0.0);
-    std::vector<TaskSpec> again;
-    progress = false;
-    for (std::size_t i = 0; i < outs->size(); ++i) {
-      if ((*outs)[i].winner) {
-        ++won;
-        progress = true;
-      } else {
-        again.push_back(left[i]);
-      }
+  std::size_t won = 0;
+  for (std::size_t i = 0; i < first->size(); ++i) {
+    if ((*first)[i].winner) {
+      ++won;
+    } else {
+      left.push_back(tasks[i]);
     }
-    if (rounds == 0) {
-      EXPECT_GE(won, 3u) << "every robot takes a task in the first round";
-    }
-    left = std::move(again);
   }
+  EXPECT_GE(won, 3u) << "every robot takes a task in the first round";
+  // Rounds of what is left, as a runner does, until a round allocates nothing.
+  auto rest = auctioneer.run_rounds(left, 0.0, 5);
+  ASSERT_TRUE(rest.ok());
+  expect_within_capacity(0.0);
+  won += rest->allocated();
+  const std::size_t rounds = 1 + rest->rounds;
   EXPECT_EQ(won, 6u) << "two 40 Mb/s tasks fit on each of three 100 Mb/s robots";
   EXPECT_LE(rounds, 4u);
   for (const auto& r : robots) EXPECT_EQ(r->ledger().holders().size(), 2u) << r->id();
