@@ -287,6 +287,9 @@ int main(int argc, char** argv) {
             return 1;
           }
           children.push_back(pid);
+          // Many participants created at the same instant fail to open their shared-memory
+          // ports (Fast DDS 2.9: "open_and_lock_file failed"): start large fleets gradually.
+          if (n > 20) std::this_thread::sleep_for(std::chrono::milliseconds(50));
         }
       }
       {
@@ -302,7 +305,10 @@ int main(int argc, char** argv) {
         mo.bid_window = 2.0;
         DdsMarket market(**plane, "bench_auctioneer", nullptr, nullptr, {}, mo);
         const auto t0 = Clock::now();
-        while (market.live_robots().size() < n && since(t0) < 60.0) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        const double discovery = 60.0 + static_cast<double>(n);
+        while (market.live_robots().size() < n && since(t0) < discovery) {
+          std::this_thread::sleep_for(std::chrono::milliseconds(20));
+        }
         if (market.live_robots().size() < n) {
           std::fprintf(stderr, "only %zu of %zu robots discovered\n", market.live_robots().size(), n);
           return 1;
