@@ -360,9 +360,14 @@ std::vector<BidAnswer> AuctionParticipant::bid_round(const std::vector<TaskSpec>
   std::stable_sort(order.begin(), order.end());
   std::vector<BidAnswer> out(tasks.size());
   Alternatives alternatives;
+  std::set<std::string> seen;
   for (const auto& [c, k] : order) {
     BidAnswer& a = out[k];
     a.robot = id();
+    if (!seen.insert(tasks[k].id).second) {  // a malformed round: the task is answered once
+      a.why = "task " + tasks[k].id + " appears twice in the round";
+      continue;
+    }
     a.bid = bid(tasks[k], market, t, 0, &a.why, round);
     if (a.bid || !quotes[k]) continue;
     a.bid = quotes[k];

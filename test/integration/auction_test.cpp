@@ -366,6 +366,18 @@ TEST_F(AuctionTest, AJointAwardThatCannotBeKeptReportsWhatDidNotStart) {
   EXPECT_EQ(r1.ledger().holders(), std::vector<std::string>{"r1/p0"});
 }
 
+TEST_F(AuctionTest, AJointRoundNamingATaskTwiceIsAnsweredOnce) {
+  Robot& r1 = priced_robot("r1", 100, {R"({"cost": 1})", R"({"cost": 2})"});
+  auto answers = participants[0]->bid_round({task("a", "priced"), task("a", "priced")}, market, 0.0, "rnd");
+  ASSERT_EQ(answers.size(), 2u);
+  EXPECT_TRUE(answers[0].bid.has_value());
+  EXPECT_FALSE(answers[1].bid.has_value());
+  EXPECT_NE(answers[1].why.find("appears twice"), std::string::npos) << answers[1].why;
+  EXPECT_EQ(r1.ledger().holders(), std::vector<std::string>{"r1/p0"}) << "one hold, for the first";
+  (void)participants[0]->settle_round({{"a", std::nullopt}}, 0.0, "rnd");
+  EXPECT_TRUE(r1.ledger().holders().empty());
+}
+
 TEST(JointAward, CheapestFirstAndOneTaskPerAction) {
   auto bid = [](std::string task, std::string robot, std::string inst, double cost) {
     return Bid{std::move(task), std::move(robot), std::move(inst), {}, cost, "r", true};
