@@ -166,7 +166,9 @@ TEST_F(DataPlaneTest, ReactiveQueriesGetOnlyNewDataDeliberativeOnesGetHistory) {
 TEST_F(DataPlaneTest, IdsBecomeAContentFilter) {
   auto w = writer(10, 30.0, 10.0, "rt/team/poses");
   Inbox inbox;
-  auto r = reader(q("ROBOT_POSE,{r1;r3},ANY,ANY,10Hz,ANY,20s"), 10.0, inbox, "rt/team/poses");
+  // Deliberative (RELIABLE): what is asserted is the filter, not best-effort delivery under load
+  // (a 10 Hz query lost a sample once in a parallel test run).
+  auto r = reader(q("ROBOT_POSE,{r1;r3},ANY,ANY,ANY,ANY,20s"), 10.0, inbox, "rt/team/poses");
   ASSERT_TRUE(wait_until([&] { return w->matched_readers() == 1 && r->matched_writers() == 1; }));
   for (const char* id : {"r1", "r2", "r3", "r2", "r1"}) {
     ASSERT_TRUE(w->write(pose_sample(id, 0, 0, 1.0)).ok());
@@ -181,7 +183,7 @@ TEST_F(DataPlaneTest, IdsBecomeAContentFilter) {
 TEST_F(DataPlaneTest, PositionBecomesAContentFilter) {
   auto w = writer(10, 30.0, 10.0);
   Inbox inbox;
-  auto r = reader(q("ROBOT_POSE,ANY,ANY,[0:2,-1:1],10Hz,ANY,20s"), 10.0, inbox);
+  auto r = reader(q("ROBOT_POSE,ANY,ANY,[0:2,-1:1],ANY,ANY,20s"), 10.0, inbox);  // RELIABLE, as above
   ASSERT_TRUE(wait_until([&] { return w->matched_readers() == 1 && r->matched_writers() == 1; }));
   const std::vector<std::pair<double, double>> points{{1, 0}, {3, 0}, {1.5, 0.5}, {1, -2}, {0, 1}};
   for (std::size_t i = 0; i < points.size(); ++i) {
