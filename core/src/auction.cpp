@@ -434,8 +434,9 @@ std::map<std::string, std::vector<std::string>> AuctionParticipant::settle_round
   // when an alternative that won needs them.
   for (const auto& [task_id, winner] : awards) {
     if (won_alternative(winner) != nullptr) continue;
-    auto f = settle(task_id, winner && !winner->held && winner->bidder == id() ? std::nullopt : winner, t, round);
-    if (winner && !winner->held && winner->bidder == id()) f.push_back(id() + "/" + winner->instance);  // not quoted here
+    const bool unquoted = winner && !winner->held && winner->bidder == id();  // an alternative this robot never sent
+    auto f = settle(task_id, unquoted ? std::nullopt : winner, t, round);
+    if (unquoted) f.push_back(id() + "/" + winner->instance);
     if (!f.empty()) failed[task_id] = std::move(f);
   }
   for (const auto& [task_id, winner] : awards) {

@@ -82,7 +82,8 @@ void TaskSupervisor::settle(TaskRecord& r, Time t, const std::string& error, con
   r.next_try = t + 1.0;
   if (out == nullptr) {
     line += "refused (" + error + ")";
-    r.state = TaskRecord::State::kPending;  } else if (!out->winner) {
+    r.state = TaskRecord::State::kPending;
+  } else if (!out->winner) {
     std::string why;
     for (const auto& w : out->refusals) why += " (" + w + ")";
     if (why.empty()) why = " (no robot on the market)";
