@@ -753,22 +753,39 @@ std::size_t InProcessMarket::take_message_count(const std::string&) { return std
 
 // ---------------------------------------------------------------------------------------------
 
-Result<AuctionOutcome> Auctioneer::run(const TaskSpec& task, Time t, const std::set<std::string>& excluded) {
-  if (task.id.empty()) return Error(ErrorCode::kInvalidArgument, "a task needs an id");
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
+Status Auctioneer::open_tasks(const std::vector<TaskSpec>& tasks) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  std::set<std::string> ids;
+  for (const TaskSpec& task : tasks) {
+    if (task.id.empty()) return Error(ErrorCode::kInvalidArgument, "a task needs an id");
+    if (!ids.insert(task.id).second) {
+      return Error(ErrorCode::kInvalidArgument, "task " + task.id + " appears twice in one round");
+    }
     if (awarded_.count(task.id) != 0) {
       return Error(ErrorCode::kAlreadyExists, "task " + task.id + " is already allocated to " + awarded_[task.id].bidder);
     }
-    if (!open_.insert(task.id).second) {
-      return Error(ErrorCode::kAlreadyExists, "task " + task.id + " is already being auctioned");
-    }
+    if (open_.count(task.id) != 0) return Error(ErrorCode::kAlreadyExists, "task " + task.id + " is already being auctioned");
   }
+  open_.insert(ids.begin(), ids.end());
+  return {};
+}
+
+void Auctioneer::close_tasks(const std::vector<AuctionOutcome>& outs) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const AuctionOutcome& out : outs) {
+    open_.erase(out.task_id);
+    if (out.winner) awarded_[out.task_id] = *out.winner;
+  }
+}
+
+namespace {
+
+// One task's answers: valid bids, and why each other robot did not bid.
+AuctionOutcome sort_answers(const TaskSpec& task, std::vector<BidAnswer>& answers, const std::set<std::string>& excluded) {
   AuctionOutcome out;
   out.task_id = task.id;
-  (void)market_.take_message_count(task.id);
   for (const std::string& r : excluded) out.refusals.push_back(r + ": not asked");
-  for (BidAnswer& a : market_.collect_bids(task, t, excluded)) {
+  for (BidAnswer& a : answers) {
     if (!a.bid) {
       out.refusals.push_back(a.robot + ": " + a.why);
       continue;
@@ -780,24 +797,30 @@ Result<AuctionOutcome> Auctioneer::run(const TaskSpec& task, Time t, const std::
     }
     out.bids.push_back(std::move(*a.bid));
   }
-  for (const Bid& b : out.bids) {
-    if (!out.winner || b.cost < out.winner->cost || (b.cost == out.winner->cost && b.bidder < out.winner->bidder)) {
-      out.winner = b;
-    }
-  }
-  const auto failed = market_.award(task.id, out.winner, t);
-  if (out.winner && !failed.empty()) {
-    // A winner that died (or could not start) since it bid: nothing of the task stays held.
-    std::string names;
-    for (const auto& f : failed) names += " " + f;
-    out.refusals.push_back(out.winner->bidder + ": won, but these members did not start:" + names);
-    market_.release_task(task.id, t);
-    out.winner.reset();
-  }
+  return out;
+}
+
+}  // namespace
+
+void Auctioneer::void_unstarted(AuctionOutcome& out, const std::vector<std::string>& failed, Time t) {
+  if (!out.winner || failed.empty()) return;
+  // A winner that died (or could not start) since it bid: nothing of the task stays held.
+  std::string names;
+  for (const auto& f : failed) names += " " + f;
+  out.refusals.push_back(out.winner->bidder + ": won, but these members did not start:" + names);
+  market_.release_task(out.task_id, t);
+  out.winner.reset();
+}
+
+Result<AuctionOutcome> Auctioneer::run(const TaskSpec& task, Time t, const std::set<std::string>& excluded) {
+  COMUTAR_RETURN_IF_ERROR(open_tasks({task}));
+  (void)market_.take_message_count(task.id);
+  auto answers = market_.collect_bids(task, t, excluded);
+  AuctionOutcome out = sort_answers(task, answers, excluded);
+  out.winner = joint_award({out.bids}).front();  // the cheapest; ties: lower robot id
+  void_unstarted(out, market_.award(task.id, out.winner, t), t);
   out.messages = market_.take_message_count(task.id);
-  std::lock_guard<std::mutex> lock(mutex_);
-  open_.erase(task.id);
-  if (out.winner) awarded_[task.id] = *out.winner;
+  close_tasks({out});
   return out;
 }
 
@@ -808,43 +831,15 @@ Result<std::vector<AuctionOutcome>> Auctioneer::run_round(const std::vector<Task
     if (!one) return one.error();
     return std::vector<AuctionOutcome>{std::move(*one)};
   }
-  std::vector<AuctionOutcome> outs(tasks.size());
+  std::vector<AuctionOutcome> outs;
   if (tasks.empty()) return outs;
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    std::set<std::string> ids;
-    for (const TaskSpec& task : tasks) {
-      if (task.id.empty()) return Error(ErrorCode::kInvalidArgument, "a task needs an id");
-      if (!ids.insert(task.id).second) {
-        return Error(ErrorCode::kInvalidArgument, "task " + task.id + " appears twice in one round");
-      }
-      if (awarded_.count(task.id) != 0) {
-        return Error(ErrorCode::kAlreadyExists, "task " + task.id + " is already allocated to " + awarded_[task.id].bidder);
-      }
-      if (open_.count(task.id) != 0) return Error(ErrorCode::kAlreadyExists, "task " + task.id + " is already being auctioned");
-    }
-    open_.insert(ids.begin(), ids.end());
-  }
+  COMUTAR_RETURN_IF_ERROR(open_tasks(tasks));
   auto answers = market_.collect_round(tasks, t, excluded);
   answers.tasks.resize(tasks.size());
-  std::vector<std::vector<Bid>> bids(tasks.size());
+  std::vector<std::vector<Bid>> bids;
   for (std::size_t k = 0; k < tasks.size(); ++k) {
-    AuctionOutcome& out = outs[k];
-    out.task_id = tasks[k].id;
-    for (const std::string& r : excluded) out.refusals.push_back(r + ": not asked");
-    for (BidAnswer& a : answers.tasks[k]) {
-      if (!a.bid) {
-        out.refusals.push_back(a.robot + ": " + a.why);
-        continue;
-      }
-      if (!valid_cost(a.bid->cost) || a.bid->task_id != tasks[k].id || a.bid->bidder != a.robot) {
-        out.refusals.push_back(a.robot + ": invalid bid (cost " + std::to_string(a.bid->cost) + ", task '" +
-                               a.bid->task_id + "')");
-        continue;
-      }
-      out.bids.push_back(std::move(*a.bid));
-    }
-    bids[k] = out.bids;
+    outs.push_back(sort_answers(tasks[k], answers.tasks[k], excluded));
+    bids.push_back(outs.back().bids);
   }
   const auto winners = joint_award(bids);
   Market::Awards awards;
@@ -853,25 +848,13 @@ Result<std::vector<AuctionOutcome>> Auctioneer::run_round(const std::vector<Task
     awards.emplace_back(tasks[k].id, winners[k]);
   }
   auto failed = market_.award_round(answers.round, awards, t);
-  for (AuctionOutcome& out : outs) {
-    auto f = failed.find(out.task_id);
-    if (!out.winner || f == failed.end() || f->second.empty()) continue;
-    std::string names;
-    for (const auto& m : f->second) names += " " + m;
-    out.refusals.push_back(out.winner->bidder + ": won, but these members did not start:" + names);
-    market_.release_task(out.task_id, t);
-    out.winner.reset();
-  }
   const std::size_t messages = market_.take_message_count(answers.round);
   for (AuctionOutcome& out : outs) {
+    void_unstarted(out, failed[out.task_id], t);
     out.messages = messages;
     out.round_tasks = tasks.size();
   }
-  std::lock_guard<std::mutex> lock(mutex_);
-  for (const AuctionOutcome& out : outs) {
-    open_.erase(out.task_id);
-    if (out.winner) awarded_[out.task_id] = *out.winner;
-  }
+  close_tasks(outs);
   return outs;
 }
 

@@ -253,6 +253,12 @@ class Auctioneer {
   void release(const std::string& task_id, Time t);
 
  private:
+  // Refuses an empty, repeated, open or allocated id; else marks every task open.
+  Status open_tasks(const std::vector<TaskSpec>& tasks);
+  // Forgets that the tasks are open and records their winners.
+  void close_tasks(const std::vector<AuctionOutcome>& outs);
+  // A winner whose members did not start holds nothing: the task is released everywhere.
+  void void_unstarted(AuctionOutcome& out, const std::vector<std::string>& failed, Time t);
   Market& market_;
   mutable std::mutex mutex_;  // several auctions may run at once (one thread each)
   std::set<std::string> open_;
