@@ -355,7 +355,7 @@ std::vector<BidAnswer> AuctionParticipant::bid_round(const std::vector<TaskSpec>
   for (std::size_t k = 0; k < tasks.size(); ++k) {
     quotes[k] = quote(tasks[k], t, &quote_why[k]);
     if (quotes[k]) quotes[k]->round = round;
-    order.emplace_back(quotes[k] ? quotes[k]->cost : estimate(tasks[k], t).value_or(HUGE_VAL), k);
+    order.emplace_back(quotes[k] ? quotes[k]->cost : unadmitted_estimate(tasks[k]).value_or(HUGE_VAL), k);
   }
   std::stable_sort(order.begin(), order.end());
   std::vector<BidAnswer> out(tasks.size());
@@ -474,7 +474,10 @@ std::vector<std::optional<Bid>> joint_award(const std::vector<std::vector<Bid>>&
 
 std::optional<double> AuctionParticipant::estimate(const TaskSpec& task, Time t) {
   if (auto q = quote(task, t, nullptr)) return q->cost;
-  // A chain that needs other robots' data: its own members' estimates, not admitted.
+  return unadmitted_estimate(task);
+}
+
+std::optional<double> AuctionParticipant::unadmitted_estimate(const TaskSpec& task) {
   ParticipantLock lock(*this);
   std::optional<double> best;
   for (const std::string& inst : robot_.instances()) {

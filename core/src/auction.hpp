@@ -138,6 +138,9 @@ class AuctionParticipant {
   // The cheapest chain one idle action of this robot forms for `task` with its own producers,
   // admitted and released again: an alternative's cost.
   std::optional<Bid> quote(const TaskSpec& task, Time t, std::string* why);
+  // The cheapest chain cost of its idle actions from their members' estimates, nothing admitted
+  // (a chain needing other robots' data, whose inputs are not connected yet).
+  std::optional<double> unadmitted_estimate(const TaskSpec& task);
   // An alternative that won: admitted, started and held; the members that could not start.
   std::vector<std::string> take(const TaskSpec& task, const Bid& won, Time t, const std::string& round);
   struct Alternatives {

@@ -534,6 +534,16 @@ std::vector<AuctionMessage> DdsMarket::wait(const std::string& key, const std::s
   return c->answers;
 }
 
+std::vector<std::string> DdsMarket::silent(const Collector& c, const std::set<std::string>& excluded) const {
+  std::vector<std::string> out;
+  for (const std::string& r : live_robots()) {
+    if (excluded.count(r) == 0 && c.answered.count(r) == 0) out.push_back(r);
+  }
+  return out;
+}
+
+std::string DdsMarket::no_answer() const { return "no answer within " + std::to_string(options_.bid_window) + " s"; }
+
 std::vector<AuctionMessage> DdsMarket::announce_and_wait(AuctionMessage announce, const std::shared_ptr<Collector>& c,
                                                          const std::set<std::string>& excluded) {
   const std::string key = announce.auction_id;
@@ -631,12 +641,7 @@ std::vector<BidAnswer> DdsMarket::collect_bids(const TaskSpec& task, Time, const
     if (a.kind == "bid") b.bid = Bid{a.task_id, a.sender, a.instance, a.members, a.cost, a.auction_id};
     out.push_back(std::move(b));
   }
-  // Robots that did not answer in time are reported as such.
-  const auto live = live_robots();
-  for (const std::string& r : live) {
-    if (excluded.count(r) != 0 || c->answered.count(r) != 0) continue;
-    out.push_back({r, std::nullopt, "no answer within " + std::to_string(options_.bid_window) + " s"});
-  }
+  for (const std::string& r : silent(*c, excluded)) out.push_back({r, std::nullopt, no_answer()});
   return out;
 }
 
@@ -709,12 +714,8 @@ Market::RoundAnswers DdsMarket::collect_round(const std::vector<TaskSpec>& tasks
       if (answered.count(k) == 0) out.tasks[k].push_back({a.sender, std::nullopt, "its answer did not mention the task"});
     }
   }
-  const auto live = live_robots();
-  for (const std::string& r : live) {
-    if (excluded.count(r) != 0 || c->answered.count(r) != 0) continue;
-    for (auto& task : out.tasks) {
-      task.push_back({r, std::nullopt, "no answer within " + std::to_string(options_.bid_window) + " s"});
-    }
+  for (const std::string& r : silent(*c, excluded)) {
+    for (auto& task : out.tasks) task.push_back({r, std::nullopt, no_answer()});
   }
   return out;
 }

@@ -107,6 +107,9 @@ class DdsMarket final : public Market {
   // Announces (a round's collector `c` is open) and waits for every live robot not excluded.
   std::vector<AuctionMessage> announce_and_wait(AuctionMessage announce, const std::shared_ptr<Collector>& c,
                                                 const std::set<std::string>& excluded);
+  // Live robots, not excluded, that did not answer round `c` (reported as "no answer within").
+  std::vector<std::string> silent(const Collector& c, const std::set<std::string>& excluded) const;
+  std::string no_answer() const;
   // Sends an award and waits for a `started` from every live robot of the coalition(s).
   std::vector<AuctionMessage> award_and_wait(AuctionMessage award, const std::set<std::string>& robots);
   void receive(const AuctionMessage& m);
