@@ -349,10 +349,7 @@ void DdsMarket::handle(const AuctionMessage& m) {
     bool member = false;
     for (const std::string& x : m.members) member = member || robot_of(x) == id_;
     if (member) {
-      std::string line = "task " + m.task_id + " (" + m.auction_id + "): in the coalition of " + m.winner + "/" +
-                         m.instance + (failed.empty() ? ", started" : ", could not start:");
-      for (const auto& f : failed) line += " " + f;
-      report_event(line);
+      report_started(m.task_id, m.auction_id, m.winner + "/" + m.instance, failed);
       AuctionMessage s;
       s.kind = "started";
       s.auction_id = m.auction_id;
@@ -371,6 +368,14 @@ void DdsMarket::report_event(const std::string& line) {
     cb = on_event_;
   }
   if (cb) cb(line);
+}
+
+void DdsMarket::report_started(const std::string& task, const std::string& round, const std::string& lead,
+                               const std::vector<std::string>& failed) {
+  std::string line = "task " + task + " (" + round + "): in the coalition of " + lead +
+                     (failed.empty() ? ", started" : ", could not start:");
+  for (const auto& f : failed) line += " " + f;
+  report_event(line);
 }
 
 void DdsMarket::settle_round(const AuctionMessage& m) {
@@ -393,10 +398,7 @@ void DdsMarket::settle_round(const AuctionMessage& m) {
     AuctionMessage::Entry e;
     e.task_id = task;
     if (auto f = failed.find(task); f != failed.end()) e.members = f->second;
-    std::string line = "task " + task + " (" + m.auction_id + "): in the coalition of " + winner->bidder + "/" +
-                       winner->instance + (e.members.empty() ? ", started" : ", could not start:");
-    for (const auto& f : e.members) line += " " + f;
-    report_event(line);
+    report_started(task, m.auction_id, winner->bidder + "/" + winner->instance, e.members);
     s.entries.push_back(std::move(e));
   }
   if (!s.entries.empty()) send(std::move(s));

@@ -118,6 +118,9 @@ class DdsMarket final : public Market {
   void answer_round(const AuctionMessage& m);
   void settle_round(const AuctionMessage& award);
   void report_event(const std::string& line);
+  // "task T (round): in the coalition of <lead>, started" (or what could not start).
+  void report_started(const std::string& task, const std::string& round, const std::string& lead,
+                      const std::vector<std::string>& failed);
   void answer_request(const AuctionMessage& m);
   void send(AuctionMessage m);
   // Waits (at most `window`) until every live robot's auction reader is matched with our writer:
