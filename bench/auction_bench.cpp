@@ -17,9 +17,9 @@
 #include <string>
 #include <vector>
 
-#include "auction.hpp"
+#include "allocation/auction.hpp"
 #include "auction_instances.hpp"
-#include "plugin_loader.hpp"
+#include "plugin/plugin_loader.hpp"
 
 namespace {
 

@@ -31,11 +31,11 @@
 
 #include <spdlog/spdlog.h>
 
-#include "auction.hpp"
+#include "allocation/auction.hpp"
 #include "auction_instances.hpp"
-#include "dds_market.hpp"
-#include "plugin_loader.hpp"
-#include "robot_node.hpp"
+#include "distributed/dds_market.hpp"
+#include "plugin/plugin_loader.hpp"
+#include "distributed/robot_node.hpp"
 
 extern char** environ;
 

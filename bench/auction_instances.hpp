@@ -10,7 +10,7 @@
 #include <vector>
 
 #include "comutar/devices.hpp"
-#include "robot.hpp"
+#include "robot/robot.hpp"
 
 namespace comutar::bench {
 

@@ -25,8 +25,8 @@
 
 #include "comutar/msg/RobotPosePubSubTypes.h"
 #include "comutar/types.hpp"
-#include "query_service.hpp"
-#include "robot_node.hpp"
+#include "dataplane/query_service.hpp"
+#include "distributed/robot_node.hpp"
 
 namespace {
 

@@ -1,35 +1,43 @@
-# comutar_core: the SDK (include/comutar) and the runtime. A shared library, so that the host
-# and every plugin share one copy of its symbols.
-add_library(comutar_core SHARED
-  src/action.cpp
-  src/catalog.cpp
-  src/connection_qos.cpp
-  src/dds/dds_data_plane.cpp
-  src/dds/type_bindings.cpp
-  src/dds/recipient_filter.cpp
-  src/describe.cpp
-  src/embedded_runtime.cpp
-  src/feasibility/position_feasibility.cpp
-  src/information_type.cpp
-  src/manifest.cpp
-  src/plugin_loader.cpp
-  src/query.cpp
-  src/query_service.cpp
-  src/resource.cpp
-  src/resource_ledger.cpp
-  src/result.cpp
-  src/robot.cpp
-  src/auction.cpp
-  src/dds_market.cpp
-  src/demand_exchange.cpp
-  src/robot_node.cpp
-  src/sensor_database.cpp
-  src/task_supervisor.cpp)
+# comutar_core: the SDK (include/comutar) and the runtime, built from one module per folder of
+# src/ (cmake/ComutarModules.cmake). A shared library, so that the host and every plugin share
+# one copy of its symbols. docs/architecture.md draws the modules and their directions.
+include(ComutarModules)
+
+# The SDK's implementation, the resource algebra and the per-robot ledger.
+comutar_module(model SOURCES
+  action.cpp information_type.cpp query.cpp resource.cpp result.cpp resource_ledger.cpp)
+# Action types from plugins: the catalog, the loader, and what a plugin declares, printed.
+comutar_module(plugin SOURCES catalog.cpp plugin_loader.cpp describe.cpp
+  DEPENDS model LIBRARIES ${CMAKE_DL_LIBS})
+# Robot and scenario manifests, parsed into plain structs and validated.
+comutar_module(manifest SOURCES manifest.cpp DEPENDS plugin)
+# Position feasibility (the only module that uses FCL).
+comutar_module(feasibility SOURCES position_feasibility.cpp DEPENDS model LIBRARIES fcl)
+# One composed robot: admission (Eq. 5), chains, motion control, failures.
+comutar_module(robot SOURCES robot.cpp robot_admission.cpp robot_motion.cpp DEPENDS manifest feasibility)
+# Sensor databases, queries and their QoS, and the interface to DDS (no Fast DDS here).
+comutar_module(dataplane SOURCES connection_qos.cpp sensor_database.cpp query_service.cpp DEPENDS model)
+# The auction (Algorithm 1) and the task supervisor (re-forming, give-up, come and go).
+comutar_module(allocation SOURCES auction.cpp in_process_market.cpp auctioneer.cpp task_supervisor.cpp
+  DEPENDS robot)
+# A whole scenario in one process.
+comutar_module(embedded SOURCES embedded_runtime.cpp DEPENDS allocation)
+# One robot per process: the auction, demands and presence over the data plane.
+comutar_module(distributed SOURCES dds_market.cpp dds_market_auctioneer.cpp demand_exchange.cpp robot_node.cpp
+  DEPENDS allocation dataplane)
+# The data plane on Fast DDS (the only module that uses Fast DDS and the generated types).
+comutar_module(dds SOURCES dds_data_plane.cpp framework_codec.cpp type_bindings.cpp recipient_filter.cpp
+  DEPENDS dataplane LIBRARIES comutar_msgs fastrtps fastcdr)
+
+set(COMUTAR_CORE_MODULES model plugin manifest feasibility robot dataplane allocation embedded distributed dds)
+add_library(comutar_core SHARED)
 add_library(comutar::core ALIAS comutar_core)
+foreach(m IN LISTS COMUTAR_CORE_MODULES)
+  target_link_libraries(comutar_core PRIVATE comutar_module_${m})
+endforeach()
 target_include_directories(comutar_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_include_directories(comutar_core PRIVATE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 # Fast DDS and the generated types stay private: plugins and apps never see them.
 target_link_libraries(comutar_core PRIVATE comutar_msgs fastrtps fastcdr fcl nlohmann_json::nlohmann_json spdlog::spdlog
   ${CMAKE_DL_LIBS})
@@ -41,7 +49,16 @@ set_target_properties(comutar_core PROPERTIES
 comutar_set_warnings(comutar_core)
 
 # The host API (loader, manifests, robots, runtimes) for comutar's own apps and tests; not part
-# of the plugin SDK.
+# of the plugin SDK. Headers are included with their module's prefix ("robot/robot.hpp").
 add_library(comutar_host INTERFACE)
 target_include_directories(comutar_host INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/src)
 target_link_libraries(comutar_host INTERFACE comutar_core nlohmann_json::nlohmann_json spdlog::spdlog)
+
+# The simulator host: the simulator's DDS process (sim-server), the embedded run, the robot
+# processes of a one-command distributed run, run records and figures. Its own library: the
+# core knows nothing of the simulator.
+comutar_module(simhost SOURCES bridge_devices.cpp robot_processes.cpp run_record.cpp sim_run.cpp sim_server.cpp
+  DEPENDS embedded distributed LIBRARIES comutar_sim)
+add_library(comutar_simhost STATIC)
+target_link_libraries(comutar_simhost PUBLIC comutar_module_simhost comutar_host comutar_sim)
+comutar_write_module_table()

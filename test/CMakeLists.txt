@@ -1,18 +1,20 @@
 add_subdirectory(plugins)
 
+# Unit tests live beside the modules they test (core/src/<module>/*_test.cpp, sim/src/).
+set(core_src ${PROJECT_SOURCE_DIR}/core/src)
 comutar_add_test(unit_tests LABEL unit SOURCES
-  unit/resource_test.cpp
-  unit/resource_ledger_test.cpp
-  unit/action_test.cpp
-  unit/manifest_test.cpp
-  unit/msgs_test.cpp
-  unit/query_test.cpp
-  unit/sensor_database_test.cpp
-  unit/connection_qos_test.cpp
-  unit/position_feasibility_test.cpp
+  ${core_src}/model/resource_test.cpp
+  ${core_src}/model/resource_ledger_test.cpp
+  ${core_src}/model/action_test.cpp
+  ${core_src}/model/query_test.cpp
+  ${core_src}/manifest/manifest_test.cpp
+  ${core_src}/dataplane/sensor_database_test.cpp
+  ${core_src}/dataplane/connection_qos_test.cpp
+  ${core_src}/feasibility/position_feasibility_test.cpp
+  ${core_src}/dds/messages_test.cpp
   LIBRARIES comutar_msgs)
 
-comutar_add_test(sim_tests LABEL unit SOURCES unit/sim_test.cpp LIBRARIES comutar_sim)
+comutar_add_test(sim_tests LABEL unit SOURCES ${PROJECT_SOURCE_DIR}/sim/src/simulator_test.cpp LIBRARIES comutar_sim)
 
 comutar_add_test(integration_tests LABEL integration SOURCES
   integration/plugin_loader_test.cpp
@@ -41,6 +43,12 @@ endif()
 add_test(NAME manifest_schemas
   COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/schema/check_schemas.py ${PROJECT_SOURCE_DIR})
 set_tests_properties(manifest_schemas PROPERTIES LABELS unit)
+
+# The house rules: module directions, third-party walls, function and file sizes (pmccabe).
+add_test(NAME layout
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.py ${PROJECT_SOURCE_DIR}
+          ${PROJECT_BINARY_DIR}/comutar_modules.txt)
+set_tests_properties(layout PROPERTIES LABELS unit)
 
 # A plugin built outside the source tree against the installed package, loaded from a manifest.
 add_test(NAME external_plugin

@@ -1,5 +1,5 @@
-add_executable(comutar main.cpp commands.cpp robot_command.cpp sim_run.cpp sim_bridge.cpp run_record.cpp)
-target_link_libraries(comutar PRIVATE comutar_host comutar_sim CLI11::CLI11)
+add_executable(comutar main.cpp commands.cpp robot_command.cpp)
+target_link_libraries(comutar PRIVATE comutar_simhost CLI11::CLI11)
 set_target_properties(comutar PROPERTIES RUNTIME_OUTPUT_DIRECTORY "${CMAKE_BINARY_DIR}/bin")
 target_compile_definitions(comutar PRIVATE COMUTAR_PLUGIN_DIR_FROM_BIN="../${COMUTAR_INSTALL_PLUGIN_DIR}")
 comutar_set_warnings(comutar)

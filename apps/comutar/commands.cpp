@@ -14,17 +14,17 @@
 #include <sstream>
 #include <thread>
 
-#include "auction.hpp"
+#include "allocation/auction.hpp"
 #include "comutar/types.hpp"
-#include "connection_qos.hpp"
-#include "dds_market.hpp"
-#include "describe.hpp"
-#include "embedded_runtime.hpp"
-#include "manifest.hpp"
-#include "plugin_loader.hpp"
-#include "query_service.hpp"
-#include "sim_bridge.hpp"
-#include "sim_run.hpp"
+#include "dataplane/connection_qos.hpp"
+#include "distributed/dds_market.hpp"
+#include "plugin/describe.hpp"
+#include "embedded/embedded_runtime.hpp"
+#include "manifest/manifest.hpp"
+#include "plugin/plugin_loader.hpp"
+#include "dataplane/query_service.hpp"
+#include "simhost/sim_server.hpp"
+#include "simhost/sim_run.hpp"
 
 namespace comutar::cli {
 namespace {
@@ -500,7 +500,7 @@ Result<std::vector<std::pair<double, double>>> simulate_one(const CommonOptions&
                    scenario.string() + ": --processes runs scenarios whose tasks are auctioned (\"allocation\": "
                                        "\"auction\"); a scripted scenario runs embedded only");
     }
-    SimServerOptions so;
+    simhost::SimServerOptions so;
     so.scenario = scenario;
     so.speed = options.speed;
     so.seed = options.seed;
@@ -509,15 +509,15 @@ Result<std::vector<std::pair<double, double>>> simulate_one(const CommonOptions&
     so.spawn_robots = true;
     so.self = std::filesystem::read_symlink("/proc/self/exe");
     so.plugin_paths = common.plugin_paths;
-    const SimServerResult r = run_sim_server(domain.domain, domain.wait, so);
+    const simhost::SimServerResult r = simhost::run_sim_server(domain.domain, domain.wait, so);
     if (r.code != 0) return Error(ErrorCode::kInternal, scenario.string() + ": the distributed run failed");
     std::cout << std::fixed << std::setprecision(1) << r.duration << " s simulated in " << r.wall_seconds
               << " s, one process per robot (" << std::setprecision(2) << r.duration / std::max(r.wall_seconds, 1e-9)
               << "x real time)\n";
     return r.task_progress;
   }
-  SimRunOptions o{scenario, out, options.seed, !options.no_images};
-  auto run = SimRun::create(o, common.plugin_paths, shipped_plugin_dir(common));
+  simhost::SimRunOptions o{scenario, out, options.seed, !options.no_images};
+  auto run = simhost::SimRun::create(o, common.plugin_paths, shipped_plugin_dir(common));
   if (!run) return run.error();
   auto summary = (*run)->run();
   if (!summary) return summary.error();
@@ -584,6 +584,10 @@ int simulate(const CommonOptions& common, const DomainOptions& domain, const Sim
   }
   std::cout << "wrote " << (options.out / "comparison.png").string() << "\n";
   return 0;
+}
+
+int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
+  return simhost::run_sim_server(domain.domain, domain.wait, options).code;
 }
 
 }  // namespace comutar::cli

@@ -5,6 +5,8 @@
 #include <string>
 #include <vector>
 
+#include "simhost/sim_server.hpp"
+
 namespace comutar {
 class PluginLoader;
 }
@@ -80,7 +82,7 @@ struct SimOptions {
   double speed = 2.0;  // simulated seconds per wall-clock second, with `processes`
 };
 int simulate(const CommonOptions& common, const DomainOptions& domain, const SimOptions& options);
-struct SimServerOptions;
+using simhost::SimServerOptions;
 int sim_server(const DomainOptions& domain, const SimServerOptions& options);
 
 int validate(const CommonOptions& common, const ValidateOptions& options);

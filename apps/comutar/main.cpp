@@ -2,7 +2,6 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
-#include "sim_bridge.hpp"
 
 int main(int argc, char** argv) {
   CLI::App app{"comutar: multi-robot task allocation and coordination"};
@@ -73,7 +72,7 @@ int main(int argc, char** argv) {
   rb->add_flag("--sim-bridge", robot.sim_bridge, "the body is simulated by comutar sim-server on the domain");
   add_domain(rb);
 
-  comutar::cli::SimServerOptions server;
+  comutar::simhost::SimServerOptions server;
   auto* ss = app.add_subcommand("sim-server", "run a scenario's world and bodies on DDS for robots started with --sim-bridge");
   ss->add_option("scenario", server.scenario, "scenario JSON file (world and robot placements)")->required();
   ss->add_option("--speed", server.speed, "simulated seconds per wall-clock second")->check(CLI::PositiveNumber);

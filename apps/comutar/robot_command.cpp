@@ -10,10 +10,10 @@
 
 #include "comutar/sim/simulator.hpp"
 #include "commands.hpp"
-#include "plugin_loader.hpp"
-#include "robot_node.hpp"
-#include "sim_bridge.hpp"
-#include "sim_run.hpp"
+#include "plugin/plugin_loader.hpp"
+#include "distributed/robot_node.hpp"
+#include "simhost/bridge_devices.hpp"
+#include "simhost/sim_run.hpp"
 
 namespace comutar::cli {
 namespace {
@@ -56,13 +56,13 @@ int robot(const CommonOptions& common, const DomainOptions& domain, const RobotO
   // stamps are then this robot's clock).
   sim::Simulator simulator(world, options.time_step, options.seed);
   if (!options.sim_bridge) {
-    Status placed = simulator.add_robot(body_of(m, {options.pose[0], options.pose[1], options.pose[2]}));
+    Status placed = simulator.add_robot(simhost::body_of(m, {options.pose[0], options.pose[1], options.pose[2]}));
     if (!placed.ok()) {
       std::cerr << "error: " << placed.message() << "\n";
       return 1;
     }
   }
-  std::shared_ptr<BridgeDevices> bridge;
+  std::shared_ptr<simhost::BridgeDevices> bridge;
   auto now = [&] { return bridge ? bridge->clock().value_or(0.0) : simulator.time(); };
   RobotNodeOptions node_options;
   node_options.dds.domain_id = domain.domain;
@@ -72,7 +72,7 @@ int robot(const CommonOptions& common, const DomainOptions& domain, const RobotO
     return 1;
   }
   if (options.sim_bridge) {
-    auto b = BridgeDevices::create((*node)->plane(), m.id);
+    auto b = simhost::BridgeDevices::create((*node)->plane(), m.id);
     if (!b) {
       std::cerr << "error: " << b.error().message() << "\n";
       return 1;
@@ -85,12 +85,12 @@ int robot(const CommonOptions& common, const DomainOptions& domain, const RobotO
       std::this_thread::sleep_for(std::chrono::milliseconds(10));
     }
     if (!bridge->clock()) {
-      std::cerr << "error: no simulator publishes " << sim_topic(m.id, "odom") << " on domain " << domain.domain
+      std::cerr << "error: no simulator publishes " << simhost::sim_topic(m.id, "odom") << " on domain " << domain.domain
                 << " (start comutar sim-server first, or raise --wait)\n";
       return 1;
     }
   }
-  if (options.sim_bridge || !options.world.empty()) (*node)->robot().enable_motion(motion_of(m, world));
+  if (options.sim_bridge || !options.world.empty()) (*node)->robot().enable_motion(simhost::motion_of(m, world));
   std::mutex out;
   auto say = [&](const std::string& line) {
     std::lock_guard<std::mutex> lock(out);

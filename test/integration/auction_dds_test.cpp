@@ -12,9 +12,9 @@
 #include <cmath>
 #include <thread>
 
-#include "auction.hpp"
-#include "dds_market.hpp"
-#include "robot_node.hpp"
+#include "allocation/auction.hpp"
+#include "distributed/dds_market.hpp"
+#include "distributed/robot_node.hpp"
 #include "test_support.hpp"
 
 namespace comutar {

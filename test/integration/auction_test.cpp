@@ -7,7 +7,7 @@
 
 #include <cmath>
 
-#include "auction.hpp"
+#include "allocation/auction.hpp"
 #include "comutar/sim/simulator.hpp"
 #include "test_support.hpp"
 

@@ -5,7 +5,7 @@
 #include <cmath>
 
 #include "comutar/sim/simulator.hpp"
-#include "robot.hpp"
+#include "robot/robot.hpp"
 #include "test_support.hpp"
 
 namespace comutar {

@@ -4,7 +4,7 @@
 
 #include <cstdlib>
 
-#include "plugin_loader.hpp"
+#include "plugin/plugin_loader.hpp"
 #include "test_support.hpp"
 
 namespace comutar {

@@ -7,7 +7,7 @@
 #include <thread>
 
 #include "comutar/types.hpp"
-#include "query_service.hpp"
+#include "dataplane/query_service.hpp"
 #include "test_support.hpp"
 
 namespace comutar {

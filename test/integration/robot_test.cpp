@@ -2,7 +2,7 @@
 // other robots', the environment), input chains, lifecycle, and misbehaving actions.
 #include <gtest/gtest.h>
 
-#include "robot.hpp"
+#include "robot/robot.hpp"
 #include "test_support.hpp"
 
 namespace comutar {

@@ -11,8 +11,8 @@
 #include <thread>
 
 #include "comutar/types.hpp"
-#include "connection_qos.hpp"
-#include "data_plane.hpp"
+#include "dataplane/connection_qos.hpp"
+#include "dataplane/data_plane.hpp"
 #include "test_support.hpp"
 
 namespace comutar {

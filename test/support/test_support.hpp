@@ -11,10 +11,10 @@
 #include <string>
 #include <thread>
 
-#include "catalog.hpp"
-#include "manifest.hpp"
-#include "plugin_loader.hpp"
-#include "robot.hpp"
+#include "plugin/catalog.hpp"
+#include "manifest/manifest.hpp"
+#include "plugin/plugin_loader.hpp"
+#include "robot/robot.hpp"
 
 namespace comutar::test {
 

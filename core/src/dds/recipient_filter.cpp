@@ -1,4 +1,4 @@
-#include "recipient_filter.hpp"
+#include "dds/recipient_filter.hpp"
 
 #include <string>
 

@@ -1,4 +1,4 @@
-#include "type_bindings.hpp"
+#include "dds/type_bindings.hpp"
 
 #include <cmath>
 #include <map>

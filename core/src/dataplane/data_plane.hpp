@@ -1,0 +1,180 @@
+// The data plane: sensor-database samples and framework messages on DDS topics, robot presence,
+// and the liveliness of producers. This interface knows nothing of Fast DDS; its implementation
+// (core/src/dds/) is the only code that does.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "comutar/information_type.hpp"
+#include "comutar/resource.hpp"
+#include "comutar/result.hpp"
+#include "dataplane/connection_qos.hpp"
+
+namespace comutar {
+
+struct DataPlaneOptions {
+  int domain_id = 0;
+  std::string participant_name = "comutar";
+  // Fast DDS XML profiles to load before anything is created (QoS overrides by profile name).
+  std::optional<std::string> profiles_file;
+  enum class Transport { kDefault, kUdpLoopback, kSharedMemory } transport = Transport::kDefault;
+  double liveliness_lease = 2.0;  // s; a writer silent (dead process) for longer is "not alive"
+  // When set, this participant's auction reader takes only messages for everyone or for this id
+  // (a content filter the writers apply): a robot does not receive the bids sent to others.
+  std::string auction_recipient;
+};
+
+// ROS 2 conventions: topics "rt/<namespace>/<name>", types "comutar::msg::dds_::Name_".
+std::string output_topic(const std::string& robot, const std::string& instance, const std::string& port);
+inline constexpr const char* kRobotsTopic = "rt/comutar/robots";
+inline constexpr const char* kQueriesTopic = "rt/comutar/queries";
+inline constexpr const char* kQueryAnswersTopic = "rt/comutar/query_answers";
+inline constexpr const char* kAuctionTopic = "rt/comutar/auction";
+inline constexpr const char* kDemandsTopic = "rt/comutar/demands";
+
+class SampleWriter {
+ public:
+  virtual ~SampleWriter() = default;
+  virtual Status write(const Sample& sample) = 0;
+  virtual std::size_t matched_readers() const = 0;
+  virtual const std::string& topic() const = 0;
+};
+
+struct ReaderEvents {
+  std::function<void(const Sample&)> on_sample;
+  std::function<void()> on_deadline_missed;          // the producer fell silent (DEADLINE)
+  std::function<void(int alive_writers)> on_liveliness;  // a writer's process came or went
+  std::function<void(int matched_writers)> on_matched;
+  std::function<void(const std::string&)> on_error;  // a sample that could not be decoded, an incompatible QoS
+};
+
+class SampleReader {
+ public:
+  virtual ~SampleReader() = default;
+  virtual std::size_t matched_writers() const = 0;
+  virtual const std::string& topic() const = 0;
+};
+
+// A robot as the domain sees it (the RobotAnnouncement message).
+struct RobotPresence {
+  struct ActionInfo {
+    std::string instance, action;
+    std::vector<std::string> output_types, tasks;
+  };
+  struct ResourceInfo {
+    std::string name, kind;
+    std::optional<double> capacity;
+  };
+  std::string robot_id;
+  std::vector<ActionInfo> actions;
+  std::vector<ResourceInfo> resources;
+};
+
+enum class PresenceChange { kJoined, kLeft };
+
+// A query broadcast on rt/comutar/queries.
+struct QueryRequestMessage {
+  std::string query_id;  // "<consumer>/<n>"
+  std::string consumer;
+  std::string query;     // the paper's notation
+  double deadline = 0;   // s after sending by which answers count
+};
+
+// A producer's answer on rt/comutar/query_answers.
+struct QueryAnswerMessage {
+  std::string query_id;
+  std::string producer;
+  std::string instance;
+  std::string topic;
+  std::string type_name;
+  bool accepted = false;
+  std::string reason;
+  double rate_hz = 0;
+  double cost = 0;
+};
+
+// One message of the auction on rt/comutar/auction (idl/Framework.idl says what each kind carries).
+struct AuctionMessage {
+  // announce, bid, refuse, request, offer, no_offer, release, award, started, withdraw, progress,
+  // answers (a joint round's, whose tasks are `entries`)
+  std::string kind;
+  std::string auction_id, task_id, sender, recipient, request_id;
+  int depth = 0;
+  double deadline = 0.0;
+  std::string task_kind, params_json;
+  std::vector<std::string> excluded;
+  std::string type_name, from_action, winner, instance, port, topic;
+  double cost = 0.0;
+  std::vector<std::string> members;
+  std::string reason;
+  std::vector<std::string> active;  // progress: the robot's active instances
+  std::vector<std::uint32_t> window;  // progress: its last dynamic window (sampled, outside, blocked, refused, admissible)
+  struct Entry {  // one task of a joint round
+    std::string task_id, task_kind, params_json, bidder, instance;
+    double cost = 0.0;
+    std::vector<std::string> members;
+    bool held = true;
+    std::string reason;
+  };
+  std::vector<Entry> entries;
+};
+
+// Demands on another robot's resources, on rt/comutar/demands (idl/Framework.idl says what each
+// kind carries). Values are scalars or regions; a plugin-defined value cannot travel.
+struct DemandMessage {
+  struct Value {
+    std::string holder, resource, kind;
+    ResourceValue value;
+  };
+  std::string kind;  // check, reserve, reply, update, release, revoke
+  std::string request_id, sender, owner, holder;
+  std::vector<Value> demands;
+  bool admitted = false;
+  std::vector<std::string> refusals, explanations;
+  std::string reason;
+};
+
+class DataPlane {
+ public:
+  virtual ~DataPlane() = default;
+  // One DDS participant. Fails with a clear error if the domain id, profile file or transport is unusable.
+  static Result<std::unique_ptr<DataPlane>> create(const DataPlaneOptions& options, const InformationTypeRegistry& types);
+
+  virtual Result<std::unique_ptr<SampleWriter>> create_writer(const std::string& topic, const std::string& type_name,
+                                                              const ConnectionQos& qos) = 0;
+  virtual Result<std::unique_ptr<SampleReader>> create_reader(const std::string& topic, const std::string& type_name,
+                                                              const ConnectionQos& qos, ReaderEvents events) = 0;
+
+  // Announces this participant's robot (TRANSIENT_LOCAL: late joiners see it) and keeps it alive.
+  virtual Status announce(const RobotPresence& robot) = 0;
+  // Robots joining (announced) and leaving (liveliness lost or participant removed). Robots
+  // already known when the callback is set are reported as joining at once.
+  virtual void on_presence(std::function<void(PresenceChange, const RobotPresence&)> callback) = 0;
+  virtual std::vector<RobotPresence> robots() const = 0;
+
+  // The query protocol's two topics (RELIABLE, VOLATILE). Callbacks run on DDS threads.
+  virtual Status send_query(const QueryRequestMessage& request) = 0;
+  virtual Status send_answer(const QueryAnswerMessage& answer) = 0;
+  virtual void on_query(std::function<void(const QueryRequestMessage&)> callback) = 0;
+  virtual void on_answer(std::function<void(const QueryAnswerMessage&)> callback) = 0;
+
+  // The auction's topic (RELIABLE, VOLATILE). Every participant receives every message, its own
+  // included (synchronously, on the writing thread): the callback must not block.
+  virtual Status send_auction(const AuctionMessage& message) = 0;
+  virtual void on_auction(std::function<void(const AuctionMessage&)> callback) = 0;
+  // Readers matched with this participant's auction writer, its own included. A participant
+  // seen on the presence topic may not be matched here yet: what is sent to it now is lost.
+  virtual std::size_t auction_readers() const = 0;
+
+  // The coordination topic (RELIABLE, VOLATILE), delivered like the auction's. Fails when a
+  // value is plugin-defined (it has no wire form).
+  virtual Status send_demand(const DemandMessage& message) = 0;
+  virtual void on_demand(std::function<void(const DemandMessage&)> callback) = 0;
+};
+
+}  // namespace comutar

@@ -1,0 +1,142 @@
+#include "dds/framework_codec.hpp"
+
+#include <utility>
+
+namespace comutar {
+
+msg::AuctionMessage to_wire(const AuctionMessage& a) {
+  msg::AuctionMessage m;
+  m.kind(a.kind);
+  m.auction_id(a.auction_id);
+  m.task_id(a.task_id);
+  m.sender(a.sender);
+  m.recipient(a.recipient);
+  m.request_id(a.request_id);
+  m.depth(a.depth);
+  m.deadline(a.deadline);
+  m.task_kind(a.task_kind);
+  m.params_json(a.params_json);
+  m.excluded(a.excluded);
+  m.type_name(a.type_name);
+  m.from_action(a.from_action);
+  m.winner(a.winner);
+  m.instance(a.instance);
+  m.port(a.port);
+  m.topic(a.topic);
+  m.cost(a.cost);
+  m.members(a.members);
+  m.reason(a.reason);
+  m.active(a.active);
+  m.window(a.window);
+  for (const AuctionMessage::Entry& e : a.entries) {
+    msg::RoundEntry r;
+    r.task_id(e.task_id);
+    r.task_kind(e.task_kind);
+    r.params_json(e.params_json);
+    r.bidder(e.bidder);
+    r.instance(e.instance);
+    r.cost(e.cost);
+    r.members(e.members);
+    r.held(e.held);
+    r.reason(e.reason);
+    m.entries().push_back(std::move(r));
+  }
+  return m;
+}
+
+AuctionMessage from_wire(const msg::AuctionMessage& m) {
+  AuctionMessage a;
+  a.kind = m.kind();
+  a.auction_id = m.auction_id();
+  a.task_id = m.task_id();
+  a.sender = m.sender();
+  a.recipient = m.recipient();
+  a.request_id = m.request_id();
+  a.depth = m.depth();
+  a.deadline = m.deadline();
+  a.task_kind = m.task_kind();
+  a.params_json = m.params_json();
+  a.excluded = m.excluded();
+  a.type_name = m.type_name();
+  a.from_action = m.from_action();
+  a.winner = m.winner();
+  a.instance = m.instance();
+  a.port = m.port();
+  a.topic = m.topic();
+  a.cost = m.cost();
+  a.members = m.members();
+  a.reason = m.reason();
+  a.active = m.active();
+  a.window = m.window();
+  for (const msg::RoundEntry& r : m.entries()) {
+    a.entries.push_back({r.task_id(), r.task_kind(), r.params_json(), r.bidder(), r.instance(), r.cost(), r.members(),
+                         r.held(), r.reason()});
+  }
+  return a;
+}
+
+Result<msg::DemandMessage> to_wire(const DemandMessage& d) {
+  msg::DemandMessage m;
+  m.kind(d.kind);
+  m.request_id(d.request_id);
+  m.sender(d.sender);
+  m.owner(d.owner);
+  m.holder(d.holder);
+  for (const DemandMessage::Value& v : d.demands) {
+    msg::DemandValue w;
+    w.holder(v.holder);
+    w.resource(v.resource);
+    w.kind(v.kind);
+    if (const double* amount = std::get_if<double>(&v.value)) {
+      w.scalar(true);
+      w.amount(*amount);
+    } else if (const Region* region = std::get_if<Region>(&v.value)) {
+      w.nowhere(region->is_nowhere());
+      if (const auto& b = region->bounds()) w.stay_in({b->x0, b->x1, b->y0, b->y1});
+      std::vector<double> discs;
+      for (const Disc& disc : region->keep_out_discs()) discs.insert(discs.end(), {disc.x, disc.y, disc.radius});
+      w.keep_out(std::move(discs));
+    } else {
+      return Error(ErrorCode::kInvalidArgument, "the demand on " + v.resource + "@" + d.owner + " is a plugin-defined " +
+                                                    v.kind + " value, which cannot travel to another robot");
+    }
+    m.demands().push_back(std::move(w));
+  }
+  m.admitted(d.admitted);
+  m.refusals(d.refusals);
+  m.explanations(d.explanations);
+  m.reason(d.reason);
+  return m;
+}
+
+DemandMessage from_wire(const msg::DemandMessage& m) {
+  DemandMessage d;
+  d.kind = m.kind();
+  d.request_id = m.request_id();
+  d.sender = m.sender();
+  d.owner = m.owner();
+  d.holder = m.holder();
+  for (const msg::DemandValue& w : m.demands()) {
+    DemandMessage::Value v{w.holder(), w.resource(), w.kind(), 0.0};
+    if (!w.scalar()) {
+      Region region = w.nowhere() ? Region::nowhere() : Region::everywhere();
+      if (w.stay_in().size() == 4) {
+        region = region.intersect(Region::box(w.stay_in()[0], w.stay_in()[1], w.stay_in()[2], w.stay_in()[3]));
+      }
+      for (std::size_t i = 0; i + 2 < w.keep_out().size(); i += 3) {
+        region.keep_out({w.keep_out()[i], w.keep_out()[i + 1], w.keep_out()[i + 2]});
+      }
+      v.value = std::move(region);
+    } else {
+      v.value = w.amount();
+    }
+    d.demands.push_back(std::move(v));
+  }
+  d.admitted = m.admitted();
+  d.refusals = m.refusals();
+  d.explanations = m.explanations();
+  d.reason = m.reason();
+  return d;
+}
+
+}  // namespace comutar

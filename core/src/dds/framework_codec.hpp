@@ -1,0 +1,18 @@
+// The framework's messages between their plain structs (dataplane/data_plane.hpp) and their
+// generated DDS types (idl/Framework.idl): one place for every field of the auction and demand
+// topics, in both directions.
+#pragma once
+
+#include "comutar/msg/FrameworkPubSubTypes.h"
+#include "comutar/result.hpp"
+#include "dataplane/data_plane.hpp"
+
+namespace comutar {
+
+msg::AuctionMessage to_wire(const AuctionMessage& a);
+AuctionMessage from_wire(const msg::AuctionMessage& m);
+// A plugin-defined value cannot travel: an error names the demand.
+Result<msg::DemandMessage> to_wire(const DemandMessage& d);
+DemandMessage from_wire(const msg::DemandMessage& m);
+
+}  // namespace comutar

@@ -1,0 +1,192 @@
+// The auction over DDS (the distributed mode): every message of Alg. 1 is a sample on
+// rt/comutar/auction (idl/Framework.idl, docs/auction.md). A DdsMarket is one participant's end of
+// it: an auctioneer (a CLI, a scenario runner, or a robot) collects bids through it, and a robot's
+// DdsMarket answers announcements and coalition requests with its local AuctionParticipant.
+//
+// Rounds end in bounded time: an announcement is open for `bid_window` seconds and a request
+// `depth` levels down for bid_window / 2^depth, and each closes early once every live robot (as
+// the presence topic says) has answered. Answers that come late are dropped, and a late offer is
+// given back to its producer; tentative reservations that are never settled (a lost award, a dead
+// auctioneer) are released after `hold_timeout`.
+#pragma once
+
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <set>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "allocation/auction.hpp"
+#include "dataplane/data_plane.hpp"
+#include "dataplane/query_service.hpp"
+#include "allocation/task_supervisor.hpp"
+
+namespace comutar {
+
+struct DdsMarketOptions {
+  double bid_window = 1.0;    // s an announcement stays open at most
+  double award_window = 1.0;  // s the winner's members have to say they started
+  double hold_timeout = 10.0; // s after which a tentative reservation never settled is released
+  double stale_after = 1.0;   // s (robot clock) an active producer may output nothing before it counts as failed
+  double gather = 0.001;      // s a robot waits for announcements arriving together before it ranks them
+  std::size_t workers = 4;    // threads evaluating offers for other robots' chains at once (a robot side)
+};
+
+class DdsMarket final : public Market {
+ public:
+  using Clock = std::function<double()>;
+  // `id` names this end (a robot id, or an auctioneer's). `local`, when given, is this process's
+  // robot, which then answers announcements and requests; `queries` connects the inputs it
+  // borrows from other robots. `clock` is the time given to the robot (the simulator's).
+  DdsMarket(DataPlane& plane, std::string id, AuctionParticipant* local, QueryService* queries, Clock clock,
+            DdsMarketOptions options = {});
+  ~DdsMarket() override;
+  DdsMarket(const DdsMarket&) = delete;
+  DdsMarket& operator=(const DdsMarket&) = delete;
+
+  std::vector<ProducerOffer> request_offers(const OfferRequest& request, Time t) override;
+  void release_offer(const std::string& task_id, const ProducerOffer& offer, Time t) override;
+  std::shared_ptr<InputFeed> feed(const ProducerOffer& producer) override;
+  std::vector<BidAnswer> collect_bids(const TaskSpec& task, Time t, const std::set<std::string>& excluded) override;
+  std::vector<std::string> award(const std::string& task_id, const std::optional<Bid>& winner, Time t) override;
+  void release_task(const std::string& task_id, Time t) override;
+  RoundAnswers collect_round(const std::vector<TaskSpec>& tasks, Time t, const std::set<std::string>& excluded) override;
+  std::map<std::string, std::vector<std::string>> award_round(const std::string& round, const Awards& awards,
+                                                              Time t) override;
+  std::size_t take_message_count(const std::string& task_id) override;
+
+  // How long a request `depth` levels below the announcement stays open.
+  double window_at(int depth) const;
+  // The robots on the domain now (their presence announcements).
+  std::set<std::string> live_robots() const;
+
+  // A robot's report on a task it runs members of (kind "progress", twice a second).
+  struct Report {
+    std::string robot, lead;       // lead: the instance accomplishing the task (empty: a helper)
+    double progress = -1.0;        // of the lead; -1 from a helper
+    std::string remaining_json;    // what is left if the lead gives up
+    std::vector<std::string> failed;  // members on that robot that failed
+    double received = 0.0;         // this market's clock when it came
+    std::string round;             // the round whose coalition it reports on
+    std::vector<std::string> active;  // every active instance of the robot when it reported
+    std::vector<std::uint32_t> window;  // its last dynamic window: sampled, outside, blocked, refused, admissible
+  };
+  // Robot side: reports every task the local robot runs members of.
+  void report_progress(Robot& robot, Time t);
+  // Auctioneer side: the newest report from `robot` on `task_id`.
+  std::optional<Report> report(const std::string& task_id, const std::string& robot) const;
+  // The newest report of any kind from `robot` (what runs there), if any came.
+  std::optional<Report> latest_report(const std::string& robot) const;
+
+  struct Stats {
+    std::size_t stray = 0;            // answers for no open round: late, or for an unknown task
+    std::size_t late_offers_released = 0;
+    std::size_t undecodable = 0;      // announcements whose parameters could not be read
+    std::size_t overheard = 0;        // messages for another participant that reached this one
+  };
+  Stats stats() const;
+  // What happens to the local robot (tasks won, members that could not start), one line each;
+  // called on the market's thread.
+  void on_event(std::function<void(const std::string&)> callback);
+
+ private:
+  struct Collector {
+    std::set<std::string> answered;  // senders
+    std::vector<AuctionMessage> answers;
+  };
+  using Expected = std::function<std::set<std::string>()>;
+  std::shared_ptr<Collector> open(const std::string& key);
+  // Waits until every expected sender answered or the window passed; closes the round.
+  std::vector<AuctionMessage> wait(const std::string& key, const std::shared_ptr<Collector>& c, double window,
+                                   const Expected& expected);
+  // Announces (a round's collector `c` is open) and waits for every live robot not excluded.
+  std::vector<AuctionMessage> announce_and_wait(AuctionMessage announce, const std::shared_ptr<Collector>& c,
+                                                const std::set<std::string>& excluded);
+  // Live robots, not excluded, that did not answer round `c` (reported as "no answer within").
+  std::vector<std::string> silent(const Collector& c, const std::set<std::string>& excluded) const;
+  std::string no_answer() const;
+  // Sends an award and waits for a `started` from every live robot of the coalition(s).
+  std::vector<AuctionMessage> award_and_wait(AuctionMessage award, const std::set<std::string>& robots);
+  void receive(const AuctionMessage& m);
+  void handle(const AuctionMessage& m);  // on the serial thread
+  void answer_announce(const AuctionMessage& m);
+  void answer_round(const AuctionMessage& m);
+  void settle_round(const AuctionMessage& award);
+  void report_event(const std::string& line);
+  // "task T (round): in the coalition of <lead>, started" (or what could not start).
+  void report_started(const std::string& task, const std::string& round, const std::string& lead,
+                      const std::vector<std::string>& failed);
+  void answer_request(const AuctionMessage& m);
+  void send(AuctionMessage m);
+  // Waits (at most `window`) until every live robot's auction reader is matched with our writer:
+  // a robot just discovered on the presence topic would otherwise miss what we send.
+  void wait_for_readers(double window) const;
+  void serial_loop();
+  void pool_loop();
+  void announce_loop();
+  void post(std::function<void()> job);
+
+  DataPlane& plane_;
+  std::string id_;
+  AuctionParticipant* local_;
+  QueryService* queries_;
+  Clock clock_;
+  DdsMarketOptions options_;
+
+  mutable std::mutex mutex_;
+  std::condition_variable answers_changed_;
+  std::map<std::string, std::shared_ptr<Collector>> collectors_;
+  std::map<std::string, std::size_t> counts_;       // task id -> messages seen, while auctioning it
+  std::map<std::string, std::string> auction_of_;   // task id -> its round under way here
+  std::map<std::pair<std::string, std::string>, Report> reports_;  // (task, robot) -> newest
+  std::map<std::string, Report> latest_;                           // robot -> newest of any kind
+  std::set<std::string> closed_auctions_;           // rounds awarded (a robot side)
+  std::uint64_t next_ = 1;
+  Stats stats_;
+  std::function<void(const std::string&)> on_event_;
+
+  // Messages for the local robot are handled in arrival order on one thread; the evaluations
+  // that wait on other robots (announcements, requests) go on to the pool.
+  std::mutex queue_mutex_;
+  std::condition_variable queue_changed_;
+  std::deque<AuctionMessage> serial_;
+  // Announcements waiting for a bid. The bidding thread takes all that are waiting at once and
+  // bids for them in the order of its own cost estimates: several auctions open at once then
+  // draw bids from different robots instead of every robot bidding for the first one it heard.
+  std::deque<AuctionMessage> announces_;
+  std::deque<std::function<void()>> requests_;  // offers and sends: never behind a bid that waits
+  bool stopping_ = false;
+  std::vector<std::thread> threads_;
+  struct Guard {
+    std::mutex mutex;
+    bool alive = true;
+  };
+  std::shared_ptr<Guard> guard_ = std::make_shared<Guard>();
+};
+
+// The distributed mode's view of a coalition for TaskSupervisor: members whose robot left the
+// domain are gone; failures and progress come from the robots' reports, and a holder that has
+// not reported for longer than stale_after (at least 2 s) is taken as stopped.
+class DdsTaskObserver final : public TaskObserver {
+ public:
+  explicit DdsTaskObserver(DdsMarket& market) : market_(market) {}
+  std::string broken(const Bid& holder, Time t, double stale_after) override;
+  std::optional<double> progress(const Bid& holder, Time t) override;
+  Parameters remaining(const Bid& holder, const TaskSpec& task) override;
+  std::size_t robots() const override { return market_.live_robots().size(); }
+
+ private:
+  DdsMarket& market_;
+  std::map<std::string, double> first_seen_;  // "<task>@<bidder>" -> when the holder was first watched
+};
+
+// Task parameters as the JSON text an announcement carries, and back.
+std::string params_to_json(const Parameters& params);
+Result<Parameters> params_from_json(const std::string& text);
+
+}  // namespace comutar

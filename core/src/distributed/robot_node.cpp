@@ -1,0 +1,134 @@
+#include "distributed/robot_node.hpp"
+
+#include "comutar/types.hpp"
+
+namespace comutar {
+
+Record record_of(const Sample& sample, const std::string& robot_id) {
+  Record r{sample, robot_id, std::nullopt};
+  if (const auto* p = sample.get<RobotPose>()) {
+    r.id = p->robot_id.empty() ? robot_id : p->robot_id;
+    r.where = std::make_pair(p->pose.x, p->pose.y);
+  } else if (const auto* d = sample.get<RangeData>()) {
+    r.where = std::make_pair(d->origin.x, d->origin.y);
+  } else if (const auto* b = sample.get<BoxPose>()) {
+    r.id = b->box_id;
+    r.where = std::make_pair(b->pose.x, b->pose.y);
+  }
+  return r;
+}
+
+Result<std::unique_ptr<RobotNode>> RobotNode::create(const RobotManifest& manifest, const Catalog& catalog,
+                                                     Devices devices, const RobotNodeOptions& options,
+                                                     QueryService::Clock clock) {
+  std::unique_ptr<RobotNode> node(new RobotNode());
+  node->types_ = &catalog.types();
+  DataPlaneOptions dds = options.dds;
+  if (dds.participant_name == "comutar") dds.participant_name = manifest.id;
+  dds.auction_recipient = manifest.id;  // bids and offers for other robots are not sent here
+  auto plane = DataPlane::create(dds, catalog.types());
+  if (!plane) return plane.error();
+  node->plane_ = std::move(*plane);
+  auto robot = Robot::compose(manifest, catalog, *node, devices);
+  if (!robot) return robot.error();
+  node->robot_ = std::move(*robot);
+  node->queries_ = std::make_unique<QueryService>(*node->plane_, catalog.types(), manifest.id, std::move(clock));
+
+  RobotPresence presence;
+  presence.robot_id = manifest.id;
+  for (const std::string& inst : node->robot_->instances()) {
+    const ActionManifest* m = node->robot_->manifest_of(inst);
+    RobotPresence::ActionInfo info{inst, m->name, {}, m->tasks};
+    for (const Port& out : m->outputs) {
+      // A port of type * carries what its instance's "type" parameter says (export_data).
+      const std::string type = node->robot_->port_type(inst, out);
+      info.output_types.push_back(type);
+      if (type == kAnyType || !catalog.types().contains(type)) continue;
+      // The database's rate and error come from the instance's parameters when it declares them.
+      DatabaseMetadata meta{type, {manifest.id}, std::nullopt, 0.0, 0.0};
+      for (const ActionInstanceSpec& spec : manifest.actions) {
+        if (spec.name != inst) continue;
+        const ParamSpec* rate = m->find_param("rate_hz");
+        if (rate != nullptr) {
+          auto it = spec.params.find("rate_hz");
+          const ParamValue v = it != spec.params.end() ? it->second : rate->default_value;
+          meta.rate_hz = std::holds_alternative<double>(v) ? std::get<double>(v)
+                                                           : static_cast<double>(std::get<std::int64_t>(v));
+        }
+      }
+      auto db = std::make_shared<SensorDatabase>(meta, options.database_depth, options.database_window);
+      COMUTAR_RETURN_IF_ERROR(node->queries_->publish(inst, out.name, db));
+      node->outputs_.push_back({inst, out.name});
+    }
+    presence.actions.push_back(std::move(info));
+  }
+  for (const auto& u : node->robot_->ledger().usage(0.0)) {
+    const double* cap = std::get_if<double>(&u.capacity);
+    presence.resources.push_back({u.resource, u.kind, cap ? std::optional<double>(*cap) : std::nullopt});
+  }
+  node->demands_ = std::make_unique<DemandExchange>(*node->plane_, *node->robot_, node->mutex_, catalog.kinds(),
+                                                    [queries = node->queries_.get()] { return queries->now(); },
+                                                    options.demands);
+  node->participant_ = std::make_unique<AuctionParticipant>(*node->robot_, &node->mutex_);
+  QueryService* queries = node->queries_.get();
+  node->market_ = std::make_unique<DdsMarket>(*node->plane_, manifest.id, node->participant_.get(), queries,
+                                              [queries] { return queries->now(); }, options.market);
+  // Announced last: whoever sees the robot can auction to it.
+  COMUTAR_RETURN_IF_ERROR(node->plane_->announce(presence));
+  return node;
+}
+
+void RobotNode::stop(Time t) {
+  market_.reset();  // no auction message is handled from here on
+  if (demands_) demands_->stop();  // holders of demands on us are told
+  if (robot_) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    robot_->shutdown(t);
+  }
+}
+
+RobotNode::~RobotNode() {
+  stop(queries_ ? queries_->now() : 0.0);
+  participant_.reset();
+  queries_.reset();  // stop answering before the robot and the plane go
+  robot_.reset();
+  plane_.reset();    // no DDS callback runs from here on
+  demands_.reset();
+}
+
+DemandTarget* RobotNode::ledger_of_robot(std::string_view id) {
+  if (!robot_) return nullptr;
+  if (id == robot_->id()) return &robot_->ledger();
+  return demands_ ? demands_->remote(id) : nullptr;
+}
+
+Status RobotNode::activate(const std::string& instance, Time t) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  return robot_->activate(instance, t);
+}
+
+void RobotNode::step(Time t) {
+  std::lock_guard<std::mutex> lock(mutex_);
+  robot_->step(t);
+  demands_->tick(t);
+  for (Output& o : outputs_) {
+    auto s = robot_->latest(o.instance, o.port);
+    if (!s || s->stamp() <= o.last_stamp) continue;
+    o.last_stamp = s->stamp();
+    if (queries_->feed(o.instance, o.port, record_of(*s, robot_->id())).ok()) ++o.count;
+  }
+  if (market_ && t + 1e-9 >= next_report_) {  // tasks it runs members of, twice a second
+    next_report_ = t + 0.5;
+    market_->report_progress(*robot_, t);
+  }
+  queries_->tick();
+}
+
+std::size_t RobotNode::published(const std::string& instance, const std::string& port) const {
+  for (const Output& o : outputs_) {
+    if (o.instance == instance && o.port == port) return o.count;
+  }
+  return 0;
+}
+
+}  // namespace comutar

@@ -1,0 +1,90 @@
+#include "simhost/robot_processes.hpp"
+
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+
+#include <algorithm>
+#include <cstring>
+#include <iomanip>
+#include <iostream>
+
+#include <unistd.h>
+
+namespace comutar::simhost {
+
+Status RobotProcesses::start(const RobotPlacement& place, double t) {
+  const std::filesystem::path& dir = options_.scenario_dir;
+  std::vector<std::string> args{options_.self.string()};
+  for (const std::string& p : options_.plugin_paths) args.insert(args.end(), {"--plugin-path", p});
+  args.insert(args.end(), {"robot", (dir / place.manifest).string(), "--sim-bridge", "--world", options_.world.string(), "-d", std::to_string(options_.domain), "-w",
+                           std::to_string(std::max(options_.wait, 10.0))});
+  if (place.pose) {
+    args.insert(args.end(), {"--pose", std::to_string(place.pose->x), std::to_string(place.pose->y),
+                             std::to_string(place.pose->theta)});
+  }
+  const std::string log = options_.out.empty() ? "/dev/null" : (options_.out / (place.robot.id + ".log")).string();
+  posix_spawn_file_actions_t files;
+  posix_spawn_file_actions_init(&files);
+  posix_spawn_file_actions_addopen(&files, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+  posix_spawn_file_actions_adddup2(&files, 1, 2);
+  std::vector<char*> argv;
+  for (std::string& a : args) argv.push_back(a.data());
+  argv.push_back(nullptr);
+  pid_t pid = -1;
+  const int rc = posix_spawn(&pid, options_.self.c_str(), &files, nullptr, argv.data(), environ);
+  posix_spawn_file_actions_destroy(&files);
+  if (rc != 0) return Error(ErrorCode::kInternal, "cannot start the process of robot " + place.robot.id + ": " + std::strerror(rc));
+  std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] started robot " << place.robot.id
+            << " (pid " << pid << ", log " << log << ")\n"
+            << std::flush;
+  pids_[place.robot.id] = {pid, false};
+  return {};
+}
+
+bool RobotProcesses::running(const std::string& id) const {
+  auto it = pids_.find(id);
+  return it != pids_.end() && !it->second.stopped;
+}
+
+std::vector<std::pair<std::string, std::string>> RobotProcesses::exited() {
+  std::vector<std::pair<std::string, std::string>> out;
+  for (auto& [id, child] : pids_) {
+    if (child.stopped || child.pid <= 0) continue;
+    int status = 0;
+    if (waitpid(child.pid, &status, WNOHANG) != child.pid) continue;
+    child.pid = 0;
+    child.stopped = true;
+    out.emplace_back(id, WIFSIGNALED(status) ? "killed by signal " + std::to_string(WTERMSIG(status))
+                                             : "exit status " + std::to_string(WEXITSTATUS(status)));
+  }
+  return out;
+}
+
+void RobotProcesses::say_exited(const std::string& id, const std::string& how, double t) const {
+  std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] the process of robot " << id
+            << " ended on its own (" << how << ")"
+            << (options_.out.empty() ? "" : "; its log: " + (options_.out / (id + ".log")).string()) << "\n"
+            << std::flush;
+}
+
+void RobotProcesses::stop(const std::string& id) {
+  auto it = pids_.find(id);
+  if (it == pids_.end() || it->second.stopped) return;
+  kill(it->second.pid, SIGTERM);
+  it->second.stopped = true;
+}
+
+void RobotProcesses::stop_all() {
+  for (auto& [id, child] : pids_) {
+    if (!child.stopped) kill(child.pid, SIGTERM);
+    child.stopped = true;
+  }
+  for (auto& [id, child] : pids_) {
+    if (child.pid > 0) waitpid(child.pid, nullptr, 0);
+    child.pid = 0;
+  }
+}
+
+}  // namespace comutar::simhost

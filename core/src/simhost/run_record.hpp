@@ -1,0 +1,47 @@
+// What a run on the simulator records, embedded or one process per robot, and how it is
+// written: CSV logs and, with gnuplot, the paper's figures (trajectories over the world, running
+// actions per robot with the faults marked, the position resource's availability, task progress).
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "comutar/result.hpp"
+#include "comutar/sim/simulator.hpp"
+#include "robot/robot.hpp"
+
+namespace comutar::simhost {
+
+struct RunRecord {
+  struct Row {
+    double t;
+    std::string robot;
+    Pose2D pose;
+    std::size_t active;
+    std::string actions;  // '|'-joined active instances
+    MotionReport motion;  // the dynamic window of its last control tick (embedded only)
+  };
+  struct ProgressRow {
+    double t;
+    std::string robot, instance;
+    double progress;
+  };
+  struct BoxRow {
+    double t;
+    sim::Obstacle box;
+  };
+  std::vector<std::string> robots;
+  bool motion = false;  // rows carry the robots' dynamic windows
+  std::vector<Row> rows;
+  std::vector<BoxRow> boxes;
+  std::vector<ProgressRow> progress;
+  std::vector<double> faults;  // when the fault schedule struck
+};
+
+// Writes trajectory.csv, progress.csv, boxes.csv, world.dat and, with `images`, the PNG figures
+// into `out`; says what it wrote in `lines`.
+Status write_run_outputs(const std::filesystem::path& out, const sim::WorldSpec& world, const RunRecord& record,
+                         bool images, std::vector<std::string>& lines);
+
+}  // namespace comutar::simhost

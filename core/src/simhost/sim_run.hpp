@@ -1,0 +1,61 @@
+// The in-process bridge between the simulator and the embedded runtime: every robot of a
+// scenario gets its body in the world, the simulator's devices and motion control; the run is
+// recorded (trajectories, running actions, progress) and rendered as images with gnuplot.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "comutar/sim/simulator.hpp"
+#include "embedded/embedded_runtime.hpp"
+#include "simhost/run_record.hpp"
+
+namespace comutar::simhost {
+
+// A robot's simulated body from its manifest: footprint (a rectangle becomes its circumscribed
+// circle), kinematic limits, and the laser its read_laser instance drives.
+sim::RobotSpec body_of(const RobotManifest& manifest, const Pose2D& start);
+// Its motion control: footprint, limits, and the world's static obstacles as its map.
+MotionSettings motion_of(const RobotManifest& manifest, const sim::WorldSpec& world);
+
+struct SimRunOptions {
+  std::filesystem::path scenario;
+  std::filesystem::path out;  // folder for the log and the images; empty: none
+  unsigned seed = 1;
+  bool images = true;
+};
+
+struct SimRunSummary {
+  double duration = 0;
+  std::size_t ticks = 0;
+  double wall_seconds = 0;
+  std::vector<std::string> lines;  // human-readable results
+  // Under auction: the mean progress of all tasks over time (done 1, not yet inserted 0).
+  std::vector<std::pair<double, double>> task_progress;
+};
+
+class SimRun {
+ public:
+  static Result<std::unique_ptr<SimRun>> create(const SimRunOptions& options, const std::vector<std::string>& plugin_paths,
+                                                const std::filesystem::path& shipped_plugins);
+  Result<SimRunSummary> run();
+
+ private:
+  SimRun() = default;
+  void record(double t);
+
+  SimRunOptions options_;
+  Catalog catalog_;
+  std::unique_ptr<PluginLoader> loader_;
+  ScenarioManifest scenario_;
+  sim::WorldSpec world_;
+  std::unique_ptr<sim::Simulator> simulator_;
+  std::unique_ptr<EmbeddedRuntime> runtime_;
+  RunRecord record_;
+  std::vector<std::string> script_log_;
+  std::vector<std::pair<double, double>> task_progress_;
+};
+
+}  // namespace comutar::simhost

@@ -1,0 +1,39 @@
+// The simulator as its own DDS process (`comutar sim-server`, and `comutar sim --processes`): a
+// scenario's world and bodies, their sensors and drives on rt/sim/<robot>/..., the task supervisor
+// when the scenario is auctioned, and the run's records and figures.
+#pragma once
+
+#include <filesystem>
+#include <string>
+#include <utility>
+#include <vector>
+
+namespace comutar::simhost {
+
+struct SimServerOptions {
+  std::filesystem::path scenario;
+  double speed = 1.0;     // simulated seconds per wall-clock second
+  double duration = 0.0;  // s of simulated time; 0: the scenario's
+  unsigned seed = 1;
+  std::filesystem::path out;  // record the run and write its logs and figures here (empty: none)
+  bool images = true;
+  // One process per robot from this one command: a `comutar robot --sim-bridge` (this
+  // executable) for each of the scenario's robots, started at its join time and stopped
+  // (SIGTERM, a clean stop) at its leave time; their output goes to out/<robot>.log.
+  bool spawn_robots = false;
+  std::filesystem::path self;              // the comutar executable
+  std::vector<std::string> plugin_paths;   // passed on to the robots
+};
+
+struct SimServerResult {
+  int code = 0;           // the process exit code
+  double duration = 0.0;  // simulated seconds run
+  double wall_seconds = 0.0;
+  // Under auction: the mean progress of all tasks over time (done 1, not yet inserted 0).
+  std::vector<std::pair<double, double>> task_progress;
+};
+// Runs the scenario's world on domain `domain` until its duration; `wait` is the robots' discovery
+// wait, passed on to the processes it starts.
+SimServerResult run_sim_server(int domain, double wait, const SimServerOptions& options);
+
+}  // namespace comutar::simhost
