@@ -8,10 +8,10 @@
 #include <mutex>
 #include <thread>
 
-#include "comutar/sim/simulator.hpp"
 #include "commands.hpp"
-#include "plugin/plugin_loader.hpp"
+#include "comutar/sim/simulator.hpp"
 #include "distributed/robot_node.hpp"
+#include "plugin/plugin_loader.hpp"
 #include "simhost/bridge_devices.hpp"
 #include "simhost/sim_run.hpp"
 
@@ -21,189 +21,252 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
-}  // namespace
+// One run of `comutar robot`, a step per method. Threads: the calling thread owns everything and
+// runs the control loop; DDS and market threads call `say` and the clock, which are safe from
+// any thread (the clock is an atomic that outlives the bridge); the query runs on `asker_`, and
+// hands its connection over under `out_`.
+class RobotProcess {
+ public:
+  RobotProcess(const CommonOptions& common, const DomainOptions& domain, const RobotOptions& options)
+      : common_(common), domain_(domain), options_(options) {}
+  ~RobotProcess() {
+    if (asker_.joinable()) asker_.join();
+  }
 
-int robot(const CommonOptions& common, const DomainOptions& domain, const RobotOptions& options) {
-  auto manifest = load_robot_manifest(options.manifest);
+  Status start();  // everything up to the first tick
+  void run();      // until the duration, a signal, or the simulator's clock stands still
+  void stop();
+
+ private:
+  Status load();
+  Status create_node();
+  Status attach_bridge();
+  void report_events();
+  Status activate();
+  Status start_query();
+  void ask(const Query& query);
+  bool tick_bridged(std::chrono::steady_clock::time_point& last_tick, double& stepped);
+  void watch_connection(bool& was_open);
+  double now() const { return clock_->load(); }
+  void say(const std::string& line);
+
+  const CommonOptions& common_;
+  const DomainOptions& domain_;
+  const RobotOptions& options_;
+  RobotManifest manifest_;
+  Catalog catalog_;
+  std::unique_ptr<PluginLoader> loader_;
+  sim::WorldSpec world_;
+  std::unique_ptr<sim::Simulator> simulator_;
+  // The robot's time: the simulator's, here or behind the bridge (its odometry stamps).
+  std::shared_ptr<std::atomic<double>> clock_ = std::make_shared<std::atomic<double>>(0.0);
+  std::unique_ptr<RobotNode> node_;
+  std::unique_ptr<simhost::BridgeDevices> bridge_;
+  std::mutex out_;  // stdout, and connection_
+  std::shared_ptr<Connection> connection_;
+  std::atomic<std::size_t> received_{0};
+  std::thread asker_;
+};
+
+Status RobotProcess::load() {
+  auto manifest = load_robot_manifest(options_.manifest);
   if (!manifest.ok()) {
-    for (const auto& e : manifest.errors) std::cerr << "error: " << e.to_string() << "\n";
-    return 1;
+    std::string text;
+    for (const auto& e : manifest.errors) text += (text.empty() ? "" : "\nerror: ") + e.to_string();
+    return Error(ErrorCode::kInvalidArgument, text);
   }
-  const RobotManifest& m = *manifest.value;
-  Catalog catalog;
-  PluginLoader loader(catalog);
-  for (const auto& p : common.plugin_paths) loader.add_search_path(p);
-  for (const auto& dir : plugin_search_paths(m)) loader.add_search_path(dir);
-  add_shipped_plugin_path(loader, common);
-  for (const auto& plugin : m.plugins) {
-    auto info = loader.load(plugin);
-    if (!info) {
-      std::cerr << "error: " << info.error().message() << "\n";
-      return 1;
-    }
+  manifest_ = *manifest.value;
+  loader_ = std::make_unique<PluginLoader>(catalog_);
+  for (const auto& p : common_.plugin_paths) loader_->add_search_path(p);
+  for (const auto& dir : plugin_search_paths(manifest_)) loader_->add_search_path(dir);
+  add_shipped_plugin_path(*loader_, common_);
+  for (const auto& plugin : manifest_.plugins) COMUTAR_RETURN_IF_ERROR(loader_->load(plugin).status());
+  world_.name = "empty";
+  if (!options_.world.empty()) {
+    COMUTAR_ASSIGN_OR_RETURN(world_, sim::load_world(options_.world));
   }
-  sim::WorldSpec world;
-  world.name = "empty";
-  if (!options.world.empty()) {
-    auto w = sim::load_world(options.world);
-    if (!w) {
-      std::cerr << "error: " << w.error().message() << "\n";
-      return 1;
-    }
-    world = *w;
+  // The body: simulated here, or in `comutar sim-server` behind the DDS bridge.
+  simulator_ = std::make_unique<sim::Simulator>(world_, options_.time_step, options_.seed);
+  if (!options_.sim_bridge) {
+    const Pose2D start{options_.pose[0], options_.pose[1], options_.pose[2]};
+    COMUTAR_RETURN_IF_ERROR(simulator_->add_robot(simhost::body_of(manifest_, start)));
   }
-  // The body: simulated here, or in `comutar sim-server` behind the DDS bridge (whose odometry
-  // stamps are then this robot's clock).
-  sim::Simulator simulator(world, options.time_step, options.seed);
-  if (!options.sim_bridge) {
-    Status placed = simulator.add_robot(simhost::body_of(m, {options.pose[0], options.pose[1], options.pose[2]}));
-    if (!placed.ok()) {
-      std::cerr << "error: " << placed.message() << "\n";
-      return 1;
-    }
-  }
-  std::shared_ptr<simhost::BridgeDevices> bridge;
-  auto now = [&] { return bridge ? bridge->clock().value_or(0.0) : simulator.time(); };
+  return {};
+}
+
+Status RobotProcess::create_node() {
   RobotNodeOptions node_options;
-  node_options.dds.domain_id = domain.domain;
-  auto node = RobotNode::create(m, catalog, options.sim_bridge ? Devices{} : simulator.devices(m.id), node_options, now);
-  if (!node) {
-    std::cerr << "error: " << node.error().message() << "\n";
-    return 1;
+  node_options.dds.domain_id = domain_.domain;
+  const Devices devices = options_.sim_bridge ? Devices{} : simulator_->devices(manifest_.id);
+  COMUTAR_ASSIGN_OR_RETURN(node_, RobotNode::create(manifest_, catalog_, devices, node_options,
+                                                    [clock = clock_] { return clock->load(); }));
+  return {};
+}
+
+// The body in the sim-server: its devices over DDS, and no clock until its first odometry.
+Status RobotProcess::attach_bridge() {
+  COMUTAR_ASSIGN_OR_RETURN(bridge_, simhost::BridgeDevices::create(node_->plane(), manifest_.id, clock_));
+  node_->robot().set_devices(bridge_->devices());
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(domain_.wait);
+  while (!bridge_->clock() && std::chrono::steady_clock::now() < give_up && !g_stop) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  if (options.sim_bridge) {
-    auto b = simhost::BridgeDevices::create((*node)->plane(), m.id);
-    if (!b) {
-      std::cerr << "error: " << b.error().message() << "\n";
-      return 1;
-    }
-    bridge = std::move(*b);
-    (*node)->robot().set_devices(bridge->devices());
-    // Wait for the simulator's first odometry: until then there is no clock.
-    const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(domain.wait);
-    while (!bridge->clock() && std::chrono::steady_clock::now() < give_up && !g_stop) {
-      std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    }
-    if (!bridge->clock()) {
-      std::cerr << "error: no simulator publishes " << simhost::sim_topic(m.id, "odom") << " on domain " << domain.domain
-                << " (start comutar sim-server first, or raise --wait)\n";
-      return 1;
-    }
+  if (!bridge_->clock()) {
+    return Error(ErrorCode::kNotFound, "no simulator publishes " + simhost::sim_topic(manifest_.id, "odom") +
+                                           " on domain " + std::to_string(domain_.domain) +
+                                           " (start comutar sim-server first, or raise --wait)");
   }
-  if (options.sim_bridge || !options.world.empty()) (*node)->robot().enable_motion(simhost::motion_of(m, world));
-  std::mutex out;
-  auto say = [&](const std::string& line) {
-    std::lock_guard<std::mutex> lock(out);
-    std::cout << "[" << m.id << " t=" << now() << "] " << line << "\n" << std::flush;
-  };
-  (*node)->market().on_event(say);
-  (*node)->demands().on_event(say);
-  (*node)->plane().on_presence([&](PresenceChange c, const RobotPresence& p) {
-    if (p.robot_id != m.id) say("robot " + p.robot_id + (c == PresenceChange::kJoined ? " joined" : " left"));
+  return {};
+}
+
+void RobotProcess::say(const std::string& line) {
+  std::lock_guard<std::mutex> lock(out_);
+  std::cout << "[" << manifest_.id << " t=" << now() << "] " << line << "\n" << std::flush;
+}
+
+void RobotProcess::report_events() {
+  auto say = [this](const std::string& line) { this->say(line); };
+  node_->market().on_event(say);
+  node_->demands().on_event(say);
+  node_->plane().on_presence([this](PresenceChange c, const RobotPresence& p) {
+    if (p.robot_id != manifest_.id) this->say("robot " + p.robot_id + (c == PresenceChange::kJoined ? " joined" : " left"));
   });
-  for (const auto& inst : options.activate) {
-    Status s = (*node)->activate(inst, now());
-    if (!s.ok()) {
-      std::cerr << "error: cannot activate " << inst << ": " << s.message() << "\n";
-      return 1;
-    }
+}
+
+Status RobotProcess::activate() {
+  for (const auto& inst : options_.activate) {
+    Status s = node_->activate(inst, now());
+    if (!s.ok()) return Error(s.error().code(), "cannot activate " + inst + ": " + s.message());
     say("activated " + inst);
   }
+  return {};
+}
+
+// The query, if any, runs beside the control loop: answers come while the robot keeps going.
+Status RobotProcess::start_query() {
+  if (options_.query.empty()) return {};
+  COMUTAR_ASSIGN_OR_RETURN(Query query, parse_query(options_.query));
+  asker_ = std::thread([this, query] { ask(query); });
+  return {};
+}
+
+void RobotProcess::ask(const Query& query) {
+  auto answers = node_->queries().ask(query, domain_.wait, 1);
+  if (!answers || answers->empty()) {
+    say(answers ? "no answer to " + query.to_string() : "query failed: " + answers.error().message());
+    return;
+  }
+  const auto& a = answers->front();
+  ReaderEvents events;
+  events.on_sample = [this](const Sample& s) {
+    ++received_;
+    std::string extra;
+    if (const auto* r = s.get<RangeData>()) extra = " ranges=" + std::to_string(r->ranges.size());
+    say("sample " + s.type() + " stamp=" + std::to_string(s.stamp()) + extra);
+  };
+  const std::string topic = a.topic;
+  events.on_deadline_missed = [this, topic] { say("deadline missed on " + topic); };
+  auto c = node_->queries().connect(query, a, events);
+  if (!c) {
+    say("connect failed: " + c.error().message());
+    return;
+  }
+  say("connected to " + a.producer + "/" + a.instance + " on " + a.topic + " (" + (*c)->qos().describe() + ")");
+  std::lock_guard<std::mutex> lock(out_);
+  connection_ = *c;
+}
+
+Status RobotProcess::start() {
+  COMUTAR_RETURN_IF_ERROR(load());
+  COMUTAR_RETURN_IF_ERROR(create_node());
+  if (options_.sim_bridge) COMUTAR_RETURN_IF_ERROR(attach_bridge());
+  if (options_.sim_bridge || !options_.world.empty()) node_->robot().enable_motion(simhost::motion_of(manifest_, world_));
+  report_events();
+  COMUTAR_RETURN_IF_ERROR(activate());
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  return start_query();
+}
 
-  // The query, if any, runs beside the control loop: answers come while the robot keeps going.
-  std::shared_ptr<Connection> connection;
-  std::atomic<std::size_t> received{0};
-  std::thread asker;
-  if (!options.query.empty()) {
-    auto q = parse_query(options.query);
-    if (!q) {
-      std::cerr << "error: " << q.error().message() << "\n";
-      return 1;
+// Steps whenever the simulator's clock has moved on by a control period; false once it has stood
+// still for 3 s (the simulator ended its run, or died): so does the robot.
+bool RobotProcess::tick_bridged(std::chrono::steady_clock::time_point& last_tick, double& stepped) {
+  const double t = now();
+  if (t < stepped + options_.time_step - 1e-6) {
+    if (std::chrono::steady_clock::now() - last_tick > std::chrono::seconds(3)) {
+      say("the simulator's clock has stood still for 3 s: stopping");
+      return false;
     }
-    asker = std::thread([&, query = *q] {
-      auto answers = (*node)->queries().ask(query, domain.wait, 1);
-      if (!answers || answers->empty()) {
-        say(answers ? "no answer to " + query.to_string() : "query failed: " + answers.error().message());
-        return;
-      }
-      const auto& a = answers->front();
-      ReaderEvents events;
-      events.on_sample = [&](const Sample& s) {
-        ++received;
-        std::string extra;
-        if (const auto* r = s.get<RangeData>()) extra = " ranges=" + std::to_string(r->ranges.size());
-        say("sample " + s.type() + " stamp=" + std::to_string(s.stamp()) + extra);
-      };
-      events.on_deadline_missed = [&] { say("deadline missed on " + a.topic); };
-      auto c = (*node)->queries().connect(query, a, events);
-      if (!c) {
-        say("connect failed: " + c.error().message());
-        return;
-      }
-      say("connected to " + a.producer + "/" + a.instance + " on " + a.topic + " (" + (*c)->qos().describe() + ")");
-      std::lock_guard<std::mutex> lock(out);
-      connection = *c;
-    });
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    return true;
   }
+  last_tick = std::chrono::steady_clock::now();
+  stepped = t;
+  node_->step(t);
+  return true;
+}
 
-  // Real time: one tick per time step of wall clock.
-  const auto period = std::chrono::duration<double>(options.time_step);
+void RobotProcess::watch_connection(bool& was_open) {
+  std::shared_ptr<Connection> c;
+  {
+    std::lock_guard<std::mutex> lock(out_);
+    c = connection_;
+  }
+  if (c && c->open()) was_open = true;
+  if (was_open && c && !c->open()) {
+    say("connection closed after its duration, " + std::to_string(received_.load()) + " samples");
+    was_open = false;
+  }
+}
+
+void RobotProcess::run() {
+  // Without the bridge, real time: one tick per time step of wall clock.
+  const auto period = std::chrono::duration<double>(options_.time_step);
   auto next = std::chrono::steady_clock::now();
   bool was_open = false;
   double stepped = -1.0;
   auto last_tick = std::chrono::steady_clock::now();
-  while (!g_stop && (options.duration <= 0 || now() < options.duration - 1e-9)) {
-    if (bridge) {
-      // Step whenever the simulator's clock has moved on by a control period.
-      const double t = now();
-      if (t < stepped + options.time_step - 1e-6) {
-        // The simulator's clock stands still: it has ended its run (or died). So does the robot.
-        if (std::chrono::steady_clock::now() - last_tick > std::chrono::seconds(3)) {
-          say("the simulator's clock has stood still for 3 s: stopping");
-          break;
-        }
-        std::this_thread::sleep_for(std::chrono::milliseconds(2));
-        continue;
-      }
-      last_tick = std::chrono::steady_clock::now();
-      stepped = t;
-      (*node)->step(t);
+  while (!g_stop && (options_.duration <= 0 || now() < options_.duration - 1e-9)) {
+    if (bridge_) {
+      const double before = stepped;
+      if (!tick_bridged(last_tick, stepped)) break;
+      if (stepped == before) continue;  // the simulator's clock has not moved on yet
     } else {
-      simulator.step();
-      (*node)->step(simulator.time());
+      simulator_->step();
+      clock_->store(simulator_->time());
+      node_->step(simulator_->time());
     }
-    {
-      std::lock_guard<std::mutex> lock(out);
-      if (connection && connection->open()) was_open = true;
-    }
-    if (was_open) {
-      std::shared_ptr<Connection> c;
-      {
-        std::lock_guard<std::mutex> lock(out);
-        c = connection;
-      }
-      if (c && !c->open()) {
-        say("connection closed after its duration, " + std::to_string(received.load()) + " samples");
-        was_open = false;
-      }
-    }
-    if (bridge) continue;  // paced by the simulator
+    watch_connection(was_open);
+    if (bridge_) continue;  // paced by the simulator
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
     std::this_thread::sleep_until(next);
   }
-  if (asker.joinable()) asker.join();
-  for (const auto& inst : options.activate) {
-    for (const auto& port : (*node)->robot().manifest_of(inst)->outputs) {
-      say("published " + std::to_string((*node)->published(inst, port.name)) + " samples on " + inst + "/" + port.name);
+}
+
+void RobotProcess::stop() {
+  if (asker_.joinable()) asker_.join();
+  for (const auto& inst : options_.activate) {
+    for (const auto& port : node_->robot().manifest_of(inst)->outputs) {
+      say("published " + std::to_string(node_->published(inst, port.name)) + " samples on " + inst + "/" + port.name);
     }
   }
   say("stopped");
-  // The bridge's writers belong to the node's participant: the robot stops (its last commands
-  // go out), then the bridge goes, then the node.
-  (*node)->stop(now());
-  bridge.reset();
+  // The bridge's readers and writers belong to the node's participant: the robot stops (its last
+  // commands go out), then the bridge goes, then the node. The clock outlives both.
+  node_->stop(now());
+  bridge_.reset();
+}
+
+}  // namespace
+
+int robot(const CommonOptions& common, const DomainOptions& domain, const RobotOptions& options) {
+  RobotProcess process(common, domain, options);
+  if (Status started = process.start(); !started.ok()) {
+    std::cerr << "error: " << started.message() << "\n";
+    return 1;
+  }
+  process.run();
+  process.stop();
   return 0;
 }
 

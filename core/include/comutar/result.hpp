@@ -87,3 +87,16 @@ class [[nodiscard]] Result {
     ::comutar::Status comutar_status_ = (expr);        \
     if (!comutar_status_.ok()) return comutar_status_.error(); \
   } while (false)
+
+// COMUTAR_ASSIGN_OR_RETURN(lhs, expr): evaluates `expr` (a Result<T>); on an error returns it
+// from the enclosing function (which returns a Status or a Result<U>), else moves the value into
+// `lhs`, which may declare a variable:  COMUTAR_ASSIGN_OR_RETURN(auto plane, DataPlane::create(o));
+// It expands to several statements: under an `if`, put it in braces.
+#define COMUTAR_CONCAT_INNER_(a, b) a##b
+#define COMUTAR_CONCAT_(a, b) COMUTAR_CONCAT_INNER_(a, b)
+#define COMUTAR_ASSIGN_OR_RETURN(lhs, expr) \
+  COMUTAR_ASSIGN_OR_RETURN_IMPL_(COMUTAR_CONCAT_(comutar_result_, __LINE__), lhs, expr)
+#define COMUTAR_ASSIGN_OR_RETURN_IMPL_(tmp, lhs, expr) \
+  auto tmp = (expr);                                  \
+  if (!tmp.ok()) return tmp.error();                  \
+  lhs = std::move(tmp).value()

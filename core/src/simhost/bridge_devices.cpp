@@ -57,7 +57,8 @@ struct BridgeDevices::Impl {
   } drive;
 };
 
-Result<std::unique_ptr<BridgeDevices>> BridgeDevices::create(DataPlane& plane, const std::string& robot) {
+Result<std::unique_ptr<BridgeDevices>> BridgeDevices::create(DataPlane& plane, const std::string& robot,
+                                                             std::shared_ptr<std::atomic<double>> clock) {
   std::unique_ptr<BridgeDevices> b(new BridgeDevices());
   b->impl_ = std::make_unique<Impl>();
   Impl* impl = b->impl_.get();
@@ -74,10 +75,12 @@ Result<std::unique_ptr<BridgeDevices>> BridgeDevices::create(DataPlane& plane, c
   if (!sr) return sr.error();
   impl->scan_reader = std::move(*sr);
   ReaderEvents odoms;
-  odoms.on_sample = [impl](const Sample& s) {
+  odoms.on_sample = [impl, clock](const Sample& s) {
     if (const auto* p = s.get<RobotPose>()) {
       std::lock_guard<std::mutex> lock(impl->mutex);
-      if (!impl->odom || p->stamp >= impl->odom->stamp) impl->odom = *p;
+      if (impl->odom && p->stamp < impl->odom->stamp) return;
+      impl->odom = *p;
+      if (clock) clock->store(p->stamp);
     }
   };
   auto orr = plane.create_reader(sim_topic(robot, "odom"), "robot-pose", sim_sensor_qos(), odoms);

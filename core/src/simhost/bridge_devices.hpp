@@ -5,6 +5,7 @@
 // use_sim_time does).
 #pragma once
 
+#include <atomic>
 #include <memory>
 #include <optional>
 #include <string>
@@ -22,7 +23,10 @@ ConnectionQos sim_command_qos();
 
 class BridgeDevices {
  public:
-  static Result<std::unique_ptr<BridgeDevices>> create(DataPlane& plane, const std::string& robot);
+  // `clock`, when given, is set to every newer odometry stamp: a clock that outlives the bridge,
+  // safe to read from any thread.
+  static Result<std::unique_ptr<BridgeDevices>> create(DataPlane& plane, const std::string& robot,
+                                                       std::shared_ptr<std::atomic<double>> clock = nullptr);
   ~BridgeDevices();
   Devices devices();
   std::optional<double> clock() const;  // the newest odometry stamp: the simulator's time
