@@ -157,6 +157,25 @@ class Reader {
     return out;
   }
 
+  // Calls fn(member, member_path, index) for each object of the array at `key`: nothing when the
+  // key is absent; an error when it is not an array, or for each member that is not an object.
+  template <class Fn>
+  void each_object(const json& obj, const char* key, const std::string& path, Fn&& fn) {
+    auto it = obj.find(key);
+    if (it == obj.end()) return;
+    const std::string array_path = path + "/" + key;
+    if (!it->is_array()) {
+      error(array_path, std::string("expected an array, got ") + json_type(*it));
+      return;
+    }
+    for (std::size_t i = 0; i < it->size(); ++i) {
+      const std::string p = array_path + "/" + std::to_string(i);
+      const json& member = (*it)[i];
+      if (!expect_object(member, p)) continue;
+      fn(member, p, i);
+    }
+  }
+
   std::vector<ResourceSpec> resources(const json& obj, const char* key, const std::string& path) {
     std::vector<ResourceSpec> out;
     auto it = obj.find(key);
@@ -238,27 +257,18 @@ void read_robot(Reader& r, const json& j, RobotManifest& m) {
   m.plugin_paths = r.strings(j, "plugin_paths", "");
   m.plugins = r.strings(j, "plugins", "");
 
-  if (auto it = j.find("actions"); it != j.end()) {
-    if (!it->is_array()) {
-      r.error("/actions", std::string("expected an array, got ") + json_type(*it));
-    } else {
-      std::set<std::string> names;
-      for (std::size_t i = 0; i < it->size(); ++i) {
-        const std::string p = "/actions/" + std::to_string(i);
-        const json& a = (*it)[i];
-        if (!r.expect_object(a, p)) continue;
-        r.only_keys(a, p, {"name", "action", "params"});
-        ActionInstanceSpec spec;
-        spec.action = r.identifier(a, "action", p, true).value_or("");
-        spec.name = r.identifier(a, "name", p, false).value_or(spec.action);
-        if (!spec.name.empty() && !names.insert(spec.name).second) {
-          r.error(p + "/name", "duplicate action instance name '" + spec.name + "'");
-        }
-        spec.params = r.params(a, p);
-        m.actions.push_back(std::move(spec));
-      }
+  std::set<std::string> names;
+  r.each_object(j, "actions", "", [&](const json& a, const std::string& p, std::size_t) {
+    r.only_keys(a, p, {"name", "action", "params"});
+    ActionInstanceSpec spec;
+    spec.action = r.identifier(a, "action", p, true).value_or("");
+    spec.name = r.identifier(a, "name", p, false).value_or(spec.action);
+    if (!spec.name.empty() && !names.insert(spec.name).second) {
+      r.error(p + "/name", "duplicate action instance name '" + spec.name + "'");
     }
-  }
+    spec.params = r.params(a, p);
+    m.actions.push_back(std::move(spec));
+  });
 }
 
 std::string issues_text(const std::vector<ManifestIssue>& errors) {
@@ -312,27 +322,117 @@ namespace {
 
 // A manifest's "tasks": id, kind, insertion time, parameters; ids unique.
 void read_tasks(Reader& r, const json& j, std::vector<TaskEntry>& tasks) {
-  if (auto it = j.find("tasks"); it != j.end()) {
-    if (!it->is_array()) {
-      r.error("/tasks", std::string("expected an array, got ") + json_type(*it));
+  std::set<std::string> ids;
+  r.each_object(j, "tasks", "", [&](const json& tj, const std::string& p, std::size_t) {
+    r.only_keys(tj, p, {"id", "kind", "at", "params"});
+    TaskEntry t;
+    t.id = r.identifier(tj, "id", p, true).value_or("");
+    t.kind = r.identifier(tj, "kind", p, true).value_or("");
+    t.at = r.number(tj, "at", p, false, false, true).value_or(0.0);
+    t.params = r.params(tj, p);
+    if (!t.id.empty() && !ids.insert(t.id).second) r.error(p + "/id", "duplicate task id '" + t.id + "'");
+    tasks.push_back(std::move(t));
+  });
+}
+
+void read_supervision(Reader& r, const json& j, SupervisionSpec& sv) {
+  auto it = j.find("supervision");
+  if (it == j.end() || !r.expect_object(*it, "/supervision")) return;
+  r.only_keys(*it, "/supervision", {"multitask", "stale_after", "give_up_after", "min_progress"});
+  if (auto m = it->find("multitask"); m != it->end()) {
+    if (m->is_boolean()) {
+      sv.multitask = m->get<bool>();
     } else {
-      std::set<std::string> ids;
-      for (std::size_t i = 0; i < it->size(); ++i) {
-        const std::string p = "/tasks/" + std::to_string(i);
-        const json& tj = (*it)[i];
-        if (!r.expect_object(tj, p)) continue;
-        r.only_keys(tj, p, {"id", "kind", "at", "params"});
-        TaskEntry t;
-        t.id = r.identifier(tj, "id", p, true).value_or("");
-        t.kind = r.identifier(tj, "kind", p, true).value_or("");
-        t.at = r.number(tj, "at", p, false, false, true).value_or(0.0);
-        t.params = r.params(tj, p);
-        if (!t.id.empty() && !ids.insert(t.id).second) r.error(p + "/id", "duplicate task id '" + t.id + "'");
-        tasks.push_back(std::move(t));
-      }
+      r.error("/supervision/multitask", "expected a boolean");
     }
   }
+  sv.stale_after = r.number(*it, "stale_after", "/supervision", false, true).value_or(sv.stale_after);
+  sv.give_up_after = r.number(*it, "give_up_after", "/supervision", false, false, true).value_or(sv.give_up_after);
+  sv.min_progress = r.number(*it, "min_progress", "/supervision", false, false, true).value_or(sv.min_progress);
+}
 
+void read_faults(Reader& r, const json& j, std::vector<FaultEntry>& faults) {
+  r.each_object(j, "faults", "", [&](const json& fj, const std::string& p, std::size_t) {
+    r.only_keys(fj, p, {"at", "robot", "halt"});
+    FaultEntry f;
+    f.at = r.number(fj, "at", p, true, false, true).value_or(0.0);
+    f.robot = r.identifier(fj, "robot", p, true).value_or("");
+    f.halt = r.text(fj, "halt", p, true).value_or("");
+    if (!f.halt.empty() && f.halt != "laser") r.error(p + "/halt", "'" + f.halt + "' cannot be halted (laser)");
+    faults.push_back(std::move(f));
+  });
+}
+
+// One /robots entry: where and when, and its robot manifest (read relative to the scenario).
+RobotPlacement read_placement(Reader& r, const json& rj, const std::string& p, std::size_t i,
+                              const std::filesystem::path& dir, std::vector<ManifestIssue>& errors) {
+  r.only_keys(rj, p, {"manifest", "pose", "join_at", "leave_at"});
+  RobotPlacement place;
+  place.manifest = r.text(rj, "manifest", p, true).value_or("");
+  place.join_at = r.number(rj, "join_at", p, false, false, true).value_or(0.0);
+  if (rj.contains("leave_at")) {
+    place.leave_at = r.number(rj, "leave_at", p, false, false, true);
+    if (place.leave_at && *place.leave_at <= place.join_at) r.error(p + "/leave_at", "must come after join_at");
+  }
+  if (auto pose = rj.find("pose"); pose != rj.end()) {
+    if (!pose->is_array() || pose->size() != 3) {
+      r.error(p + "/pose", "expected [x, y, theta]");
+    } else {
+      auto x = r.number_value((*pose)[0], p + "/pose/0", false, false);
+      auto y = r.number_value((*pose)[1], p + "/pose/1", false, false);
+      auto th = r.number_value((*pose)[2], p + "/pose/2", false, false);
+      if (x && y && th) place.pose = Pose2D{*x, *y, *th};
+    }
+  }
+  if (place.manifest.empty()) return place;
+  const std::filesystem::path robot_file =
+      std::filesystem::path(place.manifest).is_absolute() ? std::filesystem::path(place.manifest) : dir / place.manifest;
+  auto robot = load_robot_manifest(robot_file);
+  if (!robot.ok()) {
+    for (auto& e : robot.errors) {
+      e.message = "(robot " + std::to_string(i) + ") " + e.message;
+      errors.push_back(std::move(e));
+    }
+  } else {
+    place.robot = std::move(*robot.value);
+  }
+  return place;
+}
+
+void read_robots(Reader& r, const json& j, const std::filesystem::path& dir, ScenarioManifest& s,
+                 std::set<std::string>& robot_ids, std::vector<ManifestIssue>& errors) {
+  if (!j.contains("robots")) {
+    r.error("/robots", "is required");
+    return;
+  }
+  r.each_object(j, "robots", "", [&](const json& rj, const std::string& p, std::size_t i) {
+    RobotPlacement place = read_placement(r, rj, p, i, dir, errors);
+    if (!place.robot.id.empty() && !robot_ids.insert(place.robot.id).second) {
+      r.error(p + "/manifest", "robot id '" + place.robot.id + "' appears twice");
+    }
+    s.robots.push_back(std::move(place));
+  });
+}
+
+void read_script(Reader& r, const json& j, const std::set<std::string>& robot_ids, std::vector<ScriptStep>& script) {
+  r.each_object(j, "script", "", [&](const json& sj, const std::string& p, std::size_t) {
+    r.only_keys(sj, p, {"at", "robot", "admit", "activate", "release"});
+    ScriptStep step;
+    step.at = r.number(sj, "at", p, false, false, true).value_or(0.0);
+    step.robot = r.identifier(sj, "robot", p, true).value_or("");
+    const int ops = static_cast<int>(sj.contains("admit")) + static_cast<int>(sj.contains("activate")) +
+                    static_cast<int>(sj.contains("release"));
+    if (ops != 1) {
+      r.error(p, "needs exactly one of 'admit', 'activate' or 'release'");
+    } else {
+      step.op = sj.contains("admit") ? ScriptOp::kAdmit : sj.contains("activate") ? ScriptOp::kActivate : ScriptOp::kRelease;
+      step.action = r.identifier(sj, to_string(step.op), p, true).value_or("");
+    }
+    if (!step.robot.empty() && robot_ids.count(step.robot) == 0 && !robot_ids.empty()) {
+      r.error(p + "/robot", "no robot '" + step.robot + "' in /robots");
+    }
+    script.push_back(std::move(step));
+  });
 }
 
 }  // namespace
@@ -350,38 +450,8 @@ ManifestResult<ScenarioManifest> parse_scenario_manifest(const std::string& json
   if (!r.expect_object(j, "")) return out;
   r.only_keys(j, "", {"name", "description", "world", "duration", "time_step", "environment", "robots", "tasks",
                       "allocation", "supervision", "faults", "script"});
-  if (auto it = j.find("supervision"); it != j.end() && r.expect_object(*it, "/supervision")) {
-    r.only_keys(*it, "/supervision", {"multitask", "stale_after", "give_up_after", "min_progress"});
-    SupervisionSpec& sv = s.supervision;
-    if (auto m = it->find("multitask"); m != it->end()) {
-      if (m->is_boolean()) {
-        sv.multitask = m->get<bool>();
-      } else {
-        r.error("/supervision/multitask", "expected a boolean");
-      }
-    }
-    sv.stale_after = r.number(*it, "stale_after", "/supervision", false, true).value_or(sv.stale_after);
-    sv.give_up_after = r.number(*it, "give_up_after", "/supervision", false, false, true).value_or(sv.give_up_after);
-    sv.min_progress = r.number(*it, "min_progress", "/supervision", false, false, true).value_or(sv.min_progress);
-  }
-  if (auto it = j.find("faults"); it != j.end()) {
-    if (!it->is_array()) {
-      r.error("/faults", std::string("expected an array, got ") + json_type(*it));
-    } else {
-      for (std::size_t i = 0; i < it->size(); ++i) {
-        const std::string p = "/faults/" + std::to_string(i);
-        const json& fj = (*it)[i];
-        if (!r.expect_object(fj, p)) continue;
-        r.only_keys(fj, p, {"at", "robot", "halt"});
-        FaultEntry f;
-        f.at = r.number(fj, "at", p, true, false, true).value_or(0.0);
-        f.robot = r.identifier(fj, "robot", p, true).value_or("");
-        f.halt = r.text(fj, "halt", p, true).value_or("");
-        if (!f.halt.empty() && f.halt != "laser") r.error(p + "/halt", "'" + f.halt + "' cannot be halted (laser)");
-        s.faults.push_back(std::move(f));
-      }
-    }
-  }
+  read_supervision(r, j, s.supervision);
+  read_faults(r, j, s.faults);
   if (auto a = r.text(j, "allocation", "", false)) {
     s.allocation = *a;
     if (s.allocation != "script" && s.allocation != "auction") {
@@ -397,86 +467,11 @@ ManifestResult<ScenarioManifest> parse_scenario_manifest(const std::string& json
     r.only_keys(*it, "/environment", {"resources"});
     s.environment = r.resources(*it, "resources", "/environment");
   }
-
   const std::filesystem::path dir = source.empty() ? std::filesystem::path(".") : source.parent_path();
   std::set<std::string> robot_ids;
-  if (auto it = j.find("robots"); it == j.end()) {
-    r.error("/robots", "is required");
-  } else if (!it->is_array()) {
-    r.error("/robots", std::string("expected an array, got ") + json_type(*it));
-  } else {
-    for (std::size_t i = 0; i < it->size(); ++i) {
-      const std::string p = "/robots/" + std::to_string(i);
-      const json& rj = (*it)[i];
-      if (!r.expect_object(rj, p)) continue;
-      r.only_keys(rj, p, {"manifest", "pose", "join_at", "leave_at"});
-      RobotPlacement place;
-      place.manifest = r.text(rj, "manifest", p, true).value_or("");
-      place.join_at = r.number(rj, "join_at", p, false, false, true).value_or(0.0);
-      if (rj.contains("leave_at")) {
-        place.leave_at = r.number(rj, "leave_at", p, false, false, true);
-        if (place.leave_at && *place.leave_at <= place.join_at) r.error(p + "/leave_at", "must come after join_at");
-      }
-      if (auto pose = rj.find("pose"); pose != rj.end()) {
-        if (!pose->is_array() || pose->size() != 3) {
-          r.error(p + "/pose", "expected [x, y, theta]");
-        } else {
-          auto x = r.number_value((*pose)[0], p + "/pose/0", false, false);
-          auto y = r.number_value((*pose)[1], p + "/pose/1", false, false);
-          auto th = r.number_value((*pose)[2], p + "/pose/2", false, false);
-          if (x && y && th) place.pose = Pose2D{*x, *y, *th};
-        }
-      }
-      if (!place.manifest.empty()) {
-        const std::filesystem::path robot_file = std::filesystem::path(place.manifest).is_absolute()
-                                                     ? std::filesystem::path(place.manifest)
-                                                     : dir / place.manifest;
-        auto robot = load_robot_manifest(robot_file);
-        if (!robot.ok()) {
-          for (auto& e : robot.errors) {
-            e.message = "(robot " + std::to_string(i) + ") " + e.message;
-            out.errors.push_back(std::move(e));
-          }
-        } else {
-          place.robot = std::move(*robot.value);
-          if (!robot_ids.insert(place.robot.id).second) {
-            r.error(p + "/manifest", "robot id '" + place.robot.id + "' appears twice");
-          }
-        }
-      }
-      s.robots.push_back(std::move(place));
-    }
-  }
-
+  read_robots(r, j, dir, s, robot_ids, out.errors);
   read_tasks(r, j, s.tasks);
-
-  if (auto it = j.find("script"); it != j.end()) {
-    if (!it->is_array()) {
-      r.error("/script", std::string("expected an array, got ") + json_type(*it));
-    } else {
-      for (std::size_t i = 0; i < it->size(); ++i) {
-        const std::string p = "/script/" + std::to_string(i);
-        const json& sj = (*it)[i];
-        if (!r.expect_object(sj, p)) continue;
-        r.only_keys(sj, p, {"at", "robot", "admit", "activate", "release"});
-        ScriptStep step;
-        step.at = r.number(sj, "at", p, false, false, true).value_or(0.0);
-        step.robot = r.identifier(sj, "robot", p, true).value_or("");
-        const int ops = static_cast<int>(sj.contains("admit")) + static_cast<int>(sj.contains("activate")) +
-                        static_cast<int>(sj.contains("release"));
-        if (ops != 1) {
-          r.error(p, "needs exactly one of 'admit', 'activate' or 'release'");
-        } else {
-          step.op = sj.contains("admit") ? ScriptOp::kAdmit : sj.contains("activate") ? ScriptOp::kActivate : ScriptOp::kRelease;
-          step.action = r.identifier(sj, to_string(step.op), p, true).value_or("");
-        }
-        if (!step.robot.empty() && robot_ids.count(step.robot) == 0 && !robot_ids.empty()) {
-          r.error(p + "/robot", "no robot '" + step.robot + "' in /robots");
-        }
-        s.script.push_back(std::move(step));
-      }
-    }
-  }
+  read_script(r, j, robot_ids, s.script);
   if (out.errors.empty()) out.value = std::move(s);
   return out;
 }
