@@ -105,6 +105,118 @@ bool overlap(const Obstacle& a, const Obstacle& b) {
   return box_box(a, b);
 }
 
+namespace {
+
+void read_header(Checker& c, const json& j, WorldSpec& w) {
+  if (auto a = j.find("allow_overlap"); a != j.end()) {
+    if (!a->is_boolean()) {
+      c.error("/allow_overlap", "expected a boolean");
+    } else {
+      w.allow_overlap = a->get<bool>();
+    }
+  }
+  if (auto n = j.find("name"); n != j.end() && n->is_string()) w.name = n->get<std::string>();
+  auto b = j.find("bounds");
+  if (b == j.end()) return;
+  if (!b->is_array() || b->size() != 4 || !std::all_of(b->begin(), b->end(), [](const json& v) { return v.is_number(); })) {
+    c.error("/bounds", "expected [x0, x1, y0, y1]");
+    return;
+  }
+  w.x0 = (*b)[0].get<double>();
+  w.x1 = (*b)[1].get<double>();
+  w.y0 = (*b)[2].get<double>();
+  w.y1 = (*b)[3].get<double>();
+  if (!(w.x1 > w.x0 && w.y1 > w.y0)) c.error("/bounds", "needs x1 > x0 and y1 > y0");
+}
+
+// Calls fn(member, path, index) for each member of the array at `key`, an object or an error.
+template <class Fn>
+void each_object(Checker& c, const json& j, const char* key, Fn&& fn) {
+  auto arr = j.find(key);
+  if (arr == j.end()) return;
+  const std::string path = std::string("/") + key;
+  if (!arr->is_array()) {
+    c.error(path, "expected an array");
+    return;
+  }
+  for (std::size_t i = 0; i < arr->size(); ++i) {
+    const std::string p = path + "/" + std::to_string(i);
+    const json& o = (*arr)[i];
+    if (!o.is_object()) {
+      c.error(p, "expected an object");
+      continue;
+    }
+    fn(o, p, i);
+  }
+}
+
+void read_obstacle(Checker& c, const json& o, const std::string& p, std::size_t i, WorldSpec& w,
+                   std::set<std::string>& ids) {
+  Obstacle ob;
+  ob.id = o.value("id", "obstacle" + std::to_string(i));
+  if (!ids.insert(ob.id).second) c.error(p + "/id", "duplicate obstacle id '" + ob.id + "'");
+  const std::string shape = o.value("shape", "");
+  auto x = c.number(o, "x", p, true);
+  auto y = c.number(o, "y", p, true);
+  if (shape == "circle") {
+    c.only(o, p, {"id", "shape", "x", "y", "radius"});
+    ob.shape = Obstacle::Shape::kCircle;
+    ob.radius = c.number(o, "radius", p, true, true).value_or(0.0);
+  } else if (shape == "box") {
+    c.only(o, p, {"id", "shape", "x", "y", "length", "width", "theta"});
+    ob.shape = Obstacle::Shape::kBox;
+    ob.length = c.number(o, "length", p, true, true).value_or(0.0);
+    ob.width = c.number(o, "width", p, true, true).value_or(0.0);
+    ob.theta = c.number(o, "theta", p, false).value_or(0.0);
+  } else {
+    c.error(p + "/shape", "expected \"circle\" or \"box\"");
+    return;
+  }
+  if (!x || !y) return;
+  ob.x = *x;
+  ob.y = *y;
+  if (ob.x < w.x0 || ob.x > w.x1 || ob.y < w.y0 || ob.y > w.y1) c.error(p, "lies outside the world's bounds");
+  if (!w.allow_overlap) {
+    for (const Obstacle& other : w.obstacles) {
+      if (overlap(ob, other)) c.error(p, "overlaps obstacle '" + other.id + "' (set \"allow_overlap\": true if intended)");
+    }
+  }
+  w.obstacles.push_back(ob);
+}
+
+void read_box(Checker& c, const json& o, const std::string& p, std::size_t i, WorldSpec& w) {
+  c.only(o, p, {"id", "x", "y", "theta", "length", "width", "mass", "friction"});
+  MovableBox b;
+  b.shape.shape = Obstacle::Shape::kBox;
+  b.shape.id = o.value("id", "box" + std::to_string(i));
+  auto x = c.number(o, "x", p, true);
+  auto y = c.number(o, "y", p, true);
+  b.shape.theta = c.number(o, "theta", p, false).value_or(0.0);
+  b.shape.length = c.number(o, "length", p, true, true).value_or(0.0);
+  b.shape.width = c.number(o, "width", p, true, true).value_or(0.0);
+  b.mass = c.number(o, "mass", p, false, true).value_or(b.mass);
+  b.friction = c.number(o, "friction", p, false, true).value_or(b.friction);
+  if (!x || !y || b.shape.length <= 0 || b.shape.width <= 0) return;
+  b.shape.x = *x;
+  b.shape.y = *y;
+  if (std::any_of(w.obstacles.begin(), w.obstacles.end(), [&](const Obstacle& ob) { return ob.id == b.shape.id; }) ||
+      std::any_of(w.boxes.begin(), w.boxes.end(), [&](const MovableBox& ob) { return ob.shape.id == b.shape.id; })) {
+    c.error(p + "/id", "duplicate id '" + b.shape.id + "'");
+  }
+  bool inside = true;
+  for (const auto& [cx, cy] : corners(b.shape)) inside = inside && cx > w.x0 && cx < w.x1 && cy > w.y0 && cy < w.y1;
+  if (!inside) c.error(p, "does not lie inside the world's bounds");
+  for (const Obstacle& ob : w.obstacles) {
+    if (overlap(b.shape, ob)) c.error(p, "overlaps obstacle '" + ob.id + "'");
+  }
+  for (const MovableBox& ob : w.boxes) {
+    if (overlap(b.shape, ob.shape)) c.error(p, "overlaps box '" + ob.shape.id + "'");
+  }
+  w.boxes.push_back(b);
+}
+
+}  // namespace
+
 Result<WorldSpec> parse_world(const std::string& text, std::vector<WorldIssue>* out_issues) {
   std::vector<WorldIssue> issues;
   Checker c(issues);
@@ -118,121 +230,18 @@ Result<WorldSpec> parse_world(const std::string& text, std::vector<WorldIssue>* 
   if (issues.empty() && !j.is_object()) c.error("/", "expected an object");
   if (issues.empty()) {
     c.only(j, "", {"name", "bounds", "obstacles", "boxes", "allow_overlap"});
-    if (auto a = j.find("allow_overlap"); a != j.end()) {
-      if (!a->is_boolean()) {
-        c.error("/allow_overlap", "expected a boolean");
-      } else {
-        w.allow_overlap = a->get<bool>();
-      }
-    }
-    if (auto n = j.find("name"); n != j.end() && n->is_string()) w.name = n->get<std::string>();
-    if (auto b = j.find("bounds"); b != j.end()) {
-      if (!b->is_array() || b->size() != 4 || !std::all_of(b->begin(), b->end(), [](const json& v) { return v.is_number(); })) {
-        c.error("/bounds", "expected [x0, x1, y0, y1]");
-      } else {
-        w.x0 = (*b)[0].get<double>();
-        w.x1 = (*b)[1].get<double>();
-        w.y0 = (*b)[2].get<double>();
-        w.y1 = (*b)[3].get<double>();
-        if (!(w.x1 > w.x0 && w.y1 > w.y0)) c.error("/bounds", "needs x1 > x0 and y1 > y0");
-      }
-    }
-    if (auto obs = j.find("obstacles"); obs != j.end()) {
-      if (!obs->is_array()) {
-        c.error("/obstacles", "expected an array");
-      } else {
-        std::set<std::string> ids;
-        for (std::size_t i = 0; i < obs->size(); ++i) {
-          const std::string p = "/obstacles/" + std::to_string(i);
-          const json& o = (*obs)[i];
-          if (!o.is_object()) {
-            c.error(p, "expected an object");
-            continue;
-          }
-          Obstacle ob;
-          ob.id = o.value("id", "obstacle" + std::to_string(i));
-          if (!ids.insert(ob.id).second) c.error(p + "/id", "duplicate obstacle id '" + ob.id + "'");
-          const std::string shape = o.value("shape", "");
-          auto x = c.number(o, "x", p, true);
-          auto y = c.number(o, "y", p, true);
-          if (shape == "circle") {
-            c.only(o, p, {"id", "shape", "x", "y", "radius"});
-            ob.shape = Obstacle::Shape::kCircle;
-            ob.radius = c.number(o, "radius", p, true, true).value_or(0.0);
-          } else if (shape == "box") {
-            c.only(o, p, {"id", "shape", "x", "y", "length", "width", "theta"});
-            ob.shape = Obstacle::Shape::kBox;
-            ob.length = c.number(o, "length", p, true, true).value_or(0.0);
-            ob.width = c.number(o, "width", p, true, true).value_or(0.0);
-            ob.theta = c.number(o, "theta", p, false).value_or(0.0);
-          } else {
-            c.error(p + "/shape", "expected \"circle\" or \"box\"");
-            continue;
-          }
-          if (!x || !y) continue;
-          ob.x = *x;
-          ob.y = *y;
-          if (ob.x < w.x0 || ob.x > w.x1 || ob.y < w.y0 || ob.y > w.y1) c.error(p, "lies outside the world's bounds");
-          if (!w.allow_overlap) {
-            for (std::size_t k = 0; k < w.obstacles.size(); ++k) {
-              if (overlap(ob, w.obstacles[k])) {
-                c.error(p, "overlaps obstacle '" + w.obstacles[k].id + "' (set \"allow_overlap\": true if intended)");
-              }
-            }
-          }
-          w.obstacles.push_back(ob);
-        }
-      }
-    }
+    read_header(c, j, w);
+    std::set<std::string> ids;
+    each_object(c, j, "obstacles", [&](const json& o, const std::string& p, std::size_t i) { read_obstacle(c, o, p, i, w, ids); });
   }
+  // Boxes are checked against the obstacles, so only against a valid set of them.
   if (issues.empty()) {
-    if (auto boxes = j.find("boxes"); boxes != j.end()) {
-      if (!boxes->is_array()) {
-        c.error("/boxes", "expected an array");
-      } else {
-        for (std::size_t i = 0; i < boxes->size(); ++i) {
-          const std::string p = "/boxes/" + std::to_string(i);
-          const json& o = (*boxes)[i];
-          if (!o.is_object()) {
-            c.error(p, "expected an object");
-            continue;
-          }
-          c.only(o, p, {"id", "x", "y", "theta", "length", "width", "mass", "friction"});
-          MovableBox b;
-          b.shape.shape = Obstacle::Shape::kBox;
-          b.shape.id = o.value("id", "box" + std::to_string(i));
-          auto x = c.number(o, "x", p, true);
-          auto y = c.number(o, "y", p, true);
-          b.shape.theta = c.number(o, "theta", p, false).value_or(0.0);
-          b.shape.length = c.number(o, "length", p, true, true).value_or(0.0);
-          b.shape.width = c.number(o, "width", p, true, true).value_or(0.0);
-          b.mass = c.number(o, "mass", p, false, true).value_or(b.mass);
-          b.friction = c.number(o, "friction", p, false, true).value_or(b.friction);
-          if (!x || !y || b.shape.length <= 0 || b.shape.width <= 0) continue;
-          b.shape.x = *x;
-          b.shape.y = *y;
-          if (std::any_of(w.obstacles.begin(), w.obstacles.end(), [&](const Obstacle& ob) { return ob.id == b.shape.id; }) ||
-              std::any_of(w.boxes.begin(), w.boxes.end(), [&](const MovableBox& ob) { return ob.shape.id == b.shape.id; })) {
-            c.error(p + "/id", "duplicate id '" + b.shape.id + "'");
-          }
-          bool inside = true;
-          for (const auto& [cx, cy] : corners(b.shape)) inside = inside && cx > w.x0 && cx < w.x1 && cy > w.y0 && cy < w.y1;
-          if (!inside) c.error(p, "does not lie inside the world's bounds");
-          for (const Obstacle& ob : w.obstacles) {
-            if (overlap(b.shape, ob)) c.error(p, "overlaps obstacle '" + ob.id + "'");
-          }
-          for (const MovableBox& ob : w.boxes) {
-            if (overlap(b.shape, ob.shape)) c.error(p, "overlaps box '" + ob.shape.id + "'");
-          }
-          w.boxes.push_back(b);
-        }
-      }
-    }
+    each_object(c, j, "boxes", [&](const json& o, const std::string& p, std::size_t i) { read_box(c, o, p, i, w); });
   }
   if (out_issues != nullptr) *out_issues = issues;
   if (!issues.empty()) {
     std::string text_out = "world is invalid:";
-    for (const auto& i : issues) text_out += "\n  " + i.path + ": " + i.message;
+    for (const auto& issue : issues) text_out += "\n  " + issue.path + ": " + issue.message;
     return Error(ErrorCode::kInvalidArgument, text_out);
   }
   return w;

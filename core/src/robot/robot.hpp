@@ -155,6 +155,7 @@ class Robot {
   struct Instance;
   class Context;
   struct Plan;
+  class MotionArbiter;  // one control tick's conflict resolution (robot_motion.cpp)
 
   Robot(RobotManifest manifest, ResourceDirectory& directory, Devices devices);
   bool resolvable(const Instance& inst, std::set<std::string>& visiting) const;
@@ -169,6 +170,7 @@ class Robot {
   std::vector<Instance*> producers_first(const std::vector<Instance*>& roots);
   std::vector<Instance*> activation_order();
   void control(Time t);
+  std::optional<RobotPose> pose_estimate() const;  // the newest robot-pose an active action produced
 
   RobotManifest manifest_;
   const Catalog* catalog_ = nullptr;
