@@ -91,19 +91,12 @@ std::vector<AuctionParticipant::Running> AuctionParticipant::running() const {
 
 namespace {
 
-// What one candidate chain took from other robots, so that it can be given back.
-struct Borrowed {
-  std::vector<ProducerOffer> offers;
-  std::vector<std::pair<std::string, std::string>> feeds;  // (instance, port) on this robot
-  double cost = 0.0;
-};
-
 // Feeds every input of one way of completing a chain from the cheapest producer another robot
 // offers (whose own chain is completed the same way, one level deeper); false at the first input
 // nobody can feed. What was taken is in `out`, for the caller to give back. Called with the
 // robot's lock held; gives it up while other robots answer.
 bool borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInput>& option, const std::string& task_id,
-                const std::string& round, Market& market, Time t, int depth, Borrowed& out, std::string* why) {
+                const std::string& round, Market& market, Time t, int depth, BorrowedInputs& out, std::string* why) {
   Robot& robot = self.robot();
   for (const Robot::MissingInput& m : option) {
     if (depth >= market.max_depth) {
@@ -148,7 +141,7 @@ bool borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInput>
   return true;
 }
 
-void give_back(AuctionParticipant& self, const std::string& task_id, Market& market, const Borrowed& b, Time t) {
+void give_back(AuctionParticipant& self, const std::string& task_id, Market& market, const BorrowedInputs& b, Time t) {
   for (const auto& [inst, port] : b.feeds) self.robot().disconnect_feed(inst, port);
   for (const ProducerOffer& o : b.offers) market.release_offer(task_id, o, t);
 }
@@ -157,12 +150,12 @@ void give_back(AuctionParticipant& self, const std::string& task_id, Market& mar
 // robots offer (the cheapest each), trying the ways of completing the chain in turn; false,
 // with everything given back, when none works.
 bool borrow_inputs(AuctionParticipant& self, const std::string& instance, const std::string& task_id,
-                   const std::string& round, Market& market, Time t, int depth, Borrowed& out, std::string* why) {
+                   const std::string& round, Market& market, Time t, int depth, BorrowedInputs& out, std::string* why) {
   const auto options = self.robot().missing_inputs(instance);
   if (options.empty()) return true;
   std::string reason;
   for (const auto& option : options) {
-    Borrowed attempt;
+    BorrowedInputs attempt;
     std::string r;
     if (borrow_one(self, option, task_id, round, market, t, depth, attempt, &r)) {
       out = std::move(attempt);
@@ -188,6 +181,35 @@ Result<double> chain_cost(Robot& robot, const std::string& instance, const TaskS
 
 }  // namespace
 
+std::optional<double> AuctionParticipant::admit_candidate(const std::string& inst, const TaskSpec& task, Market& market,
+                                                          Time t, int depth, const std::string& round,
+                                                          BorrowedInputs& borrowed, std::string& reason) {
+  if (!borrow_inputs(*this, inst, task.id, round, market, t, depth, borrowed, &reason)) {
+    drop_candidate(inst, task.id, market, borrowed, t, false);
+    return std::nullopt;
+  }
+  auto admitted = robot_.admit(inst, t);  // Alg. 1's first test, reserving on every ledger touched
+  if (!admitted) {
+    reason = inst + ": " + admitted.error().message();
+    drop_candidate(inst, task.id, market, borrowed, t, false);
+    return std::nullopt;
+  }
+  auto cost = chain_cost(robot_, inst, task);
+  if (!cost) {
+    reason = cost.error().message();
+    drop_candidate(inst, task.id, market, borrowed, t, true);
+    return std::nullopt;
+  }
+  return *cost + borrowed.cost;
+}
+
+void AuctionParticipant::drop_candidate(const std::string& inst, const std::string& task_id, Market& market,
+                                        const BorrowedInputs& borrowed, Time t, bool admitted) {
+  if (admitted) (void)robot_.release(inst, t);
+  give_back(*this, task_id, market, borrowed, t);
+  unclaim(inst);
+}
+
 std::optional<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market, Time t, int depth, std::string* why,
                                            const std::string& round) {
   ParticipantLock lock(*this);
@@ -209,7 +231,7 @@ std::optional<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market,
   } end_bidding{*this, task.id};
   start_evaluation(task.id);
   std::optional<Bid> best;
-  Borrowed best_borrowed;
+  BorrowedInputs best_borrowed;
   for (const std::string& inst : robot_.instances()) {
     const ActionManifest* m = robot_.manifest_of(inst);
     if (std::find(m->tasks.begin(), m->tasks.end(), task.kind) == m->tasks.end()) continue;
@@ -227,37 +249,19 @@ std::optional<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market,
       unclaim(inst);
       continue;
     }
-    Borrowed borrowed;
-    if (!borrow_inputs(*this, inst, task.id, round, market, t, depth, borrowed, &reason)) {
-      give_back(*this, task.id, market, borrowed, t);
-      unclaim(inst);
+    BorrowedInputs borrowed;
+    const auto cost = admit_candidate(inst, task, market, t, depth, round, borrowed, reason);
+    if (!cost) continue;
+    if (best && *cost >= best->cost) {
+      drop_candidate(inst, task.id, market, borrowed, t, true);
       continue;
     }
-    auto admitted = robot_.admit(inst, t);  // Alg. 1's first test, reserving on every ledger touched
-    if (!admitted) {
-      reason = inst + ": " + admitted.error().message();
-      give_back(*this, task.id, market, borrowed, t);
-      unclaim(inst);
-      continue;
-    }
-    auto cost = chain_cost(robot_, inst, task);
-    if (!cost || (best && *cost + borrowed.cost >= best->cost)) {
-      if (!cost) reason = cost.error().message();
-      (void)robot_.release(inst, t);
-      give_back(*this, task.id, market, borrowed, t);
-      unclaim(inst);
-      continue;
-    }
-    if (best) {
-      (void)robot_.release(best->instance, t);
-      give_back(*this, task.id, market, best_borrowed, t);
-      unclaim(best->instance);
-    }
+    if (best) drop_candidate(best->instance, task.id, market, best_borrowed, t, true);
     Bid b;
     b.task_id = task.id;
     b.bidder = id();
     b.instance = inst;
-    b.cost = *cost + borrowed.cost;
+    b.cost = *cost;
     for (const std::string& member : robot_.chain_of(inst)) b.coalition.push_back(id() + "/" + member);
     for (const ProducerOffer& o : borrowed.offers) b.coalition.insert(b.coalition.end(), o.coalition.begin(), o.coalition.end());
     best = std::move(b);
@@ -493,27 +497,9 @@ std::optional<ProducerOffer> AuctionParticipant::offer(const std::string& type, 
       if (robot_.port_type(inst, out) == type) port = &out;
     }
     if (port == nullptr || !claim(inst)) continue;
-    Borrowed borrowed;
-    if (!borrow_inputs(*this, inst, task_id, round, market, t, depth, borrowed, &reason)) {
-      give_back(*this, task_id, market, borrowed, t);
-      unclaim(inst);
-      continue;
-    }
-    auto admitted = robot_.admit(inst, t);
-    if (!admitted) {
-      reason = inst + ": " + admitted.error().message();
-      give_back(*this, task_id, market, borrowed, t);
-      unclaim(inst);
-      continue;
-    }
-    auto cost = chain_cost(robot_, inst, as_producer);
-    if (!cost) {
-      reason = cost.error().message();
-      (void)robot_.release(inst, t);
-      give_back(*this, task_id, market, borrowed, t);
-      unclaim(inst);
-      continue;
-    }
+    BorrowedInputs borrowed;
+    const auto cost = admit_candidate(inst, as_producer, market, t, depth, round, borrowed, reason);
+    if (!cost) continue;
     unclaim(inst);
     if (finish_evaluation(task_id)) {  // the task was settled while we asked others
       (void)robot_.release(inst, t);
@@ -521,7 +507,7 @@ std::optional<ProducerOffer> AuctionParticipant::offer(const std::string& type, 
       if (why) *why = "task " + task_id + " closed before the offer was ready";
       return std::nullopt;
     }
-    ProducerOffer o{id(), inst, port->name, type, {}, *cost + borrowed.cost};
+    ProducerOffer o{id(), inst, port->name, type, {}, *cost};
     for (const std::string& member : robot_.chain_of(inst)) o.coalition.push_back(id() + "/" + member);
     for (const ProducerOffer& b : borrowed.offers) o.coalition.insert(o.coalition.end(), b.coalition.begin(), b.coalition.end());
     // Held under "<task>#<instance>" until the bidder keeps it (settle) or gives it back.

@@ -52,6 +52,14 @@ struct BidAnswer {
   std::string why;
 };
 
+// What one candidate chain took from other robots (their producers' offers, and the inputs here
+// they feed), so that it can be given back; `cost` is what the borrowed producers' chains cost.
+struct BorrowedInputs {
+  std::vector<ProducerOffer> offers;
+  std::vector<std::pair<std::string, std::string>> feeds;  // (instance, port) on this robot
+  double cost = 0.0;
+};
+
 // One robot's side of the auction. In the distributed mode its calls come from several threads
 // (one per auction or request under way): `robot_mutex`, when given, is the lock that guards the
 // robot (its control loop holds it too); it is released while the participant waits for other
@@ -120,6 +128,15 @@ class AuctionParticipant {
     std::string lead;              // once won: the instance accomplishing the task here
   };
   friend class ParticipantLock;
+  // Admits claimed `inst`'s chain for `task` with its missing inputs borrowed from other robots,
+  // and returns its cost (its members' estimates and what it borrowed). When it cannot, gives
+  // back what it took, drops the claim, and says why in `reason`.
+  std::optional<double> admit_candidate(const std::string& inst, const TaskSpec& task, Market& market, Time t,
+                                        int depth, const std::string& round, BorrowedInputs& borrowed,
+                                        std::string& reason);
+  // Undoes a candidate: its chain released (when admitted), its inputs given back, its claim dropped.
+  void drop_candidate(const std::string& inst, const std::string& task_id, Market& market,
+                      const BorrowedInputs& borrowed, Time t, bool admitted);
   Robot& robot_;
   std::mutex* mutex_;
   mutable std::mutex state_mutex_;            // guards held_, busy_, inflight_, stale_
