@@ -263,80 +263,64 @@ void DemandExchange::serve() {
   }
 }
 
-void DemandExchange::handle(const DemandMessage& m) {
-  const Time t = clock_();
+// The demands of one request, as this ledger holds them: φ returns the value last sent, until
+// renewed. Demands that are not the sender's own, or of the wrong kind, are refused.
+struct DemandExchange::Incoming {
+  std::map<std::string, std::shared_ptr<std::vector<DemandMessage::Value>>> values;  // by holder
+  std::vector<Demand> demands;
+  std::vector<std::string> refusals;
+};
+
+void DemandExchange::handle_release(const DemandMessage& m) {
+  if (robot_of(m.holder) != m.sender) return;  // only a holder's own robot lets go of it
+  if (guests_.erase(m.holder) > 0) {
+    robot_.ledger().release(m.holder);
+    event(m.holder + " released its demands on " + id_);
+  }
+}
+
+// A renewal: φ's current values. Changed values are admitted again (Eq. 5 with the new values in
+// place of the old), or the lease is revoked with the reason.
+void DemandExchange::handle_update(const DemandMessage& m, const Incoming& in, Time t) {
   ResourceLedger& ledger = robot_.ledger();
-  if (m.kind == "release") {
-    if (robot_of(m.holder) != m.sender) return;  // only a holder's own robot lets go of it
-    if (guests_.erase(m.holder) > 0) {
-      ledger.release(m.holder);
-      event(m.holder + " released its demands on " + id_);
-    }
+  auto it = guests_.find(m.holder);
+  if (it == guests_.end()) {  // dropped here already (or never held): the holder must know
+    send_revoke(m.holder, id_ + " holds no demands of " + m.holder);
     return;
   }
-  if (m.kind != "check" && m.kind != "reserve" && m.kind != "update") return;
+  it->second.renewed = t;
+  auto fresh = in.values.find(m.holder);
+  if (!in.refusals.empty() || fresh == in.values.end()) return;
+  if (same_values(*it->second.values, *fresh->second)) return;
+  ledger.release(m.holder);
+  if (ledger.reserve(in.demands, t).ok()) {
+    it->second.values = fresh->second;
+    return;
+  }
+  const Admission why = ledger.check(in.demands, t);
+  revoke_guest(m.holder, why.refusals.empty() ? "its new demands no longer fit" : why.refusals.front());
+}
 
+void DemandExchange::answer(const DemandMessage& m, Incoming& in, Time t) {
+  ResourceLedger& ledger = robot_.ledger();
   DemandMessage reply;
   reply.kind = "reply";
   reply.request_id = m.request_id;
   reply.sender = id_;
   reply.owner = id_;
-  // The demands as this ledger holds them: φ returns the value last sent, until renewed.
-  std::map<std::string, std::shared_ptr<std::vector<DemandMessage::Value>>> values;
-  std::vector<Demand> demands;
-  for (const DemandMessage::Value& v : m.demands) {
-    if (robot_of(v.holder) != m.sender) {
-      reply.refusals.push_back(m.sender + " sent a demand of " + v.holder + ", which is not its own");
-      continue;
-    }
-    auto kind = ledger.kind_of(v.resource);
-    if (kind && kind->name() != v.kind) {
-      reply.refusals.push_back(v.holder + " constrains " + v.resource + "@" + id_ + " as " + v.kind +
-                               " but it is of kind " + std::string(kind->name()));
-      continue;
-    }
-    auto& held = values[v.holder];
-    if (!held) held = std::make_shared<std::vector<DemandMessage::Value>>();
-    const std::size_t i = held->size();
-    held->push_back(v);
-    demands.push_back(Demand{v.holder, v.resource,
-                             ConstraintFunction(ResourceRef::on_robot(id_, v.resource), v.kind,
-                                                [held, i](Time) { return (*held)[i].value; }),
-                             nullptr});
-  }
-  if (m.kind == "update") {
-    auto it = guests_.find(m.holder);
-    if (it == guests_.end()) {  // dropped here already (or never held): the holder must know
-      send_revoke(m.holder, id_ + " holds no demands of " + m.holder);
-      return;
-    }
-    it->second.renewed = t;
-    auto fresh = values.find(m.holder);
-    if (!reply.refusals.empty() || fresh == values.end()) return;
-    if (same_values(*it->second.values, *fresh->second)) return;
-    // φ changed: Eq. 5 again with the new values in place of the old.
-    ledger.release(m.holder);
-    if (ledger.reserve(demands, t).ok()) {
-      it->second.values = fresh->second;
-      return;
-    }
-    const Admission why = ledger.check(demands, t);
-    revoke_guest(m.holder, why.refusals.empty() ? "its new demands no longer fit" : why.refusals.front());
-    return;
-  }
-
+  reply.refusals = std::move(in.refusals);
   if (reply.refusals.empty()) {
     // A reservation repeated (its reply was lost) replaces the one before.
     if (m.kind == "reserve") {
-      for (const auto& [holder, v] : values) {
+      for (const auto& [holder, v] : in.values) {
         if (guests_.erase(holder) > 0) ledger.release(holder);
       }
     }
-    Admission a = ledger.check(demands, t);
+    Admission a = ledger.check(in.demands, t);
     reply.refusals = a.refusals;
     reply.explanations = a.explanations;
     if (a.admitted() && m.kind == "reserve") {
-      Status s = ledger.reserve(demands, t);
+      Status s = ledger.reserve(in.demands, t);
       if (!s.ok()) reply.refusals.push_back(s.message());
     }
   }
@@ -352,12 +336,41 @@ void DemandExchange::handle(const DemandMessage& m) {
   if (!reply.admitted) {
     event(id_ + " refused " + m.sender + "'s " + m.kind + ": " + reply.refusals.front());
   } else if (m.kind == "reserve") {
-    for (const auto& [holder, v] : values) {
+    for (const auto& [holder, v] : in.values) {
       guests_[holder] = Lease{t, v};
       event(id_ + " admitted " + holder + "'s demands on its resources (" + std::to_string(v->size()) + ")");
     }
   }
   send(reply);
+}
+
+void DemandExchange::handle(const DemandMessage& m) {
+  const Time t = clock_();
+  if (m.kind == "release") return handle_release(m);
+  if (m.kind != "check" && m.kind != "reserve" && m.kind != "update") return;
+  Incoming in;
+  for (const DemandMessage::Value& v : m.demands) {
+    if (robot_of(v.holder) != m.sender) {
+      in.refusals.push_back(m.sender + " sent a demand of " + v.holder + ", which is not its own");
+      continue;
+    }
+    auto kind = robot_.ledger().kind_of(v.resource);
+    if (kind && kind->name() != v.kind) {
+      in.refusals.push_back(v.holder + " constrains " + v.resource + "@" + id_ + " as " + v.kind +
+                            " but it is of kind " + std::string(kind->name()));
+      continue;
+    }
+    auto& held = in.values[v.holder];
+    if (!held) held = std::make_shared<std::vector<DemandMessage::Value>>();
+    const std::size_t i = held->size();
+    held->push_back(v);
+    in.demands.push_back(Demand{v.holder, v.resource,
+                                ConstraintFunction(ResourceRef::on_robot(id_, v.resource), v.kind,
+                                                   [held, i](Time) { return (*held)[i].value; }),
+                                nullptr});
+  }
+  if (m.kind == "update") return handle_update(m, in, t);
+  answer(m, in, t);
 }
 
 void DemandExchange::revoke_guest(const std::string& holder, const std::string& reason) {

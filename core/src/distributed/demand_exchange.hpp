@@ -76,7 +76,11 @@ class DemandExchange {
 
   void receive(const DemandMessage& m);
   void serve();
+  struct Incoming;  // a request's demands as this ledger would hold them (demand_exchange.cpp)
   void handle(const DemandMessage& m);
+  void handle_release(const DemandMessage& m);
+  void handle_update(const DemandMessage& m, const Incoming& in, Time t);
+  void answer(const DemandMessage& m, Incoming& in, Time t);  // a check or a reservation
   void revoke_guest(const std::string& holder, const std::string& reason);  // drops it here and tells the holder
   void send_revoke(const std::string& holder, const std::string& reason);
   Result<DemandMessage> ask(DemandMessage request);

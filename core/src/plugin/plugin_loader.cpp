@@ -77,23 +77,25 @@ Result<std::filesystem::path> PluginLoader::resolve(std::string_view name_or_pat
                                          ")");
 }
 
-Result<PluginInfo> PluginLoader::load(std::string_view name_or_path) {
-  auto resolved = resolve(name_or_path);
-  if (!resolved) return resolved.error();
-  std::error_code ec;
-  const std::string path = std::filesystem::weakly_canonical(*resolved, ec).string();
-  for (const auto& info : loaded_) {
-    if (info.path == path) return info;
-  }
+namespace {
 
-  auto library = std::make_shared<Library>();
+// The library opened and its entry point checked (ABI number, entry size, name).
+struct OpenedPlugin {
+  std::shared_ptr<Library> library;
+  const ComutarPluginEntry* entry = nullptr;
+  std::string name;
+};
+
+Result<OpenedPlugin> open_plugin(const std::string& path) {
+  OpenedPlugin out;
+  out.library = std::make_shared<Library>();
   dlerror();
-  library->handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (library->handle == nullptr) {
+  out.library->handle = dlopen(path.c_str(), RTLD_NOW | RTLD_LOCAL);
+  if (out.library->handle == nullptr) {
     return Error(ErrorCode::kPluginError, "cannot load plugin " + path + ": " + dl_error());
   }
   dlerror();
-  void* symbol = dlsym(library->handle, kPluginEntrySymbol);
+  void* symbol = dlsym(out.library->handle, kPluginEntrySymbol);
   if (symbol == nullptr) {
     return Error(ErrorCode::kPluginError, "plugin " + path + " has no entry point '" + kPluginEntrySymbol +
                                               "' (was it built with COMUTAR_PLUGIN?)");
@@ -111,17 +113,16 @@ Result<PluginInfo> PluginLoader::load(std::string_view name_or_path) {
                                               std::to_string(entry->entry_size) + " bytes, expected " +
                                               std::to_string(sizeof(ComutarPluginEntry)));
   }
-  const std::string plugin_name = entry->plugin_name != nullptr ? entry->plugin_name : "";
-  if (plugin_name.empty()) return Error(ErrorCode::kPluginError, "plugin " + path + " has no name");
+  out.entry = entry;
+  out.name = entry->plugin_name != nullptr ? entry->plugin_name : "";
+  if (out.name.empty()) return Error(ErrorCode::kPluginError, "plugin " + path + " has no name");
+  return out;
+}
 
-  StagingRegistrar staged;
-  std::array<char, 1024> reason{};
-  if (entry->register_plugin(&staged, reason.data(), reason.size()) != 0) {
-    return Error(ErrorCode::kPluginError,
-                 "plugin '" + plugin_name + "' (" + path + ") failed during registration: " + reason.data());
-  }
-
-  // Check everything before committing anything: a failing plugin leaves the catalog untouched.
+// Checks everything a plugin staged before anything is committed: a failing plugin leaves the
+// catalog untouched.
+Status check_staged(const StagingRegistrar& staged, const Catalog& catalog, const std::string& plugin_name,
+                    const std::string& path) {
   std::set<std::string> names;
   for (const auto& [manifest, factory] : staged.actions) {
     COMUTAR_RETURN_IF_ERROR(manifest.check());
@@ -130,29 +131,34 @@ Result<PluginInfo> PluginLoader::load(std::string_view name_or_path) {
       return Error(ErrorCode::kAlreadyExists,
                    "plugin '" + plugin_name + "' (" + path + ") registers action '" + manifest.name + "' twice");
     }
-    if (const ActionFactory* existing = catalog_.find_action(manifest.name)) {
+    if (const ActionFactory* existing = catalog.find_action(manifest.name)) {
       return Error(ErrorCode::kAlreadyExists, "action '" + manifest.name + "' of plugin '" + plugin_name + "' (" +
                                                   path + ") is already provided by plugin '" + existing->plugin +
                                                   "' (" + existing->library_path + ")");
     }
   }
   for (const auto& kind : staged.kinds) {
-    if (!kind || catalog_.kinds().find(kind->name()) != nullptr) {
+    if (!kind || catalog.kinds().find(kind->name()) != nullptr) {
       return Error(ErrorCode::kAlreadyExists, "plugin '" + plugin_name + "' registers resource kind '" +
                                                   std::string(kind ? kind->name() : "<null>") + "' which exists");
     }
   }
   for (const auto& type : staged.types) {
-    if (catalog_.types().contains(type.name)) {
+    if (catalog.types().contains(type.name)) {
       return Error(ErrorCode::kAlreadyExists,
                    "plugin '" + plugin_name + "' registers information type '" + type.name + "' which exists");
     }
   }
+  return {};
+}
 
-  PluginInfo info{plugin_name, path, {}, {}, {}};
+// Moves what was staged into the catalog; everything from the plugin holds its library.
+Result<PluginInfo> commit_staged(StagingRegistrar& staged, Catalog& catalog, const OpenedPlugin& plugin,
+                                 const std::string& path) {
+  PluginInfo info{plugin.name, path, {}, {}, {}};
   for (auto& type : staged.types) {
     info.information_types.push_back(type.name);
-    COMUTAR_RETURN_IF_ERROR(catalog_.types().add(std::move(type)));
+    COMUTAR_RETURN_IF_ERROR(catalog.types().add(std::move(type)));
   }
   for (auto& kind : staged.kinds) {
     info.resource_kinds.emplace_back(kind->name());
@@ -161,17 +167,41 @@ Result<PluginInfo> PluginLoader::load(std::string_view name_or_path) {
       std::shared_ptr<void> library;
       std::shared_ptr<const ResourceKind> kind;
     };
-    auto holder = std::make_shared<Holder>(Holder{library, kind});
-    COMUTAR_RETURN_IF_ERROR(catalog_.kinds().add(std::shared_ptr<const ResourceKind>(holder, holder->kind.get())));
+    auto holder = std::make_shared<Holder>(Holder{plugin.library, kind});
+    COMUTAR_RETURN_IF_ERROR(catalog.kinds().add(std::shared_ptr<const ResourceKind>(holder, holder->kind.get())));
   }
   for (auto& [manifest, factory] : staged.actions) {
     info.actions.push_back(manifest.name);
-    COMUTAR_RETURN_IF_ERROR(catalog_.add_action(ActionFactory{library, std::move(manifest), plugin_name, path, std::move(factory)}));
+    COMUTAR_RETURN_IF_ERROR(
+        catalog.add_action(ActionFactory{plugin.library, std::move(manifest), plugin.name, path, std::move(factory)}));
   }
+  return info;
+}
+
+}  // namespace
+
+Result<PluginInfo> PluginLoader::load(std::string_view name_or_path) {
+  auto resolved = resolve(name_or_path);
+  if (!resolved) return resolved.error();
+  std::error_code ec;
+  const std::string path = std::filesystem::weakly_canonical(*resolved, ec).string();
+  for (const auto& info : loaded_) {
+    if (info.path == path) return info;
+  }
+  COMUTAR_ASSIGN_OR_RETURN(const OpenedPlugin plugin, open_plugin(path));
+  StagingRegistrar staged;
+  std::array<char, 1024> reason{};
+  if (plugin.entry->register_plugin(&staged, reason.data(), reason.size()) != 0) {
+    return Error(ErrorCode::kPluginError,
+                 "plugin '" + plugin.name + "' (" + path + ") failed during registration: " + reason.data());
+  }
+  COMUTAR_RETURN_IF_ERROR(check_staged(staged, catalog_, plugin.name, path));
+  auto info = commit_staged(staged, catalog_, plugin, path);
   // The staged copies hold plugin code (std::function managers); drop them while the library is held.
   staged.actions.clear();
   staged.kinds.clear();
-  loaded_.push_back(info);
+  if (!info) return info.error();
+  loaded_.push_back(*info);
   return info;
 }
 
