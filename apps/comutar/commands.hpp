@@ -1,10 +1,14 @@
-// The comutar command line: each command fills a plain struct and calls the core.
+// The comutar command line: each command fills a plain struct and calls the core, one file per
+// command (<name>_command.cpp); main.cpp maps the command line onto the structs.
 #pragma once
 
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "comutar/information_type.hpp"
+#include "dataplane/data_plane.hpp"
+#include "manifest/manifest.hpp"
 #include "simhost/sim_server.hpp"
 
 namespace comutar {
@@ -71,6 +75,14 @@ struct RobotOptions {
 std::filesystem::path shipped_plugin_dir(const CommonOptions& common);
 // Adds that folder to the search.
 void add_shipped_plugin_path(PluginLoader& loader, const CommonOptions& common);
+// Search order: --plugin-path, the manifest's plugin_paths (added later), $COMUTAR_PLUGIN_PATH,
+// then the plugins shipped with this executable; this adds the first.
+void add_search_paths(PluginLoader& loader, const CommonOptions& common);
+// "error: <file>: <path>: <message>" on stderr, one line each.
+void print_issues(const std::vector<ManifestIssue>& issues);
+// A participant on the domain for a command-line tool.
+Result<std::unique_ptr<DataPlane>> open_plane(const DomainOptions& d, const InformationTypeRegistry& types,
+                                              const std::string& name);
 
 struct SimOptions {
   std::vector<std::filesystem::path> scenarios;  // several: each into out/<name>, and a comparison

@@ -1,110 +1,138 @@
-// comutar: validate manifests, show what a plugin provides, run the demo scenario.
+// comutar: validate manifests, show what a plugin provides, run robots, auctions and simulations.
+// Each subcommand's options fill a plain struct (commands.hpp); the command is one call.
+#include <functional>
+#include <utility>
+#include <vector>
+
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
 
+namespace {
+
+using namespace comutar::cli;
+
+// Every command's options, and the command each subcommand runs once parsed.
+struct Cli {
+  CommonOptions common;
+  DomainOptions domain;
+  ValidateOptions validate;
+  PluginInfoOptions info;
+  DemoOptions demo;
+  ExplainOptions explain;
+  EchoOptions echo;
+  AnnounceOptions announce;
+  RobotOptions robot;
+  comutar::simhost::SimServerOptions server;
+  SimOptions sim;
+  std::vector<std::pair<CLI::App*, std::function<int()>>> commands;
+
+  void add_domain(CLI::App* cmd) {
+    cmd->add_option("-d,--domain", domain.domain, "DDS domain id")->check(CLI::Range(0, 232));
+    cmd->add_option("-w,--wait", domain.wait, "seconds to wait for robots or answers")->check(CLI::PositiveNumber);
+  }
+  void on(CLI::App* cmd, std::function<int()> run) { commands.emplace_back(cmd, std::move(run)); }
+
+  void add_manifest_commands(CLI::App& app) {
+    auto* v = app.add_subcommand("validate", "check a robot or scenario manifest against the plugins it names");
+    v->add_option("manifest", validate.manifest, "robot or scenario JSON file")->required();
+    on(v, [this] { return comutar::cli::validate(common, validate); });
+    auto* p = app.add_subcommand("plugin-info", "print the actions, resource kinds and types a plugin provides");
+    p->add_option("plugin", info.plugin, "plugin file, or a name searched for as lib<name>.so")->required();
+    on(p, [this] { return plugin_info(common, info); });
+    auto* d = app.add_subcommand("demo", "compose a scenario's robots and run its scripted admissions");
+    d->add_option("scenario", demo.scenario, "scenario JSON file")->required();
+    on(d, [this] { return comutar::cli::demo(common, demo); });
+    auto* query = app.add_subcommand("query", "work with queries in the paper's notation");
+    query->require_subcommand(1);
+    auto* x = query->add_subcommand("explain", "parse a query and show its demands and the QoS it implies");
+    x->add_option("query", explain.query, "e.g. \"RANGE_DATA,ANY,[0:-1s],ANY,10Hz,1cm,20s\"")->required();
+    x->add_option("--producer-rate", explain.producer_rate_hz, "producer's rate, Hz");
+    x->add_option("--sensor-range", explain.sensor_range, "producer's sensor range, m");
+    on(x, [this] { return comutar::cli::explain(explain); });
+  }
+
+  void add_domain_commands(CLI::App& app) {
+    auto* r = app.add_subcommand("robots", "list the robots announced on a DDS domain, with their actions");
+    add_domain(r);
+    on(r, [this] { return robots(domain); });
+    auto* e = app.add_subcommand("echo", "broadcast a query, connect to the first producer that answers, print samples");
+    e->add_option("query", echo.query, "the query")->required();
+    e->add_option("-n,--count", echo.count, "stop after this many samples");
+    add_domain(e);
+    on(e, [this] { return comutar::cli::echo(domain, echo); });
+    auto* an = app.add_subcommand("announce", "auction a task (or a file's tasks, in one joint round) to the robots on "
+                                              "a DDS domain and print the outcome");
+    an->add_option("kind", announce.kind, "task kind, e.g. transport");
+    an->add_option("--tasks", announce.tasks_file,
+                   "a JSON file whose \"tasks\" (a scenario's, or a file with only them) are auctioned together")
+        ->check(CLI::ExistingFile);
+    an->add_option("--id", announce.id, "task id (default: cli-<pid>)");
+    an->add_option("-p,--param", announce.params, "task parameter name=value (repeatable)");
+    an->add_option("--window", announce.window, "seconds the announcement stays open")->check(CLI::PositiveNumber);
+    an->add_option("--robots", announce.robots,
+                   "wait for this many robots before announcing (default: until no new one appears for 1 s)");
+    add_domain(an);
+    on(an, [this] { return comutar::cli::announce(domain, announce); });
+  }
+
+  void add_robot_command(CLI::App& app) {
+    auto* rb = app.add_subcommand("robot", "run one robot in this process on the simulator (distributed mode)");
+    rb->add_option("manifest", robot.manifest, "robot manifest")->required();
+    rb->add_option("--world", robot.world, "world file for the simulator");
+    rb->add_option("--pose", robot.pose, "start pose x y theta")->expected(3);
+    rb->add_option("-a,--activate", robot.activate, "action instances to activate")->delimiter(',');
+    rb->add_option("-t,--duration", robot.duration, "seconds to run (0: until interrupted)");
+    rb->add_option("--time-step", robot.time_step, "control period, s")->check(CLI::PositiveNumber);
+    rb->add_option("--seed", robot.seed, "seed of the simulator's random sources");
+    rb->add_option("-q,--query", robot.query, "query the domain and print the samples that arrive");
+    rb->add_flag("--sim-bridge", robot.sim_bridge, "the body is simulated by comutar sim-server on the domain");
+    add_domain(rb);
+    on(rb, [this] { return comutar::cli::robot(common, domain, robot); });
+  }
+
+  void add_sim_commands(CLI::App& app) {
+    auto* ss = app.add_subcommand("sim-server", "run a scenario's world and bodies on DDS for robots started with --sim-bridge");
+    ss->add_option("scenario", server.scenario, "scenario JSON file (world and robot placements)")->required();
+    ss->add_option("--speed", server.speed, "simulated seconds per wall-clock second")->check(CLI::PositiveNumber);
+    ss->add_option("-t,--duration", server.duration, "seconds of simulated time (default: the scenario's)");
+    ss->add_option("--seed", server.seed, "seed of the simulator's random sources");
+    add_domain(ss);
+    auto* sm = app.add_subcommand("sim", "run a scenario embedded on the simulator; log it and draw its figures");
+    sm->add_option("scenario", sim.scenarios,
+                   "scenario JSON file (with a world); several: each runs into OUT/<file name> and "
+                   "OUT/comparison.png compares their task progress")
+        ->required();
+    sm->add_option("-o,--out", sim.out, "folder for trajectory.csv, progress.csv and the PNG figures");
+    sm->add_option("--seed", sim.seed, "seed of the simulator's random sources");
+    sm->add_flag("--no-images", sim.no_images, "write the logs only");
+    sm->add_flag("--processes", sim.processes,
+                 "one process per robot (comutar robot --sim-bridge, started here), the simulator in this one");
+    sm->add_option("--speed", sim.speed, "with --processes: simulated seconds per wall-clock second")
+        ->check(CLI::PositiveNumber);
+    add_domain(sm);
+    ss->add_option("-o,--out", server.out, "record the run: logs and figures in this folder");
+    ss->add_flag("--no-images{false}", server.images, "with -o: write the logs only");
+    on(sm, [this] { return simulate(common, domain, sim); });
+    on(ss, [this] { return sim_server(domain, server); });
+  }
+};
+
+}  // namespace
+
 int main(int argc, char** argv) {
   CLI::App app{"comutar: multi-robot task allocation and coordination"};
   app.require_subcommand(1);
-  comutar::cli::CommonOptions common;
-  common.executable = argv[0];
-  app.add_option("-P,--plugin-path", common.plugin_paths, "folder to search for plugins (repeatable)");
-
-  comutar::cli::ValidateOptions validate;
-  auto* v = app.add_subcommand("validate", "check a robot or scenario manifest against the plugins it names");
-  v->add_option("manifest", validate.manifest, "robot or scenario JSON file")->required();
-
-  comutar::cli::PluginInfoOptions info;
-  auto* p = app.add_subcommand("plugin-info", "print the actions, resource kinds and types a plugin provides");
-  p->add_option("plugin", info.plugin, "plugin file, or a name searched for as lib<name>.so")->required();
-
-  comutar::cli::DemoOptions demo;
-  auto* d = app.add_subcommand("demo", "compose a scenario's robots and run its scripted admissions");
-  d->add_option("scenario", demo.scenario, "scenario JSON file")->required();
-
-  comutar::cli::DomainOptions domain;
-  auto add_domain = [&](CLI::App* cmd) {
-    cmd->add_option("-d,--domain", domain.domain, "DDS domain id")->check(CLI::Range(0, 232));
-    cmd->add_option("-w,--wait", domain.wait, "seconds to wait for robots or answers")->check(CLI::PositiveNumber);
-  };
-
-  comutar::cli::ExplainOptions explain;
-  auto* query = app.add_subcommand("query", "work with queries in the paper's notation");
-  query->require_subcommand(1);
-  auto* x = query->add_subcommand("explain", "parse a query and show its demands and the QoS it implies");
-  x->add_option("query", explain.query, "e.g. \"RANGE_DATA,ANY,[0:-1s],ANY,10Hz,1cm,20s\"")->required();
-  x->add_option("--producer-rate", explain.producer_rate_hz, "producer's rate, Hz");
-  x->add_option("--sensor-range", explain.sensor_range, "producer's sensor range, m");
-
-  auto* r = app.add_subcommand("robots", "list the robots announced on a DDS domain, with their actions");
-  add_domain(r);
-
-  comutar::cli::EchoOptions echo;
-  auto* e = app.add_subcommand("echo", "broadcast a query, connect to the first producer that answers, print samples");
-  e->add_option("query", echo.query, "the query")->required();
-  e->add_option("-n,--count", echo.count, "stop after this many samples");
-  add_domain(e);
-
-  comutar::cli::AnnounceOptions announce;
-  auto* an = app.add_subcommand("announce", "auction a task (or a file's tasks, in one joint round) to the robots on a "
-                                            "DDS domain and print the outcome");
-  an->add_option("kind", announce.kind, "task kind, e.g. transport");
-  an->add_option("--tasks", announce.tasks_file,
-                 "a JSON file whose \"tasks\" (a scenario's, or a file with only them) are auctioned together")
-      ->check(CLI::ExistingFile);
-  an->add_option("--id", announce.id, "task id (default: cli-<pid>)");
-  an->add_option("-p,--param", announce.params, "task parameter name=value (repeatable)");
-  an->add_option("--window", announce.window, "seconds the announcement stays open")->check(CLI::PositiveNumber);
-  an->add_option("--robots", announce.robots,
-                 "wait for this many robots before announcing (default: until no new one appears for 1 s)");
-  add_domain(an);
-
-  comutar::cli::RobotOptions robot;
-  auto* rb = app.add_subcommand("robot", "run one robot in this process on the simulator (distributed mode)");
-  rb->add_option("manifest", robot.manifest, "robot manifest")->required();
-  rb->add_option("--world", robot.world, "world file for the simulator");
-  rb->add_option("--pose", robot.pose, "start pose x y theta")->expected(3);
-  rb->add_option("-a,--activate", robot.activate, "action instances to activate")->delimiter(',');
-  rb->add_option("-t,--duration", robot.duration, "seconds to run (0: until interrupted)");
-  rb->add_option("--time-step", robot.time_step, "control period, s")->check(CLI::PositiveNumber);
-  rb->add_option("--seed", robot.seed, "seed of the simulator's random sources");
-  rb->add_option("-q,--query", robot.query, "query the domain and print the samples that arrive");
-  rb->add_flag("--sim-bridge", robot.sim_bridge, "the body is simulated by comutar sim-server on the domain");
-  add_domain(rb);
-
-  comutar::simhost::SimServerOptions server;
-  auto* ss = app.add_subcommand("sim-server", "run a scenario's world and bodies on DDS for robots started with --sim-bridge");
-  ss->add_option("scenario", server.scenario, "scenario JSON file (world and robot placements)")->required();
-  ss->add_option("--speed", server.speed, "simulated seconds per wall-clock second")->check(CLI::PositiveNumber);
-  ss->add_option("-t,--duration", server.duration, "seconds of simulated time (default: the scenario's)");
-  ss->add_option("--seed", server.seed, "seed of the simulator's random sources");
-  add_domain(ss);
-  comutar::cli::SimOptions sim;
-  auto* sm = app.add_subcommand("sim", "run a scenario embedded on the simulator; log it and draw its figures");
-  sm->add_option("scenario", sim.scenarios,
-                 "scenario JSON file (with a world); several: each runs into OUT/<file name> and "
-                 "OUT/comparison.png compares their task progress")
-      ->required();
-  sm->add_option("-o,--out", sim.out, "folder for trajectory.csv, progress.csv and the PNG figures");
-  sm->add_option("--seed", sim.seed, "seed of the simulator's random sources");
-  sm->add_flag("--no-images", sim.no_images, "write the logs only");
-  sm->add_flag("--processes", sim.processes,
-               "one process per robot (comutar robot --sim-bridge, started here), the simulator in this one");
-  sm->add_option("--speed", sim.speed, "with --processes: simulated seconds per wall-clock second")
-      ->check(CLI::PositiveNumber);
-  add_domain(sm);
-  ss->add_option("-o,--out", server.out, "record the run: logs and figures in this folder");
-  ss->add_flag("--no-images{false}", server.images, "with -o: write the logs only");
-
+  Cli cli;
+  cli.common.executable = argv[0];
+  app.add_option("-P,--plugin-path", cli.common.plugin_paths, "folder to search for plugins (repeatable)");
+  cli.add_manifest_commands(app);
+  cli.add_domain_commands(app);
+  cli.add_robot_command(app);
+  cli.add_sim_commands(app);
   CLI11_PARSE(app, argc, argv);
-  if (sm->parsed()) return comutar::cli::simulate(common, domain, sim);
-  if (ss->parsed()) return comutar::cli::sim_server(domain, server);
-  if (rb->parsed()) return comutar::cli::robot(common, domain, robot);
-  if (v->parsed()) return comutar::cli::validate(common, validate);
-  if (p->parsed()) return comutar::cli::plugin_info(common, info);
-  if (x->parsed()) return comutar::cli::explain(explain);
-  if (r->parsed()) return comutar::cli::robots(domain);
-  if (e->parsed()) return comutar::cli::echo(domain, echo);
-  if (an->parsed()) return comutar::cli::announce(domain, announce);
-  return comutar::cli::demo(common, demo);
+  for (const auto& [cmd, run] : cli.commands) {
+    if (cmd->parsed()) return run();
+  }
+  return 2;  // unreachable: a subcommand is required
 }

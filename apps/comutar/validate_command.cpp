@@ -1,0 +1,83 @@
+// `comutar validate`: a robot or scenario manifest checked against the plugins it names.
+#include "commands.hpp"
+
+#include <filesystem>
+#include <fstream>
+#include <iostream>
+#include <sstream>
+
+#include "manifest/manifest.hpp"
+#include "plugin/plugin_loader.hpp"
+
+namespace comutar::cli {
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string read_text(const fs::path& file, bool& ok) {
+  std::ifstream in(file);
+  ok = static_cast<bool>(in);
+  std::ostringstream ss;
+  ss << in.rdbuf();
+  return ss.str();
+}
+
+std::size_t check_robot(const RobotManifest& robot, PluginLoader& loader, Catalog& catalog) {
+  std::size_t problems = 0;
+  for (const auto& dir : plugin_search_paths(robot)) loader.add_search_path(dir);
+  for (const auto& plugin : robot.plugins) {
+    auto info = loader.load(plugin);
+    if (!info) {
+      std::cerr << "error: " << robot.source.string() << ": robot " << robot.id << ": " << info.error().message() << "\n";
+      ++problems;
+    }
+  }
+  auto issues = check_against_catalog(robot, catalog);
+  print_issues(issues);
+  return problems + issues.size();
+}
+
+}  // namespace
+
+int validate(const CommonOptions& common, const ValidateOptions& options) {
+  bool readable = false;
+  const std::string text = read_text(options.manifest, readable);
+  if (!readable) {
+    std::cerr << "error: cannot open " << options.manifest << "\n";
+    return 2;
+  }
+  Catalog catalog;
+  PluginLoader loader(catalog);
+  add_search_paths(loader, common);
+  const std::string kind = detect_manifest_kind(text);
+  std::size_t problems = 0;
+  if (kind == "scenario") {
+    auto scenario = parse_scenario_manifest(text, options.manifest);
+    if (!scenario.ok()) {
+      print_issues(scenario.errors);
+      return 1;
+    }
+    add_shipped_plugin_path(loader, common);
+    for (const auto& place : scenario.value->robots) problems += check_robot(place.robot, loader, catalog);
+    if (problems == 0) {
+      std::cout << "ok: scenario " << scenario.value->name << " (" << scenario.value->robots.size() << " robots, "
+                << scenario.value->tasks.size() << " tasks, " << scenario.value->script.size() << " script steps)\n";
+    }
+  } else {
+    auto robot = parse_robot_manifest(text, options.manifest);
+    if (!robot.ok()) {
+      print_issues(robot.errors);
+      return 1;
+    }
+    add_shipped_plugin_path(loader, common);
+    problems = check_robot(*robot.value, loader, catalog);
+    if (problems == 0) {
+      std::cout << "ok: robot " << robot.value->id << " (" << robot.value->actions.size() << " actions, "
+                << robot.value->resources.size() << " resources)\n";
+    }
+  }
+  return problems == 0 ? 0 : 1;
+}
+
+}  // namespace comutar::cli
