@@ -14,6 +14,9 @@ comutar_add_test(unit_tests LABEL unit SOURCES
   ${core_src}/dds/messages_test.cpp
   LIBRARIES comutar_msgs)
 
+comutar_add_test(task_supervisor_tests LABEL unit SOURCES ${core_src}/allocation/task_supervisor_test.cpp)
+add_dependencies(task_supervisor_tests comutar_test_plugins)
+
 comutar_add_test(sim_tests LABEL unit SOURCES ${PROJECT_SOURCE_DIR}/sim/src/simulator_test.cpp LIBRARIES comutar_sim)
 
 comutar_add_test(integration_tests LABEL integration SOURCES

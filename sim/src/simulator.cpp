@@ -261,170 +261,198 @@ bool Simulator::box_blocked(std::size_t index, const Obstacle& moved, const std:
   return false;
 }
 
-void Simulator::push_boxes(std::vector<Intent>& intents) {
-  for (std::size_t k = 0; k < boxes_.size(); ++k) {
-    BoxState& box = boxes_[k];
-    box.pushers.clear();
-    // Each pusher: contact normal n (into the box), lever r × n, normal speed n · u, force.
-    struct Contact {
-      Intent* in;
-      double nx, ny, lever, speed, force;
-    };
-    std::vector<Contact> contacts;
-    double fx = 0, fy = 0;
-    for (Intent& in : intents) {
-      if (in.box != static_cast<int>(k)) continue;
-      const Pose2D& p = in.body->pose;
-      const auto [qx, qy] = closest_on_box(p.x, p.y, box.now);
-      const double d = std::hypot(qx - p.x, qy - p.y);
-      if (d < 1e-9) continue;  // its centre is inside: no meaningful normal, it cannot push
-      const double nx = (qx - p.x) / d, ny = (qy - p.y) / d;
-      const double along = std::cos(p.theta) * nx + std::sin(p.theta) * ny;
-      // The box must give way by as much as the footprint would enter it this step.
-      const auto [ex, ey] = closest_on_box(in.nx, in.ny, box.now);
-      const double depth = in.body->spec.radius - std::hypot(in.nx - ex, in.ny - ey);
-      const double speed = depth / dt_;
-      if (along <= 0 || depth <= 0 || in.ux * nx + in.uy * ny <= 0) continue;
-      const double f = in.body->spec.push_force * along;
-      fx += f * nx;
-      fy += f * ny;
-      contacts.push_back({&in, nx, ny, (qx - box.now.x) * ny - (qy - box.now.y) * nx, speed, f});
+namespace {
+
+// Solves the m × m system g y = b (row-major g) by Gaussian elimination with partial pivoting;
+// g and b are overwritten. m is the number of pushers of one box: a handful.
+std::vector<double> solve_small(std::vector<double>& g, std::vector<double>& b, std::size_t m) {
+  std::vector<double> y(m);
+  for (std::size_t c = 0; c < m; ++c) {
+    std::size_t piv = c;
+    for (std::size_t r = c + 1; r < m; ++r) {
+      if (std::abs(g[r * m + c]) > std::abs(g[piv * m + c])) piv = r;
     }
-    if (contacts.empty() || std::hypot(fx, fy) <= box.spec.resistance()) continue;
-    // The rigid motion x = (vx, vy, ρω) of least norm with n_i · (v + ω × r_i) = n_i · u_i for
-    // every contact: x = Aᵀ (A Aᵀ + λI)⁻¹ b, A's rows (n_x, n_y, (r × n) / ρ), ρ the box's
-    // radius of gyration (so that turning and sliding are weighed in the same unit).
-    const double rho = std::sqrt((box.now.length * box.now.length + box.now.width * box.now.width) / 12.0);
-    const std::size_t m = contacts.size();
-    std::vector<std::array<double, 3>> a(m);
-    std::vector<double> g(m * m), b(m), y(m);
-    for (std::size_t i = 0; i < m; ++i) {
-      a[i] = {contacts[i].nx, contacts[i].ny, contacts[i].lever / rho};
-      b[i] = contacts[i].speed;
-    }
-    for (std::size_t i = 0; i < m; ++i) {
-      for (std::size_t j = 0; j < m; ++j) {
-        g[i * m + j] = a[i][0] * a[j][0] + a[i][1] * a[j][1] + a[i][2] * a[j][2] + (i == j ? 1e-6 : 0.0);
-      }
-    }
-    // Gaussian elimination with partial pivoting on the small m × m system.
-    for (std::size_t c = 0; c < m; ++c) {
-      std::size_t piv = c;
-      for (std::size_t r = c + 1; r < m; ++r) {
-        if (std::abs(g[r * m + c]) > std::abs(g[piv * m + c])) piv = r;
-      }
-      for (std::size_t j = 0; j < m; ++j) std::swap(g[c * m + j], g[piv * m + j]);
-      std::swap(b[c], b[piv]);
-      for (std::size_t r = c + 1; r < m; ++r) {
-        const double f = g[r * m + c] / g[c * m + c];
-        for (std::size_t j = c; j < m; ++j) g[r * m + j] -= f * g[c * m + j];
-        b[r] -= f * b[c];
-      }
-    }
-    for (std::size_t c = m; c-- > 0;) {
-      double acc = b[c];
-      for (std::size_t j = c + 1; j < m; ++j) acc -= g[c * m + j] * y[j];
-      y[c] = acc / g[c * m + c];
-    }
-    double vx = 0, vy = 0, rw = 0;
-    for (std::size_t i = 0; i < m; ++i) {
-      vx += a[i][0] * y[i];
-      vy += a[i][1] * y[i];
-      rw += a[i][2] * y[i];
-    }
-    Obstacle moved = box.now;
-    moved.x += vx * dt_;
-    moved.y += vy * dt_;
-    moved.theta = std::remainder(moved.theta + rw / rho * dt_, 2 * M_PI);
-    std::vector<const Body*> who;
-    for (const Contact& c : contacts) who.push_back(c.in->body);
-    if (box_blocked(k, moved, who)) continue;
-    box.now = moved;
-    for (const Contact& c : contacts) {
-      c.in->carried = true;
-      box.pushers.push_back(c.in->body->spec.id);
+    for (std::size_t j = 0; j < m; ++j) std::swap(g[c * m + j], g[piv * m + j]);
+    std::swap(b[c], b[piv]);
+    for (std::size_t r = c + 1; r < m; ++r) {
+      const double f = g[r * m + c] / g[c * m + c];
+      for (std::size_t j = c; j < m; ++j) g[r * m + j] -= f * g[c * m + j];
+      b[r] -= f * b[c];
     }
   }
+  for (std::size_t c = m; c-- > 0;) {
+    double acc = b[c];
+    for (std::size_t j = c + 1; j < m; ++j) acc -= g[c * m + j] * y[j];
+    y[c] = acc / g[c * m + c];
+  }
+  return y;
+}
+
+// The rigid motion x = (vx, vy, ρω) of least norm with n_i · (v + ω × r_i) = n_i · u_i for every
+// contact: x = Aᵀ (A Aᵀ + λI)⁻¹ b, A's rows (n_x, n_y, (r × n) / ρ), ρ the box's radius of
+// gyration (so that turning and sliding are weighed in the same unit).
+std::array<double, 3> least_norm_motion(const std::vector<std::array<double, 3>>& a, std::vector<double> b) {
+  const std::size_t m = a.size();
+  std::vector<double> g(m * m);
+  for (std::size_t i = 0; i < m; ++i) {
+    for (std::size_t j = 0; j < m; ++j) {
+      g[i * m + j] = a[i][0] * a[j][0] + a[i][1] * a[j][1] + a[i][2] * a[j][2] + (i == j ? 1e-6 : 0.0);
+    }
+  }
+  const std::vector<double> y = solve_small(g, b, m);
+  std::array<double, 3> x{0, 0, 0};
+  for (std::size_t i = 0; i < m; ++i) {
+    for (std::size_t k = 0; k < 3; ++k) x[k] += a[i][k] * y[i];
+  }
+  return x;
+}
+
+}  // namespace
+
+void Simulator::push_boxes(std::vector<Intent>& intents) {
+  for (std::size_t k = 0; k < boxes_.size(); ++k) push_box(k, intents);
+}
+
+void Simulator::push_box(std::size_t k, std::vector<Intent>& intents) {
+  BoxState& box = boxes_[k];
+  box.pushers.clear();
+  // Each pusher: contact normal n (into the box), lever r × n, normal speed n · u, force.
+  struct Contact {
+    Intent* in;
+    double nx, ny, lever, speed, force;
+  };
+  std::vector<Contact> contacts;
+  double fx = 0, fy = 0;
+  for (Intent& in : intents) {
+    if (in.box != static_cast<int>(k)) continue;
+    const Pose2D& p = in.body->pose;
+    const auto [qx, qy] = closest_on_box(p.x, p.y, box.now);
+    const double d = std::hypot(qx - p.x, qy - p.y);
+    if (d < 1e-9) continue;  // its centre is inside: no meaningful normal, it cannot push
+    const double nx = (qx - p.x) / d, ny = (qy - p.y) / d;
+    const double along = std::cos(p.theta) * nx + std::sin(p.theta) * ny;
+    // The box must give way by as much as the footprint would enter it this step.
+    const auto [ex, ey] = closest_on_box(in.nx, in.ny, box.now);
+    const double depth = in.body->spec.radius - std::hypot(in.nx - ex, in.ny - ey);
+    const double speed = depth / dt_;
+    if (along <= 0 || depth <= 0 || in.ux * nx + in.uy * ny <= 0) continue;
+    const double f = in.body->spec.push_force * along;
+    fx += f * nx;
+    fy += f * ny;
+    contacts.push_back({&in, nx, ny, (qx - box.now.x) * ny - (qy - box.now.y) * nx, speed, f});
+  }
+  if (contacts.empty() || std::hypot(fx, fy) <= box.spec.resistance()) return;
+  const double rho = std::sqrt((box.now.length * box.now.length + box.now.width * box.now.width) / 12.0);
+  std::vector<std::array<double, 3>> a(contacts.size());
+  std::vector<double> b(contacts.size());
+  for (std::size_t i = 0; i < contacts.size(); ++i) {
+    a[i] = {contacts[i].nx, contacts[i].ny, contacts[i].lever / rho};
+    b[i] = contacts[i].speed;
+  }
+  const auto [vx, vy, rw] = least_norm_motion(a, std::move(b));
+  Obstacle moved = box.now;
+  moved.x += vx * dt_;
+  moved.y += vy * dt_;
+  moved.theta = std::remainder(moved.theta + rw / rho * dt_, 2 * M_PI);
+  std::vector<const Body*> who;
+  for (const Contact& c : contacts) who.push_back(c.in->body);
+  if (box_blocked(k, moved, who)) return;
+  box.now = moved;
+  for (const Contact& c : contacts) {
+    c.in->carried = true;
+    box.pushers.push_back(c.in->body->spec.id);
+  }
+}
+
+Simulator::Intent Simulator::intend(Body& b) const {
+  const RobotSpec& s = b.spec;
+  auto approach = [&](double current, double target, double vmax, double amax) {
+    target = std::clamp(target, -vmax, vmax);
+    const double dv = std::clamp(target - current, -amax * dt_, amax * dt_);
+    return current + dv;
+  };
+  b.v = approach(b.v, b.cmd_v, s.max_linear_velocity, s.max_linear_acceleration);
+  b.w = approach(b.w, b.cmd_w, s.max_angular_velocity, s.max_angular_acceleration);
+  // Midpoint integration of the unicycle.
+  const double mid = b.pose.theta + 0.5 * b.w * dt_;
+  Intent in;
+  in.body = &b;
+  in.ux = b.v * std::cos(mid);
+  in.uy = b.v * std::sin(mid);
+  in.nx = b.pose.x + in.ux * dt_;
+  in.ny = b.pose.y + in.uy * dt_;
+  in.turned = b.w * dt_;
+  // Walls, obstacles and robots are checked once, when the move is applied; here only whether it
+  // drives into a box (there is nothing to check in a world without boxes).
+  if (!boxes_.empty()) in.box = box_hit(in.nx, in.ny, s.radius);
+  return in;
+}
+
+void Simulator::place(Intent& in) {
+  Body* b = in.body;
+  const RobotSpec& s = b->spec;
+  const double x0 = b->pose.x, y0 = b->pose.y;
+  bool placed = false;
+  if (in.carried) {
+    // Its box moved with it; step out of any overlap the box's motion left along the normal.
+    double x = in.nx, y = in.ny;
+    const Obstacle& o = boxes_[static_cast<std::size_t>(in.box)].now;
+    const auto [qx, qy] = closest_on_box(x, y, o);
+    const double d = std::hypot(x - qx, y - qy);
+    if (d > 1e-9 && d < s.radius) {
+      x = qx + (x - qx) / d * (s.radius + 1e-9);
+      y = qy + (y - qy) / d * (s.radius + 1e-9);
+    }
+    if (!collides(*b, x, y) && box_hit(x, y, s.radius) < 0) {
+      b->pose.x = x;
+      b->pose.y = y;
+      placed = true;
+    }
+  } else if (!collides(*b, in.nx, in.ny) && box_hit(in.nx, in.ny, s.radius) < 0) {
+    b->pose.x = in.nx;
+    b->pose.y = in.ny;
+    placed = true;
+  }
+  if (placed) return;
+  // Blocked: it advances to the contact (the longest free part of the step) and stalls.
+  double lo = 0.0, hi = 1.0;
+  for (int i = 0; i < 12; ++i) {
+    const double mid = 0.5 * (lo + hi);
+    const double x = x0 + mid * (in.nx - x0), y = y0 + mid * (in.ny - y0);
+    (collides(*b, x, y) || box_hit(x, y, s.radius) >= 0 ? hi : lo) = mid;
+  }
+  const double x = x0 + lo * (in.nx - x0), y = y0 + lo * (in.ny - y0);
+  if (lo > 0 && !collides(*b, x, y) && box_hit(x, y, s.radius) < 0) {
+    b->pose.x = x;
+    b->pose.y = y;
+  }
+  b->v = 0.0;  // the wheels stall; it may still turn in place
+}
+
+// Odometry integrates what the wheels did, with noise proportional to it.
+void Simulator::integrate_odometry(Body& b, double moved, double turned, std::normal_distribution<double>& unit) {
+  const RobotSpec& s = b.spec;
+  const double om = moved + (s.odometry_noise > 0 ? s.odometry_noise * std::abs(moved) * unit(rng_) : 0.0);
+  const double ot = turned + (s.odometry_noise > 0 ? s.odometry_noise * std::abs(turned) * unit(rng_) : 0.0);
+  const double omid = b.odom.theta + 0.5 * ot;
+  b.odom.x += om * std::cos(omid);
+  b.odom.y += om * std::sin(omid);
+  b.odom.theta = std::remainder(b.odom.theta + ot, 2 * M_PI);
 }
 
 void Simulator::step() {
   std::normal_distribution<double> unit(0.0, 1.0);
   std::vector<Intent> intents;
   intents.reserve(bodies_.size());
-  for (auto& b : bodies_) {
-    const RobotSpec& s = b->spec;
-    auto approach = [&](double current, double target, double vmax, double amax) {
-      target = std::clamp(target, -vmax, vmax);
-      const double dv = std::clamp(target - current, -amax * dt_, amax * dt_);
-      return current + dv;
-    };
-    b->v = approach(b->v, b->cmd_v, s.max_linear_velocity, s.max_linear_acceleration);
-    b->w = approach(b->w, b->cmd_w, s.max_angular_velocity, s.max_angular_acceleration);
-    // Midpoint integration of the unicycle.
-    const double mid = b->pose.theta + 0.5 * b->w * dt_;
-    Intent in;
-    in.body = b.get();
-    in.ux = b->v * std::cos(mid);
-    in.uy = b->v * std::sin(mid);
-    in.nx = b->pose.x + in.ux * dt_;
-    in.ny = b->pose.y + in.uy * dt_;
-    in.turned = b->w * dt_;
-    // Walls, obstacles and robots are checked once, when the move is applied; here only whether
-    // it drives into a box (there is nothing to check in a world without boxes).
-    if (!boxes_.empty()) in.box = box_hit(in.nx, in.ny, s.radius);
-    intents.push_back(in);
-  }
+  for (auto& b : bodies_) intents.push_back(intend(*b));
   push_boxes(intents);
   for (Intent& in : intents) {
     Body* b = in.body;
-    const RobotSpec& s = b->spec;
     const double x0 = b->pose.x, y0 = b->pose.y;
-    bool placed = false;
-    if (in.carried) {
-      // Its box moved with it; step out of any overlap the box's motion left along the normal.
-      double x = in.nx, y = in.ny;
-      const Obstacle& o = boxes_[static_cast<std::size_t>(in.box)].now;
-      const auto [qx, qy] = closest_on_box(x, y, o);
-      const double d = std::hypot(x - qx, y - qy);
-      if (d > 1e-9 && d < s.radius) {
-        x = qx + (x - qx) / d * (s.radius + 1e-9);
-        y = qy + (y - qy) / d * (s.radius + 1e-9);
-      }
-      if (!collides(*b, x, y) && box_hit(x, y, s.radius) < 0) {
-        b->pose.x = x;
-        b->pose.y = y;
-        placed = true;
-      }
-    } else if (!collides(*b, in.nx, in.ny) && box_hit(in.nx, in.ny, s.radius) < 0) {
-      b->pose.x = in.nx;
-      b->pose.y = in.ny;
-      placed = true;
-    }
-    if (!placed) {
-      // Blocked: it advances to the contact (the longest free part of the step) and stalls.
-      double lo = 0.0, hi = 1.0;
-      for (int i = 0; i < 12; ++i) {
-        const double mid = 0.5 * (lo + hi);
-        const double x = x0 + mid * (in.nx - x0), y = y0 + mid * (in.ny - y0);
-        (collides(*b, x, y) || box_hit(x, y, s.radius) >= 0 ? hi : lo) = mid;
-      }
-      const double x = x0 + lo * (in.nx - x0), y = y0 + lo * (in.ny - y0);
-      if (lo > 0 && !collides(*b, x, y) && box_hit(x, y, s.radius) < 0) {
-        b->pose.x = x;
-        b->pose.y = y;
-      }
-      b->v = 0.0;  // the wheels stall; it may still turn in place
-    }
+    place(in);
     const double moved = std::copysign(std::hypot(b->pose.x - x0, b->pose.y - y0), b->v >= 0 ? 1.0 : -1.0);
-    const double turned = in.turned;
-    b->pose.theta = std::remainder(b->pose.theta + turned, 2 * M_PI);
-    // Odometry integrates what the wheels did, with noise proportional to it.
-    const double om = moved + (s.odometry_noise > 0 ? s.odometry_noise * std::abs(moved) * unit(rng_) : 0.0);
-    const double ot = turned + (s.odometry_noise > 0 ? s.odometry_noise * std::abs(turned) * unit(rng_) : 0.0);
-    const double omid = b->odom.theta + 0.5 * ot;
-    b->odom.x += om * std::cos(omid);
-    b->odom.y += om * std::sin(omid);
-    b->odom.theta = std::remainder(b->odom.theta + ot, 2 * M_PI);
+    b->pose.theta = std::remainder(b->pose.theta + in.turned, 2 * M_PI);
+    integrate_odometry(*b, moved, in.turned, unit);
   }
   time_ += dt_;
 }

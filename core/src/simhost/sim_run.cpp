@@ -111,59 +111,39 @@ void SimRun::record(double t) {
   }
 }
 
-Result<SimRunSummary> SimRun::run() {
-  SimRunSummary summary;
-  const std::vector<ScriptStep> steps = runtime_->script_in_time_order();
-  std::size_t next_step = 0;
-  const bool auctions = scenario_.allocation == "auction";
-  std::vector<FaultEntry> faults = scenario_.faults;
-  std::stable_sort(faults.begin(), faults.end(), [](const FaultEntry& a, const FaultEntry& b) { return a.at < b.at; });
-  std::size_t next_fault = 0;
-  const auto wall0 = std::chrono::steady_clock::now();
-  const double dt = scenario_.time_step;
-  const int record_every = std::max(1, static_cast<int>(std::lround(0.1 / dt)));
-  double t = 0.0;
-  for (std::size_t tick = 0; t < scenario_.duration - 1e-9; ++tick) {
-    while (next_step < steps.size() && steps[next_step].at <= t + 1e-9) {
-      ScriptStep s = steps[next_step++];
-      s.at = t;
-      ScriptEvent ev = runtime_->apply(s);
-      std::ostringstream line;
-      line << "t=" << std::fixed << std::setprecision(1) << t << " " << to_string(s.op) << " " << s.robot << "/" << s.action
-           << ": " << (ev.ok ? "ok" : "refused");
-      for (const auto& r : ev.admission.refusals) line << " (" << r << ")";
-      if (!ev.error.empty()) line << " (" << ev.error << ")";
-      script_log_.push_back(line.str());
-    }
-    while (next_fault < faults.size() && faults[next_fault].at <= t + 1e-9) {
-      const FaultEntry& f = faults[next_fault++];
-      simulator_->halt_laser(f.robot);
-      std::ostringstream line;
-      line << "t=" << std::fixed << std::setprecision(1) << t << " fault: " << f.robot << "'s " << f.halt << " halted";
-      script_log_.push_back(line.str());
-      record_.faults.push_back(t);
-    }
-    if (auctions) {
-      for (std::string& line : runtime_->tick_tasks(t)) script_log_.push_back(std::move(line));
-    }
-    simulator_->step();
-    t = simulator_->time();
-    for (const auto& robot : runtime_->robots()) robot->step(t);
-    if (tick % static_cast<std::size_t>(record_every) == 0) record(t);
-    ++summary.ticks;
-    // Under auction every task has an end: stop once all of them are done.
-    const auto& records = runtime_->task_records();
-    if (auctions && !records.empty() &&
-        std::all_of(records.begin(), records.end(), [](const EmbeddedRuntime::TaskRecord& r) {
-          return r.state == EmbeddedRuntime::TaskRecord::State::kCompleted;
-        })) {
-      record(t);
-      break;
-    }
+void SimRun::apply_due_steps(const std::vector<ScriptStep>& steps, std::size_t& next, double t) {
+  while (next < steps.size() && steps[next].at <= t + 1e-9) {
+    ScriptStep s = steps[next++];
+    s.at = t;
+    ScriptEvent ev = runtime_->apply(s);
+    std::ostringstream line;
+    line << "t=" << std::fixed << std::setprecision(1) << t << " " << to_string(s.op) << " " << s.robot << "/" << s.action
+         << ": " << (ev.ok ? "ok" : "refused");
+    for (const auto& r : ev.admission.refusals) line << " (" << r << ")";
+    if (!ev.error.empty()) line << " (" << ev.error << ")";
+    script_log_.push_back(line.str());
   }
-  summary.duration = t;
-  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  summary.lines = script_log_;
+}
+
+void SimRun::strike_due_faults(const std::vector<FaultEntry>& faults, std::size_t& next, double t) {
+  while (next < faults.size() && faults[next].at <= t + 1e-9) {
+    const FaultEntry& f = faults[next++];
+    simulator_->halt_laser(f.robot);
+    std::ostringstream line;
+    line << "t=" << std::fixed << std::setprecision(1) << t << " fault: " << f.robot << "'s " << f.halt << " halted";
+    script_log_.push_back(line.str());
+    record_.faults.push_back(t);
+  }
+}
+
+bool SimRun::all_tasks_done() const {
+  const auto& records = runtime_->task_records();
+  return !records.empty() && std::all_of(records.begin(), records.end(), [](const EmbeddedRuntime::TaskRecord& r) {
+           return r.state == EmbeddedRuntime::TaskRecord::State::kCompleted;
+         });
+}
+
+void SimRun::summarize(SimRunSummary& summary) const {
   for (const auto& robot : runtime_->robots()) {
     const Pose2D p = *simulator_->pose(robot->id());
     std::ostringstream line;
@@ -178,7 +158,7 @@ Result<SimRunSummary> SimRun::run() {
     if (!m.stopped_because.empty()) line << ", stopped: " << m.stopped_because;
     summary.lines.push_back(line.str());
   }
-  if (auctions) {
+  if (scenario_.allocation == "auction") {
     for (std::string& line : task_summary(runtime_->task_records())) summary.lines.push_back(std::move(line));
   }
   for (const sim::Obstacle& b : simulator_->boxes()) {
@@ -190,6 +170,41 @@ Result<SimRunSummary> SimRun::run() {
          << " rad), moved " << std::hypot(b.x - start.x, b.y - start.y) << " m";
     summary.lines.push_back(line.str());
   }
+}
+
+Result<SimRunSummary> SimRun::run() {
+  SimRunSummary summary;
+  const std::vector<ScriptStep> steps = runtime_->script_in_time_order();
+  std::size_t next_step = 0;
+  const bool auctions = scenario_.allocation == "auction";
+  std::vector<FaultEntry> faults = scenario_.faults;
+  std::stable_sort(faults.begin(), faults.end(), [](const FaultEntry& a, const FaultEntry& b) { return a.at < b.at; });
+  std::size_t next_fault = 0;
+  const auto wall0 = std::chrono::steady_clock::now();
+  const double dt = scenario_.time_step;
+  const int record_every = std::max(1, static_cast<int>(std::lround(0.1 / dt)));
+  double t = 0.0;
+  for (std::size_t tick = 0; t < scenario_.duration - 1e-9; ++tick) {
+    apply_due_steps(steps, next_step, t);
+    strike_due_faults(faults, next_fault, t);
+    if (auctions) {
+      for (std::string& line : runtime_->tick_tasks(t)) script_log_.push_back(std::move(line));
+    }
+    simulator_->step();
+    t = simulator_->time();
+    for (const auto& robot : runtime_->robots()) robot->step(t);
+    if (tick % static_cast<std::size_t>(record_every) == 0) record(t);
+    ++summary.ticks;
+    // Under auction every task has an end: stop once all of them are done.
+    if (auctions && all_tasks_done()) {
+      record(t);
+      break;
+    }
+  }
+  summary.duration = t;
+  summary.wall_seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
+  summary.lines = script_log_;
+  summarize(summary);
   summary.task_progress = task_progress_;
   if (!options_.out.empty()) {
     COMUTAR_RETURN_IF_ERROR(write_run_outputs(options_.out, world_, record_, options_.images, summary.lines));

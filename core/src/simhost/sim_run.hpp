@@ -45,6 +45,11 @@ class SimRun {
  private:
   SimRun() = default;
   void record(double t);
+  // The script steps and faults due at `t`, from `next` on, each logged.
+  void apply_due_steps(const std::vector<ScriptStep>& steps, std::size_t& next, double t);
+  void strike_due_faults(const std::vector<FaultEntry>& faults, std::size_t& next, double t);
+  bool all_tasks_done() const;  // under auction: every task completed
+  void summarize(SimRunSummary& summary) const;  // where each robot and box ended
 
   SimRunOptions options_;
   Catalog catalog_;

@@ -78,6 +78,11 @@ class Simulator {
   int box_hit(double x, double y, double r) const;            // the first box a disc overlaps, or -1
   bool box_blocked(std::size_t index, const Obstacle& moved, const std::vector<const Body*>& pushers) const;
   void push_boxes(std::vector<Intent>& intents);
+  void push_box(std::size_t index, std::vector<Intent>& intents);
+  Intent intend(Body& body) const;  // where the body's command takes it this step
+  void place(Intent& in);           // the move applied: to the contact when blocked
+  // `unit` lives for one step: it keeps the second value of each pair it draws.
+  void integrate_odometry(Body& body, double moved, double turned, std::normal_distribution<double>& unit);
   // One ray against the walls and the given shapes only (a scan prunes to those within range).
   std::optional<double> cast_among(double x, double y, double angle, double max_range,
                                    const std::vector<const Obstacle*>& obstacles,

@@ -1,0 +1,200 @@
+// The task supervisor's life cycle (paper §III-E), asserted on its records: insertion at the
+// task's time, retries while nobody bids, completion releasing the coalition, a broken coalition
+// re-formed over what remains, give-up after no progress (and the robot that gave up left out),
+// a member leaving, one task per robot without multitasking. The robots, plugins, market and
+// auctioneer are real (in process); only what the supervisor watches (TaskObserver) is scripted,
+// so each test decides what the robots report.
+#include <gtest/gtest.h>
+
+#include <map>
+#include <set>
+
+#include "allocation/task_supervisor.hpp"
+#include "test_support.hpp"
+
+namespace comutar {
+namespace {
+
+// What the supervisor sees of the robots, set by the test.
+class ScriptedObserver final : public TaskObserver {
+ public:
+  std::map<std::string, double> progress_of;  // by bidder
+  std::map<std::string, std::string> broken_because;  // by bidder
+  std::size_t robot_count = 2;
+  std::vector<std::string> remaining_asked;  // task ids, in order
+
+  std::string broken(const Bid& holder, Time, double) override {
+    auto it = broken_because.find(holder.bidder);
+    return it == broken_because.end() ? std::string() : it->second;
+  }
+  std::optional<double> progress(const Bid& holder, Time) override {
+    auto it = progress_of.find(holder.bidder);
+    if (it == progress_of.end()) return std::nullopt;
+    return it->second;
+  }
+  Parameters remaining(const Bid&, const TaskSpec& task) override {
+    remaining_asked.push_back(task.id);
+    return task.params;
+  }
+  std::size_t robots() const override { return robot_count; }
+};
+
+class TaskSupervisorTest : public ::testing::Test {
+ protected:
+  void SetUp() override { ASSERT_TRUE(loader.load(test::test_plugin_file("test_demands")).ok()); }
+  void TearDown() override {
+    for (auto& r : robots) r->shutdown(100.0);
+  }
+  // A robot whose priced_task instances p0, p1, ... each bid `cost`.
+  Robot& robot(const std::string& id, double cost, int instances = 1) {
+    std::string json = R"({"id": ")" + id + R"(", "resources": {"bandwidth": {"capacity": 100}}, "actions": [)";
+    for (int i = 0; i < instances; ++i) {
+      json += (i ? ", " : "") + std::string(R"({"name": "p)") + std::to_string(i) +
+              R"(", "action": "priced_task", "params": {"cost": )" + std::to_string(cost) + "}}";
+    }
+    json += "]}";
+    robots.push_back(test::compose(json, catalog, dir));
+    participants.push_back(std::make_unique<AuctionParticipant>(*robots.back()));
+    market.add(participants.back().get());
+    return *robots.back();
+  }
+  static TaskEntry task(const std::string& id, double at, const std::string& kind = "priced") {
+    return TaskEntry{id, kind, at, {}};
+  }
+  TaskSupervisor supervise(const std::vector<TaskEntry>& tasks, SupervisionSpec spec = {}) {
+    return TaskSupervisor(auctioneer, observer, tasks, spec);
+  }
+
+  Catalog catalog;
+  PluginLoader loader{catalog};
+  test::Directory dir;
+  std::vector<std::unique_ptr<Robot>> robots;
+  std::vector<std::unique_ptr<AuctionParticipant>> participants;
+  InProcessMarket market;
+  Auctioneer auctioneer{market};
+  ScriptedObserver observer;
+  using State = TaskRecord::State;
+};
+
+TEST_F(TaskSupervisorTest, InsertsATaskAtItsTimeAndTheCheapestRobotRunsIt) {
+  robot("r1", 5);
+  Robot& r2 = robot("r2", 3);
+  TaskSupervisor sv = supervise({task("t", 1.0)});
+  (void)sv.tick(0.5);
+  EXPECT_EQ(sv.records()[0].state, State::kWaiting);
+  EXPECT_EQ(*r2.state("p0"), ActionState::kIdle);
+  (void)sv.tick(1.0);
+  const TaskRecord& r = sv.records()[0];
+  ASSERT_EQ(r.state, State::kRunning);
+  ASSERT_TRUE(r.holder.has_value());
+  EXPECT_EQ(r.holder->bidder, "r2");
+  EXPECT_EQ(r.allocations, 1u);
+  EXPECT_EQ(*r2.state("p0"), ActionState::kActive);
+}
+
+TEST_F(TaskSupervisorTest, RetriesEverySecondWhileNobodyCanBidAndAllocatesOnceARobotCan) {
+  TaskSupervisor sv = supervise({task("t", 0.0)});
+  (void)sv.tick(0.0);
+  EXPECT_EQ(sv.records()[0].state, State::kPending);
+  EXPECT_DOUBLE_EQ(sv.records()[0].next_try, 1.0);
+  Robot& r1 = robot("r1", 2);  // joins between two retries
+  (void)sv.tick(0.5);
+  EXPECT_EQ(sv.records()[0].state, State::kPending) << "not retried before its second is up";
+  EXPECT_EQ(*r1.state("p0"), ActionState::kIdle);
+  (void)sv.tick(1.0);
+  EXPECT_EQ(sv.records()[0].state, State::kRunning);
+  EXPECT_EQ(sv.records()[0].holder->bidder, "r1");
+}
+
+TEST_F(TaskSupervisorTest, CompletesWhenItsHolderReportsDoneAndReleasesTheCoalition) {
+  Robot& r1 = robot("r1", 2);
+  TaskSupervisor sv = supervise({task("t", 0.0)});
+  (void)sv.tick(0.0);
+  observer.progress_of["r1"] = 0.5;
+  (void)sv.tick(1.0);
+  EXPECT_DOUBLE_EQ(sv.records()[0].progress, 0.5);
+  EXPECT_FALSE(sv.all_completed());
+  observer.progress_of["r1"] = 1.0;
+  (void)sv.tick(2.0);
+  const TaskRecord& r = sv.records()[0];
+  EXPECT_EQ(r.state, State::kCompleted);
+  ASSERT_TRUE(r.completed_at.has_value());
+  EXPECT_DOUBLE_EQ(*r.completed_at, 2.0);
+  EXPECT_TRUE(sv.all_completed());
+  EXPECT_EQ(*r1.state("p0"), ActionState::kIdle) << "a finished task releases its coalition";
+  EXPECT_TRUE(r1.ledger().holders().empty());
+}
+
+TEST_F(TaskSupervisorTest, ABrokenCoalitionReformsOverWhatRemains) {
+  robot("r1", 2);
+  TaskSupervisor sv = supervise({task("t", 0.0)});
+  (void)sv.tick(0.0);
+  observer.broken_because["r1"] = "r1/p0 failed";
+  (void)sv.tick(0.5);
+  const TaskRecord& r = sv.records()[0];
+  EXPECT_EQ(observer.remaining_asked, std::vector<std::string>{"t"}) << "re-auctioned over what remains";
+  EXPECT_EQ(r.allocations, 2u);
+  EXPECT_EQ(r.state, State::kRunning);
+}
+
+TEST_F(TaskSupervisorTest, ATaskWithoutProgressIsGivenUpAndTheRobotThatGaveUpIsLeftOut) {
+  Robot& r1 = robot("r1", 5);
+  Robot& r2 = robot("r2", 3);
+  SupervisionSpec spec;
+  spec.give_up_after = 2.0;
+  TaskSupervisor sv = supervise({task("t", 0.0)}, spec);
+  (void)sv.tick(0.0);
+  ASSERT_EQ(sv.records()[0].holder->bidder, "r2");
+  observer.progress_of["r2"] = 0.3;
+  (void)sv.tick(1.0);  // progress: the window starts again
+  (void)sv.tick(3.0);  // 2 s without more
+  EXPECT_EQ(sv.records()[0].holder->bidder, "r2") << "exactly give_up_after is not yet too long";
+  (void)sv.tick(3.5);
+  const TaskRecord& r = sv.records()[0];
+  EXPECT_EQ(r.gave_up, std::set<std::string>{"r2"});
+  ASSERT_TRUE(r.holder.has_value());
+  EXPECT_EQ(r.holder->bidder, "r1") << "the robot that gave up does not bid again";
+  EXPECT_EQ(*r2.state("p0"), ActionState::kIdle);
+  EXPECT_EQ(*r1.state("p0"), ActionState::kActive);
+}
+
+TEST_F(TaskSupervisorTest, WhenEveryRobotGaveATaskUpTheyMayAllTryAgain) {
+  robot("r1", 5);
+  observer.robot_count = 1;
+  SupervisionSpec spec;
+  spec.give_up_after = 1.0;
+  TaskSupervisor sv = supervise({task("t", 0.0)}, spec);
+  (void)sv.tick(0.0);
+  (void)sv.tick(1.5);  // r1 gives up; it is the only robot, so it may take the task again
+  const TaskRecord& r = sv.records()[0];
+  EXPECT_EQ(r.state, State::kRunning);
+  EXPECT_EQ(r.holder->bidder, "r1");
+  EXPECT_EQ(r.allocations, 2u);
+}
+
+TEST_F(TaskSupervisorTest, AMemberLeavingReleasesItsPartAndTheTaskGoesToAnother) {
+  Robot& r1 = robot("r1", 5);
+  robot("r2", 3);
+  TaskSupervisor sv = supervise({task("t", 0.0)});
+  (void)sv.tick(0.0);
+  ASSERT_EQ(sv.records()[0].holder->bidder, "r2");
+  std::vector<std::string> released;
+  market.remove("r2");  // r2 leaves the market, then the supervisor hears of it
+  (void)sv.robot_leaves("r2", 1.0, [&](const std::string& id) { released.push_back(id); });
+  EXPECT_EQ(released, std::vector<std::string>{"t"});
+  EXPECT_EQ(sv.records()[0].holder->bidder, "r1");
+  EXPECT_EQ(*r1.state("p0"), ActionState::kActive);
+}
+
+TEST_F(TaskSupervisorTest, WithoutMultitaskingARobotRunningATaskDoesNotBid) {
+  robot("r1", 1, 2);  // the cheaper robot has an idle action for each task: the rule keeps it to one
+  robot("r2", 2);
+  TaskSupervisor sv = supervise({task("a", 0.0), task("b", 0.0)}, SupervisionSpec{false, 1.0, 0.0, 0.005});
+  (void)sv.tick(0.0);
+  ASSERT_EQ(sv.records()[0].state, State::kRunning);
+  ASSERT_EQ(sv.records()[1].state, State::kRunning);
+  EXPECT_NE(sv.records()[0].holder->bidder, sv.records()[1].holder->bidder);
+}
+
+}  // namespace
+}  // namespace comutar
