@@ -9,10 +9,8 @@ set -euo pipefail
 comutar=$1
 dir=$2
 domain=$3
-work=$(mktemp -d "${TMPDIR:-/tmp}/comutar_announce.XXXXXX")
-pids=()
-trap 'kill "${pids[@]}" 2>/dev/null || true; rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; cat "$work"/*.log; exit 1; }
+source "$(dirname "$0")/prologue.sh"
+test_prologue announce
 
 if "$comutar" announce transport -p trips -d "$domain" > "$work/bad.log" 2>&1; then fail "a malformed parameter was accepted"; fi
 grep -q "parameter 'trips' is not name=value" "$work/bad.log" || fail "unclear error for a malformed parameter"

@@ -14,9 +14,8 @@ comutar=$1
 dir=$2
 domain=$3
 case=$4
-work=$(mktemp -d "${TMPDIR:-/tmp}/comutar_push.XXXXXX")
-trap 'rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; cat "$work"/sim.log "$work"/out/*.log; exit 1; }
+source "$(dirname "$0")/prologue.sh"
+test_prologue push
 if [[ "$case" == fig4 ]]; then scenario=fig4.json; else scenario=fault.json; fi
 
 "$comutar" sim "$dir/$scenario" --processes -d "$domain" -w 20 --speed 1.25 -o "$work/out" > "$work/sim.log" 2>&1 ||

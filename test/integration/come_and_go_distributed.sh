@@ -8,9 +8,8 @@ set -euo pipefail
 comutar=$1
 dir=$2
 domain=$3
-work=$(mktemp -d "${TMPDIR:-/tmp}/comutar_come_and_go.XXXXXX")
-trap 'rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; cat "$work/run.log" "$work"/out/*.log; exit 1; }
+source "$(dirname "$0")/prologue.sh"
+test_prologue come_and_go
 "$comutar" sim "$dir/come_and_go.json" --processes --speed 4 -d "$domain" -w 20 -o "$work/out" --no-images \
   > "$work/run.log" 2>&1 || fail "the run failed"
 cat "$work/run.log"

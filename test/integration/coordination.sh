@@ -8,14 +8,8 @@ set -euo pipefail
 comutar=$1
 dir=$2
 domain=$3
-work=$(mktemp -d "${TMPDIR:-/tmp}/comutar_coordination.XXXXXX")
-pids=()
-trap 'kill "${pids[@]}" 2>/dev/null || true; rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; cat "$work"/*.log; exit 1; }
-wait_for() {  # wait_for <file> <pattern> <seconds>
-  for _ in $(seq $(($3 * 10))); do grep -q "$2" "$1" && return 0; sleep 0.1; done
-  return 1
-}
+source "$(dirname "$0")/prologue.sh"
+test_prologue coordination
 
 "$comutar" robot "$dir/r1.json" -d "$domain" -t 60 > "$work/r1.log" 2>&1 &
 pids+=($!)

@@ -8,18 +8,18 @@ set -euo pipefail
 comutar=$1
 data=$2
 domain=$3
-work=$(mktemp -d "${TMPDIR:-/tmp}/comutar_distributed.XXXXXX")
-trap 'kill $r1_pid 2>/dev/null || true; rm -rf "$work"' EXIT
+source "$(dirname "$0")/prologue.sh"
+test_prologue distributed
 
 "$comutar" robot "$data/r1.json" --world "$data/world.json" --activate laser,localize -d "$domain" -t 8 \
   > "$work/r1.log" 2>&1 &
 r1_pid=$!
+pids+=($r1_pid)
 "$comutar" robot "$data/r2.json" --world "$data/world.json" --pose -2 0 0 -d "$domain" -t 5 -w 5 \
   -q "RANGE_DATA,r1,[0:-1s],ANY,5Hz,ANY,2s" > "$work/r2.log" 2>&1
 wait $r1_pid
 cat "$work/r1.log" "$work/r2.log"
 
-fail() { echo "FAIL: $*"; exit 1; }
 grep -q "robot r1 joined" "$work/r2.log" || fail "r2 did not discover r1"
 grep -q "robot r2 joined" "$work/r1.log" || fail "r1 did not discover r2"
 grep -q "robot r2 left" "$work/r1.log" || fail "r1 did not see r2 leave"

@@ -6,8 +6,8 @@
 set -euo pipefail
 src=$1
 build=$2
-work=$(mktemp -d "${TMPDIR:-/tmp}/comutar_external.XXXXXX")
-trap 'rm -rf "$work"' EXIT
+source "$(dirname "$0")/prologue.sh"
+test_prologue external
 
 cmake --install "$build" --prefix "$work/prefix" > "$work/install.log"
 cp -r "$src/docs/examples/scan_stats" "$work/scan_stats"

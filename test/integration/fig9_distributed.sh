@@ -7,9 +7,8 @@ set -euo pipefail
 comutar=$1
 dir=$2
 domain=$3
-work=$(mktemp -d "${TMPDIR:-/tmp}/comutar_fig9.XXXXXX")
-trap 'rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; cat "$work/run.log"; exit 1; }
+source "$(dirname "$0")/prologue.sh"
+test_prologue fig9
 "$comutar" sim "$dir/run_a.json" "$dir/run_b.json" "$dir/run_c.json" --processes --speed 4 -d "$domain" -w 20 \
   -o "$work/out" --no-images > "$work/run.log" 2>&1 || fail "the runs failed"
 grep -E "^== |all tasks completed|not every task" "$work/run.log"

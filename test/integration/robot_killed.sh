@@ -8,10 +8,8 @@ set -euo pipefail
 comutar=$1
 dir=$2
 domain=$3
-work=$(mktemp -d "${TMPDIR:-/tmp}/comutar_kill.XXXXXX")
-pids=()
-trap 'kill -9 "${pids[@]}" 2>/dev/null || true; rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; cat "$work"/*.log; exit 1; }
+source "$(dirname "$0")/prologue.sh"
+test_prologue kill
 
 "$comutar" sim-server "$dir/kill.json" -d "$domain" -w 20 --speed 2 > "$work/sim.log" 2>&1 &
 sim=$!

@@ -8,10 +8,8 @@ set -euo pipefail
 comutar=$1
 dir=$2
 domain=$3
-work=$(mktemp -d "${TMPDIR:-/tmp}/comutar_bridge.XXXXXX")
-pids=()
-trap 'kill "${pids[@]}" 2>/dev/null || true; rm -rf "$work"' EXIT
-fail() { echo "FAIL: $*"; cat "$work"/*.log; exit 1; }
+source "$(dirname "$0")/prologue.sh"
+test_prologue bridge
 
 if "$comutar" robot "$dir/left.json" --sim-bridge -d "$domain" -w 1 -t 5 > "$work/lonely.log" 2>&1; then
   fail "a bridged robot without a simulator must not run"
