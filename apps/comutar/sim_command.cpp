@@ -21,9 +21,8 @@ Result<std::vector<std::pair<double, double>>> simulate_one(const CommonOptions&
                                                             const std::filesystem::path& scenario,
                                                             const std::filesystem::path& out) {
   if (options.processes) {
-    auto sc = load_scenario_manifest(scenario);
-    if (!sc.ok()) return Error(ErrorCode::kInvalidArgument, sc.error_text());
-    if (sc.value->allocation != "auction") {
+    COMUTAR_ASSIGN_OR_RETURN(const ScenarioManifest sc, load_scenario_manifest(scenario).result());
+    if (sc.allocation != "auction") {
       return Error(ErrorCode::kInvalidArgument,
                    scenario.string() + ": --processes runs scenarios whose tasks are auctioned (\"allocation\": "
                                        "\"auction\"); a scripted scenario runs embedded only");
@@ -37,23 +36,20 @@ Result<std::vector<std::pair<double, double>>> simulate_one(const CommonOptions&
     so.spawn_robots = true;
     so.self = std::filesystem::read_symlink("/proc/self/exe");
     so.plugin_paths = common.plugin_paths;
-    const simhost::SimServerResult r = simhost::run_sim_server(domain.domain, domain.wait, so);
-    if (r.code != 0) return Error(ErrorCode::kInternal, scenario.string() + ": the distributed run failed");
+    COMUTAR_ASSIGN_OR_RETURN(const simhost::SimServerSummary r, simhost::run_sim_server(domain.domain, domain.wait, so));
     std::cout << std::fixed << std::setprecision(1) << r.duration << " s simulated in " << r.wall_seconds
               << " s, one process per robot (" << std::setprecision(2) << r.duration / std::max(r.wall_seconds, 1e-9)
               << "x real time)\n";
     return r.task_progress;
   }
   simhost::SimRunOptions o{scenario, out, options.seed, !options.no_images};
-  auto run = simhost::SimRun::create(o, common.plugin_paths, shipped_plugin_dir(common));
-  if (!run) return run.error();
-  auto summary = (*run)->run();
-  if (!summary) return summary.error();
-  for (const auto& line : summary->lines) std::cout << line << "\n";
-  std::cout << std::fixed << std::setprecision(1) << summary->duration << " s simulated in " << summary->wall_seconds
-            << " s (" << std::setprecision(0) << summary->duration / std::max(summary->wall_seconds, 1e-9)
+  COMUTAR_ASSIGN_OR_RETURN(auto run, simhost::SimRun::create(o, common.plugin_paths, shipped_plugin_dir(common)));
+  COMUTAR_ASSIGN_OR_RETURN(auto summary, run->run());
+  for (const auto& line : summary.lines) std::cout << line << "\n";
+  std::cout << std::fixed << std::setprecision(1) << summary.duration << " s simulated in " << summary.wall_seconds
+            << " s (" << std::setprecision(0) << summary.duration / std::max(summary.wall_seconds, 1e-9)
             << "x real time)\n";
-  return summary->task_progress;
+  return summary.task_progress;
 }
 
 }  // namespace
@@ -115,7 +111,10 @@ int simulate(const CommonOptions& common, const DomainOptions& domain, const Sim
 }
 
 int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
-  return simhost::run_sim_server(domain.domain, domain.wait, options).code;
+  auto run = simhost::run_sim_server(domain.domain, domain.wait, options);
+  if (run) return 0;
+  std::cerr << "error: " << run.error().message() << "\n";
+  return 1;
 }
 
 }  // namespace comutar::cli

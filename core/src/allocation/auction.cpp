@@ -92,16 +92,16 @@ std::vector<AuctionParticipant::Running> AuctionParticipant::running() const {
 namespace {
 
 // Feeds every input of one way of completing a chain from the cheapest producer another robot
-// offers (whose own chain is completed the same way, one level deeper); false at the first input
-// nobody can feed. What was taken is in `out`, for the caller to give back. Called with the
+// offers (whose own chain is completed the same way, one level deeper); an error at the first
+// input nobody can feed. What was taken is in `out`, for the caller to give back. Called with the
 // robot's lock held; gives it up while other robots answer.
-bool borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInput>& option, const std::string& task_id,
-                const std::string& round, Market& market, Time t, int depth, BorrowedInputs& out, std::string* why) {
+Status borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInput>& option, const std::string& task_id,
+                  const std::string& round, Market& market, Time t, int depth, BorrowedInputs& out) {
   Robot& robot = self.robot();
   for (const Robot::MissingInput& m : option) {
     if (depth >= market.max_depth) {
-      if (why) *why = "input " + m.instance + "/" + m.port + " needs a producer deeper than the limit";
-      return false;
+      return Error(ErrorCode::kFailedPrecondition,
+                   "input " + m.instance + "/" + m.port + " needs a producer deeper than the limit");
     }
     std::vector<ProducerOffer> offers;
     {
@@ -122,23 +122,20 @@ bool borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInput>
       }
     }
     if (!best) {
-      if (why) {
-        *why = "no robot produces " + m.type + (m.producer_action.empty() ? "" : " with " + m.producer_action) + " for " +
-               m.instance + "/" + m.port;
-      }
-      return false;
+      return Error(ErrorCode::kNotFound, "no robot produces " + m.type +
+                                             (m.producer_action.empty() ? "" : " with " + m.producer_action) + " for " +
+                                             m.instance + "/" + m.port);
     }
     Status fed = robot.connect_feed(m.instance, m.port, market.feed(*best));
     if (!fed.ok()) {
-      if (why) *why = fed.message();
       market.release_offer(task_id, *best, t);
-      return false;
+      return fed;
     }
     out.feeds.emplace_back(m.instance, m.port);
     out.offers.push_back(*best);
     out.cost += best->cost;
   }
-  return true;
+  return {};
 }
 
 void give_back(AuctionParticipant& self, const std::string& task_id, Market& market, const BorrowedInputs& b, Time t) {
@@ -147,34 +144,32 @@ void give_back(AuctionParticipant& self, const std::string& task_id, Market& mar
 }
 
 // Connects the inputs of `instance`'s chain that no local producer serves to producers other
-// robots offer (the cheapest each), trying the ways of completing the chain in turn; false,
-// with everything given back, when none works.
-bool borrow_inputs(AuctionParticipant& self, const std::string& instance, const std::string& task_id,
-                   const std::string& round, Market& market, Time t, int depth, BorrowedInputs& out, std::string* why) {
+// robots offer (the cheapest each), trying the ways of completing the chain in turn; an error
+// (the first way's), with everything given back, when none works.
+Status borrow_inputs(AuctionParticipant& self, const std::string& instance, const std::string& task_id,
+                     const std::string& round, Market& market, Time t, int depth, BorrowedInputs& out) {
   const auto options = self.robot().missing_inputs(instance);
-  if (options.empty()) return true;
-  std::string reason;
+  if (options.empty()) return {};
+  std::optional<Error> first;
   for (const auto& option : options) {
     BorrowedInputs attempt;
-    std::string r;
-    if (borrow_one(self, option, task_id, round, market, t, depth, attempt, &r)) {
+    Status borrowed = borrow_one(self, option, task_id, round, market, t, depth, attempt);
+    if (borrowed.ok()) {
       out = std::move(attempt);
-      return true;
+      return {};
     }
     give_back(self, task_id, market, attempt, t);
-    if (reason.empty()) reason = r;
+    if (!first) first = borrowed.error();
   }
-  if (why) *why = instance + ": " + reason;
-  return false;
+  return Error(first->code(), instance + ": " + first->message());
 }
 
 // Σ of the chain members' cost estimates for the task (Alg. 1's bid), or an error.
 Result<double> chain_cost(Robot& robot, const std::string& instance, const TaskSpec& task) {
   double total = 0.0;
   for (const std::string& member : robot.chain_of(instance)) {
-    auto c = robot.cost_estimate(member, task);
-    if (!c) return c.error();
-    total += *c;
+    COMUTAR_ASSIGN_OR_RETURN(auto c, robot.cost_estimate(member, task));
+    total += c;
   }
   return total;
 }
@@ -184,7 +179,8 @@ Result<double> chain_cost(Robot& robot, const std::string& instance, const TaskS
 std::optional<double> AuctionParticipant::admit_candidate(const std::string& inst, const TaskSpec& task, Market& market,
                                                           Time t, int depth, const std::string& round,
                                                           BorrowedInputs& borrowed, std::string& reason) {
-  if (!borrow_inputs(*this, inst, task.id, round, market, t, depth, borrowed, &reason)) {
+  if (Status s = borrow_inputs(*this, inst, task.id, round, market, t, depth, borrowed); !s.ok()) {
+    reason = s.message();
     drop_candidate(inst, task.id, market, borrowed, t, false);
     return std::nullopt;
   }
@@ -210,15 +206,13 @@ void AuctionParticipant::drop_candidate(const std::string& inst, const std::stri
   unclaim(inst);
 }
 
-std::optional<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market, Time t, int depth, std::string* why,
-                                           const std::string& round) {
+Result<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market, Time t, int depth, const std::string& round) {
   ParticipantLock lock(*this);
   std::string reason = "no action of " + id() + " accomplishes '" + task.kind + "'";
   {
     std::lock_guard<std::mutex> state(state_mutex_);
     if (held_.count(task.id) != 0 || !bidding_.insert(task.id).second) {
-      if (why) *why = id() + " already holds task " + task.id + " (or is bidding for it)";
-      return std::nullopt;
+      return Error(ErrorCode::kAlreadyExists, id() + " already holds task " + task.id + " (or is bidding for it)");
     }
   }
   struct EndBidding {
@@ -268,26 +262,22 @@ std::optional<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market,
     best_borrowed = borrowed;
   }
   const bool late = finish_evaluation(task.id);  // settled while we were asking others?
-  if (!best) {
-    if (why) *why = reason;
-    return std::nullopt;
-  }
+  if (!best) return Error(ErrorCode::kFailedPrecondition, reason);
   unclaim(best->instance);
   if (late) {
     (void)robot_.release(best->instance, t);
     give_back(*this, task.id, market, best_borrowed, t);
-    if (why) *why = "task " + task.id + " closed before the bid was ready";
-    return std::nullopt;
+    return Error(ErrorCode::kFailedPrecondition, "task " + task.id + " closed before the bid was ready");
   }
   hold(task.id, {{best->instance}, best_borrowed.feeds, false, 0.0, round, task, {}});
-  return best;
+  return *best;
 }
 
-std::optional<Bid> AuctionParticipant::quote(const TaskSpec& task, Time t, std::string* why) {
+std::optional<Bid> AuctionParticipant::quote(const TaskSpec& task, Time t) {
   ParticipantLock lock(*this);
   {
     std::lock_guard<std::mutex> state(state_mutex_);
-    if (held_.count(task.id) != 0) return std::nullopt;  // bid() says why
+    if (held_.count(task.id) != 0) return std::nullopt;
   }
   std::optional<Bid> best;
   for (const std::string& inst : robot_.instances()) {
@@ -299,28 +289,15 @@ std::optional<Bid> AuctionParticipant::quote(const TaskSpec& task, Time t, std::
       const std::string& inst;
       ~Unclaim() { self.unclaim(inst); }
     } unclaim_at_end{*this, inst};
-    if (Status s = robot_.configure_for_task(inst, task); !s.ok()) {
-      if (why) *why = s.message();
-      continue;
-    }
-    if (!robot_.missing_inputs(inst).empty()) {  // a chain with other robots is bid for held, never quoted
-      if (why) *why = inst + " needs inputs from other robots";
-      continue;
-    }
+    if (Status s = robot_.configure_for_task(inst, task); !s.ok()) continue;
+    if (!robot_.missing_inputs(inst).empty()) continue;  // a chain with other robots is bid for held, never quoted
     // Admitted (which connects its inputs to the local producers, so that its cost knows where
     // the robot is), costed, and released again.
-    auto admitted = robot_.admit(inst, t);
-    if (!admitted) {
-      if (why) *why = inst + ": " + admitted.error().message();
-      continue;
-    }
+    if (!robot_.admit(inst, t)) continue;
     auto cost = chain_cost(robot_, inst, task);
     const auto chain = robot_.chain_of(inst);  // while its inputs are connected
     (void)robot_.release(inst, t);
-    if (!cost) {
-      if (why) *why = cost.error().message();
-      continue;
-    }
+    if (!cost) continue;
     if (best && *cost >= best->cost) continue;
     Bid b;
     b.task_id = task.id;
@@ -338,10 +315,9 @@ std::vector<BidAnswer> AuctionParticipant::bid_round(const std::vector<TaskSpec>
                                                      const std::string& round) {
   // Alternatives are quoted first, while every action is still idle.
   std::vector<std::optional<Bid>> quotes(tasks.size());
-  std::vector<std::string> quote_why(tasks.size());
   std::vector<std::pair<double, std::size_t>> order;
   for (std::size_t k = 0; k < tasks.size(); ++k) {
-    quotes[k] = quote(tasks[k], t, &quote_why[k]);
+    quotes[k] = quote(tasks[k], t);
     if (quotes[k]) quotes[k]->round = round;
     order.emplace_back(quotes[k] ? quotes[k]->cost : unadmitted_estimate(tasks[k]).value_or(HUGE_VAL), k);
   }
@@ -356,7 +332,7 @@ std::vector<BidAnswer> AuctionParticipant::bid_round(const std::vector<TaskSpec>
       a.why = "task " + tasks[k].id + " appears twice in the round";
       continue;
     }
-    a.bid = bid(tasks[k], market, t, 0, &a.why, round);
+    set_answer(a, bid(tasks[k], market, t, 0, round));
     if (a.bid || !quotes[k]) continue;
     a.bid = quotes[k];
     alternatives.quoted.emplace_back(tasks[k], *quotes[k]);
@@ -461,7 +437,7 @@ std::vector<std::optional<Bid>> joint_award(const std::vector<std::vector<Bid>>&
 }
 
 std::optional<double> AuctionParticipant::estimate(const TaskSpec& task, Time t) {
-  if (auto q = quote(task, t, nullptr)) return q->cost;
+  if (auto q = quote(task, t)) return q->cost;
   return unadmitted_estimate(task);
 }
 
@@ -481,9 +457,9 @@ std::optional<double> AuctionParticipant::unadmitted_estimate(const TaskSpec& ta
   return best;
 }
 
-std::optional<ProducerOffer> AuctionParticipant::offer(const std::string& type, const std::string& from_action,
-                                                       const std::string& task_id, Market& market, Time t, int depth,
-                                                       std::string* why, const std::string& round) {
+Result<ProducerOffer> AuctionParticipant::offer(const std::string& type, const std::string& from_action,
+                                                const std::string& task_id, Market& market, Time t, int depth,
+                                                const std::string& round) {
   ParticipantLock lock(*this);
   start_evaluation(task_id);
   const TaskSpec as_producer{task_id, "produce " + type, {}};
@@ -504,8 +480,7 @@ std::optional<ProducerOffer> AuctionParticipant::offer(const std::string& type, 
     if (finish_evaluation(task_id)) {  // the task was settled while we asked others
       (void)robot_.release(inst, t);
       give_back(*this, task_id, market, borrowed, t);
-      if (why) *why = "task " + task_id + " closed before the offer was ready";
-      return std::nullopt;
+      return Error(ErrorCode::kFailedPrecondition, "task " + task_id + " closed before the offer was ready");
     }
     ProducerOffer o{id(), inst, port->name, type, {}, *cost};
     for (const std::string& member : robot_.chain_of(inst)) o.coalition.push_back(id() + "/" + member);
@@ -515,8 +490,7 @@ std::optional<ProducerOffer> AuctionParticipant::offer(const std::string& type, 
     return o;
   }
   (void)finish_evaluation(task_id);
-  if (why) *why = reason;
-  return std::nullopt;
+  return Error(ErrorCode::kNotFound, reason);
 }
 
 std::vector<std::string> AuctionParticipant::settle(const std::string& task_id, const std::optional<Bid>& winner, Time t,

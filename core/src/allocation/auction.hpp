@@ -49,8 +49,16 @@ class Market;
 struct BidAnswer {
   std::string robot;
   std::optional<Bid> bid;
-  std::string why;
+  std::string why;  // when there is no bid
 };
+// A robot's bid, or why there is none.
+inline void set_answer(BidAnswer& a, Result<Bid> bid) {
+  if (bid) {
+    a.bid = std::move(*bid);
+  } else {
+    a.why = bid.error().message();
+  }
+}
 
 // What one candidate chain took from other robots (their producers' offers, and the inputs here
 // they feed), so that it can be given back; `cost` is what the borrowed producers' chains cost.
@@ -74,8 +82,8 @@ class AuctionParticipant {
   // `task`, with every member's resources reserved until settle(); nullopt when none can.
   // `round` names the auction round (over DDS, its announcement's id): a task id announced by
   // two auctioneers is held once, and each round's award settles only what was held for it.
-  std::optional<Bid> bid(const TaskSpec& task, Market& market, Time t, int depth, std::string* why = nullptr,
-                         const std::string& round = {});
+  // The error says why not.
+  Result<Bid> bid(const TaskSpec& task, Market& market, Time t, int depth, const std::string& round = {});
   // A joint round (several tasks announced together): one answer per task, in the order given.
   // Tasks are taken in the order of this robot's own costs; each is bid for as bid() does,
   // holding its coalition, as long as an idle action remains to do it. A task this robot could
@@ -93,9 +101,8 @@ class AuctionParticipant {
   std::optional<double> estimate(const TaskSpec& task, Time t);
   // Can this robot produce `type` for `task` (its producer's chain admitted, tentatively)?
   // `from_action`, when not empty, restricts the producer to instances of that action.
-  std::optional<ProducerOffer> offer(const std::string& type, const std::string& from_action, const std::string& task_id,
-                                     Market& market, Time t, int depth, std::string* why = nullptr,
-                                     const std::string& round = {});
+  Result<ProducerOffer> offer(const std::string& type, const std::string& from_action, const std::string& task_id,
+                              Market& market, Time t, int depth, const std::string& round = {});
   // The auction's outcome for this robot: the winner's members activate; everything else this
   // robot holds for the task is released. Returns the members of the winner on this robot that
   // could not start (empty when all did, or none is here).
@@ -154,7 +161,7 @@ class AuctionParticipant {
   void hold(const std::string& key, Held h);
   // The cheapest chain one idle action of this robot forms for `task` with its own producers,
   // admitted and released again: an alternative's cost.
-  std::optional<Bid> quote(const TaskSpec& task, Time t, std::string* why);
+  std::optional<Bid> quote(const TaskSpec& task, Time t);
   // The cheapest chain cost of its idle actions from their members' estimates, nothing admitted
   // (a chain needing other robots' data, whose inputs are not connected yet).
   std::optional<double> unadmitted_estimate(const TaskSpec& task);

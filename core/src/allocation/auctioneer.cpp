@@ -81,9 +81,8 @@ Result<AuctionOutcome> Auctioneer::run(const TaskSpec& task, Time t, const std::
 Result<std::vector<AuctionOutcome>> Auctioneer::run_round(const std::vector<TaskSpec>& tasks, Time t,
                                                           const std::set<std::string>& excluded) {
   if (tasks.size() == 1) {
-    auto one = run(tasks.front(), t, excluded);
-    if (!one) return one.error();
-    return std::vector<AuctionOutcome>{std::move(*one)};
+    COMUTAR_ASSIGN_OR_RETURN(auto one, run(tasks.front(), t, excluded));
+    return std::vector<AuctionOutcome>{std::move(one)};
   }
   std::vector<AuctionOutcome> outs;
   if (tasks.empty()) return outs;
@@ -126,14 +125,13 @@ Result<Auctioneer::Rounds> Auctioneer::run_rounds(const std::vector<TaskSpec>& t
   while (!left.empty() && out.rounds < max_rounds) {
     std::vector<TaskSpec> specs;
     for (std::size_t k : left) specs.push_back(tasks[k]);
-    auto outs = run_round(specs, t, excluded);
-    if (!outs) return outs.error();
+    COMUTAR_ASSIGN_OR_RETURN(auto outs, run_round(specs, t, excluded));
     ++out.rounds;
-    out.messages += outs->empty() ? 0 : outs->front().messages;
+    out.messages += outs.empty() ? 0 : outs.front().messages;
     std::vector<std::size_t> again;
     for (std::size_t i = 0; i < left.size(); ++i) {
-      if (!(*outs)[i].winner) again.push_back(left[i]);
-      out.tasks[left[i]] = std::move((*outs)[i]);
+      if (!outs[i].winner) again.push_back(left[i]);
+      out.tasks[left[i]] = std::move(outs[i]);
     }
     if (again.size() == left.size()) break;  // nobody could take any of them
     left = std::move(again);

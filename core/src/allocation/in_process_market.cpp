@@ -46,7 +46,7 @@ std::vector<ProducerOffer> InProcessMarket::request_offers(const OfferRequest& r
   for (AuctionParticipant* p : participants_) {
     if (p->id() == r.asker) continue;
     messages_ += 2;  // the request and its answer
-    if (auto o = p->offer(r.type, r.from_action, r.task_id, *this, t, r.depth, nullptr, r.round)) out.push_back(*o);
+    if (auto o = p->offer(r.type, r.from_action, r.task_id, *this, t, r.depth, r.round)) out.push_back(*o);
   }
   return out;
 }
@@ -61,7 +61,7 @@ std::vector<BidAnswer> InProcessMarket::collect_bids(const TaskSpec& task, Time 
   for (AuctionParticipant* p : participants_) {
     if (excluded.count(p->id()) != 0) continue;
     BidAnswer a{p->id(), std::nullopt, {}};
-    a.bid = p->bid(task, *this, t, 0, &a.why);
+    set_answer(a, p->bid(task, *this, t, 0));
     ++messages_;  // a bid or a refusal
     out.push_back(std::move(a));
   }

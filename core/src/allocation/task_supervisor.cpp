@@ -142,9 +142,8 @@ std::vector<std::string> TaskSupervisor::tick(Time t) {
   if (!due.empty()) allocate_together(due, t, log);
   for (TaskRecord& r : records_) {
     if (r.state != State::kRunning || !r.holder) continue;
-    const std::string broken = observer_.broken(*r.holder, t, sv.stale_after);
-    if (!broken.empty()) {
-      log.push_back("t=" + format_fixed(t) + " task " + r.spec.id + ": " + broken + "; the coalition re-forms");
+    if (Status intact = observer_.intact(*r.holder, t, sv.stale_after); !intact.ok()) {
+      log.push_back("t=" + format_fixed(t) + " task " + r.spec.id + ": " + intact.message() + "; the coalition re-forms");
       r.spec.params = observer_.remaining(*r.holder, r.spec);
       reauction(r, t, log);
       continue;

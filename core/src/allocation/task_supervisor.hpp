@@ -34,9 +34,9 @@ struct TaskRecord {
 class TaskObserver {
  public:
   virtual ~TaskObserver() = default;
-  // Why the holder's coalition cannot go on (a member gone, failed, or silent for longer than
-  // `stale_after`), or empty when it can.
-  virtual std::string broken(const Bid& holder, Time t, double stale_after) = 0;
+  // Ok while the holder's coalition can go on; otherwise an error saying why (a member gone,
+  // failed, or silent for longer than `stale_after`).
+  virtual Status intact(const Bid& holder, Time t, double stale_after) = 0;
   // The holder's progress on the task in [0, 1], if known.
   virtual std::optional<double> progress(const Bid& holder, Time t) = 0;
   // What is left of the task if the holder gives it up.

@@ -23,9 +23,10 @@ class ScriptedObserver final : public TaskObserver {
   std::size_t robot_count = 2;
   std::vector<std::string> remaining_asked;  // task ids, in order
 
-  std::string broken(const Bid& holder, Time, double) override {
+  Status intact(const Bid& holder, Time, double) override {
     auto it = broken_because.find(holder.bidder);
-    return it == broken_because.end() ? std::string() : it->second;
+    if (it == broken_because.end()) return {};
+    return Error(ErrorCode::kFailedPrecondition, it->second);
   }
   std::optional<double> progress(const Bid& holder, Time) override {
     auto it = progress_of.find(holder.bidder);

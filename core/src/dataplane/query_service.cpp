@@ -184,9 +184,8 @@ Result<std::shared_ptr<Connection>> QueryService::connect(const Query& query, co
     c->got_sample_ = true;
     if (user) user(s);
   };
-  auto reader = plane_.create_reader(answer.topic, answer.type_name, qos, std::move(events));
-  if (!reader) return reader.error();
-  auto connection = std::make_shared<Connection>(std::move(*reader), qos, opened, answer);
+  COMUTAR_ASSIGN_OR_RETURN(auto reader, plane_.create_reader(answer.topic, answer.type_name, qos, std::move(events)));
+  auto connection = std::make_shared<Connection>(std::move(reader), qos, opened, answer);
   *holder = connection;
   std::lock_guard<std::mutex> lock(mutex_);
   connections_.push_back(connection);

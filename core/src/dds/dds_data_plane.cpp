@@ -447,11 +447,10 @@ void DdsDataPlane::release_topic(fdds::Topic* topic) {
 
 Result<std::unique_ptr<SampleWriter>> DdsDataPlane::create_writer(const std::string& topic, const std::string& type_name,
                                                                   const ConnectionQos& qos) {
-  auto type = register_type(type_name);
-  if (!type) return type.error();
-  fdds::Topic* t = acquire_topic(topic, (*type)->support.get_type_name());
+  COMUTAR_ASSIGN_OR_RETURN(auto type, register_type(type_name));
+  fdds::Topic* t = acquire_topic(topic, type->support.get_type_name());
   if (t == nullptr) return Error(ErrorCode::kInvalidArgument, "cannot create topic '" + topic + "' for " + type_name);
-  auto w = std::make_unique<DdsWriter>(*this, topic, *(*type)->binding, (*type)->support);
+  auto w = std::make_unique<DdsWriter>(*this, topic, *type->binding, type->support);
   if (qos.profile) {
     w->writer = publisher_->create_datawriter_with_profile(t, *qos.profile, w.get(), fdds::StatusMask::all());
   } else {
@@ -473,11 +472,10 @@ Result<std::unique_ptr<SampleWriter>> DdsDataPlane::create_writer(const std::str
 
 Result<std::unique_ptr<SampleReader>> DdsDataPlane::create_reader(const std::string& topic, const std::string& type_name,
                                                                   const ConnectionQos& qos, ReaderEvents events) {
-  auto type = register_type(type_name);
-  if (!type) return type.error();
-  fdds::Topic* t = acquire_topic(topic, (*type)->support.get_type_name());
+  COMUTAR_ASSIGN_OR_RETURN(auto type, register_type(type_name));
+  fdds::Topic* t = acquire_topic(topic, type->support.get_type_name());
   if (t == nullptr) return Error(ErrorCode::kInvalidArgument, "cannot create topic '" + topic + "' for " + type_name);
-  auto r = std::make_unique<DdsReader>(*this, topic, *(*type)->binding, (*type)->support, std::move(events),
+  auto r = std::make_unique<DdsReader>(*this, topic, *type->binding, type->support, std::move(events),
                                        qos.downsample_period);
   r->topic_handle = t;  // from here on the reader's destructor releases it
   fdds::TopicDescription* desc = t;
@@ -635,9 +633,8 @@ void DdsDataPlane::on_auction(std::function<void(const AuctionMessage&)> callbac
 }
 
 Status DdsDataPlane::send_demand(const DemandMessage& d) {
-  auto m = to_wire(d);
-  if (!m) return m.error();
-  if (!demands_.write(*m)) return Error(ErrorCode::kInternal, "cannot publish the demand message " + d.kind);
+  COMUTAR_ASSIGN_OR_RETURN(auto m, to_wire(d));
+  if (!demands_.write(m)) return Error(ErrorCode::kInternal, "cannot publish the demand message " + d.kind);
   return {};
 }
 

@@ -467,8 +467,7 @@ void DdsMarket::answer_announce(const AuctionMessage& m) {
     return;
   }
   const TaskSpec task{m.task_id, m.task_kind, std::move(*params)};
-  std::string why;
-  auto bid = local_->bid(task, *this, clock_(), 0, &why, m.auction_id);
+  auto bid = local_->bid(task, *this, clock_(), 0, m.auction_id);
   bool closed = false;
   {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -485,7 +484,7 @@ void DdsMarket::answer_announce(const AuctionMessage& m) {
     a.members = bid->coalition;
   } else {
     a.kind = "refuse";
-    a.reason = why;
+    a.reason = bid.error().message();
   }
   send(std::move(a));
 }
@@ -496,8 +495,7 @@ void DdsMarket::answer_request(const AuctionMessage& m) {
   a.task_id = m.task_id;
   a.request_id = m.request_id;
   a.recipient = m.sender;
-  std::string why;
-  auto o = local_->offer(m.type_name, m.from_action, m.task_id, *this, clock_(), m.depth, &why, m.auction_id);
+  auto o = local_->offer(m.type_name, m.from_action, m.task_id, *this, clock_(), m.depth, m.auction_id);
   if (o) {
     a.kind = "offer";
     a.instance = o->instance;
@@ -508,11 +506,10 @@ void DdsMarket::answer_request(const AuctionMessage& m) {
     a.members = o->coalition;
   } else {
     a.kind = "no_offer";
-    a.reason = why;
+    a.reason = o.error().message();
   }
   send(std::move(a));
 }
-
 
 void DdsMarket::report_progress(Robot& robot, Time t) {
   if (local_ == nullptr) return;
@@ -572,16 +569,17 @@ std::optional<DdsMarket::Report> DdsMarket::report(const std::string& task_id, c
   return it->second;
 }
 
-std::string DdsTaskObserver::broken(const Bid& holder, Time t, double stale_after) {
+Status DdsTaskObserver::intact(const Bid& holder, Time t, double stale_after) {
+  auto broken = [](std::string why) { return Status(Error(ErrorCode::kFailedPrecondition, std::move(why))); };
   const auto live = market_.live_robots();
   std::set<std::string> robots;
   for (const std::string& m : holder.coalition) robots.insert(robot_of(m));
   for (const std::string& r : robots) {
-    if (live.count(r) == 0) return r + " is gone (it left the domain)";
+    if (live.count(r) == 0) return broken(r + " is gone (it left the domain)");
     // Reports on an earlier round's coalition say nothing about this one.
     if (auto rep = market_.report(holder.task_id, r); rep && rep->round == holder.round && !rep->failed.empty()) {
       std::string what = rep->failed.front();
-      return what + " failed";
+      return broken(what + " failed");
     }
   }
   const std::string key = holder.task_id + "@" + holder.bidder + "@" + holder.round;
@@ -590,7 +588,7 @@ std::string DdsTaskObserver::broken(const Bid& holder, Time t, double stale_afte
   const double last = rep && rep->round == holder.round && rep->received >= first ? rep->received : first;
   if (t - last > std::max(2.0, stale_after)) {
     first_seen_.erase(key);
-    return holder.bidder + " has not reported for " + std::to_string(static_cast<int>(t - last)) + " s";
+    return broken(holder.bidder + " has not reported for " + std::to_string(static_cast<int>(t - last)) + " s");
   }
   return {};
 }

@@ -175,7 +175,7 @@ class DdsMarket final : public Market {
 class DdsTaskObserver final : public TaskObserver {
  public:
   explicit DdsTaskObserver(DdsMarket& market) : market_(market) {}
-  std::string broken(const Bid& holder, Time t, double stale_after) override;
+  Status intact(const Bid& holder, Time t, double stale_after) override;
   std::optional<double> progress(const Bid& holder, Time t) override;
   Parameters remaining(const Bid& holder, const TaskSpec& task) override;
   std::size_t robots() const override { return market_.live_robots().size(); }

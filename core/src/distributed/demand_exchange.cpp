@@ -114,12 +114,11 @@ class DemandExchange::RemoteLedger final : public DemandTarget {
 
  private:
   Result<DemandMessage> ask(const char* kind, const std::vector<Demand>& demands, Time t) const {
-    auto values = values_of(demands, owner_, t);
-    if (!values) return values.error();
+    COMUTAR_ASSIGN_OR_RETURN(auto values, values_of(demands, owner_, t));
     DemandMessage m;
     m.kind = kind;
     m.owner = owner_;
-    m.demands = std::move(*values);
+    m.demands = std::move(values);
     return ex_.ask(std::move(m));
   }
   DemandMessage release_message(const std::string& holder) const {

@@ -26,12 +26,9 @@ Result<std::unique_ptr<RobotNode>> RobotNode::create(const RobotManifest& manife
   DataPlaneOptions dds = options.dds;
   if (dds.participant_name == "comutar") dds.participant_name = manifest.id;
   dds.auction_recipient = manifest.id;  // bids and offers for other robots are not sent here
-  auto plane = DataPlane::create(dds, catalog.types());
-  if (!plane) return plane.error();
-  node->plane_ = std::move(*plane);
-  auto robot = Robot::compose(manifest, catalog, *node, devices);
-  if (!robot) return robot.error();
-  node->robot_ = std::move(*robot);
+  COMUTAR_ASSIGN_OR_RETURN(node->plane_, DataPlane::create(dds, catalog.types()));
+  COMUTAR_ASSIGN_OR_RETURN(auto robot, Robot::compose(manifest, catalog, *node, devices));
+  node->robot_ = std::move(robot);
   node->queries_ = std::make_unique<QueryService>(*node->plane_, catalog.types(), manifest.id, std::move(clock));
 
   RobotPresence presence;

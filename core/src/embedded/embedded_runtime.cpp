@@ -59,16 +59,17 @@ Result<std::unique_ptr<EmbeddedRuntime>> EmbeddedRuntime::create(const ScenarioM
 class EmbeddedRuntime::Observer final : public TaskObserver {
  public:
   explicit Observer(EmbeddedRuntime& rt) : rt_(rt) {}
-  std::string broken(const Bid& holder, Time t, double stale_after) override {
+  Status intact(const Bid& holder, Time t, double stale_after) override {
+    auto broken = [](std::string why) { return Status(Error(ErrorCode::kFailedPrecondition, std::move(why))); };
     for (const std::string& member : holder.coalition) {
       const std::string who = robot_of(member);
       Robot* robot = rt_.robot(who);
       const std::string inst = member.substr(who.size() + 1);
-      if (robot == nullptr) return member + " is gone";
+      if (robot == nullptr) return broken(member + " is gone");
       auto st = robot->state(inst);
       const ActionState state = st ? *st : ActionState::kFailed;
-      if (state == ActionState::kFailed) return member + " failed (" + robot->last_error(inst) + ")";
-      if (auto why = robot->fail_if_silent(inst, t, stale_after)) return member + " stopped producing (" + *why + ")";
+      if (state == ActionState::kFailed) return broken(member + " failed (" + robot->last_error(inst) + ")");
+      if (auto why = robot->fail_if_silent(inst, t, stale_after)) return broken(member + " stopped producing (" + *why + ")");
     }
     return {};
   }

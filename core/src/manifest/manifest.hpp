@@ -22,12 +22,22 @@ struct ManifestIssue {
   std::string to_string() const;
 };
 
+// A parser's outcome: the value, or every issue found (a parser reports them all, each with its
+// JSON path, so a user fixes a file in one go). This is the one place errors are a list; at the
+// boundary to the rest of the code, result() makes it a Result like any other.
 template <class T>
 struct ManifestResult {
   std::optional<T> value;  // set only when there are no errors
   std::vector<ManifestIssue> errors;
   bool ok() const { return value.has_value() && errors.empty(); }
   std::string error_text() const;  // one issue per line
+  // The value, or one kInvalidArgument error whose message lists every issue (one per line).
+  Result<T> result() && {
+    if (ok()) return std::move(*value);
+    std::string text = error_text();
+    if (!text.empty() && text.back() == '\n') text.pop_back();
+    return Error(ErrorCode::kInvalidArgument, text);
+  }
 };
 
 struct KinematicsSpec {

@@ -28,14 +28,13 @@ class QueryParser {
   explicit QueryParser(std::string_view text) : text_(text) {}
 
   Result<Query> parse() {
-    auto fields = split();
-    if (!fields) return fields.error();
-    if (fields->size() != 7) {
-      return fail(fields->empty() ? 1 : fields->back().column,
+    COMUTAR_ASSIGN_OR_RETURN(auto fields, split());
+    if (fields.size() != 7) {
+      return fail(fields.empty() ? 1 : fields.back().column,
                   "expected 7 fields (type,id,time,position,rate,error,duration), found " +
-                      std::to_string(fields->size()));
+                      std::to_string(fields.size()));
     }
-    const auto& f = *fields;
+    const auto& f = fields;
     Query q;
     COMUTAR_RETURN_IF_ERROR(type(f[0], q));
     COMUTAR_RETURN_IF_ERROR(ids(f[1], q));
@@ -165,18 +164,15 @@ class QueryParser {
 
   Status time(const Field& f, Query& q) const {
     if (is_any(f.text)) return {};
-    auto r = range(f.text, f.column, "a time window");
-    if (!r) return r.error();
-    auto a = quantity(r->first.text, r->first.column, time_units(), "a time such as 0 or -1s");
-    if (!a) return a.error();
-    auto b = quantity(r->second.text, r->second.column, time_units(), "a time such as -1s");
-    if (!b) return b.error();
+    COMUTAR_ASSIGN_OR_RETURN(auto r, range(f.text, f.column, "a time window"));
+    COMUTAR_ASSIGN_OR_RETURN(auto a, quantity(r.first.text, r.first.column, time_units(), "a time such as 0 or -1s"));
+    COMUTAR_ASSIGN_OR_RETURN(auto b, quantity(r.second.text, r.second.column, time_units(), "a time such as -1s"));
     // The paper writes the newest bound first: [0:-1s] is from now back to one second ago.
-    if (*a < *b) {
-      return fail(r->first.column, "time window [" + r->first.text + ":" + r->second.text +
+    if (a < b) {
+      return fail(r.first.column, "time window [" + r.first.text + ":" + r.second.text +
                                        "] ends before it starts: write [newest:oldest], e.g. [0:-1s]");
     }
-    q.time = TimeWindow{*a, *b};
+    q.time = TimeWindow{a, b};
     return {};
   }
 
@@ -188,43 +184,31 @@ class QueryParser {
     const std::string body = f.text.substr(1, f.text.size() - 2);
     const auto comma = body.find(',');
     if (comma == std::string::npos) return fail(f.column + 1, "expected [x0:x1,y0:y1]");
-    auto xs = range("[" + body.substr(0, comma) + "]", f.column, "an x range");
-    if (!xs) return xs.error();
-    auto ys = range("[" + body.substr(comma + 1) + "]", f.column + comma + 1, "a y range");
-    if (!ys) return ys.error();
-    auto x0 = quantity(xs->first.text, xs->first.column, length_units(), "a length");
-    if (!x0) return x0.error();
-    auto x1 = quantity(xs->second.text, xs->second.column, length_units(), "a length");
-    if (!x1) return x1.error();
-    auto y0 = quantity(ys->first.text, ys->first.column, length_units(), "a length");
-    if (!y0) return y0.error();
-    auto y1 = quantity(ys->second.text, ys->second.column, length_units(), "a length");
-    if (!y1) return y1.error();
-    q.position = Aabb{*x0, *x1, *y0, *y1};
+    COMUTAR_ASSIGN_OR_RETURN(auto xs, range("[" + body.substr(0, comma) + "]", f.column, "an x range"));
+    COMUTAR_ASSIGN_OR_RETURN(auto ys, range("[" + body.substr(comma + 1) + "]", f.column + comma + 1, "a y range"));
+    COMUTAR_ASSIGN_OR_RETURN(auto x0, quantity(xs.first.text, xs.first.column, length_units(), "a length"));
+    COMUTAR_ASSIGN_OR_RETURN(auto x1, quantity(xs.second.text, xs.second.column, length_units(), "a length"));
+    COMUTAR_ASSIGN_OR_RETURN(auto y0, quantity(ys.first.text, ys.first.column, length_units(), "a length"));
+    COMUTAR_ASSIGN_OR_RETURN(auto y1, quantity(ys.second.text, ys.second.column, length_units(), "a length"));
+    q.position = Aabb{x0, x1, y0, y1};
     return {};
   }
 
   Status rate(const Field& f, Query& q) const {
     if (is_any(f.text)) return {};
-    auto r = quantity(f.text, f.column, {{"hz", 1.0}, {"khz", 1e3}}, "a rate such as 15Hz");
-    if (!r) return r.error();
-    q.rate_hz = *r;
+    COMUTAR_ASSIGN_OR_RETURN(q.rate_hz, quantity(f.text, f.column, {{"hz", 1.0}, {"khz", 1e3}}, "a rate such as 15Hz"));
     return {};
   }
 
   Status error(const Field& f, Query& q) const {
     if (is_any(f.text)) return {};
-    auto e = quantity(f.text, f.column, length_units(), "an error such as 1cm");
-    if (!e) return e.error();
-    q.error = *e;
+    COMUTAR_ASSIGN_OR_RETURN(q.error, quantity(f.text, f.column, length_units(), "an error such as 1cm"));
     return {};
   }
 
   Status duration(const Field& f, Query& q) const {
     if (lower(f.text) == "once") return {};
-    auto d = quantity(f.text, f.column, time_units(), "a duration such as 20s, 1min or ONCE");
-    if (!d) return d.error();
-    q.duration = *d;
+    COMUTAR_ASSIGN_OR_RETURN(q.duration, quantity(f.text, f.column, time_units(), "a duration such as 20s, 1min or ONCE"));
     return {};
   }
 

@@ -181,10 +181,9 @@ Result<PluginInfo> commit_staged(StagingRegistrar& staged, Catalog& catalog, con
 }  // namespace
 
 Result<PluginInfo> PluginLoader::load(std::string_view name_or_path) {
-  auto resolved = resolve(name_or_path);
-  if (!resolved) return resolved.error();
+  COMUTAR_ASSIGN_OR_RETURN(auto resolved, resolve(name_or_path));
   std::error_code ec;
-  const std::string path = std::filesystem::weakly_canonical(*resolved, ec).string();
+  const std::string path = std::filesystem::weakly_canonical(resolved, ec).string();
   for (const auto& info : loaded_) {
     if (info.path == path) return info;
   }

@@ -152,17 +152,16 @@ Result<Admission> Robot::admit(std::string_view instance, Time t) {
   }
   Plan plan;
   COMUTAR_RETURN_IF_ERROR(build_plan(instance, plan, t));
-  auto demands = demands_of(plan, t);
-  if (!demands) return demands.error();
+  COMUTAR_ASSIGN_OR_RETURN(auto demands, demands_of(plan, t));
   Admission a;
-  for (const auto& [ledger, ds] : *demands) a.merge(ledger->check(ds, t));
+  for (const auto& [ledger, ds] : demands) a.merge(ledger->check(ds, t));
   if (!a.admitted()) {
     std::string why;
     for (const auto& r : a.refusals) why += (why.empty() ? "" : "; ") + r;
     return Error(ErrorCode::kResourceExceeded, why);
   }
   std::vector<DemandTarget*> done;
-  for (auto& [ledger, ds] : *demands) {
+  for (auto& [ledger, ds] : demands) {
     Status s = ledger->reserve(ds, t);
     if (!s.ok()) {  // cannot happen single-threaded after check(); undo anyway
       for (DemandTarget* l : done) {
@@ -214,8 +213,7 @@ Status Robot::activate(std::string_view instance, Time t) {
   if (root == nullptr) return Error(ErrorCode::kNotFound, id() + " has no action instance '" + std::string(instance) + "'");
   const bool was_admitted = root->admitted();
   if (!was_admitted) {
-    auto a = admit(instance, t);
-    if (!a) return a.error();
+    COMUTAR_ASSIGN_OR_RETURN(auto a, admit(instance, t));
   }
   root->requested = true;
   // The chain under root, producers first.
@@ -284,9 +282,7 @@ Status Robot::configure_for_task(std::string_view instance, const TaskSpec& task
     if (!ok.ok()) return Error(ErrorCode::kInvalidArgument, "task " + task.id + ": parameter " + k + ": " + ok.message());
     values[k] = value;
   }
-  auto created = catalog_->create(inst->manifest.name);
-  if (!created) return created.error();
-  std::shared_ptr<Action> action = std::move(*created);
+  COMUTAR_ASSIGN_OR_RETURN(std::shared_ptr<Action> action, catalog_->create(inst->manifest.name));
   Parameters old_params = inst->params;
   std::shared_ptr<Action> old_action = inst->action;
   inst->params = Parameters(std::move(values));

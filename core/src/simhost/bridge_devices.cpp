@@ -71,9 +71,7 @@ Result<std::unique_ptr<BridgeDevices>> BridgeDevices::create(DataPlane& plane, c
       impl->scan = *d;
     }
   };
-  auto sr = plane.create_reader(sim_topic(robot, "scan"), "range-data", sim_sensor_qos(), scans);
-  if (!sr) return sr.error();
-  impl->scan_reader = std::move(*sr);
+  COMUTAR_ASSIGN_OR_RETURN(impl->scan_reader, plane.create_reader(sim_topic(robot, "scan"), "range-data", sim_sensor_qos(), scans));
   ReaderEvents odoms;
   odoms.on_sample = [impl, clock](const Sample& s) {
     if (const auto* p = s.get<RobotPose>()) {
@@ -83,12 +81,8 @@ Result<std::unique_ptr<BridgeDevices>> BridgeDevices::create(DataPlane& plane, c
       if (clock) clock->store(p->stamp);
     }
   };
-  auto orr = plane.create_reader(sim_topic(robot, "odom"), "robot-pose", sim_sensor_qos(), odoms);
-  if (!orr) return orr.error();
-  impl->odom_reader = std::move(*orr);
-  auto cw = plane.create_writer(sim_topic(robot, "cmd_vel"), "velocity-command", sim_command_qos());
-  if (!cw) return cw.error();
-  impl->cmd_writer = std::move(*cw);
+  COMUTAR_ASSIGN_OR_RETURN(impl->odom_reader, plane.create_reader(sim_topic(robot, "odom"), "robot-pose", sim_sensor_qos(), odoms));
+  COMUTAR_ASSIGN_OR_RETURN(impl->cmd_writer, plane.create_writer(sim_topic(robot, "cmd_vel"), "velocity-command", sim_command_qos()));
   return b;
 }
 

@@ -47,16 +47,13 @@ Result<std::unique_ptr<SimRun>> SimRun::create(const SimRunOptions& options, con
                                                const std::filesystem::path& shipped_plugins) {
   std::unique_ptr<SimRun> run(new SimRun());
   run->options_ = options;
-  auto scenario = load_scenario_manifest(options.scenario);
-  if (!scenario.ok()) return Error(ErrorCode::kInvalidArgument, scenario.error_text());
-  run->scenario_ = *scenario.value;
+  COMUTAR_ASSIGN_OR_RETURN(run->scenario_, load_scenario_manifest(options.scenario).result());
   if (run->scenario_.world.empty()) {
     return Error(ErrorCode::kInvalidArgument, options.scenario.string() + ": a simulated scenario needs a \"world\"");
   }
   const auto world_file = options.scenario.parent_path() / run->scenario_.world;
-  auto world = sim::load_world(world_file);
-  if (!world) return world.error();
-  run->world_ = *world;
+  COMUTAR_ASSIGN_OR_RETURN(auto world, sim::load_world(world_file));
+  run->world_ = world;
   run->simulator_ = std::make_unique<sim::Simulator>(run->world_, run->scenario_.time_step, options.seed);
   for (std::size_t i = 0; i < run->scenario_.robots.size(); ++i) {
     const RobotPlacement& place = run->scenario_.robots[i];

@@ -47,7 +47,7 @@ class SimServer {
 
   // Loads the scenario and its world, joins the domain, creates every body's topics.
   Status open();
-  SimServerResult run();
+  Result<SimServerSummary> run();
 
  private:
   Status add_bodies();
@@ -60,12 +60,12 @@ class SimServer {
   void strike_faults(double t);
   bool supervise(double t);  // true once every task is done
   void publish_sensors(double t);
-  void finish();
+  Status finish();
 
   const int domain_;
   const double wait_;
   const SimServerOptions& options_;
-  SimServerResult result_;
+  SimServerSummary result_;
   const std::chrono::steady_clock::time_point wall0_ = std::chrono::steady_clock::now();
   ScenarioManifest scenario_;
   sim::WorldSpec world_;
@@ -91,23 +91,17 @@ class SimServer {
 };
 
 Status SimServer::open() {
-  auto scenario = load_scenario_manifest(options_.scenario);
-  if (!scenario.ok()) return Error(ErrorCode::kInvalidArgument, scenario.error_text());
-  scenario_ = *scenario.value;
+  COMUTAR_ASSIGN_OR_RETURN(scenario_, load_scenario_manifest(options_.scenario).result());
   if (scenario_.world.empty()) {
     return Error(ErrorCode::kInvalidArgument, options_.scenario.string() + ": the simulator needs a \"world\"");
   }
-  auto world = sim::load_world(options_.scenario.parent_path() / scenario_.world);
-  if (!world) return world.error();
-  world_ = *world;
+  COMUTAR_ASSIGN_OR_RETURN(world_, sim::load_world(options_.scenario.parent_path() / scenario_.world));
   simulator_ = std::make_unique<sim::Simulator>(world_, scenario_.time_step, options_.seed);
   DataPlaneOptions dds;
   dds.domain_id = domain_;
   dds.participant_name = "comutar_sim";
   const auto types = InformationTypeRegistry::with_builtins();
-  auto plane = DataPlane::create(dds, types);
-  if (!plane) return plane.error();
-  plane_ = std::move(*plane);
+  COMUTAR_ASSIGN_OR_RETURN(plane_, DataPlane::create(dds, types));
   return add_bodies();
 }
 
@@ -121,12 +115,10 @@ Status SimServer::add_bodies() {
     auto b = std::make_unique<Body>();
     b->id = place.robot.id;
     b->devices = simulator_->devices(b->id);
-    auto sw = plane_->create_writer(sim_topic(b->id, "scan"), "range-data", sim_sensor_qos());
-    if (!sw) return sw.error();
-    auto ow = plane_->create_writer(sim_topic(b->id, "odom"), "robot-pose", sim_sensor_qos());
-    if (!ow) return ow.error();
-    b->scan = std::move(*sw);
-    b->odom = std::move(*ow);
+    COMUTAR_ASSIGN_OR_RETURN(auto sw, plane_->create_writer(sim_topic(b->id, "scan"), "range-data", sim_sensor_qos()));
+    COMUTAR_ASSIGN_OR_RETURN(auto ow, plane_->create_writer(sim_topic(b->id, "odom"), "robot-pose", sim_sensor_qos()));
+    b->scan = std::move(sw);
+    b->odom = std::move(ow);
     ReaderEvents ev;
     Body* body = b.get();
     ev.on_sample = [body](const Sample& sample) {  // a DDS thread: hand over to the stepping loop
@@ -135,9 +127,7 @@ Status SimServer::add_bodies() {
         body->command = *c;
       }
     };
-    auto cr = plane_->create_reader(sim_topic(b->id, "cmd_vel"), "velocity-command", sim_command_qos(), ev);
-    if (!cr) return cr.error();
-    b->cmd = std::move(*cr);
+    COMUTAR_ASSIGN_OR_RETURN(b->cmd, plane_->create_reader(sim_topic(b->id, "cmd_vel"), "velocity-command", sim_command_qos(), ev));
     bodies_.push_back(std::move(b));
   }
   return {};
@@ -291,11 +281,8 @@ void SimServer::publish_sensors(double t) {
   }
 }
 
-SimServerResult SimServer::run() {
-  if (Status st = start_robots(); !st.ok()) {
-    std::cerr << "error: " << st.message() << "\n";
-    return {1, 0.0, 0.0, {}};
-  }
+Result<SimServerSummary> SimServer::run() {
+  COMUTAR_RETURN_IF_ERROR(start_robots());
   wait_for_robots();
   start_allocation();
   duration_ = options_.duration > 0 ? options_.duration : scenario_.duration;
@@ -324,12 +311,12 @@ SimServerResult SimServer::run() {
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
     std::this_thread::sleep_until(next);
   }
-  finish();
+  COMUTAR_RETURN_IF_ERROR(finish());
   return result_;
 }
 
 // The summary, every robot lets go of what it still holds, and the records and figures.
-void SimServer::finish() {
+Status SimServer::finish() {
   if (supervisor_) {
     for (const std::string& line : task_summary(supervisor_->records())) std::cout << "[sim] " << line << "\n";
     for (const TaskRecord& r : supervisor_->records()) {
@@ -348,24 +335,18 @@ void SimServer::finish() {
     std::cout << std::fixed << std::setprecision(3) << "[sim] box " << box.id << " at (" << box.x << ", " << box.y
               << ", " << box.theta << " rad)\n";
   }
-  if (options_.out.empty()) return;
+  if (options_.out.empty()) return {};
   std::vector<std::string> lines;
   Status written = write_run_outputs(options_.out, world_, record_, options_.images, lines);
   for (const std::string& line : lines) std::cout << "[sim] " << line << "\n";
-  if (!written.ok()) {
-    std::cerr << "error: " << written.message() << "\n";
-    result_.code = 1;
-  }
+  return written;
 }
 
 }  // namespace
 
-SimServerResult run_sim_server(int domain, double wait, const SimServerOptions& options) {
+Result<SimServerSummary> run_sim_server(int domain, double wait, const SimServerOptions& options) {
   SimServer server(domain, wait, options);
-  if (Status opened = server.open(); !opened.ok()) {
-    std::cerr << "error: " << opened.message() << "\n";
-    return {1, 0.0, 0.0, {}};
-  }
+  COMUTAR_RETURN_IF_ERROR(server.open());
   return server.run();
 }
 

@@ -8,6 +8,8 @@
 #include <utility>
 #include <vector>
 
+#include "comutar/result.hpp"
+
 namespace comutar::simhost {
 
 struct SimServerOptions {
@@ -25,15 +27,15 @@ struct SimServerOptions {
   std::vector<std::string> plugin_paths;   // passed on to the robots
 };
 
-struct SimServerResult {
-  int code = 0;           // the process exit code
+struct SimServerSummary {
   double duration = 0.0;  // simulated seconds run
   double wall_seconds = 0.0;
   // Under auction: the mean progress of all tasks over time (done 1, not yet inserted 0).
   std::vector<std::pair<double, double>> task_progress;
 };
-// Runs the scenario's world on domain `domain` until its duration; `wait` is the robots' discovery
-// wait, passed on to the processes it starts.
-SimServerResult run_sim_server(int domain, double wait, const SimServerOptions& options);
+// Runs the scenario's world on domain `domain` until its duration (or every task is done); `wait`
+// is the robots' discovery wait, passed on to the processes it starts. Prints what happens as it
+// goes; an error when the run could not start or its records could not be written.
+Result<SimServerSummary> run_sim_server(int domain, double wait, const SimServerOptions& options);
 
 }  // namespace comutar::simhost
