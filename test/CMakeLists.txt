@@ -51,7 +51,10 @@ set_tests_properties(manifest_schemas PROPERTIES LABELS unit)
 add_test(NAME layout
   COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.py ${PROJECT_SOURCE_DIR}
           ${PROJECT_BINARY_DIR}/comutar_modules.txt)
-set_tests_properties(layout PROPERTIES LABELS unit)
+add_test(NAME layout_check_catches_violations
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout_selftest.py
+          ${CMAKE_CURRENT_SOURCE_DIR}/layout/check_layout.py)
+set_tests_properties(layout layout_check_catches_violations PROPERTIES LABELS unit)
 
 # A plugin built outside the source tree against the installed package, loaded from a manifest.
 add_test(NAME external_plugin

@@ -9,12 +9,12 @@
 
 #include "allocation/auction.hpp"
 #include "comutar/sim/simulator.hpp"
-#include "test_support.hpp"
+#include "in_process_fleet.hpp"
 
 namespace comutar {
 namespace {
 
-class AuctionTest : public ::testing::Test {
+class AuctionTest : public ::testing::Test, public test::InProcessFleet {
  protected:
   void SetUp() override {
     ASSERT_TRUE(loader.load(test::test_plugin_file("test_demands")).ok());
@@ -34,12 +34,6 @@ class AuctionTest : public ::testing::Test {
     json += "]}";
     return add(test::compose(json, catalog, dir));
   }
-  Robot& add(std::unique_ptr<Robot> r) {
-    robots.push_back(std::move(r));
-    participants.push_back(std::make_unique<AuctionParticipant>(*robots.back()));
-    market.add(participants.back().get());
-    return *robots.back();
-  }
   // Load and capacity of every scalar resource of every robot: nothing over capacity.
   void expect_within_capacity(Time t) {
     for (const auto& r : robots) {
@@ -53,17 +47,6 @@ class AuctionTest : public ::testing::Test {
     return TaskSpec{id, kind, std::move(params)};
   }
 
-  void TearDown() override {
-    for (auto& r : robots) r->shutdown(100.0);
-  }
-
-  Catalog catalog;
-  PluginLoader loader{catalog};
-  test::Directory dir;
-  std::vector<std::unique_ptr<Robot>> robots;
-  std::vector<std::unique_ptr<AuctionParticipant>> participants;
-  InProcessMarket market;
-  Auctioneer auctioneer{market};
 };
 
 TEST_F(AuctionTest, CheapestAdmissibleBidWinsAndLosersHoldNothing) {

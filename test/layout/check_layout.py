@@ -84,8 +84,8 @@ def check_modules(root, deps, closure, errors):
                     errors.append(f"core/src/{rel}: includes {name}: generated DDS types belong to module dds")
             elif head == "comutar":
                 continue  # the SDK, open to every module
-            elif name == "test_support.hpp" and p.name.endswith("_test.cpp"):
-                continue  # tests beside their module use the shared test helpers
+            elif p.name.endswith("_test.cpp") and (root / "test" / "support" / name).is_file():
+                continue  # tests beside their module use the shared test helpers (test/support)
             elif "/" not in name:
                 errors.append(f"core/src/{rel}: includes \"{name}\" without its module prefix")
             elif head not in deps:

@@ -10,7 +10,7 @@
 #include <set>
 
 #include "allocation/task_supervisor.hpp"
-#include "test_support.hpp"
+#include "in_process_fleet.hpp"
 
 namespace comutar {
 namespace {
@@ -40,12 +40,9 @@ class ScriptedObserver final : public TaskObserver {
   std::size_t robots() const override { return robot_count; }
 };
 
-class TaskSupervisorTest : public ::testing::Test {
+class TaskSupervisorTest : public ::testing::Test, public test::InProcessFleet {
  protected:
   void SetUp() override { ASSERT_TRUE(loader.load(test::test_plugin_file("test_demands")).ok()); }
-  void TearDown() override {
-    for (auto& r : robots) r->shutdown(100.0);
-  }
   // A robot whose priced_task instances p0, p1, ... each bid `cost`.
   Robot& robot(const std::string& id, double cost, int instances = 1) {
     std::string json = R"({"id": ")" + id + R"(", "resources": {"bandwidth": {"capacity": 100}}, "actions": [)";
@@ -54,10 +51,7 @@ class TaskSupervisorTest : public ::testing::Test {
               R"(", "action": "priced_task", "params": {"cost": )" + std::to_string(cost) + "}}";
     }
     json += "]}";
-    robots.push_back(test::compose(json, catalog, dir));
-    participants.push_back(std::make_unique<AuctionParticipant>(*robots.back()));
-    market.add(participants.back().get());
-    return *robots.back();
+    return add(test::compose(json, catalog, dir));
   }
   static TaskEntry task(const std::string& id, double at, const std::string& kind = "priced") {
     return TaskEntry{id, kind, at, {}};
@@ -66,13 +60,6 @@ class TaskSupervisorTest : public ::testing::Test {
     return TaskSupervisor(auctioneer, observer, tasks, spec);
   }
 
-  Catalog catalog;
-  PluginLoader loader{catalog};
-  test::Directory dir;
-  std::vector<std::unique_ptr<Robot>> robots;
-  std::vector<std::unique_ptr<AuctionParticipant>> participants;
-  InProcessMarket market;
-  Auctioneer auctioneer{market};
   ScriptedObserver observer;
   using State = TaskRecord::State;
 };
