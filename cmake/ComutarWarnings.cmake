@@ -6,4 +6,8 @@ function(comutar_set_warnings target)
   if(COMUTAR_WERROR)
     target_compile_options(${target} PRIVATE -Werror)
   endif()
+  # The lock annotations of core/src/model/sync.hpp, checked by clang (the thread_safety build).
+  if(COMUTAR_THREAD_SAFETY)
+    target_compile_options(${target} PRIVATE -Wthread-safety -Werror=thread-safety)
+  endif()
 endfunction()

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The project's two entry points, as the README gives them:
 #   cmake/dev.sh demo   install what is missing, build, run the demo scenario
-#   cmake/dev.sh test   install what is missing, build, run the whole test suite (without `slow`)
+#   cmake/dev.sh test   install what is missing, build, check the lock annotations with clang,
+#                       run the whole test suite (without `slow`)
 # Environment: BUILD_DIR (default build), JOBS (default 2), CI=true adds -Werror.
 set -euo pipefail
 here=$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)
@@ -22,6 +23,19 @@ configure_and_build() {
   cmake --build "$build" -j "$jobs"
 }
 
+# The core's modules built with clang's -Wthread-safety: a lock annotation (core/src/model/sync.hpp)
+# broken anywhere fails the build. Only the modules without Fast DDS: fastcdr's headers do not
+# compile with clang in C++20.
+check_thread_safety() {
+  local tsa="$build-thread-safety"
+  cmake -S . -B "$tsa" -G Ninja -DCMAKE_CXX_COMPILER=clang++ -DCMAKE_BUILD_TYPE=Debug -DCOMUTAR_THREAD_SAFETY=ON \
+    -DCOMUTAR_BUILD_TESTS=OFF -DCOMUTAR_BUILD_BENCH=OFF > "$tsa.configure.log" 2>&1 || { cat "$tsa.configure.log"; exit 1; }
+  cmake --build "$tsa" -j "$jobs" --target comutar_module_model comutar_module_plugin comutar_module_manifest \
+    comutar_module_feasibility comutar_module_robot comutar_module_dataplane comutar_module_allocation \
+    comutar_module_embedded comutar_module_distributed
+  echo "thread safety: the lock annotations hold (clang -Wthread-safety)"
+}
+
 case "$1" in
   build)
     configure_and_build ;;
@@ -30,6 +44,7 @@ case "$1" in
     "$build/bin/comutar" demo scenarios/admission_demo/scenario.json ;;
   test)
     configure_and_build
+    check_thread_safety
     # Slow experiments carry the label `slow` and run with: ctest --test-dir build -L slow
     ctest --test-dir "$build" -j "$jobs" --output-on-failure -LE slow ;;
   *) usage ;;

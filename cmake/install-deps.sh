@@ -14,8 +14,8 @@ packages=(
   nlohmann-json3-dev libcli11-dev libspdlog-dev
   # tests: GoogleTest, JSON Schema validation of example manifests, Cyclone DDS interop
   libgtest-dev libgmock-dev python3 python3-jsonschema cyclonedds-dev cyclonedds-tools
-  # the layout test measures function lengths with pmccabe
-  pmccabe
+  # the layout test measures function lengths with pmccabe; clang checks the lock annotations
+  pmccabe clang
   # benchmarks and figures
   libbenchmark-dev gnuplot-nox
 )

@@ -50,22 +50,22 @@ class ParticipantLock {
 };
 
 bool AuctionParticipant::claim(const std::string& instance) {
-  std::lock_guard<std::mutex> lock(state_mutex_);
+  MutexLock lock(state_mutex_);
   return busy_.insert(instance).second;
 }
 
 void AuctionParticipant::unclaim(const std::string& instance) {
-  std::lock_guard<std::mutex> lock(state_mutex_);
+  MutexLock lock(state_mutex_);
   busy_.erase(instance);
 }
 
 void AuctionParticipant::start_evaluation(const std::string& task_id) {
-  std::lock_guard<std::mutex> lock(state_mutex_);
+  MutexLock lock(state_mutex_);
   ++inflight_[task_id];
 }
 
 bool AuctionParticipant::finish_evaluation(const std::string& task_id) {
-  std::lock_guard<std::mutex> lock(state_mutex_);
+  MutexLock lock(state_mutex_);
   const bool late = stale_.count(task_id) != 0;
   if (--inflight_[task_id] <= 0) {
     inflight_.erase(task_id);
@@ -75,13 +75,13 @@ bool AuctionParticipant::finish_evaluation(const std::string& task_id) {
 }
 
 void AuctionParticipant::hold(const std::string& key, Held h) {
-  std::lock_guard<std::mutex> lock(state_mutex_);
+  MutexLock lock(state_mutex_);
   h.since = wall_seconds();
   held_[key] = std::move(h);
 }
 
 std::vector<AuctionParticipant::Running> AuctionParticipant::running() const {
-  std::lock_guard<std::mutex> lock(state_mutex_);
+  MutexLock lock(state_mutex_);
   std::vector<Running> out;
   for (const auto& [key, h] : held_) {
     if (h.settled && h.task) out.push_back({*h.task, h.lead, h.instances, h.round});
@@ -210,7 +210,7 @@ Result<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market, Time t
   ParticipantLock lock(*this);
   std::string reason = "no action of " + id() + " accomplishes '" + task.kind + "'";
   {
-    std::lock_guard<std::mutex> state(state_mutex_);
+    MutexLock state(state_mutex_);
     if (held_.count(task.id) != 0 || !bidding_.insert(task.id).second) {
       return Error(ErrorCode::kAlreadyExists, id() + " already holds task " + task.id + " (or is bidding for it)");
     }
@@ -219,7 +219,7 @@ Result<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market, Time t
     AuctionParticipant& self;
     const std::string& task;
     ~EndBidding() {
-      std::lock_guard<std::mutex> state(self.state_mutex_);
+      MutexLock state(self.state_mutex_);
       self.bidding_.erase(task);
     }
   } end_bidding{*this, task.id};
@@ -276,7 +276,7 @@ Result<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market, Time t
 std::optional<Bid> AuctionParticipant::quote(const TaskSpec& task, Time t) {
   ParticipantLock lock(*this);
   {
-    std::lock_guard<std::mutex> state(state_mutex_);
+    MutexLock state(state_mutex_);
     if (held_.count(task.id) != 0) return std::nullopt;
   }
   std::optional<Bid> best;
@@ -338,7 +338,7 @@ std::vector<BidAnswer> AuctionParticipant::bid_round(const std::vector<TaskSpec>
     alternatives.quoted.emplace_back(tasks[k], *quotes[k]);
   }
   if (!alternatives.quoted.empty()) {
-    std::lock_guard<std::mutex> state(state_mutex_);
+    MutexLock state(state_mutex_);
     alternatives.since = wall_seconds();
     alternatives_[round] = std::move(alternatives);
   }
@@ -380,7 +380,7 @@ std::map<std::string, std::vector<std::string>> AuctionParticipant::settle_round
     const std::vector<std::pair<std::string, std::optional<Bid>>>& awards, Time t, const std::string& round) {
   Alternatives alternatives;
   {
-    std::lock_guard<std::mutex> state(state_mutex_);
+    MutexLock state(state_mutex_);
     if (auto it = alternatives_.find(round); it != alternatives_.end()) {
       alternatives = std::move(it->second);
       alternatives_.erase(it);
@@ -505,7 +505,7 @@ std::vector<std::string> AuctionParticipant::settle(const std::string& task_id, 
   }
   std::map<std::string, Held> mine;  // everything this robot holds for the task: its bid, producers it offered
   {
-    std::lock_guard<std::mutex> state(state_mutex_);
+    MutexLock state(state_mutex_);
     if (inflight_.count(task_id) != 0) stale_.insert(task_id);
     for (auto it = held_.begin(); it != held_.end();) {
       if (!it->second.settled && (round.empty() || it->second.round == round) &&
@@ -571,7 +571,7 @@ void AuctionParticipant::release_task(const std::string& task_id, Time t) {
   ParticipantLock lock(*this);
   std::optional<Held> h;
   {
-    std::lock_guard<std::mutex> state(state_mutex_);
+    MutexLock state(state_mutex_);
     auto it = held_.find(task_id);
     if (it == held_.end()) return;
     h = std::move(it->second);
@@ -584,7 +584,7 @@ void AuctionParticipant::release_task(const std::string& task_id, Time t) {
 std::size_t AuctionParticipant::expire_tentative(double max_age, Time t) {
   std::vector<std::string> old;
   {
-    std::lock_guard<std::mutex> state(state_mutex_);
+    MutexLock state(state_mutex_);
     const double now = wall_seconds();
     for (const auto& [key, h] : held_) {
       if (!h.settled && now - h.since > max_age) old.push_back(key);

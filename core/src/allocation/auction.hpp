@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "model/sync.hpp"
 #include "robot/robot.hpp"
 
 namespace comutar {
@@ -146,12 +147,19 @@ class AuctionParticipant {
                       const BorrowedInputs& borrowed, Time t, bool admitted);
   Robot& robot_;
   std::mutex* mutex_;
-  mutable std::mutex state_mutex_;            // guards held_, busy_, inflight_, stale_
-  std::map<std::string, Held> held_;          // by task id, or "<task>#<instance>" for an offer
-  std::set<std::string> busy_;                // instances being evaluated by a bid or offer
-  std::map<std::string, int> inflight_;       // task id -> bids and offers being evaluated for it
-  std::set<std::string> stale_;               // tasks settled while evaluations were in flight
-  std::set<std::string> bidding_;             // tasks a bid is being evaluated for
+  // The participant's own book, shared by the threads its calls come from (short critical
+  // sections, never held while the robot's lock is taken or other robots are asked).
+  mutable Mutex state_mutex_;
+  // by task id, or "<task>#<instance>" for an offer
+  std::map<std::string, Held> held_ COMUTAR_GUARDED_BY(state_mutex_);
+  // instances being evaluated by a bid or offer
+  std::set<std::string> busy_ COMUTAR_GUARDED_BY(state_mutex_);
+  // task id -> bids and offers being evaluated for it
+  std::map<std::string, int> inflight_ COMUTAR_GUARDED_BY(state_mutex_);
+  // tasks settled while evaluations were in flight
+  std::set<std::string> stale_ COMUTAR_GUARDED_BY(state_mutex_);
+  // tasks a bid is being evaluated for
+  std::set<std::string> bidding_ COMUTAR_GUARDED_BY(state_mutex_);
   bool claim(const std::string& instance);
   void unclaim(const std::string& instance);
   // Records an evaluation for the task; finish() says whether the task was settled meanwhile
@@ -287,9 +295,9 @@ class Auctioneer {
   // A winner whose members did not start holds nothing: the task is released everywhere.
   void void_unstarted(AuctionOutcome& out, const std::vector<std::string>& failed, Time t);
   Market& market_;
-  mutable std::mutex mutex_;  // several auctions may run at once (one thread each)
-  std::set<std::string> open_;
-  std::map<std::string, Bid> awarded_;
+  mutable Mutex mutex_;  // several auctions may run at once (one thread each)
+  std::set<std::string> open_ COMUTAR_GUARDED_BY(mutex_);
+  std::map<std::string, Bid> awarded_ COMUTAR_GUARDED_BY(mutex_);
 };
 
 // A bid's cost must be a finite, non-negative number.

@@ -8,7 +8,7 @@
 namespace comutar {
 
 Status Auctioneer::open_tasks(const std::vector<TaskSpec>& tasks) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   std::set<std::string> ids;
   for (const TaskSpec& task : tasks) {
     if (task.id.empty()) return Error(ErrorCode::kInvalidArgument, "a task needs an id");
@@ -25,7 +25,7 @@ Status Auctioneer::open_tasks(const std::vector<TaskSpec>& tasks) {
 }
 
 void Auctioneer::close_tasks(const std::vector<AuctionOutcome>& outs) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   for (const AuctionOutcome& out : outs) {
     open_.erase(out.task_id);
     if (out.winner) awarded_[out.task_id] = *out.winner;
@@ -140,13 +140,13 @@ Result<Auctioneer::Rounds> Auctioneer::run_rounds(const std::vector<TaskSpec>& t
 }
 
 std::map<std::string, Bid> Auctioneer::awarded() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return awarded_;
 }
 
 void Auctioneer::release(const std::string& task_id, Time t) {
   market_.release_task(task_id, t);
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   awarded_.erase(task_id);
 }
 

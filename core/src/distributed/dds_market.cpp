@@ -70,13 +70,13 @@ class DdsFeed final : public InputFeed {
     std::weak_ptr<DdsFeed> weak = feed;
     events.on_sample = [weak](const Sample& s) {
       if (auto f = weak.lock()) {
-        std::lock_guard<std::mutex> lock(f->mutex_);
+        MutexLock lock(f->mutex_);
         f->latest_ = s;
       }
     };
     events.on_liveliness = [weak](int alive) {
       if (auto f = weak.lock(); f && alive == 0) {
-        std::lock_guard<std::mutex> lock(f->mutex_);
+        MutexLock lock(f->mutex_);
         f->latest_.reset();  // the producer's process is gone: its last sample says nothing now
       }
     };
@@ -92,7 +92,7 @@ class DdsFeed final : public InputFeed {
     if (connection_) connection_->close();
   }
   std::optional<Sample> latest() const override {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     return latest_;
   }
   std::string describe() const override { return producer_.robot + "/" + producer_.instance + "/" + producer_.port; }
@@ -101,8 +101,8 @@ class DdsFeed final : public InputFeed {
   explicit DdsFeed(ProducerOffer p) : producer_(std::move(p)) {}
   ProducerOffer producer_;
   std::shared_ptr<Connection> connection_;
-  mutable std::mutex mutex_;
-  std::optional<Sample> latest_;
+  mutable Mutex mutex_;
+  std::optional<Sample> latest_ COMUTAR_GUARDED_BY(mutex_);
 };
 
 }  // namespace
@@ -123,7 +123,7 @@ DdsMarket::DdsMarket(DataPlane& plane, std::string id, AuctionParticipant* local
     }
   }
   plane_.on_auction([this, guard = guard_](const AuctionMessage& m) {
-    std::lock_guard<std::mutex> lock(guard->mutex);
+    MutexLock lock(guard->mutex);
     if (guard->alive) receive(m);
   });
 }
@@ -131,11 +131,11 @@ DdsMarket::DdsMarket(DataPlane& plane, std::string id, AuctionParticipant* local
 DdsMarket::~DdsMarket() {
   plane_.on_auction({});
   {
-    std::lock_guard<std::mutex> lock(guard_->mutex);
+    MutexLock lock(guard_->mutex);
     guard_->alive = false;
   }
   {
-    std::lock_guard<std::mutex> lock(queue_mutex_);
+    MutexLock lock(queue_mutex_);
     stopping_ = true;
   }
   queue_changed_.notify_all();
@@ -152,12 +152,12 @@ std::set<std::string> DdsMarket::live_robots() const {
 }
 
 DdsMarket::Stats DdsMarket::stats() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return stats_;
 }
 
 void DdsMarket::on_event(std::function<void(const std::string&)> callback) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   on_event_ = std::move(callback);
 }
 
@@ -182,7 +182,7 @@ void DdsMarket::receive(const AuctionMessage& m) {
   std::vector<AuctionMessage> to_send;
   bool for_local = false;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     if (auto c = counts_.find(m.task_id.empty() ? m.auction_id : m.task_id); c != counts_.end()) ++c->second;
     if (!m.recipient.empty() && m.recipient != id_) {
       ++stats_.overheard;
@@ -223,7 +223,7 @@ void DdsMarket::receive(const AuctionMessage& m) {
   }
   if (for_local) {
     {
-      std::lock_guard<std::mutex> lock(queue_mutex_);
+      MutexLock lock(queue_mutex_);
       serial_.push_back(m);
     }
     queue_changed_.notify_all();
@@ -237,8 +237,11 @@ void DdsMarket::serial_loop() {
   for (;;) {
     std::optional<AuctionMessage> m;
     {
-      std::unique_lock<std::mutex> lock(queue_mutex_);
-      queue_changed_.wait_for(lock, std::chrono::milliseconds(200), [&] { return stopping_ || !serial_.empty(); });
+      MutexLock lock(queue_mutex_);
+      lock.wait_for(queue_changed_, std::chrono::milliseconds(200), [&] {
+        queue_mutex_.assert_held();
+        return stopping_ || !serial_.empty();
+      });
       if (stopping_) return;
       if (!serial_.empty()) {
         m = std::move(serial_.front());
@@ -257,8 +260,11 @@ void DdsMarket::pool_loop() {
   for (;;) {
     std::function<void()> job;
     {
-      std::unique_lock<std::mutex> lock(queue_mutex_);
-      queue_changed_.wait(lock, [&] { return stopping_ || !requests_.empty(); });
+      MutexLock lock(queue_mutex_);
+      lock.wait(queue_changed_, [&] {
+        queue_mutex_.assert_held();
+        return stopping_ || !requests_.empty();
+      });
       if (stopping_) return;
       job = std::move(requests_.front());
       requests_.pop_front();
@@ -271,8 +277,11 @@ void DdsMarket::announce_loop() {
   for (;;) {
     std::vector<AuctionMessage> batch;
     {
-      std::unique_lock<std::mutex> lock(queue_mutex_);
-      queue_changed_.wait(lock, [&] { return stopping_ || !announces_.empty(); });
+      MutexLock lock(queue_mutex_);
+      lock.wait(queue_changed_, [&] {
+        queue_mutex_.assert_held();
+        return stopping_ || !announces_.empty();
+      });
       if (stopping_) return;
       // Auctions announced together arrive within a millisecond or so of each other: gather them.
       const auto gather = std::chrono::microseconds(static_cast<long>(options_.gather * 1e6));
@@ -299,7 +308,7 @@ void DdsMarket::announce_loop() {
     }
     for (const AuctionMessage& m : batch) {
       {
-        std::lock_guard<std::mutex> lock(mutex_);
+        MutexLock lock(mutex_);
         if (closed_auctions_.count(m.auction_id) != 0) continue;
       }
       if (m.entries.empty()) {
@@ -313,7 +322,7 @@ void DdsMarket::announce_loop() {
 
 void DdsMarket::post(std::function<void()> job) {
   {
-    std::lock_guard<std::mutex> lock(queue_mutex_);
+    MutexLock lock(queue_mutex_);
     requests_.push_back(std::move(job));
   }
   queue_changed_.notify_all();
@@ -325,11 +334,11 @@ void DdsMarket::handle(const AuctionMessage& m) {
   if (m.kind == "announce") {
     if (std::find(m.excluded.begin(), m.excluded.end(), id_) != m.excluded.end()) return;  // not asked
     {
-      std::lock_guard<std::mutex> lock(mutex_);
+      MutexLock lock(mutex_);
       if (closed_auctions_.count(m.auction_id) != 0) return;  // already awarded: nothing to bid for
     }
     {
-      std::lock_guard<std::mutex> lock(queue_mutex_);
+      MutexLock lock(queue_mutex_);
       announces_.push_back(m);
     }
     queue_changed_.notify_all();
@@ -364,7 +373,7 @@ void DdsMarket::handle(const AuctionMessage& m) {
 void DdsMarket::report_event(const std::string& line) {
   std::function<void(const std::string&)> cb;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     cb = on_event_;
   }
   if (cb) cb(line);
@@ -416,7 +425,7 @@ void DdsMarket::answer_round(const AuctionMessage& m) {
     a.entries[k].task_id = m.entries[k].task_id;
     auto params = params_from_json(m.entries[k].params_json);
     if (!params) {
-      std::lock_guard<std::mutex> lock(mutex_);
+      MutexLock lock(mutex_);
       ++stats_.undecodable;
       a.entries[k].reason = params.error().message();
       continue;
@@ -427,7 +436,7 @@ void DdsMarket::answer_round(const AuctionMessage& m) {
   const auto answers = local_->bid_round(tasks, *this, clock_(), m.auction_id);
   bool closed = false;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     closed = closed_auctions_.count(m.auction_id) != 0;
   }
   if (closed) {  // awarded while we bid: give everything back
@@ -458,7 +467,7 @@ void DdsMarket::answer_announce(const AuctionMessage& m) {
   auto params = params_from_json(m.params_json);
   if (!params) {
     {
-      std::lock_guard<std::mutex> lock(mutex_);
+      MutexLock lock(mutex_);
       ++stats_.undecodable;
     }
     a.kind = "refuse";
@@ -470,7 +479,7 @@ void DdsMarket::answer_announce(const AuctionMessage& m) {
   auto bid = local_->bid(task, *this, clock_(), 0, m.auction_id);
   bool closed = false;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     closed = closed_auctions_.count(m.auction_id) != 0;
   }
   if (bid && closed) {  // awarded while we bid: nothing to hold it for
@@ -556,14 +565,14 @@ void DdsMarket::report_progress(Robot& robot, Time t) {
 }
 
 std::optional<DdsMarket::Report> DdsMarket::latest_report(const std::string& robot) const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   auto it = latest_.find(robot);
   if (it == latest_.end()) return std::nullopt;
   return it->second;
 }
 
 std::optional<DdsMarket::Report> DdsMarket::report(const std::string& task_id, const std::string& robot) const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   auto it = reports_.find({task_id, robot});
   if (it == reports_.end()) return std::nullopt;
   return it->second;
@@ -607,7 +616,7 @@ Parameters DdsTaskObserver::remaining(const Bid& holder, const TaskSpec& task) {
 }
 
 std::size_t DdsMarket::take_message_count(const std::string& task_id) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   auto it = counts_.find(task_id);
   if (it == counts_.end()) return 0;
   const std::size_t n = it->second;

@@ -22,6 +22,7 @@
 #include <vector>
 
 #include "allocation/auction.hpp"
+#include "model/sync.hpp"
 #include "dataplane/data_plane.hpp"
 #include "dataplane/query_service.hpp"
 #include "allocation/task_supervisor.hpp"
@@ -138,33 +139,39 @@ class DdsMarket final : public Market {
   Clock clock_;
   DdsMarketOptions options_;
 
-  mutable std::mutex mutex_;
+  // The market's book: rounds open here and their answers, reports, counters. Short critical
+  // sections from any thread; never held while sending or while the robot's lock is taken.
+  mutable Mutex mutex_;
   std::condition_variable answers_changed_;
-  std::map<std::string, std::shared_ptr<Collector>> collectors_;
-  std::map<std::string, std::size_t> counts_;       // task id -> messages seen, while auctioning it
-  std::map<std::string, std::string> auction_of_;   // task id -> its round under way here
-  std::map<std::pair<std::string, std::string>, Report> reports_;  // (task, robot) -> newest
-  std::map<std::string, Report> latest_;                           // robot -> newest of any kind
-  std::set<std::string> closed_auctions_;           // rounds awarded (a robot side)
-  std::uint64_t next_ = 1;
-  Stats stats_;
-  std::function<void(const std::string&)> on_event_;
+  std::map<std::string, std::shared_ptr<Collector>> collectors_ COMUTAR_GUARDED_BY(mutex_);
+  // task id -> messages seen, while auctioning it
+  std::map<std::string, std::size_t> counts_ COMUTAR_GUARDED_BY(mutex_);
+  // task id -> its round under way here
+  std::map<std::string, std::string> auction_of_ COMUTAR_GUARDED_BY(mutex_);
+  // (task, robot) -> newest
+  std::map<std::pair<std::string, std::string>, Report> reports_ COMUTAR_GUARDED_BY(mutex_);
+  std::map<std::string, Report> latest_ COMUTAR_GUARDED_BY(mutex_);  // robot -> newest of any kind
+  std::set<std::string> closed_auctions_ COMUTAR_GUARDED_BY(mutex_);  // rounds awarded (a robot side)
+  std::uint64_t next_ COMUTAR_GUARDED_BY(mutex_) = 1;
+  Stats stats_ COMUTAR_GUARDED_BY(mutex_);
+  std::function<void(const std::string&)> on_event_ COMUTAR_GUARDED_BY(mutex_);
 
   // Messages for the local robot are handled in arrival order on one thread; the evaluations
   // that wait on other robots (announcements, requests) go on to the pool.
-  std::mutex queue_mutex_;
+  Mutex queue_mutex_;
   std::condition_variable queue_changed_;
-  std::deque<AuctionMessage> serial_;
+  std::deque<AuctionMessage> serial_ COMUTAR_GUARDED_BY(queue_mutex_);
   // Announcements waiting for a bid. The bidding thread takes all that are waiting at once and
   // bids for them in the order of its own cost estimates: several auctions open at once then
   // draw bids from different robots instead of every robot bidding for the first one it heard.
-  std::deque<AuctionMessage> announces_;
-  std::deque<std::function<void()>> requests_;  // offers and sends: never behind a bid that waits
-  bool stopping_ = false;
+  std::deque<AuctionMessage> announces_ COMUTAR_GUARDED_BY(queue_mutex_);
+  // offers and sends: never behind a bid that waits
+  std::deque<std::function<void()>> requests_ COMUTAR_GUARDED_BY(queue_mutex_);
+  bool stopping_ COMUTAR_GUARDED_BY(queue_mutex_) = false;
   std::vector<std::thread> threads_;
-  struct Guard {
-    std::mutex mutex;
-    bool alive = true;
+  struct Guard {  // DDS callbacks that outlive the market find it dead
+    Mutex mutex;
+    bool alive COMUTAR_GUARDED_BY(mutex) = true;
   };
   std::shared_ptr<Guard> guard_ = std::make_shared<Guard>();
 };

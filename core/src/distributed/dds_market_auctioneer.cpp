@@ -22,7 +22,7 @@ SteadyClock::time_point after(double seconds) {
 
 std::shared_ptr<DdsMarket::Collector> DdsMarket::open(const std::string& key) {
   auto c = std::make_shared<Collector>();
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   collectors_[key] = c;
   return c;
 }
@@ -30,14 +30,14 @@ std::shared_ptr<DdsMarket::Collector> DdsMarket::open(const std::string& key) {
 std::vector<AuctionMessage> DdsMarket::wait(const std::string& key, const std::shared_ptr<Collector>& c, double window,
                                             const Expected& expected) {
   const auto deadline = after(window);
-  std::unique_lock<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   while (SteadyClock::now() < deadline) {
     lock.unlock();
     const std::set<std::string> want = expected();  // robots that leave meanwhile are not waited for
     lock.lock();
     if (std::all_of(want.begin(), want.end(), [&](const std::string& r) { return c->answered.count(r) != 0; })) break;
     // Woken by every answer; presence is polled, since robots may leave without a word.
-    answers_changed_.wait_until(lock, std::min(deadline, SteadyClock::now() + std::chrono::milliseconds(20)));
+    lock.wait_until(answers_changed_, std::min(deadline, SteadyClock::now() + std::chrono::milliseconds(20)));
   }
   collectors_.erase(key);
   return c->answers;
@@ -83,7 +83,7 @@ std::vector<ProducerOffer> DdsMarket::request_offers(const OfferRequest& r, Time
   std::string request_id;
   std::string auction_id;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     request_id = id_ + "/q" + std::to_string(next_++);
   }
   auto c = open(request_id);
@@ -124,7 +124,7 @@ void DdsMarket::release_offer(const std::string& task_id, const ProducerOffer& o
 std::vector<BidAnswer> DdsMarket::collect_bids(const TaskSpec& task, Time, const std::set<std::string>& excluded) {
   std::string auction_id;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     auction_id = id_ + "/" + std::to_string(next_++);
     auction_of_[task.id] = auction_id;
     counts_.try_emplace(task.id, 0);
@@ -152,7 +152,7 @@ std::vector<BidAnswer> DdsMarket::collect_bids(const TaskSpec& task, Time, const
 std::vector<std::string> DdsMarket::award(const std::string& task_id, const std::optional<Bid>& winner, Time) {
   std::string auction_id;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     auction_id = auction_of_[task_id];
     auction_of_.erase(task_id);
   }
@@ -187,7 +187,7 @@ Market::RoundAnswers DdsMarket::collect_round(const std::vector<TaskSpec>& tasks
                                              const std::set<std::string>& excluded) {
   RoundAnswers out;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     out.round = id_ + "/" + std::to_string(next_++);
     counts_.try_emplace(out.round, 0);
   }

@@ -152,7 +152,7 @@ DemandExchange::~DemandExchange() { stop(); }
 
 void DemandExchange::stop() {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     if (stopping_) return;
     stopping_ = true;
   }
@@ -189,19 +189,19 @@ void DemandExchange::send(const DemandMessage& m) {
 void DemandExchange::event(const std::string& line) {
   std::function<void(const std::string&)> cb;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     cb = on_event_;
   }
   if (cb) cb(line);
 }
 
 void DemandExchange::on_event(std::function<void(const std::string&)> callback) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   on_event_ = std::move(callback);
 }
 
 Result<DemandMessage> DemandExchange::ask(DemandMessage request) {
-  std::unique_lock<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   if (stopping_) return Error(ErrorCode::kFailedPrecondition, id_ + " is stopping");
   request.sender = id_;
   request.request_id = id_ + "/" + std::to_string(++next_request_);
@@ -216,7 +216,12 @@ Result<DemandMessage> DemandExchange::ask(DemandMessage request) {
     lock.unlock();
     send(request);  // a participant in this process may answer before send returns
     lock.lock();
-    if (cv_.wait_for(lock, half, [&] { return pending_[rid].has_value() || stopping_; })) break;
+    if (lock.wait_for(cv_, half, [&] {
+          mutex_.assert_held();
+          return pending_[rid].has_value() || stopping_;
+        })) {
+      break;
+    }
   }
   std::optional<DemandMessage> reply = std::move(pending_[rid]);
   pending_.erase(rid);
@@ -231,7 +236,7 @@ Result<DemandMessage> DemandExchange::ask(DemandMessage request) {
 
 void DemandExchange::receive(const DemandMessage& m) {
   if (m.sender == id_) return;
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   if (m.kind == "reply") {
     auto it = pending_.find(m.request_id);
     if (it != pending_.end() && !it->second) {
@@ -247,9 +252,12 @@ void DemandExchange::receive(const DemandMessage& m) {
 }
 
 void DemandExchange::serve() {
-  std::unique_lock<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   for (;;) {
-    cv_.wait(lock, [&] { return stopping_ || !inbox_.empty(); });
+    lock.wait(cv_, [&] {
+      mutex_.assert_held();
+      return stopping_ || !inbox_.empty();
+    });
     if (stopping_) return;
     DemandMessage m = std::move(inbox_.front());
     inbox_.pop_front();
@@ -325,7 +333,7 @@ void DemandExchange::answer(const DemandMessage& m, Incoming& in, Time t) {
   }
   reply.admitted = reply.refusals.empty();
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     if (!reply.admitted) {
       ++stats_.refused;
     } else if (m.kind == "reserve") {
@@ -376,7 +384,7 @@ void DemandExchange::revoke_guest(const std::string& holder, const std::string& 
   robot_.ledger().release(holder);
   guests_.erase(holder);
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     ++stats_.revoked;
   }
   send_revoke(holder, reason);
@@ -397,7 +405,7 @@ void DemandExchange::tick(Time t) {
   std::vector<std::pair<std::string, std::string>> lost;  // our holder, why
   std::vector<DemandMessage> revoked;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     revoked.swap(revocations_);
   }
   for (const DemandMessage& r : revoked) {
@@ -443,7 +451,7 @@ void DemandExchange::tick(Time t) {
   }
   for (const auto& [holder, why] : lost) {
     {
-      std::lock_guard<std::mutex> lock(mutex_);
+      MutexLock lock(mutex_);
       ++stats_.lost;
     }
     const std::string instance = holder.substr(id_.size() + 1);
@@ -461,7 +469,7 @@ std::vector<std::string> DemandExchange::guests() const {
 }
 
 DemandExchange::Stats DemandExchange::stats() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return stats_;
 }
 

@@ -24,6 +24,7 @@
 
 #include "dataplane/data_plane.hpp"
 #include "model/resource_ledger.hpp"
+#include "model/sync.hpp"
 #include "robot/robot.hpp"
 
 namespace comutar {
@@ -102,15 +103,19 @@ class DemandExchange {
   std::map<std::string, Lease> guests_;
   Time next_refresh_ = 0;
 
-  mutable std::mutex mutex_;  // everything below
+  // The exchange's own state, shared by the caller's thread, the worker and DDS threads; never
+  // held while the robot's lock is taken or a message is sent.
+  mutable Mutex mutex_;
   std::condition_variable cv_;
-  std::map<std::string, std::optional<DemandMessage>> pending_;  // request id -> reply
-  std::deque<DemandMessage> inbox_;                               // requests to serve
-  std::vector<DemandMessage> revocations_;                        // of our demands, acted on in tick()
-  std::uint64_t next_request_ = 0;
-  bool stopping_ = false;
-  Stats stats_;
-  std::function<void(const std::string&)> on_event_;
+  // request id -> reply
+  std::map<std::string, std::optional<DemandMessage>> pending_ COMUTAR_GUARDED_BY(mutex_);
+  std::deque<DemandMessage> inbox_ COMUTAR_GUARDED_BY(mutex_);  // requests to serve
+  // of our demands, acted on in tick()
+  std::vector<DemandMessage> revocations_ COMUTAR_GUARDED_BY(mutex_);
+  std::uint64_t next_request_ COMUTAR_GUARDED_BY(mutex_) = 0;
+  bool stopping_ COMUTAR_GUARDED_BY(mutex_) = false;
+  Stats stats_ COMUTAR_GUARDED_BY(mutex_);
+  std::function<void(const std::string&)> on_event_ COMUTAR_GUARDED_BY(mutex_);
   std::thread worker_;
 };
 
