@@ -12,7 +12,7 @@ Connection::Connection(std::unique_ptr<SampleReader> reader, ConnectionQos qos, 
     : reader_(std::move(reader)), qos_(std::move(qos)), opened_at_(opened_at), answer_(std::move(answer)) {}
 
 bool Connection::open() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return reader_ != nullptr;
 }
 
@@ -24,14 +24,14 @@ bool Connection::expired(double now) const {
 void Connection::close() {
   std::unique_ptr<SampleReader> r;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     r = std::move(reader_);
   }
   // Destroyed outside the lock: deleting a reader waits for its listener to return.
 }
 
 std::size_t Connection::matched_writers() const {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return reader_ ? reader_->matched_writers() : 0;
 }
 
@@ -59,7 +59,7 @@ QueryService::~QueryService() {
     std::lock_guard<std::recursive_mutex> lock(guard_->mutex);
     guard_->alive = false;
   }
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   for (auto& weak : connections_) {
     if (auto c = weak.lock()) c->close();
   }
@@ -72,13 +72,13 @@ Status QueryService::publish(const std::string& instance, const std::string& por
   auto writer = plane_.create_writer(output_topic(robot_id_, instance, port), m.type,
                                      derive_writer_qos(database->depth(), database->window(), m.rate_hz));
   if (!writer) return writer.error();
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   published_.push_back({instance, port, std::move(database), std::move(*writer)});
   return {};
 }
 
 Status QueryService::feed(const std::string& instance, const std::string& port, Record record) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   for (auto& p : published_) {
     if (p.instance != instance || p.port != port) continue;
     COMUTAR_RETURN_IF_ERROR(p.database->insert(record, clock_()));
@@ -89,7 +89,7 @@ Status QueryService::feed(const std::string& instance, const std::string& port, 
 
 void QueryService::handle_query(const QueryRequestMessage& request) {
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     if (request.consumer == robot_id_ && published_.empty()) return;  // our own broadcast, nothing to offer
     // A repeat of a query we already found malformed is not counted again.
     if (std::find(malformed_ids_.begin(), malformed_ids_.end(), request.query_id) != malformed_ids_.end()) return;
@@ -99,7 +99,7 @@ void QueryService::handle_query(const QueryRequestMessage& request) {
   if (!valid.ok()) {
     // A peer's malformed or unknown query: nobody here can serve it; say so in the log only.
     {
-      std::lock_guard<std::mutex> lock(mutex_);
+      MutexLock lock(mutex_);
       malformed_ids_.push_back(request.query_id);
       if (malformed_ids_.size() > 1000) malformed_ids_.pop_front();
     }
@@ -109,7 +109,7 @@ void QueryService::handle_query(const QueryRequestMessage& request) {
   }
   std::vector<QueryAnswerMessage> answers;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     const double t = clock_();
     for (const auto& p : published_) {
       if (!p.database->can_serve(*q, t).ok()) continue;
@@ -122,7 +122,7 @@ void QueryService::handle_query(const QueryRequestMessage& request) {
 }
 
 void QueryService::handle_answer(const QueryAnswerMessage& answer) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   auto it = pending_.find(answer.query_id);
   if (it == pending_.end()) return;  // not ours, or its deadline passed
   if (!answer.accepted) return;
@@ -143,7 +143,7 @@ Result<std::vector<QueryAnswerMessage>> QueryService::ask(const Query& query, do
   const std::chrono::steady_clock::time_point deadline =
       std::chrono::steady_clock::now() +
       std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(timeout));
-  std::unique_lock<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   pending_[id];
   // The query topic is volatile: a producer whose reader has not matched yet would miss a single
   // broadcast, so the query is repeated until the deadline. Producers answer each id once.
@@ -158,7 +158,10 @@ Result<std::vector<QueryAnswerMessage>> QueryService::ask(const Query& query, do
     const std::chrono::steady_clock::time_point next =
         std::min(deadline, std::chrono::steady_clock::now() +
                                std::chrono::duration_cast<std::chrono::steady_clock::duration>(kQueryRepeat));
-    answers_changed_.wait_until(lock, next, [&] { return pending_[id].size() >= enough; });
+    lock.wait_until(answers_changed_, next, [&] {
+      mutex_.assert_held();
+      return pending_[id].size() >= enough;
+    });
     if (std::chrono::steady_clock::now() >= deadline) break;
   }
   std::vector<QueryAnswerMessage> out = std::move(pending_[id]);
@@ -187,7 +190,7 @@ Result<std::shared_ptr<Connection>> QueryService::connect(const Query& query, co
   COMUTAR_ASSIGN_OR_RETURN(auto reader, plane_.create_reader(answer.topic, answer.type_name, qos, std::move(events)));
   auto connection = std::make_shared<Connection>(std::move(reader), qos, opened, answer);
   *holder = connection;
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   connections_.push_back(connection);
   return connection;
 }
@@ -195,7 +198,7 @@ Result<std::shared_ptr<Connection>> QueryService::connect(const Query& query, co
 std::size_t QueryService::tick() {
   std::vector<std::shared_ptr<Connection>> to_close;
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     const double t = clock_();
     for (auto it = connections_.begin(); it != connections_.end();) {
       auto c = it->lock();

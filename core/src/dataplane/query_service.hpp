@@ -17,6 +17,7 @@
 
 #include "dataplane/data_plane.hpp"
 #include "dataplane/sensor_database.hpp"
+#include "model/sync.hpp"
 
 namespace comutar {
 
@@ -34,8 +35,8 @@ class Connection {
 
  private:
   friend class QueryService;
-  mutable std::mutex mutex_;
-  std::unique_ptr<SampleReader> reader_;
+  mutable Mutex mutex_;
+  std::unique_ptr<SampleReader> reader_ COMUTAR_GUARDED_BY(mutex_);
   ConnectionQos qos_;
   double opened_at_;
   QueryAnswerMessage answer_;
@@ -86,7 +87,8 @@ class QueryService {
 
   // DDS threads may be inside a callback while the service is destroyed: callbacks run under
   // this guard's lock and do nothing once `alive` is false. Recursive, because answering our own
-  // query delivers the answer to us synchronously, on the same thread (intra-process DDS).
+  // query delivers the answer to us synchronously, on the same thread (intra-process DDS); the
+  // one lock here clang's analysis does not check (it has no recursive capability).
   struct Guard {
     std::recursive_mutex mutex;
     bool alive = true;
@@ -96,15 +98,16 @@ class QueryService {
   const InformationTypeRegistry& types_;
   std::string robot_id_;
   Clock clock_;
-  std::mutex mutex_;
-  std::vector<Published> published_;
-  std::vector<std::weak_ptr<Connection>> connections_;
+  Mutex mutex_;  // the service's book below; never held while sending
+  std::vector<Published> published_ COMUTAR_GUARDED_BY(mutex_);
+  std::vector<std::weak_ptr<Connection>> connections_ COMUTAR_GUARDED_BY(mutex_);
   std::atomic<std::uint64_t> next_query_{1};
   std::atomic<std::size_t> malformed_{0};
   // Answers being collected, by query id.
   std::condition_variable answers_changed_;
-  std::map<std::string, std::vector<QueryAnswerMessage>> pending_;
-  std::deque<std::string> malformed_ids_;  // malformed queries already counted (repeats are not)
+  std::map<std::string, std::vector<QueryAnswerMessage>> pending_ COMUTAR_GUARDED_BY(mutex_);
+  // malformed queries already counted (repeats are not)
+  std::deque<std::string> malformed_ids_ COMUTAR_GUARDED_BY(mutex_);
 };
 
 }  // namespace comutar
