@@ -141,11 +141,11 @@ class AuctionDdsTest : public ::testing::Test {
     for (auto& m : markets) ASSERT_TRUE(test::wait_until([&] { return m->live_robots().size() >= n; }, 10s));
   }
   static std::vector<std::string> holders(RobotNode& n) {
-    std::lock_guard<std::mutex> lock(n.mutex());
+    MutexLock lock(n.mutex());
     return n.robot().ledger().holders();
   }
   static ActionState state(RobotNode& n, const std::string& inst) {
-    std::lock_guard<std::mutex> lock(n.mutex());
+    MutexLock lock(n.mutex());
     return *n.robot().state(inst);
   }
   static TaskSpec task(const std::string& id, Parameters params = {}) { return TaskSpec{id, "priced", std::move(params)}; }
@@ -173,7 +173,7 @@ class AuctionDdsTest : public ::testing::Test {
     void run() {
       while (!done_) {
         for (RobotNode* r : robots_) {
-          std::lock_guard<std::mutex> lock(r->mutex());
+          MutexLock lock(r->mutex());
           for (const ResourceUsage& u : r->robot().ledger().usage(0.0)) {
             if (std::get<double>(u.load) > std::get<double>(u.capacity) + 1e-9) ++overbooked_;
           }

@@ -67,7 +67,7 @@ class CoordinationDdsTest : public ::testing::Test {
     }
   }
   static std::vector<std::string> holders(RobotNode& n) {
-    std::lock_guard<std::mutex> lock(n.mutex());
+    MutexLock lock(n.mutex());
     return n.robot().ledger().holders();
   }
   static bool holds(RobotNode& n, const std::string& holder) {
@@ -75,11 +75,11 @@ class CoordinationDdsTest : public ::testing::Test {
     return std::find(h.begin(), h.end(), holder) != h.end();
   }
   static ActionState state(RobotNode& n, const std::string& inst) {
-    std::lock_guard<std::mutex> lock(n.mutex());
+    MutexLock lock(n.mutex());
     return *n.robot().state(inst);
   }
   static Admission can_admit(RobotNode& n, const std::string& inst) {
-    std::lock_guard<std::mutex> lock(n.mutex());
+    MutexLock lock(n.mutex());
     return n.robot().can_admit(inst, wall_now());
   }
   // Steps the nodes for `seconds` of wall time at 20 Hz.
@@ -127,7 +127,7 @@ TEST_F(CoordinationDdsTest, TheGatewayAdmitsARelaysDemandsIntoItsOwnLedger) {
   EXPECT_TRUE(holds(gw, "src/relay"));
   EXPECT_EQ(state(src, "relay"), ActionState::kActive);
   {
-    std::lock_guard<std::mutex> lock(src.mutex());
+    MutexLock lock(src.mutex());
     ASSERT_TRUE(src.robot().release("relay", wall_now()).ok());
   }
   EXPECT_TRUE(test::wait_until([&] { return !holds(gw, "src/relay"); }, 5s));
@@ -150,7 +150,7 @@ TEST_F(CoordinationDdsTest, DemandsThatAreNotRenewedExpireAndTheRelayFails) {
     src.step(wall_now());
     return state(src, "relay") == ActionState::kFailed;
   }, 5s));
-  std::lock_guard<std::mutex> lock(src.mutex());
+  MutexLock lock(src.mutex());
   EXPECT_NE(src.robot().last_error("relay").find("gw dropped its demands: not renewed"), std::string::npos)
       << src.robot().last_error("relay");
 }
@@ -165,7 +165,7 @@ TEST_F(CoordinationDdsTest, AGatewayThatStopsFailsItsRelays) {
     src.step(wall_now());
     return state(src, "relay") == ActionState::kFailed;
   }, 10s));
-  std::lock_guard<std::mutex> lock(src.mutex());
+  MutexLock lock(src.mutex());
   const std::string why = src.robot().last_error("relay");
   EXPECT_TRUE(why.find("gw is stopping") != std::string::npos || why.find("gw, which holds") != std::string::npos)
       << why;
@@ -242,7 +242,7 @@ TEST_F(CoordinationDdsTest, ForgedMalformedOrOutgrownDemandsAreRefusedAndReserve
   // Renewed with a new value, the demand is admitted again (Eq. 5 with it in place of the old);
   // a value that no longer fits is dropped, and its holder told why.
   auto load = [&] {
-    std::lock_guard<std::mutex> lock(gw.mutex());
+    MutexLock lock(gw.mutex());
     return std::get<double>(*gw.robot().ledger().load("bandwidth", wall_now()));
   };
   EXPECT_DOUBLE_EQ(load(), 5.0);

@@ -19,34 +19,35 @@ double wall_seconds() {
 }  // namespace
 
 // Holds the robot's lock (when the participant has one) for a participant call; `Unlocked`
-// gives it up while the call waits for other robots.
+// gives it up while the call waits for other robots. Not checked by clang's analysis: the lock
+// may be absent (the embedded mode shares no robot between threads).
 class ParticipantLock {
  public:
-  explicit ParticipantLock(AuctionParticipant& p) : m_(p.mutex_) {
+  explicit ParticipantLock(AuctionParticipant& p) COMUTAR_NO_THREAD_SAFETY_ANALYSIS : m_(p.mutex_) {
     if (m_) m_->lock();
   }
-  ~ParticipantLock() {
+  ~ParticipantLock() COMUTAR_NO_THREAD_SAFETY_ANALYSIS {
     if (m_) m_->unlock();
   }
   ParticipantLock(const ParticipantLock&) = delete;
   ParticipantLock& operator=(const ParticipantLock&) = delete;
   class Unlocked {
    public:
-    explicit Unlocked(AuctionParticipant& p) : m_(p.mutex_) {
+    explicit Unlocked(AuctionParticipant& p) COMUTAR_NO_THREAD_SAFETY_ANALYSIS : m_(p.mutex_) {
       if (m_) m_->unlock();
     }
-    ~Unlocked() {
+    ~Unlocked() COMUTAR_NO_THREAD_SAFETY_ANALYSIS {
       if (m_) m_->lock();
     }
     Unlocked(const Unlocked&) = delete;
     Unlocked& operator=(const Unlocked&) = delete;
 
    private:
-    std::mutex* m_;
+    Mutex* m_;
   };
 
  private:
-  std::mutex* m_;
+  Mutex* m_;
 };
 
 bool AuctionParticipant::claim(const std::string& instance) {

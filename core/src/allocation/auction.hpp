@@ -75,7 +75,7 @@ struct BorrowedInputs {
 // robots' answers, and instances being evaluated are kept from concurrent evaluations.
 class AuctionParticipant {
  public:
-  explicit AuctionParticipant(Robot& robot, std::mutex* robot_mutex = nullptr) : robot_(robot), mutex_(robot_mutex) {}
+  explicit AuctionParticipant(Robot& robot, Mutex* robot_mutex = nullptr) : robot_(robot), mutex_(robot_mutex) {}
   Robot& robot() { return robot_; }
   const std::string& id() const { return robot_.id(); }
 
@@ -146,7 +146,7 @@ class AuctionParticipant {
   void drop_candidate(const std::string& inst, const std::string& task_id, Market& market,
                       const BorrowedInputs& borrowed, Time t, bool admitted);
   Robot& robot_;
-  std::mutex* mutex_;
+  Mutex* mutex_;  // the robot's lock, when other threads share the robot (null in process)
   // The participant's own book, shared by the threads its calls come from (short critical
   // sections, never held while the robot's lock is taken or other robots are asked).
   mutable Mutex state_mutex_;

@@ -135,7 +135,7 @@ class DemandExchange::RemoteLedger final : public DemandTarget {
   std::map<std::string, std::vector<Demand>, std::less<>> held_;  // what the owner holds for us
 };
 
-DemandExchange::DemandExchange(DataPlane& plane, Robot& robot, std::mutex& robot_mutex,
+DemandExchange::DemandExchange(DataPlane& plane, Robot& robot, Mutex& robot_mutex,
                                const ResourceKindRegistry& kinds, Clock clock, DemandExchangeOptions options)
     : plane_(plane),
       robot_(robot),
@@ -159,13 +159,14 @@ void DemandExchange::stop() {
   cv_.notify_all();
   plane_.on_demand(nullptr);
   if (worker_.joinable()) worker_.join();
-  std::lock_guard<std::mutex> lock(robot_mutex_);
+  MutexLock lock(robot_mutex_);
   std::vector<std::string> holders;
   for (const auto& [holder, lease] : guests_) holders.push_back(holder);
   for (const std::string& h : holders) revoke_guest(h, id_ + " is stopping");
 }
 
 DemandTarget* DemandExchange::remote(std::string_view owner) {
+  robot_mutex_.assert_held();  // called from inside Robot, whose callers hold its lock
   auto it = remotes_.find(owner);
   if (it != remotes_.end()) return it->second.get();
   if (live_robots().count(std::string(owner)) == 0) return nullptr;
@@ -263,7 +264,7 @@ void DemandExchange::serve() {
     inbox_.pop_front();
     lock.unlock();
     {
-      std::lock_guard<std::mutex> robot_lock(robot_mutex_);
+      MutexLock robot_lock(robot_mutex_);
       handle(m);
     }
     lock.lock();
@@ -402,6 +403,7 @@ void DemandExchange::send_revoke(const std::string& holder, const std::string& r
 }
 
 void DemandExchange::tick(Time t) {
+  robot_mutex_.assert_held();  // RobotNode::step holds it (the same lock, by another name)
   std::vector<std::pair<std::string, std::string>> lost;  // our holder, why
   std::vector<DemandMessage> revoked;
   {
@@ -462,7 +464,7 @@ void DemandExchange::tick(Time t) {
 }
 
 std::vector<std::string> DemandExchange::guests() const {
-  std::lock_guard<std::mutex> lock(robot_mutex_);
+  MutexLock lock(robot_mutex_);
   std::vector<std::string> out;
   for (const auto& [holder, lease] : guests_) out.push_back(holder);
   return out;

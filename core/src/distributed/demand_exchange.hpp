@@ -47,7 +47,7 @@ class DemandExchange {
     std::size_t lost = 0;       // our demands an owner revoked or lost by leaving
   };
 
-  DemandExchange(DataPlane& plane, Robot& robot, std::mutex& robot_mutex, const ResourceKindRegistry& kinds,
+  DemandExchange(DataPlane& plane, Robot& robot, Mutex& robot_mutex, const ResourceKindRegistry& kinds,
                  Clock clock, DemandExchangeOptions options = {});
   ~DemandExchange();
   DemandExchange(const DemandExchange&) = delete;
@@ -78,11 +78,13 @@ class DemandExchange {
   void receive(const DemandMessage& m);
   void serve();
   struct Incoming;  // a request's demands as this ledger would hold them (demand_exchange.cpp)
-  void handle(const DemandMessage& m);
-  void handle_release(const DemandMessage& m);
-  void handle_update(const DemandMessage& m, const Incoming& in, Time t);
-  void answer(const DemandMessage& m, Incoming& in, Time t);  // a check or a reservation
-  void revoke_guest(const std::string& holder, const std::string& reason);  // drops it here and tells the holder
+  // Serving a request, on the worker thread with the robot's lock held.
+  void handle(const DemandMessage& m) COMUTAR_REQUIRES(robot_mutex_);
+  void handle_release(const DemandMessage& m) COMUTAR_REQUIRES(robot_mutex_);
+  void handle_update(const DemandMessage& m, const Incoming& in, Time t) COMUTAR_REQUIRES(robot_mutex_);
+  void answer(const DemandMessage& m, Incoming& in, Time t) COMUTAR_REQUIRES(robot_mutex_);  // a check or a reservation
+  // Drops it here and tells the holder.
+  void revoke_guest(const std::string& holder, const std::string& reason) COMUTAR_REQUIRES(robot_mutex_);
   void send_revoke(const std::string& holder, const std::string& reason);
   Result<DemandMessage> ask(DemandMessage request);
   void send(const DemandMessage& m);
@@ -91,7 +93,7 @@ class DemandExchange {
 
   DataPlane& plane_;
   Robot& robot_;
-  std::mutex& robot_mutex_;
+  Mutex& robot_mutex_;
   const ResourceKindRegistry& kinds_;
   Clock clock_;
   DemandExchangeOptions options_;
@@ -99,9 +101,9 @@ class DemandExchange {
 
   // Under robot_mutex_: the proxies (never destroyed while the robot lives, it points at them),
   // the leases of guests on our ledger, the next renewal.
-  std::map<std::string, std::unique_ptr<RemoteLedger>, std::less<>> remotes_;
-  std::map<std::string, Lease> guests_;
-  Time next_refresh_ = 0;
+  std::map<std::string, std::unique_ptr<RemoteLedger>, std::less<>> remotes_ COMUTAR_GUARDED_BY(robot_mutex_);
+  std::map<std::string, Lease> guests_ COMUTAR_GUARDED_BY(robot_mutex_);
+  Time next_refresh_ COMUTAR_GUARDED_BY(robot_mutex_) = 0;
 
   // The exchange's own state, shared by the caller's thread, the worker and DDS threads; never
   // held while the robot's lock is taken or a message is sent.

@@ -79,7 +79,7 @@ void RobotNode::stop(Time t) {
   market_.reset();  // no auction message is handled from here on
   if (demands_) demands_->stop();  // holders of demands on us are told
   if (robot_) {
-    std::lock_guard<std::mutex> lock(mutex_);
+    MutexLock lock(mutex_);
     robot_->shutdown(t);
   }
 }
@@ -100,12 +100,12 @@ DemandTarget* RobotNode::ledger_of_robot(std::string_view id) {
 }
 
 Status RobotNode::activate(const std::string& instance, Time t) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   return robot_->activate(instance, t);
 }
 
 void RobotNode::step(Time t) {
-  std::lock_guard<std::mutex> lock(mutex_);
+  MutexLock lock(mutex_);
   robot_->step(t);
   demands_->tick(t);
   for (Output& o : outputs_) {

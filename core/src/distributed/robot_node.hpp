@@ -41,7 +41,7 @@ class RobotNode final : public ResourceDirectory {
   DdsMarket& market() { return *market_; }
   AuctionParticipant& participant() { return *participant_; }
   // The lock the control loop and the auction share; hold it to look at the robot from another thread.
-  std::mutex& mutex() { return mutex_; }
+  Mutex& mutex() { return mutex_; }
 
   // Activates an action instance (and the producers it needs) at time t.
   Status activate(const std::string& instance, Time t);
@@ -68,7 +68,7 @@ class RobotNode final : public ResourceDirectory {
   std::unique_ptr<DataPlane> plane_;
   std::unique_ptr<QueryService> queries_;
   std::unique_ptr<Robot> robot_;
-  std::mutex mutex_;
+  Mutex mutex_;
   std::unique_ptr<AuctionParticipant> participant_;
   std::unique_ptr<DdsMarket> market_;
   std::unique_ptr<DemandExchange> demands_;  // outlives robot_, which points at its proxies

@@ -23,6 +23,8 @@
 #define COMUTAR_ACQUIRE(...) COMUTAR_THREAD_ANNOTATION(acquire_capability(__VA_ARGS__))
 #define COMUTAR_RELEASE(...) COMUTAR_THREAD_ANNOTATION(release_capability(__VA_ARGS__))
 #define COMUTAR_ASSERT_CAPABILITY(x) COMUTAR_THREAD_ANNOTATION(assert_capability(x))
+// For the few lock wrappers the analysis cannot follow (a lock that may be absent); say why.
+#define COMUTAR_NO_THREAD_SAFETY_ANALYSIS COMUTAR_THREAD_ANNOTATION(no_thread_safety_analysis)
 
 namespace comutar {
 
