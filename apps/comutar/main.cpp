@@ -130,7 +130,13 @@ int main(int argc, char** argv) {
   cli.add_domain_commands(app);
   cli.add_robot_command(app);
   cli.add_sim_commands(app);
-  CLI11_PARSE(app, argc, argv);
+  // Exit codes: 0 done; 1 the command ran and failed (it says why); 2 the command line is wrong.
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::ParseError& e) {
+    const int code = app.exit(e);  // prints the help, or the error and how to get help
+    return code == 0 ? 0 : 2;
+  }
   for (const auto& [cmd, run] : cli.commands) {
     if (cmd->parsed()) return run();
   }

@@ -15,8 +15,15 @@ namespace comutar::cli {
 
 namespace {
 
-// Runs one scenario and prints its summary; the task progress series for a comparison.
-Result<std::vector<std::pair<double, double>>> simulate_one(const CommonOptions& common, const DomainOptions& domain,
+// What one run leaves for the command: the task progress series for a comparison, and whether
+// every auctioned task completed.
+struct RunOutcome {
+  std::vector<std::pair<double, double>> progress;
+  bool completed = true;
+};
+
+// Runs one scenario and prints its summary.
+Result<RunOutcome> simulate_one(const CommonOptions& common, const DomainOptions& domain,
                                                             const SimOptions& options,
                                                             const std::filesystem::path& scenario,
                                                             const std::filesystem::path& out) {
@@ -40,7 +47,7 @@ Result<std::vector<std::pair<double, double>>> simulate_one(const CommonOptions&
     std::cout << std::fixed << std::setprecision(1) << r.duration << " s simulated in " << r.wall_seconds
               << " s, one process per robot (" << std::setprecision(2) << r.duration / std::max(r.wall_seconds, 1e-9)
               << "x real time)\n";
-    return r.task_progress;
+    return RunOutcome{r.task_progress, r.all_tasks_completed};
   }
   simhost::SimRunOptions o{scenario, out, options.seed, !options.no_images};
   COMUTAR_ASSIGN_OR_RETURN(auto run, simhost::SimRun::create(o, common.plugin_paths, shipped_plugin_dir(common)));
@@ -49,71 +56,88 @@ Result<std::vector<std::pair<double, double>>> simulate_one(const CommonOptions&
   std::cout << std::fixed << std::setprecision(1) << summary.duration << " s simulated in " << summary.wall_seconds
             << " s (" << std::setprecision(0) << summary.duration / std::max(summary.wall_seconds, 1e-9)
             << "x real time)\n";
-  return summary.task_progress;
+  return RunOutcome{summary.task_progress, summary.all_tasks_completed};
 }
 
 }  // namespace
 
-int simulate(const CommonOptions& common, const DomainOptions& domain, const SimOptions& options) {
-  namespace fs = std::filesystem;
-  if (options.scenarios.size() == 1) {
-    auto r = simulate_one(common, domain, options, options.scenarios.front(), options.out);
-    if (!r) {
-      std::cerr << "error: " << r.error().message() << "\n";
-      return 1;
-    }
-    return 0;
-  }
-  // Several runs side by side (Fig. 9): each into its own folder, then one figure.
-  std::vector<std::pair<std::string, std::vector<std::pair<double, double>>>> series;
-  for (const fs::path& scenario : options.scenarios) {
-    const std::string name = scenario.stem().string();
-    std::cout << "== " << name << "\n";
-    auto r = simulate_one(common, domain, options, scenario, options.out.empty() ? fs::path() : options.out / name);
-    if (!r) {
-      std::cerr << "error: " << r.error().message() << "\n";
-      return 1;
-    }
-    series.emplace_back(name, std::move(*r));
-  }
-  if (options.out.empty()) return 0;
-  std::ofstream csv(options.out / "comparison.csv");
+namespace {
+
+using Series = std::vector<std::pair<std::string, std::vector<std::pair<double, double>>>>;
+
+// comparison.csv, one file per run, and (unless no_images) comparison.png: Fig. 9.
+Status write_comparison(const std::filesystem::path& out, bool no_images, const Series& series) {
+  std::ofstream csv(out / "comparison.csv");
   csv << "run,t,mean_task_progress\n";
   for (const auto& [name, points] : series) {
-    std::ofstream one(options.out / ("comparison_" + name + ".csv"));
+    std::ofstream one(out / ("comparison_" + name + ".csv"));
     for (const auto& [t, p] : points) {
       csv << name << "," << t << "," << p << "\n";
       one << t << "," << p << "\n";
     }
   }
-  std::cout << "wrote " << (options.out / "comparison.csv").string() << "\n";
-  if (options.no_images) return 0;
-  const fs::path script = options.out / "comparison.gp";
+  std::cout << "wrote " << (out / "comparison.csv").string() << "\n";
+  if (no_images) return {};
+  const std::filesystem::path script = out / "comparison.gp";
   {
     std::ofstream gp(script);
     gp << "set datafile separator ','\nset terminal pngcairo size 900,600 noenhanced\n";
-    gp << "set output '" << (options.out / "comparison.png").string() << "'\n";
+    gp << "set output '" << (out / "comparison.png").string() << "'\n";
     gp << "set title 'Mean task progress per run'\nset xlabel 't (s)'\nset ylabel 'progress'\nset yrange [0:1.05]\n";
     gp << "set key bottom right\nplot ";
     for (std::size_t i = 0; i < series.size(); ++i) {
-      gp << (i ? ", " : "") << "'" << (options.out / ("comparison_" + series[i].first + ".csv")).string()
+      gp << (i ? ", " : "") << "'" << (out / ("comparison_" + series[i].first + ".csv")).string()
          << "' using 1:2 with lines lw 2 title '" << series[i].first << "'";
     }
     gp << "\n";
   }
   const std::string cmd = "gnuplot '" + script.string() + "' 2>&1";
   if (std::system(cmd.c_str()) != 0) {
-    std::cerr << "error: gnuplot failed (install gnuplot-nox, or pass --no-images)\n";
-    return 1;
+    return Error(ErrorCode::kInternal, "gnuplot failed (install gnuplot-nox, or pass --no-images)");
   }
-  std::cout << "wrote " << (options.out / "comparison.png").string() << "\n";
-  return 0;
+  std::cout << "wrote " << (out / "comparison.png").string() << "\n";
+  return {};
+}
+
+}  // namespace
+
+// Exit codes: 0 every run ran and every auctioned task completed; 1 a run or its input failed, or
+// a task did not complete (the summary says which); 2 the command line was wrong (main.cpp).
+int simulate(const CommonOptions& common, const DomainOptions& domain, const SimOptions& options) {
+  namespace fs = std::filesystem;
+  const bool several = options.scenarios.size() > 1;  // each into its own folder, then one figure
+  Series series;
+  std::vector<std::string> unfinished;
+  for (const fs::path& scenario : options.scenarios) {
+    const std::string name = scenario.stem().string();
+    if (several) std::cout << "== " << name << "\n";
+    const fs::path out = !several || options.out.empty() ? options.out : options.out / name;
+    auto r = simulate_one(common, domain, options, scenario, out);
+    if (!r) {
+      std::cerr << "error: " << r.error().message() << "\n";
+      return 1;
+    }
+    if (!r->completed) unfinished.push_back(scenario.string());
+    series.emplace_back(name, std::move(r->progress));
+  }
+  if (several && !options.out.empty()) {
+    if (Status written = write_comparison(options.out, options.no_images, series); !written.ok()) {
+      std::cerr << "error: " << written.message() << "\n";
+      return 1;
+    }
+  }
+  for (const std::string& s : unfinished) std::cerr << "error: " << s << ": not every task completed\n";
+  return unfinished.empty() ? 0 : 1;
 }
 
 int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
   auto run = simhost::run_sim_server(domain.domain, domain.wait, options);
-  if (run) return 0;
-  std::cerr << "error: " << run.error().message() << "\n";
+  if (!run) {
+    std::cerr << "error: " << run.error().message() << "\n";
+    return 1;
+  }
+  if (run->all_tasks_completed) return 0;
+  std::cerr << "error: " << options.scenario.string() << ": not every task completed\n";
   return 1;
 }
 

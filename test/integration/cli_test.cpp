@@ -264,11 +264,21 @@ TEST(Cli, BoxReachesItsGoalDespiteALaserFailureTheCoalitionReforms) {
   EXPECT_NE(r.out.find("all tasks completed"), std::string::npos) << r.out;
 }
 
+// Exit code 2 for every command-line error, CLI11's own included (it would exit 105-109).
 TEST(Cli, BadCommandLineIsAUsageError) {
-  CliRun r = run_cli("frobnicate");
-  EXPECT_NE(r.code, 0);
-  CliRun none = run_cli("");
-  EXPECT_NE(none.code, 0);
+  for (const char* args : {"frobnicate", "", "sim", "robots -d 999", "sim --no-such-flag x.json", "query"}) {
+    CliRun r = run_cli(args);
+    EXPECT_EQ(r.code, 2) << "comutar " << args << "\n" << r.out;
+  }
+  EXPECT_EQ(run_cli("--help").code, 0);
+}
+
+// A run whose auctioned task never completes is a failed run: exit 1, and it says which.
+TEST(Cli, SimFailsWhenATaskDoesNotComplete) {
+  CliRun r = run_cli("sim " + source_path("test/data/valid/unfinished_task.json") + " --no-images");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("task fly: not completed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("unfinished_task.json: not every task completed"), std::string::npos) << r.out;
 }
 
 }  // namespace

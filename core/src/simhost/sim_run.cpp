@@ -157,6 +157,7 @@ void SimRun::summarize(SimRunSummary& summary) const {
   }
   if (scenario_.allocation == "auction") {
     for (std::string& line : task_summary(runtime_->task_records())) summary.lines.push_back(std::move(line));
+    summary.all_tasks_completed = runtime_->task_records().empty() || all_tasks_done();
   }
   for (const sim::Obstacle& b : simulator_->boxes()) {
     std::ostringstream line;

@@ -34,6 +34,7 @@ struct SimRunSummary {
   std::vector<std::string> lines;  // human-readable results
   // Under auction: the mean progress of all tasks over time (done 1, not yet inserted 0).
   std::vector<std::pair<double, double>> task_progress;
+  bool all_tasks_completed = true;  // false when a scenario's auctioned task did not complete
 };
 
 class SimRun {

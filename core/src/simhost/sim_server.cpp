@@ -319,6 +319,7 @@ Result<SimServerSummary> SimServer::run() {
 Status SimServer::finish() {
   if (supervisor_) {
     for (const std::string& line : task_summary(supervisor_->records())) std::cout << "[sim] " << line << "\n";
+    result_.all_tasks_completed = supervisor_->records().empty() || supervisor_->all_completed();
     for (const TaskRecord& r : supervisor_->records()) {
       if (r.holder && !r.completed_at) auctioneer_->release(r.spec.id, simulator_->time());
     }

@@ -32,6 +32,7 @@ struct SimServerSummary {
   double wall_seconds = 0.0;
   // Under auction: the mean progress of all tasks over time (done 1, not yet inserted 0).
   std::vector<std::pair<double, double>> task_progress;
+  bool all_tasks_completed = true;  // false when a scenario's auctioned task did not complete
 };
 // Runs the scenario's world on domain `domain` until its duration (or every task is done); `wait`
 // is the robots' discovery wait, passed on to the processes it starts. Prints what happens as it
