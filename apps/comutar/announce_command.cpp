@@ -27,14 +27,15 @@ Result<std::vector<TaskSpec>> announced_tasks(const AnnounceOptions& options, co
     if (!options.id.empty() || !options.params.empty()) {
       return Error(ErrorCode::kInvalidArgument, "--id and -p describe a task on the command line, not --tasks");
     }
+    // The file's content is input, not the command line: its errors exit 1, not 2.
     auto file = load_tasks(options.tasks_file);
     if (!file.ok()) {
       std::string why;
       for (const auto& e : file.errors) why += "\n  " + e.to_string();
-      return Error(ErrorCode::kInvalidArgument, options.tasks_file.string() + " is not a valid tasks file:" + why);
+      return Error(ErrorCode::kFailedPrecondition, options.tasks_file.string() + " is not a valid tasks file:" + why);
     }
     for (const TaskEntry& e : *file.value) tasks.push_back(TaskSpec{e.id, e.kind, Parameters(e.params)});
-    if (tasks.empty()) return Error(ErrorCode::kInvalidArgument, options.tasks_file.string() + " has no tasks");
+    if (tasks.empty()) return Error(ErrorCode::kFailedPrecondition, options.tasks_file.string() + " has no tasks");
     return tasks;
   }
   std::map<std::string, ParamValue, std::less<>> values;
@@ -129,9 +130,9 @@ bool print_outcome(const TaskSpec& task, const AuctionOutcome& out, bool alone, 
 int announce(const DomainOptions& domain, const AnnounceOptions& options) {
   const std::string me = "cli-" + std::to_string(::getpid());
   auto tasks = announced_tasks(options, me);
-  if (!tasks) {
+  if (!tasks) {  // the command line (2), or the tasks file it names (1)
     std::cerr << "error: " << tasks.error().message() << "\n";
-    return 2;
+    return tasks.error().code() == ErrorCode::kInvalidArgument ? 2 : 1;
   }
   const InformationTypeRegistry types = InformationTypeRegistry::with_builtins();
   auto plane = open_plane(domain, types, "comutar-announce");
@@ -162,7 +163,7 @@ int announce(const DomainOptions& domain, const AnnounceOptions& options) {
   for (std::size_t k = 0; k < outs->size(); ++k) {
     all = print_outcome((*tasks)[k], (*outs)[k], outs->size() == 1, market.live_robots().size(), ms) && all;
   }
-  return all ? 0 : 3;
+  return all ? 0 : 1;  // "not allocated" is said above, per task
 }
 
 }  // namespace comutar::cli

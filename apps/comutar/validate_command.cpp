@@ -45,7 +45,7 @@ int validate(const CommonOptions& common, const ValidateOptions& options) {
   const std::string text = read_text(options.manifest, readable);
   if (!readable) {
     std::cerr << "error: cannot open " << options.manifest << "\n";
-    return 2;
+    return 1;
   }
   Catalog catalog;
   PluginLoader loader(catalog);

@@ -20,7 +20,7 @@ set +e
 [ $? = 2 ] || fail "an announcement without a task is not a usage error"
 echo '{"tasks": [{"id": "x"}]}' > "$work/bad_tasks.json"
 "$comutar" announce --tasks "$work/bad_tasks.json" -d "$domain" > "$work/bad_tasks.log" 2>&1
-[ $? = 2 ] || fail "a malformed tasks file is not a usage error"
+[ $? = 1 ] || fail "a malformed tasks file is not an input error (exit 1)"
 set -e
 grep -q "give a task kind or --tasks FILE" "$work/none.log" || fail "unclear error without a task"
 grep -q "is not a valid tasks file" "$work/bad_tasks.log" || fail "unclear error for a malformed tasks file"
@@ -40,7 +40,7 @@ if "$comutar" announce transport --robots 3 -d "$domain" -w 1 > "$work/few.log" 
 grep -q "1 of 3 robot(s) on domain $domain" "$work/few.log" || fail "unclear error when robots are missing"
 
 # Two tasks from a file, in one joint round: r2 joins; r1 still runs t1, so r2 takes one of
-# them and the other is not allocated (exit 3).
+# them and the other is not allocated (exit 1).
 "$comutar" robot "$dir/r2.json" --world "$dir/world.json" --pose 5 0 0 -d "$domain" -t 30 > "$work/r2.log" 2>&1 &
 pids+=($!)
 cat > "$work/tasks.json" <<'JSON'
@@ -54,7 +54,7 @@ set +e
 code=$?
 set -e
 cat "$work/joint.log"
-[ "$code" = 3 ] || fail "a joint round with a task left over exited $code"
+[ "$code" = 1 ] || fail "a joint round with a task left over exited $code"
 grep -q "2 tasks in one joint round to 2 robot(s)" "$work/joint.log" || fail "not one joint round"
 [ "$(grep -c ': won by r2/transport' "$work/joint.log")" = 1 ] || fail "r2 did not take exactly one task"
 [ "$(grep -c ': not allocated' "$work/joint.log")" = 1 ] || fail "the other task was not left over"

@@ -273,6 +273,13 @@ TEST(Cli, BadCommandLineIsAUsageError) {
   EXPECT_EQ(run_cli("--help").code, 0);
 }
 
+// Input that cannot be read is a failed command (1), not a usage error (2).
+TEST(Cli, AManifestThatCannotBeReadIsAnInputError) {
+  CliRun r = run_cli("validate /nonexistent/robot.json");
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("cannot open"), std::string::npos) << r.out;
+}
+
 // A run whose auctioned task never completes is a failed run: exit 1, and it says which.
 TEST(Cli, SimFailsWhenATaskDoesNotComplete) {
   CliRun r = run_cli("sim " + source_path("test/data/valid/unfinished_task.json") + " --no-images");
