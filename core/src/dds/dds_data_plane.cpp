@@ -581,42 +581,26 @@ void DdsDataPlane::on_data_available(fdds::DataReader* reader) {
 }
 
 Status DdsDataPlane::send_query(const QueryRequestMessage& r) {
-  msg::QueryRequest m;
-  m.query_id(r.query_id);
-  m.consumer(r.consumer);
-  m.query(r.query);
-  m.deadline(r.deadline);
+  msg::QueryRequest m = to_wire(r);
   if (!queries_.write(m)) return Error(ErrorCode::kInternal, "cannot publish query " + r.query_id);
   return {};
 }
 
 Status DdsDataPlane::send_answer(const QueryAnswerMessage& a) {
-  msg::QueryAnswer m;
-  m.query_id(a.query_id);
-  m.producer(a.producer);
-  m.instance(a.instance);
-  m.topic(a.topic);
-  m.type_name(a.type_name);
-  m.accepted(a.accepted);
-  m.reason(a.reason);
-  m.rate_hz(a.rate_hz);
-  m.cost(a.cost);
+  msg::QueryAnswer m = to_wire(a);
   if (!answers_.write(m)) return Error(ErrorCode::kInternal, "cannot publish the answer to " + a.query_id);
   return {};
 }
 
 void DdsDataPlane::on_query(std::function<void(const QueryRequestMessage&)> callback) {
   queries_.on_message([cb = std::move(callback)](const msg::QueryRequest& m) {
-    if (cb) cb({m.query_id(), m.consumer(), m.query(), m.deadline()});
+    if (cb) cb(from_wire(m));
   });
 }
 
 void DdsDataPlane::on_answer(std::function<void(const QueryAnswerMessage&)> callback) {
   answers_.on_message([cb = std::move(callback)](const msg::QueryAnswer& m) {
-    if (cb) {
-      cb({m.query_id(), m.producer(), m.instance(), m.topic(), m.type_name(), m.accepted(), m.reason(), m.rate_hz(),
-          m.cost()});
-    }
+    if (cb) cb(from_wire(m));
   });
 }
 

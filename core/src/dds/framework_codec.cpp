@@ -4,6 +4,36 @@
 
 namespace comutar {
 
+msg::QueryRequest to_wire(const QueryRequestMessage& r) {
+  msg::QueryRequest m;
+  m.query_id(r.query_id);
+  m.consumer(r.consumer);
+  m.query(r.query);
+  m.deadline(r.deadline);
+  return m;
+}
+
+QueryRequestMessage from_wire(const msg::QueryRequest& m) { return {m.query_id(), m.consumer(), m.query(), m.deadline()}; }
+
+msg::QueryAnswer to_wire(const QueryAnswerMessage& a) {
+  msg::QueryAnswer m;
+  m.query_id(a.query_id);
+  m.producer(a.producer);
+  m.instance(a.instance);
+  m.topic(a.topic);
+  m.type_name(a.type_name);
+  m.accepted(a.accepted);
+  m.reason(a.reason);
+  m.rate_hz(a.rate_hz);
+  m.cost(a.cost);
+  return m;
+}
+
+QueryAnswerMessage from_wire(const msg::QueryAnswer& m) {
+  return {m.query_id(), m.producer(), m.instance(), m.topic(), m.type_name(), m.accepted(), m.reason(), m.rate_hz(),
+          m.cost()};
+}
+
 msg::AuctionMessage to_wire(const AuctionMessage& a) {
   msg::AuctionMessage m;
   m.kind(a.kind);

@@ -45,10 +45,6 @@ namespace {
 
 using SteadyClock = std::chrono::steady_clock;
 
-SteadyClock::time_point after(double seconds) {
-  return SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(seconds));
-}
-
 // An input fed from another robot's output over the data plane: a connection made with the QoS
 // the query "this type, from the last second, for as long as the task runs" implies.
 class DdsFeed final : public InputFeed {
@@ -159,6 +155,10 @@ DdsMarket::Stats DdsMarket::stats() const {
 void DdsMarket::on_event(std::function<void(const std::string&)> callback) {
   MutexLock lock(mutex_);
   on_event_ = std::move(callback);
+}
+
+std::chrono::steady_clock::time_point DdsMarket::after(double seconds) {
+  return SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(seconds));
 }
 
 void DdsMarket::wait_for_readers(double window) const {

@@ -10,6 +10,7 @@
 // auctioneer) are released after `hold_timeout`.
 #pragma once
 
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -127,6 +128,8 @@ class DdsMarket final : public Market {
   // Waits (at most `window`) until every live robot's auction reader is matched with our writer:
   // a robot just discovered on the presence topic would otherwise miss what we send.
   void wait_for_readers(double window) const;
+  // The steady-clock instant `seconds` from now: the end of a window.
+  static std::chrono::steady_clock::time_point after(double seconds);
   void serial_loop();
   void pool_loop();
   void announce_loop();

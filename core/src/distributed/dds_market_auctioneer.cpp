@@ -10,15 +10,7 @@ namespace comutar {
 // The auctioneer's end of the market: announcements, awards and coalition requests, and the
 // answers they collect.
 
-namespace {
-
 using SteadyClock = std::chrono::steady_clock;
-
-SteadyClock::time_point after(double seconds) {
-  return SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(seconds));
-}
-
-}  // namespace
 
 std::shared_ptr<DdsMarket::Collector> DdsMarket::open(const std::string& key) {
   auto c = std::make_shared<Collector>();
