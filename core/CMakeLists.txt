@@ -16,17 +16,18 @@ comutar_module(feasibility SOURCES position_feasibility.cpp DEPENDS model LIBRAR
 # One composed robot: admission (Eq. 5), chains, motion control, failures.
 comutar_module(robot SOURCES robot.cpp robot_admission.cpp robot_motion.cpp DEPENDS manifest feasibility)
 # Sensor databases, queries and their QoS, and the interface to DDS (no Fast DDS here).
-comutar_module(dataplane SOURCES connection_qos.cpp sensor_database.cpp query_service.cpp DEPENDS model)
+comutar_module(dataplane SOURCES auction_messages.cpp connection_qos.cpp sensor_database.cpp query_service.cpp
+  DEPENDS model)
 # The auction (Algorithm 1) and the task supervisor (re-forming, give-up, come and go).
 comutar_module(allocation SOURCES auction.cpp in_process_market.cpp auctioneer.cpp task_supervisor.cpp
   DEPENDS robot)
 # A whole scenario in one process.
 comutar_module(embedded SOURCES embedded_runtime.cpp DEPENDS allocation)
 # One robot per process: the auction, demands and presence over the data plane.
-comutar_module(distributed SOURCES dds_market.cpp dds_market_auctioneer.cpp demand_exchange.cpp robot_node.cpp
-  DEPENDS allocation dataplane)
+comutar_module(distributed SOURCES dds_market.cpp dds_market_auctioneer.cpp dds_market_robot.cpp demand_exchange.cpp
+  robot_node.cpp DEPENDS allocation dataplane)
 # The data plane on Fast DDS (the only module that uses Fast DDS and the generated types).
-comutar_module(dds SOURCES dds_data_plane.cpp framework_codec.cpp type_bindings.cpp recipient_filter.cpp
+comutar_module(dds SOURCES dds_data_plane.cpp auction_codec.cpp framework_codec.cpp type_bindings.cpp recipient_filter.cpp
   DEPENDS dataplane LIBRARIES comutar_msgs fastrtps fastcdr)
 
 set(COMUTAR_CORE_MODULES model plugin manifest feasibility robot dataplane allocation embedded distributed dds)

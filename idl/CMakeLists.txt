@@ -5,4 +5,5 @@ comutar_generate_idl(comutar_msgs IDL
   BoxPose.idl
   Obstacles.idl
   VelocityCommand.idl
-  Framework.idl)
+  Framework.idl
+  Auction.idl)

@@ -43,7 +43,7 @@ struct FakeRobot {
     EXPECT_TRUE(p.ok());
     plane = std::move(*p);
     plane->on_auction([this, id](const AuctionMessage& m) {
-      if (m.sender == id || (!m.recipient.empty() && m.recipient != id)) return;
+      if (sender_of(m) == id || (!recipient_of(m).empty() && recipient_of(m) != id)) return;
       std::function<std::optional<AuctionMessage>(const AuctionMessage&)> r;
       {
         std::lock_guard<std::mutex> lock(mutex);
@@ -52,7 +52,7 @@ struct FakeRobot {
       }
       if (!r) return;
       if (auto reply = r(m)) {
-        reply->sender = id;
+        set_sender(*reply, id);
         std::thread([p = plane.get(), reply = *reply] { (void)p->send_auction(reply); }).detach();
       }
     });
@@ -61,23 +61,42 @@ struct FakeRobot {
     EXPECT_TRUE(plane->announce(presence).ok());
   }
   ~FakeRobot() { plane->on_auction({}); }
-  std::size_t count(const std::string& kind) {
+  template <class Message>
+  std::size_t count(bool (*which)(const Message&) = [](const Message&) { return true; }) {
     std::lock_guard<std::mutex> lock(mutex);
-    return std::count_if(seen.begin(), seen.end(), [&](const AuctionMessage& m) { return m.kind == kind; });
+    return std::count_if(seen.begin(), seen.end(), [&](const AuctionMessage& m) {
+      const auto* x = std::get_if<Message>(&m);
+      return x != nullptr && which(*x);
+    });
+  }
+  // Waits until every participant's readers of the coalition topics are matched with this
+  // fake's writers, since it sends raw messages.
+  bool matched_with(std::size_t participants) {
+    return test::wait_until(
+        [&] {
+          return plane->auction_readers(AuctionTopic::kRequest) >= participants &&
+                 plane->auction_readers(AuctionTopic::kOffer) >= participants &&
+                 plane->auction_readers(AuctionTopic::kRelease) >= participants;
+        },
+        10s);
   }
 };
 
-// A bid for the announcement `m` at `cost` from a fake.
-AuctionMessage bid_for(const AuctionMessage& m, double cost, const std::string& fake) {
-  AuctionMessage b;
-  b.kind = "bid";
-  b.auction_id = m.auction_id;
-  b.task_id = m.task_id;
-  b.recipient = m.sender;
-  b.instance = "p0";
-  b.cost = cost;
-  b.members = {fake + "/p0"};
+// A bid for the single-task announcement `m` at `cost` from a fake.
+BidsMessage bid_for(const AnnounceMessage& m, double cost, const std::string& fake) {
+  BidsMessage b{m.auctioneer, {}, m.auction_id, RoundKind::kSingleTask, {}};
+  b.answers.push_back({m.tasks.at(0).task_id, BidsMessage::Answer::kBid, "p0", cost, {fake + "/p0"}, true, ""});
   return b;
+}
+
+// `respond` for a fake that answers every single-task announcement with `answer`.
+template <class F>
+std::function<std::optional<AuctionMessage>(const AuctionMessage&)> on_announce(F answer) {
+  return [answer](const AuctionMessage& m) -> std::optional<AuctionMessage> {
+    const auto* a = std::get_if<AnnounceMessage>(&m);
+    if (a == nullptr || a->round != RoundKind::kSingleTask) return std::nullopt;
+    return answer(*a);
+  };
 }
 
 class AuctionDdsTest : public ::testing::Test {
@@ -239,20 +258,16 @@ TEST_F(AuctionDdsTest, AbsurdBidsAreRefusedAndBidsForNoOpenRoundAreDropped) {
   FakeRobot neg("neg", domain, catalog.types());
   FakeRobot other("other_task", domain, catalog.types());
   auto answer = [](double cost, const std::string& id) {
-    return [cost, id](const AuctionMessage& m) -> std::optional<AuctionMessage> {
-      if (m.kind != "announce") return std::nullopt;
-      return bid_for(m, cost, id);
-    };
+    return on_announce([cost, id](const AnnounceMessage& m) { return bid_for(m, cost, id); });
   };
   nan.respond = answer(std::nan(""), "nan");
   inf.respond = answer(HUGE_VAL, "inf");
   neg.respond = answer(-4.0, "neg");
-  other.respond = [](const AuctionMessage& m) -> std::optional<AuctionMessage> {
-    if (m.kind != "announce") return std::nullopt;
-    AuctionMessage b = bid_for(m, 0.5, "other_task");
-    b.task_id = "some_other_task";  // inside the round, but for another task
+  other.respond = on_announce([](const AnnounceMessage& m) {
+    BidsMessage b = bid_for(m, 0.5, "other_task");
+    b.answers[0].task_id = "some_other_task";  // inside the round, but for another task
     return b;
-  };
+  });
   Auctioneer& a = auctioneer();
   wait_for_robots(5);
   auto out = a.run(task("t"), 0.0);
@@ -266,13 +281,8 @@ TEST_F(AuctionDdsTest, AbsurdBidsAreRefusedAndBidsForNoOpenRoundAreDropped) {
 
   // A bid for a round nobody opened (or one already closed) is counted and dropped.
   const auto before = markets.back()->stats().stray;
-  AuctionMessage stray;
-  stray.kind = "bid";
-  stray.auction_id = "auctioneer/999";
-  stray.task_id = "does_not_exist";
-  stray.sender = "nan";
-  stray.recipient = "auctioneer";
-  stray.cost = 1.0;
+  BidsMessage stray{"auctioneer", "nan", "auctioneer/999", RoundKind::kSingleTask, {}};
+  stray.answers.push_back({"does_not_exist", BidsMessage::Answer::kBid, "p0", 1.0, {"nan/p0"}, true, ""});
   ASSERT_TRUE(nan.plane->send_auction(stray).ok());
   EXPECT_TRUE(test::wait_until([&] { return markets.back()->stats().stray > before; }, 5s));
   EXPECT_EQ(a.awarded().count("does_not_exist"), 0u);
@@ -281,10 +291,8 @@ TEST_F(AuctionDdsTest, AbsurdBidsAreRefusedAndBidsForNoOpenRoundAreDropped) {
 TEST_F(AuctionDdsTest, AnAwardToARobotThatDiedIsWithdrawnAndNothingStaysReserved) {
   RobotNode& r1 = priced_node("r1", 100, {R"({"cost": 5})"});
   auto ghost = std::make_unique<FakeRobot>("ghost", domain, catalog.types());
-  ghost->respond = [](const AuctionMessage& m) -> std::optional<AuctionMessage> {
-    if (m.kind != "announce") return std::nullopt;
-    return bid_for(m, 0.1, "ghost");  // the cheapest bid; then it never says it started
-  };
+  // The cheapest bid; then it never says it started.
+  ghost->respond = on_announce([](const AnnounceMessage& m) { return bid_for(m, 0.1, "ghost"); });
   Auctioneer& a = auctioneer();
   wait_for_robots(2);
   auto out = a.run(task("t"), 0.0);
@@ -313,44 +321,32 @@ TEST_F(AuctionDdsTest, OffersThatAreLateOrNeverTakenAreGivenBack) {
   wait_for_robots(3);
   // The fake sends raw messages: it waits itself until every participant's auction reader
   // (auctioneer, producer, consumer, its own) is matched, or the request could be lost.
-  ASSERT_TRUE(test::wait_until([&] { return asker.plane->auction_readers() >= 4; }, 10s));
+  ASSERT_TRUE(asker.matched_with(4));
   // A request for a robot pose: the producer offers localize, held tentatively.
-  AuctionMessage req;
-  req.kind = "request";
-  req.task_id = "t";
-  req.request_id = "asker/q1";
-  req.sender = "asker";
-  req.depth = 1;
-  req.deadline = 0.5;
-  req.type_name = "robot-pose";
+  RequestMessage req{"asker/q1", "asker", "", "t", 1, 0.5, "robot-pose", ""};
   ASSERT_TRUE(asker.plane->send_auction(req).ok());
-  ASSERT_TRUE(test::wait_until([&] { return asker.count("offer") == 1; }, 5s));
+  auto offered = [](const OfferMessage& o) { return o.offered; };
+  ASSERT_TRUE(test::wait_until([&] { return asker.count<OfferMessage>(offered) == 1; }, 5s));
   EXPECT_EQ(holders(producer), std::vector<std::string>{"producer/localize"});
   // The asker never takes it nor says so (it died): the producer gives it back by itself.
   EXPECT_TRUE(test::wait_until([&] { return holders(producer).empty(); }, 5s)) << "expired after hold_timeout";
 
   // An offer that reaches a robot after its request closed is given back at once.
-  AuctionMessage late;
-  late.kind = "offer";
-  late.task_id = "t";
-  late.request_id = "consumer/q12345";  // no such request open
-  late.sender = "asker";
+  OfferMessage late;
   late.recipient = "consumer";
+  late.producer = "asker";
+  late.request_id = "consumer/q12345";  // no such request open
+  late.task_id = "t";
+  late.offered = true;
   late.instance = "localize";
   ASSERT_TRUE(asker.plane->send_auction(late).ok());
-  ASSERT_TRUE(test::wait_until([&] { return asker.count("release") == 1; }, 5s)) << "the late offer is released";
+  ASSERT_TRUE(test::wait_until([&] { return asker.count<ReleaseMessage>() == 1; }, 5s)) << "the late offer is released";
   EXPECT_EQ(consumer.market().stats().late_offers_released, 1u);
   // And a release reaches the producer's hold: a second request, then its release.
   req.request_id = "asker/q2";
   ASSERT_TRUE(asker.plane->send_auction(req).ok());
-  ASSERT_TRUE(test::wait_until([&] { return asker.count("offer") == 2; }, 5s));
-  AuctionMessage release;
-  release.kind = "release";
-  release.task_id = "t";
-  release.sender = "asker";
-  release.recipient = "producer";
-  release.instance = "localize";
-  ASSERT_TRUE(asker.plane->send_auction(release).ok());
+  ASSERT_TRUE(test::wait_until([&] { return asker.count<OfferMessage>(offered) == 2; }, 5s));
+  ASSERT_TRUE(asker.plane->send_auction(ReleaseMessage{"producer", "asker", "t", "localize"}).ok());
   EXPECT_TRUE(test::wait_until([&] { return holders(producer).empty(); }, 2s));
 }
 
@@ -360,7 +356,7 @@ TEST_F(AuctionDdsTest, ARobotLeavingMidRoundDoesNotKeepItOpen) {
   auto silent = std::make_unique<FakeRobot>("silent", domain, catalog.types());
   std::atomic<bool> announced{false};
   silent->respond = [&](const AuctionMessage& m) -> std::optional<AuctionMessage> {
-    if (m.kind == "announce") announced = true;
+    if (std::holds_alternative<AnnounceMessage>(m)) announced = true;
     return std::nullopt;  // never answers
   };
   Auctioneer& a = auctioneer();
@@ -459,16 +455,15 @@ TEST_F(AuctionDdsTest, AJointRoundAllocatesManyTasksWithoutOverbooking) {
 TEST_F(AuctionDdsTest, AJointRoundsAbsurdAnswersAreDroppedAndADeadWinnerHoldsNothing) {
   RobotNode& r1 = priced_node("r1", 100, {R"({"cost": 5})"});
   auto ghost = std::make_unique<FakeRobot>("ghost", domain, catalog.types());
-  ghost->respond = [](const AuctionMessage& m) -> std::optional<AuctionMessage> {
-    if (m.kind != "announce" || m.entries.size() != 2) return std::nullopt;
-    AuctionMessage r;
-    r.kind = "answers";
-    r.auction_id = m.auction_id;
-    r.recipient = m.sender;
-    AuctionMessage::Entry nan_bid{m.entries[0].task_id, {}, {}, {}, "p0", std::nan(""), {"ghost/p0"}, true, {}};
-    AuctionMessage::Entry cheap{m.entries[1].task_id, {}, {}, {}, "p0", 0.1, {"ghost/p0"}, false, {}};
-    AuctionMessage::Entry stranger{"no-such-task", {}, {}, {}, "p0", 0.0, {"ghost/p0"}, true, {}};
-    r.entries = {nan_bid, stranger, cheap, cheap};  // the repeated entry counts once
+  ghost->respond = [](const AuctionMessage& message) -> std::optional<AuctionMessage> {
+    const auto* m = std::get_if<AnnounceMessage>(&message);
+    if (m == nullptr || m->round != RoundKind::kJoint || m->tasks.size() != 2) return std::nullopt;
+    constexpr auto kBid = BidsMessage::Answer::kBid;
+    BidsMessage r{m->auctioneer, {}, m->auction_id, RoundKind::kJoint, {}};
+    BidsMessage::Entry nan_bid{m->tasks[0].task_id, kBid, "p0", std::nan(""), {"ghost/p0"}, true, {}};
+    BidsMessage::Entry cheap{m->tasks[1].task_id, kBid, "p0", 0.1, {"ghost/p0"}, false, {}};
+    BidsMessage::Entry stranger{"no-such-task", kBid, "p0", 0.0, {"ghost/p0"}, true, {}};
+    r.answers = {nan_bid, stranger, cheap, cheap};  // the repeated entry counts once
     return r;  // and it never says it started
   };
   Auctioneer& a = auctioneer();

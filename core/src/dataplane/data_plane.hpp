@@ -13,6 +13,7 @@
 #include "comutar/information_type.hpp"
 #include "comutar/resource.hpp"
 #include "comutar/result.hpp"
+#include "dataplane/auction_messages.hpp"
 #include "dataplane/connection_qos.hpp"
 
 namespace comutar {
@@ -24,8 +25,9 @@ struct DataPlaneOptions {
   std::optional<std::string> profiles_file;
   enum class Transport { kDefault, kUdpLoopback, kSharedMemory } transport = Transport::kDefault;
   double liveliness_lease = 2.0;  // s; a writer silent (dead process) for longer is "not alive"
-  // When set, this participant's auction reader takes only messages for everyone or for this id
-  // (a content filter the writers apply): a robot does not receive the bids sent to others.
+  // When set, this participant's readers of the auction's addressed topics (bids, start reports,
+  // offers, releases) take only messages for this id (a content filter the writers apply): a
+  // robot does not receive the bids sent to others.
   std::string auction_recipient;
 };
 
@@ -34,7 +36,6 @@ std::string output_topic(const std::string& robot, const std::string& instance, 
 inline constexpr const char* kRobotsTopic = "rt/comutar/robots";
 inline constexpr const char* kQueriesTopic = "rt/comutar/queries";
 inline constexpr const char* kQueryAnswersTopic = "rt/comutar/query_answers";
-inline constexpr const char* kAuctionTopic = "rt/comutar/auction";
 inline constexpr const char* kDemandsTopic = "rt/comutar/demands";
 
 class SampleWriter {
@@ -98,32 +99,6 @@ struct QueryAnswerMessage {
   double cost = 0;
 };
 
-// One message of the auction on rt/comutar/auction (idl/Framework.idl says what each kind carries).
-struct AuctionMessage {
-  // announce, bid, refuse, request, offer, no_offer, release, award, started, withdraw, progress,
-  // answers (a joint round's, whose tasks are `entries`)
-  std::string kind;
-  std::string auction_id, task_id, sender, recipient, request_id;
-  int depth = 0;
-  double deadline = 0.0;
-  std::string task_kind, params_json;
-  std::vector<std::string> excluded;
-  std::string type_name, from_action, winner, instance, port, topic;
-  double cost = 0.0;
-  std::vector<std::string> members;
-  std::string reason;
-  std::vector<std::string> active;  // progress: the robot's active instances
-  std::vector<std::uint32_t> window;  // progress: its last dynamic window (sampled, outside, blocked, refused, admissible)
-  struct Entry {  // one task of a joint round
-    std::string task_id, task_kind, params_json, bidder, instance;
-    double cost = 0.0;
-    std::vector<std::string> members;
-    bool held = true;
-    std::string reason;
-  };
-  std::vector<Entry> entries;
-};
-
 // Demands on another robot's resources, on rt/comutar/demands (idl/Framework.idl says what each
 // kind carries). Values are scalars or regions; a plugin-defined value cannot travel.
 struct DemandMessage {
@@ -163,13 +138,17 @@ class DataPlane {
   virtual void on_query(std::function<void(const QueryRequestMessage&)> callback) = 0;
   virtual void on_answer(std::function<void(const QueryAnswerMessage&)> callback) = 0;
 
-  // The auction's topic (RELIABLE, VOLATILE). Every participant receives every message, its own
-  // included (synchronously, on the writing thread): the callback must not block.
+  // The auction's topics (RELIABLE, VOLATILE), one per message role (dataplane/auction_messages.hpp).
+  // Every participant receives every message it may read, its own included (synchronously, on
+  // the writing thread): the callback must not block.
   virtual Status send_auction(const AuctionMessage& message) = 0;
   virtual void on_auction(std::function<void(const AuctionMessage&)> callback) = 0;
-  // Readers matched with this participant's auction writer, its own included. A participant
+  // Readers matched with this participant's writer on `topic`, its own included. A participant
   // seen on the presence topic may not be matched here yet: what is sent to it now is lost.
-  virtual std::size_t auction_readers() const = 0;
+  virtual std::size_t auction_readers(AuctionTopic topic) const = 0;
+  // Writers matched with this participant's reader of `topic`, its own included: a peer's
+  // answers on that topic reach us once it is matched here.
+  virtual std::size_t auction_writers(AuctionTopic topic) const = 0;
 
   // The coordination topic (RELIABLE, VOLATILE), delivered like the auction's. Fails when a
   // value is plugin-defined (it has no wire form).

@@ -21,9 +21,10 @@
 #include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
 #include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
-
 #include "comutar/msg/FrameworkPubSubTypes.h"
 #include "dataplane/data_plane.hpp"
+#include "dds/auction_channels.hpp"
+#include "dds/channel.hpp"
 #include "dds/framework_codec.hpp"
 #include "dds/recipient_filter.hpp"
 #include "dds/type_bindings.hpp"
@@ -148,83 +149,6 @@ class DdsReader final : public SampleReader, public fdds::DataReaderListener {
   void* data_;
 };
 
-// A framework message topic with one writer and one reader in this participant.
-template <class Msg, class PubSub>
-class Channel final : public fdds::DataReaderListener, public fdds::DataWriterListener {
- public:
-  // `depth` bounds the samples kept for a slow reader: past it, RELIABLE KEEP_LAST drops the oldest.
-  // A `recipient` makes the reader a content filter, "recipient = '' OR recipient = <it>": the
-  // writers then send it only what is for everyone or for it (writer-side filtering).
-  bool start(fdds::DomainParticipant* participant, fdds::Publisher* pub, fdds::Subscriber* sub, const char* name,
-             int32_t depth = 100, const std::string& recipient = {}) {
-    type_ = fdds::TypeSupport(new PubSub());
-    type_->auto_fill_type_information(false);
-    type_->auto_fill_type_object(false);
-    if (type_.register_type(participant) != ReturnCode::RETCODE_OK) return false;
-    topic_ = participant->create_topic(name, type_.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
-    if (topic_ == nullptr) return false;
-    fdds::TopicDescription* read_from = topic_;
-    if (!recipient.empty()) {
-      filtered_ = participant->create_contentfilteredtopic(std::string(name) + "/for_" + recipient, topic_,
-                                                           dds::kRecipientFilterExpression, {"'" + recipient + "'"},
-                                                           dds::kRecipientFilterClass);
-      if (filtered_ == nullptr) return false;
-      read_from = filtered_;
-    }
-    fdds::DataWriterQos wq = pub->get_default_datawriter_qos();
-    wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-    wq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
-    wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-    wq.history().depth = depth;
-    wq.writer_resource_limits().reader_filters_allocation.maximum = 4096;  // filter for every robot's reader
-    writer_ = pub->create_datawriter(topic_, wq, static_cast<fdds::DataWriterListener*>(this),
-                                     fdds::StatusMask::publication_matched());
-    fdds::DataReaderQos rq = sub->get_default_datareader_qos();
-    rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
-    rq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
-    rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-    rq.history().depth = depth;
-    reader_ = sub->create_datareader(read_from, rq, this, fdds::StatusMask::data_available());
-    return writer_ != nullptr && reader_ != nullptr;
-  }
-  void stop() {
-    if (reader_ != nullptr) reader_->set_listener(nullptr);
-  }
-  bool write(Msg& m) { return writer_ != nullptr && writer_->write(&m); }
-  // Readers of this channel's writer (this participant's own included).
-  std::size_t matched() const { return matched_.load(); }
-  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
-    matched_ = static_cast<std::size_t>(std::max(0, s.current_count));
-  }
-  void on_message(std::function<void(const Msg&)> cb) {
-    std::lock_guard<std::mutex> lock(mutex_);
-    callback_ = std::move(cb);
-  }
-  void on_data_available(fdds::DataReader* r) override {
-    Msg m;
-    fdds::SampleInfo info;
-    while (r->take_next_sample(&m, &info) == ReturnCode::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      std::function<void(const Msg&)> cb;
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        cb = callback_;
-      }
-      if (cb) cb(m);
-    }
-  }
-
- private:
-  fdds::TypeSupport type_;
-  fdds::Topic* topic_ = nullptr;
-  fdds::ContentFilteredTopic* filtered_ = nullptr;
-  fdds::DataWriter* writer_ = nullptr;
-  fdds::DataReader* reader_ = nullptr;
-  std::mutex mutex_;
-  std::function<void(const Msg&)> callback_;
-  std::atomic<std::size_t> matched_{0};
-};
-
 class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
  public:
   ~DdsDataPlane() override;
@@ -253,7 +177,8 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   void on_answer(std::function<void(const QueryAnswerMessage&)> callback) override;
   Status send_auction(const AuctionMessage& message) override;
   void on_auction(std::function<void(const AuctionMessage&)> callback) override;
-  std::size_t auction_readers() const override { return auction_.matched(); }
+  std::size_t auction_readers(AuctionTopic topic) const override { return auction_.matched_readers(topic); }
+  std::size_t auction_writers(AuctionTopic topic) const override { return auction_.matched_writers(topic); }
   Status send_demand(const DemandMessage& message) override;
   void on_demand(std::function<void(const DemandMessage&)> callback) override;
   std::vector<RobotPresence> robots() const override {
@@ -304,10 +229,10 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   mutable std::mutex mutex_;
   std::map<fdds::InstanceHandle_t, RobotPresence> robots_;
   std::function<void(PresenceChange, const RobotPresence&)> presence_callback_;
-  Channel<msg::QueryRequest, msg::QueryRequestPubSubType> queries_;
-  Channel<msg::QueryAnswer, msg::QueryAnswerPubSubType> answers_;
-  Channel<msg::AuctionMessage, msg::AuctionMessagePubSubType> auction_;
-  Channel<msg::DemandMessage, msg::DemandMessagePubSubType> demands_;
+  dds::Channel<msg::QueryRequest, msg::QueryRequestPubSubType> queries_;
+  dds::Channel<msg::QueryAnswer, msg::QueryAnswerPubSubType> answers_;
+  dds::AuctionChannels auction_;
+  dds::Channel<msg::DemandMessage, msg::DemandMessagePubSubType> demands_;
 };
 
 DdsWriter::~DdsWriter() {
@@ -335,10 +260,6 @@ DdsReader::~DdsReader() {
   plane_.release_topic(topic_handle);
   support_->deleteData(data_);
 }
-
-namespace {
-
-}  // namespace
 
 Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& options, const InformationTypeRegistry& types) {
   if (options.domain_id < 0 || options.domain_id > 232) {
@@ -385,13 +306,12 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& op
   // class in the writer's participant too).
   if (plane->participant_->register_content_filter_factory(dds::kRecipientFilterClass, &dds::recipient_filters()) !=
       ReturnCode::RETCODE_OK) {
-    return Error(ErrorCode::kInternal, "cannot register the auction topic's recipient filter");
+    return Error(ErrorCode::kInternal, "cannot register the auction topics' recipient filter");
   }
   if (plane->presence_reader_ == nullptr) return Error(ErrorCode::kInternal, "cannot create the presence reader");
   if (!plane->queries_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueriesTopic) ||
       !plane->answers_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueryAnswersTopic) ||
-      !plane->auction_.start(plane->participant_, plane->publisher_, plane->subscriber_, kAuctionTopic, 5000,
-                             options.auction_recipient) ||
+      !plane->auction_.start(plane->participant_, plane->publisher_, plane->subscriber_, options.auction_recipient) ||
       !plane->demands_.start(plane->participant_, plane->publisher_, plane->subscriber_, kDemandsTopic, 1000)) {
     return Error(ErrorCode::kInternal, "cannot create the query, auction and demand topics");
   }
@@ -519,6 +439,7 @@ void DdsDataPlane::start_presence() {
   // is detected on the lease that writer offers.
   rq.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
   rq.liveliness().lease_duration = duration(options_.liveliness_lease);
+  dds::sized_as_written(rq);
   presence_reader_ = subscriber_->create_datareader(robots_topic_, rq, this, fdds::StatusMask::all());
 }
 
@@ -532,6 +453,7 @@ Status DdsDataPlane::announce(const RobotPresence& robot) {
     wq.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
     wq.liveliness().lease_duration = duration(options_.liveliness_lease);
     wq.liveliness().announcement_period = duration(options_.liveliness_lease / 3);
+    dds::sized_as_written(wq);
     announcer_ = publisher_->create_datawriter(robots_topic_, wq);
     if (announcer_ == nullptr) return Error(ErrorCode::kInternal, "cannot create the announcement writer");
   }
@@ -604,16 +526,13 @@ void DdsDataPlane::on_answer(std::function<void(const QueryAnswerMessage&)> call
   });
 }
 
-Status DdsDataPlane::send_auction(const AuctionMessage& a) {
-  msg::AuctionMessage m = to_wire(a);
-  if (!auction_.write(m)) return Error(ErrorCode::kInternal, "cannot publish the auction message " + a.kind);
+Status DdsDataPlane::send_auction(const AuctionMessage& m) {
+  if (!auction_.write(m)) return Error(ErrorCode::kInternal, std::string("cannot publish on ") + topic_name(topic_of(m)));
   return {};
 }
 
 void DdsDataPlane::on_auction(std::function<void(const AuctionMessage&)> callback) {
-  auction_.on_message([cb = std::move(callback)](const msg::AuctionMessage& m) {
-    if (cb) cb(from_wire(m));
-  });
+  auction_.on_message(std::move(callback));
 }
 
 Status DdsDataPlane::send_demand(const DemandMessage& d) {

@@ -1,6 +1,6 @@
 // The framework's messages between their plain structs (dataplane/data_plane.hpp) and their
-// generated DDS types (idl/Framework.idl): one place for every field of the query, auction and
-// demand topics, in both directions.
+// generated DDS types (idl/Framework.idl): one place for every field of the query and demand
+// topics, in both directions. The auction's are in auction_codec.hpp.
 #pragma once
 
 #include "comutar/msg/FrameworkPubSubTypes.h"
@@ -13,8 +13,6 @@ msg::QueryRequest to_wire(const QueryRequestMessage& r);
 QueryRequestMessage from_wire(const msg::QueryRequest& m);
 msg::QueryAnswer to_wire(const QueryAnswerMessage& a);
 QueryAnswerMessage from_wire(const msg::QueryAnswer& m);
-msg::AuctionMessage to_wire(const AuctionMessage& a);
-AuctionMessage from_wire(const msg::AuctionMessage& m);
 // A plugin-defined value cannot travel: an error names the demand.
 Result<msg::DemandMessage> to_wire(const DemandMessage& d);
 DemandMessage from_wire(const msg::DemandMessage& m);

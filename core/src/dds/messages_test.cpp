@@ -1,12 +1,14 @@
 // The generated DDS type support (fastddsgen, at build time) round-trips samples through CDR
-// and registers ROS 2 style type names; the auction topic's recipient filter reads their CDR.
+// and registers ROS 2 style type names; the auction's codec keeps every field of every role; the
+// recipient filter reads their CDR.
 #include <gtest/gtest.h>
 
 #include <fastrtps/rtps/common/SerializedPayload.h>
 
-#include "comutar/msg/FrameworkPubSubTypes.h"
+#include "comutar/msg/AuctionPubSubTypes.h"
 #include "comutar/msg/RangeDataPubSubTypes.h"
 #include "comutar/msg/RobotPosePubSubTypes.h"
+#include "dds/auction_channels.hpp"
 #include "dds/recipient_filter.hpp"
 
 namespace {
@@ -47,42 +49,154 @@ TEST(GeneratedTypes, RangeDataCarriesItsScan) {
 
 }  // namespace
 
-// The auction topic's recipient filter reads the recipient off the CDR payload: what is for
+// The auction's messages survive the trip to the wire and back, each on its own type; the
+// recipient filter reads the recipient off the CDR payload of every addressed type: what is for
 // everyone or for the reader passes, what is for another robot does not, and what cannot be read
 // passes (the filter never drops a sample it does not understand).
 namespace {
 
-eprosima::fastrtps::rtps::SerializedPayload_t auction_payload(const std::string& recipient, std::size_t entries) {
-  comutar::msg::AuctionMessagePubSubType type;
-  comutar::msg::AuctionMessage m;
-  m.kind("answers");
-  m.auction_id("auctioneer/7");
-  m.sender("r3");
-  m.recipient(recipient);
-  for (std::size_t i = 0; i < entries; ++i) {
-    comutar::msg::RoundEntry e;
-    e.task_id("t" + std::to_string(i));
-    e.members({"r3/transport", "r3/localize"});
-    m.entries().push_back(e);
-  }
+using namespace comutar;
+
+template <class Plain>
+Plain through_cdr(const Plain& in) {
+  using Wire = comutar::dds::Wire<Plain>;
+  typename Wire::PubSub type;
+  typename Wire::Msg m = to_wire(in);
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&m)());
+  EXPECT_TRUE(type.serialize(&m, &payload));
+  typename Wire::Msg out;
+  EXPECT_TRUE(type.deserialize(&payload, &out));
+  return from_wire(out);
+}
+
+template <class Plain>
+eprosima::fastrtps::rtps::SerializedPayload_t payload_of(const Plain& in) {
+  typename comutar::dds::Wire<Plain>::PubSub type;
+  auto m = to_wire(in);
   eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&m)());
   EXPECT_TRUE(type.serialize(&m, &payload));
   return payload;
 }
 
+TEST(AuctionWire, EveryRoleHasItsOwnRos2StyleTypeAndTopic) {
+  EXPECT_STREQ(msg::AnnouncementPubSubType().getName(), "comutar::msg::dds_::Announcement_");
+  EXPECT_STREQ(msg::BidReplyPubSubType().getName(), "comutar::msg::dds_::BidReply_");
+  EXPECT_STREQ(msg::ProgressReportPubSubType().getName(), "comutar::msg::dds_::ProgressReport_");
+  EXPECT_STREQ(topic_name(AuctionTopic::kAward), "rt/comutar/auction/award");
+  EXPECT_STREQ(topic_name(topic_of(AuctionMessage(OfferMessage{}))), "rt/comutar/coalition/offer");
+  EXPECT_STREQ(kind_of(AuctionTopic::kWithdraw), "withdraw");
+}
+
+TEST(AuctionWire, AnnouncementsBidsAndAwardsRoundTrip) {
+  AnnounceMessage a{"auc/3", "auc", RoundKind::kJoint, 1.5, {"r9"}, {{"t1", "transport", R"({"x":1})"}, {"t2", "survey", "{}"}}};
+  AnnounceMessage a2 = through_cdr(a);
+  EXPECT_EQ(a2.auction_id, "auc/3");
+  EXPECT_EQ(a2.round, RoundKind::kJoint);
+  EXPECT_DOUBLE_EQ(a2.deadline, 1.5);
+  EXPECT_EQ(a2.excluded, std::vector<std::string>{"r9"});
+  ASSERT_EQ(a2.tasks.size(), 2u);
+  EXPECT_EQ(a2.tasks[1].task_kind, "survey");
+  EXPECT_EQ(a2.tasks[0].params_json, R"({"x":1})");
+
+  BidsMessage b{"auc", "r1", "auc/3", RoundKind::kJoint, {}};
+  b.answers.push_back({"t1", BidsMessage::Answer::kBid, "transport", 4.25, {"r1/transport", "r2/localize"}, false, ""});
+  b.answers.push_back({"t2", BidsMessage::Answer::kRefusal, "", 0.0, {}, true, "no survey action"});
+  BidsMessage b2 = through_cdr(b);
+  EXPECT_EQ(b2.recipient, "auc");
+  EXPECT_EQ(b2.bidder, "r1");
+  ASSERT_EQ(b2.answers.size(), 2u);
+  EXPECT_EQ(b2.answers[0].answer, BidsMessage::Answer::kBid);
+  EXPECT_DOUBLE_EQ(b2.answers[0].cost, 4.25);
+  EXPECT_FALSE(b2.answers[0].held);
+  EXPECT_EQ(b2.answers[0].members.size(), 2u);
+  EXPECT_EQ(b2.answers[1].answer, BidsMessage::Answer::kRefusal);
+  EXPECT_EQ(b2.answers[1].reason, "no survey action");
+
+  AwardMessage w{"auc/3", "auc", RoundKind::kSingleTask, {{"t1", "r1", "transport", 4.25, {"r1/transport"}, true}}};
+  AwardMessage w2 = through_cdr(w);
+  EXPECT_EQ(w2.round, RoundKind::kSingleTask);
+  ASSERT_EQ(w2.awards.size(), 1u);
+  EXPECT_EQ(w2.awards[0].bidder, "r1");
+  EXPECT_EQ(w2.awards[0].members, std::vector<std::string>{"r1/transport"});
+
+  StartedMessage s{"auc", "r1", "auc/3", RoundKind::kJoint, {{"t1", {"r1/laser (no device)"}}}};
+  StartedMessage s2 = through_cdr(s);
+  EXPECT_EQ(s2.robot, "r1");
+  ASSERT_EQ(s2.tasks.size(), 1u);
+  EXPECT_EQ(s2.tasks[0].failed, std::vector<std::string>{"r1/laser (no device)"});
+  EXPECT_EQ(through_cdr(WithdrawMessage{"t1", "auc"}).task_id, "t1");
+}
+
+TEST(AuctionWire, CoalitionMessagesAndProgressRoundTrip) {
+  RequestMessage r{"r1/q4", "r1", "auc/3", "t1", 2, 0.25, "robot-pose", "transport"};
+  RequestMessage r2 = through_cdr(r);
+  EXPECT_EQ(r2.request_id, "r1/q4");
+  EXPECT_EQ(r2.depth, 2);
+  EXPECT_DOUBLE_EQ(r2.deadline, 0.25);
+  EXPECT_EQ(r2.from_action, "transport");
+
+  OfferMessage o;
+  o.recipient = "r1";
+  o.producer = "r2";
+  o.request_id = "r1/q4";
+  o.offered = true;
+  o.instance = "localize";
+  o.port = "pose";
+  o.topic = "rt/r2/localize/pose";
+  o.cost = 0.5;
+  OfferMessage o2 = through_cdr(o);
+  EXPECT_TRUE(o2.offered);
+  EXPECT_EQ(o2.topic, "rt/r2/localize/pose");
+  o.offered = false;
+  o.reason = "busy";
+  EXPECT_FALSE(through_cdr(o).offered);
+
+  ReleaseMessage rel{"r2", "r1", "t1", "localize"};
+  EXPECT_EQ(through_cdr(rel).instance, "localize");
+
+  ProgressMessage p{"r1", "t1", "auc/3", "transport", 0.75, R"({"goal_x":2})", {}, {"transport", "localize"}, {30, 4, 6, 2, 18}};
+  ProgressMessage p2 = through_cdr(p);
+  EXPECT_DOUBLE_EQ(p2.progress, 0.75);
+  EXPECT_EQ(p2.active.size(), 2u);
+  EXPECT_EQ(p2.window.sampled, 30u);
+  EXPECT_EQ(p2.window.admissible, 18u);
+}
+
 TEST(RecipientFilter, PassesWhatIsForEveryoneOrForTheReaderOnly) {
   for (std::size_t entries : {0u, 12u}) {
-    auto for_auctioneer = auction_payload("auctioneer", entries);
+    BidsMessage b{"auctioneer", "r3", "auctioneer/7", RoundKind::kJoint, {}};
+    for (std::size_t i = 0; i < entries; ++i) {
+      b.answers.push_back({"t" + std::to_string(i), BidsMessage::Answer::kBid, "transport", 1.0, {"r3/transport"}, true, ""});
+    }
+    auto for_auctioneer = payload_of(b);
     EXPECT_TRUE(comutar::dds::for_recipient(for_auctioneer.data, for_auctioneer.length, "auctioneer"));
     EXPECT_FALSE(comutar::dds::for_recipient(for_auctioneer.data, for_auctioneer.length, "r1"));
-    auto broadcast = auction_payload("", entries);
+    b.recipient.clear();
+    auto broadcast = payload_of(b);
     EXPECT_TRUE(comutar::dds::for_recipient(broadcast.data, broadcast.length, "r1"));
   }
 }
 
+TEST(RecipientFilter, ReadsEveryAddressedType) {
+  auto started = payload_of(StartedMessage{"auc", "r1", "auc/1", RoundKind::kSingleTask, {{"t", {}}}});
+  OfferMessage o;
+  o.recipient = "r2";
+  o.producer = "r1";
+  auto offer = payload_of(o);
+  auto release = payload_of(ReleaseMessage{"r3", "r1", "t", "localize"});
+  EXPECT_TRUE(comutar::dds::for_recipient(started.data, started.length, "auc"));
+  EXPECT_FALSE(comutar::dds::for_recipient(started.data, started.length, "r1"));
+  EXPECT_TRUE(comutar::dds::for_recipient(offer.data, offer.length, "r2"));
+  EXPECT_FALSE(comutar::dds::for_recipient(offer.data, offer.length, "r1"));
+  EXPECT_TRUE(comutar::dds::for_recipient(release.data, release.length, "r3"));
+  EXPECT_FALSE(comutar::dds::for_recipient(release.data, release.length, "r1"));
+  static_assert(comutar::dds::kAddressed<BidsMessage> && comutar::dds::kAddressed<OfferMessage> && !comutar::dds::kAddressed<AnnounceMessage> &&
+                !comutar::dds::kAddressed<AwardMessage> && !comutar::dds::kAddressed<ProgressMessage>);
+}
+
 TEST(RecipientFilter, ASampleItCannotReadPasses) {
-  auto p = auction_payload("auctioneer", 0);
-  EXPECT_TRUE(comutar::dds::for_recipient(p.data, 10, "r1")) << "truncated before the recipient";
+  auto p = payload_of(BidsMessage{"auctioneer", "r3", "a/1", RoundKind::kSingleTask, {}});
+  EXPECT_TRUE(comutar::dds::for_recipient(p.data, 10, "r1")) << "truncated inside the recipient";
   std::vector<unsigned char> garbage{0x00, 0x01, 0x00, 0x00, 0xff, 0xff, 0xff, 0x7f};
   EXPECT_TRUE(comutar::dds::for_recipient(garbage.data(), static_cast<unsigned>(garbage.size()), "r1"))
       << "a string length past the end";

@@ -42,7 +42,7 @@ bool for_recipient(const unsigned char* data, unsigned length, const std::string
     eprosima::fastcdr::Cdr cdr(buffer, eprosima::fastcdr::Cdr::DEFAULT_ENDIAN, eprosima::fastcdr::Cdr::DDS_CDR);
     cdr.read_encapsulation();
     std::string field;
-    for (int i = 0; i < 5; ++i) cdr >> field;  // kind, auction_id, task_id, sender, recipient
+    cdr >> field;  // the leading `recipient`
     return field.empty() || field == recipient;
   } catch (const eprosima::fastcdr::exception::Exception&) {
     return true;

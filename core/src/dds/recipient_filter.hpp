@@ -1,8 +1,9 @@
-// The auction topic's content filter: a robot's reader takes what is for everyone (an empty
-// `recipient`) or for it. Fast DDS's built-in SQL filter deserializes every sample into a
-// DynamicData once per filtering reader, which costs milliseconds for a joint round's answers;
-// this one reads the five leading strings of the CDR payload and compares the fifth. The filter
-// expression is the SQL it stands for, so that DDS tools show what it does.
+// The content filter of the auction's addressed topics (bids, start reports, offers, releases):
+// a robot's reader takes what is for everyone (an empty `recipient`) or for it. Fast DDS's
+// built-in SQL filter deserializes every sample into a DynamicData once per filtering reader,
+// which costs milliseconds for a joint round's answers; this one reads the leading string of the
+// CDR payload, which every addressed type (idl/Auction.idl) begins with. The filter expression
+// is the SQL it stands for, so that DDS tools show what it does.
 #pragma once
 
 #include <fastdds/dds/topic/IContentFilterFactory.hpp>
@@ -14,8 +15,9 @@ namespace comutar::dds {
 inline constexpr const char* kRecipientFilterClass = "COMUTAR_RECIPIENT";
 inline constexpr const char* kRecipientFilterExpression = "recipient = '' OR recipient = %0";
 
-// Filters samples of a type whose fifth member is the `recipient` string (msg::AuctionMessage:
-// kind, auction_id, task_id, sender, recipient). Its one parameter is the recipient, quoted or not.
+// Filters samples of a type whose first member is the `recipient` string (msg::BidReply,
+// msg::StartReport, msg::OfferReply, msg::OfferRelease). Its one parameter is the recipient,
+// quoted or not.
 // Fast DDS's filter interfaces have no virtual destructor; instances are deleted as their own type.
 #pragma GCC diagnostic push
 #pragma GCC diagnostic ignored "-Wnon-virtual-dtor"

@@ -1,6 +1,6 @@
-// The auction over DDS (the distributed mode): every message of Alg. 1 is a sample on
-// rt/comutar/auction (idl/Framework.idl, docs/auction.md). A DdsMarket is one participant's end of
-// it: an auctioneer (a CLI, a scenario runner, or a robot) collects bids through it, and a robot's
+// The auction over DDS (the distributed mode): every message of Alg. 1 is a sample on the topic
+// of its role (dataplane/auction_messages.hpp, idl/Auction.idl, docs/auction.md). A DdsMarket is
+// one participant's end of it: an auctioneer (a CLI, a scenario runner, or a robot) collects bids through it, and a robot's
 // DdsMarket answers announcements and coalition requests with its local AuctionParticipant.
 //
 // Rounds end in bounded time: an announcement is open for `bid_window` seconds and a request
@@ -67,7 +67,7 @@ class DdsMarket final : public Market {
   // The robots on the domain now (their presence announcements).
   std::set<std::string> live_robots() const;
 
-  // A robot's report on a task it runs members of (kind "progress", twice a second).
+  // A robot's report on a task it runs members of (a ProgressMessage, twice a second).
   struct Report {
     std::string robot, lead;       // lead: the instance accomplishing the task (empty: a helper)
     double progress = -1.0;        // of the lead; -1 from a helper
@@ -76,7 +76,7 @@ class DdsMarket final : public Market {
     double received = 0.0;         // this market's clock when it came
     std::string round;             // the round whose coalition it reports on
     std::vector<std::string> active;  // every active instance of the robot when it reported
-    std::vector<std::uint32_t> window;  // its last dynamic window: sampled, outside, blocked, refused, admissible
+    WindowCounts window;           // its last dynamic window
   };
   // Robot side: reports every task the local robot runs members of.
   void report_progress(Robot& robot, Time t);
@@ -107,27 +107,33 @@ class DdsMarket final : public Market {
   std::vector<AuctionMessage> wait(const std::string& key, const std::shared_ptr<Collector>& c, double window,
                                    const Expected& expected);
   // Announces (a round's collector `c` is open) and waits for every live robot not excluded.
-  std::vector<AuctionMessage> announce_and_wait(AuctionMessage announce, const std::shared_ptr<Collector>& c,
+  std::vector<AuctionMessage> announce_and_wait(AnnounceMessage announce, const std::shared_ptr<Collector>& c,
                                                 const std::set<std::string>& excluded);
   // Live robots, not excluded, that did not answer round `c` (reported as "no answer within").
   std::vector<std::string> silent(const Collector& c, const std::set<std::string>& excluded) const;
   std::string no_answer() const;
-  // Sends an award and waits for a `started` from every live robot of the coalition(s).
-  std::vector<AuctionMessage> award_and_wait(AuctionMessage award, const std::set<std::string>& robots);
+  // Sends an award and waits for a start report from every live robot of the coalition(s).
+  std::vector<AuctionMessage> award_and_wait(AwardMessage award, const std::set<std::string>& robots);
   void receive(const AuctionMessage& m);
+  // The robot's side (dds_market_robot.cpp).
   void handle(const AuctionMessage& m);  // on the serial thread
-  void answer_announce(const AuctionMessage& m);
-  void answer_round(const AuctionMessage& m);
-  void settle_round(const AuctionMessage& award);
+  void rank_by_estimate(std::vector<AnnounceMessage>& batch) const;
+  void answer_announce(const AnnounceMessage& m);
+  void answer_round(const AnnounceMessage& m);
+  void settle_award(const AwardMessage& award);
+  void settle_round(const AwardMessage& award);
+  bool in_coalition(const std::vector<std::string>& members) const;
+  bool closed(const std::string& auction_id) const;  // awarded already (a robot side)
   void report_event(const std::string& line);
   // "task T (round): in the coalition of <lead>, started" (or what could not start).
   void report_started(const std::string& task, const std::string& round, const std::string& lead,
                       const std::vector<std::string>& failed);
-  void answer_request(const AuctionMessage& m);
+  void answer_request(const RequestMessage& m);
   void send(AuctionMessage m);
-  // Waits (at most `window`) until every live robot's auction reader is matched with our writer:
-  // a robot just discovered on the presence topic would otherwise miss what we send.
-  void wait_for_readers(double window) const;
+  // Waits (at most `window`) until every live robot's reader of `out` is matched with our writer
+  // and its writer of `back` (where it answers) with our reader: a robot just discovered on the
+  // presence topic would otherwise miss what we send, or its answer would be lost.
+  void wait_for_peers(AuctionTopic out, AuctionTopic back, double window) const;
   // The steady-clock instant `seconds` from now: the end of a window.
   static std::chrono::steady_clock::time_point after(double seconds);
   void serial_loop();
@@ -167,7 +173,7 @@ class DdsMarket final : public Market {
   // Announcements waiting for a bid. The bidding thread takes all that are waiting at once and
   // bids for them in the order of its own cost estimates: several auctions open at once then
   // draw bids from different robots instead of every robot bidding for the first one it heard.
-  std::deque<AuctionMessage> announces_ COMUTAR_GUARDED_BY(queue_mutex_);
+  std::deque<AnnounceMessage> announces_ COMUTAR_GUARDED_BY(queue_mutex_);
   // offers and sends: never behind a bid that waits
   std::deque<std::function<void()>> requests_ COMUTAR_GUARDED_BY(queue_mutex_);
   bool stopping_ COMUTAR_GUARDED_BY(queue_mutex_) = false;

@@ -45,10 +45,10 @@ std::vector<std::string> DdsMarket::silent(const Collector& c, const std::set<st
 
 std::string DdsMarket::no_answer() const { return "no answer within " + std::to_string(options_.bid_window) + " s"; }
 
-std::vector<AuctionMessage> DdsMarket::announce_and_wait(AuctionMessage announce, const std::shared_ptr<Collector>& c,
+std::vector<AuctionMessage> DdsMarket::announce_and_wait(AnnounceMessage announce, const std::shared_ptr<Collector>& c,
                                                          const std::set<std::string>& excluded) {
   const std::string key = announce.auction_id;
-  wait_for_readers(options_.bid_window / 2);
+  wait_for_peers(AuctionTopic::kAnnounce, AuctionTopic::kBids, options_.bid_window / 2);
   send(std::move(announce));
   return wait(key, c, options_.bid_window, [&] {
     auto live = live_robots();
@@ -57,7 +57,7 @@ std::vector<AuctionMessage> DdsMarket::announce_and_wait(AuctionMessage announce
   });
 }
 
-std::vector<AuctionMessage> DdsMarket::award_and_wait(AuctionMessage award, const std::set<std::string>& robots) {
+std::vector<AuctionMessage> DdsMarket::award_and_wait(AwardMessage award, const std::set<std::string>& robots) {
   const std::string key = award.auction_id + "/award";
   auto c = open(key);
   send(std::move(award));
@@ -73,44 +73,31 @@ std::vector<AuctionMessage> DdsMarket::award_and_wait(AuctionMessage award, cons
 
 std::vector<ProducerOffer> DdsMarket::request_offers(const OfferRequest& r, Time) {
   std::string request_id;
-  std::string auction_id;
   {
     MutexLock lock(mutex_);
     request_id = id_ + "/q" + std::to_string(next_++);
   }
   auto c = open(request_id);
-  AuctionMessage m;
-  m.kind = "request";
-  m.auction_id = r.round;
-  m.task_id = r.task_id;
-  m.request_id = request_id;
-  m.depth = r.depth;
-  m.deadline = window_at(r.depth);
-  m.type_name = r.type;
-  m.from_action = r.from_action;
-  wait_for_readers(m.deadline / 2);
-  send(m);
+  const double window = window_at(r.depth);
+  wait_for_peers(AuctionTopic::kRequest, AuctionTopic::kOffer, window / 2);
+  send(RequestMessage{request_id, {}, r.round, r.task_id, r.depth, window, r.type, r.from_action});
   const std::string asker = r.asker;
-  auto answers = wait(request_id, c, m.deadline, [&] {
+  auto answers = wait(request_id, c, window, [&] {
     auto live = live_robots();
     live.erase(asker);
     return live;
   });
   std::vector<ProducerOffer> out;
-  for (const AuctionMessage& a : answers) {
-    if (a.kind != "offer") continue;
-    out.push_back({a.sender, a.instance, a.port, a.type_name.empty() ? r.type : a.type_name, a.members, a.cost});
+  for (const AuctionMessage& m : answers) {
+    const auto* o = std::get_if<OfferMessage>(&m);
+    if (o == nullptr || !o->offered) continue;
+    out.push_back({o->producer, o->instance, o->port, o->type_name.empty() ? r.type : o->type_name, o->members, o->cost});
   }
   return out;
 }
 
 void DdsMarket::release_offer(const std::string& task_id, const ProducerOffer& o, Time) {
-  AuctionMessage m;
-  m.kind = "release";
-  m.task_id = task_id;
-  m.recipient = o.robot;
-  m.instance = o.instance;
-  send(std::move(m));
+  send(ReleaseMessage{o.robot, {}, task_id, o.instance});
 }
 
 std::vector<BidAnswer> DdsMarket::collect_bids(const TaskSpec& task, Time, const std::set<std::string>& excluded) {
@@ -122,24 +109,42 @@ std::vector<BidAnswer> DdsMarket::collect_bids(const TaskSpec& task, Time, const
     counts_.try_emplace(task.id, 0);
   }
   auto c = open(auction_id);
-  AuctionMessage m;
-  m.kind = "announce";
-  m.auction_id = auction_id;
-  m.task_id = task.id;
-  m.deadline = options_.bid_window;
-  m.task_kind = task.kind;
-  m.params_json = params_to_json(task.params);
-  m.excluded.assign(excluded.begin(), excluded.end());
+  AnnounceMessage m{auction_id, {}, RoundKind::kSingleTask, options_.bid_window,
+                    std::vector<std::string>(excluded.begin(), excluded.end()),
+                    {{task.id, task.kind, params_to_json(task.params)}}};
   auto answers = announce_and_wait(std::move(m), c, excluded);
   std::vector<BidAnswer> out;
-  for (const AuctionMessage& a : answers) {
-    BidAnswer b{a.sender, std::nullopt, a.reason};
-    if (a.kind == "bid") b.bid = Bid{a.task_id, a.sender, a.instance, a.members, a.cost, a.auction_id};
+  for (const AuctionMessage& message : answers) {
+    const auto* a = std::get_if<BidsMessage>(&message);
+    if (a == nullptr) continue;
+    if (a->round != RoundKind::kSingleTask || a->answers.size() != 1) {
+      out.push_back({a->bidder, std::nullopt, "its answer is not one bid or refusal"});
+      continue;
+    }
+    const BidsMessage::Entry& e = a->answers.front();
+    BidAnswer b{a->bidder, std::nullopt, e.reason};
+    if (e.answer == BidsMessage::Answer::kBid) b.bid = Bid{e.task_id, a->bidder, e.instance, e.members, e.cost, a->auction_id};
     out.push_back(std::move(b));
   }
   for (const std::string& r : silent(*c, excluded)) out.push_back({r, std::nullopt, no_answer()});
   return out;
 }
+
+namespace {
+
+AwardMessage::Entry award_entry(const std::string& task_id, const std::optional<Bid>& winner) {
+  AwardMessage::Entry e{task_id, {}, {}, 0.0, {}, true};
+  if (winner) {
+    e.bidder = winner->bidder;
+    e.instance = winner->instance;
+    e.cost = winner->cost;
+    e.members = winner->coalition;
+    e.held = winner->held;
+  }
+  return e;
+}
+
+}  // namespace
 
 std::vector<std::string> DdsMarket::award(const std::string& task_id, const std::optional<Bid>& winner, Time) {
   std::string auction_id;
@@ -148,26 +153,21 @@ std::vector<std::string> DdsMarket::award(const std::string& task_id, const std:
     auction_id = auction_of_[task_id];
     auction_of_.erase(task_id);
   }
-  AuctionMessage m;
-  m.kind = "award";
-  m.auction_id = auction_id;
-  m.task_id = task_id;
+  AwardMessage m{auction_id, {}, RoundKind::kSingleTask, {award_entry(task_id, winner)}};
   if (!winner) {
     send(std::move(m));
     return {};
   }
-  m.winner = winner->bidder;
-  m.instance = winner->instance;
-  m.cost = winner->cost;
-  m.members = winner->coalition;
   std::set<std::string> robots;
   for (const std::string& x : winner->coalition) robots.insert(robot_of(x));
   const auto answers = award_and_wait(std::move(m), robots);
   std::vector<std::string> failed;
   std::set<std::string> confirmed;
-  for (const AuctionMessage& a : answers) {
-    confirmed.insert(a.sender);
-    failed.insert(failed.end(), a.members.begin(), a.members.end());
+  for (const AuctionMessage& message : answers) {
+    const auto* s = std::get_if<StartedMessage>(&message);
+    if (s == nullptr) continue;
+    confirmed.insert(s->robot);
+    for (const StartedMessage::Task& t : s->tasks) failed.insert(failed.end(), t.failed.begin(), t.failed.end());
   }
   for (const std::string& x : winner->coalition) {
     if (confirmed.count(robot_of(x)) == 0) failed.push_back(x + " (no answer: its robot is gone)");
@@ -184,30 +184,30 @@ Market::RoundAnswers DdsMarket::collect_round(const std::vector<TaskSpec>& tasks
     counts_.try_emplace(out.round, 0);
   }
   auto c = open(out.round);
-  AuctionMessage m;
-  m.kind = "announce";
-  m.auction_id = out.round;
-  m.deadline = options_.bid_window;
-  m.excluded.assign(excluded.begin(), excluded.end());
+  AnnounceMessage m{out.round, {}, RoundKind::kJoint, options_.bid_window,
+                    std::vector<std::string>(excluded.begin(), excluded.end()), {}};
   std::map<std::string, std::size_t> index;
   for (const TaskSpec& task : tasks) {
-    index[task.id] = m.entries.size();
-    m.entries.push_back({task.id, task.kind, params_to_json(task.params), {}, {}, 0.0, {}, true, {}});
+    index[task.id] = m.tasks.size();
+    m.tasks.push_back({task.id, task.kind, params_to_json(task.params)});
   }
   auto answers = announce_and_wait(std::move(m), c, excluded);
   out.tasks.resize(tasks.size());
-  for (const AuctionMessage& a : answers) {
-    if (a.kind != "answers") continue;
+  for (const AuctionMessage& message : answers) {
+    const auto* a = std::get_if<BidsMessage>(&message);
+    if (a == nullptr || a->round != RoundKind::kJoint) continue;
     std::set<std::size_t> answered;
-    for (const AuctionMessage::Entry& e : a.entries) {
+    for (const BidsMessage::Entry& e : a->answers) {
       auto it = index.find(e.task_id);
       if (it == index.end() || !answered.insert(it->second).second) continue;  // not of this round, or said twice
-      BidAnswer b{a.sender, std::nullopt, e.reason};
-      if (!e.instance.empty()) b.bid = Bid{e.task_id, a.sender, e.instance, e.members, e.cost, out.round, e.held};
+      BidAnswer b{a->bidder, std::nullopt, e.reason};
+      if (e.answer == BidsMessage::Answer::kBid) {
+        b.bid = Bid{e.task_id, a->bidder, e.instance, e.members, e.cost, out.round, e.held};
+      }
       out.tasks[it->second].push_back(std::move(b));
     }
     for (std::size_t k = 0; k < tasks.size(); ++k) {
-      if (answered.count(k) == 0) out.tasks[k].push_back({a.sender, std::nullopt, "its answer did not mention the task"});
+      if (answered.count(k) == 0) out.tasks[k].push_back({a->bidder, std::nullopt, "its answer did not mention the task"});
     }
   }
   for (const std::string& r : silent(*c, excluded)) {
@@ -218,30 +218,23 @@ Market::RoundAnswers DdsMarket::collect_round(const std::vector<TaskSpec>& tasks
 
 std::map<std::string, std::vector<std::string>> DdsMarket::award_round(const std::string& round, const Awards& awards,
                                                                        Time) {
-  AuctionMessage m;
-  m.kind = "award";
-  m.auction_id = round;
+  AwardMessage m{round, {}, RoundKind::kJoint, {}};
   std::set<std::string> robots;  // of every coalition
   for (const auto& [task, winner] : awards) {
-    AuctionMessage::Entry e;
-    e.task_id = task;
+    m.awards.push_back(award_entry(task, winner));
     if (winner) {
-      e.bidder = winner->bidder;
-      e.instance = winner->instance;
-      e.cost = winner->cost;
-      e.members = winner->coalition;
-      e.held = winner->held;
       for (const std::string& x : winner->coalition) robots.insert(robot_of(x));
     }
-    m.entries.push_back(std::move(e));
   }
   const auto answers = award_and_wait(std::move(m), robots);
   std::map<std::string, std::vector<std::string>> failed;
   std::set<std::pair<std::string, std::string>> confirmed;  // (robot, task)
-  for (const AuctionMessage& a : answers) {
-    for (const AuctionMessage::Entry& e : a.entries) {
-      confirmed.insert({a.sender, e.task_id});
-      failed[e.task_id].insert(failed[e.task_id].end(), e.members.begin(), e.members.end());
+  for (const AuctionMessage& message : answers) {
+    const auto* s = std::get_if<StartedMessage>(&message);
+    if (s == nullptr) continue;
+    for (const StartedMessage::Task& t : s->tasks) {
+      confirmed.insert({s->robot, t.task_id});
+      failed[t.task_id].insert(failed[t.task_id].end(), t.failed.begin(), t.failed.end());
     }
   }
   for (const auto& [task, winner] : awards) {
@@ -253,11 +246,6 @@ std::map<std::string, std::vector<std::string>> DdsMarket::award_round(const std
   return failed;
 }
 
-void DdsMarket::release_task(const std::string& task_id, Time) {
-  AuctionMessage m;
-  m.kind = "withdraw";
-  m.task_id = task_id;
-  send(std::move(m));
-}
+void DdsMarket::release_task(const std::string& task_id, Time) { send(WithdrawMessage{task_id, {}}); }
 
 }  // namespace comutar

@@ -190,13 +190,11 @@ void SimServer::record(double t) {
     if (market_) {
       if (auto rep = market_->latest_report(b->id); rep && robots_->running_or_unspawned(b->id)) {
         for (const std::string& inst : rep->active) names += (active++ ? "|" : "") + inst;
-        if (rep->window.size() == 5) {
-          window.sampled = rep->window[0];
-          window.outside = rep->window[1];
-          window.blocked = rep->window[2];
-          window.refused = rep->window[3];
-          window.admissible = rep->window[4];
-        }
+        window.sampled = rep->window.sampled;
+        window.outside = rep->window.outside;
+        window.blocked = rep->window.blocked;
+        window.refused = rep->window.refused;
+        window.admissible = rep->window.admissible;
       }
     }
     record_.rows.push_back({t, b->id, *simulator_->pose(b->id), active, names, window});

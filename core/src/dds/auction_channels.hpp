@@ -1,0 +1,115 @@
+// The auction's topics, one Channel per message role (dataplane/auction_messages.hpp ↔
+// idl/Auction.idl). The readers of the addressed topics (bids, start reports, offers, releases)
+// filter for the participant's recipient id when it has one.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <tuple>
+#include <variant>
+
+#include "dataplane/auction_messages.hpp"
+#include "dds/auction_codec.hpp"
+#include "dds/channel.hpp"
+
+namespace comutar::dds {
+
+// Each plain message's generated type and its type support.
+template <class Plain>
+struct Wire;
+#define COMUTAR_AUCTION_WIRE(Plain, Type)     \
+  template <>                                 \
+  struct Wire<Plain> {                        \
+    using Msg = msg::Type;                    \
+    using PubSub = msg::Type##PubSubType;     \
+  };
+COMUTAR_AUCTION_WIRE(AnnounceMessage, Announcement)
+COMUTAR_AUCTION_WIRE(BidsMessage, BidReply)
+COMUTAR_AUCTION_WIRE(AwardMessage, Award)
+COMUTAR_AUCTION_WIRE(StartedMessage, StartReport)
+COMUTAR_AUCTION_WIRE(WithdrawMessage, Withdrawal)
+COMUTAR_AUCTION_WIRE(RequestMessage, ProducerRequest)
+COMUTAR_AUCTION_WIRE(OfferMessage, OfferReply)
+COMUTAR_AUCTION_WIRE(ReleaseMessage, OfferRelease)
+COMUTAR_AUCTION_WIRE(ProgressMessage, ProgressReport)
+#undef COMUTAR_AUCTION_WIRE
+
+// Whether a role's messages are for one participant (and so filtered by recipient).
+template <class Plain>
+inline constexpr bool kAddressed = requires(const Plain& p) { p.recipient; };
+
+template <class Plain>
+using ChannelFor = Channel<typename Wire<Plain>::Msg, typename Wire<Plain>::PubSub>;
+
+class AuctionChannels {
+ public:
+  // KEEP_LAST depth of every auction topic: a joint round's burst of answers fits.
+  static constexpr int32_t kDepth = 5000;
+
+  bool start(fdds::DomainParticipant* participant, fdds::Publisher* pub, fdds::Subscriber* sub,
+             const std::string& recipient) {
+    return std::apply(
+        [&](auto&... channel) {
+          std::size_t i = 0;
+          return (start_one(channel, participant, pub, sub, recipient, i++) && ...);
+        },
+        channels_);
+  }
+  void stop() {
+    std::apply([](auto&... channel) { (channel.stop(), ...); }, channels_);
+  }
+  bool write(const AuctionMessage& m) {
+    return std::visit(
+        [&](const auto& plain) {
+          auto wire = to_wire(plain);
+          return std::get<ChannelFor<std::decay_t<decltype(plain)>>>(channels_).write(wire);
+        },
+        m);
+  }
+  // Readers matched with this participant's writer on `topic`, and writers with its reader.
+  std::size_t matched_readers(AuctionTopic topic) const {
+    return count(topic, [](const auto& channel) { return channel.matched(); });
+  }
+  std::size_t matched_writers(AuctionTopic topic) const {
+    return count(topic, [](const auto& channel) { return channel.matched_writers(); });
+  }
+  void on_message(std::function<void(const AuctionMessage&)> callback) {
+    std::apply(
+        [&](auto&... channel) {
+          (channel.on_message([callback](const auto& wire) {
+             if (callback) callback(AuctionMessage(from_wire(wire)));
+           }),
+           ...);
+        },
+        channels_);
+  }
+
+ private:
+  template <class V>
+  struct ChannelsOf;
+  template <class... Plain>
+  struct ChannelsOf<std::variant<Plain...>> {
+    using type = std::tuple<ChannelFor<Plain>...>;
+    static constexpr bool kAddressed[] = {dds::kAddressed<Plain>...};
+  };
+  using Channels = ChannelsOf<AuctionMessage>;
+
+  template <class F>
+  std::size_t count(AuctionTopic topic, F of) const {
+    std::size_t n = 0, i = 0;
+    std::apply([&](const auto&... channel) { ((n = i++ == static_cast<std::size_t>(topic) ? of(channel) : n), ...); },
+               channels_);
+    return n;
+  }
+  template <class C>
+  static bool start_one(C& channel, fdds::DomainParticipant* participant, fdds::Publisher* pub,
+                        fdds::Subscriber* sub, const std::string& recipient, std::size_t index) {
+    return channel.start(participant, pub, sub, kAuctionTopicNames[index], kDepth,
+                         Channels::kAddressed[index] ? recipient : std::string());
+  }
+
+  Channels::type channels_;
+};
+
+}  // namespace comutar::dds

@@ -1,0 +1,124 @@
+// A framework message topic with one writer and one reader in this participant, RELIABLE and
+// VOLATILE: the query, auction and demand topics.
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <functional>
+#include <mutex>
+#include <string>
+
+#include <fastdds/dds/domain/DomainParticipant.hpp>
+#include <fastdds/dds/publisher/DataWriter.hpp>
+#include <fastdds/dds/publisher/DataWriterListener.hpp>
+#include <fastdds/dds/publisher/Publisher.hpp>
+#include <fastdds/dds/subscriber/DataReader.hpp>
+#include <fastdds/dds/subscriber/DataReaderListener.hpp>
+#include <fastdds/dds/subscriber/SampleInfo.hpp>
+#include <fastdds/dds/subscriber/Subscriber.hpp>
+#include <fastdds/dds/topic/ContentFilteredTopic.hpp>
+#include <fastdds/dds/topic/Topic.hpp>
+#include <fastdds/dds/topic/TypeSupport.hpp>
+
+#include "dds/recipient_filter.hpp"
+
+namespace comutar::dds {
+
+namespace fdds = eprosima::fastdds::dds;
+
+// The framework's types are unbounded, so their largest sample (at fastddsgen's default bounds
+// of 100 elements and 255 characters) runs to megabytes: a preallocated history reserves that
+// for each of its first 100 slots, half a gigabyte for a robot's announcements. Samples get the
+// size they have instead.
+template <class Qos>
+void sized_as_written(Qos& q) {
+  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
+}
+
+template <class Msg, class PubSub>
+class Channel final : public fdds::DataReaderListener, public fdds::DataWriterListener {
+ public:
+  // `depth` bounds the samples kept for a slow reader: past it, RELIABLE KEEP_LAST drops the oldest.
+  // A `recipient` makes the reader a content filter, "recipient = '' OR recipient = <it>": the
+  // writers then send it only what is for everyone or for it (writer-side filtering).
+  bool start(fdds::DomainParticipant* participant, fdds::Publisher* pub, fdds::Subscriber* sub, const char* name,
+             int32_t depth = 100, const std::string& recipient = {}) {
+    type_ = fdds::TypeSupport(new PubSub());
+    type_->auto_fill_type_information(false);
+    type_->auto_fill_type_object(false);
+    if (type_.register_type(participant) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) return false;
+    topic_ = participant->create_topic(name, type_.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
+    if (topic_ == nullptr) return false;
+    fdds::TopicDescription* read_from = topic_;
+    if (!recipient.empty()) {
+      filtered_ = participant->create_contentfilteredtopic(std::string(name) + "/for_" + recipient, topic_,
+                                                           kRecipientFilterExpression, {"'" + recipient + "'"},
+                                                           kRecipientFilterClass);
+      if (filtered_ == nullptr) return false;
+      read_from = filtered_;
+    }
+    fdds::DataWriterQos wq = pub->get_default_datawriter_qos();
+    wq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    wq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+    wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    wq.history().depth = depth;
+    wq.writer_resource_limits().reader_filters_allocation.maximum = 4096;  // filter for every robot's reader
+    sized_as_written(wq);
+    writer_ = pub->create_datawriter(topic_, wq, static_cast<fdds::DataWriterListener*>(this),
+                                     fdds::StatusMask::publication_matched());
+    fdds::DataReaderQos rq = sub->get_default_datareader_qos();
+    rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
+    rq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
+    rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
+    rq.history().depth = depth;
+    sized_as_written(rq);
+    fdds::StatusMask mask = fdds::StatusMask::data_available();
+    mask << fdds::StatusMask::subscription_matched();
+    reader_ = sub->create_datareader(read_from, rq, this, mask);
+    return writer_ != nullptr && reader_ != nullptr;
+  }
+  void stop() {
+    if (reader_ != nullptr) reader_->set_listener(nullptr);
+  }
+  bool write(Msg& m) { return writer_ != nullptr && writer_->write(&m); }
+  // Readers of this channel's writer (this participant's own included).
+  std::size_t matched() const { return matched_.load(); }
+  void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
+    matched_ = static_cast<std::size_t>(std::max(0, s.current_count));
+  }
+  // Writers matched with this channel's reader (this participant's own included).
+  std::size_t matched_writers() const { return matched_writers_.load(); }
+  void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
+    matched_writers_ = static_cast<std::size_t>(std::max(0, s.current_count));
+  }
+  void on_message(std::function<void(const Msg&)> cb) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    callback_ = std::move(cb);
+  }
+  void on_data_available(fdds::DataReader* r) override {
+    Msg m;
+    fdds::SampleInfo info;
+    while (r->take_next_sample(&m, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
+      if (!info.valid_data) continue;
+      std::function<void(const Msg&)> cb;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        cb = callback_;
+      }
+      if (cb) cb(m);
+    }
+  }
+
+ private:
+  fdds::TypeSupport type_;
+  fdds::Topic* topic_ = nullptr;
+  fdds::ContentFilteredTopic* filtered_ = nullptr;
+  fdds::DataWriter* writer_ = nullptr;
+  fdds::DataReader* reader_ = nullptr;
+  std::mutex mutex_;
+  std::function<void(const Msg&)> callback_;
+  std::atomic<std::size_t> matched_{0};
+  std::atomic<std::size_t> matched_writers_{0};
+};
+
+}  // namespace comutar::dds

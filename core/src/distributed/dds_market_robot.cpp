@@ -1,0 +1,282 @@
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+
+#include "distributed/dds_market.hpp"
+
+namespace comutar {
+
+// The robot's end of the market: announcements answered with bids, requests with offers,
+// awards settled, progress reported. Runs only when the market has a local robot.
+
+void DdsMarket::announce_loop() {
+  for (;;) {
+    std::vector<AnnounceMessage> batch;
+    {
+      MutexLock lock(queue_mutex_);
+      lock.wait(queue_changed_, [&] {
+        queue_mutex_.assert_held();
+        return stopping_ || !announces_.empty();
+      });
+      if (stopping_) return;
+      // Auctions announced together arrive within a millisecond or so of each other: gather them.
+      const auto gather = std::chrono::microseconds(static_cast<long>(options_.gather * 1e6));
+      if (gather.count() > 0) {
+        lock.unlock();
+        std::this_thread::sleep_for(gather);
+        lock.lock();
+      }
+      batch.assign(std::make_move_iterator(announces_.begin()), std::make_move_iterator(announces_.end()));
+      announces_.clear();
+    }
+    if (batch.size() > 1) rank_by_estimate(batch);
+    for (const AnnounceMessage& m : batch) {
+      {
+        MutexLock lock(mutex_);
+        if (closed_auctions_.count(m.auction_id) != 0) continue;
+      }
+      if (m.round == RoundKind::kJoint) {
+        answer_round(m);
+      } else {
+        answer_announce(m);
+      }
+    }
+  }
+}
+
+// Single-task announcements in the order of the local robot's own estimates (joint rounds last).
+void DdsMarket::rank_by_estimate(std::vector<AnnounceMessage>& batch) const {
+  std::vector<std::pair<double, std::size_t>> order;
+  for (std::size_t i = 0; i < batch.size(); ++i) {
+    std::optional<double> c;
+    if (batch[i].round == RoundKind::kSingleTask && batch[i].tasks.size() == 1) {
+      const AnnounceMessage::Task& task = batch[i].tasks.front();
+      if (auto params = params_from_json(task.params_json)) {
+        c = local_->estimate(TaskSpec{task.task_id, task.task_kind, std::move(*params)}, clock_());
+      }
+    }
+    order.emplace_back(c.value_or(HUGE_VAL), i);
+  }
+  std::stable_sort(order.begin(), order.end());
+  std::vector<AnnounceMessage> ranked;
+  for (const auto& [c, i] : order) ranked.push_back(std::move(batch[i]));
+  batch = std::move(ranked);
+}
+
+// The local robot's side, in arrival order. Settlements are carried out here; evaluations that
+// wait on other robots go to the pool.
+void DdsMarket::handle(const AuctionMessage& m) {
+  if (const auto* a = std::get_if<AnnounceMessage>(&m)) {
+    if (std::find(a->excluded.begin(), a->excluded.end(), id_) != a->excluded.end()) return;  // not asked
+    {
+      MutexLock lock(mutex_);
+      if (closed_auctions_.count(a->auction_id) != 0) return;  // already awarded: nothing to bid for
+    }
+    {
+      MutexLock lock(queue_mutex_);
+      announces_.push_back(*a);
+    }
+    queue_changed_.notify_all();
+  } else if (const auto* r = std::get_if<RequestMessage>(&m)) {
+    if (r->requester == id_) return;  // our own request
+    post([this, r = *r] { answer_request(r); });
+  } else if (const auto* rel = std::get_if<ReleaseMessage>(&m)) {
+    local_->release_task(rel->instance.empty() ? rel->task_id : rel->task_id + "#" + rel->instance, clock_());
+  } else if (const auto* w = std::get_if<WithdrawMessage>(&m)) {
+    local_->release_task(w->task_id, clock_());
+  } else if (const auto* award = std::get_if<AwardMessage>(&m)) {
+    if (award->round == RoundKind::kJoint) {
+      settle_round(*award);
+    } else {
+      settle_award(*award);
+    }
+  }
+}
+
+void DdsMarket::report_event(const std::string& line) {
+  std::function<void(const std::string&)> cb;
+  {
+    MutexLock lock(mutex_);
+    cb = on_event_;
+  }
+  if (cb) cb(line);
+}
+
+void DdsMarket::report_started(const std::string& task, const std::string& round, const std::string& lead,
+                               const std::vector<std::string>& failed) {
+  std::string line = "task " + task + " (" + round + "): in the coalition of " + lead +
+                     (failed.empty() ? ", started" : ", could not start:");
+  for (const auto& f : failed) line += " " + f;
+  report_event(line);
+}
+
+bool DdsMarket::in_coalition(const std::vector<std::string>& members) const {
+  return std::any_of(members.begin(), members.end(), [&](const std::string& x) { return robot_of(x) == id_; });
+}
+
+void DdsMarket::settle_award(const AwardMessage& m) {
+  if (m.awards.empty()) return;
+  const AwardMessage::Entry& e = m.awards.front();
+  std::optional<Bid> winner;
+  if (!e.bidder.empty()) winner = Bid{e.task_id, e.bidder, e.instance, e.members, e.cost, m.auction_id};
+  auto failed = local_->settle(e.task_id, winner, clock_(), m.auction_id);
+  if (!in_coalition(e.members)) return;
+  report_started(e.task_id, m.auction_id, e.bidder + "/" + e.instance, failed);
+  send(StartedMessage{m.auctioneer, {}, m.auction_id, RoundKind::kSingleTask, {{e.task_id, std::move(failed)}}});
+}
+
+void DdsMarket::settle_round(const AwardMessage& m) {
+  Market::Awards awards;
+  for (const AwardMessage::Entry& e : m.awards) {
+    std::optional<Bid> winner;
+    if (!e.bidder.empty()) winner = Bid{e.task_id, e.bidder, e.instance, e.members, e.cost, m.auction_id, e.held};
+    awards.emplace_back(e.task_id, std::move(winner));
+  }
+  auto failed = local_->settle_round(awards, clock_(), m.auction_id);
+  StartedMessage s{m.auctioneer, {}, m.auction_id, RoundKind::kJoint, {}};
+  for (const auto& [task, winner] : awards) {
+    if (!winner || !in_coalition(winner->coalition)) continue;
+    StartedMessage::Task t{task, {}};
+    if (auto f = failed.find(task); f != failed.end()) t.failed = f->second;
+    report_started(task, m.auction_id, winner->bidder + "/" + winner->instance, t.failed);
+    s.tasks.push_back(std::move(t));
+  }
+  if (!s.tasks.empty()) send(std::move(s));
+}
+
+bool DdsMarket::closed(const std::string& auction_id) const {
+  MutexLock lock(mutex_);
+  return closed_auctions_.count(auction_id) != 0;
+}
+
+void DdsMarket::answer_round(const AnnounceMessage& m) {
+  BidsMessage a{m.auctioneer, {}, m.auction_id, RoundKind::kJoint, {}};
+  std::vector<TaskSpec> tasks;
+  std::vector<std::size_t> index;  // answer of each task
+  a.answers.resize(m.tasks.size());
+  for (std::size_t k = 0; k < m.tasks.size(); ++k) {
+    a.answers[k].task_id = m.tasks[k].task_id;
+    auto params = params_from_json(m.tasks[k].params_json);
+    if (!params) {
+      MutexLock lock(mutex_);
+      ++stats_.undecodable;
+      a.answers[k].reason = params.error().message();
+      continue;
+    }
+    tasks.push_back(TaskSpec{m.tasks[k].task_id, m.tasks[k].task_kind, std::move(*params)});
+    index.push_back(k);
+  }
+  const auto answers = local_->bid_round(tasks, *this, clock_(), m.auction_id);
+  if (closed(m.auction_id)) {  // awarded while we bid: give everything back
+    Market::Awards none;
+    for (const TaskSpec& task : tasks) none.emplace_back(task.id, std::nullopt);
+    (void)local_->settle_round(none, clock_(), m.auction_id);
+    return;
+  }
+  for (std::size_t i = 0; i < answers.size() && i < index.size(); ++i) {
+    BidsMessage::Entry& e = a.answers[index[i]];
+    if (answers[i].bid) {
+      e.answer = BidsMessage::Answer::kBid;
+      e.instance = answers[i].bid->instance;
+      e.cost = answers[i].bid->cost;
+      e.members = answers[i].bid->coalition;
+      e.held = answers[i].bid->held;
+    } else {
+      e.reason = answers[i].why;
+    }
+  }
+  send(std::move(a));
+}
+
+void DdsMarket::answer_announce(const AnnounceMessage& m) {
+  if (m.tasks.size() != 1) {  // a single-task round names one task: nothing to answer
+    MutexLock lock(mutex_);
+    ++stats_.undecodable;
+    return;
+  }
+  const AnnounceMessage::Task& announced = m.tasks.front();
+  BidsMessage a{m.auctioneer, {}, m.auction_id, RoundKind::kSingleTask, {{}}};
+  BidsMessage::Entry& e = a.answers.front();
+  e.task_id = announced.task_id;
+  auto params = params_from_json(announced.params_json);
+  if (!params) {
+    {
+      MutexLock lock(mutex_);
+      ++stats_.undecodable;
+    }
+    e.reason = params.error().message();
+    send(std::move(a));
+    return;
+  }
+  const TaskSpec task{announced.task_id, announced.task_kind, std::move(*params)};
+  auto bid = local_->bid(task, *this, clock_(), 0, m.auction_id);
+  if (bid && closed(m.auction_id)) {  // awarded while we bid: nothing to hold it for
+    local_->settle(task.id, std::nullopt, clock_(), m.auction_id);
+    return;
+  }
+  if (bid) {
+    e.answer = BidsMessage::Answer::kBid;
+    e.instance = bid->instance;
+    e.cost = bid->cost;
+    e.members = bid->coalition;
+  } else {
+    e.reason = bid.error().message();
+  }
+  send(std::move(a));
+}
+
+void DdsMarket::answer_request(const RequestMessage& m) {
+  OfferMessage a;
+  a.recipient = m.requester;
+  a.request_id = m.request_id;
+  a.auction_id = m.auction_id;
+  a.task_id = m.task_id;
+  auto o = local_->offer(m.type_name, m.from_action, m.task_id, *this, clock_(), m.depth, m.auction_id);
+  if (o) {
+    a.offered = true;
+    a.instance = o->instance;
+    a.port = o->port;
+    a.type_name = o->type;
+    a.topic = output_topic(id_, o->instance, o->port);
+    a.cost = o->cost;
+    a.members = o->coalition;
+  } else {
+    a.reason = o.error().message();
+  }
+  send(std::move(a));
+}
+
+void DdsMarket::report_progress(Robot& robot, Time t) {
+  if (local_ == nullptr) return;
+  ProgressMessage base;
+  for (const std::string& inst : robot.instances()) {
+    if (auto st = robot.state(inst); st && *st == ActionState::kActive) base.active.push_back(inst);
+  }
+  const MotionReport& w = robot.last_motion();
+  auto n = [](std::size_t k) { return static_cast<std::uint32_t>(k); };
+  base.window = {n(w.sampled), n(w.outside), n(w.blocked), n(w.refused), n(w.admissible)};
+  const auto running = local_->running();
+  if (running.empty()) send(base);  // nothing to report on: still say what runs here
+  for (const AuctionParticipant::Running& r : running) {
+    ProgressMessage m = base;
+    m.task_id = r.task.id;
+    m.auction_id = r.round;
+    m.lead = r.lead;
+    if (!r.lead.empty()) {
+      m.progress = robot.progress(r.lead);
+      m.remaining_json = params_to_json(robot.remaining(r.lead, r.task));
+    }
+    std::set<std::string> chain;
+    for (const std::string& inst : r.members) {
+      for (const std::string& c : robot.chain_of(inst)) chain.insert(c);
+    }
+    for (const std::string& inst : chain) {
+      (void)robot.fail_if_silent(inst, t, options_.stale_after);  // a halted sensor, as the embedded runtime sees it
+      auto st = robot.state(inst);
+      if (st && *st == ActionState::kFailed) m.failed.push_back(id_ + "/" + inst + " (" + robot.last_error(inst) + ")");
+    }
+    send(std::move(m));
+  }
+}
+
+}  // namespace comutar
