@@ -188,13 +188,13 @@ TEST_F(CoordinationDdsTest, ForgedMalformedOrOutgrownDemandsAreRefusedAndReserve
   std::vector<DemandMessage> revokes;
   (*rogue)->on_demand([&](const DemandMessage& m) {
     std::lock_guard<std::mutex> lock(mutex);
-    if (m.kind == "reply") replies[m.request_id] = m;
-    if (m.kind == "revoke") revokes.push_back(m);
+    if (m.kind == DemandKind::kReply) replies[m.request_id] = m;
+    if (m.kind == DemandKind::kRevoke) revokes.push_back(m);
   });
   ASSERT_TRUE(test::wait_until([&] { return gw.plane().robots().size() >= 2; }, 10s));
   auto reserve = [&](const std::string& id, std::vector<DemandMessage::Value> values) -> std::optional<DemandMessage> {
     DemandMessage m;
-    m.kind = "reserve";
+    m.kind = DemandKind::kReserve;
     m.request_id = "rogue/" + id;
     m.sender = "rogue";
     m.owner = "gw";
@@ -232,7 +232,7 @@ TEST_F(CoordinationDdsTest, ForgedMalformedOrOutgrownDemandsAreRefusedAndReserve
   ASSERT_TRUE(ok && ok->admitted);
   EXPECT_TRUE(holds(gw, "rogue/a"));
   DemandMessage release;
-  release.kind = "release";
+  release.kind = DemandKind::kRelease;
   release.sender = "src";
   release.owner = "gw";
   release.holder = "rogue/a";
@@ -247,7 +247,7 @@ TEST_F(CoordinationDdsTest, ForgedMalformedOrOutgrownDemandsAreRefusedAndReserve
   };
   EXPECT_DOUBLE_EQ(load(), 5.0);
   DemandMessage update;
-  update.kind = "update";
+  update.kind = DemandKind::kUpdate;
   update.sender = "rogue";
   update.owner = "gw";
   update.holder = "rogue/a";

@@ -3,6 +3,7 @@
 // (core/src/dds/) is the only code that does.
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 #include <memory>
@@ -99,6 +100,13 @@ struct QueryAnswerMessage {
   double cost = 0;
 };
 
+// What a demand message asks or says (idl/Framework.idl: who sends each).
+enum class DemandKind { kCheck, kReserve, kReply, kUpdate, kRelease, kRevoke };
+inline const char* to_string(DemandKind kind) {
+  static constexpr std::array<const char*, 6> kNames{"check", "reserve", "reply", "update", "release", "revoke"};
+  return kNames[static_cast<std::size_t>(kind)];
+}
+
 // Demands on another robot's resources, on rt/comutar/demands (idl/Framework.idl says what each
 // kind carries). Values are scalars or regions; a plugin-defined value cannot travel.
 struct DemandMessage {
@@ -106,7 +114,7 @@ struct DemandMessage {
     std::string holder, resource, kind;
     ResourceValue value;
   };
-  std::string kind;  // check, reserve, reply, update, release, revoke
+  DemandKind kind = DemandKind::kCheck;
   std::string request_id, sender, owner, holder;
   std::vector<Value> demands;
   bool admitted = false;

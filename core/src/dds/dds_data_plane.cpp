@@ -537,13 +537,14 @@ void DdsDataPlane::on_auction(std::function<void(const AuctionMessage&)> callbac
 
 Status DdsDataPlane::send_demand(const DemandMessage& d) {
   COMUTAR_ASSIGN_OR_RETURN(auto m, to_wire(d));
-  if (!demands_.write(m)) return Error(ErrorCode::kInternal, "cannot publish the demand message " + d.kind);
+  if (!demands_.write(m)) return Error(ErrorCode::kInternal, std::string("cannot publish the demand message ") + to_string(d.kind));
   return {};
 }
 
 void DdsDataPlane::on_demand(std::function<void(const DemandMessage&)> callback) {
   demands_.on_message([cb = std::move(callback)](const msg::DemandMessage& m) {
-    if (cb) cb(from_wire(m));
+    auto d = from_wire(m);
+    if (cb && d) cb(*d);
   });
 }
 

@@ -1,5 +1,6 @@
 #include "dds/framework_codec.hpp"
 
+#include <cstdint>
 #include <utility>
 
 namespace comutar {
@@ -36,7 +37,7 @@ QueryAnswerMessage from_wire(const msg::QueryAnswer& m) {
 
 Result<msg::DemandMessage> to_wire(const DemandMessage& d) {
   msg::DemandMessage m;
-  m.kind(d.kind);
+  m.kind(static_cast<msg::DemandKind>(d.kind));
   m.request_id(d.request_id);
   m.sender(d.sender);
   m.owner(d.owner);
@@ -68,9 +69,10 @@ Result<msg::DemandMessage> to_wire(const DemandMessage& d) {
   return m;
 }
 
-DemandMessage from_wire(const msg::DemandMessage& m) {
+std::optional<DemandMessage> from_wire(const msg::DemandMessage& m) {
+  if (static_cast<std::uint32_t>(m.kind()) > static_cast<std::uint32_t>(msg::DemandKind::REVOKE)) return std::nullopt;
   DemandMessage d;
-  d.kind = m.kind();
+  d.kind = static_cast<DemandKind>(m.kind());
   d.request_id = m.request_id();
   d.sender = m.sender();
   d.owner = m.owner();

@@ -3,6 +3,8 @@
 // topics, in both directions. The auction's are in auction_codec.hpp.
 #pragma once
 
+#include <optional>
+
 #include "comutar/msg/FrameworkPubSubTypes.h"
 #include "comutar/result.hpp"
 #include "dataplane/data_plane.hpp"
@@ -15,6 +17,7 @@ msg::QueryAnswer to_wire(const QueryAnswerMessage& a);
 QueryAnswerMessage from_wire(const msg::QueryAnswer& m);
 // A plugin-defined value cannot travel: an error names the demand.
 Result<msg::DemandMessage> to_wire(const DemandMessage& d);
-DemandMessage from_wire(const msg::DemandMessage& m);
+// Empty for a kind off the IDL's closed set (a newer or broken peer): the message is dropped.
+std::optional<DemandMessage> from_wire(const msg::DemandMessage& m);
 
 }  // namespace comutar

@@ -9,6 +9,7 @@
 #include "comutar/msg/RangeDataPubSubTypes.h"
 #include "comutar/msg/RobotPosePubSubTypes.h"
 #include "dds/auction_channels.hpp"
+#include "dds/framework_codec.hpp"
 #include "dds/recipient_filter.hpp"
 
 namespace {
@@ -160,6 +161,25 @@ TEST(AuctionWire, CoalitionMessagesAndProgressRoundTrip) {
   EXPECT_EQ(p2.active.size(), 2u);
   EXPECT_EQ(p2.window.sampled, 30u);
   EXPECT_EQ(p2.window.admissible, 18u);
+}
+
+TEST(DemandWire, EveryKindRoundTripsAndAKindOffTheSetIsDropped) {
+  for (DemandKind k : {DemandKind::kCheck, DemandKind::kReserve, DemandKind::kReply, DemandKind::kUpdate,
+                       DemandKind::kRelease, DemandKind::kRevoke}) {
+    DemandMessage d;
+    d.kind = k;
+    d.owner = "r2";
+    d.demands.push_back({"r1/relay", "bandwidth", "bandwidth", 12.5});
+    auto wire = to_wire(d);
+    ASSERT_TRUE(wire.ok());
+    auto back = from_wire(*wire);
+    ASSERT_TRUE(back.has_value()) << to_string(k);
+    EXPECT_EQ(back->kind, k);
+    EXPECT_DOUBLE_EQ(std::get<double>(back->demands.at(0).value), 12.5);
+  }
+  msg::DemandMessage unknown;
+  unknown.kind(static_cast<msg::DemandKind>(99));
+  EXPECT_FALSE(from_wire(unknown).has_value()) << "a kind no robot knows is not handled as one it knows";
 }
 
 TEST(RecipientFilter, PassesWhatIsForEveryoneOrForTheReaderOnly) {

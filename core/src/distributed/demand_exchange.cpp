@@ -72,7 +72,7 @@ class DemandExchange::RemoteLedger final : public DemandTarget {
 
   Admission check(const std::vector<Demand>& extra, Time t) const override {
     Admission out;
-    auto reply = ask("check", extra, t);
+    auto reply = ask(DemandKind::kCheck, extra, t);
     if (!reply) {
       out.refusals.push_back(reply.error().message());
       return out;
@@ -84,7 +84,7 @@ class DemandExchange::RemoteLedger final : public DemandTarget {
   }
 
   Status reserve(std::vector<Demand> demands, Time t) override {
-    auto reply = ask("reserve", demands, t);
+    auto reply = ask(DemandKind::kReserve, demands, t);
     if (!reply) {
       // The owner may have reserved and its reply be late: take it back.
       std::set<std::string> holders;
@@ -113,7 +113,7 @@ class DemandExchange::RemoteLedger final : public DemandTarget {
   std::map<std::string, std::vector<Demand>, std::less<>>& held() { return held_; }
 
  private:
-  Result<DemandMessage> ask(const char* kind, const std::vector<Demand>& demands, Time t) const {
+  Result<DemandMessage> ask(DemandKind kind, const std::vector<Demand>& demands, Time t) const {
     COMUTAR_ASSIGN_OR_RETURN(auto values, values_of(demands, owner_, t));
     DemandMessage m;
     m.kind = kind;
@@ -123,7 +123,7 @@ class DemandExchange::RemoteLedger final : public DemandTarget {
   }
   DemandMessage release_message(const std::string& holder) const {
     DemandMessage m;
-    m.kind = "release";
+    m.kind = DemandKind::kRelease;
     m.sender = ex_.id_;
     m.owner = owner_;
     m.holder = holder;
@@ -184,7 +184,7 @@ std::set<std::string> DemandExchange::live_robots() const {
 
 void DemandExchange::send(const DemandMessage& m) {
   Status s = plane_.send_demand(m);
-  if (!s.ok()) event("cannot send " + m.kind + " to " + m.owner + ": " + s.message());
+  if (!s.ok()) event(std::string("cannot send ") + to_string(m.kind) + " to " + m.owner + ": " + s.message());
 }
 
 void DemandExchange::event(const std::string& line) {
@@ -229,7 +229,7 @@ Result<DemandMessage> DemandExchange::ask(DemandMessage request) {
   if (!reply) {
     ++stats_.timeouts;
     const std::string whose = request.demands.empty() ? std::string("the") : request.demands.front().holder + "'s";
-    return Error(ErrorCode::kResourceExceeded, request.owner + " did not answer the " + request.kind + " of " + whose +
+    return Error(ErrorCode::kResourceExceeded, request.owner + " did not answer the " + to_string(request.kind) + " of " + whose +
                                                    " demands within " + format_fixed(options_.reply_timeout, 2) + " s");
   }
   return *reply;
@@ -238,13 +238,13 @@ Result<DemandMessage> DemandExchange::ask(DemandMessage request) {
 void DemandExchange::receive(const DemandMessage& m) {
   if (m.sender == id_) return;
   MutexLock lock(mutex_);
-  if (m.kind == "reply") {
+  if (m.kind == DemandKind::kReply) {
     auto it = pending_.find(m.request_id);
     if (it != pending_.end() && !it->second) {
       it->second = m;
       cv_.notify_all();
     }
-  } else if (m.kind == "revoke") {
+  } else if (m.kind == DemandKind::kRevoke) {
     if (robot_of(m.holder) == id_) revocations_.push_back(m);
   } else if (m.owner == id_ && !stopping_) {
     inbox_.push_back(m);
@@ -312,14 +312,14 @@ void DemandExchange::handle_update(const DemandMessage& m, const Incoming& in, T
 void DemandExchange::answer(const DemandMessage& m, Incoming& in, Time t) {
   ResourceLedger& ledger = robot_.ledger();
   DemandMessage reply;
-  reply.kind = "reply";
+  reply.kind = DemandKind::kReply;
   reply.request_id = m.request_id;
   reply.sender = id_;
   reply.owner = id_;
   reply.refusals = std::move(in.refusals);
   if (reply.refusals.empty()) {
     // A reservation repeated (its reply was lost) replaces the one before.
-    if (m.kind == "reserve") {
+    if (m.kind == DemandKind::kReserve) {
       for (const auto& [holder, v] : in.values) {
         if (guests_.erase(holder) > 0) ledger.release(holder);
       }
@@ -327,7 +327,7 @@ void DemandExchange::answer(const DemandMessage& m, Incoming& in, Time t) {
     Admission a = ledger.check(in.demands, t);
     reply.refusals = a.refusals;
     reply.explanations = a.explanations;
-    if (a.admitted() && m.kind == "reserve") {
+    if (a.admitted() && m.kind == DemandKind::kReserve) {
       Status s = ledger.reserve(in.demands, t);
       if (!s.ok()) reply.refusals.push_back(s.message());
     }
@@ -337,13 +337,13 @@ void DemandExchange::answer(const DemandMessage& m, Incoming& in, Time t) {
     MutexLock lock(mutex_);
     if (!reply.admitted) {
       ++stats_.refused;
-    } else if (m.kind == "reserve") {
+    } else if (m.kind == DemandKind::kReserve) {
       ++stats_.admitted;
     }
   }
   if (!reply.admitted) {
-    event(id_ + " refused " + m.sender + "'s " + m.kind + ": " + reply.refusals.front());
-  } else if (m.kind == "reserve") {
+    event(id_ + " refused " + m.sender + "'s " + to_string(m.kind) + ": " + reply.refusals.front());
+  } else if (m.kind == DemandKind::kReserve) {
     for (const auto& [holder, v] : in.values) {
       guests_[holder] = Lease{t, v};
       event(id_ + " admitted " + holder + "'s demands on its resources (" + std::to_string(v->size()) + ")");
@@ -354,8 +354,8 @@ void DemandExchange::answer(const DemandMessage& m, Incoming& in, Time t) {
 
 void DemandExchange::handle(const DemandMessage& m) {
   const Time t = clock_();
-  if (m.kind == "release") return handle_release(m);
-  if (m.kind != "check" && m.kind != "reserve" && m.kind != "update") return;
+  if (m.kind == DemandKind::kRelease) return handle_release(m);
+  if (m.kind != DemandKind::kCheck && m.kind != DemandKind::kReserve && m.kind != DemandKind::kUpdate) return;
   Incoming in;
   for (const DemandMessage::Value& v : m.demands) {
     if (robot_of(v.holder) != m.sender) {
@@ -377,7 +377,7 @@ void DemandExchange::handle(const DemandMessage& m) {
                                                    [held, i](Time) { return (*held)[i].value; }),
                                 nullptr});
   }
-  if (m.kind == "update") return handle_update(m, in, t);
+  if (m.kind == DemandKind::kUpdate) return handle_update(m, in, t);
   answer(m, in, t);
 }
 
@@ -394,7 +394,7 @@ void DemandExchange::revoke_guest(const std::string& holder, const std::string& 
 
 void DemandExchange::send_revoke(const std::string& holder, const std::string& reason) {
   DemandMessage m;
-  m.kind = "revoke";
+  m.kind = DemandKind::kRevoke;
   m.sender = id_;
   m.owner = id_;
   m.holder = holder;
@@ -433,7 +433,7 @@ void DemandExchange::tick(Time t) {
           continue;
         }
         DemandMessage m;
-        m.kind = "update";
+        m.kind = DemandKind::kUpdate;
         m.sender = id_;
         m.owner = owner;
         m.holder = holder;
