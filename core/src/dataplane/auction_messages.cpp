@@ -32,7 +32,7 @@ const std::string kEveryone;
 
 template <class M>
 const std::string& recipient_field(const M& m) {
-  if constexpr (requires { m.recipient; }) {
+  if constexpr (kAddressed<M>) {
     return m.recipient;
   } else {
     return kEveryone;
@@ -40,12 +40,6 @@ const std::string& recipient_field(const M& m) {
 }
 
 }  // namespace
-
-const char* kind_of(AuctionTopic t) {
-  static constexpr std::array<const char*, kAuctionTopicCount> kKinds{
-      "announce", "bids", "award", "started", "withdraw", "request", "offer", "release", "progress"};
-  return kKinds[static_cast<std::size_t>(t)];
-}
 
 const std::string& sender_of(const AuctionMessage& m) {
   return std::visit([](const auto& x) -> const std::string& { return x.*kSender<std::decay_t<decltype(x)>>; }, m);

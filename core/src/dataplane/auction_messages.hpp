@@ -129,8 +129,9 @@ inline constexpr std::array<const char*, kAuctionTopicCount> kAuctionTopicNames{
 
 inline AuctionTopic topic_of(const AuctionMessage& m) { return static_cast<AuctionTopic>(m.index()); }
 inline const char* topic_name(AuctionTopic t) { return kAuctionTopicNames[static_cast<std::size_t>(t)]; }
-// "announce", "bids", ...: the topic's last part, for logs and errors.
-const char* kind_of(AuctionTopic t);
+// Whether a role's messages are for one participant (they lead with a `recipient`).
+template <class Message>
+inline constexpr bool kAddressed = requires(const Message& m) { m.recipient; };
 // The participant that wrote it (the role's own field: auctioneer, bidder, robot, ...).
 const std::string& sender_of(const AuctionMessage& m);
 // Sets the role's sender field.

@@ -35,10 +35,6 @@ COMUTAR_AUCTION_WIRE(ReleaseMessage, OfferRelease)
 COMUTAR_AUCTION_WIRE(ProgressMessage, ProgressReport)
 #undef COMUTAR_AUCTION_WIRE
 
-// Whether a role's messages are for one participant (and so filtered by recipient).
-template <class Plain>
-inline constexpr bool kAddressed = requires(const Plain& p) { p.recipient; };
-
 template <class Plain>
 using ChannelFor = Channel<typename Wire<Plain>::Msg, typename Wire<Plain>::PubSub>;
 
@@ -91,7 +87,7 @@ class AuctionChannels {
   template <class... Plain>
   struct ChannelsOf<std::variant<Plain...>> {
     using type = std::tuple<ChannelFor<Plain>...>;
-    static constexpr bool kAddressed[] = {dds::kAddressed<Plain>...};
+    static constexpr bool kAddressed[] = {comutar::kAddressed<Plain>...};  // filtered by recipient
   };
   using Channels = ChannelsOf<AuctionMessage>;
 

@@ -85,7 +85,6 @@ TEST(AuctionWire, EveryRoleHasItsOwnRos2StyleTypeAndTopic) {
   EXPECT_STREQ(msg::ProgressReportPubSubType().getName(), "comutar::msg::dds_::ProgressReport_");
   EXPECT_STREQ(topic_name(AuctionTopic::kAward), "rt/comutar/auction/award");
   EXPECT_STREQ(topic_name(topic_of(AuctionMessage(OfferMessage{}))), "rt/comutar/coalition/offer");
-  EXPECT_STREQ(kind_of(AuctionTopic::kWithdraw), "withdraw");
 }
 
 TEST(AuctionWire, AnnouncementsBidsAndAwardsRoundTrip) {
@@ -163,6 +162,22 @@ TEST(AuctionWire, CoalitionMessagesAndProgressRoundTrip) {
   EXPECT_EQ(p2.window.admissible, 18u);
 }
 
+TEST(AuctionWire, AnEnumValueOffItsSetReadsAsTheSafeSide) {
+  msg::BidReply bids;
+  msg::TaskAnswer answer;
+  answer.task_id("t1");
+  answer.answer(static_cast<msg::AnswerKind>(7));
+  answer.cost(0.0);
+  bids.answers().push_back(answer);
+  bids.round(static_cast<msg::RoundKind>(9));
+  BidsMessage b = from_wire(bids);
+  EXPECT_EQ(b.answers.at(0).answer, BidsMessage::Answer::kRefusal) << "not a bid, so it cannot win";
+  EXPECT_EQ(b.round, RoundKind::kSingleTask);
+  msg::OfferReply offer;
+  offer.answer(static_cast<msg::OfferKind>(5));
+  EXPECT_FALSE(from_wire(offer).offered) << "not an offer, so nothing is taken from the producer";
+}
+
 TEST(DemandWire, EveryKindRoundTripsAndAKindOffTheSetIsDropped) {
   for (DemandKind k : {DemandKind::kCheck, DemandKind::kReserve, DemandKind::kReply, DemandKind::kUpdate,
                        DemandKind::kRelease, DemandKind::kRevoke}) {
@@ -210,8 +225,8 @@ TEST(RecipientFilter, ReadsEveryAddressedType) {
   EXPECT_FALSE(comutar::dds::for_recipient(offer.data, offer.length, "r1"));
   EXPECT_TRUE(comutar::dds::for_recipient(release.data, release.length, "r3"));
   EXPECT_FALSE(comutar::dds::for_recipient(release.data, release.length, "r1"));
-  static_assert(comutar::dds::kAddressed<BidsMessage> && comutar::dds::kAddressed<OfferMessage> && !comutar::dds::kAddressed<AnnounceMessage> &&
-                !comutar::dds::kAddressed<AwardMessage> && !comutar::dds::kAddressed<ProgressMessage>);
+  static_assert(kAddressed<BidsMessage> && kAddressed<OfferMessage> && !kAddressed<AnnounceMessage> &&
+                !kAddressed<AwardMessage> && !kAddressed<ProgressMessage>);
 }
 
 TEST(RecipientFilter, ASampleItCannotReadPasses) {

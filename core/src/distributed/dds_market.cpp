@@ -183,8 +183,10 @@ void DdsMarket::send(AuctionMessage m) {
 namespace {
 
 // The round a message counts toward: its task's, or a joint round's own.
-std::string count_key(const AuctionMessage& m) {
-  auto either = [](const std::string& task, const std::string& round) { return task.empty() ? round : task; };
+const std::string& count_key(const AuctionMessage& m) {
+  auto either = [](const std::string& task, const std::string& round) -> const std::string& {
+    return task.empty() ? round : task;
+  };
   if (const auto* a = std::get_if<AnnounceMessage>(&m)) {
     return a->round == RoundKind::kSingleTask && !a->tasks.empty() ? a->tasks[0].task_id : a->auction_id;
   }
