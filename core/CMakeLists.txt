@@ -5,7 +5,9 @@ include(ComutarModules)
 
 # The SDK's implementation, the resource algebra and the per-robot ledger.
 comutar_module(model SOURCES
-  action.cpp information_type.cpp query.cpp resource.cpp result.cpp resource_ledger.cpp)
+  action.cpp information_type.cpp query.cpp resource.cpp result.cpp resource_ledger.cpp version.cpp)
+set_source_files_properties(src/model/version.cpp PROPERTIES
+  COMPILE_DEFINITIONS "COMUTAR_VERSION_STRING=\"${PROJECT_VERSION}\"")
 # Action types from plugins: the catalog, the loader, and what a plugin declares, printed.
 comutar_module(plugin SOURCES catalog.cpp plugin_loader.cpp describe.cpp
   DEPENDS model LIBRARIES ${CMAKE_DL_LIBS})

@@ -23,6 +23,7 @@ comutar_add_test(integration_tests LABEL integration SOURCES
   integration/plugin_loader_test.cpp
   integration/robot_test.cpp
   integration/cli_test.cpp)
+target_compile_definitions(integration_tests PRIVATE COMUTAR_TEST_VERSION="${PROJECT_VERSION}")
 comutar_add_test(auction_tests LABEL integration SOURCES integration/auction_test.cpp LIBRARIES comutar_sim)
 add_dependencies(auction_tests comutar_test_plugins comutar_read_laser comutar_localize comutar_detect_box
   comutar_push_box comutar_export_data comutar_import_data)
@@ -86,6 +87,11 @@ add_test(NAME cli_announce
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/announce.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 223)
 set_tests_properties(cli_announce PROPERTIES LABELS "integration;dds" TIMEOUT 60)
+# Bids know where each robot is, embedded and across processes (about 5 s).
+add_test(NAME bids_see_the_pose
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/nearest.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/nearest 215)
+set_tests_properties(bids_see_the_pose PROPERTIES LABELS "integration;dds" TIMEOUT 90)
 # Robots that come and go, one process per robot (about 25 s).
 add_test(NAME distributed_come_and_go
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/come_and_go_distributed.sh $<TARGET_FILE:comutar>

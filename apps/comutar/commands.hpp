@@ -69,6 +69,7 @@ struct RobotOptions {
   unsigned seed = 1;
   std::string query;                    // optional: query another robot and print what arrives
   bool sim_bridge = false;              // the body lives in `comutar sim-server`, over DDS
+  std::filesystem::path script;         // a scenario whose script steps for this robot run here
 };
 
 // The plugins installed beside the executable (build tree or install tree), or empty.

@@ -7,6 +7,7 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "model/version.hpp"
 
 namespace {
 
@@ -87,6 +88,9 @@ struct Cli {
     rb->add_option("--seed", robot.seed, "seed of the simulator's random sources");
     rb->add_option("-q,--query", robot.query, "query the domain and print the samples that arrive");
     rb->add_flag("--sim-bridge", robot.sim_bridge, "the body is simulated by comutar sim-server on the domain");
+    rb->add_option("--script", robot.script,
+                   "scenario file: its script's steps for this robot (admit, activate, release) run at their times")
+        ->check(CLI::ExistingFile);
     add_domain(rb);
     on(rb, [this] { return comutar::cli::robot(common, domain, robot); });
   }
@@ -123,6 +127,7 @@ struct Cli {
 int main(int argc, char** argv) {
   CLI::App app{"comutar: multi-robot task allocation and coordination"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", comutar::version_line(), "print the version and the plugin ABI, and exit");
   Cli cli;
   cli.common.executable = argv[0];
   app.add_option("-P,--plugin-path", cli.common.plugin_paths, "folder to search for plugins (repeatable)");

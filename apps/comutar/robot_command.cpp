@@ -1,6 +1,7 @@
 // `comutar robot`: one robot per process (the distributed mode). The robot's body is simulated
 // in this process, or (--sim-bridge) in `comutar sim-server` over DDS, where every robot's body
 // shares one world; the robot's data, presence and queries go over DDS.
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
@@ -43,6 +44,8 @@ class RobotProcess {
   Status attach_bridge();
   void report_events();
   Status activate();
+  Status load_script();
+  void step_at(double t);  // the script's steps due by t, then one control tick
   Status start_query();
   void ask(const Query& query);
   bool tick_bridged(std::chrono::steady_clock::time_point& last_tick, double& stepped);
@@ -66,6 +69,8 @@ class RobotProcess {
   std::shared_ptr<Connection> connection_;
   std::atomic<std::size_t> received_{0};
   std::thread asker_;
+  std::vector<ScriptStep> script_;  // this robot's steps of --script, in time order
+  std::size_t next_step_ = 0;
 };
 
 Status RobotProcess::load() {
@@ -97,6 +102,7 @@ Status RobotProcess::load() {
 Status RobotProcess::create_node() {
   RobotNodeOptions node_options;
   node_options.dds.domain_id = domain_.domain;
+  node_options.join = !options_.sim_bridge;  // a bridged body's devices come first (attach_bridge)
   const Devices devices = options_.sim_bridge ? Devices{} : simulator_->devices(manifest_.id);
   COMUTAR_ASSIGN_OR_RETURN(node_, RobotNode::create(manifest_, catalog_, devices, node_options,
                                                     [clock = clock_] { return clock->load(); }));
@@ -142,6 +148,35 @@ Status RobotProcess::activate() {
   return {};
 }
 
+Status RobotProcess::load_script() {
+  if (options_.script.empty()) return {};
+  auto scenario = load_scenario_manifest(options_.script);
+  if (!scenario.ok()) {
+    std::string text = options_.script.string() + ": not a scenario";
+    for (const auto& e : scenario.errors) text += "\nerror: " + e.to_string();
+    return Error(ErrorCode::kInvalidArgument, text);
+  }
+  for (const ScriptStep& step : scenario.value->script) {
+    if (step.robot != manifest_.id) continue;
+    if (node_->robot().manifest_of(step.action) == nullptr) {
+      return Error(ErrorCode::kInvalidArgument, options_.script.string() + ": the script " + to_string(step.op) + "s '" +
+                                                    step.action + "', which robot " + manifest_.id + " does not have");
+    }
+    script_.push_back(step);
+  }
+  std::stable_sort(script_.begin(), script_.end(), [](const ScriptStep& a, const ScriptStep& b) { return a.at < b.at; });
+  return {};
+}
+
+void RobotProcess::step_at(double t) {
+  while (next_step_ < script_.size() && script_[next_step_].at <= t + 1e-9) {
+    ScriptStep step = script_[next_step_++];
+    step.at = t;
+    say(describe(node_->apply(step)));
+  }
+  node_->step(t);
+}
+
 // The query, if any, runs beside the control loop: answers come while the robot keeps going.
 Status RobotProcess::start_query() {
   if (options_.query.empty()) return {};
@@ -179,8 +214,10 @@ void RobotProcess::ask(const Query& query) {
 Status RobotProcess::start() {
   COMUTAR_RETURN_IF_ERROR(load());
   COMUTAR_RETURN_IF_ERROR(create_node());
+  COMUTAR_RETURN_IF_ERROR(load_script());
   if (options_.sim_bridge) COMUTAR_RETURN_IF_ERROR(attach_bridge());
   if (options_.sim_bridge || !options_.world.empty()) node_->robot().enable_motion(simhost::motion_of(manifest_, world_));
+  COMUTAR_RETURN_IF_ERROR(node_->join());
   report_events();
   COMUTAR_RETURN_IF_ERROR(activate());
   std::signal(SIGINT, on_signal);
@@ -202,7 +239,7 @@ bool RobotProcess::tick_bridged(std::chrono::steady_clock::time_point& last_tick
   }
   last_tick = std::chrono::steady_clock::now();
   stepped = t;
-  node_->step(t);
+  step_at(t);
   return true;
 }
 
@@ -234,7 +271,7 @@ void RobotProcess::run() {
     } else {
       simulator_->step();
       clock_->store(simulator_->time());
-      node_->step(simulator_->time());
+      step_at(simulator_->time());
     }
     watch_connection(was_open);
     if (bridge_) continue;  // paced by the simulator

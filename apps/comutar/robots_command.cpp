@@ -18,7 +18,7 @@ int robots(const DomainOptions& domain) {
   auto seen = (*plane)->robots();
   std::cout << seen.size() << " robot(s) on domain " << domain.domain << "\n";
   for (const auto& r : seen) {
-    std::cout << r.robot_id << "\n";
+    std::cout << r.robot_id << (r.version.empty() ? "" : " (comutar " + r.version + ")") << "\n";
     for (const auto& res : r.resources) {
       std::cout << "  resource " << res.name << " (" << res.kind << ")";
       if (res.capacity) std::cout << " capacity " << *res.capacity;

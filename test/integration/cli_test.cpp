@@ -265,6 +265,17 @@ TEST(Cli, BoxReachesItsGoalDespiteALaserFailureTheCoalitionReforms) {
 }
 
 // Exit code 2 for every command-line error, CLI11's own included (it would exit 105-109).
+// The version, the same from --version and plugin-info (and in every robot's announcement,
+// tested with the data plane).
+TEST(Cli, VersionIsPrintedAndMatchesPluginInfo) {
+  CliRun v = run_cli("--version");
+  EXPECT_EQ(v.code, 0) << v.out;
+  EXPECT_EQ(v.out, "comutar " COMUTAR_TEST_VERSION " (plugin ABI " + std::to_string(COMUTAR_PLUGIN_ABI_VERSION) + ")\n");
+  CliRun info = run_cli("plugin-info comutar_localize");
+  EXPECT_NE(info.out.find("\"comutar_version\": \"" COMUTAR_TEST_VERSION "\""), std::string::npos) << info.out;
+  EXPECT_NE(info.out.find("\"abi_version\": " + std::to_string(COMUTAR_PLUGIN_ABI_VERSION)), std::string::npos) << info.out;
+}
+
 TEST(Cli, BadCommandLineIsAUsageError) {
   for (const char* args : {"frobnicate", "", "sim", "robots -d 999", "sim --no-such-flag x.json", "query"}) {
     CliRun r = run_cli(args);

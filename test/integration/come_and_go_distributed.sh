@@ -19,4 +19,7 @@ grep -q "task transport: r1 is gone" "$work/run.log" || fail "robot 1's leaving 
 grep -q "auction transport (transport): won by r2/transport" "$work/run.log" || fail "robot 2 did not take the transport"
 grep -q "task transport: completed at t=[0-9.]* by r2" "$work/run.log" || fail "robot 2 did not complete the transport"
 grep -q "all tasks completed" "$work/run.log" || fail "not every task completed"
+# The scenario's script runs in the robots' processes too, each step at its time.
+grep -q "t=0.0 activate r1/localize: ok" "$work/out/r1.log" || fail "r1's process did not run the script's steps"
+grep -q "activate r2/avoid: ok" "$work/out/r2.log" || fail "r2's process did not run the script's steps"
 echo "come and go, one process per robot: r2 joined, r1 left, r2 completed the transport"

@@ -252,7 +252,7 @@ TEST_F(DataPlaneTest, RobotsJoiningAndLeavingAreEvents) {
     std::lock_guard<std::mutex> lock(m);
     events.emplace_back(c, p.robot_id);
   });
-  RobotPresence r1{"r1", {{"laser", "read_laser", {"range-data"}, {}}}, {{"bandwidth", "bandwidth", 100.0}, {"position", "position", std::nullopt}}};
+  RobotPresence r1{"r1", {{"laser", "read_laser", {"range-data"}, {}}}, {{"bandwidth", "bandwidth", 100.0}, {"position", "position", std::nullopt}}, "0.1.0"};
   ASSERT_TRUE(producer->announce(r1).ok());
   ASSERT_TRUE(wait_until([&] {
     std::lock_guard<std::mutex> lock(m);
@@ -265,6 +265,7 @@ TEST_F(DataPlaneTest, RobotsJoiningAndLeavingAreEvents) {
   EXPECT_EQ(it->actions[0].output_types, std::vector<std::string>{"range-data"});
   EXPECT_DOUBLE_EQ(*it->resources[0].capacity, 100.0);
   EXPECT_FALSE(it->resources[1].capacity.has_value());
+  EXPECT_EQ(it->version, "0.1.0") << "the announcement says which comutar the robot runs";
   producer.reset();  // the robot goes away
   ASSERT_TRUE(wait_until([&] {
     std::lock_guard<std::mutex> lock(m);

@@ -28,7 +28,7 @@ class RobotTest : public ::testing::Test {
 
 const char* kLinkRobot = R"({
   "id": "r1",
-  "resources": {"bandwidth": {"capacity": 100}, "position": {}},
+  "resources": {"bandwidth": {"capacity": 100}, "cpu": {"capacity": 2}, "position": {}},
   "actions": [
     {"name": "a1", "action": "bandwidth_demand", "params": {"mbps": 10}},
     {"name": "a2", "action": "bandwidth_demand", "params": {"mbps": 40}},
@@ -41,7 +41,8 @@ const char* kLinkRobot = R"({
     {"name": "box_b", "action": "region_demand", "params": {"x0": 5, "x1": 6}},
     {"name": "thrower", "action": "throws_in_step", "params": {"good_steps": 2, "mbps": 5}},
     {"name": "lazy", "action": "fails_activate"},
-    {"name": "liar", "action": "undeclared_constraint"}
+    {"name": "liar", "action": "undeclared_constraint"},
+    {"name": "forgetful", "action": "forgets_constraint"}
   ]
 })";
 
@@ -73,6 +74,24 @@ TEST_F(RobotTest, AbsurdDemandsFromPluginsAreRefused) {
   ASSERT_FALSE(liar.admitted());
   EXPECT_NE(liar.refusals[0].find("does not declare"), std::string::npos) << liar.refusals[0];
   EXPECT_EQ(r->ledger().demand_count(), 0u);
+}
+
+// A constraint the manifest declares and constraints() leaves out is refused at admission, named,
+// rather than silently absent from the ledger.
+TEST_F(RobotTest, DeclaredConstraintNotReturnedIsRefused) {
+  auto r = compose(kLinkRobot, catalog, dir);
+  Admission forgetful = r->can_admit("forgetful", 0);
+  ASSERT_FALSE(forgetful.admitted());
+  ASSERT_FALSE(forgetful.refusals.empty());
+  EXPECT_NE(forgetful.refusals[0].find("r1/forgetful declared a constraint on position that constraints() did not "
+                                       "return (returned: cpu, bandwidth)"),
+            std::string::npos)
+      << forgetful.refusals[0];
+  auto admitted = r->admit("forgetful", 0);
+  ASSERT_FALSE(admitted.ok());
+  EXPECT_EQ(admitted.error().code(), ErrorCode::kPluginError);
+  EXPECT_EQ(r->ledger().demand_count(), 0u) << "nothing of it is reserved";
+  EXPECT_EQ(*r->state("forgetful"), ActionState::kIdle);
 }
 
 TEST_F(RobotTest, TimeVaryingConstraintIsEvaluatedAtAdmissionTime) {

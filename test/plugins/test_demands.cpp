@@ -153,6 +153,22 @@ class UndeclaredConstraint final : public NoOp {
   }
 };
 
+// Declares cpu, bandwidth and position, returns only the first two: a forgotten constraint.
+class ForgetsConstraint final : public NoOp {
+ public:
+  static ActionManifest manifest() {
+    return {.name = "forgets_constraint",
+            .description = "declares a position constraint and never returns it",
+            .constraints = {{ResourceOwner::kSelf, "cpu", "cpu", "processing"},
+                            {ResourceOwner::kSelf, "bandwidth", "bandwidth", "a stream"},
+                            {ResourceOwner::kSelf, "position", "position", "where it works"}}};
+  }
+  std::vector<ConstraintFunction> constraints(const ActionContext&) const override {
+    return {ConstraintFunction::constant(ResourceRef::self("cpu"), "cpu", 0.1),
+            ConstraintFunction::constant(ResourceRef::self("bandwidth"), "bandwidth", 1.0)};
+  }
+};
+
 // Consumes robot-pose, produces nothing: the end of a chain for tests of input connection.
 class PoseConsumer final : public Action {
  public:
@@ -213,5 +229,6 @@ COMUTAR_PLUGIN("test_demands", r) {
   r.add_action<ThrowsInConfigure>();
   r.add_action<FailsActivate>();
   r.add_action<UndeclaredConstraint>();
+  r.add_action<ForgetsConstraint>();
   r.add_action<PoseConsumer>();
 }

@@ -165,8 +165,10 @@ Status borrow_inputs(AuctionParticipant& self, const std::string& instance, cons
   return Error(first->code(), instance + ": " + first->message());
 }
 
-// Σ of the chain members' cost estimates for the task (Alg. 1's bid), or an error.
-Result<double> chain_cost(Robot& robot, const std::string& instance, const TaskSpec& task) {
+// Σ of the chain members' cost estimates for the task (Alg. 1's bid), or an error. An admitted
+// chain's idle producers run once first, so that the estimates see where the robot is.
+Result<double> chain_cost(Robot& robot, const std::string& instance, const TaskSpec& task, Time t) {
+  robot.preview_chain(instance, t);
   double total = 0.0;
   for (const std::string& member : robot.chain_of(instance)) {
     COMUTAR_ASSIGN_OR_RETURN(auto c, robot.cost_estimate(member, task));
@@ -191,7 +193,7 @@ std::optional<double> AuctionParticipant::admit_candidate(const std::string& ins
     drop_candidate(inst, task.id, market, borrowed, t, false);
     return std::nullopt;
   }
-  auto cost = chain_cost(robot_, inst, task);
+  auto cost = chain_cost(robot_, inst, task, t);
   if (!cost) {
     reason = cost.error().message();
     drop_candidate(inst, task.id, market, borrowed, t, true);
@@ -295,7 +297,7 @@ std::optional<Bid> AuctionParticipant::quote(const TaskSpec& task, Time t) {
     // Admitted (which connects its inputs to the local producers, so that its cost knows where
     // the robot is), costed, and released again.
     if (!robot_.admit(inst, t)) continue;
-    auto cost = chain_cost(robot_, inst, task);
+    auto cost = chain_cost(robot_, inst, task, t);
     const auto chain = robot_.chain_of(inst);  // while its inputs are connected
     (void)robot_.release(inst, t);
     if (!cost) continue;
@@ -320,7 +322,7 @@ std::vector<BidAnswer> AuctionParticipant::bid_round(const std::vector<TaskSpec>
   for (std::size_t k = 0; k < tasks.size(); ++k) {
     quotes[k] = quote(tasks[k], t);
     if (quotes[k]) quotes[k]->round = round;
-    order.emplace_back(quotes[k] ? quotes[k]->cost : unadmitted_estimate(tasks[k]).value_or(HUGE_VAL), k);
+    order.emplace_back(quotes[k] ? quotes[k]->cost : unadmitted_estimate(tasks[k], t).value_or(HUGE_VAL), k);
   }
   std::stable_sort(order.begin(), order.end());
   std::vector<BidAnswer> out(tasks.size());
@@ -439,10 +441,10 @@ std::vector<std::optional<Bid>> joint_award(const std::vector<std::vector<Bid>>&
 
 std::optional<double> AuctionParticipant::estimate(const TaskSpec& task, Time t) {
   if (auto q = quote(task, t)) return q->cost;
-  return unadmitted_estimate(task);
+  return unadmitted_estimate(task, t);
 }
 
-std::optional<double> AuctionParticipant::unadmitted_estimate(const TaskSpec& task) {
+std::optional<double> AuctionParticipant::unadmitted_estimate(const TaskSpec& task, Time t) {
   ParticipantLock lock(*this);
   std::optional<double> best;
   for (const std::string& inst : robot_.instances()) {
@@ -450,7 +452,7 @@ std::optional<double> AuctionParticipant::unadmitted_estimate(const TaskSpec& ta
     if (std::find(m->tasks.begin(), m->tasks.end(), task.kind) == m->tasks.end()) continue;
     if (*robot_.state(inst) != ActionState::kIdle || !claim(inst)) continue;
     if (robot_.configure_for_task(inst, task).ok()) {
-      auto c = chain_cost(robot_, inst, task);
+      auto c = chain_cost(robot_, inst, task, t);
       if (c && valid_cost(*c) && (!best || *c < *best)) best = *c;
     }
     unclaim(inst);

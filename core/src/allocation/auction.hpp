@@ -172,7 +172,7 @@ class AuctionParticipant {
   std::optional<Bid> quote(const TaskSpec& task, Time t);
   // The cheapest chain cost of its idle actions from their members' estimates, nothing admitted
   // (a chain needing other robots' data, whose inputs are not connected yet).
-  std::optional<double> unadmitted_estimate(const TaskSpec& task);
+  std::optional<double> unadmitted_estimate(const TaskSpec& task, Time t);
   // An alternative that won: admitted, started and held; the members that could not start.
   std::vector<std::string> take(const TaskSpec& task, const Bid& won, Time t, const std::string& round);
   struct Alternatives {

@@ -75,6 +75,7 @@ struct RobotPresence {
   std::string robot_id;
   std::vector<ActionInfo> actions;
   std::vector<ResourceInfo> resources;
+  std::string version;  // the comutar release the robot runs
 };
 
 enum class PresenceChange { kJoined, kLeft };

@@ -474,6 +474,7 @@ Status DdsDataPlane::announce(const RobotPresence& robot) {
     info.capacity(res.capacity ? *res.capacity : std::nan(""));
     a.resources().push_back(info);
   }
+  a.comutar_version(robot.version);
   if (!announcer_->write(&a)) return Error(ErrorCode::kInternal, "cannot publish the robot announcement");
   return {};
 }
@@ -485,6 +486,7 @@ void DdsDataPlane::on_data_available(fdds::DataReader* reader) {
     if (!info.valid_data) continue;
     RobotPresence p;
     p.robot_id = a.robot_id();
+    p.version = a.comutar_version();
     for (const auto& act : a.actions()) p.actions.push_back({act.instance(), act.action(), act.output_types(), act.tasks()});
     for (const auto& res : a.resources()) {
       p.resources.push_back({res.name(), res.kind(),

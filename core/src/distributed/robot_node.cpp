@@ -1,5 +1,6 @@
 #include "distributed/robot_node.hpp"
 
+#include "model/version.hpp"
 #include "comutar/types.hpp"
 
 namespace comutar {
@@ -33,6 +34,7 @@ Result<std::unique_ptr<RobotNode>> RobotNode::create(const RobotManifest& manife
 
   RobotPresence presence;
   presence.robot_id = manifest.id;
+  presence.version = version();
   for (const std::string& inst : node->robot_->instances()) {
     const ActionManifest* m = node->robot_->manifest_of(inst);
     RobotPresence::ActionInfo info{inst, m->name, {}, m->tasks};
@@ -67,12 +69,19 @@ Result<std::unique_ptr<RobotNode>> RobotNode::create(const RobotManifest& manife
                                                     [queries = node->queries_.get()] { return queries->now(); },
                                                     options.demands);
   node->participant_ = std::make_unique<AuctionParticipant>(*node->robot_, &node->mutex_);
-  QueryService* queries = node->queries_.get();
-  node->market_ = std::make_unique<DdsMarket>(*node->plane_, manifest.id, node->participant_.get(), queries,
-                                              [queries] { return queries->now(); }, options.market);
-  // Announced last: whoever sees the robot can auction to it.
-  COMUTAR_RETURN_IF_ERROR(node->plane_->announce(presence));
+  node->presence_ = std::move(presence);
+  node->market_options_ = options.market;
+  if (options.join) COMUTAR_RETURN_IF_ERROR(node->join());
   return node;
+}
+
+Status RobotNode::join() {
+  if (market_) return {};
+  QueryService* queries = queries_.get();
+  market_ = std::make_unique<DdsMarket>(*plane_, robot_->id(), participant_.get(), queries,
+                                        [queries] { return queries->now(); }, market_options_);
+  // Announced last: whoever sees the robot can auction to it.
+  return plane_->announce(presence_);
 }
 
 void RobotNode::stop(Time t) {
@@ -102,6 +111,11 @@ DemandTarget* RobotNode::ledger_of_robot(std::string_view id) {
 Status RobotNode::activate(const std::string& instance, Time t) {
   MutexLock lock(mutex_);
   return robot_->activate(instance, t);
+}
+
+ScriptEvent RobotNode::apply(const ScriptStep& step) {
+  MutexLock lock(mutex_);
+  return apply_script_step(*robot_, step);
 }
 
 void RobotNode::step(Time t) {

@@ -24,6 +24,9 @@ struct RobotNodeOptions {
   double database_window = 10.0;     // seconds each sensor database keeps
   DdsMarketOptions market;           // how long auctions and coalition requests stay open
   DemandExchangeOptions demands;     // coordination: demands on other robots' resources
+  // false: the robot stays off the market (no presence, no bids) until join(), so that a robot
+  // whose devices arrive later (a simulator over DDS) never bids blind.
+  bool join = true;
 };
 
 class RobotNode final : public ResourceDirectory {
@@ -43,8 +46,13 @@ class RobotNode final : public ResourceDirectory {
   // The lock the control loop and the auction share; hold it to look at the robot from another thread.
   Mutex& mutex() { return mutex_; }
 
+  // Announces the robot and opens its end of the auction (done by create unless options.join is
+  // false); a second call does nothing.
+  Status join();
   // Activates an action instance (and the producers it needs) at time t.
   Status activate(const std::string& instance, Time t);
+  // A scenario script's step for this robot, at step.at.
+  ScriptEvent apply(const ScriptStep& step);
   // Leaves the auction and stops every action (releasing what it holds); the node stays on the
   // domain until destroyed. Called by the destructor.
   void stop(Time t);
@@ -74,6 +82,8 @@ class RobotNode final : public ResourceDirectory {
   std::unique_ptr<DemandExchange> demands_;  // outlives robot_, which points at its proxies
   std::vector<Output> outputs_;
   double next_report_ = 0.0;
+  RobotPresence presence_;  // what join() announces
+  DdsMarketOptions market_options_;
   const InformationTypeRegistry* types_ = nullptr;
 };
 

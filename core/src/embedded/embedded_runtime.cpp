@@ -152,23 +152,11 @@ std::vector<std::pair<std::string, std::string>> EmbeddedRuntime::capable_of(std
 }
 
 ScriptEvent EmbeddedRuntime::apply(const ScriptStep& step) {
+  Robot* r = robot(step.robot);
+  if (r != nullptr) return apply_script_step(*r, step);
   ScriptEvent ev;
   ev.step = step;
-  Robot* r = robot(step.robot);
-  if (r == nullptr) {
-    ev.error = "no robot '" + step.robot + "'";
-  } else if (step.op == ScriptOp::kRelease) {
-    Status s = r->release(step.action, step.at);
-    ev.ok = s.ok();
-    if (!s.ok()) ev.error = s.message();
-  } else {
-    ev.admission = r->can_admit(step.action, step.at);
-    if (ev.admission.admitted()) {
-      Status s = step.op == ScriptOp::kActivate ? r->activate(step.action, step.at) : r->admit(step.action, step.at).status();
-      ev.ok = s.ok();
-      if (!s.ok()) ev.error = s.message();
-    }
-  }
+  ev.error = "no robot '" + step.robot + "'";
   return ev;
 }
 

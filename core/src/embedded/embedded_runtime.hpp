@@ -17,13 +17,6 @@
 
 namespace comutar {
 
-struct ScriptEvent {
-  ScriptStep step;
-  bool ok = false;
-  Admission admission;  // what the ledgers said
-  std::string error;    // why the step failed, when it did
-};
-
 class EmbeddedRuntime final : public ResourceDirectory {
  public:
   // Loads every robot's plugins (its plugin_paths first, then the loader's search paths) and

@@ -2,6 +2,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include "comutar/plugin.hpp"
+#include "model/version.hpp"
+
 namespace comutar {
 namespace {
 
@@ -58,6 +61,8 @@ std::string describe_plugin(const PluginInfo& info, const Catalog& catalog, int 
   ordered_json j;
   j["plugin"] = info.name;
   j["path"] = info.path;
+  j["abi_version"] = COMUTAR_PLUGIN_ABI_VERSION;  // a plugin loads only when built for this one
+  j["comutar_version"] = version();                // the framework that read it
   ordered_json actions = ordered_json::array();
   for (const auto& name : info.actions) {
     if (const ActionFactory* f = catalog.find_action(name)) actions.push_back(manifest_json(f->manifest));

@@ -230,4 +230,31 @@ void Robot::enable_motion(MotionSettings settings) {
   feasibility_->set_obstacles(motion_.map);
 }
 
+ScriptEvent apply_script_step(Robot& robot, const ScriptStep& step) {
+  ScriptEvent ev;
+  ev.step = step;
+  if (step.op == ScriptOp::kRelease) {
+    Status s = robot.release(step.action, step.at);
+    ev.ok = s.ok();
+    if (!s.ok()) ev.error = s.message();
+    return ev;
+  }
+  ev.admission = robot.can_admit(step.action, step.at);
+  if (ev.admission.admitted()) {
+    Status s = step.op == ScriptOp::kActivate ? robot.activate(step.action, step.at)
+                                              : robot.admit(step.action, step.at).status();
+    ev.ok = s.ok();
+    if (!s.ok()) ev.error = s.message();
+  }
+  return ev;
+}
+
+std::string describe(const ScriptEvent& event) {
+  std::string line = "t=" + format_fixed(event.step.at, 1) + " " + to_string(event.step.op) + " " + event.step.robot + "/" +
+                     event.step.action + ": " + (event.ok ? "ok" : "refused");
+  for (const auto& r : event.admission.refusals) line += " (" + r + ")";
+  if (!event.error.empty()) line += " (" + event.error + ")";
+  return line;
+}
+
 }  // namespace comutar

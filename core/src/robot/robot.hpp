@@ -119,6 +119,11 @@ class Robot {
   // The instance's cost for `task` (Action::cost_estimate); an error when it is not finite and
   // non-negative, or the action throws.
   Result<double> cost_estimate(std::string_view instance, const TaskSpec& task) const;
+  // Runs once (activate, step, deactivate) each producer of the admitted instance's chain that is
+  // not active, so that the chain's cost estimates read what it would produce now (where the
+  // robot is) rather than nothing, or a sample from the last time it ran. A producer that cannot
+  // run is skipped (its consumers estimate without it); nothing it does counts as a failure.
+  void preview_chain(std::string_view instance, Time t);
   // Inputs along the instance's chain that nothing on this robot can produce and no feed
   // serves: (instance, port, information type). Empty when the chain is complete; otherwise
   // the alternative sets of inputs to feed from other robots, in the order to try them (through
@@ -166,6 +171,7 @@ class Robot {
   Status build_plan(std::string_view instance, Plan& plan, Time t);
   bool admissible(const Plan& plan, Time t);
   Result<std::map<DemandTarget*, std::vector<Demand>>> demands_of(const Plan& plan, Time t);
+  Status check_declared_returned(const Instance& inst, const std::vector<ConstraintFunction>& phis) const;
   void free_instance(Instance& inst, Time t);
   std::vector<Instance*> producers_first(const std::vector<Instance*>& roots);
   std::vector<Instance*> activation_order();
@@ -186,5 +192,19 @@ class Robot {
   std::set<std::string> stalled_;
   std::vector<std::pair<Time, std::string>> stall_log_;
 };
+
+// A scenario script's step applied to its robot: what the ledgers said and whether it happened.
+struct ScriptEvent {
+  ScriptStep step;
+  bool ok = false;
+  Admission admission;  // what the ledgers said
+  std::string error;    // why the step failed, when it did
+};
+// Admits, activates or releases `step.action` on `robot` at `step.at`; an admission or
+// activation is tried only when the ledgers admit it (the event says which refused).
+ScriptEvent apply_script_step(Robot& robot, const ScriptStep& step);
+// The log line of an applied step, the same in every mode:
+// "t=15.0 activate r1/survey: ok", or "...: refused (why)".
+std::string describe(const ScriptEvent& event);
 
 }  // namespace comutar

@@ -83,6 +83,33 @@ bool Robot::admissible(const Plan& plan, Time t) {
   return true;
 }
 
+namespace {
+
+std::string names_of(const std::vector<std::string>& names) {
+  std::string out;
+  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
+  return out.empty() ? "none" : out;
+}
+
+}  // namespace
+
+// Every constraint the manifest declares must come back from constraints(): a declared demand
+// that is silently absent is a plugin bug that admission would otherwise never see.
+Status Robot::check_declared_returned(const Instance& inst, const std::vector<ConstraintFunction>& phis) const {
+  std::vector<std::string> missing, returned;
+  for (const ConstraintFunction& phi : phis) returned.push_back(phi.target().resource);
+  for (const ConstraintDecl& d : inst.manifest.constraints) {
+    const bool back = std::any_of(phis.begin(), phis.end(), [&](const ConstraintFunction& phi) {
+      return phi.target().owner == d.owner && phi.target().resource == d.resource && phi.kind() == d.kind;
+    });
+    if (!back) missing.push_back(d.resource);
+  }
+  if (missing.empty()) return {};
+  return Error(ErrorCode::kPluginError, inst.holder + " declared a constraint on " + names_of(missing) +
+                                            " that constraints() did not return (returned: " + names_of(returned) +
+                                            "); return every declared constraint, a zero demand if it does not apply");
+}
+
 Result<std::map<DemandTarget*, std::vector<Demand>>> Robot::demands_of(const Plan& plan, Time t) {
   now_ = t;
   std::map<DemandTarget*, std::vector<Demand>> out;
@@ -93,6 +120,7 @@ Result<std::map<DemandTarget*, std::vector<Demand>>> Robot::demands_of(const Pla
       return Status();
     });
     if (!got.ok()) return Error(got.error().code(), inst->holder + ": " + got.message());
+    COMUTAR_RETURN_IF_ERROR(check_declared_returned(*inst, phis));
     for (ConstraintFunction& phi : phis) {
       const ResourceRef& ref = phi.target();
       const bool declared = std::any_of(inst->manifest.constraints.begin(), inst->manifest.constraints.end(),
@@ -310,6 +338,26 @@ Result<double> Robot::cost_estimate(std::string_view instance, const TaskSpec& t
                                               " for task " + task.id + ": a cost must be finite and not negative");
   }
   return cost;
+}
+
+void Robot::preview_chain(std::string_view instance, Time t) {
+  Instance* root = find(instance);
+  if (root == nullptr || !root->admitted()) return;
+  now_ = t;
+  for (Instance* inst : producers_first({root})) {
+    if (inst == root || inst->state != ActionState::kAdmitted) continue;
+    Status ran = guarded("activate", [&] { return inst->action->activate(*inst->ctx); });
+    if (!ran.ok()) {
+      spdlog::debug("[{}] not previewed for an estimate: {}", inst->holder, ran.message());
+      continue;
+    }
+    ran = guarded("step", [&] { return inst->action->step(*inst->ctx); });
+    if (!ran.ok()) spdlog::debug("[{}] previewed step failed: {}", inst->holder, ran.message());
+    (void)guarded("deactivate", [&] {
+      inst->action->deactivate(*inst->ctx);
+      return Status();
+    });
+  }
 }
 
 bool Robot::resolvable(const Instance& inst, std::set<std::string>& visiting) const {

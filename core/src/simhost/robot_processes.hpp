@@ -18,6 +18,7 @@ namespace comutar::simhost {
 struct RobotProcessOptions {
   std::filesystem::path self;             // the comutar executable
   std::vector<std::string> plugin_paths;  // passed on to the robots
+  std::filesystem::path scenario;         // its script's steps run in the robots' processes
   std::filesystem::path scenario_dir;     // robot manifests are relative to it
   std::filesystem::path world;
   std::filesystem::path out;              // logs go to out/<robot>.log (empty: discarded)

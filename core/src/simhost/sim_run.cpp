@@ -112,13 +112,7 @@ void SimRun::apply_due_steps(const std::vector<ScriptStep>& steps, std::size_t& 
   while (next < steps.size() && steps[next].at <= t + 1e-9) {
     ScriptStep s = steps[next++];
     s.at = t;
-    ScriptEvent ev = runtime_->apply(s);
-    std::ostringstream line;
-    line << "t=" << std::fixed << std::setprecision(1) << t << " " << to_string(s.op) << " " << s.robot << "/" << s.action
-         << ": " << (ev.ok ? "ok" : "refused");
-    for (const auto& r : ev.admission.refusals) line << " (" << r << ")";
-    if (!ev.error.empty()) line << " (" << ev.error << ")";
-    script_log_.push_back(line.str());
+    script_log_.push_back(describe(runtime_->apply(s)));
   }
 }
 

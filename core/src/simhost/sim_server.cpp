@@ -134,7 +134,7 @@ Status SimServer::add_bodies() {
 }
 
 Status SimServer::start_robots() {
-  robots_.emplace(RobotProcessOptions{options_.self, options_.plugin_paths, options_.scenario.parent_path(),
+  robots_.emplace(RobotProcessOptions{options_.self, options_.plugin_paths, options_.scenario, options_.scenario.parent_path(),
                                       options_.scenario.parent_path() / scenario_.world, options_.out, domain_, wait_,
                                       options_.spawn_robots});
   if (!options_.spawn_robots) return {};
@@ -149,14 +149,20 @@ Status SimServer::start_robots() {
 }
 
 // The clock starts once every robot of the scenario is on the domain (or after --wait), so that a
-// run does not depend on how fast the robot processes start.
+// run does not depend on how fast the robot processes start. Meanwhile the bodies' sensors at
+// t = 0 go out every 100 ms: a robot joins the market only once it has its devices.
 void SimServer::wait_for_robots() {
   std::set<std::string> missing;
   for (const RobotPlacement& place : scenario_.robots) {
     if (place.join_at <= 0) missing.insert(place.robot.id);  // the others come later
   }
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_);
+  auto next_sensors = std::chrono::steady_clock::now();
   while (!missing.empty() && std::chrono::steady_clock::now() < give_up) {
+    if (std::chrono::steady_clock::now() >= next_sensors) {
+      publish_sensors(simulator_->time());
+      next_sensors += std::chrono::milliseconds(100);
+    }
     for (const RobotPresence& p : plane_->robots()) missing.erase(p.robot_id);
     for (const auto& [id, how] : robots_->exited()) {  // it will not come
       robots_->say_exited(id, how, 0.0);
