@@ -5,7 +5,7 @@ include(ComutarModules)
 
 # The SDK's implementation, the resource algebra and the per-robot ledger.
 comutar_module(model SOURCES
-  action.cpp information_type.cpp query.cpp resource.cpp result.cpp resource_ledger.cpp version.cpp)
+  action.cpp information_type.cpp query.cpp resource.cpp result.cpp resource_ledger.cpp version.cpp names.cpp)
 set_source_files_properties(src/model/version.cpp PROPERTIES
   COMPILE_DEFINITIONS "COMUTAR_VERSION_STRING=\"${PROJECT_VERSION}\"")
 # Action types from plugins: the catalog, the loader, and what a plugin declares, printed.
@@ -21,7 +21,7 @@ comutar_module(robot SOURCES robot.cpp robot_admission.cpp robot_motion.cpp DEPE
 comutar_module(dataplane SOURCES auction_messages.cpp connection_qos.cpp sensor_database.cpp query_service.cpp
   DEPENDS model)
 # The auction (Algorithm 1) and the task supervisor (re-forming, give-up, come and go).
-comutar_module(allocation SOURCES auction.cpp in_process_market.cpp auctioneer.cpp task_supervisor.cpp
+comutar_module(allocation SOURCES auction.cpp in_process_market.cpp auctioneer.cpp task_supervisor.cpp task_check.cpp
   DEPENDS robot)
 # A whole scenario in one process.
 comutar_module(embedded SOURCES embedded_runtime.cpp DEPENDS allocation)

@@ -8,6 +8,7 @@
 #include <iostream>
 #include <map>
 
+#include "embedded/embedded_runtime.hpp"
 #include "simhost/sim_run.hpp"
 #include "simhost/sim_server.hpp"
 
@@ -33,6 +34,13 @@ Result<RunOutcome> simulate_one(const CommonOptions& common, const DomainOptions
       return Error(ErrorCode::kInvalidArgument,
                    scenario.string() + ": --processes runs scenarios whose tasks are auctioned (\"allocation\": "
                                        "\"auction\"); a scripted scenario runs embedded only");
+    }
+    {  // what the embedded run would refuse at start (a task nobody can take), refused here too
+      Catalog catalog;
+      PluginLoader loader(catalog);
+      add_search_paths(loader, common);
+      add_shipped_plugin_path(loader, common);
+      COMUTAR_RETURN_IF_ERROR(EmbeddedRuntime::create(sc, loader, catalog).status());
     }
     simhost::SimServerOptions so;
     so.scenario = scenario;

@@ -1,11 +1,13 @@
 // `comutar validate`: a robot or scenario manifest checked against the plugins it names.
 #include "commands.hpp"
 
+#include <algorithm>
 #include <filesystem>
 #include <fstream>
 #include <iostream>
 #include <sstream>
 
+#include "embedded/embedded_runtime.hpp"
 #include "manifest/manifest.hpp"
 #include "plugin/plugin_loader.hpp"
 
@@ -38,6 +40,28 @@ std::size_t check_robot(const RobotManifest& robot, PluginLoader& loader, Catalo
   return problems + issues.size();
 }
 
+// A robot on its own: no teammate's ledger, no environment's.
+struct NoTeammates final : ResourceDirectory {
+  DemandTarget* ledger_of_robot(std::string_view) override { return nullptr; }
+  DemandTarget* environment_ledger() override { return nullptr; }
+};
+
+// What `sim` would refuse at start once the manifests are sound: every action's configure with
+// its parameters, and (a scenario) every task against the actions that would bid for it.
+std::size_t check_runnable(const std::string& file, const Result<std::unique_ptr<EmbeddedRuntime>>& rt) {
+  if (rt) return 0;
+  std::istringstream lines(rt.error().message());
+  std::string line;
+  std::getline(lines, line);  // "scenario 'x' cannot start:"
+  std::size_t problems = 0;
+  while (std::getline(lines, line)) {
+    std::cerr << "error: " << file << ": " << line.substr(line.find_first_not_of(' ')) << "\n";
+    ++problems;
+  }
+  if (problems == 0) std::cerr << "error: " << file << ": " << rt.error().message() << "\n";
+  return std::max<std::size_t>(problems, 1);
+}
+
 }  // namespace
 
 int validate(const CommonOptions& common, const ValidateOptions& options) {
@@ -61,6 +85,9 @@ int validate(const CommonOptions& common, const ValidateOptions& options) {
     add_shipped_plugin_path(loader, common);
     for (const auto& place : scenario.value->robots) problems += check_robot(place.robot, loader, catalog);
     if (problems == 0) {
+      problems = check_runnable(options.manifest.string(), EmbeddedRuntime::create(*scenario.value, loader, catalog));
+    }
+    if (problems == 0) {
       std::cout << "ok: scenario " << scenario.value->name << " (" << scenario.value->robots.size() << " robots, "
                 << scenario.value->tasks.size() << " tasks, " << scenario.value->script.size() << " script steps)\n";
     }
@@ -72,6 +99,13 @@ int validate(const CommonOptions& common, const ValidateOptions& options) {
     }
     add_shipped_plugin_path(loader, common);
     problems = check_robot(*robot.value, loader, catalog);
+    NoTeammates alone;
+    if (problems == 0) {
+      if (auto composed = Robot::compose(*robot.value, catalog, alone); !composed) {
+        std::cerr << "error: " << options.manifest.string() << ": " << composed.error().message() << "\n";
+        problems = 1;
+      }
+    }
     if (problems == 0) {
       std::cout << "ok: robot " << robot.value->id << " (" << robot.value->actions.size() << " actions, "
                 << robot.value->resources.size() << " resources)\n";

@@ -53,6 +53,70 @@ TEST(Cli, ValidateNamesAMissingPlugin) {
   EXPECT_NE(r.out.find("plugin 'comutar_teleport' not found"), std::string::npos) << r.out;
 }
 
+// A misspelt action: the error lists what the plugins provide and suggests the nearest name.
+TEST(Cli, ValidateSuggestsTheNearestActionName) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("comutar_typo_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  std::ofstream(dir / "r.json") << R"({"id": "r1", "resources": {"cpu": {"capacity": 1}, "bandwidth": {"capacity": 10}},
+    "plugins": ["comutar_localize"], "actions": [{"name": "where", "action": "localise"}]})";
+  CliRun r = run_cli("validate " + (dir / "r.json").string());
+  fs::remove_all(dir);
+  EXPECT_EQ(r.code, 1) << r.out;
+  EXPECT_NE(r.out.find("/actions/0/action: no loaded plugin provides action 'localise' (loaded: localize; did you "
+                       "mean 'localize'?)"),
+            std::string::npos)
+      << r.out;
+}
+
+// validate runs what sim would refuse at start: every action's configure, every task's kind and
+// parameters against the actions that accomplish it; sim refuses the same scenario, starting
+// nothing.
+TEST(Cli, ValidateRunsWhatSimWouldRefuseAtStart) {
+  namespace fs = std::filesystem;
+  const fs::path dir = fs::temp_directory_path() / ("comutar_runnable_" + std::to_string(::getpid()));
+  fs::create_directories(dir);
+  fs::copy_file(source_path("scenarios/transport_survey/world.json"), dir / "world.json");
+  fs::copy_file(source_path("scenarios/transport_survey/r1.json"), dir / "r1.json");
+  std::ofstream(dir / "flat.json") << R"({"id": "flat", "resources": {"cpu": {"capacity": 1}},
+    "plugins": ["comutar_survey"], "actions": [{"name": "survey", "action": "survey", "params": {"x0": 3, "x1": -3}}]})";
+  CliRun flat = run_cli("validate " + (dir / "flat.json").string());
+  EXPECT_EQ(flat.code, 1) << flat.out;
+  EXPECT_NE(flat.out.find("flat.json: /actions/0: survey: the survey area has zero or negative size"), std::string::npos) << flat.out;
+  auto scenario = [&](const std::string& task) {
+    std::ofstream(dir / "s.json") << R"({"name": "s", "world": "world.json", "duration": 2, "allocation": "auction",
+      "robots": [{"manifest": "r1.json", "pose": [-5, 0, 0]}], "tasks": [)" + task + "]}";
+    return (dir / "s.json").string();
+  };
+  const std::vector<std::pair<std::string, std::string>> cases{
+      {R"({"id": "t", "kind": "transprot", "at": 0})",
+       "/tasks/0/kind: no robot has an action that accomplishes 'transprot' (kinds: avoid-obstacles, survey, transport; "
+       "did you mean 'transport'?)"},
+      {R"({"id": "t", "kind": "transport", "at": 0, "params": {"tirps": 2}})",
+       "/tasks/0/params/tirps: no action that accomplishes 'transport' declares this parameter"},
+      {R"({"id": "t", "kind": "transport", "at": 0, "params": {"trips": -1}})",
+       "/tasks/0/params: r1/transport: task t: parameter trips: -1 outside"},
+      {R"({"id": "t", "kind": "transport", "at": 0, "params": {"producer_x": 5, "consumer_x": 5}})",
+       "producer and consumer waypoints are closer than the tolerance"}};
+  for (const auto& [task, expected] : cases) {
+    const std::string file = scenario(task);
+    CliRun v = run_cli("validate " + file);
+    EXPECT_EQ(v.code, 1) << task << "\n" << v.out;
+    EXPECT_NE(v.out.find(expected), std::string::npos) << task << "\n" << v.out;
+    CliRun sim = run_cli("sim " + file + " --no-images -o " + (dir / "out").string());
+    EXPECT_EQ(sim.code, 1) << task << "\n" << sim.out;
+    EXPECT_NE(sim.out.find(expected), std::string::npos) << task << "\n" << sim.out;
+    EXPECT_FALSE(fs::exists(dir / "out" / "trajectory.csv")) << "a refused scenario runs nothing";
+  }
+  CliRun processes = run_cli("sim " + scenario(cases[1].first) + " --processes -d 214 --no-images");
+  EXPECT_EQ(processes.code, 1) << processes.out;
+  EXPECT_NE(processes.out.find(cases[1].second), std::string::npos) << processes.out;
+  EXPECT_EQ(processes.out.find("started robot"), std::string::npos) << "refused before any robot process" << processes.out;
+  CliRun fine = run_cli("validate " + scenario(R"({"id": "t", "kind": "transport", "at": 0, "params": {"trips": 1}})"));
+  EXPECT_EQ(fine.code, 0) << fine.out;
+  fs::remove_all(dir);
+}
+
 TEST(Cli, PluginInfoPrintsTheManifestFromCode) {
   CliRun r = run_cli("plugin-info comutar_read_laser");
   EXPECT_EQ(r.code, 0) << r.out;
@@ -295,7 +359,7 @@ TEST(Cli, AManifestThatCannotBeReadIsAnInputError) {
 TEST(Cli, SimFailsWhenATaskDoesNotComplete) {
   CliRun r = run_cli("sim " + source_path("test/data/valid/unfinished_task.json") + " --no-images");
   EXPECT_EQ(r.code, 1) << r.out;
-  EXPECT_NE(r.out.find("task fly: not completed"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("task haul: not completed"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("unfinished_task.json: not every task completed"), std::string::npos) << r.out;
 }
 

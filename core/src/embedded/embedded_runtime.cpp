@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "allocation/task_check.hpp"
 #include "model/format.hpp"
 
 namespace comutar {
@@ -38,6 +39,11 @@ Result<std::unique_ptr<EmbeddedRuntime>> EmbeddedRuntime::create(const ScenarioM
         rt->robots_.push_back(std::move(*robot));
       }
     }
+  }
+  if (problems.empty()) {  // every task must find an action that accepts it
+    std::vector<Robot*> robots;
+    for (const auto& r : rt->robots_) robots.push_back(r.get());
+    for (std::string& p : check_tasks(scenario.tasks, robots)) problems.push_back(std::move(p));
   }
   if (!problems.empty()) {
     std::string text = "scenario '" + scenario.name + "' cannot start:";

@@ -1,6 +1,8 @@
 #include "manifest/manifest.hpp"
 #include "model/format.hpp"
+#include "model/names.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <fstream>
 #include <set>
@@ -79,6 +81,18 @@ class Reader {
         error(path + "/" + key, "'" + *s + "' may only contain letters, digits, '_' and '-'");
         return std::nullopt;
       }
+    }
+    return s;
+  }
+
+  // An identifier that becomes a DDS topic token (rt/<robot>/<instance>/<port>): ROS 2's rules.
+  std::optional<std::string> ros2_name(const json& obj, const char* key, const std::string& path, bool required,
+                                       const char* what) {
+    auto s = text(obj, key, path, required);
+    if (!s) return s;
+    if (Status ok = check_ros2_token(what, *s); !ok.ok()) {
+      error(path + "/" + key, ok.message());
+      return std::nullopt;
     }
     return s;
   }
@@ -221,7 +235,7 @@ Result<std::string> read_file(const std::filesystem::path& file) {
 void read_robot(Reader& r, const json& j, RobotManifest& m) {
   if (!r.expect_object(j, "")) return;
   r.only_keys(j, "", {"id", "description", "kinematics", "footprint", "resources", "plugin_paths", "plugins", "actions"});
-  m.id = r.identifier(j, "id", "", true).value_or("");
+  m.id = r.ros2_name(j, "id", "", true, "robot id").value_or("");
   m.description = r.text(j, "description", "", false).value_or("");
 
   if (auto it = j.find("kinematics"); it != j.end() && r.expect_object(*it, "/kinematics")) {
@@ -262,7 +276,12 @@ void read_robot(Reader& r, const json& j, RobotManifest& m) {
     r.only_keys(a, p, {"name", "action", "params"});
     ActionInstanceSpec spec;
     spec.action = r.identifier(a, "action", p, true).value_or("");
-    spec.name = r.identifier(a, "name", p, false).value_or(spec.action);
+    spec.name = r.ros2_name(a, "name", p, false, "action instance name").value_or(spec.action);
+    if (!a.contains("name") && !spec.action.empty()) {  // the instance is named after its action
+      if (Status ok = check_ros2_token("action instance name", spec.action); !ok.ok()) {
+        r.error(p + "/action", ok.message() + " (give the instance a \"name\")");
+      }
+    }
     if (!spec.name.empty() && !names.insert(spec.name).second) {
       r.error(p + "/name", "duplicate action instance name '" + spec.name + "'");
     }
@@ -504,6 +523,22 @@ ManifestResult<std::vector<TaskEntry>> load_tasks(const std::filesystem::path& f
   return out;
 }
 
+namespace {
+
+// "no loaded plugin provides action 'patroll' (loaded: localize, patrol; did you mean 'patrol'?)"
+std::string unknown_action(const std::string& action, const Catalog& catalog) {
+  std::vector<std::string> loaded;
+  for (const ActionFactory* f : catalog.actions()) loaded.push_back(f->manifest.name);
+  std::sort(loaded.begin(), loaded.end());
+  std::string text = "no loaded plugin provides action '" + action + "' (loaded: ";
+  for (std::size_t i = 0; i < loaded.size(); ++i) text += (i == 0 ? "" : ", ") + loaded[i];
+  if (loaded.empty()) text += "none: the manifest lists no plugin that loaded";
+  if (auto near = nearest_name(action, loaded)) text += "; did you mean '" + *near + "'?";
+  return text + ")";
+}
+
+}  // namespace
+
 std::vector<ManifestIssue> check_against_catalog(const RobotManifest& robot, const Catalog& catalog) {
   std::vector<ManifestIssue> errors;
   Reader r(errors, robot.source.string());
@@ -524,8 +559,7 @@ std::vector<ManifestIssue> check_against_catalog(const RobotManifest& robot, con
     const std::string p = "/actions/" + std::to_string(i);
     const ActionFactory* f = catalog.find_action(a.action);
     if (f == nullptr) {
-      r.error(p + "/action", "no loaded plugin provides action '" + a.action + "' (plugins: " +
-                                 std::to_string(robot.plugins.size()) + " listed)");
+      r.error(p + "/action", unknown_action(a.action, catalog));
       continue;
     }
     for (const auto& [name, value] : a.params) {

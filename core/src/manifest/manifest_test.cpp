@@ -103,7 +103,20 @@ TEST(RobotManifest, RequiredFieldsAndIdentifiers) {
   ASSERT_FALSE(r.ok());
   EXPECT_TRUE(has_issue(r.errors, "/id", "is required")) << dump(r.errors);
   EXPECT_TRUE(has_issue(r.errors, "/actions/0/action", "must not be empty")) << dump(r.errors);
-  EXPECT_TRUE(has_issue(r.errors, "/actions/0/name", "may only contain")) << dump(r.errors);
+  EXPECT_TRUE(has_issue(r.errors, "/actions/0/name", "not allowed in a ROS 2 name")) << dump(r.errors);
+}
+
+// Robot ids and instance names become DDS topic tokens (rt/<robot>/<instance>/<port>): ROS 2's
+// rules, with the rule broken named.
+TEST(RobotManifest, RobotAndInstanceNamesFollowRos2Rules) {
+  auto r = parse_robot_manifest(R"({"id": "robot-1", "actions": [{"name": "2nd", "action": "localize"},
+    {"action": "read-laser"}, {"name": "a__b", "action": "localize"}]})");
+  ASSERT_FALSE(r.ok());
+  EXPECT_TRUE(has_issue(r.errors, "/id", "robot id 'robot-1': '-' is not allowed in a ROS 2 name")) << dump(r.errors);
+  EXPECT_TRUE(has_issue(r.errors, "/actions/0/name", "must not start with a digit")) << dump(r.errors);
+  EXPECT_TRUE(has_issue(r.errors, "/actions/1/action", "give the instance a \"name\"")) << dump(r.errors);
+  EXPECT_TRUE(has_issue(r.errors, "/actions/2/name", "must not contain \"__\"")) << dump(r.errors);
+  EXPECT_TRUE(parse_robot_manifest(R"({"id": "robot_1", "actions": [{"name": "laser", "action": "read-laser"}]})").ok());
 }
 
 TEST(RobotManifest, MissingFileIsAClearError) {

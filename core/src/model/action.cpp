@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "comutar/plugin.hpp"
+#include "model/names.hpp"
 
 namespace comutar {
 
@@ -118,6 +119,11 @@ Status ActionManifest::check() const {
   };
   COMUTAR_RETURN_IF_ERROR(unique(inputs, "input"));
   COMUTAR_RETURN_IF_ERROR(unique(outputs, "output"));
+  for (const Port& out : outputs) {  // a token of the output's topic, rt/<robot>/<instance>/<port>
+    if (Status ok = check_ros2_token("output port", out.name); !ok.ok()) {
+      return Error(ErrorCode::kInvalidArgument, name + ": " + ok.message());
+    }
+  }
   COMUTAR_RETURN_IF_ERROR(unique(params, "parameter"));
   for (const auto& p : params) {
     Status s = p.check(p.default_value);

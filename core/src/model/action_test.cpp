@@ -39,6 +39,12 @@ TEST(ActionManifest, CheckFindsInconsistentDeclarations) {
   EXPECT_FALSE(ActionManifest{}.check().ok()) << "a manifest needs a name";
   ActionManifest ok{.name = "c", .outputs = {{"scan", "range-data", ""}}};
   EXPECT_TRUE(ok.check().ok());
+  // An output's name is a token of its DDS topic (rt/<robot>/<instance>/<port>).
+  ActionManifest dash{.name = "e", .outputs = {{"scan-data", "range-data", ""}}};
+  Status bad = dash.check();
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.message().find("e: output port 'scan-data': '-' is not allowed in a ROS 2 name"), std::string::npos)
+      << bad.message();
 }
 
 TEST(Parameters, TypedGettersRefuseUndeclaredNames) {
