@@ -93,6 +93,11 @@ add_test(NAME bids_see_the_pose
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/nearest.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/nearest 215)
 set_tests_properties(bids_see_the_pose PROPERTIES LABELS "integration;dds" TIMEOUT 90)
+# A robot parked by its own constraints says so, embedded and across processes (about 6 s).
+add_test(NAME a_parked_robot_says_so
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/parked.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/test/data/parked 213)
+set_tests_properties(a_parked_robot_says_so PROPERTIES LABELS "integration;dds" TIMEOUT 90)
 # Robots that come and go, one process per robot (about 25 s).
 add_test(NAME distributed_come_and_go
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/come_and_go_distributed.sh $<TARGET_FILE:comutar>

@@ -189,8 +189,8 @@ TEST(Cli, SimRunsTheTransportSurveyScenarioAndDrawsItsFigures) {
   EXPECT_EQ(scripted.code, 1);
   EXPECT_NE(scripted.out.find("--processes runs scenarios whose tasks are auctioned"), std::string::npos) << scripted.out;
   EXPECT_EQ(scripted.out.find("started robot"), std::string::npos) << scripted.out;
-  // A robot process that cannot start (its manifest names a plugin nobody has) is reported at
-  // once, with where its log is, and the run goes on without it.
+  // A robot whose manifest names a plugin nobody has: the run is refused before any robot process
+  // starts, naming the plugin (it used to start, have that process die, and run on without it).
   const fs::path broken = fs::temp_directory_path() / ("comutar_broken_robot_" + std::to_string(::getpid()));
   fs::create_directories(broken);
   fs::copy_file(source_path("scenarios/transport_survey/world.json"), broken / "world.json");
@@ -200,11 +200,9 @@ TEST(Cli, SimRunsTheTransportSurveyScenarioAndDrawsItsFigures) {
     "robots": [{"manifest": "ghost.json", "pose": [-5, 0, 0]}]})";
   CliRun ghost = run_cli("sim " + (broken / "scenario.json").string() + " --processes --speed 4 -d 216 -w 20 -o " +
                          (broken / "out").string() + " --no-images");
-  EXPECT_NE(ghost.out.find("the process of robot ghost ended on its own (exit status 1)"), std::string::npos) << ghost.out;
-  EXPECT_NE(ghost.out.find("not every task completed"), std::string::npos) << ghost.out;
-  std::ifstream log(broken / "out" / "ghost.log");
-  const std::string text((std::istreambuf_iterator<char>(log)), std::istreambuf_iterator<char>());
-  EXPECT_NE(text.find("comutar_no_such_plugin"), std::string::npos) << text;
+  EXPECT_EQ(ghost.code, 1) << ghost.out;
+  EXPECT_NE(ghost.out.find("robot ghost: plugin 'comutar_no_such_plugin' not found"), std::string::npos) << ghost.out;
+  EXPECT_EQ(ghost.out.find("started robot"), std::string::npos) << ghost.out;
   fs::remove_all(broken);
 }
 

@@ -151,6 +151,30 @@ TEST_F(MotionTest, ARobotOutsideItsRegionDrivesTowardIt) {
   EXPECT_GT(simulator->pose("r1")->x, -5.0 + 0.5);
 }
 
+// The silent deadlock: a goal outside the ∩ of the position constraints parks the robot at
+// the region's edge with nothing stalled. It must say so: the motion report carries how long and
+// why, from report_still_after on.
+TEST_F(MotionTest, ARobotParkedByItsRegionsSaysSo) {
+  ASSERT_TRUE(robot->activate("localize", 0).ok());
+  ASSERT_TRUE(robot->activate("transport", 0).ok());  // toward (5, 0)
+  ASSERT_TRUE(robot->configure_for_task("box", TaskSpec{"hold", "", Parameters({{"x0", -4.5}, {"x1", -3.5},
+                                                                               {"y0", -1.0}, {"y1", 1.0}})})
+                  .ok());
+  ASSERT_TRUE(robot->activate("box", 0).ok());  // admitted: the regions intersect; the goal is outside
+  while (simulator->time() < 20) tick();
+  const MotionReport& m = robot->last_motion();
+  EXPECT_TRUE(m.stalled.empty()) << "no conflict: every candidate that stays is admissible";
+  EXPECT_TRUE(robot->stall_log().empty());
+  EXPECT_LT(simulator->pose("r1")->x, -3.3) << "held by the region";
+  EXPECT_GT(m.still_for, 10.0) << m.still_because;
+  EXPECT_NE(m.still_because.find("none gets it anywhere"), std::string::npos) << m.still_because;
+  // Released, the robot moves on and is no longer still.
+  ASSERT_TRUE(robot->release("box", simulator->time()).ok());
+  for (int i = 0; i < 40; ++i) tick();
+  EXPECT_EQ(robot->last_motion().still_for, 0.0);
+  EXPECT_GT(simulator->pose("r1")->x, -3.3);
+}
+
 TEST_F(MotionTest, VelocitySpaceConstraintsIntersectAndAnEmptyOneIsStalled) {
   ASSERT_TRUE(robot->activate("localize", 0).ok());
   ASSERT_TRUE(robot->activate("transport", 0).ok());

@@ -105,6 +105,13 @@ struct WindowCounts {
   std::uint32_t sampled = 0, outside = 0, blocked = 0, refused = 0, admissible = 0;
 };
 
+struct MotionState {
+  std::uint32_t stalls = 0;
+  std::string stopped;
+  double still_for = 0.0;
+  std::string still_because;
+};
+
 struct ProgressMessage {
   std::string robot, task_id, auction_id;
   std::string lead;        // empty on a helper
@@ -112,6 +119,7 @@ struct ProgressMessage {
   std::string remaining_json;
   std::vector<std::string> failed, active;
   WindowCounts window;
+  MotionState motion;
 };
 
 // Any message of the auction. The alternatives' order is AuctionTopic's.

@@ -187,13 +187,19 @@ msg::ProgressReport to_wire(const ProgressMessage& p) {
   m.window().blocked(p.window.blocked);
   m.window().refused(p.window.refused);
   m.window().admissible(p.window.admissible);
+  m.motion().stalls(p.motion.stalls);
+  m.motion().stopped(p.motion.stopped);
+  m.motion().still_for(p.motion.still_for);
+  m.motion().still_because(p.motion.still_because);
   return m;
 }
 
 ProgressMessage from_wire(const msg::ProgressReport& m) {
   const msg::MotionWindow& w = m.window();
+  const msg::MotionState& s = m.motion();
   return {m.robot(),  m.task_id(), m.auction_id(), m.lead(), m.progress(), m.remaining_json(), m.failed(), m.active(),
-          {w.sampled(), w.outside(), w.blocked(), w.refused(), w.admissible()}};
+          {w.sampled(), w.outside(), w.blocked(), w.refused(), w.admissible()},
+          {s.stalls(), s.stopped(), s.still_for(), s.still_because()}};
 }
 
 }  // namespace comutar

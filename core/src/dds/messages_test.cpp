@@ -154,8 +154,13 @@ TEST(AuctionWire, CoalitionMessagesAndProgressRoundTrip) {
   ReleaseMessage rel{"r2", "r1", "t1", "localize"};
   EXPECT_EQ(through_cdr(rel).instance, "localize");
 
-  ProgressMessage p{"r1", "t1", "auc/3", "transport", 0.75, R"({"goal_x":2})", {}, {"transport", "localize"}, {30, 4, 6, 2, 18}};
+  ProgressMessage p{"r1", "t1", "auc/3", "transport", 0.75, R"({"goal_x":2})", {}, {"transport", "localize"}, {30, 4, 6, 2, 18},
+                    {3, "no admissible motion", 4.5, "no admissible motion (30 of 30 candidates blocked)"}};
   ProgressMessage p2 = through_cdr(p);
+  EXPECT_EQ(p2.motion.stalls, 3u);
+  EXPECT_EQ(p2.motion.stopped, "no admissible motion");
+  EXPECT_DOUBLE_EQ(p2.motion.still_for, 4.5);
+  EXPECT_EQ(p2.motion.still_because, p.motion.still_because);
   EXPECT_DOUBLE_EQ(p2.progress, 0.75);
   EXPECT_EQ(p2.active.size(), 2u);
   EXPECT_EQ(p2.window.sampled, 30u);

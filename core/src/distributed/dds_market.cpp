@@ -230,7 +230,7 @@ void DdsMarket::receive(const AuctionMessage& m) {
       return;
     }
     if (const auto* p = std::get_if<ProgressMessage>(&m)) {
-      Report r{p->robot, p->lead, p->progress, p->remaining_json, p->failed, clock_(), p->auction_id, p->active, p->window};
+      Report r{p->robot, p->lead, p->progress, p->remaining_json, p->failed, clock_(), p->auction_id, p->active, p->window, p->motion};
       latest_[p->robot] = r;
       if (!p->task_id.empty()) reports_[{p->task_id, p->robot}] = std::move(r);
       return;

@@ -77,6 +77,7 @@ class DdsMarket final : public Market {
     std::string round;             // the round whose coalition it reports on
     std::vector<std::string> active;  // every active instance of the robot when it reported
     WindowCounts window;           // its last dynamic window
+    MotionState motion;            // stalls, why it stopped, how long it has not got anywhere
   };
   // Robot side: reports every task the local robot runs members of.
   void report_progress(Robot& robot, Time t);

@@ -255,6 +255,7 @@ void DdsMarket::report_progress(Robot& robot, Time t) {
   const MotionReport& w = robot.last_motion();
   auto n = [](std::size_t k) { return static_cast<std::uint32_t>(k); };
   base.window = {n(w.sampled), n(w.outside), n(w.blocked), n(w.refused), n(w.admissible)};
+  base.motion = {n(robot.stall_log().size()), w.stopped_because, w.still_for, w.still_because};
   const auto running = local_->running();
   if (running.empty()) send(base);  // nothing to report on: still say what runs here
   for (const AuctionParticipant::Running& r : running) {

@@ -12,10 +12,13 @@ struct PositionFeasibility::Impl {
   double radius;
   std::vector<std::unique_ptr<fcl::CollisionObjectd>> obstacles;
   fcl::DynamicAABBTreeCollisionManagerd manager;
-  mutable fcl::CollisionObjectd footprint;
+  mutable fcl::CollisionObjectd footprint;  // inflated by the margin
+  mutable fcl::CollisionObjectd bare;       // the robot itself
 
-  explicit Impl(double r)
-      : radius(r), footprint(std::make_shared<fcl::Cylinderd>(r, 1.0), fcl::Transform3d::Identity()) {}
+  Impl(double r, double bare_radius)
+      : radius(r),
+        footprint(std::make_shared<fcl::Cylinderd>(r, 1.0), fcl::Transform3d::Identity()),
+        bare(std::make_shared<fcl::Cylinderd>(bare_radius, 1.0), fcl::Transform3d::Identity()) {}
 
   static fcl::Transform3d planar(double x, double y, double theta) {
     fcl::Transform3d tf = fcl::Transform3d::Identity();
@@ -35,18 +38,32 @@ struct PositionFeasibility::Impl {
 
   // The distance from the footprint at (x, y) to the nearest obstacle (0 when touching; infinity
   // without obstacles), less a millimetre for the distance solver's tolerance.
-  double clearance(double x, double y) const {
+  double clearance(double x, double y) const { return distance(footprint, x, y); }
+  // The same for the robot without the margin: how far inside the margin it is.
+  double bare_clearance(double x, double y) const { return distance(bare, x, y); }
+
+  // The bare clearance of a robot at (x, y) inside the margin; nullopt when it is clear of it.
+  std::optional<double> wedged(double x, double y, double clear) const {
+    if (clear > 0.0 || !hits(x, y)) return std::nullopt;
+    return bare_clearance(x, y);
+  }
+  // Is a pose of the horizon blocked? Inside the margin only when nearer than a wedged robot is.
+  bool blocks(double x, double y, const std::optional<double>& wedged_clear) const {
+    return hits(x, y) && (!wedged_clear || bare_clearance(x, y) < *wedged_clear - 1e-4);
+  }
+
+  double distance(fcl::CollisionObjectd& shape, double x, double y) const {
     if (obstacles.empty()) return std::numeric_limits<double>::infinity();
-    footprint.setTranslation(fcl::Vector3d(x, y, 0.0));
-    footprint.computeAABB();
+    shape.setTranslation(fcl::Vector3d(x, y, 0.0));
+    shape.computeAABB();
     fcl::DefaultDistanceData<double> data;
-    manager.distance(&footprint, &data, fcl::DefaultDistanceFunction<double>);
+    manager.distance(&shape, &data, fcl::DefaultDistanceFunction<double>);
     return std::max(0.0, data.result.min_distance - 1e-3);
   }
 };
 
 PositionFeasibility::PositionFeasibility(double footprint_radius, double margin)
-    : impl_(std::make_unique<Impl>(footprint_radius + margin)) {}
+    : impl_(std::make_unique<Impl>(footprint_radius + margin, footprint_radius)) {}
 PositionFeasibility::~PositionFeasibility() = default;
 
 void PositionFeasibility::set_obstacles(const std::vector<ObstacleShape>& obstacles) {
@@ -92,6 +109,10 @@ FeasibilityResult PositionFeasibility::evaluate(const Pose2D& pose, double v, do
   // checks below are skipped for it, with the same outcome (most candidates never get near).
   const double region_clear = escaping ? 0.0 : admissible.clearance(pose.x, pose.y);
   const double map_clear = impl_->clearance(pose.x, pose.y);
+  // Already inside the margin of an obstacle (a command that took effect late): a pose of the
+  // horizon inside the margin is then blocked only if it is nearer than the robot is now, so
+  // that it can drive out rather than stand there with every candidate blocked.
+  const std::optional<double> wedged = impl_->wedged(pose.x, pose.y, map_clear);
   const double region_clear2 = region_clear * region_clear, map_clear2 = map_clear * map_clear;
   MotionCandidate c;
   c.path.reserve(static_cast<std::size_t>(window.horizon_steps));
@@ -125,7 +146,7 @@ FeasibilityResult PositionFeasibility::evaluate(const Pose2D& pose, double v, do
             (!escaping || admissible.outside_by(p.x, p.y) > outside_now - 1e-3)) {
           ++out.outside;
           ok = false;
-        } else if (moved2 >= map_clear2 && impl_->hits(p.x, p.y)) {
+        } else if (moved2 >= map_clear2 && impl_->blocks(p.x, p.y, wedged)) {
           ++out.blocked;
           ok = false;
         }

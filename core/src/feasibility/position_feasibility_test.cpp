@@ -55,6 +55,30 @@ TEST(PositionFeasibility, AvoidsObstaclesOnThePath) {
   EXPECT_TRUE(f.evaluate({0, 0, 0}, 0.5, 0.0, lim, win, Region::everywhere(), forward).conflict());
 }
 
+// A robot already inside the safety margin of an obstacle (a command that arrived late, across
+// processes) is not frozen: the candidates that do not bring it nearer stay admissible, the
+// others are blocked, and it can drive out. Before, every candidate's first pose touched the
+// inflated footprint and the robot stood there for ever with 100 % of candidates blocked.
+TEST(PositionFeasibility, ARobotInsideTheMarginCanDriveOut) {
+  PositionFeasibility f(0.2, 0.05);
+  f.set_obstacles({{ObstacleShape::Kind::kCircle, 0.5, 0, 0.27}});  // 3 cm from the bare footprint
+  ASSERT_TRUE(f.collides({0, 0, 0})) << "inside the margin";
+  KinematicLimits lim;
+  DynamicWindowOptions win;
+  win.horizon_steps = 20;
+  auto r = f.evaluate({0, 0, 0}, 0.0, 0.0, lim, win, Region::everywhere(), forward);
+  EXPECT_FALSE(r.conflict()) << r.blocked << " of " << r.sampled << " blocked";
+  EXPECT_GT(r.blocked, 0u) << "driving on toward the obstacle stays blocked";
+  ASSERT_TRUE(r.best.has_value());
+  const auto gap = [](const Pose2D& p) { return std::hypot(p.x - 0.5, p.y) - 0.27 - 0.2; };
+  for (const Pose2D& p : r.best->path) EXPECT_GE(gap(p), 0.03 - 2e-3) << "never nearer than it was";
+  // Turned away, it leaves at speed: the best candidate ends farther from the obstacle.
+  auto away = f.evaluate({0, 0, M_PI}, 0.3, 0.0, lim, win, Region::everywhere(),
+                         [](const MotionCandidate& c) { return -c.path.back().x; });
+  ASSERT_TRUE(away.best.has_value());
+  EXPECT_GT(gap(away.best->path.back()), 0.1);
+}
+
 TEST(PositionFeasibility, StaysInTheRegionTheActionsAdmitAndReportsConflicts) {
   PositionFeasibility f(0.2);
   KinematicLimits lim;

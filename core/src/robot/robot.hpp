@@ -50,6 +50,7 @@ struct MotionSettings {
   KinematicLimits limits;
   DynamicWindowOptions window;
   std::vector<ObstacleShape> map;  // obstacles the robot knows of (a map); detected ones come as constraints
+  double report_still_after = 3.0;  // s without moving, while an action asks to, before it is logged
 };
 
 struct MotionReport {
@@ -61,6 +62,10 @@ struct MotionReport {
   std::size_t sampled = 0, outside = 0, blocked = 0, refused = 0, admissible = 0;
   std::vector<std::string> stalled;  // actions left out this tick to resolve a conflict
   std::string stopped_because;       // non-empty when the robot was told to stop
+  // While an active action asks for motion and the robot stays within 0.1 m of one spot: for how
+  // long, and why (no admissible candidate, or none that gets it anywhere). 0 while it moves.
+  double still_for = 0.0;
+  std::string still_because;
 };
 const char* to_string(ActionState state) noexcept;
 
@@ -176,6 +181,7 @@ class Robot {
   std::vector<Instance*> producers_first(const std::vector<Instance*>& roots);
   std::vector<Instance*> activation_order();
   void control(Time t);
+  void track_stillness(MotionReport& report, bool asks, const Pose2D& at, std::string why);
   std::optional<RobotPose> pose_estimate() const;  // the newest robot-pose an active action produced
 
   RobotManifest manifest_;
@@ -191,6 +197,9 @@ class Robot {
   MotionReport last_motion_;
   std::set<std::string> stalled_;
   std::vector<std::pair<Time, std::string>> stall_log_;
+  std::optional<Time> still_since_;  // since when it has stayed near still_at_ while asked to move
+  Pose2D still_at_;
+  bool still_reported_ = false;
 };
 
 // A scenario script's step applied to its robot: what the ledgers said and whether it happened.

@@ -5,6 +5,8 @@
 #include <cstdio>
 #include <fstream>
 
+#include "model/format.hpp"
+
 namespace comutar::simhost {
 
 namespace {
@@ -186,6 +188,16 @@ Status run_gnuplot(const fs::path& script) {
 }
 
 }  // namespace
+
+std::string motion_summary(std::size_t stalls, const std::string& stopped, double still_for,
+                           const std::string& still_because) {
+  std::string line = ", " + std::to_string(stalls) + " stall(s)";
+  if (!stopped.empty()) line += ", stopped: " + stopped;
+  if (still_for + 1e-9 >= MotionSettings{}.report_still_after) {
+    line += ", has not moved for " + format_fixed(still_for) + " s (" + still_because + ")";
+  }
+  return line;
+}
 
 Status write_run_outputs(const std::filesystem::path& out, const sim::WorldSpec& world, const RunRecord& record,
                          bool images, std::vector<std::string>& lines) {

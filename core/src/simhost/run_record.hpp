@@ -39,6 +39,11 @@ struct RunRecord {
   std::vector<double> faults;  // when the fault schedule struck
 };
 
+// The end of a robot's summary line, the same embedded and across processes:
+// ", 3 stall(s), stopped: no admissible motion, has not moved for 12.0 s (why)".
+std::string motion_summary(std::size_t stalls, const std::string& stopped, double still_for,
+                           const std::string& still_because);
+
 // Writes trajectory.csv, progress.csv, boxes.csv, world.dat and, with `images`, the PNG figures
 // into `out`; says what it wrote in `lines`.
 Status write_run_outputs(const std::filesystem::path& out, const sim::WorldSpec& world, const RunRecord& record,

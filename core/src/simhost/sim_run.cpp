@@ -144,9 +144,8 @@ void SimRun::summarize(SimRunSummary& summary) const {
         line << ", " << inst << " " << std::setprecision(0) << 100.0 * robot->progress(inst) << "%" << std::setprecision(2);
       }
     }
-    line << ", " << robot->stall_log().size() << " stall(s)";
     const MotionReport& m = robot->last_motion();
-    if (!m.stopped_because.empty()) line << ", stopped: " << m.stopped_because;
+    line << motion_summary(robot->stall_log().size(), m.stopped_because, m.still_for, m.still_because);
     summary.lines.push_back(line.str());
   }
   if (scenario_.allocation == "auction") {

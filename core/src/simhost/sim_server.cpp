@@ -37,6 +37,7 @@ struct Body {
   double next_scan = 0.0;
   std::mutex mutex;
   std::optional<VelocityCommand> command;
+  bool said_still = false;  // its robot's "has not moved" was logged (record thread only)
 };
 
 // One run of the sim-server: everything run_sim_server does, one step per method. All of it runs
@@ -53,6 +54,7 @@ class SimServer {
   Status add_bodies();
   Status start_robots();
   void wait_for_robots();
+  void say_if_still(Body& b, const DdsMarket::Report& rep, double t);
   void start_allocation();
   void record(double t);
   void drive_bodies();
@@ -225,6 +227,17 @@ void SimServer::record(double t) {
   }
 }
 
+// A robot that reports it has not got anywhere for report_still_after (while an action asks it
+// to move) is logged here once per episode, as the embedded run logs it.
+void SimServer::say_if_still(Body& b, const DdsMarket::Report& rep, double t) {
+  const bool still = rep.motion.still_for + 1e-9 >= MotionSettings{}.report_still_after;
+  if (still && !b.said_still) {
+    std::cout << std::fixed << std::setprecision(1) << "[sim] t=" << t << " robot " << b.id << " has not moved for "
+              << rep.motion.still_for << " s: " << rep.motion.still_because << "\n";
+  }
+  b.said_still = still;
+}
+
 // A command older than kCommandTimeout (the robot fell silent or behind) stops the body, as a
 // robot driver's cmd_vel watchdog does.
 void SimServer::drive_bodies() {
@@ -305,9 +318,12 @@ Result<SimServerSummary> SimServer::run() {
     const double t = simulator_->time();
     now_ = t;
     come_and_go(t);
-    if (!options_.out.empty() && t + 1e-9 >= next_record_) {
+    if (t + 1e-9 >= next_record_) {
       next_record_ = t + 0.1;
-      record(t);
+      for (auto& b : bodies_) {
+        if (auto rep = market_ ? market_->latest_report(b->id) : std::nullopt) say_if_still(*b, *rep, t);
+      }
+      if (!options_.out.empty()) record(t);
     }
     strike_faults(t);
     if (supervise(t)) break;
@@ -334,7 +350,15 @@ Status SimServer::finish() {
   for (auto& b : bodies_) {
     const Pose2D p = *simulator_->pose(b->id);
     std::cout << std::fixed << std::setprecision(3) << "[sim] " << b->id << " at (" << p.x << ", " << p.y << ", "
-              << p.theta << ")\n";
+              << p.theta << ")";
+    if (auto rep = market_ ? market_->latest_report(b->id) : std::nullopt) {  // as its robot last said
+      if (!rep->lead.empty() && rep->progress >= 0) {
+        std::cout << ", " << rep->lead << " " << std::setprecision(0) << 100.0 * rep->progress << "%";
+      }
+      std::cout << motion_summary(rep->motion.stalls, rep->motion.stopped, rep->motion.still_for,
+                                  rep->motion.still_because);
+    }
+    std::cout << "\n";
   }
   for (const sim::Obstacle& box : simulator_->boxes()) {
     std::cout << std::fixed << std::setprecision(3) << "[sim] box " << box.id << " at (" << box.x << ", " << box.y
