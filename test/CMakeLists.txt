@@ -18,6 +18,9 @@ comutar_add_test(unit_tests LABEL unit SOURCES
 comutar_add_test(task_supervisor_tests LABEL unit SOURCES ${core_src}/allocation/task_supervisor_test.cpp)
 add_dependencies(task_supervisor_tests comutar_test_plugins)
 
+# A loaded default profile stays in the process: these have a binary of their own.
+comutar_add_test(dds_profile_tests LABEL unit SOURCES ${core_src}/dds/profiles_test.cpp)
+
 comutar_add_test(sim_tests LABEL unit SOURCES ${PROJECT_SOURCE_DIR}/sim/src/simulator_test.cpp LIBRARIES comutar_sim)
 
 comutar_add_test(integration_tests LABEL integration SOURCES
@@ -98,6 +101,11 @@ add_test(NAME a_parked_robot_says_so
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/parked.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/test/data/parked 213)
 set_tests_properties(a_parked_robot_says_so PROPERTIES LABELS "integration;dds" TIMEOUT 90)
+# Discovery through the Fast DDS Discovery Server, as ROS 2 users set it (about 10 s).
+add_test(NAME discovery_server
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/discovery_server.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 212 21812)
+set_tests_properties(discovery_server PROPERTIES LABELS "integration;dds" TIMEOUT 90)
 # Robots that come and go, one process per robot (about 25 s).
 add_test(NAME distributed_come_and_go
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/come_and_go_distributed.sh $<TARGET_FILE:comutar>

@@ -215,6 +215,7 @@ Status RobotProcess::start() {
   COMUTAR_RETURN_IF_ERROR(load());
   COMUTAR_RETURN_IF_ERROR(create_node());
   COMUTAR_RETURN_IF_ERROR(load_script());
+  say("DDS " + node_->plane().describe());
   if (options_.sim_bridge) COMUTAR_RETURN_IF_ERROR(attach_bridge());
   if (options_.sim_bridge || !options_.world.empty()) node_->robot().enable_motion(simhost::motion_of(manifest_, world_));
   COMUTAR_RETURN_IF_ERROR(node_->join());

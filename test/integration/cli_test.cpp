@@ -19,9 +19,10 @@ struct CliRun {
   std::string out;  // stdout and stderr together
 };
 
-CliRun run_cli(const std::string& args) {
+// `env`: assignments put before the command ("NAME=value").
+CliRun run_cli(const std::string& args, const std::string& env = "") {
   CliRun r;
-  const std::string cmd = std::string(COMUTAR_CLI) + " " + args + " 2>&1";
+  const std::string cmd = (env.empty() ? "" : env + " ") + std::string(COMUTAR_CLI) + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   if (p == nullptr) return r;
   std::array<char, 4096> buf{};
@@ -336,6 +337,24 @@ TEST(Cli, VersionIsPrintedAndMatchesPluginInfo) {
   CliRun info = run_cli("plugin-info comutar_localize");
   EXPECT_NE(info.out.find("\"comutar_version\": \"" COMUTAR_TEST_VERSION "\""), std::string::npos) << info.out;
   EXPECT_NE(info.out.find("\"abi_version\": " + std::to_string(COMUTAR_PLUGIN_ABI_VERSION)), std::string::npos) << info.out;
+}
+
+// A Fast DDS XML profile that is missing or broken fails every DDS command (Fast DDS alone logs
+// it and runs on without it, exit 0).
+TEST(Cli, AMissingOrBrokenFastDdsProfileIsAnError) {
+  CliRun missing = run_cli("robots -d 5 -w 0.1", "FASTRTPS_DEFAULT_PROFILES_FILE=/nonexistent/fleet.xml");
+  EXPECT_EQ(missing.code, 1) << missing.out;
+  EXPECT_NE(missing.out.find("error: FASTRTPS_DEFAULT_PROFILES_FILE=/nonexistent/fleet.xml: no such Fast DDS XML "
+                             "profiles file"),
+            std::string::npos)
+      << missing.out;
+  const std::string broken = std::filesystem::temp_directory_path() / ("comutar_broken_" + std::to_string(::getpid()) + ".xml");
+  std::ofstream(broken) << "<profiles><participant";
+  CliRun bad = run_cli("robot " + source_path("scenarios/nearest/sw.json") + " -t 1 -d 5",
+                       "FASTRTPS_DEFAULT_PROFILES_FILE=" + broken);
+  std::filesystem::remove(broken);
+  EXPECT_EQ(bad.code, 1) << bad.out;
+  EXPECT_NE(bad.out.find(broken + ": not a valid Fast DDS XML profiles file"), std::string::npos) << bad.out;
 }
 
 TEST(Cli, BadCommandLineIsAUsageError) {

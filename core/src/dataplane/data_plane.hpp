@@ -22,7 +22,10 @@ namespace comutar {
 struct DataPlaneOptions {
   int domain_id = 0;
   std::string participant_name = "comutar";
-  // Fast DDS XML profiles to load before anything is created (QoS overrides by profile name).
+  // Fast DDS XML profiles to load before anything is created (QoS overrides by profile name);
+  // unset: $FASTRTPS_DEFAULT_PROFILES_FILE, if set. A file that is missing or does not parse is
+  // an error. A default participant profile's name and lease win over participant_name and
+  // liveliness_lease when it sets them.
   std::optional<std::string> profiles_file;
   enum class Transport { kDefault, kUdpLoopback, kSharedMemory } transport = Transport::kDefault;
   double liveliness_lease = 2.0;  // s; a writer silent (dead process) for longer is "not alive"
@@ -163,6 +166,10 @@ class DataPlane {
   // value is plugin-defined (it has no wire form).
   virtual Status send_demand(const DemandMessage& message) = 0;
   virtual void on_demand(std::function<void(const DemandMessage&)> callback) = 0;
+
+  // What the participant runs with, for logs: "participant 'r1' on domain 7, lease 6 s
+  // (announced every 2 s), profiles from /etc/fleet.xml".
+  virtual std::string describe() const { return {}; }
 };
 
 }  // namespace comutar

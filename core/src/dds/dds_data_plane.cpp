@@ -2,12 +2,15 @@
 // Publisher and Subscriber, topics shared by the endpoints that use them.
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
+#include <filesystem>
 #include <map>
 #include <mutex>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
 #include <fastdds/dds/domain/DomainParticipantListener.hpp>
+#include <fastdds/dds/log/Log.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
 #include <fastdds/dds/publisher/DataWriterListener.hpp>
 #include <fastdds/dds/publisher/Publisher.hpp>
@@ -28,6 +31,7 @@
 #include "dds/framework_codec.hpp"
 #include "dds/recipient_filter.hpp"
 #include "dds/type_bindings.hpp"
+#include "model/format.hpp"
 
 namespace comutar {
 
@@ -152,6 +156,7 @@ class DdsReader final : public SampleReader, public fdds::DataReaderListener {
 class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
  public:
   ~DdsDataPlane() override;
+  std::string describe() const override;
   static Result<std::unique_ptr<DataPlane>> make(const DataPlaneOptions& options, const InformationTypeRegistry& types);
 
   Result<std::unique_ptr<SampleWriter>> create_writer(const std::string& topic, const std::string& type_name,
@@ -210,6 +215,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   void start_presence();
 
   DataPlaneOptions options_;
+  std::string profiles_;  // the XML profiles file loaded, if any
   const InformationTypeRegistry* types_ = nullptr;
   fdds::DomainParticipant* participant_ = nullptr;
   fdds::Publisher* publisher_ = nullptr;
@@ -261,27 +267,74 @@ DdsReader::~DdsReader() {
   support_->deleteData(data_);
 }
 
+namespace {
+
+// The profiles named by the options or by $FASTRTPS_DEFAULT_PROFILES_FILE, loaded; which file,
+// empty when none. Fast DDS itself only logs a missing or broken file and goes on without it.
+Result<std::string> load_profiles(const DataPlaneOptions& options) {
+  auto* factory = fdds::DomainParticipantFactory::get_instance();
+  std::string file;
+  std::string source;
+  if (options.profiles_file) {
+    file = *options.profiles_file;
+  } else if (const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"); env != nullptr && *env != '\0') {
+    file = env;
+    source = "FASTRTPS_DEFAULT_PROFILES_FILE=";
+  }
+  std::error_code ec;
+  if (!file.empty() && !std::filesystem::is_regular_file(file, ec)) {
+    return Error(ErrorCode::kNotFound, source + file + ": no such Fast DDS XML profiles file");
+  }
+  factory->load_profiles();  // the environment's file, or DEFAULT_FASTRTPS_PROFILES.xml here, if any
+  if (file.empty()) return std::string();
+  if (factory->load_XML_profiles_file(file) != ReturnCode::RETCODE_OK) {
+    fdds::Log::Flush();  // Fast DDS's own lines first, so that ours is not written across them
+    return Error(ErrorCode::kInvalidArgument, source + file + ": not a valid Fast DDS XML profiles file (Fast DDS "
+                                                              "logged why above)");
+  }
+  // The default participant QoS again, now from the file's default profile if it has one.
+  (void)factory->set_default_participant_qos(fdds::PARTICIPANT_QOS_DEFAULT);
+  return file;
+}
+
+// The participant's name and lease are the project's defaults unless a loaded default profile
+// set them: an explicit value in the user's XML wins.
+void own_defaults(const DataPlaneOptions& options, fdds::DomainParticipantQos& pqos) {
+  const fdds::DomainParticipantQos library;  // Fast DDS' own defaults
+  if (pqos.name() == library.name()) pqos.name(options.participant_name);
+  auto& discovery = pqos.wire_protocol().builtin.discovery_config;
+  const auto& library_discovery = library.wire_protocol().builtin.discovery_config;
+  if (discovery.leaseDuration == library_discovery.leaseDuration &&
+      discovery.leaseDuration_announcementperiod == library_discovery.leaseDuration_announcementperiod) {
+    discovery.leaseDuration = duration(std::max(1.0, 3 * options.liveliness_lease));
+    discovery.leaseDuration_announcementperiod = duration(std::max(0.3, options.liveliness_lease));
+  }
+}
+
+}  // namespace
+
+std::string DdsDataPlane::describe() const {
+  const fdds::DomainParticipantQos& q = participant_->get_qos();
+  const auto& d = q.wire_protocol().builtin.discovery_config;
+  auto seconds = [](const Duration_t& t) { return format_number(t.seconds + t.nanosec * 1e-9); };
+  return "participant '" + std::string(q.name().c_str()) + "' on domain " + std::to_string(options_.domain_id) +
+         ", lease " + seconds(d.leaseDuration) + " s (announced every " + seconds(d.leaseDuration_announcementperiod) +
+         " s)" + (profiles_.empty() ? "" : ", profiles from " + profiles_);
+}
+
 Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& options, const InformationTypeRegistry& types) {
   if (options.domain_id < 0 || options.domain_id > 232) {
     return Error(ErrorCode::kInvalidArgument, "DDS domain id " + std::to_string(options.domain_id) + " outside [0, 232]");
   }
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  if (options.profiles_file) {
-    if (factory->load_XML_profiles_file(*options.profiles_file) != ReturnCode::RETCODE_OK) {
-      return Error(ErrorCode::kInvalidArgument, "cannot load Fast DDS XML profiles from " + *options.profiles_file);
-    }
-  } else {
-    factory->load_profiles();  // $FASTRTPS_DEFAULT_PROFILES_FILE, before copying any default QoS
-  }
+  COMUTAR_ASSIGN_OR_RETURN(const std::string profiles, load_profiles(options));
   std::unique_ptr<DdsDataPlane> plane(new DdsDataPlane());
   plane->options_ = options;
   plane->types_ = &types;
+  plane->profiles_ = profiles;
 
   fdds::DomainParticipantQos pqos = factory->get_default_participant_qos();
-  pqos.name(options.participant_name);
-  pqos.wire_protocol().builtin.discovery_config.leaseDuration = duration(std::max(1.0, 3 * options.liveliness_lease));
-  pqos.wire_protocol().builtin.discovery_config.leaseDuration_announcementperiod =
-      duration(std::max(0.3, options.liveliness_lease));
+  own_defaults(options, pqos);
   using Transport = DataPlaneOptions::Transport;
   if (options.transport == Transport::kUdpLoopback) {
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
