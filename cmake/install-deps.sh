@@ -6,6 +6,8 @@ set -euo pipefail
 packages=(
   # toolchain
   g++ cmake ninja-build ccache pkg-config git
+  # packaging: the .deb (cpack) computes its dependencies with dpkg-shlibdeps
+  dpkg-dev file
   # DDS: Fast DDS 2.9, its IDL generator (needs a JRE, pulled by apt) and tools
   libfastrtps-dev libfastcdr-dev fastddsgen fastdds-tools
   # geometry and collision

@@ -66,7 +66,9 @@ add_test(NAME external_plugin
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/external_plugin.sh
           ${PROJECT_SOURCE_DIR} ${PROJECT_BINARY_DIR})
 set_tests_properties(external_plugin PROPERTIES LABELS integration TIMEOUT 600 RUN_SERIAL ON)
-add_subdirectory(interop)
+if(COMUTAR_BUILD_INTEROP_TESTS)
+  add_subdirectory(interop)
+endif()
 
 # The distributed mode: two robot processes on one DDS domain.
 add_test(NAME distributed_two_robots
@@ -106,6 +108,10 @@ add_test(NAME discovery_server
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/discovery_server.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 212 21812)
 set_tests_properties(discovery_server PROPERTIES LABELS "integration;dds" TIMEOUT 90)
+# The install tree, pkg-config and the Debian package (about 40 s).
+add_test(NAME install_and_package
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/install.sh ${PROJECT_BINARY_DIR})
+set_tests_properties(install_and_package PROPERTIES LABELS "integration;dds" TIMEOUT 300 RUN_SERIAL TRUE)
 # Robots that come and go, one process per robot (about 25 s).
 add_test(NAME distributed_come_and_go
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/come_and_go_distributed.sh $<TARGET_FILE:comutar>

@@ -1,4 +1,4 @@
-comutar_add_plugin(comutar_export_data SOURCES export_data.cpp)
+comutar_add_plugin(comutar_export_data SOURCES export_data.cpp INSTALL)
 if(COMUTAR_BUILD_TESTS)
   comutar_add_plugin_test(export_data LIBRARIES comutar_sim)
   add_dependencies(export_data_test comutar_import_data)

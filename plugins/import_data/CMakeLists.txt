@@ -1,1 +1,1 @@
-comutar_add_plugin(comutar_import_data SOURCES import_data.cpp)
+comutar_add_plugin(comutar_import_data SOURCES import_data.cpp INSTALL)

@@ -1,4 +1,4 @@
-comutar_add_plugin(comutar_survey SOURCES survey.cpp)
+comutar_add_plugin(comutar_survey SOURCES survey.cpp INSTALL)
 if(COMUTAR_BUILD_TESTS)
   comutar_add_plugin_test(survey)
 endif()

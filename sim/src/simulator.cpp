@@ -1,5 +1,7 @@
 #include "comutar/sim/simulator.hpp"
 
+#include <Eigen/Dense>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -263,48 +265,17 @@ bool Simulator::box_blocked(std::size_t index, const Obstacle& moved, const std:
 
 namespace {
 
-// Solves the m × m system g y = b (row-major g) by Gaussian elimination with partial pivoting;
-// g and b are overwritten. m is the number of pushers of one box: a handful.
-std::vector<double> solve_small(std::vector<double>& g, std::vector<double>& b, std::size_t m) {
-  std::vector<double> y(m);
-  for (std::size_t c = 0; c < m; ++c) {
-    std::size_t piv = c;
-    for (std::size_t r = c + 1; r < m; ++r) {
-      if (std::abs(g[r * m + c]) > std::abs(g[piv * m + c])) piv = r;
-    }
-    for (std::size_t j = 0; j < m; ++j) std::swap(g[c * m + j], g[piv * m + j]);
-    std::swap(b[c], b[piv]);
-    for (std::size_t r = c + 1; r < m; ++r) {
-      const double f = g[r * m + c] / g[c * m + c];
-      for (std::size_t j = c; j < m; ++j) g[r * m + j] -= f * g[c * m + j];
-      b[r] -= f * b[c];
-    }
-  }
-  for (std::size_t c = m; c-- > 0;) {
-    double acc = b[c];
-    for (std::size_t j = c + 1; j < m; ++j) acc -= g[c * m + j] * y[j];
-    y[c] = acc / g[c * m + c];
-  }
-  return y;
-}
-
 // The rigid motion x = (vx, vy, ρω) of least norm with n_i · (v + ω × r_i) = n_i · u_i for every
 // contact: x = Aᵀ (A Aᵀ + λI)⁻¹ b, A's rows (n_x, n_y, (r × n) / ρ), ρ the box's radius of
 // gyration (so that turning and sliding are weighed in the same unit).
-std::array<double, 3> least_norm_motion(const std::vector<std::array<double, 3>>& a, std::vector<double> b) {
-  const std::size_t m = a.size();
-  std::vector<double> g(m * m);
-  for (std::size_t i = 0; i < m; ++i) {
-    for (std::size_t j = 0; j < m; ++j) {
-      g[i * m + j] = a[i][0] * a[j][0] + a[i][1] * a[j][1] + a[i][2] * a[j][2] + (i == j ? 1e-6 : 0.0);
-    }
-  }
-  const std::vector<double> y = solve_small(g, b, m);
-  std::array<double, 3> x{0, 0, 0};
-  for (std::size_t i = 0; i < m; ++i) {
-    for (std::size_t k = 0; k < 3; ++k) x[k] += a[i][k] * y[i];
-  }
-  return x;
+std::array<double, 3> least_norm_motion(const std::vector<std::array<double, 3>>& a, const std::vector<double>& b) {
+  const auto m = static_cast<Eigen::Index>(a.size());
+  Eigen::MatrixXd rows(m, 3);
+  for (Eigen::Index i = 0; i < m; ++i) rows.row(i) << a[i][0], a[i][1], a[i][2];
+  const Eigen::VectorXd rhs = Eigen::Map<const Eigen::VectorXd>(b.data(), m);
+  const Eigen::MatrixXd gram = rows * rows.transpose() + 1e-6 * Eigen::MatrixXd::Identity(m, m);
+  const Eigen::Vector3d x = rows.transpose() * gram.partialPivLu().solve(rhs);
+  return {x[0], x[1], x[2]};
 }
 
 }  // namespace
@@ -349,7 +320,7 @@ void Simulator::push_box(std::size_t k, std::vector<Intent>& intents) {
     a[i] = {contacts[i].nx, contacts[i].ny, contacts[i].lever / rho};
     b[i] = contacts[i].speed;
   }
-  const auto [vx, vy, rw] = least_norm_motion(a, std::move(b));
+  const auto [vx, vy, rw] = least_norm_motion(a, b);
   Obstacle moved = box.now;
   moved.x += vx * dt_;
   moved.y += vy * dt_;
