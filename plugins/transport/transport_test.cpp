@@ -1,6 +1,7 @@
 // transport, loaded from its .so: declarations, its corridor constraint, bad waypoints.
 #include <gtest/gtest.h>
 
+#include "comutar/testing.hpp"
 #include "test_support.hpp"
 
 namespace comutar {
@@ -38,6 +39,34 @@ TEST(Transport, RefusesCoincidentWaypoints) {
                           catalog, dir);
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.error().message().find("closer than the tolerance"), std::string::npos) << r.error().message();
+}
+
+// The SDK's testing header, as a plugin author uses it: the action alone, a fake context, its
+// parameters built as the runtime builds them, its cost with and without a pose, what is left.
+TEST(Transport, TestedWithTheSdksFakeContext) {
+  Catalog catalog;
+  PluginLoader loader(catalog);
+  ASSERT_TRUE(loader.load(COMUTAR_PLUGIN_FILE).ok());
+  const ActionManifest& m = catalog.find_action("transport")->manifest;
+  auto params = testkit::parameters(m, {{"producer_x", std::int64_t{0}}, {"producer_y", 0.0}, {"consumer_x", 4.0},
+                                        {"consumer_y", 0.0}, {"trips", std::int64_t{2}}});
+  ASSERT_TRUE(params.ok()) << params.error().message();
+  EXPECT_FALSE(testkit::parameters(m, {{"tirps", std::int64_t{2}}}).ok()) << "an undeclared name";
+  EXPECT_FALSE(testkit::parameters(m, {{"trips", std::int64_t{-1}}}).ok()) << "out of range";
+  testkit::FakeContext ctx(m, *params);
+  auto action = catalog.create("transport");
+  ASSERT_TRUE(action.ok());
+  ASSERT_TRUE((*action)->configure(ctx).ok());
+  const TaskSpec task{"t1", "transport", *params};
+  const double blind = (*action)->cost_estimate(task, ctx);
+  RobotPose at;
+  at.pose = {0.0, 3.0, 0.0};  // 3 m from the first waypoint
+  ctx.set_input_as("pose", at);
+  const double seeing = (*action)->cost_estimate(task, ctx);
+  EXPECT_DOUBLE_EQ(seeing, 3.0 + 4.0 * 3) << "to the first waypoint, then three legs";
+  EXPECT_NE(blind, seeing) << "the pose matters";
+  EXPECT_EQ(std::get<std::int64_t>((*action)->remaining(task).at("trips")), 2) << "nothing done yet";
+  ASSERT_EQ((*action)->constraints(ctx).size(), m.constraints.size()) << "every declared constraint returned";
 }
 
 }  // namespace

@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # A plugin author's path, end to end: install comutar into a prefix, build the example plugin
 # from docs/examples/scan_stats in a folder outside the source tree with find_package(comutar),
-# then validate and run a manifest that loads it.
+# run its own tests (GoogleTest + comutar/testing.hpp), then validate and run a manifest that
+# loads it.
 # Usage: external_plugin.sh <comutar source dir> <comutar build dir>
 set -euo pipefail
 src=$1
@@ -15,6 +16,9 @@ cmake -S "$work/scan_stats" -B "$work/scan_stats/build" -DCMAKE_PREFIX_PATH="$wo
   -DCMAKE_BUILD_TYPE=Release > "$work/configure.log"
 cmake --build "$work/scan_stats/build" -j2 > "$work/build.log"
 test -f "$work/scan_stats/build/libscan_stats.so"
+# Its tests, out of tree with the installed SDK's testing header.
+ctest --test-dir "$work/scan_stats/build" --output-on-failure > "$work/ctest.log" || { cat "$work/ctest.log"; exit 1; }
+grep -q "100% tests passed" "$work/ctest.log" || { cat "$work/ctest.log"; exit 1; }
 
 comutar="$work/prefix/bin/comutar"
 "$comutar" validate "$work/scan_stats/robot.json"

@@ -6,6 +6,7 @@
 #include "comutar/devices.hpp"
 #include "comutar/frames.hpp"
 #include "comutar/information_type.hpp"
+#include "comutar/lists.hpp"
 #include "comutar/motion.hpp"
 #include "comutar/plugin.hpp"
 #include "comutar/query.hpp"
