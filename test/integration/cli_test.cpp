@@ -167,6 +167,23 @@ TEST(Cli, SimRunsTheTransportSurveyScenarioAndDrawsItsFigures) {
   // Deterministic by seed: the robot finishes both tasks it runs at once.
   EXPECT_NE(r.out.find("transport 100%"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("survey 100%"), std::string::npos) << r.out;
+  // Every CSV says its columns with their units; the per-robot ones too, as gnuplot comments.
+  auto first_line = [&](const char* f) {
+    std::ifstream in(out / f);
+    std::string line;
+    std::getline(in, line);
+    return line;
+  };
+  EXPECT_EQ(first_line("trajectory.csv"), "t_s,robot,x_m,y_m,theta_rad,active,actions");
+  EXPECT_EQ(first_line("progress.csv"), "t_s,robot,instance,progress_share");
+  EXPECT_EQ(first_line("trajectory_r1.csv").rfind("# t_s,x_m,y_m,active,admissible_share", 0), 0u);
+  EXPECT_EQ(first_line("progress_r1_survey.csv"), "# t_s,progress_share");
+  // The trajectories figure marks the start and where the tasks are.
+  EXPECT_EQ(first_line("starts.dat"), "-5,0,r1");
+  std::ifstream marks(out / "marks.dat");
+  const std::string m((std::istreambuf_iterator<char>(marks)), std::istreambuf_iterator<char>());
+  EXPECT_NE(m.find("-5,0,transport pick"), std::string::npos) << m;
+  EXPECT_NE(m.find("5,0,transport drop"), std::string::npos) << m;
   for (const char* f : {"trajectory.csv", "progress.csv", "trajectories.png", "actions.png", "availability.png", "progress.png"}) {
     EXPECT_GT(fs::exists(out / f) ? fs::file_size(out / f) : 0u, 100u) << f;
   }

@@ -4,6 +4,9 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <map>
+#include <optional>
+#include <set>
 
 #include "model/format.hpp"
 
@@ -39,13 +42,15 @@ Status prepare(const fs::path& out) {
 // trajectory.csv, and one file per robot: gnuplot draws a line through consecutive rows.
 void write_trajectories(const fs::path& out, const RunRecord& record) {
   std::ofstream f(out / "trajectory.csv");
-  f << "t,robot,x,y,theta,active,actions\n";
+  f << "t_s,robot,x_m,y_m,theta_rad,active,actions\n";
   for (const RunRecord::Row& r : record.rows) {
     f << r.t << "," << r.robot << "," << r.pose.x << "," << r.pose.y << "," << r.pose.theta << "," << r.active << ","
       << r.actions << "\n";
   }
   for (const std::string& robot : record.robots) {
     std::ofstream tr(out / ("trajectory_" + robot + ".csv"));
+    // gnuplot skips the header: its columns are read by number.
+    tr << "# t_s,x_m,y_m,active,admissible_share,outside_share,blocked_share,refused_share\n";
     for (const RunRecord::Row& r : record.rows) {
       if (r.robot != robot) continue;
       const MotionReport& m = r.motion;
@@ -62,18 +67,21 @@ void write_trajectories(const fs::path& out, const RunRecord& record) {
 // progress.csv, and one file per robot and task action.
 void write_progress(const fs::path& out, const RunRecord& record) {
   std::ofstream g(out / "progress.csv");
-  g << "t,robot,instance,progress\n";
+  g << "t_s,robot,instance,progress_share\n";
   for (const RunRecord::ProgressRow& r : record.progress) g << r.t << "," << r.robot << "," << r.instance << "," << r.progress << "\n";
+  std::set<std::string> started;
   for (const RunRecord::ProgressRow& r : record.progress) {
-    std::ofstream(out / ("progress_" + r.robot + "_" + r.instance + ".csv"), std::ios::app)
-        << r.t << "," << r.progress << "\n";
+    const fs::path file = out / ("progress_" + r.robot + "_" + r.instance + ".csv");
+    std::ofstream one(file, std::ios::app);
+    if (started.insert(file.string()).second) one << "# t_s,progress_share\n";
+    one << r.t << "," << r.progress << "\n";
   }
 }
 
 // boxes.csv, and box outlines every 5 s and at the end (boxes.dat).
 void write_boxes(const fs::path& out, const sim::WorldSpec& world, const RunRecord& record) {
   std::ofstream bc(out / "boxes.csv");
-  bc << "t,box,x,y,theta\n";
+  bc << "t_s,box,x_m,y_m,theta_rad\n";
   for (const RunRecord::BoxRow& r : record.boxes) bc << r.t << "," << r.box.id << "," << r.box.x << "," << r.box.y << "," << r.box.theta << "\n";
   std::ofstream bo(out / "boxes.dat");
   for (std::size_t i = 0; i < record.boxes.size(); ++i) {
@@ -104,6 +112,17 @@ void write_world(const fs::path& out, const sim::WorldSpec& world) {
   }
 }
 
+// starts.dat (each robot's first pose) and marks.dat (task points): x,y,label.
+void write_marks(const fs::path& out, const RunRecord& record) {
+  std::ofstream s(out / "starts.dat");
+  for (const std::string& robot : record.robots) {
+    auto first = std::find_if(record.rows.begin(), record.rows.end(), [&](const RunRecord::Row& r) { return r.robot == robot; });
+    if (first != record.rows.end()) s << first->pose.x << "," << first->pose.y << "," << robot << "\n";
+  }
+  std::ofstream m(out / "marks.dat");
+  for (const RunRecord::Mark& k : record.marks) m << k.x << "," << k.y << "," << k.label << "\n";
+}
+
 std::string robot_file(const fs::path& out, const std::string& robot) {
   return (out / ("trajectory_" + robot + ".csv")).string();
 }
@@ -112,20 +131,34 @@ void plot_trajectories(std::ostream& gp, const fs::path& out, const sim::WorldSp
   gp << "set output '" << (out / "trajectories.png").string() << "'\n";
   gp << "set title 'Trajectories'\nset size ratio -1\nset xlabel 'x (m)'\nset ylabel 'y (m)'\n";
   gp << "set xrange [" << world.x0 << ":" << world.x1 << "]\nset yrange [" << world.y0 << ":" << world.y1 << "]\n";
+  int n = 0;
+  for (const RunRecord::Area& a : record.areas) {  // task areas: dashed outlines, labelled
+    gp << "set object " << ++n << " rect from " << a.x0 << "," << a.y0 << " to " << a.x1 << "," << a.y1
+       << " fs empty border lc rgb '#c08000' dt 2 lw 1.5\n";
+    gp << "set label " << n << " '" << a.label << "' at " << a.x0 << "," << a.y1 << " offset 0.3,-0.8 tc rgb '#c08000'\n";
+  }
   gp << "plot '" << (out / "world.dat").string() << "' using 1:2 with filledcurves "
      << "fc rgb '#999999' notitle";
+  gp << ", '" << (out / "starts.dat").string() << "' using 1:2:3 with labels point pt 4 ps 1.5 lc rgb 'black' "
+     << "offset 1,-1 title 'start'";
+  if (!record.marks.empty()) {
+    gp << ", '" << (out / "marks.dat").string() << "' using 1:2:3 with labels point pt 7 ps 1.2 lc rgb '#c08000' "
+       << "offset 1,1 title 'task goals'";
+  }
   if (!record.boxes.empty()) {
     gp << ", '" << (out / "boxes.dat").string() << "' using 1:2 with lines lc rgb '#3060c0' title 'box (every 5 s)'";
   }
   for (const std::string& robot : record.robots) {
     gp << ", '" << robot_file(out, robot) << "' using 2:3 with lines lw 2 title '" << robot << "'";
   }
-  gp << "\nset size noratio\nset autoscale\nunset xrange\nunset yrange\n";
+  gp << "\nset size noratio\nset autoscale\nunset xrange\nunset yrange\nunset object\nunset label\n";
 }
 
 void plot_actions(std::ostream& gp, const fs::path& out, const RunRecord& record) {
   gp << "set output '" << (out / "actions.png").string() << "'\n";
   gp << "set title 'Running actions per robot'\nset xlabel 't (s)'\nset ylabel 'running actions'\n";
+  // A count: whole-number ticks, from 0, a little headroom, and robots' steps apart by a hair.
+  gp << "set ytics 1\nset format y '%.0f'\nset yrange [-0.2:*]\nset offsets 0, 0, 0.5, 0\nset key outside right\n";
   for (double ft : record.faults) {
     gp << "set arrow from " << ft << ", graph 0 to " << ft << ", graph 1 nohead lc rgb 'red' dt 2\n";
     gp << "set label 'fault' at " << ft << ", graph 0.95 offset 0.5,0 tc rgb 'red'\n";
@@ -136,7 +169,8 @@ void plot_actions(std::ostream& gp, const fs::path& out, const RunRecord& record
     gp << (first ? "" : ", ") << "'" << robot_file(out, robot) << "' using 1:4 with steps lw 2 title '" << robot << "'";
     first = false;
   }
-  gp << "\nunset arrow\nunset label\n";
+  gp << "\nunset arrow\nunset label\nset ytics autofreq\nset format y '%g'\nunset yrange\nset offsets 0, 0, 0, 0\n";
+  gp << "set key default\n";
 }
 
 // Fig. 8 needs each robot's dynamic window, which only a run whose robots report it has.
@@ -144,7 +178,7 @@ void plot_availability(std::ostream& gp, const fs::path& out, const RunRecord& r
   if (!record.motion) return;
   gp << "set output '" << (out / "availability.png").string() << "'\n";
   gp << "set title 'Position resource available in the next control period (share of the dynamic window)'\n";
-  gp << "set ylabel 'share of candidates'\nset yrange [0:1.05]\nplot ";
+  gp << "set ylabel 'share of candidates'\nset yrange [0:1.05]\nset key outside below\nplot ";
   bool first = true;
   for (const std::string& robot : record.robots) {
     const std::string f = robot_file(out, robot);
@@ -156,7 +190,7 @@ void plot_availability(std::ostream& gp, const fs::path& out, const RunRecord& r
 }
 
 void plot_progress(std::ostream& gp, const fs::path& out, const RunRecord& record) {
-  gp << "\nunset yrange\nset output '" << (out / "progress.png").string() << "'\n";
+  gp << "\nset key default\nunset yrange\nset output '" << (out / "progress.png").string() << "'\n";
   gp << "set title 'Task progress'\nset ylabel 'progress'\nset yrange [0:1.05]\nplot ";
   std::vector<std::pair<std::string, std::string>> series;
   for (const RunRecord::ProgressRow& r : record.progress) {
@@ -189,6 +223,42 @@ Status run_gnuplot(const fs::path& script) {
 
 }  // namespace
 
+namespace {
+
+std::optional<double> number_in(const std::map<std::string, ParamValue, std::less<>>& params, const char* name) {
+  auto it = params.find(name);
+  if (it == params.end()) return std::nullopt;
+  if (const double* d = std::get_if<double>(&it->second)) return *d;
+  if (const std::int64_t* i = std::get_if<std::int64_t>(&it->second)) return static_cast<double>(*i);
+  return std::nullopt;
+}
+
+}  // namespace
+
+void mark_tasks(const ScenarioManifest& scenario, RunRecord& record) {
+  for (const TaskEntry& task : scenario.tasks) {
+    std::map<std::string, ParamValue, std::less<>> params;
+    std::string action = task.kind;  // "push-box" is done by "push_box"
+    std::replace(action.begin(), action.end(), '-', '_');
+    for (const RobotPlacement& place : scenario.robots) {
+      for (const ActionInstanceSpec& inst : place.robot.actions) {
+        if (inst.action == action && params.empty()) params = inst.params;
+      }
+    }
+    for (const auto& [k, v] : task.params) params[k] = v;
+    auto point = [&](const char* x, const char* y, const std::string& what) {
+      auto px = number_in(params, x), py = number_in(params, y);
+      if (px && py) record.marks.push_back({task.id + " " + what, *px, *py});
+    };
+    point("producer_x", "producer_y", "pick");
+    point("consumer_x", "consumer_y", "drop");
+    point("goal_x", "goal_y", "goal");
+    auto x0 = number_in(params, "x0"), x1 = number_in(params, "x1"), y0 = number_in(params, "y0"),
+         y1 = number_in(params, "y1");
+    if (x0 && x1 && y0 && y1) record.areas.push_back({task.id, *x0, *x1, *y0, *y1});
+  }
+}
+
 std::string motion_summary(std::size_t stalls, const std::string& stopped, double still_for,
                            const std::string& still_because) {
   std::string line = ", " + std::to_string(stalls) + " stall(s)";
@@ -206,6 +276,7 @@ Status write_run_outputs(const std::filesystem::path& out, const sim::WorldSpec&
   write_progress(out, record);
   write_boxes(out, world, record);
   write_world(out, world);
+  write_marks(out, record);
   lines.push_back("wrote " + (out / "trajectory.csv").string() + ", progress.csv, world.dat");
   if (!images) return {};
   // One gnuplot script renders the figures (Fig. 6a/7b, 6b, 8, 9 of the paper).

@@ -9,6 +9,7 @@
 
 #include "comutar/result.hpp"
 #include "comutar/sim/simulator.hpp"
+#include "manifest/manifest.hpp"
 #include "robot/robot.hpp"
 
 namespace comutar::simhost {
@@ -37,7 +38,23 @@ struct RunRecord {
   std::vector<BoxRow> boxes;
   std::vector<ProgressRow> progress;
   std::vector<double> faults;  // when the fault schedule struck
+  // Where the tasks are, for the trajectories figure: points (a transport's pick and drop, a
+  // box's goal) and areas (a survey's).
+  struct Mark {
+    std::string label;
+    double x, y;
+  };
+  struct Area {
+    std::string label;
+    double x0, x1, y0, y1;
+  };
+  std::vector<Mark> marks;
+  std::vector<Area> areas;
 };
+
+// Fills record.marks and record.areas from the scenario's tasks, each task's parameters completed
+// by those of the robot instances of its kind's action (a scripted task has none of its own).
+void mark_tasks(const ScenarioManifest& scenario, RunRecord& record);
 
 // The end of a robot's summary line, the same embedded and across processes:
 // ", 3 stall(s), stopped: no admissible motion, has not moved for 12.0 s (why)".

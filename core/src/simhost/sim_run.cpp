@@ -80,6 +80,7 @@ Result<std::unique_ptr<SimRun>> SimRun::create(const SimRunOptions& options, con
   run->runtime_ = std::move(*runtime);
   run->record_.motion = true;
   for (const auto& place : run->scenario_.robots) run->record_.robots.push_back(place.robot.id);
+  mark_tasks(run->scenario_, run->record_);
   // Every robot knows the world's static obstacles (its map) and drives with motion control.
   for (const auto& place : run->scenario_.robots) {
     run->runtime_->robot(place.robot.id)->enable_motion(motion_of(place.robot, run->world_));
@@ -103,7 +104,13 @@ void SimRun::record(double t) {
   const auto& records = runtime_->task_records();
   if (!records.empty()) {
     double sum = 0.0;
-    for (const auto& r : records) sum += r.state == EmbeddedRuntime::TaskRecord::State::kCompleted ? 1.0 : r.progress;
+    // A task's progress never goes back (paper §III-E): re-auctioned over what remains, it keeps
+    // what was done, as across processes (SimServer::record).
+    for (const auto& r : records) {
+      double& done = done_so_far_[r.spec.id];
+      done = std::max(done, r.state == EmbeddedRuntime::TaskRecord::State::kCompleted ? 1.0 : r.progress);
+      sum += done;
+    }
     task_progress_.emplace_back(t, sum / static_cast<double>(records.size()));
   }
 }

@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -62,6 +63,7 @@ class SimRun {
   RunRecord record_;
   std::vector<std::string> script_log_;
   std::vector<std::pair<double, double>> task_progress_;
+  std::map<std::string, double> done_so_far_;  // task id -> the most of it known done
 };
 
 }  // namespace comutar::simhost

@@ -310,6 +310,7 @@ Result<SimServerSummary> SimServer::run() {
             << std::flush;
   record_.motion = market_ != nullptr;  // the robots report their dynamic windows
   for (const auto& b : bodies_) record_.robots.push_back(b->id);
+  mark_tasks(scenario_, record_);
   const auto period = std::chrono::duration<double>(scenario_.time_step / options_.speed);
   auto next = std::chrono::steady_clock::now();
   while (simulator_->time() < duration_ - 1e-9) {
