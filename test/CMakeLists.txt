@@ -113,6 +113,11 @@ set_tests_properties(discovery_server PROPERTIES LABELS "integration;dds" TIMEOU
 add_test(NAME install_and_package
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/install.sh ${PROJECT_BINARY_DIR})
 set_tests_properties(install_and_package PROPERTIES LABELS "integration;dds" TIMEOUT 300 RUN_SERIAL TRUE)
+# A robot process the simulator started is killed: reported with its signal, its task moves on.
+add_test(NAME spawned_robot_dies
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/spawned_robot_dies.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 209)
+set_tests_properties(spawned_robot_dies PROPERTIES LABELS "integration;dds" TIMEOUT 150)
 # Robots that come and go, one process per robot (about 25 s).
 add_test(NAME distributed_come_and_go
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/come_and_go_distributed.sh $<TARGET_FILE:comutar>

@@ -206,9 +206,24 @@ TEST_F(MotionTest, VelocitySpaceConstraintsIntersectAndAnEmptyOneIsStalled) {
   EXPECT_GT(robot->last_motion().refused, 0u);
 }
 
+// A pose that never comes: transport's input fed from a teammate that has sent nothing.
+struct SilentFeed final : InputFeed {
+  std::optional<Sample> latest() const override { return std::nullopt; }
+  std::string describe() const override { return "nobody/localize/pose"; }
+};
+
 TEST_F(MotionTest, RobotStaysPutUnlessAnActionAsksForMotion) {
   for (int i = 0; i < 5; ++i) tick();
-  EXPECT_EQ(robot->last_motion().stopped_because, "no pose estimate") << "nothing localizes it yet";
+  EXPECT_EQ(robot->last_motion().stopped_because, "no active action asks for motion") << "nothing is active";
+  {
+    // An action that wants to move, and no pose: that is the reason given.
+    ASSERT_TRUE(robot->connect_feed("transport", "pose", std::make_shared<SilentFeed>()).ok());
+    ASSERT_TRUE(robot->activate("transport", simulator->time()).ok());
+    for (int i = 0; i < 5; ++i) tick();
+    EXPECT_EQ(robot->last_motion().stopped_because, "no pose estimate");
+    ASSERT_TRUE(robot->release("transport", simulator->time()).ok());
+    robot->disconnect_feed("transport", "pose");
+  }
   ASSERT_TRUE(robot->activate("localize", simulator->time()).ok());
   ASSERT_TRUE(robot->activate("avoid", simulator->time()).ok());  // constrains, but wants no motion
   for (int i = 0; i < 20; ++i) tick();

@@ -182,7 +182,8 @@ class Robot {
   std::vector<Instance*> activation_order();
   void control(Time t);
   void track_stillness(MotionReport& report, bool asks, const Pose2D& at, std::string why);
-  std::optional<RobotPose> pose_estimate() const;  // the newest robot-pose an active action produced
+  std::optional<RobotPose> pose_estimate() const;
+  bool any_active_needs_pose() const;  // an active action takes robot-pose or asks for motion  // the newest robot-pose an active action produced
 
   RobotManifest manifest_;
   const Catalog* catalog_ = nullptr;

@@ -124,6 +124,24 @@ class Robot::MotionArbiter {
   bool any_scored_ = false;
 };
 
+bool Robot::any_active_needs_pose() const {
+  MotionCandidate here;
+  here.path.push_back(Pose2D{});
+  for (const auto& inst : instances_) {
+    if (inst->state != ActionState::kActive) continue;
+    for (const Port& in : inst->manifest.inputs) {
+      if (resolved_type(inst->manifest, inst->params, in) == "robot-pose") return true;
+    }
+    std::optional<double> s;
+    (void)guarded("score_motion", [&] {
+      s = inst->action->score_motion(here, *inst->ctx);
+      return Status();
+    });
+    if (s) return true;
+  }
+  return false;
+}
+
 std::optional<RobotPose> Robot::pose_estimate() const {
   std::optional<RobotPose> pose;
   for (const auto& inst : instances_) {
@@ -146,7 +164,9 @@ void Robot::control(Time t) {
   };
   if (devices_.drive == nullptr) return stop("no drive");
   const std::optional<RobotPose> pose = pose_estimate();
-  if (!pose) return stop("no pose estimate");
+  // Without a pose nothing can be checked; that only matters when an active action needs the
+  // pose or asks to move (after a task, its chain's localize is released with it).
+  if (!pose) return stop(any_active_needs_pose() ? "no pose estimate" : "no active action asks for motion");
   MotionArbiter arbiter(*this, *pose);
   const FeasibilityResult result = arbiter.resolve(t);
   report.sampled = result.sampled;
