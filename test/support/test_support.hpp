@@ -11,6 +11,7 @@
 #include <string>
 #include <thread>
 
+#include "comutar/testing.hpp"
 #include "plugin/catalog.hpp"
 #include "manifest/manifest.hpp"
 #include "plugin/plugin_loader.hpp"
@@ -67,32 +68,9 @@ inline std::unique_ptr<Robot> compose(const std::string& json, const Catalog& ca
   return r;
 }
 
-// A range sensor that returns whatever scan the test sets, or nothing once halted.
-class ScriptedRangeSensor final : public RangeSensor {
- public:
-  std::optional<RangeData> scan(Time t) override {
-    ++reads;
-    if (halted) return std::nullopt;
-    RangeData s = next;
-    s.stamp = t;
-    return s;
-  }
-  RangeData next;
-  bool halted = false;
-  int reads = 0;
-};
-
-class ScriptedOdometry final : public OdometrySource {
- public:
-  std::optional<RobotPose> pose(Time t) override {
-    RobotPose p;
-    p.stamp = t;
-    p.frame_id = "odom";
-    p.pose = current;
-    return p;
-  }
-  Pose2D current;
-};
+// The SDK's scripted devices (comutar/testing.hpp), under the names the tests know.
+using ScriptedRangeSensor = testkit::ScriptedRangeSensor;
+using ScriptedOdometry = testkit::ScriptedOdometry;
 
 }  // namespace comutar::test
 

@@ -40,34 +40,35 @@ inline Result<Parameters> parameters(const ActionManifest& manifest,
   return Parameters(std::move(out));
 }
 
-// A range sensor that returns what the test last gave it (nullopt: a halted sensor).
+// A range sensor that returns the scan the test sets in `next` (stamped with the time asked),
+// or nothing once `halted`; `reads` counts the calls.
 class ScriptedRangeSensor final : public RangeSensor {
  public:
-  void set(std::optional<RangeData> scan) { scan_ = std::move(scan); }
   std::optional<RangeData> scan(Time t) override {
-    if (scan_) scan_->stamp = t;
-    return scan_;
+    ++reads;
+    if (halted) return std::nullopt;
+    RangeData s = next;
+    s.stamp = t;
+    return s;
   }
-
- private:
-  std::optional<RangeData> scan_;
+  RangeData next;
+  bool halted = false;
+  int reads = 0;
 };
 
-// Odometry at the pose the test sets (in the odometry frame); nullopt until it sets one.
+// Odometry at the pose the test sets in `current` (the odometry frame), or nothing once `halted`.
 class ScriptedOdometry final : public OdometrySource {
  public:
-  void set(Pose2D pose) { pose_ = pose; }
   std::optional<RobotPose> pose(Time t) override {
-    if (!pose_) return std::nullopt;
+    if (halted) return std::nullopt;
     RobotPose p;
     p.stamp = t;
     p.frame_id = "odom";
-    p.pose = *pose_;
+    p.pose = current;
     return p;
   }
-
- private:
-  std::optional<Pose2D> pose_;
+  Pose2D current;
+  bool halted = false;
 };
 
 // A drive that remembers every command.
