@@ -63,7 +63,8 @@ struct MotionReport {
   std::vector<std::string> stalled;  // actions left out this tick to resolve a conflict
   std::string stopped_because;       // non-empty when the robot was told to stop
   // While an active action asks for motion and the robot stays within 0.1 m of one spot: for how
-  // long, and why (no admissible candidate, or none that gets it anywhere). 0 while it moves.
+  // long, and (from MotionSettings::report_still_after on) why: no admissible candidate, or none
+  // that gets it anywhere. 0 and empty while it moves.
   double still_for = 0.0;
   std::string still_because;
 };
@@ -181,7 +182,7 @@ class Robot {
   std::vector<Instance*> producers_first(const std::vector<Instance*>& roots);
   std::vector<Instance*> activation_order();
   void control(Time t);
-  void track_stillness(MotionReport& report, bool asks, const Pose2D& at, std::string why);
+  void track_stillness(MotionReport& report, bool asks, const Pose2D& at);
   std::optional<RobotPose> pose_estimate() const;
   bool any_active_needs_pose() const;  // an active action takes robot-pose or asks for motion  // the newest robot-pose an active action produced
 

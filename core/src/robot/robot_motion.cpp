@@ -180,27 +180,37 @@ void Robot::control(Time t) {
     if (stalled_.count(name) == 0) stall_log_.emplace_back(t, name);
   }
   stalled_ = stalled;
-  const std::string window = std::to_string(result.blocked) + " of " + std::to_string(result.sampled) +
-                             " candidates blocked by obstacles, " + std::to_string(result.outside) +
-                             " outside its region, " + std::to_string(result.refused) + " refused";
   if (result.conflict()) {
-    track_stillness(report, true, pose->pose, "no admissible motion (" + window + ")");
+    track_stillness(report, true, pose->pose);
     return stop("no admissible motion");
   }
   report.v = result.best->v;
   report.w = result.best->w;
-  track_stillness(report, arbiter.any_scored(), pose->pose,
-                  "admissible motions exist but none gets it anywhere (" + window +
-                      "; is a goal outside the ∩ of its position constraints?)");
+  track_stillness(report, arbiter.any_scored(), pose->pose);
   if (!arbiter.any_scored()) return stop("no active action asks for motion");
   devices_.drive->command(report.v, report.w);
   last_motion_ = report;
 }
 
+namespace {
+
+// Why a robot asked to move stays put, from its dynamic window.
+std::string stillness_reason(const MotionReport& r) {
+  const std::string window = std::to_string(r.blocked) + " of " + std::to_string(r.sampled) +
+                             " candidates blocked by obstacles, " + std::to_string(r.outside) + " outside its region, " +
+                             std::to_string(r.refused) + " refused";
+  if (r.admissible == 0) return "no admissible motion (" + window + ")";
+  return "admissible motions exist but none gets it anywhere (" + window +
+         "; is a goal outside the ∩ of its position constraints?)";
+}
+
+}  // namespace
+
 // A robot that an action asks to move and that stays within 0.1 m of where it was (standing, or
 // turning on the spot) for report_still_after says so, once per episode, and its motion report
-// carries it (and so its progress reports).
-void Robot::track_stillness(MotionReport& report, bool asks, const Pose2D& at, std::string why) {
+// carries it (and so its progress reports). The reason is put in words only from then on: this
+// runs every control tick.
+void Robot::track_stillness(MotionReport& report, bool asks, const Pose2D& at) {
   const bool moved = still_since_ && std::hypot(at.x - still_at_.x, at.y - still_at_.y) > 0.1;
   if (!asks || moved) {
     if (still_reported_) spdlog::info("[{}] moves again at t={}", id(), format_fixed(report.t));
@@ -213,8 +223,9 @@ void Robot::track_stillness(MotionReport& report, bool asks, const Pose2D& at, s
     still_at_ = at;
   }
   report.still_for = report.t - *still_since_;
-  report.still_because = std::move(why);
-  if (report.still_for + 1e-9 >= motion_.report_still_after && !still_reported_) {
+  if (report.still_for + 1e-9 < motion_.report_still_after) return;
+  report.still_because = stillness_reason(report);
+  if (!still_reported_) {
     still_reported_ = true;
     spdlog::warn("[{}] has not moved for {} s although an action asks it to: {}", id(), format_fixed(report.still_for),
                  report.still_because);
