@@ -14,12 +14,6 @@ struct Capable {
   const ActionManifest* manifest;
 };
 
-std::string joined(const std::set<std::string>& names) {
-  std::string out;
-  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out.empty() ? "none" : out;
-}
-
 std::string suggestion(const std::string& word, const std::set<std::string>& names) {
   auto near = nearest_name(word, std::vector<std::string>(names.begin(), names.end()));
   return near ? "; did you mean '" + *near + "'?" : "";
@@ -66,7 +60,7 @@ std::vector<std::string> check_tasks(const std::vector<TaskEntry>& tasks, const 
     }
     if (capable.empty()) {
       problems.push_back(at + "/kind: no robot has an action that accomplishes '" + task.kind +
-                         "' (kinds: " + joined(kinds) + suggestion(task.kind, kinds) + ")");
+                         "' (kinds: " + join_names(kinds) + suggestion(task.kind, kinds) + ")");
       continue;
     }
     bool undeclared = false;
@@ -74,7 +68,7 @@ std::vector<std::string> check_tasks(const std::vector<TaskEntry>& tasks, const 
       if (declared.count(name) != 0) continue;
       undeclared = true;
       problems.push_back(at + "/params/" + name + ": no action that accomplishes '" + task.kind +
-                         "' declares this parameter (parameters: " + joined(declared) + suggestion(name, declared) + ")");
+                         "' declares this parameter (parameters: " + join_names(declared) + suggestion(name, declared) + ")");
     }
     if (undeclared) continue;
     if (auto why = refused_by_all(task, capable)) problems.push_back(at + "/params: " + *why);

@@ -530,9 +530,8 @@ std::string unknown_action(const std::string& action, const Catalog& catalog) {
   std::vector<std::string> loaded;
   for (const ActionFactory* f : catalog.actions()) loaded.push_back(f->manifest.name);
   std::sort(loaded.begin(), loaded.end());
-  std::string text = "no loaded plugin provides action '" + action + "' (loaded: ";
-  for (std::size_t i = 0; i < loaded.size(); ++i) text += (i == 0 ? "" : ", ") + loaded[i];
-  if (loaded.empty()) text += "none: the manifest lists no plugin that loaded";
+  std::string text = "no loaded plugin provides action '" + action + "' (loaded: " + join_names(loaded);
+  if (loaded.empty()) text += ": the manifest lists no plugin that loaded";
   if (auto near = nearest_name(action, loaded)) text += "; did you mean '" + *near + "'?";
   return text + ")";
 }

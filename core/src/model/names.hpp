@@ -15,6 +15,14 @@ namespace comutar {
 // a third of the word's length, and at least one edit); nullopt otherwise.
 std::optional<std::string> nearest_name(std::string_view word, const std::vector<std::string>& candidates);
 
+// "a, b, c" ("none" for an empty list), for the lists of names error messages give.
+template <class Names>
+std::string join_names(const Names& names) {
+  std::string out;
+  for (const auto& n : names) out += (out.empty() ? "" : ", ") + std::string(n);
+  return out.empty() ? "none" : out;
+}
+
 // A name that is one token of a ROS 2 topic name: not empty, letters, digits and underscores only,
 // not starting with a digit, no "__" (ROS 2 reserves it). The error says which rule, e.g.
 // "robot id 'robot-1': '-' is not allowed in a ROS 2 name (letters, digits, '_')".

@@ -1,4 +1,5 @@
 #include "robot/robot_internal.hpp"
+#include "model/names.hpp"
 
 #include <algorithm>
 #include <functional>
@@ -83,16 +84,6 @@ bool Robot::admissible(const Plan& plan, Time t) {
   return true;
 }
 
-namespace {
-
-std::string names_of(const std::vector<std::string>& names) {
-  std::string out;
-  for (const std::string& n : names) out += (out.empty() ? "" : ", ") + n;
-  return out.empty() ? "none" : out;
-}
-
-}  // namespace
-
 // Every constraint the manifest declares must come back from constraints(): a declared demand
 // that is silently absent is a plugin bug that admission would otherwise never see.
 Status Robot::check_declared_returned(const Instance& inst, const std::vector<ConstraintFunction>& phis) const {
@@ -105,8 +96,8 @@ Status Robot::check_declared_returned(const Instance& inst, const std::vector<Co
     if (!back) missing.push_back(d.resource);
   }
   if (missing.empty()) return {};
-  return Error(ErrorCode::kPluginError, inst.holder + " declared a constraint on " + names_of(missing) +
-                                            " that constraints() did not return (returned: " + names_of(returned) +
+  return Error(ErrorCode::kPluginError, inst.holder + " declared a constraint on " + join_names(missing) +
+                                            " that constraints() did not return (returned: " + join_names(returned) +
                                             "); return every declared constraint, a zero demand if it does not apply");
 }
 
