@@ -228,10 +228,12 @@ TEST_F(AuctionDdsTest, CheapestBidWinsAndTheRoundClosesOnceEveryRobotAnswered) {
   const double took = seconds_since(start);
   ASSERT_TRUE(out.ok()) << out.error().message();
   ASSERT_TRUE(out->winner.has_value());
-  EXPECT_EQ(out->winner->bidder, "r2");
+  std::string refusals;  // said when an assertion fails: which robot refused, and why
+  for (const auto& r : out->refusals) refusals += "\n  refusal: " + r;
+  EXPECT_EQ(out->winner->bidder, "r2") << "after " << took << " s" << refusals;
   EXPECT_DOUBLE_EQ(out->winner->cost, 3.0);
   EXPECT_EQ(out->bids.size(), 2u);
-  ASSERT_EQ(out->refusals.size(), 1u);
+  ASSERT_EQ(out->refusals.size(), 1u) << refusals;
   EXPECT_NE(out->refusals[0].find("bandwidth"), std::string::npos) << out->refusals[0];
   EXPECT_LT(took, options.bid_window) << "the round closes when all three answered, not at its window";
   EXPECT_GE(out->messages, 6u) << "announce, three answers, award, started";
