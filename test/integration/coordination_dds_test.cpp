@@ -186,6 +186,7 @@ TEST_F(CoordinationDdsTest, ForgedMalformedOrOutgrownDemandsAreRefusedAndReserve
   std::mutex mutex;
   std::map<std::string, DemandMessage> replies;
   std::vector<DemandMessage> revokes;
+  std::size_t sends = 0;  // a request re-sent (its reply was slow) is answered, and counted, again
   (*rogue)->on_demand([&](const DemandMessage& m) {
     std::lock_guard<std::mutex> lock(mutex);
     if (m.kind == DemandKind::kReply) replies[m.request_id] = m;
@@ -200,6 +201,7 @@ TEST_F(CoordinationDdsTest, ForgedMalformedOrOutgrownDemandsAreRefusedAndReserve
     m.owner = "gw";
     m.demands = std::move(values);
     for (int i = 0; i < 3; ++i) {  // the topic may not be matched yet
+      ++sends;
       EXPECT_TRUE((*rogue)->send_demand(m).ok());
       if (test::wait_until([&] {
             std::lock_guard<std::mutex> lock(mutex);
@@ -226,7 +228,10 @@ TEST_F(CoordinationDdsTest, ForgedMalformedOrOutgrownDemandsAreRefusedAndReserve
   refusal("kind", {"rogue/a", "bandwidth", "position", Region::box(0, 1, 0, 1)}, "of kind bandwidth");
   EXPECT_TRUE(holders(gw).empty());
   EXPECT_TRUE(gw.demands().guests().empty());
-  EXPECT_EQ(gw.demands().stats().refused, 6u);
+  // Six refusals, one per case, or more if a slow reply made a request go out again (each copy is
+  // answered); never more than were sent.
+  EXPECT_GE(gw.demands().stats().refused, 6u);
+  EXPECT_LE(gw.demands().stats().refused, sends);
   // A sane one is admitted; a release sent in its holder's name by someone else is ignored.
   auto ok = reserve("sane", {{"rogue/a", "bandwidth", "bandwidth", 5.0}});
   ASSERT_TRUE(ok && ok->admitted);

@@ -7,9 +7,11 @@
 // mode's business (TaskObserver): the robots themselves in process, their reports over DDS.
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <set>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "allocation/auction.hpp"
@@ -20,7 +22,9 @@ namespace comutar {
 struct TaskRecord {
   TaskSpec spec;
   double inserted = 0.0;
-  enum class State { kWaiting, kPending, kRunning, kCompleted } state = State::kWaiting;
+  // kWaiting: not due yet; kPending: announced, nobody took it yet (retried every second);
+  // kRunning: a coalition holds it; the other three are final.
+  enum class State { kWaiting, kPending, kRunning, kCompleted, kFailed, kCancelled } state = State::kWaiting;
   std::optional<Bid> holder;
   double progress = 0.0;  // of the current holder
   double improved_at = 0.0;
@@ -29,6 +33,26 @@ struct TaskRecord {
   std::set<std::string> gave_up;  // robots that gave it up
   std::size_t allocations = 0;
   std::string last_refusal;  // a retry that ends the same way is not logged again
+  double announced_at = 0.0;  // when it was last announced with nobody holding it
+  bool started = false;       // its holder reported on it (the "running" event was said)
+  double checkpoint = 0.0;    // the progress last said as an event, in tenths
+  std::string reason;         // why it failed, was cancelled, or was last re-auctioned
+  bool final() const { return state == State::kCompleted || state == State::kFailed || state == State::kCancelled; }
+};
+
+// The names the task service shows: pending, announced, running, completed, failed, cancelled.
+const char* state_name(TaskRecord::State state) noexcept;
+std::optional<TaskRecord::State> state_from_name(std::string_view name) noexcept;
+
+// One step in a task's life, as the task service stores it: `what` is one of submitted,
+// announced, allocated (detail: the coalition), running (its holder's first report), progress
+// (every further tenth), failed (detail: why; the task is re-auctioned unless it is final),
+// given up, cancelled, completed.
+struct TaskEvent {
+  std::string task_id;
+  Time t = 0.0;
+  std::string what;
+  std::string detail;
 };
 
 class TaskObserver {
@@ -61,9 +85,25 @@ class TaskSupervisor {
   std::vector<std::string> robot_leaves(const std::string& robot, Time t,
                                         const std::function<void(const std::string& task)>& release = {});
   const std::vector<TaskRecord>& records() const { return records_; }
+  const TaskRecord* find(const std::string& task_id) const;
   bool all_completed() const;
 
+  // Tasks at run time (the task service). `add` refuses an empty id or one already known;
+  // the task is inserted at max(entry.at, t). `cancel` stops a task that is not final: its
+  // coalition releases it. `restore` puts back a record as a store kept it (a restarted
+  // dispatcher): a running one is watched again, and re-auctioned if its coalition is gone.
+  Status add(const TaskEntry& entry, Time t);
+  Status cancel(const std::string& task_id, Time t, const std::string& why);
+  Status restore(TaskRecord record);
+  // Called for every event, after the record changed (on the thread that calls tick/add/cancel).
+  void on_event(std::function<void(const TaskRecord&, const TaskEvent&)> callback) { on_event_ = std::move(callback); }
+
  private:
+  void emit(const TaskRecord& r, Time t, const std::string& what, const std::string& detail = {});
+  TaskRecord* find_mutable(const std::string& task_id);
+  // A task nobody took for fail_after seconds fails (a final state).
+  bool fails_unallocated(TaskRecord& r, Time t, const std::string& why, std::vector<std::string>& log);
+  void watch(TaskRecord& r, Time t, std::vector<std::string>& log);
   void allocate(TaskRecord& r, Time t, std::vector<std::string>& log);
   // The tasks due at t, in joint rounds (one per set of excluded robots).
   void allocate_together(const std::vector<TaskRecord*>& due, Time t, std::vector<std::string>& log);
@@ -75,6 +115,7 @@ class TaskSupervisor {
   TaskObserver& observer_;
   SupervisionSpec supervision_;
   std::vector<TaskRecord> records_;
+  std::function<void(const TaskRecord&, const TaskEvent&)> on_event_;
 };
 
 }  // namespace comutar

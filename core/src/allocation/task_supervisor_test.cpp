@@ -184,5 +184,108 @@ TEST_F(TaskSupervisorTest, WithoutMultitaskingARobotRunningATaskDoesNotBid) {
   EXPECT_NE(sv.records()[0].holder->bidder, sv.records()[1].holder->bidder);
 }
 
+// The task service's side: tasks added and cancelled at run time, each step an event.
+struct Events {
+  std::vector<std::string> seen;  // "<task> <what>: <detail>"
+  void operator()(const TaskRecord& r, const TaskEvent& e) {
+    EXPECT_EQ(r.spec.id, e.task_id);
+    seen.push_back(e.task_id + " " + e.what + ": " + e.detail);
+  }
+};
+
+TEST_F(TaskSupervisorTest, ATaskAddedAtRunTimeGoesThroughEveryStepAsAnEvent) {
+  Robot& r1 = robot("r1", 2);
+  TaskSupervisor sv = supervise({});
+  Events events;
+  sv.on_event(std::ref(events));
+  ASSERT_TRUE(sv.add(task("t", 0.0), 5.0).ok());
+  EXPECT_DOUBLE_EQ(sv.find("t")->inserted, 5.0) << "a time in the past means now";
+  EXPECT_EQ(sv.find("t")->state, State::kWaiting);
+  EXPECT_STREQ(state_name(sv.find("t")->state), "pending");
+  (void)sv.tick(5.0);
+  observer.progress_of["r1"] = 0.05;
+  (void)sv.tick(5.5);
+  observer.progress_of["r1"] = 0.45;
+  (void)sv.tick(6.0);
+  observer.progress_of["r1"] = 1.0;
+  (void)sv.tick(6.5);
+  EXPECT_EQ(events.seen, (std::vector<std::string>{"t submitted: priced", "t allocated: r1/p0", "t running: r1/p0",
+                                                   "t progress: 45%", "t completed: r1/p0"}));
+  EXPECT_TRUE(r1.ledger().holders().empty());
+  EXPECT_FALSE(sv.add(task("t", 0.0), 7.0).ok()) << "an id is never reused";
+  EXPECT_FALSE(sv.add(task("", 0.0), 7.0).ok());
+}
+
+TEST_F(TaskSupervisorTest, ACancelledTaskReleasesItsCoalitionAndIsNeverAuctionedAgain) {
+  Robot& r1 = robot("r1", 2);
+  TaskSupervisor sv = supervise({task("t", 0.0), task("later", 9.0)});
+  Events events;
+  sv.on_event(std::ref(events));
+  (void)sv.tick(0.0);
+  ASSERT_EQ(*r1.state("p0"), ActionState::kActive);
+  ASSERT_TRUE(sv.cancel("t", 1.0, "by the operator").ok());
+  EXPECT_EQ(sv.find("t")->state, State::kCancelled);
+  EXPECT_EQ(*r1.state("p0"), ActionState::kIdle);
+  EXPECT_TRUE(r1.ledger().holders().empty());
+  ASSERT_TRUE(sv.cancel("later", 1.0, "not needed").ok()) << "a task not due yet can be cancelled too";
+  (void)sv.tick(10.0);
+  EXPECT_EQ(*r1.state("p0"), ActionState::kIdle) << "neither is announced again";
+  EXPECT_EQ(sv.find("later")->allocations, 0u);
+  const Status again = sv.cancel("t", 2.0, "twice");
+  EXPECT_EQ(again.error().code(), ErrorCode::kFailedPrecondition);
+  EXPECT_NE(again.message().find("cancelled already"), std::string::npos) << again.message();
+  EXPECT_EQ(sv.cancel("nope", 2.0, "").error().code(), ErrorCode::kNotFound);
+  EXPECT_EQ(events.seen.back(), "later cancelled: not needed");
+  EXPECT_NE(task_summary(sv.records())[0].find("cancelled (by the operator)"), std::string::npos);
+}
+
+TEST_F(TaskSupervisorTest, ATaskNobodyTakesFailsAfterFailAfterWithTheLastRefusal) {
+  SupervisionSpec spec;
+  spec.fail_after = 2.0;
+  TaskSupervisor sv = supervise({task("t", 0.0)}, spec);
+  Events events;
+  sv.on_event(std::ref(events));
+  (void)sv.tick(0.0);
+  (void)sv.tick(1.0);
+  EXPECT_EQ(sv.find("t")->state, State::kPending);
+  (void)sv.tick(2.0);
+  const TaskRecord& r = *sv.find("t");
+  EXPECT_EQ(r.state, State::kFailed);
+  EXPECT_NE(r.reason.find("nobody took it within 2.0 s"), std::string::npos) << r.reason;
+  EXPECT_NE(r.reason.find("no robot on the market"), std::string::npos) << r.reason;
+  robot("r1", 2);
+  (void)sv.tick(3.0);
+  EXPECT_EQ(sv.find("t")->allocations, 0u) << "a failed task is final";
+  EXPECT_EQ(events.seen.front(), "t announced: no bid: (no robot on the market)");
+  EXPECT_EQ(events.seen.back().rfind("t failed: nobody took it", 0), 0u) << events.seen.back();
+}
+
+TEST_F(TaskSupervisorTest, ARestoredRunningTaskIsWatchedAgainAndReauctionedWhenItsCoalitionIsGone) {
+  robot("r1", 2);
+  TaskSupervisor sv = supervise({});
+  TaskRecord kept;
+  kept.spec = TaskSpec{"t", "priced", Parameters{}};
+  kept.state = State::kRunning;
+  kept.holder = Bid{"t", "r1", "p0", {"r1/p0"}, 2.0, "old/1", true};
+  kept.allocations = 1;
+  ASSERT_TRUE(sv.restore(kept).ok());
+  EXPECT_FALSE(sv.restore(kept).ok()) << "one record per id";
+  observer.progress_of["r1"] = 1.0;  // it finished while nobody watched
+  (void)sv.tick(1.0);
+  EXPECT_EQ(sv.find("t")->state, State::kCompleted);
+  EXPECT_EQ(sv.find("t")->allocations, 1u) << "re-attached, not auctioned again";
+
+  TaskSupervisor other = supervise({});
+  kept.spec.id = "u";
+  kept.holder->task_id = "u";
+  kept.holder->bidder = "gone";
+  ASSERT_TRUE(other.restore(kept).ok());
+  observer.broken_because["gone"] = "gone is not on the domain";
+  (void)other.tick(1.0);
+  EXPECT_EQ(other.find("u")->state, State::kRunning);
+  EXPECT_EQ(other.find("u")->holder->bidder, "r1");
+  EXPECT_EQ(other.find("u")->allocations, 2u);
+}
+
 }  // namespace
 }  // namespace comutar

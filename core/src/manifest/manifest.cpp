@@ -357,7 +357,7 @@ void read_tasks(Reader& r, const json& j, std::vector<TaskEntry>& tasks) {
 void read_supervision(Reader& r, const json& j, SupervisionSpec& sv) {
   auto it = j.find("supervision");
   if (it == j.end() || !r.expect_object(*it, "/supervision")) return;
-  r.only_keys(*it, "/supervision", {"multitask", "stale_after", "give_up_after", "min_progress"});
+  r.only_keys(*it, "/supervision", {"multitask", "stale_after", "give_up_after", "min_progress", "fail_after"});
   if (auto m = it->find("multitask"); m != it->end()) {
     if (m->is_boolean()) {
       sv.multitask = m->get<bool>();
@@ -368,6 +368,7 @@ void read_supervision(Reader& r, const json& j, SupervisionSpec& sv) {
   sv.stale_after = r.number(*it, "stale_after", "/supervision", false, true).value_or(sv.stale_after);
   sv.give_up_after = r.number(*it, "give_up_after", "/supervision", false, false, true).value_or(sv.give_up_after);
   sv.min_progress = r.number(*it, "min_progress", "/supervision", false, false, true).value_or(sv.min_progress);
+  sv.fail_after = r.number(*it, "fail_after", "/supervision", false, false, true).value_or(sv.fail_after);
 }
 
 void read_faults(Reader& r, const json& j, std::vector<FaultEntry>& faults) {

@@ -118,6 +118,7 @@ struct SupervisionSpec {
   double stale_after = 1.0;    // s a coalition member may stay silent before it counts as stopped
   double give_up_after = 0.0;  // s without progress before the task is given up; 0: never
   double min_progress = 0.005; // what counts as progress in that window
+  double fail_after = 0.0;     // s a task may stay announced with nobody taking it before it fails; 0: never
 };
 
 struct ScenarioManifest {
