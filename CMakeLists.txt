@@ -40,6 +40,7 @@ find_package(fcl REQUIRED)
 find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
+find_package(SQLite3 REQUIRED)
 
 # Plugins land next to each other so manifests and tests find them in one folder.
 # The build tree mirrors the install tree (bin/, <libdir>/comutar/plugins/) so that the

@@ -32,7 +32,10 @@ comutar_module(distributed SOURCES dds_market.cpp dds_market_auctioneer.cpp dds_
 comutar_module(dds SOURCES dds_data_plane.cpp auction_codec.cpp framework_codec.cpp type_bindings.cpp recipient_filter.cpp
   DEPENDS dataplane LIBRARIES comutar_msgs fastrtps fastcdr)
 
-set(COMUTAR_CORE_MODULES model plugin manifest feasibility robot dataplane allocation embedded distributed dds)
+# The task service: the dispatcher, its SQLite store (the only module that uses SQLite).
+comutar_module(dispatch SOURCES task_store.cpp DEPENDS distributed LIBRARIES SQLite::SQLite3)
+
+set(COMUTAR_CORE_MODULES model plugin manifest feasibility robot dataplane allocation embedded distributed dds dispatch)
 add_library(comutar_core SHARED)
 add_library(comutar::core ALIAS comutar_core)
 foreach(m IN LISTS COMUTAR_CORE_MODULES)
@@ -42,8 +45,8 @@ target_include_directories(comutar_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # Fast DDS and the generated types stay private: plugins and apps never see them.
-target_link_libraries(comutar_core PRIVATE comutar_msgs fastrtps fastcdr fcl nlohmann_json::nlohmann_json spdlog::spdlog
-  ${CMAKE_DL_LIBS})
+target_link_libraries(comutar_core PRIVATE comutar_msgs fastrtps fastcdr fcl SQLite::SQLite3 nlohmann_json::nlohmann_json
+  spdlog::spdlog ${CMAKE_DL_LIBS})
 set_target_properties(comutar_core PROPERTIES
   OUTPUT_NAME comutar_core
   VERSION ${PROJECT_VERSION}

@@ -19,6 +19,8 @@ comutar_add_test(unit_tests LABEL unit SOURCES
 comutar_add_test(task_supervisor_tests LABEL unit SOURCES ${core_src}/allocation/task_supervisor_test.cpp)
 add_dependencies(task_supervisor_tests comutar_test_plugins)
 
+comutar_add_test(dispatch_tests LABEL unit SOURCES ${core_src}/dispatch/task_store_test.cpp LIBRARIES SQLite::SQLite3)
+
 # A loaded default profile stays in the process: these have a binary of their own.
 comutar_add_test(dds_profile_tests LABEL unit SOURCES ${core_src}/dds/profiles_test.cpp)
 
