@@ -6,4 +6,5 @@ comutar_generate_idl(comutar_msgs IDL
   Obstacles.idl
   VelocityCommand.idl
   Framework.idl
-  Auction.idl)
+  Auction.idl
+  Dispatch.idl)

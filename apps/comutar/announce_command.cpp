@@ -4,7 +4,6 @@
 #include <unistd.h>
 
 #include <chrono>
-#include <cmath>
 #include <iostream>
 #include <sstream>
 #include <thread>
@@ -40,24 +39,8 @@ Result<std::vector<TaskSpec>> announced_tasks(const AnnounceOptions& options, co
   }
   std::map<std::string, ParamValue, std::less<>> values;
   for (const std::string& p : options.params) {
-    const auto eq = p.find('=');
-    if (eq == std::string::npos || eq == 0) {
-      return Error(ErrorCode::kInvalidArgument, "parameter '" + p + "' is not name=value");
-    }
-    const std::string name = p.substr(0, eq), text = p.substr(eq + 1);
-    char* end = nullptr;
-    const double number = std::strtod(text.c_str(), &end);
-    if (text == "true" || text == "false") {
-      values[name] = text == "true";
-    } else if (!text.empty() && end != nullptr && *end == '\0') {
-      if (text.find_first_of(".eE") == std::string::npos) {
-        values[name] = static_cast<std::int64_t>(std::llround(number));
-      } else {
-        values[name] = number;
-      }
-    } else {
-      values[name] = text;
-    }
+    COMUTAR_ASSIGN_OR_RETURN(auto assignment, parse_param_assignment(p));
+    values[assignment.first] = std::move(assignment.second);
   }
   tasks.push_back(TaskSpec{options.id.empty() ? me : options.id, options.kind, Parameters(std::move(values))});
   return tasks;

@@ -252,7 +252,12 @@ TEST_F(DataPlaneTest, RobotsJoiningAndLeavingAreEvents) {
     std::lock_guard<std::mutex> lock(m);
     events.emplace_back(c, p.robot_id);
   });
-  RobotPresence r1{"r1", {{"laser", "read_laser", {"range-data"}, {}}}, {{"bandwidth", "bandwidth", 100.0}, {"position", "position", std::nullopt}}, "0.1.0"};
+  RobotPresence r1{"r1",
+                   {{"laser", "read_laser", {"range-data"}, {}, {}},
+                    {"haul", "transport", {}, {"transport"},
+                     {ParamSpec::number("goal_x", 0.0, -10.0, 10.0, "m", ""), ParamSpec::flag("careful", false, "")}}},
+                   {{"bandwidth", "bandwidth", 100.0}, {"position", "position", std::nullopt}},
+                   "0.1.0"};
   ASSERT_TRUE(producer->announce(r1).ok());
   ASSERT_TRUE(wait_until([&] {
     std::lock_guard<std::mutex> lock(m);
@@ -261,8 +266,17 @@ TEST_F(DataPlaneTest, RobotsJoiningAndLeavingAreEvents) {
   auto seen = consumer->robots();
   auto it = std::find_if(seen.begin(), seen.end(), [](const RobotPresence& p) { return p.robot_id == "r1"; });
   ASSERT_NE(it, seen.end());
-  ASSERT_EQ(it->actions.size(), 1u);
+  ASSERT_EQ(it->actions.size(), 2u);
   EXPECT_EQ(it->actions[0].output_types, std::vector<std::string>{"range-data"});
+  // What a task may set travels with the action that accomplishes it (the task service checks it).
+  const auto& params = it->actions[1].task_params;
+  ASSERT_EQ(params.size(), 2u);
+  EXPECT_EQ(params[0].name, "goal_x");
+  EXPECT_EQ(params[0].type, ParamType::kDouble);
+  EXPECT_DOUBLE_EQ(*params[0].min, -10.0);
+  EXPECT_DOUBLE_EQ(*params[0].max, 10.0);
+  EXPECT_EQ(params[1].type, ParamType::kBool);
+  EXPECT_FALSE(params[1].min.has_value());
   EXPECT_DOUBLE_EQ(*it->resources[0].capacity, 100.0);
   EXPECT_FALSE(it->resources[1].capacity.has_value());
   EXPECT_EQ(it->version, "0.1.0") << "the announcement says which comutar the robot runs";

@@ -11,11 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "comutar/action.hpp"
 #include "comutar/information_type.hpp"
 #include "comutar/resource.hpp"
 #include "comutar/result.hpp"
 #include "dataplane/auction_messages.hpp"
 #include "dataplane/connection_qos.hpp"
+#include "dataplane/task_messages.hpp"
 
 namespace comutar {
 
@@ -70,6 +72,7 @@ struct RobotPresence {
   struct ActionInfo {
     std::string instance, action;
     std::vector<std::string> output_types, tasks;
+    std::vector<ParamSpec> task_params;  // what a task may set (name, type, range), when it accomplishes any
   };
   struct ResourceInfo {
     std::string name, kind;
@@ -166,6 +169,9 @@ class DataPlane {
   // value is plugin-defined (it has no wire form).
   virtual Status send_demand(const DemandMessage& message) = 0;
   virtual void on_demand(std::function<void(const DemandMessage&)> callback) = 0;
+
+  // The task service's topics (idl/Dispatch.idl), created on first use: robots never pay for them.
+  virtual Result<TaskTopics*> tasks() = 0;
 
   // What the participant runs with, for logs: "participant 'r1' on domain 7, lease 6 s
   // (announced every 2 s), profiles from /etc/fleet.xml".

@@ -1,5 +1,6 @@
 // A framework message topic with one writer and one reader in this participant, RELIABLE and
-// VOLATILE: the query, auction and demand topics.
+// VOLATILE (the query, auction, demand and task request topics), or a table: TRANSIENT_LOCAL,
+// KEEP_LAST 1 per instance of a keyed type, no bound on instances (the task table).
 #pragma once
 
 #include <algorithm>
@@ -41,8 +42,9 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
   // `depth` bounds the samples kept for a slow reader: past it, RELIABLE KEEP_LAST drops the oldest.
   // A `recipient` makes the reader a content filter, "recipient = '' OR recipient = <it>": the
   // writers then send it only what is for everyone or for it (writer-side filtering).
+  enum class Kind { kMessages, kTable };
   bool start(fdds::DomainParticipant* participant, fdds::Publisher* pub, fdds::Subscriber* sub, const char* name,
-             int32_t depth = 100, const std::string& recipient = {}) {
+             int32_t depth = 100, const std::string& recipient = {}, Kind kind = Kind::kMessages) {
     type_ = fdds::TypeSupport(new PubSub());
     type_->auto_fill_type_information(false);
     type_->auto_fill_type_object(false);
@@ -64,6 +66,7 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
     wq.history().depth = depth;
     wq.writer_resource_limits().reader_filters_allocation.maximum = 4096;  // filter for every robot's reader
     sized_as_written(wq);
+    if (kind == Kind::kTable) as_table(wq);
     writer_ = pub->create_datawriter(topic_, wq, static_cast<fdds::DataWriterListener*>(this),
                                      fdds::StatusMask::publication_matched());
     fdds::DataReaderQos rq = sub->get_default_datareader_qos();
@@ -72,6 +75,7 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
     rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     rq.history().depth = depth;
     sized_as_written(rq);
+    if (kind == Kind::kTable) as_table(rq);
     fdds::StatusMask mask = fdds::StatusMask::data_available();
     mask << fdds::StatusMask::subscription_matched();
     reader_ = sub->create_datareader(read_from, rq, this, mask);
@@ -94,6 +98,14 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
   void on_message(std::function<void(const Msg&)> cb) {
     std::lock_guard<std::mutex> lock(mutex_);
     callback_ = std::move(cb);
+  }
+  template <class Qos>
+  static void as_table(Qos& q) {
+    q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
+    q.history().depth = 1;
+    q.resource_limits().max_instances = 0;  // unbounded (the default is 10)
+    q.resource_limits().max_samples = 0;
+    q.resource_limits().max_samples_per_instance = 1;
   }
   void on_data_available(fdds::DataReader* r) override {
     Msg m;

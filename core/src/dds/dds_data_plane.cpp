@@ -30,6 +30,7 @@
 #include "dds/channel.hpp"
 #include "dds/framework_codec.hpp"
 #include "dds/recipient_filter.hpp"
+#include "dds/task_topics.hpp"
 #include "dds/type_bindings.hpp"
 #include "model/format.hpp"
 
@@ -186,6 +187,13 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   std::size_t auction_writers(AuctionTopic topic) const override { return auction_.matched_writers(topic); }
   Status send_demand(const DemandMessage& message) override;
   void on_demand(std::function<void(const DemandMessage&)> callback) override;
+  Result<TaskTopics*> tasks() override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (!task_topics_) {
+      COMUTAR_ASSIGN_OR_RETURN(task_topics_, dds::make_task_topics(participant_, publisher_, subscriber_));
+    }
+    return task_topics_.get();
+  }
   std::vector<RobotPresence> robots() const override {
     std::lock_guard<std::mutex> lock(mutex_);
     std::vector<RobotPresence> out;
@@ -239,6 +247,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   dds::Channel<msg::QueryAnswer, msg::QueryAnswerPubSubType> answers_;
   dds::AuctionChannels auction_;
   dds::Channel<msg::DemandMessage, msg::DemandMessagePubSubType> demands_;
+  std::unique_ptr<TaskTopics> task_topics_;  // created on first use (guarded by mutex_)
 };
 
 DdsWriter::~DdsWriter() {
@@ -378,6 +387,10 @@ DdsDataPlane::~DdsDataPlane() {
   auction_.stop();
   demands_.stop();
   answers_.stop();
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    task_topics_.reset();  // its listeners go before the entities do
+  }
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
@@ -518,6 +531,7 @@ Status DdsDataPlane::announce(const RobotPresence& robot) {
     info.action(act.action);
     info.output_types(act.output_types);
     info.tasks(act.tasks);
+    for (const ParamSpec& ps : act.task_params) info.task_params().push_back(param_to_wire(ps));
     a.actions().push_back(info);
   }
   for (const auto& res : robot.resources) {
@@ -540,7 +554,13 @@ void DdsDataPlane::on_data_available(fdds::DataReader* reader) {
     RobotPresence p;
     p.robot_id = a.robot_id();
     p.version = a.comutar_version();
-    for (const auto& act : a.actions()) p.actions.push_back({act.instance(), act.action(), act.output_types(), act.tasks()});
+    for (const auto& act : a.actions()) {
+      RobotPresence::ActionInfo action{act.instance(), act.action(), act.output_types(), act.tasks(), {}};
+      for (const auto& w : act.task_params()) {
+        if (auto ps = param_from_wire(w)) action.task_params.push_back(*ps);
+      }
+      p.actions.push_back(std::move(action));
+    }
     for (const auto& res : a.resources()) {
       p.resources.push_back({res.name(), res.kind(),
                              std::isnan(res.capacity()) ? std::nullopt : std::optional<double>(res.capacity())});

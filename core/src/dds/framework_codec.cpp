@@ -1,5 +1,6 @@
 #include "dds/framework_codec.hpp"
 
+#include <cmath>
 #include <cstdint>
 #include <utility>
 
@@ -98,6 +99,31 @@ std::optional<DemandMessage> from_wire(const msg::DemandMessage& m) {
   d.explanations = m.explanations();
   d.reason = m.reason();
   return d;
+}
+
+msg::ParamInfo param_to_wire(const ParamSpec& p) {
+  msg::ParamInfo m;
+  m.name(p.name);
+  m.type(to_string(p.type));
+  m.min(p.min.value_or(std::nan("")));
+  m.max(p.max.value_or(std::nan("")));
+  return m;
+}
+
+std::optional<ParamSpec> param_from_wire(const msg::ParamInfo& m) {
+  ParamSpec p;
+  p.name = m.name();
+  bool known = false;
+  for (ParamType t : {ParamType::kBool, ParamType::kInt, ParamType::kDouble, ParamType::kString}) {
+    if (m.type() == to_string(t)) {
+      p.type = t;
+      known = true;
+    }
+  }
+  if (!known) return std::nullopt;
+  if (!std::isnan(m.min())) p.min = m.min();
+  if (!std::isnan(m.max())) p.max = m.max();
+  return p;
 }
 
 }  // namespace comutar

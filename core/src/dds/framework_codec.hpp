@@ -19,5 +19,8 @@ QueryAnswerMessage from_wire(const msg::QueryAnswer& m);
 Result<msg::DemandMessage> to_wire(const DemandMessage& d);
 // Empty for a kind off the IDL's closed set (a newer or broken peer): the message is dropped.
 std::optional<DemandMessage> from_wire(const msg::DemandMessage& m);
+// A task parameter's declaration (name, type, range; not its default); empty for an unknown type.
+msg::ParamInfo param_to_wire(const ParamSpec& p);
+std::optional<ParamSpec> param_from_wire(const msg::ParamInfo& m);
 
 }  // namespace comutar

@@ -37,7 +37,8 @@ Result<std::unique_ptr<RobotNode>> RobotNode::create(const RobotManifest& manife
   presence.version = version();
   for (const std::string& inst : node->robot_->instances()) {
     const ActionManifest* m = node->robot_->manifest_of(inst);
-    RobotPresence::ActionInfo info{inst, m->name, {}, m->tasks};
+    RobotPresence::ActionInfo info{inst, m->name, {}, m->tasks, {}};
+    if (!m->tasks.empty()) info.task_params = m->params;
     for (const Port& out : m->outputs) {
       // A port of type * carries what its instance's "type" parameter says (export_data).
       const std::string type = node->robot_->port_type(inst, out);

@@ -339,16 +339,21 @@ ManifestResult<RobotManifest> load_robot_manifest(const std::filesystem::path& f
 
 namespace {
 
+TaskEntry read_task(Reader& r, const json& tj, const std::string& p, bool id_required) {
+  r.only_keys(tj, p, {"id", "kind", "at", "params"});
+  TaskEntry t;
+  t.id = r.identifier(tj, "id", p, id_required).value_or("");
+  t.kind = r.identifier(tj, "kind", p, true).value_or("");
+  t.at = r.number(tj, "at", p, false, false, true).value_or(0.0);
+  t.params = r.params(tj, p);
+  return t;
+}
+
 // A manifest's "tasks": id, kind, insertion time, parameters; ids unique.
 void read_tasks(Reader& r, const json& j, std::vector<TaskEntry>& tasks) {
   std::set<std::string> ids;
   r.each_object(j, "tasks", "", [&](const json& tj, const std::string& p, std::size_t) {
-    r.only_keys(tj, p, {"id", "kind", "at", "params"});
-    TaskEntry t;
-    t.id = r.identifier(tj, "id", p, true).value_or("");
-    t.kind = r.identifier(tj, "kind", p, true).value_or("");
-    t.at = r.number(tj, "at", p, false, false, true).value_or(0.0);
-    t.params = r.params(tj, p);
+    TaskEntry t = read_task(r, tj, p, true);
     if (!t.id.empty() && !ids.insert(t.id).second) r.error(p + "/id", "duplicate task id '" + t.id + "'");
     tasks.push_back(std::move(t));
   });
@@ -500,6 +505,35 @@ ManifestResult<ScenarioManifest> load_scenario_manifest(const std::filesystem::p
   auto text = read_file(file);
   if (!text) return {std::nullopt, {{file.string(), "/", text.error().message()}}};
   return parse_scenario_manifest(*text, file);
+}
+
+ManifestResult<TaskEntry> parse_task_entry(const std::string& json_text, bool id_required) {
+  ManifestResult<TaskEntry> out;
+  auto parsed = parse_json(json_text, out.errors, "");
+  if (!parsed) return out;
+  Reader r(out.errors, "");
+  if (!r.expect_object(*parsed, "")) return out;
+  TaskEntry t = read_task(r, *parsed, "", id_required);
+  if (out.errors.empty()) out.value = std::move(t);
+  return out;
+}
+
+Result<std::pair<std::string, ParamValue>> parse_param_assignment(const std::string& p) {
+  const auto eq = p.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    return Error(ErrorCode::kInvalidArgument, "parameter '" + p + "' is not name=value");
+  }
+  std::string name = p.substr(0, eq), text = p.substr(eq + 1);
+  char* end = nullptr;
+  const double number = std::strtod(text.c_str(), &end);
+  if (text == "true" || text == "false") return std::pair<std::string, ParamValue>{name, text == "true"};
+  if (!text.empty() && end != nullptr && *end == '\0') {
+    if (text.find_first_of(".eEnN") == std::string::npos) {
+      return std::pair<std::string, ParamValue>{name, static_cast<std::int64_t>(std::llround(number))};
+    }
+    if (std::isfinite(number)) return std::pair<std::string, ParamValue>{name, number};
+  }
+  return std::pair<std::string, ParamValue>{name, text};
 }
 
 ManifestResult<std::vector<TaskEntry>> load_tasks(const std::filesystem::path& file) {

@@ -148,6 +148,12 @@ ManifestResult<ScenarioManifest> parse_scenario_manifest(const std::string& json
 ManifestResult<ScenarioManifest> load_scenario_manifest(const std::filesystem::path& file);
 // The "tasks" of a scenario, or of a file that holds only {"tasks": [...]} (comutar announce --tasks).
 ManifestResult<std::vector<TaskEntry>> load_tasks(const std::filesystem::path& file);
+// One task as a scenario's "tasks" entry, {"id", "kind", "at", "params"}, on its own (the task
+// service's submissions); paths are the entry's own ("/params/goal_x"). Without `id_required`
+// the id may be left out (the service names the task).
+ManifestResult<TaskEntry> parse_task_entry(const std::string& json_text, bool id_required = true);
+// A command line's task parameter "name=value": true/false, an integer, a number, else text.
+Result<std::pair<std::string, ParamValue>> parse_param_assignment(const std::string& text);
 
 // Against what the plugins declare: known action types, parameters by name, type and range,
 // resource kinds, and that every resource an action constrains on its own robot exists.

@@ -1,0 +1,72 @@
+#include "dds/task_topics.hpp"
+
+#include "dds/channel.hpp"
+#include "dds/task_codec.hpp"
+
+namespace comutar::dds {
+
+namespace {
+
+class DdsTaskTopics final : public TaskTopics {
+ public:
+  bool start(fdds::DomainParticipant* p, fdds::Publisher* pub, fdds::Subscriber* sub) {
+    using Table = Channel<msg::TaskStatus, msg::TaskStatusPubSubType>;
+    return requests_.start(p, pub, sub, kTaskRequestTopic, 1000) && replies_.start(p, pub, sub, kTaskReplyTopic, 1000) &&
+           table_.start(p, pub, sub, kTaskTableTopic, 1, {}, Table::Kind::kTable);
+  }
+  ~DdsTaskTopics() override {
+    requests_.stop();
+    replies_.stop();
+    table_.stop();
+  }
+
+  Status send_request(const TaskRequestMessage& request) override {
+    msg::TaskRequest m = to_wire(request);
+    if (!requests_.write(m)) return Error(ErrorCode::kInternal, "cannot publish the task request " + request.request_id);
+    return {};
+  }
+  void on_request(std::function<void(const TaskRequestMessage&)> callback) override {
+    requests_.on_message([cb = std::move(callback)](const msg::TaskRequest& m) {
+      if (auto r = from_wire(m)) cb(*r);
+    });
+  }
+  Status send_reply(const TaskReplyMessage& reply) override {
+    msg::TaskReply m = to_wire(reply);
+    if (!replies_.write(m)) return Error(ErrorCode::kInternal, "cannot publish the task reply " + reply.request_id);
+    return {};
+  }
+  void on_reply(std::function<void(const TaskReplyMessage&)> callback) override {
+    replies_.on_message([cb = std::move(callback)](const msg::TaskReply& m) { cb(from_wire(m)); });
+  }
+  Status publish(const TaskStatusMessage& status) override {
+    auto m = to_wire(status);
+    if (!m) return Error(ErrorCode::kInvalidArgument, "task " + status.task_id + ": unknown state '" + status.state + "'");
+    if (!table_.write(*m)) return Error(ErrorCode::kInternal, "cannot publish the state of task " + status.task_id);
+    return {};
+  }
+  void on_status(std::function<void(const TaskStatusMessage&)> callback) override {
+    table_.on_message([cb = std::move(callback)](const msg::TaskStatus& m) {
+      if (auto s = from_wire(m)) cb(*s);
+    });
+  }
+  std::size_t request_readers() const override { return requests_.matched() > 0 ? requests_.matched() - 1 : 0; }
+  std::size_t table_writers() const override { return table_.matched_writers() > 0 ? table_.matched_writers() - 1 : 0; }
+
+ private:
+  Channel<msg::TaskRequest, msg::TaskRequestPubSubType> requests_;
+  Channel<msg::TaskReply, msg::TaskReplyPubSubType> replies_;
+  Channel<msg::TaskStatus, msg::TaskStatusPubSubType> table_;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<TaskTopics>> make_task_topics(fdds::DomainParticipant* participant, fdds::Publisher* publisher,
+                                                     fdds::Subscriber* subscriber) {
+  auto topics = std::make_unique<DdsTaskTopics>();
+  if (!topics->start(participant, publisher, subscriber)) {
+    return Error(ErrorCode::kInternal, "cannot create the task service's topics");
+  }
+  return std::unique_ptr<TaskTopics>(std::move(topics));
+}
+
+}  // namespace comutar::dds
