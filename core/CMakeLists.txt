@@ -34,7 +34,7 @@ comutar_module(dds SOURCES dds_data_plane.cpp auction_codec.cpp framework_codec.
   DEPENDS dataplane LIBRARIES comutar_msgs fastrtps fastcdr)
 
 # The task service: the dispatcher, its SQLite store (the only module that uses SQLite).
-comutar_module(dispatch SOURCES task_store.cpp DEPENDS distributed LIBRARIES SQLite::SQLite3)
+comutar_module(dispatch SOURCES task_store.cpp task_validation.cpp dispatcher.cpp task_client.cpp DEPENDS distributed LIBRARIES SQLite::SQLite3)
 
 set(COMUTAR_CORE_MODULES model plugin manifest feasibility robot dataplane allocation embedded distributed dds dispatch)
 add_library(comutar_core SHARED)

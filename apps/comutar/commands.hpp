@@ -85,6 +85,29 @@ void print_issues(const std::vector<ManifestIssue>& issues);
 Result<std::unique_ptr<DataPlane>> open_plane(const DomainOptions& d, const InformationTypeRegistry& types,
                                               const std::string& name);
 
+// `comutar dispatcher`: the task service (docs/dispatcher.md).
+struct DispatcherCommandOptions {
+  std::filesystem::path store;  // the SQLite file; created when missing
+  std::string id = "dispatcher";
+  double fail_after = 0.0;      // s a task may go untaken before it fails; 0: never
+  double give_up_after = 0.0;   // s without progress before its holder gives it up; 0: never
+  bool multitask = true;
+};
+int dispatcher(const DomainOptions& domain, const DispatcherCommandOptions& options);
+
+// `comutar task submit|list|show|cancel`.
+struct TaskCommandOptions {
+  std::string kind;                 // submit
+  std::vector<std::string> params;  // submit: name=value
+  std::string id;                   // submit (optional), show, cancel
+  double at = 0.0;                  // submit: mission time to insert it at
+  bool json = false;                // list, show
+};
+int task_submit(const DomainOptions& domain, const TaskCommandOptions& options);
+int task_list(const DomainOptions& domain, const TaskCommandOptions& options);
+int task_show(const DomainOptions& domain, const TaskCommandOptions& options);
+int task_cancel(const DomainOptions& domain, const TaskCommandOptions& options);
+
 struct SimOptions {
   std::vector<std::filesystem::path> scenarios;  // several: each into out/<name>, and a comparison
   std::filesystem::path out;

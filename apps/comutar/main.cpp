@@ -26,6 +26,8 @@ struct Cli {
   RobotOptions robot;
   comutar::simhost::SimServerOptions server;
   SimOptions sim;
+  DispatcherCommandOptions dispatcher;
+  TaskCommandOptions task;
   std::vector<std::pair<CLI::App*, std::function<int()>>> commands;
 
   void add_domain(CLI::App* cmd) {
@@ -95,6 +97,41 @@ struct Cli {
     on(rb, [this] { return comutar::cli::robot(common, domain, robot); });
   }
 
+  void add_task_commands(CLI::App& app) {
+    auto* d = app.add_subcommand("dispatcher", "the task service: take tasks at run time, store them, auction and supervise them");
+    d->add_option("--store", dispatcher.store, "SQLite file of tasks and their history (created when missing)")->required();
+    d->add_option("--id", dispatcher.id, "this dispatcher's name on the domain");
+    d->add_option("--fail-after", dispatcher.fail_after, "seconds a task may go untaken before it fails (0: never)")
+        ->check(CLI::NonNegativeNumber);
+    d->add_option("--give-up-after", dispatcher.give_up_after, "seconds without progress before a robot gives a task up (0: never)")
+        ->check(CLI::NonNegativeNumber);
+    d->add_flag("--no-multitask{false}", dispatcher.multitask, "a robot running a task does not bid for another");
+    add_domain(d);
+    on(d, [this] { return comutar::cli::dispatcher(domain, dispatcher); });
+    auto* t = app.add_subcommand("task", "submit, list, show and cancel the tasks of a dispatcher");
+    t->require_subcommand(1);
+    auto* sub = t->add_subcommand("submit", "store a task with the dispatcher; prints its id once stored");
+    sub->add_option("kind", task.kind, "task kind, e.g. transport")->required();
+    sub->add_option("-p,--param", task.params, "task parameter name=value (repeatable)");
+    sub->add_option("--id", task.id, "task id (default: the dispatcher names it)");
+    sub->add_option("--at", task.at, "mission time (s) to insert it at; earlier means now")->check(CLI::NonNegativeNumber);
+    add_domain(sub);
+    on(sub, [this] { return task_submit(domain, task); });
+    auto* ls = t->add_subcommand("list", "every task with its state, coalition and progress");
+    ls->add_flag("--json", task.json, "print a JSON array");
+    add_domain(ls);
+    on(ls, [this] { return task_list(domain, task); });
+    auto* sh = t->add_subcommand("show", "one task: its state history with times, coalition, progress, reasons");
+    sh->add_option("id", task.id, "task id")->required();
+    sh->add_flag("--json", task.json, "print a JSON object");
+    add_domain(sh);
+    on(sh, [this] { return task_show(domain, task); });
+    auto* c = t->add_subcommand("cancel", "stop a task: its robots stop its actions and release their resources");
+    c->add_option("id", task.id, "task id")->required();
+    add_domain(c);
+    on(c, [this] { return task_cancel(domain, task); });
+  }
+
   void add_sim_commands(CLI::App& app) {
     auto* ss = app.add_subcommand("sim-server", "run a scenario's world and bodies on DDS for robots started with --sim-bridge");
     ss->add_option("scenario", server.scenario, "scenario JSON file (world and robot placements)")->required();
@@ -135,6 +172,7 @@ int main(int argc, char** argv) {
   cli.add_domain_commands(app);
   cli.add_robot_command(app);
   cli.add_sim_commands(app);
+  cli.add_task_commands(app);
   // Exit codes: 0 done; 1 the command ran and failed (it says why); 2 the command line is wrong.
   try {
     app.parse(argc, argv);

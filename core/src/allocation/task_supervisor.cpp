@@ -62,6 +62,7 @@ Status TaskSupervisor::add(const TaskEntry& entry, Time t) {
   TaskRecord r;
   r.spec = TaskSpec{entry.id, entry.kind, Parameters(entry.params)};
   r.inserted = std::max(entry.at, t);
+  r.submitted = t;
   records_.push_back(std::move(r));
   emit(records_.back(), t, "submitted", entry.kind);
   return {};
@@ -73,10 +74,11 @@ Status TaskSupervisor::cancel(const std::string& task_id, Time t, const std::str
   if (r->final()) {
     return Error(ErrorCode::kFailedPrecondition, "task " + task_id + " is " + state_name(r->state) + " already");
   }
-  if (r->state == TaskRecord::State::kRunning) auctioneer_.release(task_id, t);
+  const bool held = r->state == TaskRecord::State::kRunning;
   r->state = TaskRecord::State::kCancelled;
   r->reason = why;
-  emit(*r, t, "cancelled", why);
+  emit(*r, t, "cancelled", why);  // said (stored) before it is acted on
+  if (held) auctioneer_.release(task_id, t);
   return {};
 }
 
@@ -257,8 +259,8 @@ void TaskSupervisor::watch(TaskRecord& r, Time t, std::vector<std::string>& log)
     r.completed_at = t;
     r.progress = 1.0;
     log.push_back("t=" + format_fixed(t) + " task " + r.spec.id + " completed by " + r.holder->bidder + "/" + r.holder->instance);
+    emit(r, t, "completed", r.holder->bidder + "/" + r.holder->instance);  // stored before the coalition lets go
     auctioneer_.release(r.spec.id, t);
-    emit(r, t, "completed", r.holder->bidder + "/" + r.holder->instance);
     return;
   }
   if (p > r.progress + sv.min_progress) {

@@ -22,6 +22,7 @@ namespace comutar {
 struct TaskRecord {
   TaskSpec spec;
   double inserted = 0.0;
+  double submitted = 0.0;  // when it was handed to the supervisor (the task service's)
   // kWaiting: not due yet; kPending: announced, nobody took it yet (retried every second);
   // kRunning: a coalition holds it; the other three are final.
   enum class State { kWaiting, kPending, kRunning, kCompleted, kFailed, kCancelled } state = State::kWaiting;
@@ -89,7 +90,7 @@ class TaskSupervisor {
   bool all_completed() const;
 
   // Tasks at run time (the task service). `add` refuses an empty id or one already known;
-  // the task is inserted at max(entry.at, t). `cancel` stops a task that is not final: its
+  // the task is inserted at max(entry.at, t), submitted at t. `cancel` stops a task that is not final: its
   // coalition releases it. `restore` puts back a record as a store kept it (a restarted
   // dispatcher): a running one is watched again, and re-auctioned if its coalition is gone.
   Status add(const TaskEntry& entry, Time t);

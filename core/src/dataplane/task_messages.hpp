@@ -47,6 +47,7 @@ struct TaskStatusMessage {
   };
   std::string task_id, kind, params_json = "{}";
   double at = 0.0;
+  double submitted = 0.0;
   std::string state = "pending";
   std::string lead;
   std::vector<std::string> coalition;

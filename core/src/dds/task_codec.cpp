@@ -78,6 +78,7 @@ std::optional<msg::TaskStatus> to_wire(const TaskStatusMessage& s) {
   m.task_kind(s.kind);
   m.params_json(s.params_json);
   m.at(s.at);
+  m.submitted(s.submitted);
   m.state(*state);
   m.lead(s.lead);
   m.coalition(s.coalition);
@@ -107,6 +108,7 @@ std::optional<TaskStatusMessage> from_wire(const msg::TaskStatus& m) {
   s.kind = m.task_kind();
   s.params_json = m.params_json();
   s.at = m.at();
+  s.submitted = m.submitted();
   s.state = *state;
   s.lead = m.lead();
   s.coalition = m.coalition();

@@ -213,7 +213,7 @@ Status TaskStore::prepare() {
   if (*app == 0) {  // new: the schema, the mission clock's zero
     const std::string sql = std::string("BEGIN IMMEDIATE;") + kSchema + "PRAGMA application_id=" +
                             std::to_string(kApplicationId) + "; PRAGMA user_version=" + std::to_string(kSchemaVersion) +
-                            "; INSERT INTO meta VALUES('epoch', '" + format_number(unix_now()) +
+                            "; INSERT INTO meta VALUES('epoch', '" + format_fixed(unix_now(), 6) +
                             "'); INSERT INTO meta VALUES('created_by', 'comutar'); COMMIT;";
     if (Status s = db_->exec(sql); !s.ok()) {
       (void)db_->exec("ROLLBACK");
@@ -238,6 +238,11 @@ Status TaskStore::prepare() {
     return Error(ErrorCode::kFailedPrecondition, "corrupt: the store has no epoch (" + epoch.error() + ")");
   }
   epoch_ = std::strtod(epoch.column_text(0).c_str(), nullptr);
+  COMUTAR_RETURN_IF_ERROR(db_->exec(
+      "INSERT INTO meta VALUES('boots', '1') ON CONFLICT(key) DO UPDATE SET value = CAST(value AS INTEGER) + 1"));
+  Statement boots(h, "SELECT CAST(value AS INTEGER) FROM meta WHERE key = 'boots'");
+  if (!boots.ok() || boots.step() != SQLITE_ROW) return Error(ErrorCode::kInternal, "cannot count the store's boots");
+  boot_ = boots.column_integer(0);
   return {};
 }
 
@@ -245,7 +250,7 @@ Status TaskStore::write_locked(const TaskRecord& r, const TaskEvent& e) {
   sqlite3* h = db_->handle;
   const char* upsert =
       "INSERT INTO tasks(id, kind, params, at, state, holder, progress, allocations, gave_up, reason, completed_at, "
-      "submitted, updated) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?12, ?12) "
+      "submitted, updated) VALUES(?1, ?2, ?3, ?4, ?5, ?6, ?7, ?8, ?9, ?10, ?11, ?13, ?12) "
       "ON CONFLICT(id) DO UPDATE SET kind = ?2, params = ?3, at = ?4, state = ?5, holder = ?6, progress = ?7, "
       "allocations = ?8, gave_up = ?9, reason = ?10, completed_at = ?11, updated = ?12";
   Statement row(h, upsert);
@@ -264,7 +269,7 @@ Status TaskStore::write_locked(const TaskRecord& r, const TaskEvent& e) {
   } else {
     row.null(11);
   }
-  row.number(12, e.t);
+  row.number(12, e.t).number(13, r.submitted);
   if (row.step() != SQLITE_DONE) return Error(ErrorCode::kInternal, "cannot store task " + r.spec.id + ": " + row.error());
   Statement step(h, "INSERT INTO transitions(task_id, t, wall, what, state, detail) VALUES(?1, ?2, ?3, ?4, ?5, ?6)");
   if (!step.ok()) return Error(ErrorCode::kInternal, step.error());
@@ -299,11 +304,17 @@ bool TaskStore::contains(const std::string& task_id) const {
   return s.ok() && s.text(1, task_id).step() == SQLITE_ROW;
 }
 
+std::size_t TaskStore::count() const {
+  MutexLock lock(db_->mutex);
+  Statement s(db_->handle, "SELECT count(*) FROM tasks");
+  return s.ok() && s.step() == SQLITE_ROW ? static_cast<std::size_t>(s.column_integer(0)) : 0;
+}
+
 Result<std::vector<TaskRecord>> TaskStore::tasks() const {
   MutexLock lock(db_->mutex);
   Statement s(db_->handle,
-              "SELECT id, kind, params, at, state, holder, progress, allocations, gave_up, reason, completed_at "
-              "FROM tasks ORDER BY submitted, rowid");
+              "SELECT id, kind, params, at, state, holder, progress, allocations, gave_up, reason, completed_at, "
+              "submitted FROM tasks ORDER BY submitted, rowid");
   if (!s.ok()) return Error(ErrorCode::kInternal, s.error());
   std::vector<TaskRecord> out;
   int rc = SQLITE_ROW;
@@ -332,6 +343,7 @@ Result<std::vector<TaskRecord>> TaskStore::tasks() const {
     }
     r.reason = s.column_text(9);
     if (!s.column_null(10)) r.completed_at = s.column_number(10);
+    r.submitted = s.column_number(11);
     out.push_back(std::move(r));
   }
   if (rc != SQLITE_DONE) return Error(ErrorCode::kFailedPrecondition, "cannot read the tasks: " + s.error());

@@ -3,7 +3,7 @@
 // disk). One dispatcher per file: the store holds SQLite's exclusive lock while open.
 //
 // Schema (version 1, PRAGMA user_version; PRAGMA application_id 0x434d5452, "CMTR"):
-//   meta(key PRIMARY KEY, value)      epoch (unix s of the mission clock's zero), created_by
+//   meta(key PRIMARY KEY, value)      epoch (unix s of the mission clock's zero), created_by, boots
 //   tasks(id PRIMARY KEY, kind, params, at, state, holder, progress, allocations, gave_up,
 //         reason, completed_at, submitted, updated)        the task as it is now
 //   transitions(seq PRIMARY KEY AUTOINCREMENT, task_id, t, wall, what, state, detail)
@@ -47,12 +47,15 @@ class TaskStore {
   // Many steps in one transaction (a burst of events in one tick), each as `write` would.
   Status write_all(const std::vector<std::pair<TaskRecord, TaskEvent>>& steps);
   bool contains(const std::string& task_id) const;
+  std::size_t count() const;
   // Every task, in the order they were submitted.
   Result<std::vector<TaskRecord>> tasks() const;
   // A task's steps in order (every task's when `task_id` is empty).
   Result<std::vector<StoredTransition>> transitions(const std::string& task_id = {}) const;
   // Unix seconds at mission time 0: the dispatcher's clock is now - epoch, across restarts.
   double epoch() const { return epoch_; }
+  // How many times the store was opened, this time included (names a dispatcher's incarnation).
+  std::int64_t boot() const { return boot_; }
   const std::filesystem::path& file() const { return file_; }
 
  private:
@@ -63,6 +66,7 @@ class TaskStore {
   std::filesystem::path file_;
   std::unique_ptr<Db> db_;
   double epoch_ = 0.0;
+  std::int64_t boot_ = 0;
 };
 
 // A Bid as the store and the task table keep it (JSON), and back.

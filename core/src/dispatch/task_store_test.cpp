@@ -85,6 +85,7 @@ TEST_F(TaskStoreTest, EveryStepIsReadBackAfterTheStoreIsClosed) {
   auto store = TaskStore::open(file);
   ASSERT_TRUE(store.ok()) << store.error().message();
   EXPECT_DOUBLE_EQ((*store)->epoch(), epoch) << "the mission clock survives a restart";
+  EXPECT_EQ((*store)->boot(), 2) << "the second opening";
   auto tasks = (*store)->tasks();
   ASSERT_TRUE(tasks.ok()) << tasks.error().message();
   ASSERT_EQ(tasks->size(), 2u);

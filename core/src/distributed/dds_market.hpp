@@ -37,6 +37,9 @@ struct DdsMarketOptions {
   double stale_after = 1.0;   // s (robot clock) an active producer may output nothing before it counts as failed
   double gather = 0.001;      // s a robot waits for announcements arriving together before it ranks them
   std::size_t workers = 4;    // threads evaluating offers for other robots' chains at once (a robot side)
+  // Put before the number of every round and request id this end makes ("<id>/<prefix><n>"): an
+  // auctioneer that restarts under the same id must not reuse the ids robots have seen closed.
+  std::string round_prefix{};
 };
 
 class DdsMarket final : public Market {

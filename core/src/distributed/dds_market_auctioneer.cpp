@@ -1,4 +1,5 @@
 #include "distributed/dds_market.hpp"
+#include "model/format.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -43,7 +44,7 @@ std::vector<std::string> DdsMarket::silent(const Collector& c, const std::set<st
   return out;
 }
 
-std::string DdsMarket::no_answer() const { return "no answer within " + std::to_string(options_.bid_window) + " s"; }
+std::string DdsMarket::no_answer() const { return "no answer within " + format_number(options_.bid_window) + " s"; }
 
 std::vector<AuctionMessage> DdsMarket::announce_and_wait(AnnounceMessage announce, const std::shared_ptr<Collector>& c,
                                                          const std::set<std::string>& excluded) {
@@ -75,7 +76,7 @@ std::vector<ProducerOffer> DdsMarket::request_offers(const OfferRequest& r, Time
   std::string request_id;
   {
     MutexLock lock(mutex_);
-    request_id = id_ + "/q" + std::to_string(next_++);
+    request_id = id_ + "/q" + options_.round_prefix + std::to_string(next_++);
   }
   auto c = open(request_id);
   const double window = window_at(r.depth);
@@ -104,7 +105,7 @@ std::vector<BidAnswer> DdsMarket::collect_bids(const TaskSpec& task, Time, const
   std::string auction_id;
   {
     MutexLock lock(mutex_);
-    auction_id = id_ + "/" + std::to_string(next_++);
+    auction_id = id_ + "/" + options_.round_prefix + std::to_string(next_++);
     auction_of_[task.id] = auction_id;
     counts_.try_emplace(task.id, 0);
   }
@@ -180,7 +181,7 @@ Market::RoundAnswers DdsMarket::collect_round(const std::vector<TaskSpec>& tasks
   RoundAnswers out;
   {
     MutexLock lock(mutex_);
-    out.round = id_ + "/" + std::to_string(next_++);
+    out.round = id_ + "/" + options_.round_prefix + std::to_string(next_++);
     counts_.try_emplace(out.round, 0);
   }
   auto c = open(out.round);

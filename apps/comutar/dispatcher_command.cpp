@@ -1,0 +1,65 @@
+// `comutar dispatcher`: the task service as its own process (docs/dispatcher.md).
+#include <csignal>
+#include <iostream>
+#include <mutex>
+
+#include "commands.hpp"
+#include "dispatch/dispatcher.hpp"
+#include "model/format.hpp"
+
+namespace comutar::cli {
+
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+}  // namespace
+
+int dispatcher(const DomainOptions& domain, const DispatcherCommandOptions& options) {
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  auto store = TaskStore::open(options.store);
+  if (!store) {
+    std::cerr << "error: " << store.error().message() << "\n";
+    return 1;
+  }
+  const std::size_t kept = (*store)->count();
+  const InformationTypeRegistry types = InformationTypeRegistry::with_builtins();
+  auto plane = open_plane(domain, types, "comutar-" + options.id);
+  if (!plane) {
+    std::cerr << "error: " << plane.error().message() << "\n";
+    return 1;
+  }
+  DispatcherOptions o;
+  o.id = options.id;
+  o.supervision.fail_after = options.fail_after;
+  o.supervision.give_up_after = options.give_up_after;
+  o.supervision.multitask = options.multitask;
+  auto d = Dispatcher::open(**plane, std::move(*store), o);
+  if (!d) {
+    std::cerr << "error: " << d.error().message() << "\n";
+    return 1;
+  }
+  std::mutex out;
+  (*d)->on_log([&out, &options](const std::string& line) {
+    std::lock_guard<std::mutex> lock(out);
+    std::cout << "[" << options.id << "] " << line << "\n" << std::flush;
+  });
+  {
+    std::lock_guard<std::mutex> lock(out);
+    std::cout << "[" << options.id << "] on domain " << domain.domain << ", store " << options.store.string() << " ("
+              << kept << " task(s)), mission time " << format_fixed((*d)->now()) << " s\n"
+              << std::flush;
+  }
+  Status s = (*d)->run(g_stop);
+  if (!s.ok()) {
+    std::cerr << "error: " << s.message() << "\n";
+    return 1;
+  }
+  std::lock_guard<std::mutex> lock(out);
+  std::cout << "[" << options.id << "] stopped; every task and step is in " << options.store.string() << "\n";
+  return 0;
+}
+
+}  // namespace comutar::cli

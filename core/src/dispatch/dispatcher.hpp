@@ -1,0 +1,118 @@
+// The task service (`comutar dispatcher`, docs/dispatcher.md): the auctioneer and the task
+// supervisor as a process of their own, with no simulator. It takes tasks at run time (over DDS,
+// and through the same `handle` from the HTTP API), stores each and every step of its life
+// before it acknowledges or acts on it (TaskStore), publishes the task table for late joiners,
+// and, restarted on the same store, resumes: completed tasks stay completed, running ones are
+// re-attached when their robots still report on them, and the rest are announced.
+//
+// Threads: `run` (the caller's) owns the supervisor, the auctioneer and the table: it takes
+// what the request thread queued, ticks the supervisor, writes and publishes every step. The
+// request thread answers submissions (checked, stored, then acknowledged) and lists at once, and
+// queues cancellations for `run`, which answers them once they are done. DDS threads only queue.
+#pragma once
+
+#include <atomic>
+#include <condition_variable>
+#include <deque>
+#include <functional>
+#include <map>
+#include <memory>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "allocation/task_supervisor.hpp"
+#include "dataplane/data_plane.hpp"
+#include "dispatch/task_store.hpp"
+#include "distributed/dds_market.hpp"
+#include "model/sync.hpp"
+
+namespace comutar {
+
+struct DispatcherOptions {
+  std::string id = "dispatcher";
+  SupervisionSpec supervision;
+  DdsMarketOptions market;
+  double period = 0.1;        // s between supervision ticks
+  double settle = 2.0;        // s to hear the robots (presence, reports) before supervising a restored store
+  std::size_t history = 32;   // newest steps each task table entry carries
+};
+
+class Dispatcher {
+ public:
+  // Mission time in seconds: by default wall-clock seconds since the store's epoch.
+  using Clock = std::function<double()>;
+  using Reply = std::function<void(const TaskReplyMessage&)>;
+
+  // Restores the store's tasks and starts answering requests on `plane`'s task topics.
+  static Result<std::unique_ptr<Dispatcher>> open(DataPlane& plane, std::unique_ptr<TaskStore> store,
+                                                  DispatcherOptions options, Clock clock = {});
+  ~Dispatcher();
+  Dispatcher(const Dispatcher&) = delete;
+  Dispatcher& operator=(const Dispatcher&) = delete;
+
+  // Supervises until `stop` is set, or a step cannot be stored (the error: nothing more is done
+  // that could not be written down).
+  Status run(const std::atomic<bool>& stop);
+  // Answers one request: `reply` is called once, at once for a submission or a list, from `run`
+  // once a cancellation is done. Any thread.
+  void handle(const TaskRequestMessage& request, Reply reply);
+  // The table as last published (any thread).
+  std::vector<TaskStatusMessage> table() const;
+  std::optional<TaskStatusMessage> status(const std::string& task_id) const;
+  double now() const { return clock_(); }
+  const std::string& id() const { return options_.id; }
+  // What happens, one line each (the log): called from `run` and the request thread.
+  void on_log(std::function<void(const std::string&)> callback);
+
+ private:
+  struct Cancel {
+    TaskRequestMessage request;
+    Reply reply;
+  };
+  Dispatcher(DataPlane& plane, std::unique_ptr<TaskStore> store, DispatcherOptions options, Clock clock);
+  Status restore();
+  TaskReplyMessage submit(const TaskRequestMessage& request);
+  Result<TaskEntry> entry_of(const TaskRequestMessage& request);
+  TaskReplyMessage reply_to(const TaskRequestMessage& request) const;
+  void take_inbox();
+  void step(const TaskRecord& record, const TaskEvent& event);
+  void publish_changed();
+  TaskStatusMessage status_of(const TaskRecord& record) const;
+  void say(const std::string& line);
+  void request_loop();
+
+  DataPlane& plane_;
+  TaskTopics* topics_ = nullptr;
+  std::unique_ptr<TaskStore> store_;
+  DispatcherOptions options_;
+  Clock clock_;
+  std::unique_ptr<DdsMarket> market_;
+  std::unique_ptr<Auctioneer> auctioneer_;
+  std::unique_ptr<DdsTaskObserver> observer_;
+  std::unique_ptr<TaskSupervisor> supervisor_;  // run's thread only
+  Status failed_;                               // a step that could not be stored (run's thread)
+  std::map<std::string, std::deque<TaskStatusMessage::Step>> history_;  // run's thread
+  std::vector<std::string> changed_;                                   // run's thread
+
+  mutable Mutex mutex_;  // the request queue, the inbox, the replies given, the table
+  std::condition_variable requests_changed_;
+  std::deque<TaskRequestMessage> requests_ COMUTAR_GUARDED_BY(mutex_);
+  struct Submitted {
+    TaskEntry entry;
+    double t = 0.0;  // when it was stored
+  };
+  std::deque<Submitted> submitted_ COMUTAR_GUARDED_BY(mutex_);  // stored, for run to add
+  std::deque<Cancel> cancels_ COMUTAR_GUARDED_BY(mutex_);
+  std::map<std::string, TaskReplyMessage> answered_ COMUTAR_GUARDED_BY(mutex_);  // request id -> reply
+  std::deque<std::string> answered_order_ COMUTAR_GUARDED_BY(mutex_);
+  std::map<std::string, TaskStatusMessage> table_ COMUTAR_GUARDED_BY(mutex_);
+  std::vector<std::string> table_order_ COMUTAR_GUARDED_BY(mutex_);  // task ids, as submitted
+  std::size_t next_id_ COMUTAR_GUARDED_BY(mutex_) = 1;
+  bool stopping_ COMUTAR_GUARDED_BY(mutex_) = false;
+  std::function<void(const std::string&)> on_log_ COMUTAR_GUARDED_BY(mutex_);
+  Mutex submit_mutex_;  // one submission at a time: checked, named, stored
+  std::thread request_thread_;
+};
+
+}  // namespace comutar
