@@ -96,6 +96,11 @@ add_test(NAME cli_announce
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/announce.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 223)
 set_tests_properties(cli_announce PROPERTIES LABELS "integration;dds" TIMEOUT 60)
+# The task service: bad input, a dispatcher killed and restarted on its store, a cancel (about 40 s).
+add_test(NAME dispatcher
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/dispatcher.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 225)
+set_tests_properties(dispatcher PROPERTIES LABELS "integration;dds" TIMEOUT 150)
 # Bids know where each robot is, embedded and across processes (about 5 s).
 add_test(NAME bids_see_the_pose
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/nearest.sh $<TARGET_FILE:comutar>

@@ -570,18 +570,24 @@ std::vector<std::string> AuctionParticipant::settle(const std::string& task_id, 
   return failed;
 }
 
-void AuctionParticipant::release_task(const std::string& task_id, Time t) {
+AuctionParticipant::Released AuctionParticipant::release_task(const std::string& task_id, Time t) {
   ParticipantLock lock(*this);
   std::optional<Held> h;
   {
     MutexLock state(state_mutex_);
     auto it = held_.find(task_id);
-    if (it == held_.end()) return;
+    if (it == held_.end()) return {};
     h = std::move(it->second);
     held_.erase(it);
   }
-  for (const std::string& inst : h->instances) (void)robot_.release(inst, t);
+  Released out;
+  for (const std::string& inst : h->instances) {
+    (void)robot_.release(inst, t);
+    out.instances.push_back(inst);
+  }
   for (const auto& [inst, port] : h->feeds) robot_.disconnect_feed(inst, port);
+  out.holders_left = robot_.ledger().holders().size();
+  return out;
 }
 
 std::size_t AuctionParticipant::expire_tentative(double max_age, Time t) {

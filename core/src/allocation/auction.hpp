@@ -110,8 +110,13 @@ class AuctionParticipant {
   // An empty `round` settles whatever is held for the task.
   std::vector<std::string> settle(const std::string& task_id, const std::optional<Bid>& winner, Time t,
                                   const std::string& round = {});
-  // Releases what a task holds here (a task given up, a robot stopping, an offer not taken).
-  void release_task(const std::string& task_id, Time t);
+  // Releases what a task holds here (a task given up, a robot stopping, an offer not taken):
+  // the instances released, and how many holders the robot's ledger keeps after it.
+  struct Released {
+    std::vector<std::string> instances;
+    std::size_t holders_left = 0;
+  };
+  Released release_task(const std::string& task_id, Time t);
   // Releases tentative reservations (bids and offers never settled: a lost award, an auctioneer
   // that died) held for longer than `max_age` seconds of wall time; returns how many.
   std::size_t expire_tentative(double max_age, Time t);

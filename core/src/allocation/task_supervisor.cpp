@@ -158,7 +158,9 @@ void TaskSupervisor::settle(TaskRecord& r, Time t, const std::string& error, con
     (void)fails_unallocated(r, t, error, log);
   } else if (!out->winner) {
     std::string why;
-    for (const auto& w : out->refusals) why += " (" + w + ")";
+    std::vector<std::string> refusals = out->refusals;  // in robot order: a retry that ends the same way reads the same
+    std::sort(refusals.begin(), refusals.end());
+    for (const auto& w : refusals) why += " (" + w + ")";
     if (why.empty()) why = " (no robot on the market)";
     const bool first = r.state != TaskRecord::State::kPending;
     r.state = TaskRecord::State::kPending;

@@ -188,7 +188,9 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   Status send_demand(const DemandMessage& message) override;
   void on_demand(std::function<void(const DemandMessage&)> callback) override;
   Result<TaskTopics*> tasks() override {
-    std::lock_guard<std::mutex> lock(mutex_);
+    // Not mutex_: creating endpoints waits on Fast DDS threads that may be in on_data_available,
+    // which takes mutex_.
+    std::lock_guard<std::mutex> lock(tasks_mutex_);
     if (!task_topics_) {
       COMUTAR_ASSIGN_OR_RETURN(task_topics_, dds::make_task_topics(participant_, publisher_, subscriber_));
     }
@@ -247,7 +249,8 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   dds::Channel<msg::QueryAnswer, msg::QueryAnswerPubSubType> answers_;
   dds::AuctionChannels auction_;
   dds::Channel<msg::DemandMessage, msg::DemandMessagePubSubType> demands_;
-  std::unique_ptr<TaskTopics> task_topics_;  // created on first use (guarded by mutex_)
+  std::mutex tasks_mutex_;
+  std::unique_ptr<TaskTopics> task_topics_;  // created on first use (guarded by tasks_mutex_)
 };
 
 DdsWriter::~DdsWriter() {
@@ -388,7 +391,7 @@ DdsDataPlane::~DdsDataPlane() {
   demands_.stop();
   answers_.stop();
   {
-    std::lock_guard<std::mutex> lock(mutex_);
+    std::lock_guard<std::mutex> lock(tasks_mutex_);
     task_topics_.reset();  // its listeners go before the entities do
   }
   participant_->delete_contained_entities();

@@ -176,30 +176,59 @@ void Dispatcher::take_inbox() {
   }
 }
 
+bool Dispatcher::settled(double waited) const {
+  if (waited < options_.settle) return false;
+  if (waited >= options_.settle_max) return true;
+  const auto live = market_->live_robots();
+  for (const TaskRecord& r : supervisor_->records()) {
+    if (r.state != TaskRecord::State::kRunning || !r.holder) continue;
+    for (const std::string& m : r.holder->coalition) {
+      if (live.count(m.substr(0, m.find('/'))) == 0) return false;
+    }
+  }
+  return true;
+}
+
+void Dispatcher::reconcile() {
+  const double t = now();
+  const auto live = market_->live_robots();
+  for (const TaskRecord& r : supervisor_->records()) {
+    if (r.final() || r.state == TaskRecord::State::kRunning) continue;
+    for (const std::string& robot : live) {
+      auto rep = market_->report(r.spec.id, robot);
+      if (!rep || t - rep->received > 1.0) continue;
+      say("t=" + format_fixed(t) + " task " + r.spec.id + " still runs on " + robot + " (round " + rep->round +
+          ") though it is " + state_name(r.state) + " here: released before it is announced again");
+      auctioneer_->release(r.spec.id, t);
+      break;
+    }
+  }
+}
+
 Status Dispatcher::run(const std::atomic<bool>& stop) {
   using SteadyClock = std::chrono::steady_clock;
   const bool restored = !supervisor_->records().empty();
   const auto period = std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(options_.period));
-  auto settle_until = SteadyClock::now() + std::chrono::duration_cast<SteadyClock::duration>(
-                                               std::chrono::duration<double>(restored ? options_.settle : 0.0));
+  const auto started = SteadyClock::now();
   publish_changed();
   if (restored) {
     say("resumed " + std::to_string(supervisor_->records().size()) + " task(s) from " + store_->file().string() +
-        "; listening to the robots for " + format_fixed(options_.settle) + " s before supervising");
+        "; listening to the robots before supervising");
   }
-  // A task the store does not say runs may still run somewhere (a step lost to a crash): its
-  // coalition lets go before it is announced again, so no task runs twice.
-  bool reconciled = false;
+  bool supervising = !restored;
   auto next = SteadyClock::now();
+  auto next_reconcile = next;
   while (!stop) {
     take_inbox();
-    if (SteadyClock::now() >= settle_until) {
-      if (!reconciled && restored) {
-        for (const TaskRecord& r : supervisor_->records()) {
-          if (!r.final() && r.state != TaskRecord::State::kRunning && r.allocations > 0) auctioneer_->release(r.spec.id, now());
-        }
+    if (!supervising && settled(std::chrono::duration<double>(SteadyClock::now() - started).count())) {
+      supervising = true;
+      say("t=" + format_fixed(now()) + " supervising " + std::to_string(market_->live_robots().size()) + " robot(s)");
+    }
+    if (supervising) {
+      if (SteadyClock::now() >= next_reconcile) {
+        reconcile();
+        next_reconcile = SteadyClock::now() + std::chrono::seconds(1);
       }
-      reconciled = true;
       for (const std::string& line : supervisor_->tick(now())) say(line);
     }
     publish_changed();

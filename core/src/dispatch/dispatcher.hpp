@@ -35,6 +35,7 @@ struct DispatcherOptions {
   DdsMarketOptions market;
   double period = 0.1;        // s between supervision ticks
   double settle = 2.0;        // s to hear the robots (presence, reports) before supervising a restored store
+  double settle_max = 10.0;   // s to wait at most for the robots of restored coalitions to be on the domain
   std::size_t history = 32;   // newest steps each task table entry carries
 };
 
@@ -76,6 +77,12 @@ class Dispatcher {
   Result<TaskEntry> entry_of(const TaskRequestMessage& request);
   TaskReplyMessage reply_to(const TaskRequestMessage& request) const;
   void take_inbox();
+  // Before supervising a restored store: heard the robots long enough?
+  bool settled(double waited) const;
+  // A task the store does not say runs, reported on by a robot that still runs it (a step lost
+  // in a crash, or a withdrawal lost before discovery): its coalition lets go before it is
+  // announced again, so no task runs in two coalitions.
+  void reconcile();
   void step(const TaskRecord& record, const TaskEvent& event);
   void publish_changed();
   TaskStatusMessage status_of(const TaskRecord& record) const;

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "distributed/dds_market.hpp"
+#include "model/names.hpp"
 
 namespace comutar {
 
@@ -83,7 +84,11 @@ void DdsMarket::handle(const AuctionMessage& m) {
   } else if (const auto* rel = std::get_if<ReleaseMessage>(&m)) {
     local_->release_task(rel->instance.empty() ? rel->task_id : rel->task_id + "#" + rel->instance, clock_());
   } else if (const auto* w = std::get_if<WithdrawMessage>(&m)) {
-    local_->release_task(w->task_id, clock_());
+    const auto released = local_->release_task(w->task_id, clock_());
+    if (!released.instances.empty()) {
+      report_event("task " + w->task_id + " withdrawn by " + w->auctioneer + ": released " + join_names(released.instances) +
+                   "; the ledger holds " + std::to_string(released.holders_left) + " demand holder(s)");
+    }
   } else if (const auto* award = std::get_if<AwardMessage>(&m)) {
     if (award->round == RoundKind::kJoint) {
       settle_round(*award);
