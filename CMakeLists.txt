@@ -41,6 +41,10 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(SQLite3 REQUIRED)
+# cpp-httplib as Debian builds it (a shared library with OpenSSL, zlib and brotli support): its
+# pkg-config flags must be used, they change the library's classes.
+find_package(PkgConfig REQUIRED)
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 
 # Plugins land next to each other so manifests and tests find them in one folder.
 # The build tree mirrors the install tree (bin/, <libdir>/comutar/plugins/) so that the

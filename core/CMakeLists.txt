@@ -33,8 +33,10 @@ comutar_module(dds SOURCES dds_data_plane.cpp auction_codec.cpp framework_codec.
   task_codec.cpp task_topics.cpp
   DEPENDS dataplane LIBRARIES comutar_msgs fastrtps fastcdr)
 
-# The task service: the dispatcher, its SQLite store (the only module that uses SQLite).
-comutar_module(dispatch SOURCES task_store.cpp task_validation.cpp dispatcher.cpp task_client.cpp DEPENDS distributed LIBRARIES SQLite::SQLite3)
+# The task service: the dispatcher, its SQLite store and HTTP API (the only module that uses SQLite
+# and cpp-httplib).
+comutar_module(dispatch SOURCES task_store.cpp task_validation.cpp dispatcher.cpp task_client.cpp task_json.cpp http_api.cpp
+  DEPENDS distributed LIBRARIES SQLite::SQLite3 PkgConfig::HTTPLIB)
 
 set(COMUTAR_CORE_MODULES model plugin manifest feasibility robot dataplane allocation embedded distributed dds dispatch)
 add_library(comutar_core SHARED)
@@ -46,7 +48,8 @@ target_include_directories(comutar_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # Fast DDS and the generated types stay private: plugins and apps never see them.
-target_link_libraries(comutar_core PRIVATE comutar_msgs fastrtps fastcdr fcl SQLite::SQLite3 nlohmann_json::nlohmann_json
+target_link_libraries(comutar_core PRIVATE comutar_msgs fastrtps fastcdr fcl SQLite::SQLite3 PkgConfig::HTTPLIB
+  nlohmann_json::nlohmann_json
   spdlog::spdlog ${CMAKE_DL_LIBS})
 set_target_properties(comutar_core PROPERTIES
   OUTPUT_NAME comutar_core

@@ -5,6 +5,7 @@
 
 #include "commands.hpp"
 #include "dispatch/dispatcher.hpp"
+#include "dispatch/http_api.hpp"
 #include "model/format.hpp"
 
 namespace comutar::cli {
@@ -46,11 +47,21 @@ int dispatcher(const DomainOptions& domain, const DispatcherCommandOptions& opti
     std::lock_guard<std::mutex> lock(out);
     std::cout << "[" << options.id << "] " << line << "\n" << std::flush;
   });
+  std::unique_ptr<HttpApi> http;
+  if (options.http_port >= 0) {
+    auto api = HttpApi::start(**d, options.http_host, options.http_port);
+    if (!api) {
+      std::cerr << "error: " << api.error().message() << "\n";
+      return 1;
+    }
+    http = std::move(*api);
+  }
   {
     std::lock_guard<std::mutex> lock(out);
     std::cout << "[" << options.id << "] on domain " << domain.domain << ", store " << options.store.string() << " ("
-              << kept << " task(s)), mission time " << format_fixed((*d)->now()) << " s\n"
-              << std::flush;
+              << kept << " task(s)), mission time " << format_fixed((*d)->now()) << " s";
+    if (http) std::cout << ", HTTP on http://" << options.http_host << ":" << http->port() << "/api/tasks";
+    std::cout << "\n" << std::flush;
   }
   Status s = (*d)->run(g_stop);
   if (!s.ok()) {

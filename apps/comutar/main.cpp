@@ -106,6 +106,9 @@ struct Cli {
     d->add_option("--give-up-after", dispatcher.give_up_after, "seconds without progress before a robot gives a task up (0: never)")
         ->check(CLI::NonNegativeNumber);
     d->add_flag("--no-multitask{false}", dispatcher.multitask, "a robot running a task does not bid for another");
+    d->add_option("--http", dispatcher.http_port, "serve the HTTP/JSON API on this port (0: any free one)")
+        ->check(CLI::Range(0, 65535));
+    d->add_option("--http-host", dispatcher.http_host, "address the HTTP API listens on");
     add_domain(d);
     on(d, [this] { return comutar::cli::dispatcher(domain, dispatcher); });
     auto* t = app.add_subcommand("task", "submit, list, show and cancel the tasks of a dispatcher");

@@ -7,6 +7,7 @@
 
 #include "commands.hpp"
 #include "dispatch/task_client.hpp"
+#include "dispatch/task_json.hpp"
 #include "manifest/manifest.hpp"
 #include "model/format.hpp"
 
@@ -50,21 +51,6 @@ int ask(const DomainOptions& domain, TaskRequestMessage request, TaskReplyMessag
   if (!r) return fail(no_dispatcher(domain));
   reply = *r;
   return 0;
-}
-
-json to_json(const TaskStatusMessage& s, bool history) {
-  json params = json::parse(s.params_json, nullptr, false);
-  json j{{"id", s.task_id},         {"kind", s.kind},       {"state", s.state},       {"coalition", s.coalition},
-         {"progress", s.progress},  {"lead", s.lead},       {"allocations", s.allocations}, {"at", s.at}, {"submitted", s.submitted},
-         {"updated", s.updated},    {"reason", s.reason},   {"dispatcher", s.dispatcher},
-         {"params", params.is_discarded() ? json::object() : params}};
-  if (history) {
-    j["history"] = json::array();
-    for (const auto& step : s.history) {
-      j["history"].push_back({{"t", step.t}, {"what", step.what}, {"state", step.state}, {"detail", step.detail}});
-    }
-  }
-  return j;
 }
 
 Result<std::vector<TaskStatusMessage>> fetch_table(const DomainOptions& domain) {
@@ -117,7 +103,7 @@ int task_list(const DomainOptions& domain, const TaskCommandOptions& options) {
   if (!table) return fail(table.error().message());
   if (options.json) {
     json all = json::array();
-    for (const auto& s : *table) all.push_back(to_json(s, false));
+    for (const auto& s : *table) all.push_back(task_to_json(s, false));
     std::cout << all.dump(2) << "\n";
     return 0;
   }
@@ -138,7 +124,7 @@ int task_show(const DomainOptions& domain, const TaskCommandOptions& options) {
   auto it = std::find_if(table->begin(), table->end(), [&](const TaskStatusMessage& s) { return s.task_id == options.id; });
   if (it == table->end()) return fail("no task " + options.id + " (the dispatcher holds " + std::to_string(table->size()) + ")");
   if (options.json) {
-    std::cout << to_json(*it, true).dump(2) << "\n";
+    std::cout << task_to_json(*it, true).dump(2) << "\n";
     return 0;
   }
   std::cout << "task " << it->task_id << " (" << it->kind << ") " << it->state << ", " << format_fixed(100 * it->progress, 0)

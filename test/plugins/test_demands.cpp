@@ -215,9 +215,41 @@ class PricedTask final : public NoOp {
   }
 };
 
+// A task done in `ticks` control ticks, for the task service's tests and benchmarks: many
+// tasks complete quickly, each holding a little bandwidth while it runs.
+class QuickTask final : public NoOp {
+ public:
+  static ActionManifest manifest() {
+    return {.name = "quick_task",
+            .description = "accomplishes 'quick' tasks in a few ticks",
+            .tasks = {"quick"},
+            .params = {ParamSpec::integer("ticks", 3, 1, 100000, "control ticks to finish"),
+                       ParamSpec::number("mbps", 1.0, 0.0, 1e6, "Mb/s", "bandwidth while it runs"),
+                       ParamSpec::text("label", "", "carried, not read")},
+            .constraints = {{ResourceOwner::kSelf, "bandwidth", "bandwidth", "mbps"}}};
+  }
+  Status activate(ActionContext& ctx) override {
+    done_ = 0;
+    ticks_ = ctx.params().integer("ticks");
+    return {};
+  }
+  Status step(ActionContext&) override {
+    if (done_ < ticks_) ++done_;
+    return {};
+  }
+  double progress() const override { return ticks_ > 0 ? static_cast<double>(done_) / static_cast<double>(ticks_) : 0.0; }
+  std::vector<ConstraintFunction> constraints(const ActionContext& ctx) const override {
+    return {ConstraintFunction::constant(ResourceRef::self("bandwidth"), "bandwidth", ctx.params().number("mbps"))};
+  }
+
+ private:
+  std::int64_t done_ = 0, ticks_ = 1;
+};
+
 }  // namespace
 
 COMUTAR_PLUGIN("test_demands", r) {
+  r.add_action<QuickTask>();
   r.add_action<PricedTask>();
   r.add_action<BandwidthDemand>();
   r.add_action<RampDemand>();
