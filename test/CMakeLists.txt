@@ -104,7 +104,7 @@ set_tests_properties(dispatcher PROPERTIES LABELS "integration;dds" TIMEOUT 150)
 # The task service's HTTP API and 100 tasks back to back (about 30 s).
 add_test(NAME dispatcher_http
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/dispatcher_http.sh $<TARGET_FILE:comutar>
-          ${PROJECT_SOURCE_DIR}/test/data/quick ${PROJECT_BINARY_DIR}/test/plugins 226)
+          ${PROJECT_SOURCE_DIR}/test/data/quick ${PROJECT_BINARY_DIR}/test/plugins 216)
 set_tests_properties(dispatcher_http PROPERTIES LABELS "integration;dds" TIMEOUT 180)
 # Bids know where each robot is, embedded and across processes (about 5 s).
 add_test(NAME bids_see_the_pose

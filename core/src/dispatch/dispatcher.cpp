@@ -233,8 +233,12 @@ Status Dispatcher::run(const std::atomic<bool>& stop) {
     }
     publish_changed();
     if (!failed_.ok()) return Error(failed_.error().code(), "stopped: a step could not be stored: " + failed_.message());
-    next += period;
-    std::this_thread::sleep_until(std::max(next, SteadyClock::now()));
+    next = std::max(next + period, SteadyClock::now());
+    MutexLock lock(mutex_);
+    (void)lock.wait_until(inbox_changed_, next, [&] {
+      mutex_.assert_held();
+      return !submitted_.empty() || !cancels_.empty();
+    });
   }
   return {};
 }
@@ -268,6 +272,7 @@ void Dispatcher::handle(const TaskRequestMessage& request, Reply reply) {
                           }
                           reply(r);
                         }});
+    inbox_changed_.notify_one();
     return;
   }
   TaskReplyMessage r = reply_to(request);
@@ -343,6 +348,7 @@ TaskReplyMessage Dispatcher::submit(const TaskRequestMessage& request) {
   say("t=" + format_fixed(r.now) + " task " + entry->id + " submitted by " + request.requester + " (" + entry->kind + ")");
   MutexLock lock(mutex_);
   submitted_.push_back({*entry, r.now});
+  inbox_changed_.notify_one();
   return r;
 }
 

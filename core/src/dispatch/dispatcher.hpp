@@ -104,6 +104,7 @@ class Dispatcher {
 
   mutable Mutex mutex_;  // the request queue, the inbox, the replies given, the table
   std::condition_variable requests_changed_;
+  std::condition_variable inbox_changed_;  // a submission or cancellation for run: it need not wait for its tick
   std::deque<TaskRequestMessage> requests_ COMUTAR_GUARDED_BY(mutex_);
   struct Submitted {
     TaskEntry entry;
