@@ -14,8 +14,8 @@ packages=(
   libeigen3-dev libfcl-dev libccd-dev
   # manifests, command line, logging
   nlohmann-json3-dev libcli11-dev libspdlog-dev
-  # the task service's store and HTTP API
-  libsqlite3-dev libcpp-httplib-dev
+  # the task service's store and HTTP API (curl: the README's HTTP example)
+  libsqlite3-dev libcpp-httplib-dev curl
   # tests: GoogleTest, JSON Schema validation of example manifests, Cyclone DDS interop
   libgtest-dev libgmock-dev python3 python3-jsonschema cyclonedds-dev cyclonedds-tools
   # the layout test measures function lengths with pmccabe; clang checks the lock annotations

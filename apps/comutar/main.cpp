@@ -30,9 +30,16 @@ struct Cli {
   TaskCommandOptions task;
   std::vector<std::pair<CLI::App*, std::function<int()>>> commands;
 
-  void add_domain(CLI::App* cmd) {
+  CLI::Option* add_domain(CLI::App* cmd) {
     cmd->add_option("-d,--domain", domain.domain, "DDS domain id")->check(CLI::Range(0, 232));
-    cmd->add_option("-w,--wait", domain.wait, "seconds to wait for robots or answers")->check(CLI::PositiveNumber);
+    return cmd->add_option("-w,--wait", domain.wait, "seconds to wait for robots or answers")->check(CLI::PositiveNumber);
+  }
+  // A task command waits 5 s for a dispatcher unless told otherwise: discovery and one request.
+  std::function<int()> with_task_wait(CLI::Option* wait, std::function<int(const DomainOptions&, const TaskCommandOptions&)> run) {
+    return [this, wait, run] {
+      if (wait->count() == 0) domain.wait = 5.0;
+      return run(domain, task);
+    };
   }
   void on(CLI::App* cmd, std::function<int()> run) { commands.emplace_back(cmd, std::move(run)); }
 
@@ -118,21 +125,17 @@ struct Cli {
     sub->add_option("-p,--param", task.params, "task parameter name=value (repeatable)");
     sub->add_option("--id", task.id, "task id (default: the dispatcher names it)");
     sub->add_option("--at", task.at, "mission time (s) to insert it at; earlier means now")->check(CLI::NonNegativeNumber);
-    add_domain(sub);
-    on(sub, [this] { return task_submit(domain, task); });
+    on(sub, with_task_wait(add_domain(sub), task_submit));
     auto* ls = t->add_subcommand("list", "every task with its state, coalition and progress");
     ls->add_flag("--json", task.json, "print a JSON array");
-    add_domain(ls);
-    on(ls, [this] { return task_list(domain, task); });
+    on(ls, with_task_wait(add_domain(ls), task_list));
     auto* sh = t->add_subcommand("show", "one task: its state history with times, coalition, progress, reasons");
     sh->add_option("id", task.id, "task id")->required();
     sh->add_flag("--json", task.json, "print a JSON object");
-    add_domain(sh);
-    on(sh, [this] { return task_show(domain, task); });
+    on(sh, with_task_wait(add_domain(sh), task_show));
     auto* c = t->add_subcommand("cancel", "stop a task: its robots stop its actions and release their resources");
     c->add_option("id", task.id, "task id")->required();
-    add_domain(c);
-    on(c, [this] { return task_cancel(domain, task); });
+    on(c, with_task_wait(add_domain(c), task_cancel));
   }
 
   void add_sim_commands(CLI::App& app) {

@@ -5,7 +5,8 @@
    modules it may use: those it DEPENDS on in core/CMakeLists.txt, and theirs in turn. The
    table comes from the build (<build>/comutar_modules.txt, written by cmake/ComutarModules.cmake).
 2. Third-party walls: Fast DDS and the generated types only in core/src/dds/; FCL only in
-   core/src/feasibility/ and sim/; sim/ uses no core module; plugins use only the SDK.
+   core/src/feasibility/ and sim/; SQLite and cpp-httplib only in core/src/dispatch/; sim/ uses
+   no core module; plugins use only the SDK.
 3. Size: no function over 80 lines and no source file over 700 lines in core/, apps/, sim/.
    Function lengths come from pmccabe (Debian). Functions still over the limit are listed in
    long_functions.txt with their length; a listed one may not grow, a new one may not appear,
@@ -94,6 +95,10 @@ def check_modules(root, deps, closure, errors):
                 errors.append(f"core/src/{rel}: module {module} includes {name}, but {module} may use only: "
                               f"{', '.join(sorted(allowed - {module})) or 'no other module'}")
 
+# SQLite and cpp-httplib: the task service's module, and the store bench's raw baseline.
+SERVICE_HEADERS = ("sqlite3.h", "httplib.h")
+SERVICE_ALLOWED = {"bench/dispatcher_bench.cpp": "the raw SQLite baseline the store is measured against"}
+
 
 def check_walls(root, deps, errors):
     checked = ["core", "sim", "apps", "plugins", "bench", "test"]
@@ -105,6 +110,8 @@ def check_walls(root, deps, errors):
                 errors.append(f"{rel}: includes {name}: Fast DDS and its types only in core/src/dds/")
             if name.startswith("fcl/") and not (rel.startswith("core/src/feasibility/") or rel.startswith("sim/")):
                 errors.append(f"{rel}: includes {name}: FCL only in core/src/feasibility/ and sim/")
+            if name in SERVICE_HEADERS and not rel.startswith("core/src/dispatch/") and rel not in SERVICE_ALLOWED:
+                errors.append(f"{rel}: includes {name}: SQLite and cpp-httplib only in core/src/dispatch/")
             head = name.split("/", 1)[0]
             if rel.startswith("sim/") and kind == '"' and head in deps:
                 errors.append(f"{rel}: includes {name}: sim/ uses the SDK only, no core module")

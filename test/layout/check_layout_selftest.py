@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """The layout check itself, on small trees made here: a clean tree passes; each kind of violation
 (a module including one it may not use, a bare include, Fast DDS outside dds/, FCL outside
-feasibility/, a core module from a plugin, a function over 80 lines, a file over 700 lines, a
+feasibility/, SQLite outside dispatch/, a core module from a plugin, a function over 80 lines, a file over 700 lines, a
 stale entry in the list of long functions) fails with its own message.
 Usage: check_layout_selftest.py <check_layout.py>"""
 import pathlib
@@ -58,6 +58,8 @@ cases = [
     ("Fast DDS outside dds/", {"core/src/robot/bad.cpp": "#include <fastdds/dds/topic/Topic.hpp>\n"}, 1,
      "Fast DDS and its types only in core/src/dds/"),
     ("FCL outside feasibility/", {"core/src/robot/bad.cpp": "#include <fcl/fcl.h>\n"}, 1, "FCL only in"),
+    ("SQLite outside dispatch/", {"core/src/robot/bad.cpp": "#include <sqlite3.h>\n"}, 1,
+     "SQLite and cpp-httplib only in core/src/dispatch/"),
     ("a plugin using a core module", {"plugins/p/p.cpp": '#include "robot/robot.hpp"\n'}, 1, "plugins use the SDK"),
     ("a test beside its module using the test helpers", {"core/src/robot/x_test.cpp": '#include "test_support.hpp"\n'}, 0,
      "0 violation(s)"),

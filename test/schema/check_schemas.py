@@ -31,7 +31,8 @@ def main() -> int:
 
     examples = sorted(list((root / "scenarios").rglob("*.json")) + list((root / "docs/examples").rglob("*.json"))
                       + list((root / "test/data/valid").glob("*.json"))
-                      + list((root / "test/data/distributed").glob("*.json")))
+                      + list((root / "test/data/distributed").glob("*.json"))
+                      + list((root / "test/data/quick").glob("*.json")))
     failures = 0
     for path in examples:
         doc = json.loads(path.read_text())
@@ -50,6 +51,24 @@ def main() -> int:
         else:
             print(f"FAIL {path.relative_to(root)} was accepted but is invalid")
             failures += 1
+
+    # The HTTP API takes a scenario's task entry: its schema (docs/schemas/tasks.openapi.json)
+    # accepts every task of the shipped scenarios and refuses what the parser refuses.
+    api = json.loads((root / "docs/schemas/tasks.openapi.json").read_text())
+    entry = jsonschema.Draft202012Validator(api["components"]["schemas"]["TaskEntry"])
+    tasks = [t for path in examples for t in json.loads(path.read_text()).get("tasks", [])
+             if isinstance(json.loads(path.read_text()), dict)]
+    for bad in ({"params": {}}, {"kind": "x", "colour": "red"}, {"kind": "x", "params": {"p": [1]}}, {"kind": "a b"}):
+        tasks_ok = not any(True for _ in entry.iter_errors(bad))
+        if tasks_ok:
+            print(f"FAIL the API's TaskEntry accepts {bad}")
+            failures += 1
+    for t in tasks:
+        errors = list(entry.iter_errors(t))
+        if errors:
+            print(f"FAIL the API's TaskEntry refuses a scenario's task {t}: {errors[0].message}")
+            failures += 1
+    print(f"ok   the API's TaskEntry accepts the scenarios' {len(tasks)} task(s) and refuses 4 bad ones")
 
     if not examples or not invalid:
         print("FAIL no manifests found to check")
