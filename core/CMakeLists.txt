@@ -35,7 +35,7 @@ comutar_module(dds SOURCES dds_data_plane.cpp auction_codec.cpp framework_codec.
 
 # The task service: the dispatcher, its SQLite store and HTTP API (the only module that uses SQLite
 # and cpp-httplib).
-comutar_module(dispatch SOURCES task_store.cpp task_validation.cpp dispatcher.cpp task_client.cpp task_json.cpp http_api.cpp
+comutar_module(dispatch SOURCES task_store.cpp task_validation.cpp dispatcher.cpp dispatcher_roles.cpp task_client.cpp task_json.cpp http_api.cpp
   DEPENDS distributed LIBRARIES SQLite::SQLite3 PkgConfig::HTTPLIB)
 
 set(COMUTAR_CORE_MODULES model plugin manifest feasibility robot dataplane allocation embedded distributed dds dispatch)

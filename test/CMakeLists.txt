@@ -106,6 +106,11 @@ add_test(NAME dispatcher_http
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/dispatcher_http.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/test/data/quick ${PROJECT_BINARY_DIR}/test/plugins 216)
 set_tests_properties(dispatcher_http PROPERTIES LABELS "integration;dds" TIMEOUT 180)
+# A hot standby dispatcher takes over from a killed one (about 30 s).
+add_test(NAME dispatcher_standby
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/dispatcher_standby.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/test/data/quick ${PROJECT_BINARY_DIR}/test/plugins 214)
+set_tests_properties(dispatcher_standby PROPERTIES LABELS "integration;dds" TIMEOUT 180)
 # Bids know where each robot is, embedded and across processes (about 5 s).
 add_test(NAME bids_see_the_pose
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/nearest.sh $<TARGET_FILE:comutar>

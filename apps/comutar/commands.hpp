@@ -92,6 +92,8 @@ struct DispatcherCommandOptions {
   double fail_after = 0.0;      // s a task may go untaken before it fails; 0: never
   double give_up_after = 0.0;   // s without progress before its holder gives it up; 0: never
   bool multitask = true;
+  int priority = 0;             // among standbys, the highest takes over first
+  double lease = 1.0;           // s without a beat after which a dispatcher counts as gone
   int http_port = -1;           // serve the HTTP API on this port (0: any free one); -1: none
   std::string http_host = "127.0.0.1";
 };

@@ -37,6 +37,8 @@ int dispatcher(const DomainOptions& domain, const DispatcherCommandOptions& opti
   o.supervision.fail_after = options.fail_after;
   o.supervision.give_up_after = options.give_up_after;
   o.supervision.multitask = options.multitask;
+  o.priority = options.priority;
+  o.lease = options.lease;
   auto d = Dispatcher::open(**plane, std::move(*store), o);
   if (!d) {
     std::cerr << "error: " << d.error().message() << "\n";

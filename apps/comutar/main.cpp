@@ -116,6 +116,9 @@ struct Cli {
     d->add_option("--http", dispatcher.http_port, "serve the HTTP/JSON API on this port (0: any free one)")
         ->check(CLI::Range(0, 65535));
     d->add_option("--http-host", dispatcher.http_host, "address the HTTP API listens on");
+    d->add_option("--priority", dispatcher.priority, "among standby dispatchers, the highest takes over first");
+    d->add_option("--lease", dispatcher.lease, "seconds of silence after which a dispatcher counts as gone")
+        ->check(CLI::PositiveNumber);
     add_domain(d);
     on(d, [this] { return comutar::cli::dispatcher(domain, dispatcher); });
     auto* t = app.add_subcommand("task", "submit, list, show and cancel the tasks of a dispatcher");

@@ -20,6 +20,7 @@ for r in q1 q2; do
   pids+=($!)
 done
 wait_for "$work/dispatcher.log" "HTTP on http://127.0.0.1:" 10 || fail "the HTTP API did not start on 127.0.0.1"
+wait_for "$work/dispatcher.log" " is active" 10 || fail "the dispatcher did not become active"
 port=$(grep -o "127.0.0.1:[0-9]*" "$work/dispatcher.log" | cut -d: -f2)
 for _ in $(seq 100); do [ "$("$comutar" robots -d "$domain" -w 1 2>/dev/null | head -1)" = "2 robot(s) on domain $domain" ] && break; done
 

@@ -14,6 +14,7 @@ namespace comutar {
 inline constexpr const char* kTaskRequestTopic = "rt/comutar/tasks/request";
 inline constexpr const char* kTaskReplyTopic = "rt/comutar/tasks/reply";
 inline constexpr const char* kTaskTableTopic = "rt/comutar/tasks";
+inline constexpr const char* kDispatchersTopic = "rt/comutar/dispatchers";
 
 enum class TaskOp { kSubmit, kCancel, kList };
 
@@ -51,12 +52,22 @@ struct TaskStatusMessage {
   std::string state = "pending";
   std::string lead;
   std::vector<std::string> coalition;
+  std::string round;
+  double cost = 0.0;
   double progress = 0.0;
   std::uint32_t allocations = 0;
   std::string reason;
   std::string dispatcher;
   double updated = 0.0;
   std::vector<Step> history;
+};
+
+struct DispatcherBeatMessage {
+  std::string dispatcher;
+  bool active = false;
+  std::int32_t priority = 0;
+  double lease = 1.5;
+  double epoch = 0.0;
 };
 
 // The task service's topics in one participant, created on its first use. Callbacks run on DDS
@@ -71,6 +82,8 @@ class TaskTopics {
   // The task table: one instance per task id, its newest state kept for late joiners.
   virtual Status publish(const TaskStatusMessage& status) = 0;
   virtual void on_status(std::function<void(const TaskStatusMessage&)> callback) = 0;
+  virtual Status send_beat(const DispatcherBeatMessage& beat) = 0;
+  virtual void on_beat(std::function<void(const DispatcherBeatMessage&)> callback) = 0;
   // Dispatchers that can hear a request now (readers of the request topic matched, this
   // participant's own excluded) and writers of the task table matched with this reader.
   virtual std::size_t request_readers() const = 0;

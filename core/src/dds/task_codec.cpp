@@ -82,6 +82,8 @@ std::optional<msg::TaskStatus> to_wire(const TaskStatusMessage& s) {
   m.state(*state);
   m.lead(s.lead);
   m.coalition(s.coalition);
+  m.round(s.round);
+  m.cost(s.cost);
   m.progress(s.progress);
   m.allocations(s.allocations);
   m.reason(s.reason);
@@ -112,6 +114,8 @@ std::optional<TaskStatusMessage> from_wire(const msg::TaskStatus& m) {
   s.state = *state;
   s.lead = m.lead();
   s.coalition = m.coalition();
+  s.round = m.round();
+  s.cost = m.cost();
   s.progress = m.progress();
   s.allocations = m.allocations();
   s.reason = m.reason();
@@ -123,6 +127,20 @@ std::optional<TaskStatusMessage> from_wire(const msg::TaskStatus& m) {
     s.history.push_back({w.t(), w.what(), *after, w.detail()});
   }
   return s;
+}
+
+msg::DispatcherBeat to_wire(const DispatcherBeatMessage& b) {
+  msg::DispatcherBeat m;
+  m.dispatcher(b.dispatcher);
+  m.active(b.active);
+  m.priority(b.priority);
+  m.lease(b.lease);
+  m.epoch(b.epoch);
+  return m;
+}
+
+DispatcherBeatMessage from_wire(const msg::DispatcherBeat& m) {
+  return DispatcherBeatMessage{m.dispatcher(), m.active(), m.priority(), m.lease(), m.epoch()};
 }
 
 }  // namespace comutar

@@ -17,5 +17,7 @@ TaskReplyMessage from_wire(const msg::TaskReply& m);
 // Empty for a state name that is not the service's.
 std::optional<msg::TaskStatus> to_wire(const TaskStatusMessage& s);
 std::optional<TaskStatusMessage> from_wire(const msg::TaskStatus& m);
+msg::DispatcherBeat to_wire(const DispatcherBeatMessage& b);
+DispatcherBeatMessage from_wire(const msg::DispatcherBeat& m);
 
 }  // namespace comutar

@@ -12,12 +12,22 @@ class DdsTaskTopics final : public TaskTopics {
   bool start(fdds::DomainParticipant* p, fdds::Publisher* pub, fdds::Subscriber* sub) {
     using Table = Channel<msg::TaskStatus, msg::TaskStatusPubSubType>;
     return requests_.start(p, pub, sub, kTaskRequestTopic, 1000) && replies_.start(p, pub, sub, kTaskReplyTopic, 1000) &&
-           table_.start(p, pub, sub, kTaskTableTopic, 1, {}, Table::Kind::kTable);
+           table_.start(p, pub, sub, kTaskTableTopic, 1, {}, Table::Kind::kTable) &&
+           beats_.start(p, pub, sub, kDispatchersTopic, 16);
   }
   ~DdsTaskTopics() override {
     requests_.stop();
     replies_.stop();
     table_.stop();
+    beats_.stop();
+  }
+  Status send_beat(const DispatcherBeatMessage& beat) override {
+    msg::DispatcherBeat m = to_wire(beat);
+    if (!beats_.write(m)) return Error(ErrorCode::kInternal, "cannot publish the dispatcher beat");
+    return {};
+  }
+  void on_beat(std::function<void(const DispatcherBeatMessage&)> callback) override {
+    beats_.on_message([cb = std::move(callback)](const msg::DispatcherBeat& m) { cb(from_wire(m)); });
   }
 
   Status send_request(const TaskRequestMessage& request) override {
@@ -56,6 +66,7 @@ class DdsTaskTopics final : public TaskTopics {
   Channel<msg::TaskRequest, msg::TaskRequestPubSubType> requests_;
   Channel<msg::TaskReply, msg::TaskReplyPubSubType> replies_;
   Channel<msg::TaskStatus, msg::TaskStatusPubSubType> table_;
+  Channel<msg::DispatcherBeat, msg::DispatcherBeatPubSubType> beats_;
 };
 
 }  // namespace

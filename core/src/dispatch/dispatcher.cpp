@@ -22,7 +22,8 @@ double wall_seconds() {
 
 Dispatcher::Dispatcher(DataPlane& plane, std::unique_ptr<TaskStore> store, DispatcherOptions options, Clock clock)
     : plane_(plane), store_(std::move(store)), options_(std::move(options)), clock_(std::move(clock)) {
-  if (!clock_) clock_ = [epoch = store_->epoch()] { return wall_seconds() - epoch; };
+  epoch_ = store_->epoch();
+  if (!clock_) clock_ = [this] { return wall_seconds() - epoch_.load(); };
 }
 
 Result<std::unique_ptr<Dispatcher>> Dispatcher::open(DataPlane& plane, std::unique_ptr<TaskStore> store,
@@ -34,28 +35,55 @@ Result<std::unique_ptr<Dispatcher>> Dispatcher::open(DataPlane& plane, std::uniq
   d->market_ = std::make_unique<DdsMarket>(plane, d->options_.id, nullptr, nullptr, d->clock_, d->options_.market);
   d->auctioneer_ = std::make_unique<Auctioneer>(*d->market_);
   d->observer_ = std::make_unique<DdsTaskObserver>(*d->market_);
-  d->supervisor_ = std::make_unique<TaskSupervisor>(*d->auctioneer_, *d->observer_, std::vector<TaskEntry>{},
-                                                    d->options_.supervision);
   COMUTAR_RETURN_IF_ERROR(d->restore());
-  d->supervisor_->on_event([self = d.get()](const TaskRecord& r, const TaskEvent& e) { self->step(r, e); });
   d->request_thread_ = std::thread([self = d.get()] { self->request_loop(); });
-  d->topics_->on_request([self = d.get()](const TaskRequestMessage& m) {
+  // Each callback holds the guard while it runs: the destructor waits for it, and later ones
+  // find the dispatcher gone.
+  auto guarded = [guard = d->guard_](auto body) {
+    return [guard, body](const auto& message) {
+      MutexLock alive(guard->mutex);
+      if (guard->alive) body(message);
+    };
+  };
+  Dispatcher* self = d.get();
+  d->topics_->on_request(guarded([self](const TaskRequestMessage& m) {
     MutexLock lock(self->mutex_);
     if (self->stopping_) return;
     self->requests_.push_back(m);
     self->requests_changed_.notify_one();
-  });
+  }));
+  d->topics_->on_beat(guarded([self](const DispatcherBeatMessage& b) {
+    if (b.dispatcher == self->options_.id) return;
+    MutexLock lock(self->mutex_);
+    self->peers_[b.dispatcher] = Peer{b, std::chrono::steady_clock::now()};
+  }));
+  d->topics_->on_status(guarded([self](const TaskStatusMessage& s) {
+    if (s.dispatcher == self->options_.id || self->active_) return;
+    MutexLock lock(self->mutex_);
+    self->followed_.push_back(s);
+  }));
+  d->beat_thread_ = std::thread([self = d.get()] { self->beat_loop(); });
   return d;
 }
 
 Dispatcher::~Dispatcher() {
-  if (topics_ != nullptr) topics_->on_request({});
+  {
+    MutexLock lock(guard_->mutex);
+    guard_->alive = false;
+  }
+  if (topics_ != nullptr) {
+    topics_->on_request({});
+    topics_->on_beat({});
+    topics_->on_status({});
+  }
   {
     MutexLock lock(mutex_);
     stopping_ = true;
   }
   requests_changed_.notify_all();
+  stop_changed_.notify_all();
   if (request_thread_.joinable()) request_thread_.join();
+  if (beat_thread_.joinable()) beat_thread_.join();
 }
 
 void Dispatcher::on_log(std::function<void(const std::string&)> callback) {
@@ -74,6 +102,8 @@ void Dispatcher::say(const std::string& line) {
 
 // The store's tasks back in the supervisor, each in the table; the steps' tail for each entry.
 Status Dispatcher::restore() {
+  supervisor_ = std::make_unique<TaskSupervisor>(*auctioneer_, *observer_, std::vector<TaskEntry>{}, options_.supervision);
+  history_.clear();
   COMUTAR_ASSIGN_OR_RETURN(std::vector<TaskRecord> records, store_->tasks());
   COMUTAR_ASSIGN_OR_RETURN(std::vector<StoredTransition> steps, store_->transitions());
   for (const StoredTransition& s : steps) {
@@ -86,10 +116,11 @@ Status Dispatcher::restore() {
     COMUTAR_RETURN_IF_ERROR(supervisor_->restore(std::move(r)));
     changed_.push_back(id);
   }
+  supervisor_->on_event([this](const TaskRecord& r, const TaskEvent& e) { step(r, e); });
   MutexLock lock(mutex_);
   for (const TaskRecord& r : supervisor_->records()) {
+    if (table_.count(r.spec.id) == 0) table_order_.push_back(r.spec.id);
     table_[r.spec.id] = status_of(r);
-    table_order_.push_back(r.spec.id);
   }
   return {};
 }
@@ -105,6 +136,8 @@ TaskStatusMessage Dispatcher::status_of(const TaskRecord& r) const {
   if (r.holder) {
     s.lead = r.holder->bidder + "/" + r.holder->instance;
     s.coalition = r.holder->coalition;
+    s.round = r.holder->round;
+    s.cost = r.holder->cost;
   }
   s.progress = r.completed_at ? 1.0 : r.progress;
   s.allocations = static_cast<std::uint32_t>(r.allocations);
@@ -140,6 +173,7 @@ void Dispatcher::publish_changed() {
     const TaskRecord* r = supervisor_->find(id);
     if (r == nullptr) continue;
     TaskStatusMessage s = status_of(*r);
+    if (!active_) continue;
     if (Status p = topics_->publish(s); !p.ok()) say("error: " + p.message());
     MutexLock lock(mutex_);
     if (table_.count(id) == 0) table_order_.push_back(id);
@@ -176,62 +210,35 @@ void Dispatcher::take_inbox() {
   }
 }
 
-bool Dispatcher::settled(double waited) const {
-  if (waited < options_.settle) return false;
-  if (waited >= options_.settle_max) return true;
-  const auto live = market_->live_robots();
-  for (const TaskRecord& r : supervisor_->records()) {
-    if (r.state != TaskRecord::State::kRunning || !r.holder) continue;
-    for (const std::string& m : r.holder->coalition) {
-      if (live.count(m.substr(0, m.find('/'))) == 0) return false;
-    }
-  }
-  return true;
-}
-
-void Dispatcher::reconcile() {
-  const double t = now();
-  const auto live = market_->live_robots();
-  for (const TaskRecord& r : supervisor_->records()) {
-    if (r.final() || r.state == TaskRecord::State::kRunning) continue;
-    for (const std::string& robot : live) {
-      auto rep = market_->report(r.spec.id, robot);
-      if (!rep || t - rep->received > 1.0) continue;
-      say("t=" + format_fixed(t) + " task " + r.spec.id + " still runs on " + robot + " (round " + rep->round +
-          ") though it is " + state_name(r.state) + " here: released before it is announced again");
-      auctioneer_->release(r.spec.id, t);
-      break;
-    }
-  }
-}
-
 Status Dispatcher::run(const std::atomic<bool>& stop) {
   using SteadyClock = std::chrono::steady_clock;
-  const bool restored = !supervisor_->records().empty();
   const auto period = std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(options_.period));
   const auto started = SteadyClock::now();
-  publish_changed();
-  if (restored) {
-    say("resumed " + std::to_string(supervisor_->records().size()) + " task(s) from " + store_->file().string() +
-        "; listening to the robots before supervising");
+  if (!supervisor_->records().empty()) {
+    say("resumed " + std::to_string(supervisor_->records().size()) + " task(s) from " + store_->file().string());
   }
-  bool supervising = !restored;
   auto next = SteadyClock::now();
   auto next_reconcile = next;
   while (!stop) {
+    const double waited = std::chrono::duration<double>(SteadyClock::now() - started).count();
+    (void)decide_role(waited);
     take_inbox();
-    if (!supervising && settled(std::chrono::duration<double>(SteadyClock::now() - started).count())) {
-      supervising = true;
-      say("t=" + format_fixed(now()) + " supervising " + std::to_string(market_->live_robots().size()) + " robot(s)");
-    }
-    if (supervising) {
-      if (SteadyClock::now() >= next_reconcile) {
+    if (!active_) {
+      follow();
+    } else {
+      if (!supervising_ && settled(waited)) {
+        supervising_ = true;
+        say("t=" + format_fixed(now()) + " supervising " + std::to_string(market_->live_robots().size()) + " robot(s)");
+      }
+      if (supervising_ && SteadyClock::now() >= next_reconcile) {
         reconcile();
         next_reconcile = SteadyClock::now() + std::chrono::seconds(1);
       }
-      for (const std::string& line : supervisor_->tick(now())) say(line);
+      if (supervising_) {
+        for (const std::string& line : supervisor_->tick(now())) say(line);
+      }
+      publish_changed();
     }
-    publish_changed();
     if (!failed_.ok()) return Error(failed_.error().code(), "stopped: a step could not be stored: " + failed_.message());
     next = std::max(next + period, SteadyClock::now());
     MutexLock lock(mutex_);
@@ -253,6 +260,19 @@ TaskReplyMessage Dispatcher::reply_to(const TaskRequestMessage& request) const {
 }
 
 void Dispatcher::handle(const TaskRequestMessage& request, Reply reply) {
+  if (!active_) {
+    TaskReplyMessage r = reply_to(request);
+    std::string active;
+    {
+      MutexLock lock(mutex_);
+      for (const auto& [name, peer] : peers_) {
+        if (peer.beat.active) active = name;
+      }
+    }
+    r.error = "standby: " + options_.id + " follows " + (active.empty() ? "no active dispatcher yet" : active);
+    reply(r);
+    return;
+  }
   {
     MutexLock lock(mutex_);
     if (auto it = answered_.find(request.request_id); it != answered_.end() && !request.request_id.empty()) {
@@ -365,6 +385,7 @@ void Dispatcher::request_loop() {
       m = std::move(requests_.front());
       requests_.pop_front();
     }
+    if (!active_) continue;  // the active one answers; a client sends again until it does
     handle(m, [this](const TaskReplyMessage& r) {
       if (Status s = topics_->send_reply(r); !s.ok()) say("error: " + s.message());
     });

@@ -5,13 +5,23 @@
 // and, restarted on the same store, resumes: completed tasks stay completed, running ones are
 // re-attached when their robots still report on them, and the rest are announced.
 //
+// Several dispatchers may share a domain, each with its own store: one is active (it answers
+// requests and supervises), the others are hot standbys that follow its task table into their
+// stores. Each says what it is five times a second (rt/comutar/dispatchers); a standby takes
+// over when no active one has been heard for `lease` (the highest priority first, then the
+// smaller name), and an active one that hears another active one of higher rank steps down
+// (two sides of a partition both become active until it heals: docs/dispatcher.md).
+//
 // Threads: `run` (the caller's) owns the supervisor, the auctioneer and the table: it takes
-// what the request thread queued, ticks the supervisor, writes and publishes every step. The
-// request thread answers submissions (checked, stored, then acknowledged) and lists at once, and
-// queues cancellations for `run`, which answers them once they are done. DDS threads only queue.
+// what the request thread queued, ticks the supervisor, writes and publishes every step; as a
+// standby it writes what it follows. The request thread answers submissions (checked, stored,
+// then acknowledged) and lists at once, and queues cancellations for `run`, which answers them
+// once they are done; a standby answers nothing. The beat thread says what this one is. DDS
+// threads only queue.
 #pragma once
 
 #include <atomic>
+#include <chrono>
 #include <condition_variable>
 #include <deque>
 #include <functional>
@@ -37,6 +47,8 @@ struct DispatcherOptions {
   double settle = 2.0;        // s to hear the robots (presence, reports) before supervising a restored store
   double settle_max = 10.0;   // s to wait at most for the robots of restored coalitions to be on the domain
   std::size_t history = 32;   // newest steps each task table entry carries
+  std::int32_t priority = 0;  // among standbys, the highest takes over first
+  double lease = 1.0;         // s without a beat after which a dispatcher counts as gone
 };
 
 class Dispatcher {
@@ -63,6 +75,7 @@ class Dispatcher {
   std::optional<TaskStatusMessage> status(const std::string& task_id) const;
   double now() const { return clock_(); }
   const std::string& id() const { return options_.id; }
+  bool active() const { return active_.load(); }
   // What happens, one line each (the log): called from `run` and the request thread.
   void on_log(std::function<void(const std::string&)> callback);
 
@@ -72,7 +85,18 @@ class Dispatcher {
     Reply reply;
   };
   Dispatcher(DataPlane& plane, std::unique_ptr<TaskStore> store, DispatcherOptions options, Clock clock);
+  struct Peer {
+    DispatcherBeatMessage beat;
+    std::chrono::steady_clock::time_point heard;
+  };
+  // The supervisor, anew from the store (at open, and when a standby takes over).
   Status restore();
+  // Active or standby, from what the other dispatchers say; true when this one just took over.
+  bool decide_role(double waited);
+  bool outranks(const DispatcherBeatMessage& other) const;
+  // A standby writes the active one's table into its own store.
+  void follow();
+  void beat_loop();
   TaskReplyMessage submit(const TaskRequestMessage& request);
   Result<TaskEntry> entry_of(const TaskRequestMessage& request);
   TaskReplyMessage reply_to(const TaskRequestMessage& request) const;
@@ -94,6 +118,11 @@ class Dispatcher {
   std::unique_ptr<TaskStore> store_;
   DispatcherOptions options_;
   Clock clock_;
+  std::atomic<double> epoch_{0.0};  // of the clock, the store's (a standby's adopts the active one's)
+  std::atomic<bool> active_{false};
+  bool supervising_ = false;  // run's thread
+  std::chrono::steady_clock::time_point active_since_{};  // run's thread
+  std::map<std::string, std::pair<double, std::string>> followed_to_;  // run's thread: task -> newest step written
   std::unique_ptr<DdsMarket> market_;
   std::unique_ptr<Auctioneer> auctioneer_;
   std::unique_ptr<DdsTaskObserver> observer_;
@@ -104,7 +133,8 @@ class Dispatcher {
 
   mutable Mutex mutex_;  // the request queue, the inbox, the replies given, the table
   std::condition_variable requests_changed_;
-  std::condition_variable inbox_changed_;  // a submission or cancellation for run: it need not wait for its tick
+  std::condition_variable inbox_changed_;
+  std::condition_variable stop_changed_;  // the beat thread's wait  // a submission or cancellation for run: it need not wait for its tick
   std::deque<TaskRequestMessage> requests_ COMUTAR_GUARDED_BY(mutex_);
   struct Submitted {
     TaskEntry entry;
@@ -119,6 +149,15 @@ class Dispatcher {
   std::size_t next_id_ COMUTAR_GUARDED_BY(mutex_) = 1;
   bool stopping_ COMUTAR_GUARDED_BY(mutex_) = false;
   std::function<void(const std::string&)> on_log_ COMUTAR_GUARDED_BY(mutex_);
+  std::map<std::string, Peer> peers_ COMUTAR_GUARDED_BY(mutex_);  // other dispatchers, by name
+  std::deque<TaskStatusMessage> followed_ COMUTAR_GUARDED_BY(mutex_);  // the active one's table, for a standby
+  std::thread beat_thread_;
+  // DDS callbacks that run while (or after) the dispatcher goes find it gone.
+  struct Guard {
+    Mutex mutex;
+    bool alive COMUTAR_GUARDED_BY(mutex) = true;
+  };
+  std::shared_ptr<Guard> guard_ = std::make_shared<Guard>();
   Mutex submit_mutex_;  // one submission at a time: checked, named, stored
   std::thread request_thread_;
 };

@@ -53,8 +53,8 @@ struct HttpApi::Impl {
     auto reply = ask(submission_of(*entry.value), req, 10.0);
     if (!reply) return send_error(res, 504, "the dispatcher did not answer");
     if (!reply->accepted) {
-      const bool store_failed = reply->error.rfind("not stored", 0) == 0;
-      return send_error(res, store_failed ? 503 : 400, reply->error + " (nothing stored)");
+      const bool unavailable = reply->error.rfind("not stored", 0) == 0 || reply->error.rfind("standby", 0) == 0;
+      return send_error(res, unavailable ? 503 : 400, reply->error + " (nothing stored)");
     }
     res.set_header("Location", "/api/tasks/" + reply->task_id);
     send_json(res, 201, {{"id", reply->task_id}, {"state", "pending"}});
@@ -68,7 +68,7 @@ struct HttpApi::Impl {
     request.task_id = id;
     auto reply = ask(request, req, 10.0);
     if (!reply) return send_error(res, 504, "the dispatcher did not answer within 10 s");
-    if (!reply->accepted) return send_error(res, 409, reply->error);
+    if (!reply->accepted) return send_error(res, reply->error.rfind("standby", 0) == 0 ? 503 : 409, reply->error);
     send_json(res, 200, {{"id", id}, {"state", "cancelled"}});
   }
 

@@ -304,6 +304,14 @@ bool TaskStore::contains(const std::string& task_id) const {
   return s.ok() && s.text(1, task_id).step() == SQLITE_ROW;
 }
 
+Status TaskStore::adopt_epoch(double epoch) {
+  if (count() != 0) return Error(ErrorCode::kFailedPrecondition, "the store holds tasks: its mission clock stays");
+  MutexLock lock(db_->mutex);
+  COMUTAR_RETURN_IF_ERROR(db_->exec("UPDATE meta SET value = '" + format_fixed(epoch, 6) + "' WHERE key = 'epoch'"));
+  epoch_ = epoch;
+  return {};
+}
+
 std::size_t TaskStore::count() const {
   MutexLock lock(db_->mutex);
   Statement s(db_->handle, "SELECT count(*) FROM tasks");

@@ -54,6 +54,9 @@ class TaskStore {
   Result<std::vector<StoredTransition>> transitions(const std::string& task_id = {}) const;
   // Unix seconds at mission time 0: the dispatcher's clock is now - epoch, across restarts.
   double epoch() const { return epoch_; }
+  // A standby's empty store takes the active dispatcher's mission clock (its epoch); refused
+  // once the store holds a task.
+  Status adopt_epoch(double epoch);
   // How many times the store was opened, this time included (names a dispatcher's incarnation).
   std::int64_t boot() const { return boot_; }
   const std::filesystem::path& file() const { return file_; }
