@@ -53,6 +53,6 @@ target_compile_definitions(dispatcher_bench PRIVATE COMUTAR_TEST_PLUGIN_DIR="${P
 comutar_set_warnings(dispatcher_bench)
 if(COMUTAR_BUILD_TESTS)
   add_dependencies(dispatcher_bench comutar_test_plugins)
-  add_test(NAME bench_dispatcher_smoke COMMAND dispatcher_bench --tasks 20 --robots 2 --domain 217 --dir ${CMAKE_CURRENT_BINARY_DIR})
+  add_test(NAME bench_dispatcher_smoke COMMAND dispatcher_bench --tasks 20 --robots 2 --failovers 2 --domain 217 --dir ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(bench_dispatcher_smoke PROPERTIES LABELS "slow;bench;dds" TIMEOUT 180)
 endif()

@@ -5,10 +5,13 @@
 //     participants in this process, a real store file) against a bare request/reply echo on
 //     the same topics (what DDS alone costs);
 //   - submit -> award p50 with N robots (RobotNodes with four quick_task actions each, one DDS
-//     participant per robot) against Auctioneer::run of the same task on a DdsMarket.
+//     participant per robot) against Auctioneer::run of the same task on a DdsMarket;
+//   - failover over --failovers runs: an active dispatcher stops (its beats end, as a killed
+//     one's do) and the time until the standby's first award of a task submitted right after,
+//     against the lease (the floor of any failover).
 // The store file goes in --dir (default: the current folder): /tmp may be a tmpfs, where fsync
 // costs nothing.
-// Usage: dispatcher_bench [--tasks N] [--robots N] [--domain D] [--dir PATH]
+// Usage: dispatcher_bench [--tasks N] [--robots N] [--failovers N] [--domain D] [--dir PATH]
 #include <sqlite3.h>
 #include <unistd.h>
 
@@ -47,6 +50,7 @@ double percentile(std::vector<double> v, double p) {
 struct Args {
   std::size_t tasks = 300;
   std::size_t robots = 10;
+  std::size_t failovers = 20;
   int domain = 232;
   fs::path dir = ".";
 };
@@ -56,6 +60,7 @@ Args parse(int argc, char** argv) {
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--tasks")) a.tasks = std::stoul(argv[i + 1]);
     if (!std::strcmp(argv[i], "--robots")) a.robots = std::stoul(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--failovers")) a.failovers = std::stoul(argv[i + 1]);
     if (!std::strcmp(argv[i], "--domain")) a.domain = std::stoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--dir")) a.dir = argv[i + 1];
   }
@@ -268,6 +273,66 @@ void bench_award(const Args& a, const InformationTypeRegistry& types) {
               percentile(award, 0.5) / std::max(1e-9, percentile(direct, 0.5)));
 }
 
+// One dispatcher with its own participant and store, running on a thread of its own.
+struct Running {
+  std::unique_ptr<DataPlane> plane;
+  std::unique_ptr<Dispatcher> dispatcher;
+  std::atomic<bool> stop{false};
+  std::thread thread;
+  fs::path file;
+  Running(const Args& a, const InformationTypeRegistry& types, const std::string& id) {
+    plane = ::plane(a, types, id);
+    file = fresh(a, id);
+    DispatcherOptions o;
+    o.id = id;
+    auto d = Dispatcher::open(*plane, open_store(file), o);
+    if (!d) std::exit((std::fprintf(stderr, "%s\n", d.error().message().c_str()), 1));
+    dispatcher = std::move(*d);
+    thread = std::thread([this] { (void)dispatcher->run(stop); });
+  }
+  ~Running() {
+    stop = true;
+    thread.join();
+    dispatcher.reset();
+    for (const char* suffix : {"", "-wal", "-shm"}) fs::remove(file.string() + suffix);
+  }
+};
+
+void bench_failover(const Args& a, const InformationTypeRegistry& types) {
+  Args small = a;
+  small.robots = 2;
+  Fleet fleet(small);
+  auto client_plane = plane(a, types, "bench_client");
+  auto client = TaskClient::create(*client_plane, "bench");
+  std::vector<double> takeover, award;
+  for (std::size_t run = 0; run < a.failovers; ++run) {
+    auto active = std::make_unique<Running>(a, types, "a" + std::to_string(run));
+    while (!active->dispatcher->active()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    Running standby(a, types, "b" + std::to_string(run));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // it hears the active one and the robots
+    const auto t0 = SteadyClock::now();
+    active.reset();
+    TaskRequestMessage m;
+    m.kind = "quick";
+    m.task_id = "after" + std::to_string(run);
+    while (!standby.dispatcher->active() && ms_since(t0) < 10000) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    takeover.push_back(ms_since(t0));
+    if (!client->request(m, 5.0).ok()) continue;
+    while (ms_since(t0) < 15000) {
+      auto s = standby.dispatcher->status(m.task_id);
+      if (s && s->allocations > 0) {
+        award.push_back(ms_since(t0));
+        break;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+  std::printf("failover (%zu runs, lease %.1f s): standby active p50 %.0f ms, p99 %.0f ms; first award p50 %.0f ms, p99 %.0f ms; "
+              "ratio to the lease p99 %.2f\n",
+              award.size(), DispatcherOptions{}.lease, percentile(takeover, 0.5), percentile(takeover, 0.99),
+              percentile(award, 0.5), percentile(award, 0.99), percentile(award, 0.99) / (1000 * DispatcherOptions{}.lease));
+}
+
 }  // namespace
 
 int main(int argc, char** argv) {
@@ -277,5 +342,6 @@ int main(int argc, char** argv) {
   bench_store(a);
   bench_ack(a, types);
   bench_award(a, types);
+  bench_failover(a, types);
   return 0;
 }
