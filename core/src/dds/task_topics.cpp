@@ -27,6 +27,7 @@ class DdsTaskTopics final : public TaskTopics {
     return {};
   }
   void on_beat(std::function<void(const DispatcherBeatMessage&)> callback) override {
+    if (!callback) return beats_.on_message({});
     beats_.on_message([cb = std::move(callback)](const msg::DispatcherBeat& m) { cb(from_wire(m)); });
   }
 
@@ -36,6 +37,7 @@ class DdsTaskTopics final : public TaskTopics {
     return {};
   }
   void on_request(std::function<void(const TaskRequestMessage&)> callback) override {
+    if (!callback) return requests_.on_message({});  // an empty one unsets: never wrapped, never called
     requests_.on_message([cb = std::move(callback)](const msg::TaskRequest& m) {
       if (auto r = from_wire(m)) cb(*r);
     });
@@ -46,6 +48,7 @@ class DdsTaskTopics final : public TaskTopics {
     return {};
   }
   void on_reply(std::function<void(const TaskReplyMessage&)> callback) override {
+    if (!callback) return replies_.on_message({});
     replies_.on_message([cb = std::move(callback)](const msg::TaskReply& m) { cb(from_wire(m)); });
   }
   Status publish(const TaskStatusMessage& status) override {
@@ -55,6 +58,7 @@ class DdsTaskTopics final : public TaskTopics {
     return {};
   }
   void on_status(std::function<void(const TaskStatusMessage&)> callback) override {
+    if (!callback) return table_.on_message({});
     table_.on_message([cb = std::move(callback)](const msg::TaskStatus& m) {
       if (auto s = from_wire(m)) cb(*s);
     });
