@@ -19,6 +19,7 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <thread>
@@ -288,6 +289,9 @@ struct Running {
     auto d = Dispatcher::open(*plane, open_store(file), o);
     if (!d) std::exit((std::fprintf(stderr, "%s\n", d.error().message().c_str()), 1));
     dispatcher = std::move(*d);
+    if (std::getenv("COMUTAR_BENCH_VERBOSE") != nullptr) {
+      dispatcher->on_log([id](const std::string& line) { std::fprintf(stderr, "[%s] %s\n", id.c_str(), line.c_str()); });
+    }
     thread = std::thread([this] { (void)dispatcher->run(stop); });
   }
   ~Running() {
@@ -307,7 +311,12 @@ void bench_failover(const Args& a, const InformationTypeRegistry& types) {
   std::vector<double> takeover, award;
   for (std::size_t run = 0; run < a.failovers; ++run) {
     auto active = std::make_unique<Running>(a, types, "a" + std::to_string(run));
-    while (!active->dispatcher->active()) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    const auto started = SteadyClock::now();
+    while (!active->dispatcher->active() && ms_since(started) < 10000) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    if (!active->dispatcher->active()) {
+      std::fprintf(stderr, "failover run %zu: the first dispatcher never became active\n", run);
+      continue;
+    }
     Running standby(a, types, "b" + std::to_string(run));
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));  // it hears the active one and the robots
     const auto t0 = SteadyClock::now();
@@ -326,6 +335,10 @@ void bench_failover(const Args& a, const InformationTypeRegistry& types) {
       }
       std::this_thread::sleep_for(std::chrono::milliseconds(2));
     }
+    TaskRequestMessage cancel;  // the robots let go before the next run
+    cancel.op = TaskOp::kCancel;
+    cancel.task_id = m.task_id;
+    (void)client->request(cancel, 5.0);
   }
   std::printf("failover (%zu runs, lease %.1f s): standby active p50 %.0f ms, p99 %.0f ms; first award p50 %.0f ms, p99 %.0f ms; "
               "ratio to the lease p99 %.2f\n",

@@ -56,7 +56,9 @@ bool Dispatcher::decide_role(double waited) {
     }
     return false;
   }
-  if (waited < options_.lease || active_peer != live.end()) return false;  // listen first; follow the active one
+  // Listen first (discovery takes a moment: one that took over without hearing the active one
+  // would have to step down again), then follow the active one if there is one.
+  if (waited < std::max(options_.lease, options_.settle) || active_peer != live.end()) return false;
   if (std::any_of(live.begin(), live.end(), [&](const auto& b) { return !outranks(b); })) return false;
   if (Status s = restore(); !s.ok()) {
     failed_ = s;
