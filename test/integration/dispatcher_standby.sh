@@ -4,6 +4,8 @@
 # (SIGKILL) while they run: beta takes over within two leases, re-attaches the running tasks,
 # and every task completes, none twice. alpha restarted on its store stays a standby (one
 # active at a time), and its store follows beta's table (a task submitted to beta is in it).
+# With no dispatcher at all, a robot finishes what it was awarded, and the restarted
+# dispatcher learns it from the robot's reports.
 # Usage: dispatcher_standby.sh <comutar executable> <quick robots dir> <test plugin dir> <domain id>
 set -euo pipefail
 comutar=$1
@@ -23,7 +25,8 @@ alpha=$!
 pids+=($alpha)
 wait_for "$work/alpha.log" "alpha.* is active" 10 || fail "alpha did not become active"
 "$comutar" dispatcher --store "$work/beta.db" --id beta -d "$domain" > "$work/beta.log" 2>&1 &
-pids+=($!)
+beta=$!
+pids+=($beta)
 for r in q1 q2; do
   "$comutar" -P "$plugins" robot "$dir/$r.json" -d "$domain" -t 300 > "$work/$r.log" 2>&1 &
   pids+=($!)
@@ -62,3 +65,17 @@ rows = dict(sqlite3.connect(sys.argv[1]).execute("select id, state from tasks").
 assert len(rows) == 21 and rows["after"] == "completed", rows
 PY
 echo "dispatcher_standby: alpha, restarted, stays a standby and its store follows beta's table"
+
+# No dispatcher at all: a robot finishes what it was awarded, and the dispatcher that comes
+# back learns the outcome from its reports (the task is not run again).
+"$comutar" task submit quick --id lonely -p ticks=60 -d "$domain" > /dev/null || fail "lonely was not stored"
+wait_for "$work/beta.log" "task lonely running" 10 || fail "lonely never ran"
+kill -9 "$beta"
+sleep 4  # 60 ticks at 20 Hz: done meanwhile, with no dispatcher on the domain
+"$comutar" dispatcher --store "$work/beta.db" --id beta -d "$domain" > "$work/beta2.log" 2>&1 &
+pids+=($!)
+wait_for "$work/beta2.log" "task lonely completed" 15 || fail "the dispatcher back did not learn that lonely completed"
+n=$(cat "$work/q1.log" "$work/q2.log" | grep -c "task lonely (.*started" || true)
+[ "$n" = 1 ] || fail "lonely started $n times"
+grep -q "task lonely allocated" "$work/beta2.log" && fail "lonely was allocated again"
+echo "dispatcher_standby: with no dispatcher a robot finished its task; the one back learned it"
