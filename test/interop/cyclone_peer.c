@@ -1,12 +1,18 @@
 /* An independent DDS peer built with Cyclone DDS from comutar's IDL (rewritten with ROS 2
- * names by ros2_idl.py). It either subscribes to robot poses and prints them, or publishes them.
+ * names by ros2_idl.py). It subscribes to robot poses and prints them, publishes them, submits
+ * a task to a comutar dispatcher, or reads the task table as a late joiner.
  *   cyclone_peer sub <domain> <topic> <count> <timeout_s>
  *   cyclone_peer pub <domain> <topic> <count> <period_ms>
- * Exit status 0 when <count> samples were received (sub) or sent to a matched reader (pub). */
+ *   cyclone_peer submit <domain> <kind> <params_json> <timeout_s>   prints "accepted <id>" or "refused <why>"
+ *   cyclone_peer table <domain> <count> <timeout_s>                 prints "task <id> <kind> <state>" per task
+ * Exit status 0 when <count> samples were received (sub, table), sent to a matched reader (pub),
+ * or the dispatcher replied (submit, accepted or not). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
+#include "Dispatch.h"
 #include "RobotPose.h"
 #include "dds/dds.h"
 
@@ -80,9 +86,105 @@ static int publish(dds_entity_t participant, dds_entity_t topic, int count, int 
   return 0;
 }
 
+static dds_qos_t* reliable(int transient_local) {
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+  if (transient_local) {
+    dds_qset_durability(qos, DDS_DURABILITY_TRANSIENT_LOCAL);
+    dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+  }
+  return qos;
+}
+
+/* A SUBMIT on rt/comutar/tasks/request, sent again every half second until the reply with its
+ * request id comes on rt/comutar/tasks/reply: what any DDS program does to hand a task over. */
+static int submit(dds_entity_t participant, const char* kind, const char* params, double timeout_s) {
+  dds_entity_t req_topic =
+      dds_create_topic(participant, &comutar_msg_dds__TaskRequest__desc, "rt/comutar/tasks/request", NULL, NULL);
+  dds_entity_t rep_topic =
+      dds_create_topic(participant, &comutar_msg_dds__TaskReply__desc, "rt/comutar/tasks/reply", NULL, NULL);
+  dds_qos_t* qos = reliable(0);
+  dds_entity_t writer = dds_create_writer(participant, req_topic, qos, NULL);
+  dds_entity_t reader = dds_create_reader(participant, rep_topic, qos, NULL);
+  dds_delete_qos(qos);
+  if (writer < 0 || reader < 0) return 2;
+  comutar_msg_dds__TaskRequest_ request;
+  memset(&request, 0, sizeof request);
+  char requester[32], request_id[48];
+  snprintf(requester, sizeof requester, "cyclone-%d", (int)getpid());
+  snprintf(request_id, sizeof request_id, "%s/1", requester);  /* unique per requester: a request sent again is this id */
+  request.request_id = request_id;
+  request.requester = requester;
+  request.op = comutar_msg_dds__SUBMIT;
+  request.task_id = "";
+  request.task_kind = (char*)kind;
+  request.params_json = (char*)params;
+  request.at = 0.0;
+  const dds_time_t end = dds_time() + (dds_duration_t)(timeout_s * 1e9);
+  dds_time_t resend = 0;
+  while (dds_time() < end) {
+    if (dds_time() >= resend) {
+      dds_write(writer, &request);
+      resend = dds_time() + DDS_MSECS(500);
+    }
+    void* samples[1] = {NULL};
+    dds_sample_info_t infos[1];
+    comutar_msg_dds__TaskReply_ reply;
+    memset(&reply, 0, sizeof reply);
+    samples[0] = &reply;
+    dds_return_t n = dds_take(reader, samples, infos, 1, 1);
+    if (n > 0 && infos[0].valid_data && strcmp(reply.request_id, request.request_id) == 0) {
+      if (reply.accepted) {
+        printf("accepted %s by %s\n", reply.task_id, reply.dispatcher);
+      } else {
+        printf("refused %s\n", reply.error);
+      }
+      comutar_msg_dds__TaskReply__free(&reply, DDS_FREE_CONTENTS);
+      return 0;
+    }
+    if (n > 0) comutar_msg_dds__TaskReply__free(&reply, DDS_FREE_CONTENTS);
+    dds_sleepfor(DDS_MSECS(5));
+  }
+  fprintf(stderr, "cyclone_peer: no dispatcher replied\n");
+  return 1;
+}
+
+/* The task table as a late joiner reads it: TRANSIENT_LOCAL, one instance per task. */
+static int table(dds_entity_t participant, int count, double timeout_s) {
+  dds_entity_t topic = dds_create_topic(participant, &comutar_msg_dds__TaskStatus__desc, "rt/comutar/tasks", NULL, NULL);
+  dds_qos_t* qos = reliable(1);
+  dds_entity_t reader = dds_create_reader(participant, topic, qos, NULL);
+  dds_delete_qos(qos);
+  if (reader < 0) return 2;
+  static const char* states[] = {"pending", "announced", "running", "completed", "failed", "cancelled"};
+  int seen = 0;
+  const dds_time_t end = dds_time() + (dds_duration_t)(timeout_s * 1e9);
+  while (seen < count && dds_time() < end) {
+    void* samples[1] = {NULL};
+    dds_sample_info_t infos[1];
+    comutar_msg_dds__TaskStatus_ status;
+    memset(&status, 0, sizeof status);
+    samples[0] = &status;
+    dds_return_t n = dds_take(reader, samples, infos, 1, 1);
+    if (n > 0 && infos[0].valid_data) {
+      const unsigned s = (unsigned)status.state;
+      printf("task %s %s %s\n", status.task_id, status.task_kind, s < 6 ? states[s] : "?");
+      fflush(stdout);
+      ++seen;
+    }
+    if (n > 0) comutar_msg_dds__TaskStatus__free(&status, DDS_FREE_CONTENTS);
+    if (n <= 0) dds_sleepfor(DDS_MSECS(5));
+  }
+  return seen >= count ? 0 : 1;
+}
+
 int main(int argc, char** argv) {
-  if (argc != 6 || (strcmp(argv[1], "sub") != 0 && strcmp(argv[1], "pub") != 0)) {
-    fprintf(stderr, "usage: %s sub|pub <domain> <topic> <count> <timeout_s|period_ms>\n", argv[0]);
+  const int tasks = argc >= 2 && (strcmp(argv[1], "submit") == 0 || strcmp(argv[1], "table") == 0);
+  if ((tasks && argc != (strcmp(argv[1], "submit") == 0 ? 6 : 5)) ||
+      (!tasks && (argc != 6 || (strcmp(argv[1], "sub") != 0 && strcmp(argv[1], "pub") != 0)))) {
+    fprintf(stderr, "usage: %s sub|pub <domain> <topic> <count> <timeout_s|period_ms>\n"
+                    "       %s submit <domain> <kind> <params_json> <timeout_s>\n"
+                    "       %s table <domain> <count> <timeout_s>\n", argv[0], argv[0], argv[0]);
     return 2;
   }
   const dds_domainid_t domain = (dds_domainid_t)atoi(argv[2]);
@@ -90,6 +192,12 @@ int main(int argc, char** argv) {
   if (participant < 0) {
     fprintf(stderr, "cyclone_peer: dds_create_participant: %s\n", dds_strretcode(-participant));
     return 2;
+  }
+  if (tasks) {
+    const int rc = strcmp(argv[1], "submit") == 0 ? submit(participant, argv[3], argv[4], atof(argv[5]))
+                                                  : table(participant, atoi(argv[3]), atof(argv[4]));
+    dds_delete(participant);
+    return rc;
   }
   dds_entity_t topic = dds_create_topic(participant, &comutar_msg_dds__RobotPose__desc, argv[3], NULL, NULL);
   if (topic < 0) {

@@ -7,12 +7,14 @@
 #include <atomic>
 #include <chrono>
 #include <cstdio>
+#include <filesystem>
 #include <mutex>
 #include <thread>
 
 #include "comutar/types.hpp"
 #include "dataplane/connection_qos.hpp"
 #include "dataplane/data_plane.hpp"
+#include "dispatch/dispatcher.hpp"
 #include "test_support.hpp"
 
 namespace comutar {
@@ -110,6 +112,44 @@ TEST(CycloneInterop, ComutarConsumerReceivesWhatCyclonePublishes) {
   EXPECT_DOUBLE_EQ(got.back().pose.y, -2.0);
   EXPECT_DOUBLE_EQ(got.back().covariance[0], 0.25);
   EXPECT_GT(got.back().pose.x, got.front().pose.x);
+}
+
+// The task service to any DDS program: a Cyclone program built from idl/Dispatch.idl submits
+// a task (stored, acknowledged), is refused with the JSON path for a bad one (nothing stored),
+// and reads the task table as a late joiner.
+TEST(CycloneInterop, ACycloneProgramSubmitsTasksAndReadsTheTaskTable) {
+  const int domain = domain_for_this_test();
+  auto types = InformationTypeRegistry::with_builtins();
+  DataPlaneOptions options;
+  options.domain_id = domain;
+  options.participant_name = "comutar-dispatcher";
+  auto plane = DataPlane::create(options, types);
+  ASSERT_TRUE(plane.ok()) << plane.error().message();
+  const auto file = std::filesystem::temp_directory_path() / ("comutar_interop_" + std::to_string(::getpid()) + ".db");
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(file.string() + suffix);
+  auto store = TaskStore::open(file);
+  ASSERT_TRUE(store.ok()) << store.error().message();
+  auto dispatcher = Dispatcher::open(**plane, std::move(*store), DispatcherOptions{});
+  ASSERT_TRUE(dispatcher.ok()) << dispatcher.error().message();
+  std::atomic<bool> stop{false};
+  std::thread loop([&] { (void)(*dispatcher)->run(stop); });
+  const std::string d = std::to_string(domain);
+  const Child ok = run("submit " + d + " quick '{\"ticks\": 3}' 15");
+  const Child bad = run("submit " + d + " '' '{}' 15");
+  const auto table = (*dispatcher)->table();
+  const Child late = run("table " + d + " 1 10");
+  stop = true;
+  loop.join();
+  dispatcher->reset();
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(file.string() + suffix);
+  EXPECT_EQ(ok.code, 0) << ok.out;
+  EXPECT_NE(ok.out.find("accepted task-1 by dispatcher"), std::string::npos) << ok.out;
+  EXPECT_EQ(bad.code, 0) << bad.out;
+  EXPECT_NE(bad.out.find("refused /kind: must not be empty"), std::string::npos) << bad.out;
+  ASSERT_EQ(table.size(), 1u) << "the refused task is not stored";
+  EXPECT_EQ(table[0].kind, "quick");
+  EXPECT_EQ(late.code, 0) << late.out;
+  EXPECT_NE(late.out.find("task task-1 quick"), std::string::npos) << late.out;
 }
 
 }  // namespace
