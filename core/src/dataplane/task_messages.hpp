@@ -56,6 +56,7 @@ struct TaskStatusMessage {
   double cost = 0.0;
   double progress = 0.0;
   std::uint32_t allocations = 0;
+  std::vector<std::string> gave_up;
   std::string reason;
   std::string dispatcher;
   double updated = 0.0;

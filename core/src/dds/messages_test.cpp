@@ -6,11 +6,13 @@
 #include <fastrtps/rtps/common/SerializedPayload.h>
 
 #include "comutar/msg/AuctionPubSubTypes.h"
+#include "comutar/msg/DispatchPubSubTypes.h"
 #include "comutar/msg/RangeDataPubSubTypes.h"
 #include "comutar/msg/RobotPosePubSubTypes.h"
 #include "dds/auction_channels.hpp"
 #include "dds/framework_codec.hpp"
 #include "dds/recipient_filter.hpp"
+#include "dds/task_codec.hpp"
 
 namespace {
 
@@ -200,6 +202,53 @@ TEST(DemandWire, EveryKindRoundTripsAndAKindOffTheSetIsDropped) {
   msg::DemandMessage unknown;
   unknown.kind(static_cast<msg::DemandKind>(99));
   EXPECT_FALSE(from_wire(unknown).has_value()) << "a kind no robot knows is not handled as one it knows";
+}
+
+// A task table entry keeps every field through the codec and CDR (a standby takes over from
+// it: round and cost re-attach the coalition, gave_up keeps who may not bid again), and a state
+// off the service's set is refused rather than sent.
+TEST(TaskWire, ATaskTableEntryRoundTripsAndAStateOffTheSetIsRefused) {
+  comutar::TaskStatusMessage in;
+  in.task_id = "t1";
+  in.kind = "transport";
+  in.params_json = R"({"trips":1})";
+  in.at = 2.5;
+  in.submitted = 2.0;
+  in.state = "running";
+  in.lead = "r1/transport";
+  in.coalition = {"r1/localize", "r1/transport"};
+  in.round = "dispatcher/b2.7";
+  in.cost = 4.25;
+  in.progress = 0.4;
+  in.allocations = 2;
+  in.gave_up = {"r2"};
+  in.reason = "r2 made no progress for 20.0 s";
+  in.dispatcher = "alpha";
+  in.updated = 9.0;
+  in.history = {{2.0, "submitted", "pending", "transport"}, {9.0, "allocated", "running", "r1/localize r1/transport"}};
+  auto wire = comutar::to_wire(in);
+  ASSERT_TRUE(wire.has_value());
+  comutar::msg::TaskStatusPubSubType type;
+  EXPECT_STREQ(type.getName(), "comutar::msg::dds_::TaskStatus_");
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&*wire)());
+  ASSERT_TRUE(type.serialize(&*wire, &payload));
+  comutar::msg::TaskStatus back;
+  ASSERT_TRUE(type.deserialize(&payload, &back));
+  auto out = comutar::from_wire(back);
+  ASSERT_TRUE(out.has_value());
+  EXPECT_EQ(out->task_id, "t1");
+  EXPECT_EQ(out->state, "running");
+  EXPECT_EQ(out->coalition, in.coalition);
+  EXPECT_EQ(out->round, "dispatcher/b2.7");
+  EXPECT_DOUBLE_EQ(out->cost, 4.25);
+  EXPECT_EQ(out->gave_up, std::vector<std::string>{"r2"});
+  EXPECT_EQ(out->allocations, 2u);
+  ASSERT_EQ(out->history.size(), 2u);
+  EXPECT_EQ(out->history[1].what, "allocated");
+  EXPECT_EQ(out->history[1].state, "running");
+  EXPECT_DOUBLE_EQ(out->submitted, 2.0);
+  in.state = "paused";
+  EXPECT_FALSE(comutar::to_wire(in).has_value());
 }
 
 TEST(RecipientFilter, PassesWhatIsForEveryoneOrForTheReaderOnly) {

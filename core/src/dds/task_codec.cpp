@@ -86,6 +86,7 @@ std::optional<msg::TaskStatus> to_wire(const TaskStatusMessage& s) {
   m.cost(s.cost);
   m.progress(s.progress);
   m.allocations(s.allocations);
+  m.gave_up(s.gave_up);
   m.reason(s.reason);
   m.dispatcher(s.dispatcher);
   m.updated(s.updated);
@@ -118,6 +119,7 @@ std::optional<TaskStatusMessage> from_wire(const msg::TaskStatus& m) {
   s.cost = m.cost();
   s.progress = m.progress();
   s.allocations = m.allocations();
+  s.gave_up = m.gave_up();
   s.reason = m.reason();
   s.dispatcher = m.dispatcher();
   s.updated = m.updated();

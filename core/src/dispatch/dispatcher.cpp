@@ -141,6 +141,7 @@ TaskStatusMessage Dispatcher::status_of(const TaskRecord& r) const {
   }
   s.progress = r.completed_at ? 1.0 : r.progress;
   s.allocations = static_cast<std::uint32_t>(r.allocations);
+  s.gave_up.assign(r.gave_up.begin(), r.gave_up.end());
   s.reason = r.reason;
   s.dispatcher = options_.id;
   if (auto it = history_.find(r.spec.id); it != history_.end()) {

@@ -24,6 +24,7 @@ TaskRecord record_of(const TaskStatusMessage& s) {
   r.progress = s.progress;
   r.checkpoint = s.progress;
   r.allocations = s.allocations;
+  r.gave_up.insert(s.gave_up.begin(), s.gave_up.end());
   r.reason = s.reason;
   if (r.state == TaskRecord::State::kCompleted) r.completed_at = s.updated;
   return r;

@@ -15,6 +15,7 @@ json task_to_json(const TaskStatusMessage& s, bool history) {
          {"progress", s.progress},
          {"lead", s.lead},
          {"allocations", s.allocations},
+         {"gave_up", s.gave_up},
          {"at", s.at},
          {"submitted", s.submitted},
          {"updated", s.updated},
