@@ -3,7 +3,8 @@
 # processes (their own simulators). A task submitted with no dispatcher, a store that is not
 # one, and bad tasks (a kind nobody has, an undeclared or mistyped parameter) are clear errors
 # and store nothing. Three tasks are submitted; the dispatcher is killed (SIGKILL) while they
-# run and restarted on the same store: every task completes, and none starts twice. A task
+# run and restarted on the same store: every task completes, and none starts twice. A damaged
+# store is refused as clearly as a file that is not one. A task
 # cancelled while it runs is withdrawn: its robot releases its actions and its ledger is empty.
 # Usage: dispatcher.sh <comutar executable> <scenario dir> <domain id>
 set -euo pipefail
@@ -31,13 +32,32 @@ python3 -c "import sqlite3; c = sqlite3.connect('$work/inventory.db'); c.execute
 cp "$work/inventory.db" "$work/inventory.orig"
 "$comutar" dispatcher --store "$work/inventory.db" -d "$domain" > "$work/inventory.log" 2>&1
 [ $? = 1 ] || fail "another application's database was taken as a store"
+# A real store, damaged on disk (a page overwritten): a clear error, not a crash.
+timeout -s INT 4 "$comutar" dispatcher --store "$work/damaged.db" -d "$domain" > /dev/null 2>&1
+python3 - "$work/damaged.db" <<'PY'
+import sqlite3, sys
+db = sqlite3.connect(sys.argv[1])
+db.execute("insert into meta values('padding', ?)", ("x" * 20000,))
+db.commit()
+db.execute("pragma wal_checkpoint(truncate)")
+db.close()
+data = bytearray(open(sys.argv[1], "rb").read())
+for i in range(4096 + 64, min(len(data), 4 * 4096), 5):
+    data[i] = 0xA5
+open(sys.argv[1], "wb").write(data)
+PY
+cp "$work/damaged.db" "$work/damaged.orig"
+"$comutar" dispatcher --store "$work/damaged.db" -d "$domain" > "$work/damaged.log" 2>&1
+[ $? = 1 ] || fail "a damaged store was opened"
 set -e
+grep -q "corrupt\|malformed" "$work/damaged.log" || fail "unclear error for a damaged store"
+cmp -s "$work/damaged.db" "$work/damaged.orig" || fail "the damaged store was written"
 grep -q "no dispatcher answered on domain $domain" "$work/nobody.log" || fail "unclear error with no dispatcher"
 grep -q "not a comutar task store" "$work/notes.log" || fail "unclear error for a text file"
 grep -q "another application" "$work/inventory.log" || fail "unclear error for a foreign database"
 cmp -s "$work/notes.txt" "$work/notes.orig" || fail "the text file was changed"
 cmp -s "$work/inventory.db" "$work/inventory.orig" || fail "the foreign database was changed"
-echo "dispatcher: no dispatcher, a text file and a foreign database are clear errors; nothing overwritten"
+echo "dispatcher: no dispatcher, a text file, a foreign database and a damaged store are clear errors; nothing overwritten"
 
 "$comutar" dispatcher --store "$store" -d "$domain" > "$work/dispatcher1.log" 2>&1 &
 dispatcher=$!
