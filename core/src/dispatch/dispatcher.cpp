@@ -107,9 +107,7 @@ Status Dispatcher::restore() {
   COMUTAR_ASSIGN_OR_RETURN(std::vector<TaskRecord> records, store_->tasks());
   COMUTAR_ASSIGN_OR_RETURN(std::vector<StoredTransition> steps, store_->transitions());
   for (const StoredTransition& s : steps) {
-    auto& h = history_[s.event.task_id];
-    h.push_back({s.event.t, s.event.what, s.state, s.event.detail});
-    if (h.size() > options_.history) h.pop_front();
+    add_step(s.event.task_id, {s.event.t, s.event.what, s.state, s.event.detail});
   }
   for (TaskRecord& r : records) {
     const std::string id = r.spec.id;
@@ -159,9 +157,7 @@ void Dispatcher::step(const TaskRecord& record, const TaskEvent& event) {
     failed_ = s;
     return;
   }
-  auto& h = history_[record.spec.id];
-  h.push_back({event.t, event.what, state_name(record.state), event.detail});
-  if (h.size() > options_.history) h.pop_front();
+  add_step(record.spec.id, {event.t, event.what, state_name(record.state), event.detail});
   changed_.push_back(record.spec.id);
   say("t=" + format_fixed(event.t) + " task " + event.task_id + " " + event.what +
       (event.detail.empty() ? "" : ": " + event.detail));
@@ -195,9 +191,7 @@ void Dispatcher::take_inbox() {
   const double t = now();
   for (const Submitted& e : entries) {
     if (Status s = supervisor_->add(e.entry, e.t); !s.ok()) say("error: " + s.message());
-    auto& h = history_[e.entry.id];
-    h.push_back({e.t, "submitted", "pending", e.entry.kind});
-    if (h.size() > options_.history) h.pop_front();
+    add_step(e.entry.id, {e.t, "submitted", "pending", e.entry.kind});
     changed_.push_back(e.entry.id);
   }
   for (Cancel& c : cancels) {
@@ -286,11 +280,7 @@ void Dispatcher::handle(const TaskRequestMessage& request, Reply reply) {
   if (request.op == TaskOp::kCancel) {
     MutexLock lock(mutex_);
     cancels_.push_back({request, [this, reply, id = request.request_id](const TaskReplyMessage& r) {
-                          {
-                            MutexLock inner(mutex_);
-                            answered_[id] = r;
-                            answered_order_.push_back(id);
-                          }
+                          remember(id, r);
                           reply(r);
                         }});
     inbox_changed_.notify_one();
@@ -303,16 +293,23 @@ void Dispatcher::handle(const TaskRequestMessage& request, Reply reply) {
   } else {
     r = submit(request);
   }
-  {
-    MutexLock lock(mutex_);
-    answered_[request.request_id] = r;
-    answered_order_.push_back(request.request_id);
-    while (answered_order_.size() > kRepliesKept) {
-      answered_.erase(answered_order_.front());
-      answered_order_.pop_front();
-    }
-  }
+  remember(request.request_id, r);
   reply(r);
+}
+
+void Dispatcher::remember(const std::string& request_id, const TaskReplyMessage& reply) {
+  MutexLock lock(mutex_);
+  if (answered_.insert_or_assign(request_id, reply).second) answered_order_.push_back(request_id);
+  while (answered_order_.size() > kRepliesKept) {
+    answered_.erase(answered_order_.front());
+    answered_order_.pop_front();
+  }
+}
+
+void Dispatcher::add_step(const std::string& task_id, TaskStatusMessage::Step step) {
+  auto& h = history_[task_id];
+  h.push_back(std::move(step));
+  if (h.size() > options_.history) h.pop_front();
 }
 
 // The request as a scenario's task entry: one parser for every way in.
@@ -324,9 +321,7 @@ Result<TaskEntry> Dispatcher::entry_of(const TaskRequestMessage& request) {
   if (request.at != 0.0) entry["at"] = request.at;
   auto parsed = parse_task_entry(entry.dump(), false);
   if (!parsed.ok()) {
-    std::string text;
-    for (const ManifestIssue& e : parsed.errors) text += (text.empty() ? "" : "; ") + e.path + ": " + e.message;
-    return Error(ErrorCode::kInvalidArgument, text);
+    return Error(ErrorCode::kInvalidArgument, issues_on_one_line(parsed.errors));
   }
   return *parsed.value;
 }

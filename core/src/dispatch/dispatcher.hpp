@@ -100,6 +100,10 @@ class Dispatcher {
   TaskReplyMessage submit(const TaskRequestMessage& request);
   Result<TaskEntry> entry_of(const TaskRequestMessage& request);
   TaskReplyMessage reply_to(const TaskRequestMessage& request) const;
+  // The reply given to a request id, answered again if the request comes again (the newest kept).
+  void remember(const std::string& request_id, const TaskReplyMessage& reply);
+  // A step in a task's table entry (the newest `history` of them); run's thread.
+  void add_step(const std::string& task_id, TaskStatusMessage::Step step);
   void take_inbox();
   // Before supervising a restored store: heard the robots long enough?
   bool settled(double waited) const;

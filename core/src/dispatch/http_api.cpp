@@ -46,9 +46,7 @@ struct HttpApi::Impl {
   void submit(const httplib::Request& req, httplib::Response& res) {
     auto entry = parse_task_entry(req.body, false);
     if (!entry.ok()) {
-      std::string text;
-      for (const ManifestIssue& e : entry.errors) text += (text.empty() ? "" : "; ") + e.path + ": " + e.message;
-      return send_error(res, 400, text + " (nothing stored)");
+      return send_error(res, 400, issues_on_one_line(entry.errors) + " (nothing stored)");
     }
     auto reply = ask(submission_of(*entry.value), req, 10.0);
     if (!reply) return send_error(res, 504, "the dispatcher did not answer");

@@ -311,6 +311,12 @@ std::string ManifestIssue::to_string() const {
   return (file.empty() ? std::string() : file + ": ") + path + ": " + message;
 }
 
+std::string issues_on_one_line(const std::vector<ManifestIssue>& issues) {
+  std::string out;
+  for (const auto& e : issues) out += (out.empty() ? "" : "; ") + e.to_string();
+  return out;
+}
+
 template <class T>
 std::string ManifestResult<T>::error_text() const {
   return issues_text(errors);

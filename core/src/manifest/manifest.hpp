@@ -21,6 +21,8 @@ struct ManifestIssue {
   std::string message;
   std::string to_string() const;
 };
+// Every issue on one line, "; " between them (a reply, an HTTP error).
+std::string issues_on_one_line(const std::vector<ManifestIssue>& issues);
 
 // A parser's outcome: the value, or every issue found (a parser reports them all, each with its
 // JSON path, so a user fixes a file in one go). This is the one place errors are a list; at the
