@@ -81,8 +81,11 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
     reader_ = sub->create_datareader(read_from, rq, this, mask);
     return writer_ != nullptr && reader_ != nullptr;
   }
+  // Before this channel goes while its entities stay (until the participant deletes them): the
+  // writer's listener too, or unmatching a reader later would call into a destroyed channel.
   void stop() {
     if (reader_ != nullptr) reader_->set_listener(nullptr);
+    if (writer_ != nullptr) writer_->set_listener(nullptr);
   }
   bool write(Msg& m) { return writer_ != nullptr && writer_->write(&m); }
   // Readers of this channel's writer (this participant's own included).
