@@ -30,12 +30,12 @@ comutar_module(distributed SOURCES dds_market.cpp dds_market_auctioneer.cpp dds_
   robot_node.cpp DEPENDS allocation dataplane)
 # The data plane on Fast DDS (the only module that uses Fast DDS and the generated types).
 comutar_module(dds SOURCES dds_data_plane.cpp auction_codec.cpp framework_codec.cpp type_bindings.cpp recipient_filter.cpp
-  task_codec.cpp task_topics.cpp
+  task_codec.cpp task_topics.cpp clock_topic.cpp
   DEPENDS dataplane LIBRARIES comutar_msgs fastrtps fastcdr)
 
 # The task service: the dispatcher, its SQLite store and HTTP API (the only module that uses SQLite
 # and cpp-httplib).
-comutar_module(dispatch SOURCES task_store.cpp task_validation.cpp dispatcher.cpp dispatcher_roles.cpp task_client.cpp task_json.cpp http_api.cpp
+comutar_module(dispatch SOURCES task_store.cpp task_validation.cpp dispatcher.cpp dispatcher_roles.cpp task_client.cpp task_json.cpp task_table.cpp http_api.cpp
   DEPENDS distributed LIBRARIES SQLite::SQLite3 PkgConfig::HTTPLIB)
 
 set(COMUTAR_CORE_MODULES model plugin manifest feasibility robot dataplane allocation embedded distributed dds dispatch)
@@ -67,8 +67,8 @@ target_link_libraries(comutar_host INTERFACE comutar_core nlohmann_json::nlohman
 # The simulator host: the simulator's DDS process (sim-server), the embedded run, the robot
 # processes of a one-command distributed run, run records and figures. Its own library: the
 # core knows nothing of the simulator.
-comutar_module(simhost SOURCES bridge_devices.cpp robot_processes.cpp run_record.cpp sim_run.cpp sim_server.cpp
-  DEPENDS embedded distributed LIBRARIES comutar_sim)
+comutar_module(simhost SOURCES bridge_devices.cpp dispatcher_process.cpp robot_processes.cpp run_record.cpp sim_run.cpp sim_server.cpp spawn.cpp
+  DEPENDS embedded dispatch LIBRARIES comutar_sim)
 add_library(comutar_simhost STATIC)
 target_link_libraries(comutar_simhost PUBLIC comutar_module_simhost comutar_host comutar_sim)
 comutar_write_module_table()

@@ -7,4 +7,5 @@ comutar_generate_idl(comutar_msgs IDL
   VelocityCommand.idl
   Framework.idl
   Auction.idl
-  Dispatch.idl)
+  Dispatch.idl
+  Clock.idl)

@@ -91,7 +91,11 @@ struct DispatcherCommandOptions {
   std::string id = "dispatcher";
   double fail_after = 0.0;      // s a task may go untaken before it fails; 0: never
   double give_up_after = 0.0;   // s without progress before its holder gives it up; 0: never
+  double stale_after = 1.0;     // s a coalition member may stay silent before it counts as stopped
+  double min_progress = 0.005;  // what counts as progress within give_up_after
   bool multitask = true;
+  bool sim_clock = false;       // mission time is the simulator's (rt/clock), not the wall clock
+  bool quiet_steps = false;     // the stored steps are not logged one by one
   int priority = 0;             // among standbys, the highest takes over first
   double lease = 1.0;           // s without a beat after which a dispatcher counts as gone
   int http_port = -1;           // serve the HTTP API on this port (0: any free one); -1: none

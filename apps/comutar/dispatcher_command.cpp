@@ -1,4 +1,5 @@
 // `comutar dispatcher`: the task service as its own process (docs/dispatcher.md).
+#include <atomic>
 #include <csignal>
 #include <iostream>
 #include <mutex>
@@ -14,6 +15,21 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
+
+DispatcherOptions options_of(const DispatcherCommandOptions& options) {
+  DispatcherOptions o;
+  o.id = options.id;
+  o.supervision.fail_after = options.fail_after;
+  o.supervision.give_up_after = options.give_up_after;
+  o.supervision.stale_after = options.stale_after;
+  o.supervision.min_progress = options.min_progress;
+  o.supervision.multitask = options.multitask;
+  o.priority = options.priority;
+  o.lease = options.lease;
+  o.log_steps = !options.quiet_steps;
+  o.sim_clock = options.sim_clock;
+  return o;
+}
 
 }  // namespace
 
@@ -32,14 +48,7 @@ int dispatcher(const DomainOptions& domain, const DispatcherCommandOptions& opti
     std::cerr << "error: " << plane.error().message() << "\n";
     return 1;
   }
-  DispatcherOptions o;
-  o.id = options.id;
-  o.supervision.fail_after = options.fail_after;
-  o.supervision.give_up_after = options.give_up_after;
-  o.supervision.multitask = options.multitask;
-  o.priority = options.priority;
-  o.lease = options.lease;
-  auto d = Dispatcher::open(**plane, std::move(*store), o);
+  auto d = Dispatcher::open(**plane, std::move(*store), options_of(options));
   if (!d) {
     std::cerr << "error: " << d.error().message() << "\n";
     return 1;
@@ -61,7 +70,8 @@ int dispatcher(const DomainOptions& domain, const DispatcherCommandOptions& opti
   {
     std::lock_guard<std::mutex> lock(out);
     std::cout << "[" << options.id << "] on domain " << domain.domain << ", store " << options.store.string() << " ("
-              << kept << " task(s)), mission time " << format_fixed((*d)->now()) << " s";
+              << kept << " task(s)), mission time " << format_fixed((*d)->now()) << " s"
+              << (options.sim_clock ? " (the simulator's, from rt/clock)" : "");
     if (http) std::cout << ", HTTP on http://" << options.http_host << ":" << http->port() << "/api/tasks";
     std::cout << "\n" << std::flush;
   }

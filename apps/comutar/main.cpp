@@ -112,7 +112,14 @@ struct Cli {
         ->check(CLI::NonNegativeNumber);
     d->add_option("--give-up-after", dispatcher.give_up_after, "seconds without progress before a robot gives a task up (0: never)")
         ->check(CLI::NonNegativeNumber);
+    d->add_option("--stale-after", dispatcher.stale_after, "seconds a coalition member may stay silent before it counts as stopped")
+        ->check(CLI::PositiveNumber);
+    d->add_option("--min-progress", dispatcher.min_progress, "what counts as progress within --give-up-after (0 to 1)")
+        ->check(CLI::Range(0.0, 1.0));
     d->add_flag("--no-multitask{false}", dispatcher.multitask, "a robot running a task does not bid for another");
+    d->add_flag("--sim-clock", dispatcher.sim_clock,
+                "mission time is the simulator's, heard on rt/clock (ROS 2's /clock), not the wall clock");
+    d->add_flag("--quiet-steps", dispatcher.quiet_steps, "do not log each stored step (the store and the task table have them)");
     d->add_option("--http", dispatcher.http_port, "serve the HTTP/JSON API on this port (0: any free one)")
         ->check(CLI::Range(0, 65535));
     d->add_option("--http-host", dispatcher.http_host, "address the HTTP API listens on");

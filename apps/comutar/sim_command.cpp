@@ -139,7 +139,9 @@ int simulate(const CommonOptions& common, const DomainOptions& domain, const Sim
 }
 
 int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
-  auto run = simhost::run_sim_server(domain.domain, domain.wait, options);
+  SimServerOptions o = options;
+  o.self = std::filesystem::read_symlink("/proc/self/exe");  // an auctioned scenario's dispatcher
+  auto run = simhost::run_sim_server(domain.domain, domain.wait, o);
   if (!run) {
     std::cerr << "error: " << run.error().message() << "\n";
     return 1;

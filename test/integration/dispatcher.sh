@@ -101,7 +101,8 @@ echo "dispatcher: killed while running: $(grep -c 'completed:' "$work/dispatcher
 "$comutar" dispatcher --store "$store" -d "$domain" > "$work/dispatcher2.log" 2>&1 &
 pids+=($!)
 wait_for "$work/dispatcher2.log" "resumed 3 task(s)" 10 || fail "the restarted dispatcher did not resume the store"
-for _ in $(seq 60); do [ "$(states)" = "t1=completed t2=completed t3=completed" ] && break; sleep 1; done
+until=$((SECONDS + 60))  # wall seconds: each `states` is a `task list` of its own
+while [ $SECONDS -lt $until ]; do [ "$(states)" = "t1=completed t2=completed t3=completed" ] && break; sleep 1; done
 [ "$(states)" = "t1=completed t2=completed t3=completed" ] || fail "not every task completed after the restart: $(states)"
 for i in 1 2 3; do
   n=$(cat "$work/r1.log" "$work/r2.log" | grep -c "task t$i (.*started" || true)

@@ -40,7 +40,8 @@ killed=$(date +%s.%N)
 wait_for "$work/beta.log" "beta.* is active" 10 || fail "beta did not take over"
 took=$(python3 -c "print(f'{$(date +%s.%N) - $killed:.1f}')")
 echo "dispatcher_standby: beta active ${took} s after alpha was killed (lease 1 s)"
-for _ in $(seq 60); do [ "$(states)" = "20 20 beta" ] && break; sleep 1; done
+until=$((SECONDS + 60))
+while [ $SECONDS -lt $until ]; do [ "$(states)" = "20 20 beta" ] && break; sleep 1; done
 [ "$(states)" = "20 20 beta" ] || fail "after the takeover: completed, total, dispatchers = $(states)"
 for i in $(seq -w 1 20); do
   n=$(cat "$work/q1.log" "$work/q2.log" | grep -c "task s$i (.*started" || true)

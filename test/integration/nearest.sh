@@ -23,5 +23,16 @@ check "$work/embedded.log" embedded
 "$comutar" sim "$dir/scenario.json" --processes --speed 4 -d "$domain" -w 20 -o "$work/processes" --no-images \
   > "$work/processes.log" 2>&1 || fail "the run across processes failed"
 check "$work/processes.log" "across processes"
+# Across processes the tasks are a dispatcher process's: each of their steps is in its store.
+grep -q "\[sim\] started the dispatcher (pid [0-9]*, store $work/processes/tasks.db" "$work/processes.log" ||
+  fail "the run did not start a dispatcher"
+python3 - "$work/processes/tasks.db" <<'PY' || fail "the dispatcher's store is not the run's"
+import sqlite3, sys
+db = sqlite3.connect(sys.argv[1])
+tasks = dict(db.execute("select id, state from tasks"))
+assert tasks == {"sw_corner": "completed", "ne_corner": "completed"}, tasks
+steps = [w for (w,) in db.execute("select what from transitions where task_id = 'sw_corner' order by seq")]
+assert steps[0] == "submitted" and "allocated" in steps and steps[-1] == "completed", steps
+PY
 cat "$work/embedded.log" "$work/processes.log"
-echo "nearest: each corner's task went to the robot in that corner, embedded and across processes"
+echo "nearest: each corner's task went to the robot in that corner, embedded and across processes (through a dispatcher)"

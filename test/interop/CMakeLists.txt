@@ -15,7 +15,7 @@ endif()
 set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${idl_sources} ${CMAKE_CURRENT_SOURCE_DIR}/ros2_idl.py)
 
 idlc_generate(TARGET comutar_cyclone_types FILES "${ros2_idl_dir}/RobotPose.idl" "${ros2_idl_dir}/Dispatch.idl"
-  DEFAULT_EXTENSIBILITY final)
+  "${CMAKE_CURRENT_SOURCE_DIR}/rosgraph_clock.idl" DEFAULT_EXTENSIBILITY final)
 add_executable(cyclone_peer cyclone_peer.c)
 target_link_libraries(cyclone_peer PRIVATE comutar_cyclone_types CycloneDDS::ddsc)
 

@@ -5,6 +5,8 @@
  *   cyclone_peer pub <domain> <topic> <count> <period_ms>
  *   cyclone_peer submit <domain> <kind> <params_json> <timeout_s>   prints "accepted <id>" or "refused <why>"
  *   cyclone_peer table <domain> <count> <timeout_s>                 prints "task <id> <kind> <state>" per task
+ *   cyclone_peer clock <domain> <count> <timeout_s>                 reads rt/clock as rclcpp does, prints "clock <s>"
+ *   cyclone_peer tick <domain> <seconds> <count>                    publishes rt/clock as a ROS 2 simulator does
  * Exit status 0 when <count> samples were received (sub, table), sent to a matched reader (pub),
  * or the dispatcher replied (submit, accepted or not). */
 #include <stdio.h>
@@ -14,6 +16,7 @@
 
 #include "Dispatch.h"
 #include "RobotPose.h"
+#include "rosgraph_clock.h"
 #include "dds/dds.h"
 
 static int subscribe(dds_entity_t participant, dds_entity_t topic, int count, double timeout_s) {
@@ -178,7 +181,64 @@ static int table(dds_entity_t participant, int count, double timeout_s) {
   return seen >= count ? 0 : 1;
 }
 
+/* rt/clock as rclcpp's TimeSource reads it (ClockQoS: BEST_EFFORT, KEEP_LAST 1). */
+static int clock_sub(dds_entity_t participant, int count, double timeout_s) {
+  dds_entity_t topic = dds_create_topic(participant, &rosgraph_msgs_msg_dds__Clock__desc, "rt/clock", NULL, NULL);
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, DDS_RELIABILITY_BEST_EFFORT, 0);
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+  dds_entity_t reader = dds_create_reader(participant, topic, qos, NULL);
+  dds_delete_qos(qos);
+  if (reader < 0) return 2;
+  int seen = 0;
+  const dds_time_t end = dds_time() + (dds_duration_t)(timeout_s * 1e9);
+  while (seen < count && dds_time() < end) {
+    void* samples[1] = {NULL};
+    dds_sample_info_t infos[1];
+    rosgraph_msgs_msg_dds__Clock_ c;
+    memset(&c, 0, sizeof c);
+    samples[0] = &c;
+    dds_return_t n = dds_take(reader, samples, infos, 1, 1);
+    if (n > 0 && infos[0].valid_data) {
+      printf("clock %d.%09u\n", (int)c.clock.sec, (unsigned)c.clock.nanosec);
+      fflush(stdout);
+      ++seen;
+    }
+    if (n <= 0) dds_sleepfor(DDS_MSECS(5));
+  }
+  return seen >= count ? 0 : 1;
+}
+
+/* rt/clock as a ROS 2 simulator publishes it (RELIABLE, KEEP_LAST 1), every 20 ms, the time
+ * going up by 0.1 s from <seconds> on. */
+static int clock_pub(dds_entity_t participant, double seconds, int count) {
+  dds_entity_t topic = dds_create_topic(participant, &rosgraph_msgs_msg_dds__Clock__desc, "rt/clock", NULL, NULL);
+  dds_qos_t* qos = dds_create_qos();
+  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_MSECS(100));
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+  dds_entity_t writer = dds_create_writer(participant, topic, qos, NULL);
+  dds_delete_qos(qos);
+  if (writer < 0) return 2;
+  for (int i = 0; i < count; ++i) {
+    const double t = seconds + 0.1 * i;
+    rosgraph_msgs_msg_dds__Clock_ c;
+    c.clock.sec = (int32_t)t;
+    c.clock.nanosec = (uint32_t)((t - (double)(int32_t)t) * 1e9 + 0.5);
+    if (dds_write(writer, &c) < 0) return 2;
+    dds_sleepfor(DDS_MSECS(20));
+  }
+  return 0;
+}
+
 int main(int argc, char** argv) {
+  if (argc == 5 && (strcmp(argv[1], "clock") == 0 || strcmp(argv[1], "tick") == 0)) {
+    dds_entity_t p = dds_create_participant((dds_domainid_t)atoi(argv[2]), NULL, NULL);
+    if (p < 0) return 2;
+    const int rc = strcmp(argv[1], "clock") == 0 ? clock_sub(p, atoi(argv[3]), atof(argv[4]))
+                                                 : clock_pub(p, atof(argv[3]), atoi(argv[4]));
+    dds_delete(p);
+    return rc;
+  }
   const int tasks = argc >= 2 && (strcmp(argv[1], "submit") == 0 || strcmp(argv[1], "table") == 0);
   if ((tasks && argc != (strcmp(argv[1], "submit") == 0 ? 6 : 5)) ||
       (!tasks && (argc != 6 || (strcmp(argv[1], "sub") != 0 && strcmp(argv[1], "pub") != 0)))) {

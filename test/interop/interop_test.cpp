@@ -152,5 +152,59 @@ TEST(CycloneInterop, ACycloneProgramSubmitsTasksAndReadsTheTaskTable) {
   EXPECT_NE(late.out.find("task task-1 quick"), std::string::npos) << late.out;
 }
 
+// The simulator's clock on the wire as ROS 2 has it: a reader written from ROS 2's message
+// definition (rclcpp's QoS) reads what a comutar participant publishes on rt/clock.
+TEST(CycloneInterop, ARos2ClockReaderReadsTheSimulatorsClock) {
+  const int domain = domain_for_this_test();
+  auto types = InformationTypeRegistry::with_builtins();
+  DataPlaneOptions options;
+  options.domain_id = domain;
+  options.participant_name = "comutar_sim";
+  auto plane = DataPlane::create(options, types);
+  ASSERT_TRUE(plane.ok()) << plane.error().message();
+  auto clock = (*plane)->clock();
+  ASSERT_TRUE(clock.ok()) << clock.error().message();
+  std::atomic<bool> stop{false};
+  std::thread ticks([&] {
+    while (!stop) {
+      (void)(*clock)->publish(12.25);
+      std::this_thread::sleep_for(10ms);
+    }
+  });
+  const Child peer = run("clock " + std::to_string(domain) + " 3 10");
+  stop = true;
+  ticks.join();
+  EXPECT_EQ(peer.code, 0) << peer.out;
+  EXPECT_NE(peer.out.find("clock 12.250000000"), std::string::npos) << peer.out;
+}
+
+// And the other way: a dispatcher with sim_clock runs on a ROS 2 simulator's rt/clock.
+TEST(CycloneInterop, ADispatcherRunsOnARos2SimulatorsClock) {
+  const int domain = domain_for_this_test();
+  auto types = InformationTypeRegistry::with_builtins();
+  DataPlaneOptions options;
+  options.domain_id = domain;
+  options.participant_name = "comutar-dispatcher";
+  auto plane = DataPlane::create(options, types);
+  ASSERT_TRUE(plane.ok()) << plane.error().message();
+  const auto file = std::filesystem::temp_directory_path() / ("comutar_clock_" + std::to_string(::getpid()) + ".db");
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(file.string() + suffix);
+  auto store = TaskStore::open(file);
+  ASSERT_TRUE(store.ok()) << store.error().message();
+  DispatcherOptions o;
+  o.sim_clock = true;
+  auto dispatcher = Dispatcher::open(**plane, std::move(*store), o);
+  ASSERT_TRUE(dispatcher.ok()) << dispatcher.error().message();
+  const double before = (*dispatcher)->now();
+  const Child sim = run("tick " + std::to_string(domain) + " 40.0 100");  // 40.0 to 49.9 s over 2 s
+  const double after = (*dispatcher)->now();
+  dispatcher->reset();
+  for (const char* suffix : {"", "-wal", "-shm"}) std::filesystem::remove(file.string() + suffix);
+  EXPECT_EQ(sim.code, 0) << sim.out;
+  EXPECT_EQ(before, 0.0) << "no clock heard yet: mission time 0";
+  EXPECT_GE(after, 40.0) << "the dispatcher's time is the simulator's";
+  EXPECT_LE(after, 49.9 + 1e-6);
+}
+
 }  // namespace
 }  // namespace comutar

@@ -16,6 +16,7 @@
 #include "comutar/resource.hpp"
 #include "comutar/result.hpp"
 #include "dataplane/auction_messages.hpp"
+#include "dataplane/clock_topic.hpp"
 #include "dataplane/connection_qos.hpp"
 #include "dataplane/task_messages.hpp"
 
@@ -172,6 +173,8 @@ class DataPlane {
 
   // The task service's topics (idl/Dispatch.idl), created on first use: robots never pay for them.
   virtual Result<TaskTopics*> tasks() = 0;
+  // The simulated clock (rt/clock), created on first use.
+  virtual Result<ClockTopic*> clock() = 0;
 
   // What the participant runs with, for logs: "participant 'r1' on domain 7, lease 6 s
   // (announced every 2 s), profiles from /etc/fleet.xml".

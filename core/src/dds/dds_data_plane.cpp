@@ -28,6 +28,7 @@
 #include "dataplane/data_plane.hpp"
 #include "dds/auction_channels.hpp"
 #include "dds/channel.hpp"
+#include "dds/clock_topic.hpp"
 #include "dds/framework_codec.hpp"
 #include "dds/recipient_filter.hpp"
 #include "dds/task_topics.hpp"
@@ -196,6 +197,13 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
     }
     return task_topics_.get();
   }
+  Result<ClockTopic*> clock() override {
+    std::lock_guard<std::mutex> lock(tasks_mutex_);
+    if (!clock_topic_) {
+      COMUTAR_ASSIGN_OR_RETURN(clock_topic_, dds::make_clock_topic(participant_, publisher_, subscriber_));
+    }
+    return clock_topic_.get();
+  }
   std::vector<RobotPresence> robots() const override {
     std::lock_guard<std::mutex> lock(mutex_);
     std::vector<RobotPresence> out;
@@ -251,6 +259,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   dds::Channel<msg::DemandMessage, msg::DemandMessagePubSubType> demands_;
   std::mutex tasks_mutex_;
   std::unique_ptr<TaskTopics> task_topics_;  // created on first use (guarded by tasks_mutex_)
+  std::unique_ptr<ClockTopic> clock_topic_;  // likewise
 };
 
 DdsWriter::~DdsWriter() {
@@ -393,6 +402,7 @@ DdsDataPlane::~DdsDataPlane() {
   {
     std::lock_guard<std::mutex> lock(tasks_mutex_);
     task_topics_.reset();  // its listeners go before the entities do
+    clock_topic_.reset();
   }
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);

@@ -23,6 +23,7 @@ double wall_seconds() {
 Dispatcher::Dispatcher(DataPlane& plane, std::unique_ptr<TaskStore> store, DispatcherOptions options, Clock clock)
     : plane_(plane), store_(std::move(store)), options_(std::move(options)), clock_(std::move(clock)) {
   epoch_ = store_->epoch();
+  if (!clock_ && options_.sim_clock) clock_ = [this] { return sim_time_.load(); };
   if (!clock_) clock_ = [this] { return wall_seconds() - epoch_.load(); };
 }
 
@@ -62,6 +63,14 @@ Result<std::unique_ptr<Dispatcher>> Dispatcher::open(DataPlane& plane, std::uniq
     MutexLock lock(self->mutex_);
     self->followed_.push_back(s);
   }));
+  if (d->options_.sim_clock) {
+    COMUTAR_ASSIGN_OR_RETURN(d->clock_topic_, plane.clock());
+    COMUTAR_RETURN_IF_ERROR(d->clock_topic_->on_time(guarded([self](double t) {
+      if (t <= self->sim_time_.load()) return;
+      self->sim_time_ = t;
+      self->wake();
+    })));
+  }
   d->beat_thread_ = std::thread([self = d.get()] { self->beat_loop(); });
   return d;
 }
@@ -76,6 +85,7 @@ Dispatcher::~Dispatcher() {
     topics_->on_beat({});
     topics_->on_status({});
   }
+  if (clock_topic_ != nullptr) (void)clock_topic_->on_time({});
   {
     MutexLock lock(mutex_);
     stopping_ = true;
@@ -84,6 +94,12 @@ Dispatcher::~Dispatcher() {
   stop_changed_.notify_all();
   if (request_thread_.joinable()) request_thread_.join();
   if (beat_thread_.joinable()) beat_thread_.join();
+}
+
+void Dispatcher::wake() {
+  MutexLock lock(mutex_);
+  woken_ = true;
+  inbox_changed_.notify_all();
 }
 
 void Dispatcher::on_log(std::function<void(const std::string&)> callback) {
@@ -159,7 +175,7 @@ void Dispatcher::step(const TaskRecord& record, const TaskEvent& event) {
   }
   add_step(record.spec.id, {event.t, event.what, state_name(record.state), event.detail});
   changed_.push_back(record.spec.id);
-  say("t=" + format_fixed(event.t) + " task " + event.task_id + " " + event.what +
+  if (options_.log_steps) say("t=" + format_fixed(event.t) + " task " + event.task_id + " " + event.what +
       (event.detail.empty() ? "" : ": " + event.detail));
 }
 
@@ -235,12 +251,16 @@ Status Dispatcher::run(const std::atomic<bool>& stop) {
       publish_changed();
     }
     if (!failed_.ok()) return Error(failed_.error().code(), "stopped: a step could not be stored: " + failed_.message());
-    next = std::max(next + period, SteadyClock::now());
+    // The next tick one period after the last, never further than a period from now: ticks
+    // taken early (a submission, the clock moving on) do not push it away.
+    const auto now_steady = SteadyClock::now();
+    next = std::min(std::max(next + period, now_steady), now_steady + period);
     MutexLock lock(mutex_);
     (void)lock.wait_until(inbox_changed_, next, [&] {
       mutex_.assert_held();
-      return !submitted_.empty() || !cancels_.empty();
+      return !submitted_.empty() || !cancels_.empty() || woken_;
     });
+    woken_ = false;
   }
   return {};
 }
@@ -361,7 +381,7 @@ TaskReplyMessage Dispatcher::submit(const TaskRequestMessage& request) {
   }
   r.accepted = true;
   r.task_id = entry->id;
-  say("t=" + format_fixed(r.now) + " task " + entry->id + " submitted by " + request.requester + " (" + entry->kind + ")");
+  if (options_.log_steps) say("t=" + format_fixed(r.now) + " task " + entry->id + " submitted by " + request.requester + " (" + entry->kind + ")");
   MutexLock lock(mutex_);
   submitted_.push_back({*entry, r.now});
   inbox_changed_.notify_one();

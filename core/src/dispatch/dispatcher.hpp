@@ -49,11 +49,15 @@ struct DispatcherOptions {
   std::size_t history = 32;   // newest steps each task table entry carries
   std::int32_t priority = 0;  // among standbys, the highest takes over first
   double lease = 1.0;         // s without a beat after which a dispatcher counts as gone
+  bool log_steps = true;      // each stored step is also a log line
+  // Mission time is the simulator's, the newest heard on rt/clock (0 until the first), and the
+  // clock moving on is a supervision tick; otherwise wall-clock seconds since the store's epoch.
+  bool sim_clock = false;
 };
 
 class Dispatcher {
  public:
-  // Mission time in seconds: by default wall-clock seconds since the store's epoch.
+  // Mission time in seconds: by default as DispatcherOptions::sim_clock says.
   using Clock = std::function<double()>;
   using Reply = std::function<void(const TaskReplyMessage&)>;
 
@@ -74,6 +78,8 @@ class Dispatcher {
   std::vector<TaskStatusMessage> table() const;
   std::optional<TaskStatusMessage> status(const std::string& task_id) const;
   double now() const { return clock_(); }
+  // Supervise now rather than at the next period (the clock moved on). Any thread.
+  void wake();
   const std::string& id() const { return options_.id; }
   bool active() const { return active_.load(); }
   // What happens, one line each (the log): called from `run` and the request thread.
@@ -122,6 +128,8 @@ class Dispatcher {
   std::unique_ptr<TaskStore> store_;
   DispatcherOptions options_;
   Clock clock_;
+  ClockTopic* clock_topic_ = nullptr;  // with sim_clock
+  std::atomic<double> sim_time_{0.0};
   std::atomic<double> epoch_{0.0};  // of the clock, the store's (a standby's adopts the active one's)
   std::atomic<bool> active_{false};
   bool supervising_ = false;  // run's thread
@@ -152,6 +160,7 @@ class Dispatcher {
   std::vector<std::string> table_order_ COMUTAR_GUARDED_BY(mutex_);  // task ids, as submitted
   std::size_t next_id_ COMUTAR_GUARDED_BY(mutex_) = 1;
   bool stopping_ COMUTAR_GUARDED_BY(mutex_) = false;
+  bool woken_ COMUTAR_GUARDED_BY(mutex_) = false;
   std::function<void(const std::string&)> on_log_ COMUTAR_GUARDED_BY(mutex_);
   std::map<std::string, Peer> peers_ COMUTAR_GUARDED_BY(mutex_);  // other dispatchers, by name
   std::deque<TaskStatusMessage> followed_ COMUTAR_GUARDED_BY(mutex_);  // the active one's table, for a standby

@@ -30,6 +30,8 @@ struct TaskClient::Inbox {
   std::map<std::string, TaskReplyMessage> replies COMUTAR_GUARDED_BY(mutex);
   std::map<std::string, TaskStatusMessage> table COMUTAR_GUARDED_BY(mutex);
   std::vector<std::string> order COMUTAR_GUARDED_BY(mutex);
+  Mutex watcher_mutex;  // held while the watcher runs
+  std::function<void(const TaskStatusMessage&)> watcher COMUTAR_GUARDED_BY(watcher_mutex);
 };
 
 namespace {
@@ -42,10 +44,14 @@ std::shared_ptr<TaskClient::Inbox> listen(TaskTopics& topics) {
     inbox->changed.notify_all();
   });
   topics.on_status([inbox](const TaskStatusMessage& s) {
-    MutexLock lock(inbox->mutex);
-    if (inbox->table.count(s.task_id) == 0) inbox->order.push_back(s.task_id);
-    inbox->table[s.task_id] = s;
-    inbox->changed.notify_all();
+    {
+      MutexLock lock(inbox->mutex);
+      if (inbox->table.count(s.task_id) == 0) inbox->order.push_back(s.task_id);
+      inbox->table[s.task_id] = s;
+      inbox->changed.notify_all();
+    }
+    MutexLock lock(inbox->watcher_mutex);
+    if (inbox->watcher) inbox->watcher(s);
   });
   return inbox;
 }
@@ -74,6 +80,11 @@ Result<TaskReplyMessage> TaskClient::request(TaskRequestMessage request, double 
     }
   }
   return Error(ErrorCode::kNotFound, "no dispatcher answered within " + format_number(timeout) + " s");
+}
+
+void TaskClient::on_status(std::function<void(const TaskStatusMessage&)> callback) {
+  MutexLock lock(inbox_->watcher_mutex);
+  inbox_->watcher = std::move(callback);
 }
 
 Result<std::vector<TaskStatusMessage>> TaskClient::table(double timeout) {

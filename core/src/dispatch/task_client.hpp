@@ -4,6 +4,7 @@
 // a request sent before discovery completed is not lost.
 #pragma once
 
+#include <functional>
 #include <memory>
 #include <string>
 #include <vector>
@@ -22,6 +23,9 @@ class TaskClient {
   // Every task in the table: a LIST request, then the table's entries until there are as many
   // as the dispatcher said (late entries, as TRANSIENT_LOCAL delivers them).
   Result<std::vector<TaskStatusMessage>> table(double timeout);
+  // Every table entry as it comes, on a DDS thread (must not block); an empty callback unsets,
+  // and once it returns the old one is not running and will not be called.
+  void on_status(std::function<void(const TaskStatusMessage&)> callback);
 
   struct Inbox;  // what the callbacks collect (task_client.cpp)
 

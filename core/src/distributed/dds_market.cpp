@@ -147,6 +147,13 @@ std::set<std::string> DdsMarket::live_robots() const {
   return out;
 }
 
+std::size_t DdsMarket::open_rounds() const {
+  const auto now = SteadyClock::now();
+  MutexLock lock(mutex_);
+  return static_cast<std::size_t>(std::count_if(open_rounds_.begin(), open_rounds_.end(),
+                                                [&](const auto& r) { return r.second > now; }));
+}
+
 DdsMarket::Stats DdsMarket::stats() const {
   MutexLock lock(mutex_);
   return stats_;
@@ -225,6 +232,13 @@ void DdsMarket::receive(const AuctionMessage& m) {
   {
     MutexLock lock(mutex_);
     if (auto c = counts_.find(count_key(m)); c != counts_.end()) ++c->second;
+    if (const auto* a = std::get_if<AnnounceMessage>(&m); a != nullptr && a->auctioneer != id_) {
+      const auto now = SteadyClock::now();
+      std::erase_if(open_rounds_, [&](const auto& r) { return r.second <= now; });
+      open_rounds_[a->auction_id] = after(a->deadline + 1.0);
+    } else if (const auto* w = std::get_if<AwardMessage>(&m)) {
+      open_rounds_.erase(w->auction_id);
+    }
     if (const std::string& to = recipient_of(m); !to.empty() && to != id_) {
       ++stats_.overheard;
       return;

@@ -88,6 +88,10 @@ class DdsMarket final : public Market {
   std::optional<Report> report(const std::string& task_id, const std::string& robot) const;
   // The newest report of any kind from `robot` (what runs there), if any came.
   std::optional<Report> latest_report(const std::string& robot) const;
+  // Rounds another auctioneer announced and has not awarded yet (one it abandoned counts until
+  // its bid window and a second more have passed): what a simulator waits for, so that a run
+  // does not depend on how long auctions take.
+  std::size_t open_rounds() const;
 
   struct Stats {
     std::size_t stray = 0;            // answers for no open round: late, or for an unknown task
@@ -163,6 +167,7 @@ class DdsMarket final : public Market {
   std::map<std::string, std::string> auction_of_ COMUTAR_GUARDED_BY(mutex_);
   // (task, robot) -> newest
   std::map<std::pair<std::string, std::string>, Report> reports_ COMUTAR_GUARDED_BY(mutex_);
+  std::map<std::string, std::chrono::steady_clock::time_point> open_rounds_ COMUTAR_GUARDED_BY(mutex_);  // id -> until
   std::map<std::string, Report> latest_ COMUTAR_GUARDED_BY(mutex_);  // robot -> newest of any kind
   std::set<std::string> closed_auctions_ COMUTAR_GUARDED_BY(mutex_);  // rounds awarded (a robot side)
   std::uint64_t next_ COMUTAR_GUARDED_BY(mutex_) = 1;

@@ -1,16 +1,13 @@
 #include "simhost/robot_processes.hpp"
 
-#include <fcntl.h>
 #include <signal.h>
-#include <spawn.h>
 #include <sys/wait.h>
 
 #include <algorithm>
-#include <cstring>
 #include <iomanip>
 #include <iostream>
 
-#include <unistd.h>
+#include "simhost/spawn.hpp"
 
 namespace comutar::simhost {
 
@@ -26,17 +23,7 @@ Status RobotProcesses::start(const RobotPlacement& place, double t) {
                              std::to_string(place.pose->theta)});
   }
   const std::string log = options_.out.empty() ? "/dev/null" : (options_.out / (place.robot.id + ".log")).string();
-  posix_spawn_file_actions_t files;
-  posix_spawn_file_actions_init(&files);
-  posix_spawn_file_actions_addopen(&files, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  posix_spawn_file_actions_adddup2(&files, 1, 2);
-  std::vector<char*> argv;
-  for (std::string& a : args) argv.push_back(a.data());
-  argv.push_back(nullptr);
-  pid_t pid = -1;
-  const int rc = posix_spawn(&pid, options_.self.c_str(), &files, nullptr, argv.data(), environ);
-  posix_spawn_file_actions_destroy(&files);
-  if (rc != 0) return Error(ErrorCode::kInternal, "cannot start the process of robot " + place.robot.id + ": " + std::strerror(rc));
+  COMUTAR_ASSIGN_OR_RETURN(const pid_t pid, spawn(args, log, -1, "robot " + place.robot.id));
   std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] started robot " << place.robot.id
             << " (pid " << pid << ", log " << log << ")\n"
             << std::flush;
@@ -57,8 +44,7 @@ std::vector<std::pair<std::string, std::string>> RobotProcesses::exited() {
     if (waitpid(child.pid, &status, WNOHANG) != child.pid) continue;
     child.pid = 0;
     child.stopped = true;
-    out.emplace_back(id, WIFSIGNALED(status) ? "killed by signal " + std::to_string(WTERMSIG(status))
-                                             : "exit status " + std::to_string(WEXITSTATUS(status)));
+    out.emplace_back(id, how_it_ended(status));
   }
   return out;
 }

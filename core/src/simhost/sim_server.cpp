@@ -11,12 +11,18 @@
 #include <set>
 #include <thread>
 
-#include "allocation/auction.hpp"
+#include <unistd.h>
+
 #include "allocation/task_supervisor.hpp"
 #include "comutar/sim/simulator.hpp"
+#include "dispatch/task_client.hpp"
+#include "dispatch/task_json.hpp"
+#include "dispatch/task_table.hpp"
 #include "distributed/dds_market.hpp"
 #include "manifest/manifest.hpp"
+#include "model/format.hpp"
 #include "simhost/bridge_devices.hpp"
+#include "simhost/dispatcher_process.hpp"
 #include "simhost/robot_processes.hpp"
 #include "simhost/run_record.hpp"
 #include "simhost/sim_run.hpp"
@@ -45,6 +51,9 @@ struct Body {
 class SimServer {
  public:
   SimServer(int domain, double wait, const SimServerOptions& options) : domain_(domain), wait_(wait), options_(options) {}
+  ~SimServer();
+  SimServer(const SimServer&) = delete;
+  SimServer& operator=(const SimServer&) = delete;
 
   // Loads the scenario and its world, joins the domain, creates every body's topics.
   Status open();
@@ -55,13 +64,17 @@ class SimServer {
   Status start_robots();
   void wait_for_robots();
   void say_if_still(Body& b, const DdsMarket::Report& rep, double t);
-  void start_allocation();
+  Status start_dispatcher();
+  Status submit_tasks();
+  std::vector<TaskRecord> task_records() const;
   void record(double t);
   void drive_bodies();
   void come_and_go(double t);
   void strike_faults(double t);
   bool supervise(double t);  // true once every task is done
   void publish_sensors(double t);
+  void publish_clock(double t);
+  bool wait_for_auctions();
   Status finish();
 
   const int domain_;
@@ -76,12 +89,18 @@ class SimServer {
   std::vector<std::unique_ptr<Body>> bodies_;
   std::optional<RobotProcesses> robots_;
   double duration_ = 0.0;
-  // With "allocation": "auction": the scenario's auctioneer and supervisor (as embedded).
-  std::atomic<double> now_{0.0};
-  std::unique_ptr<DdsMarket> market_;
-  std::unique_ptr<Auctioneer> auctioneer_;
-  std::unique_ptr<DdsTaskObserver> observer_;
-  std::unique_ptr<TaskSupervisor> supervisor_;
+  // With "allocation": "auction": the scenario's tasks are a dispatcher process's, on this
+  // process's clock (rt/clock); this one follows the task table and the robots' reports.
+  ClockTopic* clock_ = nullptr;
+  std::atomic<double> now_{0.0};  // the simulator's time, for the DDS threads
+  std::unique_ptr<DdsMarket> market_;  // the robots' reports: what runs where, and how far
+  std::optional<TaskClient> tasks_;
+  std::unique_ptr<DispatcherProcess> dispatcher_;
+  std::filesystem::path store_;
+  bool temporary_store_ = false;
+  std::string dispatcher_lost_;  // how the dispatcher's process ended, when it ended on its own
+  mutable std::mutex table_mutex_;
+  std::map<std::string, TaskStatusMessage> table_;  // the dispatcher's task table, by task id
   // The fault schedule, in time order, and the robots whose laser it halted.
   std::vector<FaultEntry> faults_;
   std::size_t next_fault_ = 0;
@@ -163,6 +182,7 @@ void SimServer::wait_for_robots() {
   while (!missing.empty() && std::chrono::steady_clock::now() < give_up) {
     if (std::chrono::steady_clock::now() >= next_sensors) {
       publish_sensors(simulator_->time());
+      publish_clock(simulator_->time());
       next_sensors += std::chrono::milliseconds(100);
     }
     for (const RobotPresence& p : plane_->robots()) missing.erase(p.robot_id);
@@ -175,17 +195,91 @@ void SimServer::wait_for_robots() {
   for (const auto& id : missing) std::cout << "[sim] robot " << id << " is not on the domain; starting without it\n";
 }
 
-// With "allocation": "auction" this process is also the scenario's auctioneer and supervisor
-// (TaskSupervisor, as in the embedded mode): each task is announced over DDS at its time and
-// again every second while nobody can take it, and watched through the robots' reports; a robot
-// that leaves the domain (stopped, or its process killed) loses its tasks to re-auction. The
-// world waits while an auction runs, so a run does not depend on how long auctions take.
-void SimServer::start_allocation() {
-  if (scenario_.allocation != "auction") return;
-  market_ = std::make_unique<DdsMarket>(*plane_, "auctioneer", nullptr, nullptr, [this] { return now_.load(); });
-  auctioneer_ = std::make_unique<Auctioneer>(*market_);
-  observer_ = std::make_unique<DdsTaskObserver>(*market_);
-  supervisor_ = std::make_unique<TaskSupervisor>(*auctioneer_, *observer_, scenario_.tasks, scenario_.supervision);
+// With "allocation": "auction" the scenario's tasks go to the task service: a `comutar
+// dispatcher --sim-clock` process started here (docs/dispatcher.md) is the auctioneer and the
+// supervisor, on the time this process publishes on rt/clock. It starts before the robots, so
+// that it has listened to the domain (it settles before it takes over) by the time they are on
+// it; its lines are printed here as it says them.
+Status SimServer::start_dispatcher() {
+  if (scenario_.allocation != "auction") return {};
+  COMUTAR_ASSIGN_OR_RETURN(clock_, plane_->clock());
+  market_ = std::make_unique<DdsMarket>(*plane_, "comutar_sim", nullptr, nullptr, [this] { return now_.load(); });
+  COMUTAR_ASSIGN_OR_RETURN(TaskClient client, TaskClient::create(*plane_, "sim-" + std::to_string(getpid())));
+  tasks_.emplace(std::move(client));
+  tasks_->on_status([this](const TaskStatusMessage& status) {
+    std::lock_guard<std::mutex> lock(table_mutex_);
+    table_[status.task_id] = status;
+  });
+  if (options_.out.empty()) {
+    store_ = std::filesystem::temp_directory_path() / ("comutar-sim-" + std::to_string(getpid()) + ".db");
+    temporary_store_ = true;
+  } else {
+    std::error_code ec;
+    std::filesystem::create_directories(options_.out, ec);
+    store_ = options_.out / "tasks.db";
+  }
+  DispatcherProcessOptions o{options_.self, store_, domain_, scenario_.supervision};
+  COMUTAR_ASSIGN_OR_RETURN(dispatcher_, DispatcherProcess::start(o, [](const std::string& line) {
+    std::cout << ("[dispatcher] " + line + "\n") << std::flush;
+  }));
+  std::cout << "[sim] started the dispatcher (pid " << dispatcher_->pid() << ", store " << store_.string()
+            << ", on this simulator's clock)\n"
+            << std::flush;
+  return {};
+}
+
+// Every task of the scenario, submitted as `comutar task submit` would (each stored before it
+// is acknowledged, inserted at its `at`), once the dispatcher is active. A task the dispatcher
+// refuses fails the run: it says why (the robot that accomplishes it may still be joining the
+// dispatcher's view of the domain, so a refusal is tried again for a few seconds first).
+Status SimServer::submit_tasks() {
+  if (!tasks_) return {};
+  const double timeout = std::max(wait_, 10.0) + 10.0;
+  for (const TaskEntry& task : scenario_.tasks) {
+    const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(3);
+    for (;;) {
+      auto reply = tasks_->request(submission_of(task), timeout);
+      if (!reply) {
+        return Error(ErrorCode::kFailedPrecondition, "the dispatcher did not answer within " + format_number(timeout) +
+                                                  " s (its lines above say why)");
+      }
+      if (reply->accepted) break;
+      if (std::chrono::steady_clock::now() >= give_up) {
+        return Error(ErrorCode::kInvalidArgument, options_.scenario.string() + ": task " + task.id +
+                                                      " refused by the dispatcher: " + reply->error);
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(250));
+    }
+  }
+  if (!scenario_.tasks.empty()) {
+    std::cout << "[sim] " << scenario_.tasks.size() << " task(s) stored by the dispatcher\n" << std::flush;
+  }
+  return {};
+}
+
+// The scenario's tasks as the dispatcher's table shows them (one not in it yet: waiting).
+std::vector<TaskRecord> SimServer::task_records() const {
+  std::vector<TaskRecord> out;
+  std::lock_guard<std::mutex> lock(table_mutex_);
+  for (const TaskEntry& task : scenario_.tasks) {
+    if (auto it = table_.find(task.id); it != table_.end()) {
+      out.push_back(record_of(it->second));
+    } else {
+      TaskRecord r;
+      r.spec = TaskSpec{task.id, task.kind, Parameters(task.params)};
+      out.push_back(std::move(r));
+    }
+  }
+  return out;
+}
+
+SimServer::~SimServer() {
+  if (tasks_) tasks_->on_status({});
+  if (dispatcher_) dispatcher_->stop();
+  if (temporary_store_) {
+    std::error_code ec;
+    for (const char* tail : {"", "-wal", "-shm"}) std::filesystem::remove(store_.string() + tail, ec);
+  }
 }
 
 // Bodies and boxes from the simulator, what runs on each robot from its reports, task progress
@@ -208,23 +302,28 @@ void SimServer::record(double t) {
     record_.rows.push_back({t, b->id, *simulator_->pose(b->id), active, names, window});
   }
   for (const sim::Obstacle& box : simulator_->boxes()) record_.boxes.push_back({t, box});
-  if (!supervisor_) return;
+  if (!tasks_) return;
   double sum = 0.0;
-  for (const TaskRecord& r : supervisor_->records()) {
+  const std::vector<TaskRecord> records = task_records();
+  for (TaskRecord r : records) {
+    // The holder's own newest report on the task, fresher than the table's checkpoints.
+    if (r.holder && !r.completed_at) {
+      if (auto rep = market_->report(r.spec.id, r.holder->bidder); rep && rep->round == r.holder->round && rep->progress >= 0) {
+        r.progress = rep->progress;
+      }
+    }
     // A task re-auctioned over what remains keeps what was done: until the new holder's first
     // report (up to 0.5 s) its progress reads 0, which is not the task's.
     double& done = done_so_far_[r.spec.id];
     done = std::max(done, r.completed_at ? 1.0 : r.progress);
     sum += done;
-    if (r.holder && !r.completed_at) {
+    if (r.holder && !r.completed_at && r.state == TaskRecord::State::kRunning) {
       record_.progress.push_back({t, r.holder->bidder, r.holder->instance, r.progress});
     } else if (r.completed_at && *r.completed_at > t - 0.1 - 1e-9 && r.holder) {
       record_.progress.push_back({t, r.holder->bidder, r.holder->instance, 1.0});
     }
   }
-  if (!supervisor_->records().empty()) {
-    result_.task_progress.emplace_back(t, sum / static_cast<double>(supervisor_->records().size()));
-  }
+  if (!records.empty()) result_.task_progress.emplace_back(t, sum / static_cast<double>(records.size()));
 }
 
 // A robot that reports it has not got anywhere for report_still_after (while an action asks it
@@ -280,12 +379,39 @@ void SimServer::strike_faults(double t) {
   }
 }
 
+// Done once the dispatcher's table shows every task completed; over when its process ended.
 bool SimServer::supervise(double t) {
-  if (!supervisor_) return false;
-  for (const std::string& line : supervisor_->tick(t)) std::cout << "[sim] " << line << "\n" << std::flush;
-  if (!supervisor_->all_completed()) return false;
+  if (!dispatcher_) return false;
+  if (auto how = dispatcher_->exited()) {
+    dispatcher_lost_ = "the dispatcher process ended on its own (" + *how + ")";
+    std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] " << dispatcher_lost_ << "\n" << std::flush;
+    return true;
+  }
+  const std::vector<TaskRecord> records = task_records();
+  if (records.empty() || !std::all_of(records.begin(), records.end(), [](const TaskRecord& r) {
+        return r.state == TaskRecord::State::kCompleted;
+      })) {
+    return false;
+  }
   if (!options_.out.empty()) record(t);
   return true;
+}
+
+// The world waits while the dispatcher runs a round (announced, not yet awarded), as it did
+// when the auction ran in this loop: a run does not depend on how long auctions take. True when
+// it waited; at most 5 s, in case the award was lost.
+bool SimServer::wait_for_auctions() {
+  if (!market_ || market_->open_rounds() == 0) return false;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
+  while (market_->open_rounds() > 0 && std::chrono::steady_clock::now() < give_up) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(1));
+  }
+  return true;
+}
+
+void SimServer::publish_clock(double t) {
+  if (clock_ == nullptr) return;
+  if (Status s = clock_->publish(t); !s.ok()) std::cerr << "error: " << s.message() << "\n";
 }
 
 void SimServer::publish_sensors(double t) {
@@ -299,9 +425,10 @@ void SimServer::publish_sensors(double t) {
 }
 
 Result<SimServerSummary> SimServer::run() {
+  COMUTAR_RETURN_IF_ERROR(start_dispatcher());
   COMUTAR_RETURN_IF_ERROR(start_robots());
   wait_for_robots();
-  start_allocation();
+  COMUTAR_RETURN_IF_ERROR(submit_tasks());
   duration_ = options_.duration > 0 ? options_.duration : scenario_.duration;
   faults_ = scenario_.faults;
   std::stable_sort(faults_.begin(), faults_.end(), [](const FaultEntry& x, const FaultEntry& y) { return x.at < y.at; });
@@ -314,10 +441,12 @@ Result<SimServerSummary> SimServer::run() {
   const auto period = std::chrono::duration<double>(scenario_.time_step / options_.speed);
   auto next = std::chrono::steady_clock::now();
   while (simulator_->time() < duration_ - 1e-9) {
+    if (wait_for_auctions()) next = std::chrono::steady_clock::now();
     drive_bodies();
     simulator_->step();
     const double t = simulator_->time();
     now_ = t;
+    publish_clock(t);
     come_and_go(t);
     if (t + 1e-9 >= next_record_) {
       next_record_ = t + 0.1;
@@ -333,17 +462,22 @@ Result<SimServerSummary> SimServer::run() {
     std::this_thread::sleep_until(next);
   }
   COMUTAR_RETURN_IF_ERROR(finish());
+  if (!dispatcher_lost_.empty()) return Error(ErrorCode::kFailedPrecondition, dispatcher_lost_ + "; every task and step so far is in " + store_.string());
   return result_;
 }
 
 // The summary, every robot lets go of what it still holds, and the records and figures.
 Status SimServer::finish() {
-  if (supervisor_) {
-    for (const std::string& line : task_summary(supervisor_->records())) std::cout << "[sim] " << line << "\n";
-    result_.all_tasks_completed = supervisor_->records().empty() || supervisor_->all_completed();
-    for (const TaskRecord& r : supervisor_->records()) {
-      if (r.holder && !r.completed_at) auctioneer_->release(r.spec.id, simulator_->time());
-    }
+  if (tasks_) {
+    // The summary from the table as the dispatcher left it; then it stops (its store keeps every
+    // task and step), before the robots do, so that their leaving re-auctions nothing.
+    const std::vector<TaskRecord> records = task_records();
+    for (const std::string& line : task_summary(records)) std::cout << "[sim] " << line << "\n" << std::flush;
+    result_.all_tasks_completed = std::all_of(records.begin(), records.end(), [](const TaskRecord& r) {
+      return r.state == TaskRecord::State::kCompleted;
+    });
+    tasks_->on_status({});
+    dispatcher_->stop();
   }
   robots_->stop_all();
   result_.duration = simulator_->time();
