@@ -135,6 +135,11 @@ add_test(NAME spawned_robot_dies
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/spawned_robot_dies.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 209)
 set_tests_properties(spawned_robot_dies PROPERTIES LABELS "integration;dds" TIMEOUT 150)
+# `comutar sim --processes` stopped by SIGTERM ends cleanly (about 10 s).
+add_test(NAME sim_interrupted
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/sim_interrupted.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 232)
+set_tests_properties(sim_interrupted PROPERTIES LABELS "integration;dds" TIMEOUT 90)
 # Robots that come and go, one process per robot (about 25 s).
 add_test(NAME distributed_come_and_go
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/come_and_go_distributed.sh $<TARGET_FILE:comutar>

@@ -1,7 +1,9 @@
 // `comutar sim` (embedded, or one process per robot) and `comutar sim-server`.
 #include "commands.hpp"
 
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -15,6 +17,14 @@
 namespace comutar::cli {
 
 namespace {
+
+// SIGTERM or SIGINT ends a run across processes as its end does (simhost::SimServerOptions).
+std::atomic<int> g_stop_signal{0};
+void on_stop_signal(int signal) { g_stop_signal = signal; }
+void end_runs_on_signals() {
+  std::signal(SIGINT, on_stop_signal);
+  std::signal(SIGTERM, on_stop_signal);
+}
 
 // What one run leaves for the command: the task progress series for a comparison, and whether
 // every auctioned task completed.
@@ -51,6 +61,8 @@ Result<RunOutcome> simulate_one(const CommonOptions& common, const DomainOptions
     so.spawn_robots = true;
     so.self = std::filesystem::read_symlink("/proc/self/exe");
     so.plugin_paths = common.plugin_paths;
+    so.stop_signal = &g_stop_signal;
+    end_runs_on_signals();
     COMUTAR_ASSIGN_OR_RETURN(const simhost::SimServerSummary r, simhost::run_sim_server(domain.domain, domain.wait, so));
     std::cout << std::fixed << std::setprecision(1) << r.duration << " s simulated in " << r.wall_seconds
               << " s, one process per robot (" << std::setprecision(2) << r.duration / std::max(r.wall_seconds, 1e-9)
@@ -141,6 +153,8 @@ int simulate(const CommonOptions& common, const DomainOptions& domain, const Sim
 int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
   SimServerOptions o = options;
   o.self = std::filesystem::read_symlink("/proc/self/exe");  // an auctioned scenario's dispatcher
+  o.stop_signal = &g_stop_signal;
+  end_runs_on_signals();
   auto run = simhost::run_sim_server(domain.domain, domain.wait, o);
   if (!run) {
     std::cerr << "error: " << run.error().message() << "\n";

@@ -75,6 +75,7 @@ class SimServer {
   void publish_sensors(double t);
   void publish_clock(double t);
   bool wait_for_auctions();
+  bool stopped(double t);  // a stop signal came: said once
   Status finish();
 
   const int domain_;
@@ -98,6 +99,7 @@ class SimServer {
   std::unique_ptr<DispatcherProcess> dispatcher_;
   std::filesystem::path store_;
   bool temporary_store_ = false;
+  int stopped_by_ = 0;            // the signal that ended the run early
   std::string dispatcher_lost_;  // how the dispatcher's process ended, when it ended on its own
   mutable std::mutex table_mutex_;
   std::map<std::string, TaskStatusMessage> table_;  // the dispatcher's task table, by task id
@@ -179,7 +181,7 @@ void SimServer::wait_for_robots() {
   }
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_);
   auto next_sensors = std::chrono::steady_clock::now();
-  while (!missing.empty() && std::chrono::steady_clock::now() < give_up) {
+  while (!missing.empty() && std::chrono::steady_clock::now() < give_up && !stopped(0.0)) {
     if (std::chrono::steady_clock::now() >= next_sensors) {
       publish_sensors(simulator_->time());
       publish_clock(simulator_->time());
@@ -400,6 +402,16 @@ bool SimServer::supervise(double t) {
 // The world waits while the dispatcher runs a round (announced, not yet awarded), as it did
 // when the auction ran in this loop: a run does not depend on how long auctions take. True when
 // it waited; at most 5 s, in case the award was lost.
+bool SimServer::stopped(double t) {
+  if (stopped_by_ != 0) return true;
+  if (options_.stop_signal == nullptr || options_.stop_signal->load() == 0) return false;
+  stopped_by_ = options_.stop_signal->load();
+  std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] stopped by signal " << stopped_by_
+            << ": the run ends here as it would at its end\n"
+            << std::flush;
+  return true;
+}
+
 bool SimServer::wait_for_auctions() {
   if (!market_ || market_->open_rounds() == 0) return false;
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(5);
@@ -428,7 +440,7 @@ Result<SimServerSummary> SimServer::run() {
   COMUTAR_RETURN_IF_ERROR(start_dispatcher());
   COMUTAR_RETURN_IF_ERROR(start_robots());
   wait_for_robots();
-  COMUTAR_RETURN_IF_ERROR(submit_tasks());
+  if (!stopped(0.0)) COMUTAR_RETURN_IF_ERROR(submit_tasks());
   duration_ = options_.duration > 0 ? options_.duration : scenario_.duration;
   faults_ = scenario_.faults;
   std::stable_sort(faults_.begin(), faults_.end(), [](const FaultEntry& x, const FaultEntry& y) { return x.at < y.at; });
@@ -441,6 +453,7 @@ Result<SimServerSummary> SimServer::run() {
   const auto period = std::chrono::duration<double>(scenario_.time_step / options_.speed);
   auto next = std::chrono::steady_clock::now();
   while (simulator_->time() < duration_ - 1e-9) {
+    if (stopped(simulator_->time())) break;
     if (wait_for_auctions()) next = std::chrono::steady_clock::now();
     drive_bodies();
     simulator_->step();
@@ -459,9 +472,18 @@ Result<SimServerSummary> SimServer::run() {
     if (supervise(t)) break;
     publish_sensors(t);
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+    // Behind by more than a few steps (a stall: the machine, a slow step): the pace starts again
+    // from now rather than racing through simulated time to catch up, which would leave the
+    // robots' control and progress deadlines behind.
+    if (const auto now = std::chrono::steady_clock::now(); now > next + 5 * period) next = now;
     std::this_thread::sleep_until(next);
   }
   COMUTAR_RETURN_IF_ERROR(finish());
+  if (stopped_by_ != 0) {
+    return Error(ErrorCode::kFailedPrecondition,
+                 "the run was stopped by signal " + std::to_string(stopped_by_) + " at t=" + format_fixed(simulator_->time()) +
+                     (options_.out.empty() ? "" : "; what it recorded is in " + options_.out.string()));
+  }
   if (!dispatcher_lost_.empty()) return Error(ErrorCode::kFailedPrecondition, dispatcher_lost_ + "; every task and step so far is in " + store_.string());
   return result_;
 }

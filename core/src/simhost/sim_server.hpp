@@ -3,6 +3,7 @@
 // when the scenario is auctioned, and the run's records and figures.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 #include <string>
 #include <utility>
@@ -25,6 +26,9 @@ struct SimServerOptions {
   bool spawn_robots = false;
   std::filesystem::path self;              // the comutar executable
   std::vector<std::string> plugin_paths;   // passed on to the robots
+  // Set to a signal's number (SIGTERM, SIGINT) to end the run early as it ends at its end: the
+  // summary, the dispatcher and robots stopped, the records written; the run is then an error.
+  const std::atomic<int>* stop_signal = nullptr;
 };
 
 struct SimServerSummary {
