@@ -135,6 +135,11 @@ add_test(NAME spawned_robot_dies
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/spawned_robot_dies.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 209)
 set_tests_properties(spawned_robot_dies PROPERTIES LABELS "integration;dds" TIMEOUT 150)
+# A robot paused past its lease leaves the market and comes back when resumed (about 10 s).
+add_test(NAME presence_heals
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/presence_heals.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/test/data/quick ${PROJECT_BINARY_DIR}/test/plugins 220)
+set_tests_properties(presence_heals PROPERTIES LABELS "integration;dds" TIMEOUT 90)
 # `comutar sim --processes` stopped by SIGTERM ends cleanly (about 10 s).
 add_test(NAME sim_interrupted
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/sim_interrupted.sh $<TARGET_FILE:comutar>

@@ -213,8 +213,13 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
 
   // Presence reader callbacks.
   void on_data_available(fdds::DataReader* reader) override;
+  // A robot whose writer lapsed (silent past its lease: killed, paused, cut off) leaves; if the
+  // same writer is alive again (a pause, a partition that healed before the participant's
+  // lease), it comes back with the announcement it had: its sample was taken, and is not sent
+  // again.
   void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
-    if (s.not_alive_count_change > 0) forget(s.last_publication_handle);
+    if (s.not_alive_count_change > 0) lapse(s.last_publication_handle);
+    if (s.alive_count_change > 0) revive(s.last_publication_handle);
   }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
     if (s.current_count_change < 0) forget(s.last_publication_handle);
@@ -230,6 +235,8 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   DdsDataPlane() = default;
   Result<const RegisteredType*> register_type(const std::string& information_type);
   void forget(const fdds::InstanceHandle_t& writer);
+  void lapse(const fdds::InstanceHandle_t& writer);
+  void revive(const fdds::InstanceHandle_t& writer);
   void start_presence();
 
   DataPlaneOptions options_;
@@ -252,6 +259,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   fdds::DataReader* presence_reader_ = nullptr;
   mutable std::mutex mutex_;
   std::map<fdds::InstanceHandle_t, RobotPresence> robots_;
+  std::map<fdds::InstanceHandle_t, RobotPresence> lapsed_;  // writers not alive, still matched
   std::function<void(PresenceChange, const RobotPresence&)> presence_callback_;
   dds::Channel<msg::QueryRequest, msg::QueryRequestPubSubType> queries_;
   dds::Channel<msg::QueryAnswer, msg::QueryAnswerPubSubType> answers_;
@@ -584,6 +592,7 @@ void DdsDataPlane::on_data_available(fdds::DataReader* reader) {
       std::lock_guard<std::mutex> lock(mutex_);
       joined = robots_.find(info.publication_handle) == robots_.end();
       robots_[info.publication_handle] = p;
+      lapsed_.erase(info.publication_handle);
       cb = presence_callback_;
     }
     if (joined && cb) cb(PresenceChange::kJoined, p);
@@ -636,7 +645,14 @@ void DdsDataPlane::on_demand(std::function<void(const DemandMessage&)> callback)
   });
 }
 
+// The writer unmatched (its participant left or its lease expired): gone for good.
 void DdsDataPlane::forget(const fdds::InstanceHandle_t& writer) {
+  lapse(writer);
+  std::lock_guard<std::mutex> lock(mutex_);
+  lapsed_.erase(writer);
+}
+
+void DdsDataPlane::lapse(const fdds::InstanceHandle_t& writer) {
   std::function<void(PresenceChange, const RobotPresence&)> cb;
   RobotPresence gone;
   {
@@ -644,10 +660,26 @@ void DdsDataPlane::forget(const fdds::InstanceHandle_t& writer) {
     auto it = robots_.find(writer);
     if (it == robots_.end()) return;
     gone = it->second;
+    lapsed_[writer] = gone;
     robots_.erase(it);
     cb = presence_callback_;
   }
   if (cb) cb(PresenceChange::kLeft, gone);
+}
+
+void DdsDataPlane::revive(const fdds::InstanceHandle_t& writer) {
+  std::function<void(PresenceChange, const RobotPresence&)> cb;
+  RobotPresence back;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = lapsed_.find(writer);
+    if (it == lapsed_.end() || robots_.count(writer) != 0) return;
+    back = it->second;
+    robots_[writer] = back;
+    lapsed_.erase(it);
+    cb = presence_callback_;
+  }
+  if (cb) cb(PresenceChange::kJoined, back);
 }
 
 }  // namespace
