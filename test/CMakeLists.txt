@@ -140,6 +140,11 @@ add_test(NAME presence_heals
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/presence_heals.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/test/data/quick ${PROJECT_BINARY_DIR}/test/plugins 220)
 set_tests_properties(presence_heals PROPERTIES LABELS "integration;dds" TIMEOUT 90)
+# A robot process paused 4 s and resumed goes on (about 35 s).
+add_test(NAME paused_robot_resumes
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/paused_robot_resumes.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 221)
+set_tests_properties(paused_robot_resumes PROPERTIES LABELS "integration;dds" TIMEOUT 150)
 # `comutar sim --processes` stopped by SIGTERM ends cleanly (about 10 s).
 add_test(NAME sim_interrupted
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/sim_interrupted.sh $<TARGET_FILE:comutar>

@@ -49,6 +49,7 @@ class RobotProcess {
   Status start_query();
   void ask(const Query& query);
   bool tick_bridged(std::chrono::steady_clock::time_point& last_tick, double& stepped);
+  std::chrono::steady_clock::time_point last_check_{};  // tick_bridged's previous call
   void watch_connection(bool& was_open);
   double now() const { return clock_->load(); }
   void say(const std::string& line);
@@ -227,8 +228,15 @@ Status RobotProcess::start() {
 }
 
 // Steps whenever the simulator's clock has moved on by a control period; false once it has stood
-// still for 3 s (the simulator ended its run, or died): so does the robot.
+// still for 3 s (the simulator ended its run, or died): so does the robot. Time this process
+// did not run (SIGSTOP, a starved machine: calls more than 0.5 s apart) is not the simulator's
+// silence: a robot resumed from a pause goes on with the clock it hears next.
 bool RobotProcess::tick_bridged(std::chrono::steady_clock::time_point& last_tick, double& stepped) {
+  const auto wall = std::chrono::steady_clock::now();
+  if (last_check_ != std::chrono::steady_clock::time_point{} && wall - last_check_ > std::chrono::milliseconds(500)) {
+    last_tick += wall - last_check_;
+  }
+  last_check_ = wall;
   const double t = now();
   if (t < stepped + options_.time_step - 1e-6) {
     if (std::chrono::steady_clock::now() - last_tick > std::chrono::seconds(3)) {
