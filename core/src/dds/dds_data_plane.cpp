@@ -31,6 +31,7 @@
 #include "dds/clock_topic.hpp"
 #include "dds/framework_codec.hpp"
 #include "dds/recipient_filter.hpp"
+#include "dds/shm_cleaner.hpp"
 #include "dds/task_topics.hpp"
 #include "dds/type_bindings.hpp"
 #include "model/format.hpp"
@@ -259,6 +260,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   fdds::DataReader* presence_reader_ = nullptr;
   mutable std::mutex mutex_;
   std::map<fdds::InstanceHandle_t, RobotPresence> robots_;
+  static inline dds::ShmCleaned shm_cleaned_;  // at this process's first plane
   std::map<fdds::InstanceHandle_t, RobotPresence> lapsed_;  // writers not alive, still matched
   std::function<void(PresenceChange, const RobotPresence&)> presence_callback_;
   dds::Channel<msg::QueryRequest, msg::QueryRequestPubSubType> queries_;
@@ -348,13 +350,20 @@ std::string DdsDataPlane::describe() const {
   auto seconds = [](const Duration_t& t) { return format_number(t.seconds + t.nanosec * 1e-9); };
   return "participant '" + std::string(q.name().c_str()) + "' on domain " + std::to_string(options_.domain_id) +
          ", lease " + seconds(d.leaseDuration) + " s (announced every " + seconds(d.leaseDuration_announcementperiod) +
-         " s)" + (profiles_.empty() ? "" : ", profiles from " + profiles_);
+         " s)" + (profiles_.empty() ? "" : ", profiles from " + profiles_) +
+         (shm_cleaned_.segments == 0
+              ? ""
+              : "; removed " + std::to_string(shm_cleaned_.segments) + " shared-memory segment(s) of ended processes (" +
+                    format_fixed(static_cast<double>(shm_cleaned_.bytes) / 1e6, 1) + " MB)");
 }
 
 Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& options, const InformationTypeRegistry& types) {
   if (options.domain_id < 0 || options.domain_id > 232) {
     return Error(ErrorCode::kInvalidArgument, "DDS domain id " + std::to_string(options.domain_id) + " outside [0, 232]");
   }
+  // What killed processes left in /dev/shm goes before this process adds its own (once).
+  static const dds::ShmCleaned cleaned = dds::clean_stale_shm();
+  shm_cleaned_ = cleaned;
   auto* factory = fdds::DomainParticipantFactory::get_instance();
   COMUTAR_ASSIGN_OR_RETURN(const std::string profiles, load_profiles(options));
   std::unique_ptr<DdsDataPlane> plane(new DdsDataPlane());
