@@ -67,6 +67,7 @@ class SimServer {
   Status start_dispatcher();
   Status submit_tasks();
   std::vector<TaskRecord> task_records() const;
+  bool all_completed() const;
   void record(double t);
   void drive_bodies();
   void come_and_go(double t);
@@ -259,6 +260,15 @@ Status SimServer::submit_tasks() {
   return {};
 }
 
+// Every task of the scenario completed, as the table shows it (every step: no records built).
+bool SimServer::all_completed() const {
+  std::lock_guard<std::mutex> lock(table_mutex_);
+  return !scenario_.tasks.empty() && std::all_of(scenario_.tasks.begin(), scenario_.tasks.end(), [&](const TaskEntry& task) {
+    auto it = table_.find(task.id);
+    return it != table_.end() && it->second.state == "completed";
+  });
+}
+
 // The scenario's tasks as the dispatcher's table shows them (one not in it yet: waiting).
 std::vector<TaskRecord> SimServer::task_records() const {
   std::vector<TaskRecord> out;
@@ -389,12 +399,7 @@ bool SimServer::supervise(double t) {
     std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] " << dispatcher_lost_ << "\n" << std::flush;
     return true;
   }
-  const std::vector<TaskRecord> records = task_records();
-  if (records.empty() || !std::all_of(records.begin(), records.end(), [](const TaskRecord& r) {
-        return r.state == TaskRecord::State::kCompleted;
-      })) {
-    return false;
-  }
+  if (!all_completed()) return false;
   if (!options_.out.empty()) record(t);
   return true;
 }
@@ -493,11 +498,8 @@ Status SimServer::finish() {
   if (tasks_) {
     // The summary from the table as the dispatcher left it; then it stops (its store keeps every
     // task and step), before the robots do, so that their leaving re-auctions nothing.
-    const std::vector<TaskRecord> records = task_records();
-    for (const std::string& line : task_summary(records)) std::cout << "[sim] " << line << "\n" << std::flush;
-    result_.all_tasks_completed = std::all_of(records.begin(), records.end(), [](const TaskRecord& r) {
-      return r.state == TaskRecord::State::kCompleted;
-    });
+    for (const std::string& line : task_summary(task_records())) std::cout << "[sim] " << line << "\n" << std::flush;
+    result_.all_tasks_completed = scenario_.tasks.empty() || all_completed();
     tasks_->on_status({});
     dispatcher_->stop();
   }
