@@ -66,12 +66,13 @@ class DdsClockTopic final : public ClockTopic, public fdds::DataReaderListener {
     return {};
   }
   Status on_time(std::function<void(double)> callback) override {
+    const bool unset = !callback;
     {
       std::lock_guard<std::mutex> lock(callback_mutex_);
       callback_ = std::move(callback);
     }
     std::lock_guard<std::mutex> lock(mutex_);
-    if (reader_ != nullptr) return {};
+    if (reader_ != nullptr || unset) return {};  // unsetting does not make a follower
     fdds::DataReaderQos q = subscriber_->get_default_datareader_qos();
     q.reliability().kind = fdds::BEST_EFFORT_RELIABILITY_QOS;
     q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
