@@ -20,6 +20,8 @@ packages=(
   libgtest-dev libgmock-dev python3 python3-jsonschema cyclonedds-dev cyclonedds-tools
   # the layout test measures function lengths with pmccabe; clang checks the lock annotations
   pmccabe clang
+  # fault tests: packet loss in a network namespace (ip netns, nftables drop rules)
+  iproute2 nftables
   # benchmarks and figures
   libbenchmark-dev gnuplot-nox
 )

@@ -18,7 +18,7 @@ comutar_module(feasibility SOURCES position_feasibility.cpp DEPENDS model LIBRAR
 # One composed robot: admission (Eq. 5), chains, motion control, failures.
 comutar_module(robot SOURCES robot.cpp robot_admission.cpp robot_motion.cpp DEPENDS manifest feasibility)
 # Sensor databases, queries and their QoS, and the interface to DDS (no Fast DDS here).
-comutar_module(dataplane SOURCES auction_messages.cpp connection_qos.cpp sensor_database.cpp query_service.cpp
+comutar_module(dataplane SOURCES auction_messages.cpp connection_qos.cpp transport.cpp sensor_database.cpp query_service.cpp
   DEPENDS model)
 # The auction (Algorithm 1) and the task supervisor (re-forming, give-up, come and go).
 comutar_module(allocation SOURCES auction.cpp in_process_market.cpp auctioneer.cpp task_supervisor.cpp task_check.cpp

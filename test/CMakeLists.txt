@@ -163,6 +163,13 @@ add_test(NAME distributed_fig9
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/fig9_distributed.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 219)
 set_tests_properties(distributed_fig9 PROPERTIES LABELS "integration;dds;slow" TIMEOUT 400)
+# Missions under packet loss (issue #16): an experiment one process per robot over UDP only, in a
+# network namespace that drops that share of the datagrams (test/faults/; skipped, code 77, when
+# not root). Fig. 4 at 10 % in the default run (about 20 s); the rest of the matrix is `slow`.
+add_test(NAME loss_fig4_10
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/lossy_mission.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/box_push/fig4.json 10 224)
+set_tests_properties(loss_fig4_10 PROPERTIES LABELS "integration;dds;faults" TIMEOUT 150 SKIP_RETURN_CODE 77)
 # Coordination across processes: a relay's demands on its gateway, admitted by the gateway.
 add_test(NAME distributed_coordination
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/coordination.sh $<TARGET_FILE:comutar>

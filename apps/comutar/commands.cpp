@@ -37,6 +37,7 @@ Result<std::unique_ptr<DataPlane>> open_plane(const DomainOptions& d, const Info
   DataPlaneOptions o;
   o.domain_id = d.domain;
   o.participant_name = name;
+  o.transport = d.transport;
   return DataPlane::create(o, types);
 }
 

@@ -43,6 +43,7 @@ struct ExplainOptions {
 struct DomainOptions {
   int domain = 0;
   double wait = 2.0;  // seconds to listen for robots or answers
+  DataPlaneOptions::Transport transport = DataPlaneOptions::Transport::kDefault;  // --transport
 };
 
 struct EchoOptions {

@@ -1,6 +1,7 @@
 // comutar: validate manifests, show what a plugin provides, run robots, auctions and simulations.
 // Each subcommand's options fill a plain struct (commands.hpp); the command is one call.
 #include <functional>
+#include <string>
 #include <utility>
 #include <vector>
 
@@ -32,6 +33,14 @@ struct Cli {
 
   CLI::Option* add_domain(CLI::App* cmd) {
     cmd->add_option("-d,--domain", domain.domain, "DDS domain id")->check(CLI::Range(0, 232));
+    cmd->add_option_function<std::string>(
+           "--transport", [this](const std::string& name) { domain.transport = *comutar::parse_transport(name); },
+           "DDS transport: default (UDP and shared memory), udp (UDPv4 only: what firewalls and loss tests see), "
+           "udp-loopback, shm")
+        ->check([](const std::string& name) {
+          auto t = comutar::parse_transport(name);
+          return t ? std::string() : t.error().message();
+        });
     return cmd->add_option("-w,--wait", domain.wait, "seconds to wait for robots or answers")->check(CLI::PositiveNumber);
   }
   // A task command waits 5 s for a dispatcher unless told otherwise: discovery and one request.

@@ -103,6 +103,7 @@ Status RobotProcess::load() {
 Status RobotProcess::create_node() {
   RobotNodeOptions node_options;
   node_options.dds.domain_id = domain_.domain;
+  node_options.dds.transport = domain_.transport;
   node_options.join = !options_.sim_bridge;  // a bridged body's devices come first (attach_bridge)
   const Devices devices = options_.sim_bridge ? Devices{} : simulator_->devices(manifest_.id);
   COMUTAR_ASSIGN_OR_RETURN(node_, RobotNode::create(manifest_, catalog_, devices, node_options,

@@ -62,6 +62,7 @@ Result<RunOutcome> simulate_one(const CommonOptions& common, const DomainOptions
     so.self = std::filesystem::read_symlink("/proc/self/exe");
     so.plugin_paths = common.plugin_paths;
     so.stop_signal = &g_stop_signal;
+    so.transport = domain.transport;
     end_runs_on_signals();
     COMUTAR_ASSIGN_OR_RETURN(const simhost::SimServerSummary r, simhost::run_sim_server(domain.domain, domain.wait, so));
     std::cout << std::fixed << std::setprecision(1) << r.duration << " s simulated in " << r.wall_seconds
@@ -154,6 +155,7 @@ int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
   SimServerOptions o = options;
   o.self = std::filesystem::read_symlink("/proc/self/exe");  // an auctioned scenario's dispatcher
   o.stop_signal = &g_stop_signal;
+  o.transport = domain.transport;
   end_runs_on_signals();
   auto run = simhost::run_sim_server(domain.domain, domain.wait, o);
   if (!run) {

@@ -30,13 +30,22 @@ struct DataPlaneOptions {
   // an error. A default participant profile's name and lease win over participant_name and
   // liveliness_lease when it sets them.
   std::optional<std::string> profiles_file;
-  enum class Transport { kDefault, kUdpLoopback, kSharedMemory } transport = Transport::kDefault;
+  // kDefault: Fast DDS's built-in transports (UDPv4, and shared memory between processes of one
+  // host) unless a loaded profile says otherwise. kUdp: UDPv4 only, every interface (what a loss
+  // test or a firewall sees; shared memory would bypass both). kUdpLoopback: UDPv4 on 127.0.0.1
+  // only. kSharedMemory: one host only.
+  enum class Transport { kDefault, kUdp, kUdpLoopback, kSharedMemory } transport = Transport::kDefault;
   double liveliness_lease = 2.0;  // s; a writer silent (dead process) for longer is "not alive"
   // When set, this participant's readers of the auction's addressed topics (bids, start reports,
   // offers, releases) take only messages for this id (a content filter the writers apply): a
   // robot does not receive the bids sent to others.
   std::string auction_recipient;
 };
+
+// The command-line names of the transports ("default", "udp", "udp-loopback", "shm") and back;
+// an unknown name is an error that lists the known ones.
+const char* transport_name(DataPlaneOptions::Transport transport);
+Result<DataPlaneOptions::Transport> parse_transport(const std::string& name);
 
 // ROS 2 conventions: topics "rt/<namespace>/<name>", types "comutar::msg::dds_::Name_".
 std::string output_topic(const std::string& robot, const std::string& instance, const std::string& port);

@@ -36,6 +36,20 @@ void sized_as_written(Qos& q) {
   q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
 }
 
+// How often a reliable writer with unacknowledged samples sends a heartbeat. A reader asks for
+// a lost sample only when a heartbeat tells it what it missed, and delivers nothing behind the
+// gap until the sample is repaired: at Fast DDS's default of 3 s, one lost datagram holds an
+// auction's bids past their window and a robot's reports past the staleness window. 0.1 s
+// repairs a loss in a few tenths of a second at 30 % loss; the heartbeats stop once everything
+// is acknowledged. A period that a loaded XML profile set is kept.
+inline constexpr double kHeartbeatPeriod = 0.1;
+inline void repaired_quickly(fdds::DataWriterQos& q) {
+  auto& times = q.reliable_writer_qos().times;
+  if (times.heartbeatPeriod == eprosima::fastrtps::rtps::WriterTimes().heartbeatPeriod) {
+    times.heartbeatPeriod = eprosima::fastrtps::Duration_t(kHeartbeatPeriod);
+  }
+}
+
 template <class Msg, class PubSub>
 class Channel final : public fdds::DataReaderListener, public fdds::DataWriterListener {
  public:
@@ -66,6 +80,7 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
     wq.history().depth = depth;
     wq.writer_resource_limits().reader_filters_allocation.maximum = 4096;  // filter for every robot's reader
     sized_as_written(wq);
+    repaired_quickly(wq);
     if (kind == Kind::kTable) as_table(wq);
     writer_ = pub->create_datawriter(topic_, wq, static_cast<fdds::DataWriterListener*>(this),
                                      fdds::StatusMask::publication_matched());

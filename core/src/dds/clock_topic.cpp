@@ -13,6 +13,7 @@
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
 #include "comutar/msg/ClockPubSubTypes.h"
+#include "dds/channel.hpp"
 
 namespace comutar::dds {
 
@@ -58,6 +59,7 @@ class DdsClockTopic final : public ClockTopic, public fdds::DataReaderListener {
       q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
       q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
       q.history().depth = 1;
+      repaired_quickly(q);
       writer_ = publisher_->create_datawriter(topic_, q);
       if (writer_ == nullptr) return Error(ErrorCode::kInternal, std::string("cannot create a writer of ") + kClockTopic);
     }

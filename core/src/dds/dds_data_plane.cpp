@@ -349,7 +349,7 @@ std::string DdsDataPlane::describe() const {
   const auto& d = q.wire_protocol().builtin.discovery_config;
   auto seconds = [](const Duration_t& t) { return format_number(t.seconds + t.nanosec * 1e-9); };
   return "participant '" + std::string(q.name().c_str()) + "' on domain " + std::to_string(options_.domain_id) +
-         ", lease " + seconds(d.leaseDuration) + " s (announced every " + seconds(d.leaseDuration_announcementperiod) +
+         ", transport " + transport_name(options_.transport) + ", lease " + seconds(d.leaseDuration) + " s (announced every " + seconds(d.leaseDuration_announcementperiod) +
          " s)" + (profiles_.empty() ? "" : ", profiles from " + profiles_) +
          (shm_cleaned_.segments == 0
               ? ""
@@ -374,9 +374,9 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& op
   fdds::DomainParticipantQos pqos = factory->get_default_participant_qos();
   own_defaults(options, pqos);
   using Transport = DataPlaneOptions::Transport;
-  if (options.transport == Transport::kUdpLoopback) {
+  if (options.transport == Transport::kUdp || options.transport == Transport::kUdpLoopback) {
     auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-    udp->interfaceWhiteList.emplace_back("127.0.0.1");
+    if (options.transport == Transport::kUdpLoopback) udp->interfaceWhiteList.emplace_back("127.0.0.1");
     pqos.transport().use_builtin_transports = false;
     pqos.transport().user_transports.push_back(udp);
   } else if (options.transport == Transport::kSharedMemory) {
@@ -476,6 +476,7 @@ Result<std::unique_ptr<SampleWriter>> DdsDataPlane::create_writer(const std::str
     wq.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
     wq.liveliness().lease_duration = duration(options_.liveliness_lease);
     wq.liveliness().announcement_period = duration(options_.liveliness_lease / 3);
+    dds::repaired_quickly(wq);
     w->writer = publisher_->create_datawriter(t, wq, w.get(), fdds::StatusMask::all());
   }
   if (w->writer == nullptr) {
@@ -550,6 +551,7 @@ Status DdsDataPlane::announce(const RobotPresence& robot) {
     wq.liveliness().lease_duration = duration(options_.liveliness_lease);
     wq.liveliness().announcement_period = duration(options_.liveliness_lease / 3);
     dds::sized_as_written(wq);
+    dds::repaired_quickly(wq);
     announcer_ = publisher_->create_datawriter(robots_topic_, wq);
     if (announcer_ == nullptr) return Error(ErrorCode::kInternal, "cannot create the announcement writer");
   }

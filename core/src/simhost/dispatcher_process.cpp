@@ -26,6 +26,7 @@ Result<std::unique_ptr<DispatcherProcess>> DispatcherProcess::start(const Dispat
                                 format_number(sv.fail_after), "--stale-after", format_number(sv.stale_after),
                                 "--min-progress", format_number(sv.min_progress)};
   if (!sv.multitask) args.emplace_back("--no-multitask");
+  args.insert(args.end(), {"--transport", transport_name(options.transport)});
   int fds[2];
   if (pipe2(fds, O_CLOEXEC) != 0) {
     return Error(ErrorCode::kInternal, std::string("cannot start the dispatcher: pipe: ") + std::strerror(errno));

@@ -12,6 +12,7 @@
 #include <thread>
 
 #include "comutar/result.hpp"
+#include "dataplane/data_plane.hpp"
 #include "manifest/manifest.hpp"
 
 namespace comutar::simhost {
@@ -22,6 +23,7 @@ struct DispatcherProcessOptions {
   int domain = 0;
   SupervisionSpec supervision;
   std::string id = "dispatcher";
+  DataPlaneOptions::Transport transport = DataPlaneOptions::Transport::kDefault;
 };
 
 class DispatcherProcess {

@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "comutar/result.hpp"
+#include "dataplane/data_plane.hpp"
 #include "manifest/manifest.hpp"
 
 namespace comutar::simhost {
@@ -25,6 +26,7 @@ struct RobotProcessOptions {
   int domain = 0;
   double wait = 2.0;
   bool spawn = false;                     // false: the robots are someone else's processes
+  DataPlaneOptions::Transport transport = DataPlaneOptions::Transport::kDefault;  // passed on
 };
 
 class RobotProcesses {

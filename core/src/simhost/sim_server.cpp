@@ -124,6 +124,7 @@ Status SimServer::open() {
   DataPlaneOptions dds;
   dds.domain_id = domain_;
   dds.participant_name = "comutar_sim";
+  dds.transport = options_.transport;
   const auto types = InformationTypeRegistry::with_builtins();
   COMUTAR_ASSIGN_OR_RETURN(plane_, DataPlane::create(dds, types));
   return add_bodies();
@@ -160,7 +161,7 @@ Status SimServer::add_bodies() {
 Status SimServer::start_robots() {
   robots_.emplace(RobotProcessOptions{options_.self, options_.plugin_paths, options_.scenario, options_.scenario.parent_path(),
                                       options_.scenario.parent_path() / scenario_.world, options_.out, domain_, wait_,
-                                      options_.spawn_robots});
+                                      options_.spawn_robots, options_.transport});
   if (!options_.spawn_robots) return {};
   std::error_code ec;
   if (!options_.out.empty()) std::filesystem::create_directories(options_.out, ec);
@@ -221,7 +222,7 @@ Status SimServer::start_dispatcher() {
     std::filesystem::create_directories(options_.out, ec);
     store_ = options_.out / "tasks.db";
   }
-  DispatcherProcessOptions o{options_.self, store_, domain_, scenario_.supervision};
+  DispatcherProcessOptions o{options_.self, store_, domain_, scenario_.supervision, "dispatcher", options_.transport};
   COMUTAR_ASSIGN_OR_RETURN(dispatcher_, DispatcherProcess::start(o, [](const std::string& line) {
     std::cout << ("[dispatcher] " + line + "\n") << std::flush;
   }));

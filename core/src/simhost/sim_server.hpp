@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "comutar/result.hpp"
+#include "dataplane/data_plane.hpp"
 
 namespace comutar::simhost {
 
@@ -29,6 +30,8 @@ struct SimServerOptions {
   // Set to a signal's number (SIGTERM, SIGINT) to end the run early as it ends at its end: the
   // summary, the dispatcher and robots stopped, the records written; the run is then an error.
   const std::atomic<int>* stop_signal = nullptr;
+  // This process's participant and every process it starts use it.
+  DataPlaneOptions::Transport transport = DataPlaneOptions::Transport::kDefault;
 };
 
 struct SimServerSummary {
