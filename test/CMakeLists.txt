@@ -8,6 +8,7 @@ comutar_add_test(unit_tests LABEL unit SOURCES
   ${core_src}/model/action_test.cpp
   ${core_src}/model/query_test.cpp
   ${core_src}/model/names_test.cpp
+  ${core_src}/model/response_time_test.cpp
   ${core_src}/model/lists_test.cpp
   ${core_src}/manifest/manifest_test.cpp
   ${core_src}/dataplane/sensor_database_test.cpp

@@ -10,6 +10,7 @@
 #include <thread>
 
 #include "commands.hpp"
+#include "model/format.hpp"
 #include "comutar/sim/simulator.hpp"
 #include "distributed/robot_node.hpp"
 #include "plugin/plugin_loader.hpp"
@@ -229,7 +230,9 @@ Status RobotProcess::start() {
 }
 
 // Steps whenever the simulator's clock has moved on by a control period; false once it has stood
-// still for 3 s (the simulator ended its run, or died): so does the robot. Time this process
+// still for 3 s (the simulator ended its run, or died): so does the robot. Before the clock was
+// first heard, the wait is the discovery wait (-w): under packet loss, discovery alone can take
+// longer than 3 s. Time this process
 // did not run (SIGSTOP, a starved machine: calls more than 0.5 s apart) is not the simulator's
 // silence: a robot resumed from a pause goes on with the clock it hears next.
 bool RobotProcess::tick_bridged(std::chrono::steady_clock::time_point& last_tick, double& stepped) {
@@ -240,8 +243,10 @@ bool RobotProcess::tick_bridged(std::chrono::steady_clock::time_point& last_tick
   last_check_ = wall;
   const double t = now();
   if (t < stepped + options_.time_step - 1e-6) {
-    if (std::chrono::steady_clock::now() - last_tick > std::chrono::seconds(3)) {
-      say("the simulator's clock has stood still for 3 s: stopping");
+    const double patience = stepped > 0.0 ? 3.0 : std::max(3.0, domain_.wait);
+    if (std::chrono::steady_clock::now() - last_tick > std::chrono::duration<double>(patience)) {
+      say(stepped > 0.0 ? "the simulator's clock has stood still for 3 s: stopping"
+                        : "the simulator's clock was not heard within " + format_number(patience) + " s: stopping");
       return false;
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(2));

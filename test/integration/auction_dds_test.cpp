@@ -33,6 +33,7 @@ struct FakeRobot {
   std::mutex mutex;
   std::vector<AuctionMessage> seen;  // every message addressed to it, or to everyone
   std::function<std::optional<AuctionMessage>(const AuctionMessage&)> respond;
+  std::chrono::milliseconds delay{0};  // before each reply: a slow link, or a retransmission
 
   FakeRobot(const std::string& id, int domain, const InformationTypeRegistry& types) {
     DataPlaneOptions o;
@@ -53,7 +54,10 @@ struct FakeRobot {
       if (!r) return;
       if (auto reply = r(m)) {
         set_sender(*reply, id);
-        std::thread([p = plane.get(), reply = *reply] { (void)p->send_auction(reply); }).detach();
+        std::thread([p = plane.get(), reply = *reply, d = delay] {
+          std::this_thread::sleep_for(d);
+          (void)p->send_auction(reply);
+        }).detach();
       }
     });
     RobotPresence presence;
@@ -251,6 +255,33 @@ TEST_F(AuctionDdsTest, CheapestBidWinsAndTheRoundClosesOnceEveryRobotAnswered) {
   // Given up, every member releases it.
   a.release("t1", 0.0);
   EXPECT_TRUE(test::wait_until([&] { return holders(r2).empty(); }, 5s));
+}
+
+// The bid window adapts (issue #16): a robot whose bids take 0.6 s (a slow link, or answers
+// repaired by retransmission under loss) misses a 0.3 s window once; its late bid teaches the
+// market, whose next windows wait for it, within 3 x the configured window.
+TEST_F(AuctionDdsTest, TheBidWindowGrowsToTheDelaysItMeasuresWithinItsCeiling) {
+  options.bid_window = 0.3;
+  FakeRobot slow("slow", domain, catalog.types());
+  slow.delay = 600ms;
+  slow.respond = on_announce([](const AnnounceMessage& m) { return bid_for(m, 2.0, "slow"); });
+  auctioneer();
+  DdsMarket& market = *markets.back();
+  wait_for_robots(1);
+  ASSERT_TRUE(slow.matched_with(2));
+  EXPECT_DOUBLE_EQ(market.bid_window(), 0.3);
+  auto first = market.collect_bids(task("t0"), 0.0, {});
+  ASSERT_EQ(first.size(), 1u);
+  EXPECT_FALSE(first[0].bid.has_value());
+  EXPECT_EQ(first[0].why, "no answer within 0.3 s");
+  ASSERT_TRUE(test::wait_until([&] { return market.bid_window() > 0.6; }, 3s)) << market.bid_window();
+  EXPECT_LE(market.bid_window(), 0.9 + 1e-9);
+  auto second = market.collect_bids(task("t1"), 0.0, {});
+  ASSERT_EQ(second.size(), 1u);
+  ASSERT_TRUE(second[0].bid.has_value()) << second[0].why;
+  EXPECT_EQ(second[0].bid->bidder, "slow");
+  market.award("t0", std::nullopt, 0.0);
+  market.award("t1", std::nullopt, 0.0);
 }
 
 TEST_F(AuctionDdsTest, AbsurdBidsAreRefusedAndBidsForNoOpenRoundAreDropped) {

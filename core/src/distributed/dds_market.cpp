@@ -139,7 +139,7 @@ DdsMarket::~DdsMarket() {
   for (auto& t : threads_) t.join();
 }
 
-double DdsMarket::window_at(int depth) const { return options_.bid_window * std::pow(0.5, depth); }
+double DdsMarket::window_at(int depth) const { return bid_window() * std::pow(0.5, depth); }
 
 std::set<std::string> DdsMarket::live_robots() const {
   std::set<std::string> out;
@@ -245,6 +245,9 @@ void DdsMarket::receive(const AuctionMessage& m) {
     }
     if (const auto* p = std::get_if<ProgressMessage>(&m)) {
       Report r{p->robot, p->lead, p->progress, p->remaining_json, p->failed, clock_(), p->auction_id, p->active, p->window, p->motion};
+      if (auto last = latest_.find(p->robot); last != latest_.end()) {
+        report_gaps_[p->robot].observe(r.received - last->second.received);
+      }
       latest_[p->robot] = r;
       if (!p->task_id.empty()) reports_[{p->task_id, p->robot}] = std::move(r);
       return;
@@ -253,11 +256,13 @@ void DdsMarket::receive(const AuctionMessage& m) {
       auto it = collectors_.find(*key);
       if (it == collectors_.end()) {
         ++stats_.stray;
+        if (auto late = closed_.find(*key); late != closed_.end()) measure(late->second.first, late->second.second);
         if (const auto* o = std::get_if<OfferMessage>(&m); o != nullptr && o->offered) {
           ++stats_.late_offers_released;  // too late to be taken: its producer gives it back
           give_back = ReleaseMessage{o->producer, {}, o->task_id, o->instance};
         }
       } else if (it->second->answered.insert(sender_of(m)).second) {
+        measure(it->second->kind, it->second->opened);
         it->second->answers.push_back(m);
         answers_changed_.notify_all();
       }
@@ -333,6 +338,12 @@ std::optional<DdsMarket::Report> DdsMarket::latest_report(const std::string& rob
   return it->second;
 }
 
+double DdsMarket::report_silence(const std::string& robot, double floor) const {
+  MutexLock lock(mutex_);
+  auto it = report_gaps_.find(robot);
+  return it == report_gaps_.end() ? floor : it->second.wait(floor, floor * options_.max_window_factor);
+}
+
 std::optional<DdsMarket::Report> DdsMarket::report(const std::string& task_id, const std::string& robot) const {
   MutexLock lock(mutex_);
   auto it = reports_.find({task_id, robot});
@@ -357,7 +368,7 @@ Status DdsTaskObserver::intact(const Bid& holder, Time t, double stale_after) {
   const double first = first_seen_.try_emplace(key, t).first->second;
   auto rep = market_.report(holder.task_id, holder.bidder);
   const double last = rep && rep->round == holder.round && rep->received >= first ? rep->received : first;
-  if (t - last > std::max(2.0, stale_after)) {
+  if (t - last > market_.report_silence(holder.bidder, std::max(2.0, stale_after))) {
     first_seen_.erase(key);
     return broken(holder.bidder + " has not reported for " + std::to_string(static_cast<int>(t - last)) + " s");
   }

@@ -3,13 +3,17 @@
 // one participant's end of it: an auctioneer (a CLI, a scenario runner, or a robot) collects bids through it, and a robot's
 // DdsMarket answers announcements and coalition requests with its local AuctionParticipant.
 //
-// Rounds end in bounded time: an announcement is open for `bid_window` seconds and a request
-// `depth` levels down for bid_window / 2^depth, and each closes early once every live robot (as
-// the presence topic says) has answered. Answers that come late are dropped, and a late offer is
+// Rounds end in bounded time: an announcement is open for a bid window and a request `depth`
+// levels down for half of it per level, and each closes early once every live robot (as the
+// presence topic says) has answered. The windows adapt: the market measures how long answers
+// take (bids, start reports, offers; late ones too) and waits srtt + 4 x rttvar of them, never
+// less than the configured window and never more than `max_window_factor` times it: under packet
+// loss, answers repaired by retransmission still count. Answers that come late are dropped, and a late offer is
 // given back to its producer; tentative reservations that are never settled (a lost award, a dead
 // auctioneer) are released after `hold_timeout`.
 #pragma once
 
+#include <array>
 #include <chrono>
 #include <condition_variable>
 #include <deque>
@@ -23,6 +27,7 @@
 #include <vector>
 
 #include "allocation/auction.hpp"
+#include "model/response_time.hpp"
 #include "model/sync.hpp"
 #include "dataplane/data_plane.hpp"
 #include "dataplane/query_service.hpp"
@@ -31,8 +36,9 @@
 namespace comutar {
 
 struct DdsMarketOptions {
-  double bid_window = 1.0;    // s an announcement stays open at most
-  double award_window = 1.0;  // s the winner's members have to say they started
+  double bid_window = 1.0;    // s an announcement stays open at least (if not every robot answered)
+  double award_window = 1.0;  // s the winner's members have at least to say they started
+  double max_window_factor = 3.0;  // learnt windows stay within this many times the configured ones
   double hold_timeout = 10.0; // s after which a tentative reservation never settled is released
   double stale_after = 1.0;   // s (robot clock) an active producer may output nothing before it counts as failed
   double gather = 0.001;      // s a robot waits for announcements arriving together before it ranks them
@@ -67,6 +73,9 @@ class DdsMarket final : public Market {
 
   // How long a request `depth` levels below the announcement stays open.
   double window_at(int depth) const;
+  // What the market waits now for bids and for start reports (learnt from the answers).
+  double bid_window() const;
+  double award_window() const;
   // The robots on the domain now (their presence announcements).
   std::set<std::string> live_robots() const;
 
@@ -86,6 +95,9 @@ class DdsMarket final : public Market {
   void report_progress(Robot& robot, Time t);
   // Auctioneer side: the newest report from `robot` on `task_id`.
   std::optional<Report> report(const std::string& task_id, const std::string& robot) const;
+  // How long `robot` may go without a report before it counts as stopped: `floor`, or longer when
+  // its reports have come irregularly (learnt from the gaps between them, as the windows are).
+  double report_silence(const std::string& robot, double floor) const;
   // The newest report of any kind from `robot` (what runs there), if any came.
   std::optional<Report> latest_report(const std::string& robot) const;
   // Rounds another auctioneer announced and has not awarded yet (one it abandoned counts until
@@ -105,12 +117,19 @@ class DdsMarket final : public Market {
   void on_event(std::function<void(const std::string&)> callback);
 
  private:
+  enum class Exchange { kBids, kStarts, kOffers };
   struct Collector {
+    Exchange kind = Exchange::kBids;
+    std::chrono::steady_clock::time_point opened;
     std::set<std::string> answered;  // senders
     std::vector<AuctionMessage> answers;
   };
   using Expected = std::function<std::set<std::string>()>;
-  std::shared_ptr<Collector> open(const std::string& key);
+  std::shared_ptr<Collector> open(const std::string& key, Exchange kind);
+  // The learnt wait for an exchange: within [floor, floor x max_window_factor].
+  double learnt_window(Exchange kind, double floor) const;
+  // An answer `c` received now: its delay teaches the exchange's wait.
+  void measure(Exchange kind, std::chrono::steady_clock::time_point opened) COMUTAR_REQUIRES(mutex_);
   // Waits until every expected sender answered or the window passed; closes the round.
   std::vector<AuctionMessage> wait(const std::string& key, const std::shared_ptr<Collector>& c, double window,
                                    const Expected& expected);
@@ -119,7 +138,7 @@ class DdsMarket final : public Market {
                                                 const std::set<std::string>& excluded);
   // Live robots, not excluded, that did not answer round `c` (reported as "no answer within").
   std::vector<std::string> silent(const Collector& c, const std::set<std::string>& excluded) const;
-  std::string no_answer() const;
+  static std::string no_answer(double window);
   // Sends an award and waits for a start report from every live robot of the coalition(s).
   std::vector<AuctionMessage> award_and_wait(AwardMessage award, const std::set<std::string>& robots);
   void receive(const AuctionMessage& m);
@@ -161,6 +180,9 @@ class DdsMarket final : public Market {
   mutable Mutex mutex_;
   std::condition_variable answers_changed_;
   std::map<std::string, std::shared_ptr<Collector>> collectors_ COMUTAR_GUARDED_BY(mutex_);
+  // Collectors closed in the last 30 s: an answer that comes late still teaches its delay.
+  std::map<std::string, std::pair<Exchange, std::chrono::steady_clock::time_point>> closed_ COMUTAR_GUARDED_BY(mutex_);
+  std::array<ResponseTime, 3> response_ COMUTAR_GUARDED_BY(mutex_);  // by Exchange
   // task id -> messages seen, while auctioning it
   std::map<std::string, std::size_t> counts_ COMUTAR_GUARDED_BY(mutex_);
   // task id -> its round under way here
@@ -169,6 +191,7 @@ class DdsMarket final : public Market {
   std::map<std::pair<std::string, std::string>, Report> reports_ COMUTAR_GUARDED_BY(mutex_);
   std::map<std::string, std::chrono::steady_clock::time_point> open_rounds_ COMUTAR_GUARDED_BY(mutex_);  // id -> until
   std::map<std::string, Report> latest_ COMUTAR_GUARDED_BY(mutex_);  // robot -> newest of any kind
+  std::map<std::string, ResponseTime> report_gaps_ COMUTAR_GUARDED_BY(mutex_);  // robot -> between reports
   std::set<std::string> closed_auctions_ COMUTAR_GUARDED_BY(mutex_);  // rounds awarded (a robot side)
   std::uint64_t next_ COMUTAR_GUARDED_BY(mutex_) = 1;
   Stats stats_ COMUTAR_GUARDED_BY(mutex_);

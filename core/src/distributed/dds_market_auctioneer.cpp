@@ -13,8 +13,10 @@ namespace comutar {
 
 using SteadyClock = std::chrono::steady_clock;
 
-std::shared_ptr<DdsMarket::Collector> DdsMarket::open(const std::string& key) {
+std::shared_ptr<DdsMarket::Collector> DdsMarket::open(const std::string& key, Exchange kind) {
   auto c = std::make_shared<Collector>();
+  c->kind = kind;
+  c->opened = SteadyClock::now();
   MutexLock lock(mutex_);
   collectors_[key] = c;
   return c;
@@ -33,6 +35,9 @@ std::vector<AuctionMessage> DdsMarket::wait(const std::string& key, const std::s
     lock.wait_until(answers_changed_, std::min(deadline, SteadyClock::now() + std::chrono::milliseconds(20)));
   }
   collectors_.erase(key);
+  const auto now = SteadyClock::now();
+  std::erase_if(closed_, [&](const auto& e) { return now - e.second.second > std::chrono::seconds(30); });
+  closed_[key] = {c->kind, c->opened};
   return c->answers;
 }
 
@@ -44,14 +49,30 @@ std::vector<std::string> DdsMarket::silent(const Collector& c, const std::set<st
   return out;
 }
 
-std::string DdsMarket::no_answer() const { return "no answer within " + format_number(options_.bid_window) + " s"; }
+std::string DdsMarket::no_answer(double window) {
+  return "no answer within " + format_fixed(window, 1) + " s";
+}
+
+double DdsMarket::learnt_window(Exchange kind, double floor) const {
+  MutexLock lock(mutex_);
+  return response_[static_cast<std::size_t>(kind)].wait(floor, floor * options_.max_window_factor);
+}
+
+void DdsMarket::measure(Exchange kind, SteadyClock::time_point opened) {
+  response_[static_cast<std::size_t>(kind)].observe(std::chrono::duration<double>(SteadyClock::now() - opened).count());
+}
+
+double DdsMarket::bid_window() const { return learnt_window(Exchange::kBids, options_.bid_window); }
+double DdsMarket::award_window() const { return learnt_window(Exchange::kStarts, options_.award_window); }
 
 std::vector<AuctionMessage> DdsMarket::announce_and_wait(AnnounceMessage announce, const std::shared_ptr<Collector>& c,
                                                          const std::set<std::string>& excluded) {
   const std::string key = announce.auction_id;
-  wait_for_peers(AuctionTopic::kAnnounce, AuctionTopic::kBids, options_.bid_window / 2);
+  const double window = announce.deadline;
+  wait_for_peers(AuctionTopic::kAnnounce, AuctionTopic::kBids, window / 2);
+  c->opened = SteadyClock::now();
   send(std::move(announce));
-  return wait(key, c, options_.bid_window, [&] {
+  return wait(key, c, window, [&] {
     auto live = live_robots();
     for (const auto& e : excluded) live.erase(e);
     return live;
@@ -60,9 +81,9 @@ std::vector<AuctionMessage> DdsMarket::announce_and_wait(AnnounceMessage announc
 
 std::vector<AuctionMessage> DdsMarket::award_and_wait(AwardMessage award, const std::set<std::string>& robots) {
   const std::string key = award.auction_id + "/award";
-  auto c = open(key);
+  auto c = open(key, Exchange::kStarts);
   send(std::move(award));
-  return wait(key, c, options_.award_window, [&] {
+  return wait(key, c, award_window(), [&] {
     std::set<std::string> want;
     const auto live = live_robots();
     for (const auto& r : robots) {
@@ -78,9 +99,10 @@ std::vector<ProducerOffer> DdsMarket::request_offers(const OfferRequest& r, Time
     MutexLock lock(mutex_);
     request_id = id_ + "/q" + options_.round_prefix + std::to_string(next_++);
   }
-  auto c = open(request_id);
+  auto c = open(request_id, Exchange::kOffers);
   const double window = window_at(r.depth);
   wait_for_peers(AuctionTopic::kRequest, AuctionTopic::kOffer, window / 2);
+  c->opened = SteadyClock::now();
   send(RequestMessage{request_id, {}, r.round, r.task_id, r.depth, window, r.type, r.from_action});
   const std::string asker = r.asker;
   auto answers = wait(request_id, c, window, [&] {
@@ -109,8 +131,9 @@ std::vector<BidAnswer> DdsMarket::collect_bids(const TaskSpec& task, Time, const
     auction_of_[task.id] = auction_id;
     counts_.try_emplace(task.id, 0);
   }
-  auto c = open(auction_id);
-  AnnounceMessage m{auction_id, {}, RoundKind::kSingleTask, options_.bid_window,
+  auto c = open(auction_id, Exchange::kBids);
+  const double window = bid_window();
+  AnnounceMessage m{auction_id, {}, RoundKind::kSingleTask, window,
                     std::vector<std::string>(excluded.begin(), excluded.end()),
                     {{task.id, task.kind, params_to_json(task.params)}}};
   auto answers = announce_and_wait(std::move(m), c, excluded);
@@ -127,7 +150,7 @@ std::vector<BidAnswer> DdsMarket::collect_bids(const TaskSpec& task, Time, const
     if (e.answer == BidsMessage::Answer::kBid) b.bid = Bid{e.task_id, a->bidder, e.instance, e.members, e.cost, a->auction_id};
     out.push_back(std::move(b));
   }
-  for (const std::string& r : silent(*c, excluded)) out.push_back({r, std::nullopt, no_answer()});
+  for (const std::string& r : silent(*c, excluded)) out.push_back({r, std::nullopt, no_answer(window)});
   return out;
 }
 
@@ -184,8 +207,9 @@ Market::RoundAnswers DdsMarket::collect_round(const std::vector<TaskSpec>& tasks
     out.round = id_ + "/" + options_.round_prefix + std::to_string(next_++);
     counts_.try_emplace(out.round, 0);
   }
-  auto c = open(out.round);
-  AnnounceMessage m{out.round, {}, RoundKind::kJoint, options_.bid_window,
+  auto c = open(out.round, Exchange::kBids);
+  const double window = bid_window();
+  AnnounceMessage m{out.round, {}, RoundKind::kJoint, window,
                     std::vector<std::string>(excluded.begin(), excluded.end()), {}};
   std::map<std::string, std::size_t> index;
   for (const TaskSpec& task : tasks) {
@@ -212,7 +236,7 @@ Market::RoundAnswers DdsMarket::collect_round(const std::vector<TaskSpec>& tasks
     }
   }
   for (const std::string& r : silent(*c, excluded)) {
-    for (auto& task : out.tasks) task.push_back({r, std::nullopt, no_answer()});
+    for (auto& task : out.tasks) task.push_back({r, std::nullopt, no_answer(window)});
   }
   return out;
 }
