@@ -171,6 +171,12 @@ add_test(NAME loss_fig4_10
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/lossy_mission.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/box_push/fig4.json 10 224)
 set_tests_properties(loss_fig4_10 PROPERTIES LABELS "integration;dds;faults" TIMEOUT 150 SKIP_RETURN_CODE 77)
+# Fencing: the holder of a task paused about 6 s lets it go on resume and does not drive beside
+# its successor (about 35 s).
+add_test(NAME paused_holder_lets_go
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/paused_holder_lets_go.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 206)
+set_tests_properties(paused_holder_lets_go PROPERTIES LABELS "integration;dds;faults" TIMEOUT 150)
 # Coordination across processes: a relay's demands on its gateway, admitted by the gateway.
 add_test(NAME distributed_coordination
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/coordination.sh $<TARGET_FILE:comutar>

@@ -278,7 +278,15 @@ void RobotProcess::run() {
   bool was_open = false;
   double stepped = -1.0;
   auto last_tick = std::chrono::steady_clock::now();
+  auto last_turn = last_tick;
   while (!g_stop && (options_.duration <= 0 || now() < options_.duration - 1e-9)) {
+    // A process that did not run past its lease lets its tasks go before it moves again.
+    const auto turn = std::chrono::steady_clock::now();
+    if (const double gap = std::chrono::duration<double>(turn - last_turn).count(); gap >= node_->lease()) {
+      node_->resumed_after(gap, now());
+      next = turn;  // and does not race to catch up
+    }
+    last_turn = turn;
     if (bridge_) {
       const double before = stepped;
       if (!tick_bridged(last_tick, stepped)) break;

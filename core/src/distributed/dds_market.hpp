@@ -91,6 +91,10 @@ class DdsMarket final : public Market {
     WindowCounts window;           // its last dynamic window
     MotionState motion;            // stalls, why it stopped, how long it has not got anywhere
   };
+  // Robot side: stops every task the local robot runs members of and releases what they hold,
+  // saying why (one event line each); returns their ids. A robot that was cut off or paused
+  // past its lease does this before it moves again (RobotNode::resumed_after).
+  std::vector<std::string> let_go_of_tasks(const std::string& why, Time t);
   // Robot side: reports every task the local robot runs members of.
   void report_progress(Robot& robot, Time t);
   // Auctioneer side: the newest report from `robot` on `task_id`.

@@ -98,6 +98,19 @@ void DdsMarket::handle(const AuctionMessage& m) {
   }
 }
 
+std::vector<std::string> DdsMarket::let_go_of_tasks(const std::string& why, Time t) {
+  std::vector<std::string> let_go;
+  if (local_ == nullptr) return let_go;
+  for (const AuctionParticipant::Running& r : local_->running()) {
+    const auto released = local_->release_task(r.task.id, t);
+    if (released.instances.empty()) continue;
+    let_go.push_back(r.task.id);
+    report_event("task " + r.task.id + " (" + r.round + "): let go, " + why + ": released " +
+                 join_names(released.instances));
+  }
+  return let_go;
+}
+
 void DdsMarket::report_event(const std::string& line) {
   std::function<void(const std::string&)> cb;
   {

@@ -1,5 +1,6 @@
 #include "distributed/robot_node.hpp"
 
+#include "model/format.hpp"
 #include "model/version.hpp"
 #include "comutar/types.hpp"
 
@@ -24,6 +25,7 @@ Result<std::unique_ptr<RobotNode>> RobotNode::create(const RobotManifest& manife
                                                      QueryService::Clock clock) {
   std::unique_ptr<RobotNode> node(new RobotNode());
   node->types_ = &catalog.types();
+  node->lease_ = options.dds.liveliness_lease;
   DataPlaneOptions dds = options.dds;
   if (dds.participant_name == "comutar") dds.participant_name = manifest.id;
   dds.auction_recipient = manifest.id;  // bids and offers for other robots are not sent here
@@ -134,6 +136,14 @@ void RobotNode::step(Time t) {
     market_->report_progress(*robot_, t);
   }
   queries_->tick();
+}
+
+std::vector<std::string> RobotNode::resumed_after(double paused, Time t) {
+  if (!market_ || paused < lease_) return {};
+  return market_->let_go_of_tasks("this process did not run for " + format_fixed(paused, 1) +
+                                      " s, past its lease of " + format_number(lease_) +
+                                      " s (the task may be another robot's now)",
+                                  t);
 }
 
 std::size_t RobotNode::published(const std::string& instance, const std::string& port) const {

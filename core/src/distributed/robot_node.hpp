@@ -58,6 +58,13 @@ class RobotNode final : public ResourceDirectory {
   void stop(Time t);
   // One control tick: steps the robot, then stores and publishes every new output sample.
   void step(Time t);
+  // Fencing (issue #16): a process that did not run for `paused` seconds (SIGSTOP, a starved
+  // machine) calls this before its next step. From the lease on (its presence lapsed, its
+  // reports went stale) the auctioneers may have given its tasks to others: it lets every task
+  // go, stopping their actions and releasing what they hold, so that it never runs a task beside
+  // its successor; the market sees it again as a free robot. Returns the tasks let go.
+  std::vector<std::string> resumed_after(double paused, Time t);
+  double lease() const { return lease_; }
   // How many samples this node has published on `instance/port`.
   std::size_t published(const std::string& instance, const std::string& port) const;
 
@@ -73,6 +80,7 @@ class RobotNode final : public ResourceDirectory {
     double last_stamp = -1.0;
     std::size_t count = 0;
   };
+  double lease_ = 2.0;
   std::unique_ptr<DataPlane> plane_;
   std::unique_ptr<QueryService> queries_;
   std::unique_ptr<Robot> robot_;
