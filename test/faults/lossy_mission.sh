@@ -23,8 +23,8 @@ set -e
 cp "$work/sim.log" "$work/out/sim.log" 2>/dev/null || true
 ((rc == 0)) || fail "$(basename "$scenario") at $loss % loss: exit $rc ($(grep -m1 '^error:' "$work/sim.log" || echo 'no error line'))"
 grep -q "lossy_netns: .* datagrams dropped" "$work/sim.log" || ((loss == 0)) || fail "no drop count"
-dropped=$(grep -o '[0-9]* datagrams dropped' "$work/sim.log" | awk '{print $1}')
+dropped=$(grep -o '[0-9]* datagrams dropped' "$work/sim.log" | awk '{print $1}' || true)
 ((loss == 0)) || ((dropped > 0)) || fail "the drop rule dropped nothing: the run did not go over UDP"
-mission=$(grep -o 'all tasks completed: total [0-9.]*' "$work/sim.log" | awk '{print $5}' | tail -1)
+mission=$(grep -o 'all tasks completed: total [0-9.]*' "$work/sim.log" | awk '{print $5}' | tail -1 || true)
 awards=$(grep -c "won by" "$work/sim.log" || true)
 echo "$(basename "$scenario") at ${loss} % UDP loss: every task completed, mission ${mission:-?} s, ${awards} award(s), ${dropped:-0} datagram(s) dropped"

@@ -220,6 +220,37 @@ TEST_F(RobotTest, AdmittingAnActionAdmitsTheProducersOfItsInputs) {
   EXPECT_EQ(r->ledger().demand_count(), 0u);
 }
 
+// A producer that stops (a halted sensor) fails once it has been silent for stale_after; one that
+// has produced nothing yet since it was activated (a feed across robots still being discovered,
+// for seconds under packet loss) has the longer first-output grace.
+TEST_F(RobotTest, ASilentProducerFailsAfterStaleAfterButItsFirstOutputHasLonger) {
+  test::ScriptedRangeSensor laser;
+  laser.halted = true;  // nothing from the start
+  test::ScriptedOdometry odom;
+  auto r = compose(kSensingRobot, catalog, dir, Devices{&laser, &odom, nullptr});
+  ASSERT_TRUE(r);
+  ASSERT_TRUE(r->activate("laser", 0).ok());
+  for (int i = 1; i <= 30; ++i) r->step(0.1 * i);
+  EXPECT_FALSE(r->fail_if_silent("laser", 3.0, 1.0, 5.0).has_value()) << "3 s of silence from the start, grace 5 s";
+  EXPECT_EQ(*r->state("laser"), ActionState::kActive);
+  for (int i = 31; i <= 60; ++i) r->step(0.1 * i);
+  auto why = r->fail_if_silent("laser", 6.0, 1.0, 5.0);
+  ASSERT_TRUE(why.has_value());
+  EXPECT_EQ(*why, "nothing for 6.0 s");
+  EXPECT_EQ(*r->state("laser"), ActionState::kFailed);
+
+  test::ScriptedRangeSensor halting;
+  halting.next.ranges = {2.0F};
+  auto r2 = compose(kSensingRobot, catalog, dir, Devices{&halting, &odom, nullptr});
+  ASSERT_TRUE(r2->activate("laser", 0).ok());
+  for (int i = 1; i <= 10; ++i) r2->step(0.1 * i);
+  halting.halted = true;
+  for (int i = 11; i <= 25; ++i) r2->step(0.1 * i);
+  auto halted = r2->fail_if_silent("laser", 2.5, 1.0, 5.0);
+  ASSERT_TRUE(halted.has_value()) << "it had produced: 1.5 s of silence is past stale_after";
+  EXPECT_EQ(*halted, "nothing for 1.5 s");
+}
+
 TEST_F(RobotTest, SharedProducerStaysWhileAnotherConsumerNeedsIt) {
   test::ScriptedRangeSensor laser;
   test::ScriptedOdometry odom;

@@ -41,6 +41,7 @@ struct DdsMarketOptions {
   double max_window_factor = 3.0;  // learnt windows stay within this many times the configured ones
   double hold_timeout = 10.0; // s after which a tentative reservation never settled is released
   double stale_after = 1.0;   // s (robot clock) an active producer may output nothing before it counts as failed
+  double first_output = 10.0; // s (robot clock) one may take to output its first sample (a feed across robots: discovery)
   double gather = 0.001;      // s a robot waits for announcements arriving together before it ranks them
   std::size_t workers = 4;    // threads evaluating offers for other robots' chains at once (a robot side)
   // Put before the number of every round and request id this end makes ("<id>/<prefix><n>"): an

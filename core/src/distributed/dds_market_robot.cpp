@@ -290,7 +290,7 @@ void DdsMarket::report_progress(Robot& robot, Time t) {
       for (const std::string& c : robot.chain_of(inst)) chain.insert(c);
     }
     for (const std::string& inst : chain) {
-      (void)robot.fail_if_silent(inst, t, options_.stale_after);  // a halted sensor, as the embedded runtime sees it
+      (void)robot.fail_if_silent(inst, t, options_.stale_after, options_.first_output);  // a halted sensor, as the embedded runtime sees it
       auto st = robot.state(inst);
       if (st && *st == ActionState::kFailed) m.failed.push_back(id_ + "/" + inst + " (" + robot.last_error(inst) + ")");
     }

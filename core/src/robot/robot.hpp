@@ -113,7 +113,10 @@ class Robot {
   std::optional<Time> active_since(std::string_view instance) const;
   // An active producer that has output nothing for longer than `stale_after` is declared failed
   // (a halted sensor); returns why, or nullopt when it is fine (or produces nothing by design).
-  std::optional<std::string> fail_if_silent(std::string_view instance, Time t, double stale_after);
+  // One that has output nothing yet since it was activated has `first_output` (if longer): a
+  // feed from another robot needs discovery first, which packet loss stretches to seconds.
+  std::optional<std::string> fail_if_silent(std::string_view instance, Time t, double stale_after,
+                                            double first_output = 0.0);
   // Declares an instance failed (a producer that stopped): it is deactivated and released, and
   // stays out of every chain and bid until the robot is recomposed.
   Status fail(std::string_view instance, const std::string& reason, Time t);

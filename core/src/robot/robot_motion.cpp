@@ -232,12 +232,15 @@ void Robot::track_stillness(MotionReport& report, bool asks, const Pose2D& at) {
   }
 }
 
-std::optional<std::string> Robot::fail_if_silent(std::string_view instance, Time t, double stale_after) {
+std::optional<std::string> Robot::fail_if_silent(std::string_view instance, Time t, double stale_after,
+                                                 double first_output) {
   auto st = state(instance);
   if (!st || *st != ActionState::kActive || manifest_of(instance)->outputs.empty()) return std::nullopt;
   const double since = active_since(instance).value_or(t);
-  const double last = std::max(since, last_output(instance).value_or(since));
-  if (t - last <= stale_after) return std::nullopt;
+  const std::optional<Time> output = last_output(instance);
+  const bool produced = output && *output >= since;
+  const double last = produced ? *output : since;
+  if (t - last <= (produced ? stale_after : std::max(stale_after, first_output))) return std::nullopt;
   const std::string what = "nothing for " + format_fixed(t - last) + " s";
   (void)fail(instance, "produced " + what, t);
   return what;

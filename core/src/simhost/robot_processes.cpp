@@ -16,7 +16,7 @@ Status RobotProcesses::start(const RobotPlacement& place, double t) {
   std::vector<std::string> args{options_.self.string()};
   for (const std::string& p : options_.plugin_paths) args.insert(args.end(), {"--plugin-path", p});
   args.insert(args.end(), {"robot", (dir / place.manifest).string(), "--sim-bridge", "--world", options_.world.string(), "-d", std::to_string(options_.domain), "-w",
-                           std::to_string(std::max(options_.wait, 10.0))});
+                           std::to_string(std::max(options_.wait, kSpawnedDiscoveryWait))});
   args.insert(args.end(), {"--transport", transport_name(options_.transport)});
   if (!options_.scenario.empty()) args.insert(args.end(), {"--script", options_.scenario.string()});
   if (place.pose) {

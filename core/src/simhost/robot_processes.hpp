@@ -16,6 +16,11 @@
 
 namespace comutar::simhost {
 
+// The least discovery wait of the processes started here (robots, the dispatcher) and of this
+// process for them: under 30 % packet loss a robot has taken more than 10 s to discover the
+// simulator's topics. A process that dies is noticed at once, whatever the wait.
+inline constexpr double kSpawnedDiscoveryWait = 20.0;
+
 struct RobotProcessOptions {
   std::filesystem::path self;             // the comutar executable
   std::vector<std::string> plugin_paths;  // passed on to the robots

@@ -173,15 +173,18 @@ Status SimServer::start_robots() {
   return {};
 }
 
-// The clock starts once every robot of the scenario is on the domain (or after --wait), so that a
-// run does not depend on how fast the robot processes start. Meanwhile the bodies' sensors at
+// The clock starts once every robot of the scenario is on the domain (or after --wait; for the
+// robot processes started here, as long as they wait themselves, kSpawnedDiscoveryWait: under packet
+// loss discovery alone takes seconds, and a robot still missing at t = 0 loses the first
+// auctions), so that a run does not depend on how fast the robot processes start. Meanwhile the bodies' sensors at
 // t = 0 go out every 100 ms: a robot joins the market only once it has its devices.
 void SimServer::wait_for_robots() {
   std::set<std::string> missing;
   for (const RobotPlacement& place : scenario_.robots) {
     if (place.join_at <= 0) missing.insert(place.robot.id);  // the others come later
   }
-  const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait_);
+  const double wait = options_.spawn_robots ? std::max(wait_, kSpawnedDiscoveryWait) : wait_;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait);
   auto next_sensors = std::chrono::steady_clock::now();
   while (!missing.empty() && std::chrono::steady_clock::now() < give_up && !stopped(0.0)) {
     if (std::chrono::steady_clock::now() >= next_sensors) {
@@ -238,7 +241,7 @@ Status SimServer::start_dispatcher() {
 // dispatcher's view of the domain, so a refusal is tried again for a few seconds first).
 Status SimServer::submit_tasks() {
   if (!tasks_) return {};
-  const double timeout = std::max(wait_, 10.0) + 10.0;
+  const double timeout = std::max(wait_, kSpawnedDiscoveryWait) + 10.0;
   for (const TaskEntry& task : scenario_.tasks) {
     const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(3);
     for (;;) {
