@@ -1,11 +1,14 @@
 // The Fast DDS implementation of the data plane. One DomainParticipant per DataPlane, one
 // Publisher and Subscriber, topics shared by the endpoints that use them.
 #include <atomic>
+#include <chrono>
+#include <condition_variable>
 #include <cmath>
 #include <cstdlib>
 #include <filesystem>
 #include <map>
 #include <mutex>
+#include <thread>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/domain/DomainParticipantFactory.hpp>
@@ -257,6 +260,11 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   fdds::TypeSupport announcement_type_;
   fdds::Topic* robots_topic_ = nullptr;
   fdds::DataWriter* announcer_ = nullptr;
+  // Asserts the announcement writer's liveliness every lease / 8 (MANUAL_BY_TOPIC; see announce()).
+  std::thread asserter_;
+  std::mutex asserter_mutex_;
+  std::condition_variable asserter_wake_;
+  bool asserter_stop_ = false;
   fdds::DataReader* presence_reader_ = nullptr;
   mutable std::mutex mutex_;
   std::map<fdds::InstanceHandle_t, RobotPresence> robots_;
@@ -410,6 +418,14 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& op
 }
 
 DdsDataPlane::~DdsDataPlane() {
+  if (asserter_.joinable()) {
+    {
+      std::lock_guard<std::mutex> lock(asserter_mutex_);
+      asserter_stop_ = true;
+    }
+    asserter_wake_.notify_all();
+    asserter_.join();
+  }
   if (participant_ == nullptr) return;
   if (presence_reader_ != nullptr) presence_reader_->set_listener(nullptr);
   queries_.stop();
@@ -534,7 +550,7 @@ void DdsDataPlane::start_presence() {
   rq.history().depth = 1;
   // Any writer's lease is accepted (a robot started with a longer one is still seen); its loss
   // is detected on the lease that writer offers.
-  rq.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+  rq.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
   rq.liveliness().lease_duration = duration(options_.liveliness_lease);
   dds::sized_as_written(rq);
   presence_reader_ = subscriber_->create_datareader(robots_topic_, rq, this, fdds::StatusMask::all());
@@ -547,13 +563,24 @@ Status DdsDataPlane::announce(const RobotPresence& robot) {
     wq.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
     wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     wq.history().depth = 1;
-    wq.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
+    // Presence is this writer's liveliness. AUTOMATIC liveliness travels on the participant's
+    // liveliness writer, reliable and in order with Fast DDS's fixed 3 s heartbeat: one lost
+    // assertion under packet loss outlived the 2 s lease (a live robot left and came back 8 times
+    // a minute at 30 % loss). MANUAL_BY_TOPIC assertions are heartbeats of this writer itself,
+    // each one standing alone: sent every lease / 8, a lapse takes 8 losses in a row. Readers
+    // asking for AUTOMATIC accept it, so older robots still see this one.
+    wq.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
     wq.liveliness().lease_duration = duration(options_.liveliness_lease);
-    wq.liveliness().announcement_period = duration(options_.liveliness_lease / 3);
     dds::sized_as_written(wq);
     dds::repaired_quickly(wq);
     announcer_ = publisher_->create_datawriter(robots_topic_, wq);
     if (announcer_ == nullptr) return Error(ErrorCode::kInternal, "cannot create the announcement writer");
+    asserter_ = std::thread([this, period = std::chrono::duration<double>(options_.liveliness_lease / 8)] {
+      std::unique_lock<std::mutex> lock(asserter_mutex_);
+      while (!asserter_wake_.wait_for(lock, period, [this] { return asserter_stop_; })) {
+        (void)announcer_->assert_liveliness();
+      }
+    });
   }
   msg::RobotAnnouncement a;
   a.robot_id(robot.robot_id);
