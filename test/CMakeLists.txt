@@ -169,7 +169,7 @@ set_tests_properties(distributed_fig9 PROPERTIES LABELS "integration;dds;slow" T
 # not root). Fig. 4 at 10 % in the default run (about 20 s); the rest of the matrix is `slow`.
 add_test(NAME loss_fig4_10
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/lossy_mission.sh $<TARGET_FILE:comutar>
-          ${PROJECT_SOURCE_DIR}/scenarios/box_push/fig4.json 10 224)
+          ${PROJECT_SOURCE_DIR}/scenarios/box_push/fig4.json 10 217)
 set_tests_properties(loss_fig4_10 PROPERTIES LABELS "integration;dds;faults" TIMEOUT 150 SKIP_RETURN_CODE 77)
 # Fencing: the holder of a task paused about 6 s lets it go on resume and does not drive beside
 # its successor (about 35 s).

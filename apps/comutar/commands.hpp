@@ -91,7 +91,7 @@ struct DispatcherCommandOptions {
   std::filesystem::path store;  // the SQLite file; created when missing
   std::string id = "dispatcher";
   double fail_after = 0.0;      // s a task may go untaken before it fails; 0: never
-  double give_up_after = 0.0;   // s without progress before its holder gives it up; 0: never
+  double give_up_after = 30.0;  // s without progress before its holder gives it up; 0: never
   double stale_after = 1.0;     // s a coalition member may stay silent before it counts as stopped
   double min_progress = 0.005;  // what counts as progress within give_up_after
   bool multitask = true;

@@ -119,7 +119,7 @@ struct Cli {
     d->add_option("--id", dispatcher.id, "this dispatcher's name on the domain");
     d->add_option("--fail-after", dispatcher.fail_after, "seconds a task may go untaken before it fails (0: never)")
         ->check(CLI::NonNegativeNumber);
-    d->add_option("--give-up-after", dispatcher.give_up_after, "seconds without progress before a robot gives a task up (0: never)")
+    d->add_option("--give-up-after", dispatcher.give_up_after, "seconds without progress before a robot gives a task up (default 30; 0: never)")
         ->check(CLI::NonNegativeNumber);
     d->add_option("--stale-after", dispatcher.stale_after, "seconds a coalition member may stay silent before it counts as stopped")
         ->check(CLI::PositiveNumber);

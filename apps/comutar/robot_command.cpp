@@ -230,9 +230,10 @@ Status RobotProcess::start() {
 }
 
 // Steps whenever the simulator's clock has moved on by a control period; false once it has stood
-// still for 3 s (the simulator ended its run, or died): so does the robot. Before the clock was
-// first heard, the wait is the discovery wait (-w): under packet loss, discovery alone can take
-// longer than 3 s. Time this process
+// still for 10 s (the simulator ended its run, or died): so does the robot. The world stands
+// still on purpose while an auction round is open (up to its learnt window, 3 s at most, and a
+// second), which under packet loss is several seconds. Before the clock was first heard, the
+// wait is the discovery wait (-w) if longer. Time this process
 // did not run (SIGSTOP, a starved machine: calls more than 0.5 s apart) is not the simulator's
 // silence: a robot resumed from a pause goes on with the clock it hears next.
 bool RobotProcess::tick_bridged(std::chrono::steady_clock::time_point& last_tick, double& stepped) {
@@ -243,9 +244,10 @@ bool RobotProcess::tick_bridged(std::chrono::steady_clock::time_point& last_tick
   last_check_ = wall;
   const double t = now();
   if (t < stepped + options_.time_step - 1e-6) {
-    const double patience = stepped > 0.0 ? 3.0 : std::max(3.0, domain_.wait);
+    constexpr double kStillFor = 10.0;
+    const double patience = stepped > 0.0 ? kStillFor : std::max(kStillFor, domain_.wait);
     if (std::chrono::steady_clock::now() - last_tick > std::chrono::duration<double>(patience)) {
-      say(stepped > 0.0 ? "the simulator's clock has stood still for 3 s: stopping"
+      say(stepped > 0.0 ? "the simulator's clock has stood still for 10 s: stopping"
                         : "the simulator's clock was not heard within " + format_number(patience) + " s: stopping");
       return false;
     }

@@ -339,9 +339,25 @@ std::optional<DdsMarket::Report> DdsMarket::latest_report(const std::string& rob
 }
 
 double DdsMarket::report_silence(const std::string& robot, double floor) const {
+  floor = std::max(floor, kNetworkSilence * pace());
   MutexLock lock(mutex_);
   auto it = report_gaps_.find(robot);
   return it == report_gaps_.end() ? floor : it->second.wait(floor, floor * options_.max_window_factor);
+}
+
+// The ratio over the last 2 to 4 s: the anchor moves on every 2 s.
+double DdsMarket::pace() const {
+  const auto wall = SteadyClock::now();
+  const double mission = clock_();
+  MutexLock lock(mutex_);
+  if (pace_from_.wall == SteadyClock::time_point{}) pace_from_ = pace_to_ = {wall, mission};
+  const double span = std::chrono::duration<double>(wall - pace_from_.wall).count();
+  if (span >= 1.0) pace_ = std::clamp((mission - pace_from_.mission) / span, 0.0, 100.0);
+  if (std::chrono::duration<double>(wall - pace_to_.wall).count() >= 2.0) {
+    pace_from_ = pace_to_;
+    pace_to_ = {wall, mission};
+  }
+  return std::max(pace_, 1.0);
 }
 
 std::optional<DdsMarket::Report> DdsMarket::report(const std::string& task_id, const std::string& robot) const {

@@ -100,9 +100,17 @@ class DdsMarket final : public Market {
   void report_progress(Robot& robot, Time t);
   // Auctioneer side: the newest report from `robot` on `task_id`.
   std::optional<Report> report(const std::string& task_id, const std::string& robot) const;
-  // How long `robot` may go without a report before it counts as stopped: `floor`, or longer when
-  // its reports have come irregularly (learnt from the gaps between them, as the windows are).
+  // How long (mission seconds) `robot` may go without a report before it counts as stopped:
+  // `floor`, or longer when its reports have come irregularly (learnt from the gaps between
+  // them, as the windows are), and never less than kNetworkSilence of wall-clock time.
   double report_silence(const std::string& robot, double floor) const;
+  // Mission seconds per wall-clock second, as this market's clock has gone over the last few
+  // seconds (a simulator run at --speed 4: about 4); 1 until measured. Delays on the network
+  // are wall-clock time: every silence this market judges in mission time is at least
+  // kNetworkSilence x pace(), so that a faster simulation does not shrink what the network
+  // is allowed (a reliable sample lost at 30 % loss is repaired within a few tenths of a second).
+  double pace() const;
+  static constexpr double kNetworkSilence = 1.0;  // s, wall clock
   // The newest report of any kind from `robot` (what runs there), if any came.
   std::optional<Report> latest_report(const std::string& robot) const;
   // Rounds another auctioneer announced and has not awarded yet (one it abandoned counts until
@@ -197,6 +205,12 @@ class DdsMarket final : public Market {
   std::map<std::string, std::chrono::steady_clock::time_point> open_rounds_ COMUTAR_GUARDED_BY(mutex_);  // id -> until
   std::map<std::string, Report> latest_ COMUTAR_GUARDED_BY(mutex_);  // robot -> newest of any kind
   std::map<std::string, ResponseTime> report_gaps_ COMUTAR_GUARDED_BY(mutex_);  // robot -> between reports
+  struct PaceAnchor {
+    std::chrono::steady_clock::time_point wall{};
+    double mission = 0.0;
+  };
+  mutable PaceAnchor pace_from_ COMUTAR_GUARDED_BY(mutex_), pace_to_ COMUTAR_GUARDED_BY(mutex_);
+  mutable double pace_ COMUTAR_GUARDED_BY(mutex_) = 1.0;
   std::set<std::string> closed_auctions_ COMUTAR_GUARDED_BY(mutex_);  // rounds awarded (a robot side)
   std::uint64_t next_ COMUTAR_GUARDED_BY(mutex_) = 1;
   Stats stats_ COMUTAR_GUARDED_BY(mutex_);

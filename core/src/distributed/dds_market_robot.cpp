@@ -290,7 +290,10 @@ void DdsMarket::report_progress(Robot& robot, Time t) {
       for (const std::string& c : robot.chain_of(inst)) chain.insert(c);
     }
     for (const std::string& inst : chain) {
-      (void)robot.fail_if_silent(inst, t, options_.stale_after, options_.first_output);  // a halted sensor, as the embedded runtime sees it
+      // A silence is judged against at least kNetworkSilence of wall-clock time (see pace()).
+      const double network = kNetworkSilence * pace();
+      (void)robot.fail_if_silent(inst, t, std::max(options_.stale_after, network),
+                                 std::max(options_.first_output, network));  // a halted sensor, as the embedded runtime sees it
       auto st = robot.state(inst);
       if (st && *st == ActionState::kFailed) m.failed.push_back(id_ + "/" + inst + " (" + robot.last_error(inst) + ")");
     }

@@ -118,7 +118,10 @@ struct FaultEntry {
 struct SupervisionSpec {
   bool multitask = true;       // false: a robot running a task does not bid (previous work, run (a))
   double stale_after = 1.0;    // s a coalition member may stay silent before it counts as stopped
-  double give_up_after = 0.0;  // s without progress before the task is given up; 0: never
+  // s without progress before the task is given up (and re-auctioned without its holder); 0:
+  // never. On by default: a holder wedged against a robot that does not move, or starved of a
+  // feed that never arrives, otherwise keeps its task silently until the run ends.
+  double give_up_after = 30.0;
   double min_progress = 0.005; // what counts as progress in that window
   double fail_after = 0.0;     // s a task may stay announced with nobody taking it before it fails; 0: never
 };
