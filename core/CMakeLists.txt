@@ -30,7 +30,7 @@ comutar_module(embedded SOURCES embedded_runtime.cpp DEPENDS allocation)
 comutar_module(distributed SOURCES dds_market.cpp dds_market_auctioneer.cpp dds_market_robot.cpp demand_exchange.cpp
   robot_node.cpp DEPENDS allocation dataplane)
 # The data plane on Fast DDS (the only module that uses Fast DDS and the generated types).
-comutar_module(dds SOURCES dds_data_plane.cpp auction_codec.cpp framework_codec.cpp type_bindings.cpp recipient_filter.cpp
+comutar_module(dds SOURCES dds_data_plane.cpp participant_qos.cpp auction_codec.cpp framework_codec.cpp type_bindings.cpp recipient_filter.cpp
   task_codec.cpp task_topics.cpp clock_topic.cpp shm_cleaner.cpp
   DEPENDS dataplane LIBRARIES comutar_msgs fastrtps fastcdr)
 

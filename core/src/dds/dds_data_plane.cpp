@@ -24,8 +24,6 @@
 #include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
-#include <fastdds/rtps/transport/UDPv4TransportDescriptor.h>
-#include <fastdds/rtps/transport/shared_mem/SharedMemTransportDescriptor.h>
 
 #include "comutar/msg/FrameworkPubSubTypes.h"
 #include "dataplane/data_plane.hpp"
@@ -33,6 +31,7 @@
 #include "dds/channel.hpp"
 #include "dds/clock_topic.hpp"
 #include "dds/framework_codec.hpp"
+#include "dds/participant_qos.hpp"
 #include "dds/recipient_filter.hpp"
 #include "dds/shm_cleaner.hpp"
 #include "dds/task_topics.hpp"
@@ -306,51 +305,6 @@ DdsReader::~DdsReader() {
   support_->deleteData(data_);
 }
 
-namespace {
-
-// The profiles named by the options or by $FASTRTPS_DEFAULT_PROFILES_FILE, loaded; which file,
-// empty when none. Fast DDS itself only logs a missing or broken file and goes on without it.
-Result<std::string> load_profiles(const DataPlaneOptions& options) {
-  auto* factory = fdds::DomainParticipantFactory::get_instance();
-  std::string file;
-  std::string source;
-  if (options.profiles_file) {
-    file = *options.profiles_file;
-  } else if (const char* env = std::getenv("FASTRTPS_DEFAULT_PROFILES_FILE"); env != nullptr && *env != '\0') {
-    file = env;
-    source = "FASTRTPS_DEFAULT_PROFILES_FILE=";
-  }
-  std::error_code ec;
-  if (!file.empty() && !std::filesystem::is_regular_file(file, ec)) {
-    return Error(ErrorCode::kNotFound, source + file + ": no such Fast DDS XML profiles file");
-  }
-  factory->load_profiles();  // the environment's file, or DEFAULT_FASTRTPS_PROFILES.xml here, if any
-  if (file.empty()) return std::string();
-  if (factory->load_XML_profiles_file(file) != ReturnCode::RETCODE_OK) {
-    fdds::Log::Flush();  // Fast DDS's own lines first, so that ours is not written across them
-    return Error(ErrorCode::kInvalidArgument, source + file + ": not a valid Fast DDS XML profiles file (Fast DDS "
-                                                              "logged why above)");
-  }
-  // The default participant QoS again, now from the file's default profile if it has one.
-  (void)factory->set_default_participant_qos(fdds::PARTICIPANT_QOS_DEFAULT);
-  return file;
-}
-
-// The participant's name and lease are the project's defaults unless a loaded default profile
-// set them: an explicit value in the user's XML wins.
-void own_defaults(const DataPlaneOptions& options, fdds::DomainParticipantQos& pqos) {
-  const fdds::DomainParticipantQos library;  // Fast DDS' own defaults
-  if (pqos.name() == library.name()) pqos.name(options.participant_name);
-  auto& discovery = pqos.wire_protocol().builtin.discovery_config;
-  const auto& library_discovery = library.wire_protocol().builtin.discovery_config;
-  if (discovery.leaseDuration == library_discovery.leaseDuration &&
-      discovery.leaseDuration_announcementperiod == library_discovery.leaseDuration_announcementperiod) {
-    discovery.leaseDuration = duration(std::max(1.0, 3 * options.liveliness_lease));
-    discovery.leaseDuration_announcementperiod = duration(std::max(0.3, options.liveliness_lease));
-  }
-}
-
-}  // namespace
 
 std::string DdsDataPlane::describe() const {
   const fdds::DomainParticipantQos& q = participant_->get_qos();
@@ -373,24 +327,15 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& op
   static const dds::ShmCleaned cleaned = dds::clean_stale_shm();
   shm_cleaned_ = cleaned;
   auto* factory = fdds::DomainParticipantFactory::get_instance();
-  COMUTAR_ASSIGN_OR_RETURN(const std::string profiles, load_profiles(options));
+  COMUTAR_ASSIGN_OR_RETURN(const std::string profiles, dds::load_profiles(options));
   std::unique_ptr<DdsDataPlane> plane(new DdsDataPlane());
   plane->options_ = options;
   plane->types_ = &types;
   plane->profiles_ = profiles;
 
   fdds::DomainParticipantQos pqos = factory->get_default_participant_qos();
-  own_defaults(options, pqos);
-  using Transport = DataPlaneOptions::Transport;
-  if (options.transport == Transport::kUdp || options.transport == Transport::kUdpLoopback) {
-    auto udp = std::make_shared<eprosima::fastdds::rtps::UDPv4TransportDescriptor>();
-    if (options.transport == Transport::kUdpLoopback) udp->interfaceWhiteList.emplace_back("127.0.0.1");
-    pqos.transport().use_builtin_transports = false;
-    pqos.transport().user_transports.push_back(udp);
-  } else if (options.transport == Transport::kSharedMemory) {
-    pqos.transport().use_builtin_transports = false;
-    pqos.transport().user_transports.push_back(std::make_shared<eprosima::fastdds::rtps::SharedMemTransportDescriptor>());
-  }
+  dds::own_defaults(options, pqos);
+  dds::apply_transport(options.transport, pqos);
   plane->participant_ = factory->create_participant(options.domain_id, pqos);
   if (plane->participant_ == nullptr) {
     return Error(ErrorCode::kInternal, "cannot create a DDS participant on domain " + std::to_string(options.domain_id));
