@@ -69,7 +69,9 @@ std::vector<AuctionMessage> DdsMarket::announce_and_wait(AnnounceMessage announc
                                                          const std::set<std::string>& excluded) {
   const std::string key = announce.auction_id;
   const double window = announce.deadline;
-  wait_for_peers(AuctionTopic::kAnnounce, AuctionTopic::kBids, window / 2);
+  // Up to the longest window: under packet loss a robot's presence can be heard seconds before
+  // its auction endpoints are matched, and an announcement sent before then never reaches it.
+  wait_for_peers(AuctionTopic::kAnnounce, AuctionTopic::kBids, options_.bid_window * options_.max_window_factor);
   c->opened = SteadyClock::now();
   send(std::move(announce));
   return wait(key, c, window, [&] {
