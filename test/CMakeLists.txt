@@ -171,6 +171,22 @@ add_test(NAME loss_fig4_10
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/lossy_mission.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/box_push/fig4.json 10 217)
 set_tests_properties(loss_fig4_10 PROPERTIES LABELS "integration;dds;faults" TIMEOUT 150 SKIP_RETURN_CODE 77)
+# The slow part of the loss matrix (docs/faults.md): each in a namespace of its own.
+foreach(row IN ITEMS "box_push/fig4.json;30;fig4_30" "transport_survey/run_b.json;30;fig9b_30"
+                     "transport_survey/come_and_go.json;20;come_and_go_20")
+  list(GET row 0 scenario)
+  list(GET row 1 loss)
+  list(GET row 2 name)
+  add_test(NAME loss_${name}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/lossy_mission.sh $<TARGET_FILE:comutar>
+            ${PROJECT_SOURCE_DIR}/scenarios/${scenario} ${loss} 217 --speed 4)
+  set_tests_properties(loss_${name} PROPERTIES LABELS "integration;dds;faults;slow" TIMEOUT 300 SKIP_RETURN_CODE 77)
+endforeach()
+# A holder SIGKILLed mid-task at 20 % loss: its task goes to the other robot (about 35 s).
+add_test(NAME kill_under_loss_20
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/kill_under_loss.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 20 217)
+set_tests_properties(kill_under_loss_20 PROPERTIES LABELS "integration;dds;faults;slow" TIMEOUT 200 SKIP_RETURN_CODE 77)
 # Fencing: the holder of a task paused about 6 s lets it go on resume and does not drive beside
 # its successor (about 35 s).
 add_test(NAME paused_holder_lets_go

@@ -2,8 +2,8 @@
 # A holder killed mid-task under packet loss (issue #16): `comutar sim kill.json --processes
 # --transport udp` in a network namespace dropping LOSS % of UDP datagrams; r1 wins the
 # transport, its process is SIGKILLed 4 s (wall) later, r2 must be awarded what remains and
-# complete it. Prints the re-allocation time: from the simulator reaping r1 to r2's award, in
-# mission seconds and wall seconds.
+# complete it. Prints the re-allocation time: from the kill to r2's award (wall clock), and how
+# the supervisor noticed.
 # Usage: kill_under_loss.sh <comutar> <scenario dir> <loss %> <domain> [speed]
 # Exit 77 (skipped) when not root or the namespace tools are missing.
 set -euo pipefail
@@ -22,6 +22,9 @@ if [[ "${KILL_UNDER_LOSS_INNER:-}" == 1 ]]; then  # inside the namespace
   if grep -q "won by r1" "$OUT/sim.log" && [[ -n "$pid" ]]; then
     sleep 4
     kill -9 "$pid"
+    killed=$(date +%s.%N)
+    for _ in $(seq 3000); do grep -q "auction transport (transport): won by r2" "$OUT/sim.log" && break; sleep 0.02; done
+    awk -v now="$(date +%s.%N)" -v k="$killed" 'BEGIN { print now - k }' > "$OUT/reallocated_after"
   fi
   wait "$sim"
   exit $?
@@ -40,9 +43,8 @@ grep -q "auction transport (transport): won by r1" "$log" || fail "r1 did not wi
 grep -q "the process of robot r1 ended on its own (killed by signal 9)" "$log" || fail "r1 was not killed"
 ((rc == 0)) || fail "the run failed (exit $rc)"
 grep -q "\[sim\] task transport: completed at .* by r2" "$log" || fail "r2 did not complete the transport"
-killed=$(sed -n 's/^\[sim t=\([0-9.]*\)\] the process of robot r1 ended on its own.*/\1/p' "$log" | head -1)
-awarded=$(sed -n 's/^\[dispatcher\] t=\([0-9.]*\) auction transport (transport): won by r2.*/\1/p' "$log" | head -1)
+wall=$(cat "$work/out/reallocated_after" 2>/dev/null || echo "?")
+how=$(grep -m1 -Eo "task transport: r1 (is gone|has not reported for [0-9]+ s)" "$log" || echo "?")
 dropped=$(grep -o '[0-9]* datagrams dropped' "$work/run.log" | awk '{print $1}' || true)
-awk -v k="$killed" -v a="$awarded" -v s="$speed" -v l="$loss" -v d="${dropped:-0}" 'BEGIN {
-  printf "kill at %s %% UDP loss: r1 killed at t=%s, r2 awarded at t=%s: re-allocated in %.1f s mission, %.2f s wall; %s datagram(s) dropped\n",
-         l, k, a, a - k, (a - k) / s, d }'
+printf "kill at %s %% UDP loss: r2 awarded the transport %.2f s (wall) after r1 was SIGKILLed (%s); %s datagram(s) dropped\n" \
+  "$loss" "$wall" "$how" "${dropped:-0}"

@@ -33,7 +33,7 @@ struct FakeRobot {
   std::mutex mutex;
   std::vector<AuctionMessage> seen;  // every message addressed to it, or to everyone
   std::function<std::optional<AuctionMessage>(const AuctionMessage&)> respond;
-  std::chrono::milliseconds delay{0};  // before each reply: a slow link, or a retransmission
+  std::atomic<int> delay_ms{0};  // before each reply: a slow link, or a retransmission
 
   FakeRobot(const std::string& id, int domain, const InformationTypeRegistry& types) {
     DataPlaneOptions o;
@@ -54,7 +54,7 @@ struct FakeRobot {
       if (!r) return;
       if (auto reply = r(m)) {
         set_sender(*reply, id);
-        std::thread([p = plane.get(), reply = *reply, d = delay] {
+        std::thread([p = plane.get(), reply = *reply, d = std::chrono::milliseconds(delay_ms.load())] {
           std::this_thread::sleep_for(d);
           (void)p->send_auction(reply);
         }).detach();
@@ -257,19 +257,27 @@ TEST_F(AuctionDdsTest, CheapestBidWinsAndTheRoundClosesOnceEveryRobotAnswered) {
   EXPECT_TRUE(test::wait_until([&] { return holders(r2).empty(); }, 5s));
 }
 
-// The bid window adapts (issue #16): a robot whose bids take 0.6 s (a slow link, or answers
-// repaired by retransmission under loss) misses a 0.3 s window once; its late bid teaches the
-// market, whose next windows wait for it, within 3 x the configured window.
+// The bid window adapts (issue #16). It starts at its ceiling (3 x the configured window) and
+// comes down to the configured one as prompt answers are measured; then a robot whose bids take
+// 0.6 s (a slow link, or answers repaired by retransmission under loss) misses the 0.3 s window
+// once, and its late bid teaches the market, whose next window waits for it.
 TEST_F(AuctionDdsTest, TheBidWindowGrowsToTheDelaysItMeasuresWithinItsCeiling) {
   options.bid_window = 0.3;
   FakeRobot slow("slow", domain, catalog.types());
-  slow.delay = 600ms;
   slow.respond = on_announce([](const AnnounceMessage& m) { return bid_for(m, 2.0, "slow"); });
   auctioneer();
   DdsMarket& market = *markets.back();
   wait_for_robots(1);
   ASSERT_TRUE(slow.matched_with(2));
-  EXPECT_DOUBLE_EQ(market.bid_window(), 0.3);
+  EXPECT_DOUBLE_EQ(market.bid_window(), 0.9) << "nothing measured yet: the ceiling";
+  for (int i = 0; i < 40 && market.bid_window() > 0.3; ++i) {
+    auto prompt = market.collect_bids(task("p" + std::to_string(i)), 0.0, {});
+    ASSERT_EQ(prompt.size(), 1u);
+    ASSERT_TRUE(prompt[0].bid.has_value()) << prompt[0].why;
+    market.award("p" + std::to_string(i), std::nullopt, 0.0);
+  }
+  EXPECT_DOUBLE_EQ(market.bid_window(), 0.3) << "prompt answers bring it down to the configured window";
+  slow.delay_ms = 600;
   auto first = market.collect_bids(task("t0"), 0.0, {});
   ASSERT_EQ(first.size(), 1u);
   EXPECT_FALSE(first[0].bid.has_value());

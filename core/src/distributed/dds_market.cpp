@@ -339,7 +339,7 @@ std::optional<DdsMarket::Report> DdsMarket::latest_report(const std::string& rob
 }
 
 double DdsMarket::report_silence(const std::string& robot, double floor) const {
-  floor = std::max(floor, kNetworkSilence * pace());
+  floor = std::max(floor, kReportSilence * pace());
   MutexLock lock(mutex_);
   auto it = report_gaps_.find(robot);
   return it == report_gaps_.end() ? floor : it->second.wait(floor, floor * options_.max_window_factor);

@@ -102,7 +102,7 @@ class DdsMarket final : public Market {
   std::optional<Report> report(const std::string& task_id, const std::string& robot) const;
   // How long (mission seconds) `robot` may go without a report before it counts as stopped:
   // `floor`, or longer when its reports have come irregularly (learnt from the gaps between
-  // them, as the windows are), and never less than kNetworkSilence of wall-clock time.
+  // them, as the windows are), and never less than kReportSilence of wall-clock time.
   double report_silence(const std::string& robot, double floor) const;
   // Mission seconds per wall-clock second, as this market's clock has gone over the last few
   // seconds (a simulator run at --speed 4: about 4); 1 until measured. Delays on the network
@@ -110,7 +110,10 @@ class DdsMarket final : public Market {
   // kNetworkSilence x pace(), so that a faster simulation does not shrink what the network
   // is allowed (a reliable sample lost at 30 % loss is repaired within a few tenths of a second).
   double pace() const;
-  static constexpr double kNetworkSilence = 1.0;  // s, wall clock
+  static constexpr double kNetworkSilence = 1.0;  // s, wall clock: a stream's silence
+  // Reports are reliable and in order: one lost at 30 % loss holds those behind it until it is
+  // repaired, which took more than 1 s about once a minute (a healthy holder re-formed away).
+  static constexpr double kReportSilence = 2.0;  // s, wall clock
   // The newest report of any kind from `robot` (what runs there), if any came.
   std::optional<Report> latest_report(const std::string& robot) const;
   // Rounds another auctioneer announced and has not awarded yet (one it abandoned counts until

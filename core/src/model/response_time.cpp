@@ -19,7 +19,7 @@ void ResponseTime::observe(double seconds) {
 }
 
 double ResponseTime::wait(double floor, double ceiling) const {
-  if (samples_ == 0) return floor;
+  if (samples_ == 0) return std::max(floor, ceiling);
   return std::clamp(srtt_ + 4 * rttvar_, floor, std::max(floor, ceiling));
 }
 

@@ -14,7 +14,9 @@ class ResponseTime {
  public:
   // One measured delay, in seconds (negative ones are ignored).
   void observe(double seconds);
-  // srtt + 4 rttvar within [floor, ceiling]; `floor` until an answer was measured.
+  // srtt + 4 rttvar within [floor, ceiling]; the ceiling until an answer was measured (a
+  // conservative start, as TCP's initial timeout: the first rounds of a run, under loss, are
+  // the ones whose answers are slowest, while discovery is still under way).
   double wait(double floor, double ceiling) const;
   std::size_t samples() const { return samples_; }
   double smoothed() const { return srtt_; }

@@ -5,9 +5,9 @@
 namespace comutar {
 namespace {
 
-TEST(ResponseTime, WaitsTheFloorUntilAnAnswerIsMeasured) {
+TEST(ResponseTime, WaitsTheCeilingUntilAnAnswerIsMeasured) {
   ResponseTime r;
-  EXPECT_DOUBLE_EQ(r.wait(1.0, 4.0), 1.0);
+  EXPECT_DOUBLE_EQ(r.wait(1.0, 4.0), 4.0);
   r.observe(-1.0);  // not a delay
   EXPECT_EQ(r.samples(), 0u);
 }
