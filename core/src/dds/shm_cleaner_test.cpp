@@ -83,7 +83,7 @@ TEST(ShmCleaner, AKilledParticipantsSegmentsGoAndALiveOnesStay) {
   ASSERT_GE(child, 0);
   if (child == 0) {
     auto plane = DataPlane::create(o, types);
-    std::this_thread::sleep_for(std::chrono::milliseconds(300));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1000));
     ::raise(SIGKILL);
   }
   int status = 0;
