@@ -274,6 +274,8 @@ void DdsMarket::report_progress(Robot& robot, Time t) {
   auto n = [](std::size_t k) { return static_cast<std::uint32_t>(k); };
   base.window = {n(w.sampled), n(w.outside), n(w.blocked), n(w.refused), n(w.admissible)};
   base.motion = {n(robot.stall_log().size()), w.stopped_because, w.still_for, w.still_because};
+  // A silence is judged against at least kNetworkSilence of wall-clock time (see pace()).
+  const double network = kNetworkSilence * pace();
   const auto running = local_->running();
   if (running.empty()) send(base);  // nothing to report on: still say what runs here
   for (const AuctionParticipant::Running& r : running) {
@@ -290,10 +292,9 @@ void DdsMarket::report_progress(Robot& robot, Time t) {
       for (const std::string& c : robot.chain_of(inst)) chain.insert(c);
     }
     for (const std::string& inst : chain) {
-      // A silence is judged against at least kNetworkSilence of wall-clock time (see pace()).
-      const double network = kNetworkSilence * pace();
+      // a halted sensor, as the embedded runtime sees it
       (void)robot.fail_if_silent(inst, t, std::max(options_.stale_after, network),
-                                 std::max(options_.first_output, network));  // a halted sensor, as the embedded runtime sees it
+                                 std::max(options_.first_output, network));
       auto st = robot.state(inst);
       if (st && *st == ActionState::kFailed) m.failed.push_back(id_ + "/" + inst + " (" + robot.last_error(inst) + ")");
     }
