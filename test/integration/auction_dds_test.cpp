@@ -213,7 +213,10 @@ class AuctionDdsTest : public ::testing::Test {
   int domain = 0;
   Catalog catalog;
   PluginLoader loader{catalog};
-  DdsMarketOptions options{.bid_window = 3.0, .award_window = 1.0, .hold_timeout = 10.0, .workers = 4};
+  // Fixed windows (a factor of 1: nothing learnt) for the tests that time rounds; the test of
+  // the learnt windows sets its own.
+  DdsMarketOptions options{.bid_window = 3.0, .award_window = 1.0, .max_window_factor = 1.0, .hold_timeout = 10.0,
+                           .workers = 4};
   std::unique_ptr<DataPlane> plane;
   std::vector<std::unique_ptr<DataPlane>> planes;
   std::vector<std::unique_ptr<RobotNode>> nodes;
@@ -263,6 +266,7 @@ TEST_F(AuctionDdsTest, CheapestBidWinsAndTheRoundClosesOnceEveryRobotAnswered) {
 // once, and its late bid teaches the market, whose next window waits for it.
 TEST_F(AuctionDdsTest, TheBidWindowGrowsToTheDelaysItMeasuresWithinItsCeiling) {
   options.bid_window = 0.3;
+  options.max_window_factor = 3.0;
   FakeRobot slow("slow", domain, catalog.types());
   slow.respond = on_announce([](const AnnounceMessage& m) { return bid_for(m, 2.0, "slow"); });
   auctioneer();
@@ -290,6 +294,32 @@ TEST_F(AuctionDdsTest, TheBidWindowGrowsToTheDelaysItMeasuresWithinItsCeiling) {
   EXPECT_EQ(second[0].bid->bidder, "slow");
   market.award("t0", std::nullopt, 0.0);
   market.award("t1", std::nullopt, 0.0);
+}
+
+// Withdrawals are idempotent (issue #16): a withdraw names the round it withdraws, so one that
+// comes late or twice (here: resent by another participant after the task was awarded again to
+// the same robot) leaves the newer award alone; the withdraw of that round releases it.
+TEST_F(AuctionDdsTest, AWithdrawOfAnEarlierRoundLeavesANewerAwardAlone) {
+  RobotNode& r1 = priced_node("r1", 100, {R"({"cost": 5})"});
+  FakeRobot late("late", domain, catalog.types());
+  Auctioneer& a = auctioneer();
+  wait_for_robots(2);
+  ASSERT_TRUE(late.matched_with(3));
+  auto first = a.run(task("t1"), 0.0);
+  ASSERT_TRUE(first.ok() && first->winner) << (first.ok() ? "no winner" : first.error().message());
+  const std::string earlier = first->winner->round;
+  a.release("t1", 0.0);
+  ASSERT_TRUE(test::wait_until([&] { return holders(r1).empty(); }, 5s)) << "the withdraw of its round releases it";
+  auto second = a.run(task("t1"), 0.0);
+  ASSERT_TRUE(second.ok() && second->winner) << (second.ok() ? "no winner" : second.error().message());
+  ASSERT_NE(second->winner->round, earlier);
+  ASSERT_EQ(holders(r1), std::vector<std::string>{"r1/p0"});
+  ASSERT_TRUE(late.plane->send_auction(WithdrawMessage{"t1", "auctioneer", earlier}).ok());
+  std::this_thread::sleep_for(500ms);
+  EXPECT_EQ(holders(r1), std::vector<std::string>{"r1/p0"}) << "a late withdraw of round " << earlier;
+  EXPECT_EQ(state(r1, "p0"), ActionState::kActive);
+  ASSERT_TRUE(late.plane->send_auction(WithdrawMessage{"t1", "auctioneer", second->winner->round}).ok());
+  EXPECT_TRUE(test::wait_until([&] { return holders(r1).empty(); }, 5s)) << "the withdraw of the current round";
 }
 
 TEST_F(AuctionDdsTest, AbsurdBidsAreRefusedAndBidsForNoOpenRoundAreDropped) {

@@ -570,13 +570,14 @@ std::vector<std::string> AuctionParticipant::settle(const std::string& task_id, 
   return failed;
 }
 
-AuctionParticipant::Released AuctionParticipant::release_task(const std::string& task_id, Time t) {
+AuctionParticipant::Released AuctionParticipant::release_task(const std::string& task_id, Time t,
+                                                              const std::string& round) {
   ParticipantLock lock(*this);
   std::optional<Held> h;
   {
     MutexLock state(state_mutex_);
     auto it = held_.find(task_id);
-    if (it == held_.end()) return {};
+    if (it == held_.end() || (!round.empty() && it->second.round != round)) return {};
     h = std::move(it->second);
     held_.erase(it);
   }

@@ -116,7 +116,9 @@ class AuctionParticipant {
     std::vector<std::string> instances;
     std::size_t holders_left = 0;
   };
-  Released release_task(const std::string& task_id, Time t);
+  // With a `round`, only what is held for that round: a withdraw delivered late, or twice,
+  // leaves a newer award of the same task alone.
+  Released release_task(const std::string& task_id, Time t, const std::string& round = {});
   // Releases tentative reservations (bids and offers never settled: a lost award, an auctioneer
   // that died) held for longer than `max_age` seconds of wall time; returns how many.
   std::size_t expire_tentative(double max_age, Time t);
@@ -212,8 +214,8 @@ class Market {
   // Announces the outcome; every robot settles. Returns the winner's members that did not
   // start (refused, or their robot silent: dead).
   virtual std::vector<std::string> award(const std::string& task_id, const std::optional<Bid>& winner, Time t) = 0;
-  // Every robot releases what it holds for the task.
-  virtual void release_task(const std::string& task_id, Time t) = 0;
+  // Every robot releases what it holds for the task (for that round only, when one is named).
+  virtual void release_task(const std::string& task_id, Time t, const std::string& round) = 0;
   // A joint round: `tasks` announced together to every robot not in `excluded`, each robot
   // answering for all of them at once (AuctionParticipant::bid_round).
   struct RoundAnswers {
@@ -242,7 +244,7 @@ class InProcessMarket final : public Market {
   std::shared_ptr<InputFeed> feed(const ProducerOffer& producer) override;
   std::vector<BidAnswer> collect_bids(const TaskSpec& task, Time t, const std::set<std::string>& excluded) override;
   std::vector<std::string> award(const std::string& task_id, const std::optional<Bid>& winner, Time t) override;
-  void release_task(const std::string& task_id, Time t) override;
+  void release_task(const std::string& task_id, Time t, const std::string& round) override;
   RoundAnswers collect_round(const std::vector<TaskSpec>& tasks, Time t, const std::set<std::string>& excluded) override;
   std::map<std::string, std::vector<std::string>> award_round(const std::string& round, const Awards& awards,
                                                               Time t) override;
@@ -289,8 +291,9 @@ class Auctioneer {
                             const std::set<std::string>& excluded = {});
   // The coalition holding each task (awarded and not released).
   std::map<std::string, Bid> awarded() const;
-  // Gives a task up: every member releases it.
-  void release(const std::string& task_id, Time t);
+  // Gives a task up: every member releases what it holds for the round it was awarded in (or
+  // for `round`, when given: a round the robots report and this auctioneer does not hold).
+  void release(const std::string& task_id, Time t, const std::string& round = {});
 
  private:
   // Refuses an empty, repeated, open or allocated id; else marks every task open.

@@ -62,7 +62,7 @@ void Auctioneer::void_unstarted(AuctionOutcome& out, const std::vector<std::stri
   std::string names;
   for (const auto& f : failed) names += " " + f;
   out.refusals.push_back(out.winner->bidder + ": won, but these members did not start:" + names);
-  market_.release_task(out.task_id, t);
+  market_.release_task(out.task_id, t, out.winner->round);
   out.winner.reset();
 }
 
@@ -144,10 +144,14 @@ std::map<std::string, Bid> Auctioneer::awarded() const {
   return awarded_;
 }
 
-void Auctioneer::release(const std::string& task_id, Time t) {
-  market_.release_task(task_id, t);
-  MutexLock lock(mutex_);
-  awarded_.erase(task_id);
+void Auctioneer::release(const std::string& task_id, Time t, const std::string& round) {
+  std::string which = round;
+  {
+    MutexLock lock(mutex_);
+    if (auto it = awarded_.find(task_id); which.empty() && it != awarded_.end()) which = it->second.round;
+    awarded_.erase(task_id);
+  }
+  market_.release_task(task_id, t, which);
 }
 
 }  // namespace comutar

@@ -83,8 +83,8 @@ std::vector<std::string> InProcessMarket::award(const std::string& task_id, cons
   return failed;
 }
 
-void InProcessMarket::release_task(const std::string& task_id, Time t) {
-  for (AuctionParticipant* p : participants_) p->release_task(task_id, t);
+void InProcessMarket::release_task(const std::string& task_id, Time t, const std::string& round) {
+  for (AuctionParticipant* p : participants_) p->release_task(task_id, t, round);
 }
 
 Market::RoundAnswers InProcessMarket::collect_round(const std::vector<TaskSpec>& tasks, Time t,

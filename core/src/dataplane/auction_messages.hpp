@@ -75,6 +75,7 @@ struct StartedMessage {
 
 struct WithdrawMessage {
   std::string task_id, auctioneer;
+  std::string auction_id;  // the round withdrawn: what is held for another round stays; empty: any
 };
 
 struct RequestMessage {

@@ -114,10 +114,11 @@ msg::Withdrawal to_wire(const WithdrawMessage& w) {
   msg::Withdrawal m;
   m.task_id(w.task_id);
   m.auctioneer(w.auctioneer);
+  m.auction_id(w.auction_id);
   return m;
 }
 
-WithdrawMessage from_wire(const msg::Withdrawal& m) { return {m.task_id(), m.auctioneer()}; }
+WithdrawMessage from_wire(const msg::Withdrawal& m) { return {m.task_id(), m.auctioneer(), m.auction_id()}; }
 
 msg::ProducerRequest to_wire(const RequestMessage& r) {
   msg::ProducerRequest m;

@@ -127,6 +127,7 @@ TEST(AuctionWire, AnnouncementsBidsAndAwardsRoundTrip) {
   ASSERT_EQ(s2.tasks.size(), 1u);
   EXPECT_EQ(s2.tasks[0].failed, std::vector<std::string>{"r1/laser (no device)"});
   EXPECT_EQ(through_cdr(WithdrawMessage{"t1", "auc"}).task_id, "t1");
+  EXPECT_EQ(through_cdr(WithdrawMessage{"t1", "auc", "auc/7"}).auction_id, "auc/7");
 }
 
 TEST(AuctionWire, CoalitionMessagesAndProgressRoundTrip) {

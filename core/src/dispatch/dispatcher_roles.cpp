@@ -122,7 +122,7 @@ void Dispatcher::reconcile() {
       if (!rep || t - rep->received > 1.0) continue;
       say("t=" + format_fixed(t) + " task " + r.spec.id + " still runs on " + robot + " (round " + rep->round +
           ") though it is " + state_name(r.state) + " here: released before it is announced again");
-      auctioneer_->release(r.spec.id, t);
+      auctioneer_->release(r.spec.id, t, rep->round);
       break;
     }
   }

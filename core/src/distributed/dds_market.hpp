@@ -66,7 +66,7 @@ class DdsMarket final : public Market {
   std::shared_ptr<InputFeed> feed(const ProducerOffer& producer) override;
   std::vector<BidAnswer> collect_bids(const TaskSpec& task, Time t, const std::set<std::string>& excluded) override;
   std::vector<std::string> award(const std::string& task_id, const std::optional<Bid>& winner, Time t) override;
-  void release_task(const std::string& task_id, Time t) override;
+  void release_task(const std::string& task_id, Time t, const std::string& round) override;
   RoundAnswers collect_round(const std::vector<TaskSpec>& tasks, Time t, const std::set<std::string>& excluded) override;
   std::map<std::string, std::vector<std::string>> award_round(const std::string& round, const Awards& awards,
                                                               Time t) override;

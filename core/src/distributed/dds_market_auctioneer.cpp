@@ -273,6 +273,8 @@ std::map<std::string, std::vector<std::string>> DdsMarket::award_round(const std
   return failed;
 }
 
-void DdsMarket::release_task(const std::string& task_id, Time) { send(WithdrawMessage{task_id, {}}); }
+void DdsMarket::release_task(const std::string& task_id, Time, const std::string& round) {
+  send(WithdrawMessage{task_id, {}, round});
+}
 
 }  // namespace comutar

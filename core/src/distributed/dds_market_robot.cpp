@@ -84,7 +84,7 @@ void DdsMarket::handle(const AuctionMessage& m) {
   } else if (const auto* rel = std::get_if<ReleaseMessage>(&m)) {
     local_->release_task(rel->instance.empty() ? rel->task_id : rel->task_id + "#" + rel->instance, clock_());
   } else if (const auto* w = std::get_if<WithdrawMessage>(&m)) {
-    const auto released = local_->release_task(w->task_id, clock_());
+    const auto released = local_->release_task(w->task_id, clock_(), w->auction_id);
     if (!released.instances.empty()) {
       report_event("task " + w->task_id + " withdrawn by " + w->auctioneer + ": released " + join_names(released.instances) +
                    "; the ledger holds " + std::to_string(released.holders_left) + " demand holder(s)");
