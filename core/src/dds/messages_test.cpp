@@ -126,7 +126,7 @@ TEST(AuctionWire, AnnouncementsBidsAndAwardsRoundTrip) {
   EXPECT_EQ(s2.robot, "r1");
   ASSERT_EQ(s2.tasks.size(), 1u);
   EXPECT_EQ(s2.tasks[0].failed, std::vector<std::string>{"r1/laser (no device)"});
-  EXPECT_EQ(through_cdr(WithdrawMessage{"t1", "auc"}).task_id, "t1");
+  EXPECT_EQ(through_cdr(WithdrawMessage{"t1", "auc", ""}).task_id, "t1");
   EXPECT_EQ(through_cdr(WithdrawMessage{"t1", "auc", "auc/7"}).auction_id, "auc/7");
 }
 
