@@ -127,6 +127,8 @@ wait_for "$work/r1.log" "task long withdrawn" 5 || wait_for "$work/r2.log" "task
   fail "no robot released long"
 cat "$work/r1.log" "$work/r2.log" | grep "task long withdrawn" | grep -q "the ledger holds 0 demand holder(s)" ||
   fail "a ledger kept demands after the cancel"
+# The table is read over DDS: the robot may hear the withdraw before `task list` hears the state.
+for _ in $(seq 50); do [[ "$(states)" == *"long=cancelled"* ]] && break; sleep 0.1; done
 [[ "$(states)" == *"long=cancelled"* ]] || fail "long is not cancelled: $(states)"
 set +e
 "$comutar" task cancel long -d "$domain" -w 5 > "$work/again.log" 2>&1
