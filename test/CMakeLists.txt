@@ -23,7 +23,7 @@ add_dependencies(task_supervisor_tests comutar_test_plugins)
 comutar_add_test(dispatch_tests LABEL unit SOURCES ${core_src}/dispatch/task_store_test.cpp LIBRARIES SQLite::SQLite3)
 
 # Forks a participant and kills it: a binary of its own.
-comutar_add_test(shm_cleaner_tests LABEL unit SOURCES ${core_src}/dds/shm_cleaner_test.cpp)
+comutar_add_test(shm_cleaner_tests LABEL unit SOURCES ${core_src}/dds/shm_cleaner_test.cpp LIBRARIES fastrtps fastcdr)
 
 # A loaded default profile stays in the process: these have a binary of their own.
 comutar_add_test(dds_profile_tests LABEL unit SOURCES ${core_src}/dds/profiles_test.cpp)

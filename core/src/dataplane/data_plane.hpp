@@ -185,7 +185,7 @@ class DataPlane {
   // The simulated clock (rt/clock), created on first use.
   virtual Result<ClockTopic*> clock() = 0;
 
-  // What the participant runs with, for logs: "participant 'r1' on domain 7, lease 6 s
+  // What the participant runs with, for logs: "participant 'r1' on domain 7, lease 20 s
   // (announced every 2 s), profiles from /etc/fleet.xml".
   virtual std::string describe() const { return {}; }
 };

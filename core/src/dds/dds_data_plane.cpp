@@ -336,7 +336,11 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& op
   fdds::DomainParticipantQos pqos = factory->get_default_participant_qos();
   dds::own_defaults(options, pqos);
   dds::apply_transport(options.transport, pqos);
-  plane->participant_ = factory->create_participant(options.domain_id, pqos);
+  if (dds::choose_participant_id(options.domain_id, pqos) >= 0) {
+    plane->participant_ = factory->create_participant(options.domain_id, pqos);
+    pqos.wire_protocol().participant_id = -1;  // refused (taken in this process): Fast DDS's own choice
+  }
+  if (plane->participant_ == nullptr) plane->participant_ = factory->create_participant(options.domain_id, pqos);
   if (plane->participant_ == nullptr) {
     return Error(ErrorCode::kInternal, "cannot create a DDS participant on domain " + std::to_string(options.domain_id));
   }

@@ -2,6 +2,7 @@
 // the profiles say nothing, and the transports asked for (--transport).
 #pragma once
 
+#include <filesystem>
 #include <string>
 
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
@@ -20,5 +21,14 @@ void own_defaults(const DataPlaneOptions& options, eprosima::fastdds::dds::Domai
 // kUdp / kUdpLoopback / kSharedMemory replace the built-in transports; kDefault keeps them (or
 // what a profile set).
 void apply_transport(DataPlaneOptions::Transport transport, eprosima::fastdds::dds::DomainParticipantQos& pqos);
+// With shared memory and Fast DDS's default ports, the first participant id none of whose two
+// unicast port numbers is a file in `shm_dir` (alive, or a dead process's port that peers still
+// map: see clean_stale_shm), set in the QoS and returned. Fast DDS 2.9 would otherwise take a
+// killed process's number again, reset its port, and peers that still map the old one would
+// write into it and never reach the new participant (eProsima/Fast-DDS#5053: a restarted robot
+// that never hears the simulator). -1, and the QoS left alone, when the user chose the id or the
+// ports, or without shared memory.
+int choose_participant_id(int domain, eprosima::fastdds::dds::DomainParticipantQos& pqos,
+                          const std::filesystem::path& shm_dir = "/dev/shm");
 
 }  // namespace comutar::dds

@@ -62,7 +62,7 @@ TEST_F(Profiles, WithoutAProfileTheProjectsDefaultsApply) {
   ASSERT_TRUE(plane.ok()) << plane.error().message();
   const std::string d = (*plane)->describe();
   EXPECT_NE(d.find("participant 'r1'"), std::string::npos) << d;
-  EXPECT_NE(d.find("lease 6 s (announced every 2 s)"), std::string::npos) << d;
+  EXPECT_NE(d.find("lease 20 s (announced every 2 s)"), std::string::npos) << d;
 }
 
 TEST_F(Profiles, ExplicitProfileValuesWinOverTheProjectsDefaults) {

@@ -3,6 +3,7 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <sys/file.h>
+#include <sys/mman.h>
 #include <sys/wait.h>
 
 #include <fstream>
@@ -13,6 +14,7 @@
 #include <unistd.h>
 
 #include "dataplane/data_plane.hpp"
+#include "dds/participant_qos.hpp"
 
 namespace comutar::dds {
 namespace {
@@ -49,29 +51,54 @@ TEST(ShmCleaner, RemovesWhatNobodyHoldsAndSparesTheRest) {
   write(dir / "fastrtps_bbbbbbbbbbbbbbbb", 1000);
   write(dir / "fastrtps_bbbbbbbbbbbbbbbb_el", 0);
   write(dir / "notes.txt", 10);
-  for (const char* f : {"fastrtps_0123456789abcdef_el", "fastrtps_port7411_el", "fastrtps_aaaaaaaaaaaaaaaa_el"}) age(dir / f);
+  // A dead process's port that a live one (this test) still maps: it stays, a tombstone.
+  write(dir / "fastrtps_port7413", 500);
+  write(dir / "fastrtps_port7413_el", 0);
+  const int port_fd = ::open((dir / "fastrtps_port7413").c_str(), O_RDWR);
+  ASSERT_GE(port_fd, 0);
+  void* mapped = ::mmap(nullptr, 500, PROT_READ | PROT_WRITE, MAP_SHARED, port_fd, 0);
+  ASSERT_NE(mapped, MAP_FAILED);
+  // No lock file at all: a killed writer's data-sharing pool and a port left behind go unless
+  // mapped; the multicast port (shared lock, "_sl") is not this rule's.
+  write(dir / "fast_datasharing_01.0f.78.fd.03.64.75.19.00.00.00.00_0.0.22.4", 300);
+  write(dir / "fastrtps_port7415", 200);
+  write(dir / "sem.fastrtps_port7415_mutex", 32);
+  write(dir / "fastrtps_port7400", 100);
+  write(dir / "fastrtps_port7400_sl", 0);
+  for (const char* f : {"fastrtps_0123456789abcdef_el", "fastrtps_port7411_el", "fastrtps_aaaaaaaaaaaaaaaa_el",
+                        "fastrtps_port7413_el", "fast_datasharing_01.0f.78.fd.03.64.75.19.00.00.00.00_0.0.22.4",
+                        "fastrtps_port7415", "fastrtps_port7400"}) {
+    age(dir / f);
+  }
   const int held = ::open((dir / "fastrtps_aaaaaaaaaaaaaaaa_el").c_str(), O_WRONLY);
   ASSERT_GE(held, 0);
   ASSERT_EQ(::flock(held, LOCK_EX), 0);
 
   const ShmCleaned cleaned = clean_stale_shm(dir);
   ::close(held);
-  EXPECT_EQ(cleaned.segments, 2u);
-  EXPECT_EQ(cleaned.bytes, 1532u);
+  ::munmap(mapped, 500);
+  ::close(port_fd);
+  EXPECT_EQ(cleaned.segments, 4u);
+  EXPECT_EQ(cleaned.bytes, 1532u + 300u + 232u);
+  EXPECT_EQ(cleaned.ports_kept, 1u);
   for (const char* gone : {"fastrtps_0123456789abcdef", "fastrtps_0123456789abcdef_el", "fastrtps_port7411",
-                           "fastrtps_port7411_el", "sem.fastrtps_port7411_mutex"}) {
+                           "fastrtps_port7411_el", "sem.fastrtps_port7411_mutex",
+                           "fast_datasharing_01.0f.78.fd.03.64.75.19.00.00.00.00_0.0.22.4", "fastrtps_port7415",
+                           "sem.fastrtps_port7415_mutex"}) {
     EXPECT_FALSE(fs::exists(dir / gone)) << gone;
   }
   for (const char* kept : {"fastrtps_aaaaaaaaaaaaaaaa", "fastrtps_aaaaaaaaaaaaaaaa_el", "fastrtps_bbbbbbbbbbbbbbbb",
-                           "fastrtps_bbbbbbbbbbbbbbbb_el", "notes.txt"}) {
+                           "fastrtps_bbbbbbbbbbbbbbbb_el", "notes.txt", "fastrtps_port7413", "fastrtps_port7400"}) {
     EXPECT_TRUE(fs::exists(dir / kept)) << kept;
   }
   fs::remove_all(dir);
 }
 
-// The fault itself: a participant's process SIGKILLed leaves its segments; they are removed,
-// and a live participant's are not.
-TEST(ShmCleaner, AKilledParticipantsSegmentsGoAndALiveOnesStay) {
+// The fault itself: a participant's process SIGKILLed leaves its segments. Its data segments
+// are removed; its ports, which the live participant here has mapped (it wrote to them), stay,
+// and the next participant takes other numbers: reusing them, Fast DDS 2.9 would reset the port
+// and this live participant would write into the old one (eProsima/Fast-DDS#5053).
+TEST(ShmCleaner, AKilledParticipantsSegmentsGoItsMappedPortsStayAndAreNotReused) {
   const auto types = InformationTypeRegistry::with_builtins();
   DataPlaneOptions o;
   o.domain_id = 205;  // no fixed test uses it
@@ -83,7 +110,7 @@ TEST(ShmCleaner, AKilledParticipantsSegmentsGoAndALiveOnesStay) {
   ASSERT_GE(child, 0);
   if (child == 0) {
     auto plane = DataPlane::create(o, types);
-    std::this_thread::sleep_for(std::chrono::milliseconds(1000));
+    std::this_thread::sleep_for(std::chrono::milliseconds(1500));
     ::raise(SIGKILL);
   }
   int status = 0;
@@ -94,12 +121,48 @@ TEST(ShmCleaner, AKilledParticipantsSegmentsGoAndALiveOnesStay) {
   }
   ASSERT_FALSE(left.empty()) << "the killed participant left no segment: nothing to clean";
   std::this_thread::sleep_for(std::chrono::milliseconds(1100));
-  (void)clean_stale_shm("/dev/shm", std::chrono::seconds(1));
+  const ShmCleaned cleaned = clean_stale_shm("/dev/shm", std::chrono::seconds(1));
   const std::set<std::string> after = fastrtps_files();
-  for (const std::string& f : left) EXPECT_EQ(after.count(f), 0u) << f << " is still there";
-  // The live participant still works: its own segments were held.
+  std::set<std::string> kept_ports;
+  for (const std::string& f : left) {
+    if (f.rfind("fastrtps_port", 0) == 0 && after.count(f) != 0) {
+      kept_ports.insert(f.substr(0, f.size() - 3));
+    } else {
+      EXPECT_EQ(after.count(f), 0u) << f << " is still there";
+    }
+  }
+  EXPECT_GE(cleaned.ports_kept, kept_ports.size());  // other dead processes' too, maybe
+  ASSERT_FALSE(kept_ports.empty()) << "the live participant wrote to none of the killed one's ports";
+  // The next participant: it works, and none of its ports is a number the killed one had.
   auto again = DataPlane::create(o, types);
-  EXPECT_TRUE(again.ok());
+  ASSERT_TRUE(again.ok());
+  std::this_thread::sleep_for(std::chrono::milliseconds(200));
+  for (const std::string& f : fastrtps_files()) {
+    if (after.count(f) != 0 || f.rfind("fastrtps_port", 0) != 0) continue;
+    EXPECT_EQ(kept_ports.count(f.substr(0, f.find("_el"))), 0u) << f << " reuses a killed participant's port";
+  }
+}
+
+TEST(ShmCleaner, AParticipantIdIsChosenOffEveryPortFileThere) {
+  const fs::path dir = fs::temp_directory_path() / ("comutar_ports_" + std::to_string(::getpid()));
+  fs::remove_all(dir);
+  fs::create_directories(dir);
+  const int base = 7400 + 250 * 5;  // domain 5
+  write(dir / ("fastrtps_port" + std::to_string(base + 10)), 1);  // id 0: its metatraffic port
+  write(dir / ("fastrtps_port" + std::to_string(base + 13)), 1);  // id 1: its user port
+  eprosima::fastdds::dds::DomainParticipantQos q;
+  EXPECT_EQ(choose_participant_id(5, q, dir), 2);
+  EXPECT_EQ(q.wire_protocol().participant_id, 2);
+  // The user's own id, or no shared memory: left alone.
+  eprosima::fastdds::dds::DomainParticipantQos mine;
+  mine.wire_protocol().participant_id = 7;
+  EXPECT_EQ(choose_participant_id(5, mine, dir), -1);
+  EXPECT_EQ(mine.wire_protocol().participant_id, 7);
+  eprosima::fastdds::dds::DomainParticipantQos udp;
+  apply_transport(DataPlaneOptions::Transport::kUdp, udp);
+  EXPECT_EQ(choose_participant_id(5, udp, dir), -1);
+  EXPECT_EQ(udp.wire_protocol().participant_id, -1);
+  fs::remove_all(dir);
 }
 
 }  // namespace
