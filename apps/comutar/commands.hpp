@@ -125,6 +125,7 @@ struct SimOptions {
   // One process per robot, the simulator in this one (a sim-server that starts the robots).
   bool processes = false;
   double speed = 2.0;  // simulated seconds per wall-clock second, with `processes`
+  double restart_after = 0.0;  // with `processes`: restart a robot process that died (s simulated; 0 never)
 };
 int simulate(const CommonOptions& common, const DomainOptions& domain, const SimOptions& options);
 using simhost::SimServerOptions;

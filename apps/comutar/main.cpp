@@ -176,6 +176,10 @@ struct Cli {
                  "one process per robot (comutar robot --sim-bridge, started here), the simulator in this one");
     sm->add_option("--speed", sim.speed, "with --processes: simulated seconds per wall-clock second")
         ->check(CLI::PositiveNumber);
+    sm->add_option("--restart-after", sim.restart_after,
+                   "with --processes: start a robot process that died (crash, kill) again this many simulated "
+                   "seconds later, as a service manager would (default 0: never)")
+        ->check(CLI::NonNegativeNumber);
     add_domain(sm);
     ss->add_option("-o,--out", server.out, "record the run: logs and figures in this folder");
     ss->add_flag("--no-images{false}", server.images, "with -o: write the logs only");

@@ -281,14 +281,16 @@ void RobotProcess::run() {
   double stepped = -1.0;
   auto last_tick = std::chrono::steady_clock::now();
   auto last_turn = last_tick;
+  double last_ran = now();  // mission time of the last turn
   while (!g_stop && (options_.duration <= 0 || now() < options_.duration - 1e-9)) {
     // A process that did not run past its lease lets its tasks go before it moves again.
     const auto turn = std::chrono::steady_clock::now();
     if (const double gap = std::chrono::duration<double>(turn - last_turn).count(); gap >= node_->lease()) {
-      node_->resumed_after(gap, now());
+      node_->resumed_after(gap, now(), last_ran);
       next = turn;  // and does not race to catch up
     }
     last_turn = turn;
+    last_ran = now();
     if (bridge_) {
       const double before = stepped;
       if (!tick_bridged(last_tick, stepped)) break;

@@ -63,6 +63,7 @@ Result<RunOutcome> simulate_one(const CommonOptions& common, const DomainOptions
     so.plugin_paths = common.plugin_paths;
     so.stop_signal = &g_stop_signal;
     so.transport = domain.transport;
+    so.restart_after = options.restart_after;
     end_runs_on_signals();
     COMUTAR_ASSIGN_OR_RETURN(const simhost::SimServerSummary r, simhost::run_sim_server(domain.domain, domain.wait, so));
     std::cout << std::fixed << std::setprecision(1) << r.duration << " s simulated in " << r.wall_seconds
@@ -127,6 +128,10 @@ Status write_comparison(const std::filesystem::path& out, bool no_images, const 
 int simulate(const CommonOptions& common, const DomainOptions& domain, const SimOptions& options) {
   namespace fs = std::filesystem;
   const bool several = options.scenarios.size() > 1;  // each into its own folder, then one figure
+  if (options.restart_after > 0.0 && !options.processes) {
+    std::cerr << "error: --restart-after restarts robot processes: it needs --processes (an embedded run has none)\n";
+    return 2;
+  }
   Series series;
   std::vector<std::string> unfinished;
   for (const fs::path& scenario : options.scenarios) {

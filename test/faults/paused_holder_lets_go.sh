@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # Fencing (issue #16): the holder of a task, paused (SIGSTOP) about 6 s while it drives,
-# loses the task to another robot; resumed, it lets the task go before it moves again and never
+# loses the task to another robot; resumed, it lets the task go (or takes the withdraw sent
+# meanwhile) before it moves again and never
 # drives it beside its successor. Checked from the robots' own records: r1 does not move from the
 # moment r2 reports the task started to the end of the run, and r2 completes it.
 # Usage: paused_holder_lets_go.sh <comutar executable> <scenario dir> <domain id>
@@ -31,5 +32,10 @@ started=$(sed -n 's/^\[r2 t=\([0-9.]*\)\] task transport (.*): in the coalition 
 moved=$(awk -F, -v t0="$started" 'NR > 1 && $1 >= t0 {
   if (n++) d += sqrt(($2 - x) ^ 2 + ($3 - y) ^ 2); x = $2; y = $3 } END { printf "%.2f", d }' "$work/out/trajectory_r1.csv")
 awk -v d="$moved" 'BEGIN { exit !(d < 0.3) }' || fail "r1 drove ${moved} m while r2 held the task (from t=${started})"
-grep -q "task transport (.*): let go, this process did not run for" "$work/out/r1.log" || fail "r1 did not let the task go"
-echo "paused holder lets go: $(grep 'let go' "$work/out/r1.log" | head -1); r2 started at t=${started}; r1 moved ${moved} m after; $(grep 'all tasks completed' "$work/sim.log")"
+# Resumed, r1 lets the task go itself (it measured its gap) or, when the withdraw sent meanwhile
+# is delivered first, on that withdraw: either way before its next step.
+released=$(grep -m1 -E "task transport \(.*\)(: let go, this process did not run for| withdrawn by)" "$work/out/r1.log" || true)
+[[ -n "$released" ]] || fail "r1 did not let the task go"
+# And it went on: deaf after the pause, it would have stopped through its clock watchdog.
+if grep -q "clock has stood still" "$work/out/r1.log"; then fail "r1 stopped after its pause: it no longer heard the simulator"; fi
+echo "paused holder lets go: ${released}; r2 started at t=${started}; r1 moved ${moved} m after; $(grep 'all tasks completed' "$work/sim.log")"

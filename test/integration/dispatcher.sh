@@ -123,9 +123,9 @@ echo "dispatcher: killed and restarted, every task completed once ($(grep -o 't=
   -p trips=3 -d "$domain" -w 5 > /dev/null || fail "long was not stored"
 wait_for "$work/dispatcher2.log" "task long running" 20 || fail "long never ran"
 "$comutar" task cancel long -d "$domain" -w 5 > "$work/cancel.log" 2>&1 || fail "cancel failed"
-wait_for "$work/r1.log" "task long withdrawn" 5 || wait_for "$work/r2.log" "task long withdrawn" 5 ||
+wait_for "$work/r1.log" "task long (.*) withdrawn" 5 || wait_for "$work/r2.log" "task long (.*) withdrawn" 5 ||
   fail "no robot released long"
-cat "$work/r1.log" "$work/r2.log" | grep "task long withdrawn" | grep -q "the ledger holds 0 demand holder(s)" ||
+cat "$work/r1.log" "$work/r2.log" | grep "task long (.*) withdrawn" | grep -q "the ledger holds 0 demand holder(s)" ||
   fail "a ledger kept demands after the cancel"
 # The table is read over DDS: the robot may hear the withdraw before `task list` hears the state.
 for _ in $(seq 50); do [[ "$(states)" == *"long=cancelled"* ]] && break; sleep 0.1; done

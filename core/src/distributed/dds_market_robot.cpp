@@ -86,7 +86,8 @@ void DdsMarket::handle(const AuctionMessage& m) {
   } else if (const auto* w = std::get_if<WithdrawMessage>(&m)) {
     const auto released = local_->release_task(w->task_id, clock_(), w->auction_id);
     if (!released.instances.empty()) {
-      report_event("task " + w->task_id + " withdrawn by " + w->auctioneer + ": released " + join_names(released.instances) +
+      const std::string round = w->auction_id.empty() ? "" : " (" + w->auction_id + ")";
+      report_event("task " + w->task_id + round + " withdrawn by " + w->auctioneer + ": released " + join_names(released.instances) +
                    "; the ledger holds " + std::to_string(released.holders_left) + " demand holder(s)");
     }
   } else if (const auto* award = std::get_if<AwardMessage>(&m)) {

@@ -138,10 +138,10 @@ void RobotNode::step(Time t) {
   queries_->tick();
 }
 
-std::vector<std::string> RobotNode::resumed_after(double paused, Time t) {
+std::vector<std::string> RobotNode::resumed_after(double paused, Time t, Time last_ran) {
   if (!market_ || paused < lease_) return {};
-  return market_->let_go_of_tasks("this process did not run for " + format_fixed(paused, 1) +
-                                      " s, past its lease of " + format_number(lease_) +
+  return market_->let_go_of_tasks("this process did not run for " + format_fixed(paused, 1) + " s since t=" +
+                                      format_fixed(last_ran, 2) + ", past its lease of " + format_number(lease_) +
                                       " s (the task may be another robot's now)",
                                   t);
 }

@@ -62,8 +62,10 @@ class RobotNode final : public ResourceDirectory {
   // machine) calls this before its next step. From the lease on (its presence lapsed, its
   // reports went stale) the auctioneers may have given its tasks to others: it lets every task
   // go, stopping their actions and releasing what they hold, so that it never runs a task beside
-  // its successor; the market sees it again as a free robot. Returns the tasks let go.
-  std::vector<std::string> resumed_after(double paused, Time t);
+  // its successor; the market sees it again as a free robot. `last_ran` is the mission time of
+  // its last step before the gap (said in the log, so that who held what when can be read back).
+  // Returns the tasks let go.
+  std::vector<std::string> resumed_after(double paused, Time t, Time last_ran);
   double lease() const { return lease_; }
   // How many samples this node has published on `instance/port`.
   std::size_t published(const std::string& instance, const std::string& port) const;

@@ -24,7 +24,8 @@ Status RobotProcesses::start(const RobotPlacement& place, double t) {
                              std::to_string(place.pose->theta)});
   }
   const std::string log = options_.out.empty() ? "/dev/null" : (options_.out / (place.robot.id + ".log")).string();
-  COMUTAR_ASSIGN_OR_RETURN(const pid_t pid, spawn(args, log, -1, "robot " + place.robot.id));
+  const bool again = started(place.robot.id);  // a restart goes on with the same log
+  COMUTAR_ASSIGN_OR_RETURN(const pid_t pid, spawn(args, log, -1, "robot " + place.robot.id, again));
   std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] started robot " << place.robot.id
             << " (pid " << pid << ", log " << log << ")\n"
             << std::flush;
@@ -50,11 +51,24 @@ std::vector<std::pair<std::string, std::string>> RobotProcesses::exited() {
   return out;
 }
 
-void RobotProcesses::say_exited(const std::string& id, const std::string& how, double t) const {
+void RobotProcesses::say_exited(const std::string& id, const std::string& how, double t) {
   std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] the process of robot " << id
             << " ended on its own (" << how << ")"
-            << (options_.out.empty() ? "" : "; its log: " + (options_.out / (id + ".log")).string()) << "\n"
-            << std::flush;
+            << (options_.out.empty() ? "" : "; its log: " + (options_.out / (id + ".log")).string());
+  if (options_.restart_after > 0.0) {
+    restart_at_[id] = t + options_.restart_after;
+    std::cout << "; it restarts at t=" << restart_at_[id];
+  }
+  std::cout << "\n" << std::flush;
+}
+
+Status RobotProcesses::restart_if_due(const RobotPlacement& place, double t) {
+  auto due = restart_at_.find(place.robot.id);
+  if (due == restart_at_.end() || due->second > t + 1e-9) return {};
+  restart_at_.erase(due);
+  if (place.leave_at && *place.leave_at <= t + 1e-9) return {};  // it has left the scenario meanwhile
+  std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] robot " << place.robot.id << " restarts\n";
+  return start(place, t);
 }
 
 void RobotProcesses::stop(const std::string& id) {

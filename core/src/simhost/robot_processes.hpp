@@ -32,6 +32,9 @@ struct RobotProcessOptions {
   double wait = 2.0;
   bool spawn = false;                     // false: the robots are someone else's processes
   DataPlaneOptions::Transport transport = DataPlaneOptions::Transport::kDefault;  // passed on
+  // A robot whose process ended on its own (a crash, a kill) is started again this many
+  // simulated seconds later, as a service manager's Restart=on-failure would; 0: never.
+  double restart_after = 0.0;
 };
 
 class RobotProcesses {
@@ -49,7 +52,10 @@ class RobotProcesses {
   bool running_or_unspawned(const std::string& id) const { return !options_.spawn || running(id); }
   // Robots whose process ended without being told to, and how ("exit status 1"), each once.
   std::vector<std::pair<std::string, std::string>> exited();
-  void say_exited(const std::string& id, const std::string& how, double t) const;
+  // Says so, and schedules its restart when restart_after is set.
+  void say_exited(const std::string& id, const std::string& how, double t);
+  // Starts the robot's process again when its restart is due at `t` (its log appended to).
+  Status restart_if_due(const RobotPlacement& place, double t);
   // A clean stop: the robot releases what it holds and leaves the domain (reaped at the end).
   void stop(const std::string& id);
   void stop_all();
@@ -61,6 +67,7 @@ class RobotProcesses {
   };
   RobotProcessOptions options_;
   std::map<std::string, Child> pids_;
+  std::map<std::string, double> restart_at_;  // simulated time
 };
 
 }  // namespace comutar::simhost

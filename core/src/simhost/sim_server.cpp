@@ -161,7 +161,7 @@ Status SimServer::add_bodies() {
 Status SimServer::start_robots() {
   robots_.emplace(RobotProcessOptions{options_.self, options_.plugin_paths, options_.scenario, options_.scenario.parent_path(),
                                       options_.scenario.parent_path() / scenario_.world, options_.out, domain_, wait_,
-                                      options_.spawn_robots, options_.transport});
+                                      options_.spawn_robots, options_.transport, options_.restart_after});
   if (!options_.spawn_robots) return {};
   std::error_code ec;
   if (!options_.out.empty()) std::filesystem::create_directories(options_.out, ec);
@@ -370,6 +370,7 @@ void SimServer::come_and_go(double t) {
   if (!options_.spawn_robots) return;
   for (const auto& [id, how] : robots_->exited()) robots_->say_exited(id, how, t);
   for (const RobotPlacement& place : scenario_.robots) {
+    if (Status st = robots_->restart_if_due(place, t); !st.ok()) std::cerr << "error: " << st.message() << "\n";
     if (place.join_at > 0 && place.join_at <= t + 1e-9 && !robots_->started(place.robot.id)) {
       std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] robot " << place.robot.id << " joins\n"
                 << std::flush;

@@ -32,6 +32,9 @@ struct SimServerOptions {
   const std::atomic<int>* stop_signal = nullptr;
   // This process's participant and every process it starts use it.
   DataPlaneOptions::Transport transport = DataPlaneOptions::Transport::kDefault;
+  // With spawn_robots: a robot process that ends on its own (crash, kill) is started again this
+  // many simulated seconds later (simhost::RobotProcessOptions::restart_after); 0: never.
+  double restart_after = 0.0;
 };
 
 struct SimServerSummary {

@@ -10,11 +10,12 @@
 
 namespace comutar::simhost {
 
-Result<pid_t> spawn(const std::vector<std::string>& args, const std::string& log, int out_fd, const std::string& what) {
+Result<pid_t> spawn(const std::vector<std::string>& args, const std::string& log, int out_fd, const std::string& what,
+                    bool append) {
   posix_spawn_file_actions_t files;
   posix_spawn_file_actions_init(&files);
   if (!log.empty()) {
-    posix_spawn_file_actions_addopen(&files, 1, log.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&files, 1, log.c_str(), O_WRONLY | O_CREAT | (append ? O_APPEND : O_TRUNC), 0644);
   } else {
     posix_spawn_file_actions_adddup2(&files, out_fd, 1);
   }
