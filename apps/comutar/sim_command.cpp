@@ -4,6 +4,7 @@
 #include <atomic>
 #include <cmath>
 #include <csignal>
+#include <pthread.h>
 #include <filesystem>
 #include <fstream>
 #include <iomanip>
@@ -11,6 +12,7 @@
 #include <map>
 
 #include "embedded/embedded_runtime.hpp"
+#include "model/format.hpp"
 #include "simhost/sim_run.hpp"
 #include "simhost/sim_server.hpp"
 
@@ -24,6 +26,13 @@ void on_stop_signal(int signal) { g_stop_signal = signal; }
 void end_runs_on_signals() {
   std::signal(SIGINT, on_stop_signal);
   std::signal(SIGTERM, on_stop_signal);
+  // A parent that started us with them blocked (a launcher, a test) gets them answered too; one
+  // already pending is delivered here, and the run stops at its start.
+  sigset_t stop;
+  sigemptyset(&stop);
+  sigaddset(&stop, SIGINT);
+  sigaddset(&stop, SIGTERM);
+  pthread_sigmask(SIG_UNBLOCK, &stop, nullptr);
 }
 
 // What one run leaves for the command: the task progress series for a comparison, and whether
@@ -71,13 +80,19 @@ Result<RunOutcome> simulate_one(const CommonOptions& common, const DomainOptions
               << "x real time)\n";
     return RunOutcome{r.task_progress, r.all_tasks_completed};
   }
-  simhost::SimRunOptions o{scenario, out, options.seed, !options.no_images};
+  simhost::SimRunOptions o{scenario, out, options.seed, !options.no_images, &g_stop_signal};
+  end_runs_on_signals();
   COMUTAR_ASSIGN_OR_RETURN(auto run, simhost::SimRun::create(o, common.plugin_paths, shipped_plugin_dir(common)));
   COMUTAR_ASSIGN_OR_RETURN(auto summary, run->run());
   for (const auto& line : summary.lines) std::cout << line << "\n";
   std::cout << std::fixed << std::setprecision(1) << summary.duration << " s simulated in " << summary.wall_seconds
             << " s (" << std::setprecision(0) << summary.duration / std::max(summary.wall_seconds, 1e-9)
             << "x real time)\n";
+  if (summary.stopped_by != 0) {
+    return Error(ErrorCode::kFailedPrecondition,
+                 "the run was stopped by signal " + std::to_string(summary.stopped_by) + " at t=" +
+                     format_fixed(summary.duration) + (out.empty() ? "" : "; what it recorded is in " + out.string()));
+  }
   return RunOutcome{summary.task_progress, summary.all_tasks_completed};
 }
 

@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # `comutar sim --processes` stopped with SIGTERM mid-run ends as a run ends at its end: it says
 # so, prints the summary, stops its dispatcher and robots (none is left running), writes its
-# records, and exits 1 because the run did not finish.
+# records, and exits 1 because the run did not finish. So does the embedded run.
 # Usage: sim_interrupted.sh <comutar executable> <scenario dir> <domain id>
 set -euo pipefail
 comutar=$1
@@ -34,4 +34,16 @@ grep -q "error: the run was stopped by signal 15 at t=[0-9.]*; what it recorded 
 for pid in $children; do
   if kill -0 "$pid" 2>/dev/null; then fail "child $pid still runs"; fi
 done
-echo "sim interrupted: SIGTERM ends the run with its summary and records, children stopped ($children)"
+# The embedded run too. It runs faster than a test could aim a signal at it: it is started with
+# SIGTERM pending and blocked (perl, then exec), which it unblocks once it handles it.
+set +e
+perl -e 'use POSIX; sigprocmask(SIG_BLOCK, POSIX::SigSet->new(SIGTERM)); kill "TERM", $$; exec @ARGV or die' \
+  "$comutar" sim "$dir/run_a.json" -o "$work/embedded" --no-images > "$work/embedded.log" 2>&1
+code=$?
+set -e
+[ "$code" = 1 ] || fail "the embedded run: exit $code after SIGTERM, not 1"
+grep -q "stopped by signal 15: the run ends here as it would at its end" "$work/embedded.log" || fail "embedded: the stop was not said"
+grep -q "^task transport: not inserted" "$work/embedded.log" || fail "embedded: the summary claims tasks it never ran"
+grep -q "^not every task completed" "$work/embedded.log" || fail "embedded: no summary"
+[ -s "$work/embedded/trajectory.csv" ] || fail "embedded: the records were not written"
+echo "sim interrupted: SIGTERM ends the run with its summary and records, children stopped ($children); the embedded run too"

@@ -72,8 +72,9 @@ void write_progress(const fs::path& out, const RunRecord& record) {
   std::set<std::string> started;
   for (const RunRecord::ProgressRow& r : record.progress) {
     const fs::path file = out / ("progress_" + r.robot + "_" + r.instance + ".csv");
-    std::ofstream one(file, std::ios::app);
-    if (started.insert(file.string()).second) one << "# t_s,progress_share\n";
+    const bool first = started.insert(file.string()).second;  // written anew, then appended to
+    std::ofstream one(file, first ? std::ios::out | std::ios::trunc : std::ios::out | std::ios::app);
+    if (first) one << "# t_s,progress_share\n";
     one << r.t << "," << r.progress << "\n";
   }
 }

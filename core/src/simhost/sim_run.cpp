@@ -8,6 +8,7 @@
 #include <iomanip>
 #include <sstream>
 
+#include "model/format.hpp"
 #include "plugin/plugin_loader.hpp"
 
 namespace comutar::simhost {
@@ -156,8 +157,17 @@ void SimRun::summarize(SimRunSummary& summary) const {
     summary.lines.push_back(line.str());
   }
   if (scenario_.allocation == "auction") {
-    for (std::string& line : task_summary(runtime_->task_records())) summary.lines.push_back(std::move(line));
-    summary.all_tasks_completed = runtime_->task_records().empty() || all_tasks_done();
+    const auto records = runtime_->task_records();
+    std::vector<std::string> lines = task_summary(records);
+    bool inserted_all = true;  // a run stopped early (a signal) may end before a task's time
+    for (const auto& task : scenario_.tasks) {
+      if (std::any_of(records.begin(), records.end(), [&](const TaskRecord& r) { return r.spec.id == task.id; })) continue;
+      inserted_all = false;
+      lines.insert(lines.end() - 1, "task " + task.id + ": not inserted (due at t=" + format_fixed(task.at) + ")");
+    }
+    if (!inserted_all) lines.back() = "not every task completed";
+    for (std::string& line : lines) summary.lines.push_back(std::move(line));
+    summary.all_tasks_completed = inserted_all && (records.empty() || all_tasks_done());
   }
   for (const sim::Obstacle& b : simulator_->boxes()) {
     std::ostringstream line;
@@ -183,6 +193,12 @@ Result<SimRunSummary> SimRun::run() {
   const int record_every = std::max(1, static_cast<int>(std::lround(0.1 / dt)));
   double t = 0.0;
   for (std::size_t tick = 0; t < scenario_.duration - 1e-9; ++tick) {
+    if (options_.stop_signal != nullptr && options_.stop_signal->load() != 0) {
+      summary.stopped_by = options_.stop_signal->load();
+      script_log_.push_back("t=" + format_fixed(t, 1) + " stopped by signal " + std::to_string(summary.stopped_by) +
+                            ": the run ends here as it would at its end");
+      break;
+    }
     apply_due_steps(steps, next_step, t);
     strike_due_faults(faults, next_fault, t);
     if (auctions) {

@@ -3,6 +3,7 @@
 // recorded (trajectories, running actions, progress) and rendered as images with gnuplot.
 #pragma once
 
+#include <atomic>
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -26,6 +27,9 @@ struct SimRunOptions {
   std::filesystem::path out;  // folder for the log and the images; empty: none
   unsigned seed = 1;
   bool images = true;
+  // Set to a signal's number (SIGTERM, SIGINT) to end the run early as it ends at its end: the
+  // summary and the records written (SimRunSummary::stopped_by says so).
+  const std::atomic<int>* stop_signal = nullptr;
 };
 
 struct SimRunSummary {
@@ -36,6 +40,7 @@ struct SimRunSummary {
   // Under auction: the mean progress of all tasks over time (done 1, not yet inserted 0).
   std::vector<std::pair<double, double>> task_progress;
   bool all_tasks_completed = true;  // false when a scenario's auctioned task did not complete
+  int stopped_by = 0;               // the signal that ended the run early, or 0
 };
 
 class SimRun {

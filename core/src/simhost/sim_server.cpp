@@ -111,6 +111,12 @@ class SimServer {
   // What the figures need, as this process sees it.
   RunRecord record_;
   double next_record_ = 0.0;
+  // The records so far are written out every kFlushEvery of wall clock, so that a run killed
+  // (SIGKILL, a crash) keeps what it recorded; the figures come at the end only.
+  static constexpr std::chrono::seconds kFlushEvery{5};
+  std::chrono::steady_clock::time_point next_flush_ = std::chrono::steady_clock::now() + kFlushEvery;
+  bool flush_failed_ = false;
+  void flush_records();
   std::map<std::string, double> done_so_far_;  // task id -> the most of it known done
 };
 
@@ -477,6 +483,7 @@ Result<SimServerSummary> SimServer::run() {
         if (auto rep = market_ ? market_->latest_report(b->id) : std::nullopt) say_if_still(*b, *rep, t);
       }
       if (!options_.out.empty()) record(t);
+      flush_records();
     }
     strike_faults(t);
     if (supervise(t)) break;
@@ -496,6 +503,16 @@ Result<SimServerSummary> SimServer::run() {
   }
   if (!dispatcher_lost_.empty()) return Error(ErrorCode::kFailedPrecondition, dispatcher_lost_ + "; every task and step so far is in " + store_.string());
   return result_;
+}
+
+void SimServer::flush_records() {
+  if (options_.out.empty() || flush_failed_ || std::chrono::steady_clock::now() < next_flush_) return;
+  next_flush_ = std::chrono::steady_clock::now() + kFlushEvery;
+  std::vector<std::string> lines;
+  if (Status s = write_run_outputs(options_.out, world_, record_, false, lines); !s.ok()) {
+    std::cerr << "error: cannot write the records so far: " << s.message() << "\n";
+    flush_failed_ = true;  // said once; the end tries again and fails the run
+  }
 }
 
 // The summary, every robot lets go of what it still holds, and the records and figures.
