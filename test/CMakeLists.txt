@@ -193,6 +193,31 @@ add_test(NAME paused_holder_lets_go
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/paused_holder_lets_go.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 206)
 set_tests_properties(paused_holder_lets_go PROPERTIES LABELS "integration;dds;faults" TIMEOUT 150)
+# Robots killed and paused at random moments (seeded), three robots, two transports and a
+# survey; killed ones are restarted: every task completes, never two running holders (about 60 s).
+add_test(NAME holders_check COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/holders_test.sh)
+set_tests_properties(holders_check PROPERTIES LABELS "faults")
+add_test(NAME random_faults_seed3
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/random_faults.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 3 207 3 kill,pause)
+set_tests_properties(random_faults_seed3 PROPERTIES LABELS "integration;dds;faults" TIMEOUT 240)
+# More seeds, more faults, and under 10 % UDP loss (in a namespace of its own): slow.
+foreach(row IN ITEMS "11;208;5;0" "12;210;5;0" "22;211;5;0" "14;217;3;10")
+  list(GET row 0 seed)
+  list(GET row 1 domain)
+  list(GET row 2 count)
+  list(GET row 3 loss)
+  add_test(NAME random_faults_seed${seed}_loss${loss}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/random_faults.sh $<TARGET_FILE:comutar>
+            ${PROJECT_SOURCE_DIR}/scenarios/transport_survey ${seed} ${domain} ${count} kill,pause ${loss})
+  set_tests_properties(random_faults_seed${seed}_loss${loss} PROPERTIES LABELS "integration;dds;faults;slow"
+                       TIMEOUT 400 SKIP_RETURN_CODE 77)
+endforeach()
+# A run SIGKILLed with everything it started keeps the records it wrote as it went (about 20 s).
+add_test(NAME sim_killed_keeps_records
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/sim_killed_keeps_records.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 212)
+set_tests_properties(sim_killed_keeps_records PROPERTIES LABELS "integration;dds;faults" TIMEOUT 90)
 # Coordination across processes: a relay's demands on its gateway, admitted by the gateway.
 add_test(NAME distributed_coordination
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/coordination.sh $<TARGET_FILE:comutar>

@@ -286,6 +286,8 @@ void RobotProcess::run() {
     // A process that did not run past its lease lets its tasks go before it moves again.
     const auto turn = std::chrono::steady_clock::now();
     if (const double gap = std::chrono::duration<double>(turn - last_turn).count(); gap >= node_->lease()) {
+      say("this process did not run for " + format_fixed(gap, 1) + " s since t=" + format_fixed(last_ran, 2) +
+          " (paused, or starved of the processor)");
       node_->resumed_after(gap, now(), last_ran);
       next = turn;  // and does not race to catch up
     }
