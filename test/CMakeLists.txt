@@ -218,6 +218,11 @@ add_test(NAME sim_killed_keeps_records
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/sim_killed_keeps_records.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 212)
 set_tests_properties(sim_killed_keeps_records PROPERTIES LABELS "integration;dds;faults" TIMEOUT 90)
+# A robot blocked by one that does not move: the simulator says whose body (about 10 s).
+add_test(NAME blocked_by_a_still_robot
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/blocked_by_a_still_robot.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/test/data/blocked 226)
+set_tests_properties(blocked_by_a_still_robot PROPERTIES LABELS "integration;dds;faults" TIMEOUT 90)
 # Coordination across processes: a relay's demands on its gateway, admitted by the gateway.
 add_test(NAME distributed_coordination
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/coordination.sh $<TARGET_FILE:comutar>

@@ -44,6 +44,9 @@ struct Body {
   std::mutex mutex;
   std::optional<VelocityCommand> command;
   bool said_still = false;  // its robot's "has not moved" was logged (record thread only)
+  double radius = 0.2;
+  Pose2D last_pose{};       // where it was when it last moved 2 cm, and when (stepping loop)
+  double moved_at = 0.0;
 };
 
 // One run of the sim-server: everything run_sim_server does, one step per method. All of it runs
@@ -64,6 +67,7 @@ class SimServer {
   Status start_robots();
   void wait_for_robots();
   void say_if_still(Body& b, const DdsMarket::Report& rep, double t);
+  std::string blocking_body(const Body& b, double t) const;
   Status start_dispatcher();
   Status submit_tasks();
   std::vector<TaskRecord> task_records() const;
@@ -145,6 +149,8 @@ Status SimServer::add_bodies() {
     }
     auto b = std::make_unique<Body>();
     b->id = place.robot.id;
+    b->radius = body_of(place.robot, Pose2D{}).radius;
+    b->last_pose = place.pose.value_or(Pose2D{});
     b->devices = simulator_->devices(b->id);
     COMUTAR_ASSIGN_OR_RETURN(auto sw, plane_->create_writer(sim_topic(b->id, "scan"), "range-data", sim_sensor_qos()));
     COMUTAR_ASSIGN_OR_RETURN(auto ow, plane_->create_writer(sim_topic(b->id, "odom"), "robot-pose", sim_sensor_qos()));
@@ -354,9 +360,32 @@ void SimServer::say_if_still(Body& b, const DdsMarket::Report& rep, double t) {
   const bool still = rep.motion.still_for + 1e-9 >= MotionSettings{}.report_still_after;
   if (still && !b.said_still) {
     std::cout << std::fixed << std::setprecision(1) << "[sim] t=" << t << " robot " << b.id << " has not moved for "
-              << rep.motion.still_for << " s: " << rep.motion.still_because << "\n";
+              << rep.motion.still_for << " s: " << rep.motion.still_because << blocking_body(b, t) << "\n";
   }
   b.said_still = still;
+}
+
+// "; against r2's body (0.02 m apart), which has not moved for 12.0 s (its process is gone)":
+// the world knows what the robot's laser only sees as an obstacle. Empty when no still body
+// touches it (kTouching between the outlines).
+std::string SimServer::blocking_body(const Body& b, double t) const {
+  constexpr double kTouching = 0.15;  // m
+  const Pose2D p = *simulator_->pose(b.id);
+  const Body* nearest = nullptr;
+  double gap = kTouching;
+  for (const auto& other : bodies_) {
+    if (other.get() == &b) continue;
+    const Pose2D q = *simulator_->pose(other->id);
+    const double d = std::hypot(p.x - q.x, p.y - q.y) - b.radius - other->radius;
+    if (d <= gap && t - other->moved_at >= MotionSettings{}.report_still_after) {
+      gap = d;
+      nearest = other.get();
+    }
+  }
+  if (nearest == nullptr) return {};
+  const bool gone = options_.spawn_robots && !robots_->running(nearest->id);
+  return "; against " + nearest->id + "'s body (" + format_fixed(std::max(0.0, gap), 2) + " m apart), which has not moved for " +
+         format_fixed(t - nearest->moved_at, 1) + " s" + (gone ? " (its process is gone)" : "");
 }
 
 // A command older than kCommandTimeout (the robot fell silent or behind) stops the body, as a
@@ -479,6 +508,13 @@ Result<SimServerSummary> SimServer::run() {
     come_and_go(t);
     if (t + 1e-9 >= next_record_) {
       next_record_ = t + 0.1;
+      for (auto& b : bodies_) {
+        const Pose2D p = *simulator_->pose(b->id);
+        if (std::hypot(p.x - b->last_pose.x, p.y - b->last_pose.y) > 0.02) {
+          b->last_pose = p;
+          b->moved_at = t;
+        }
+      }
       for (auto& b : bodies_) {
         if (auto rep = market_ ? market_->latest_report(b->id) : std::nullopt) say_if_still(*b, *rep, t);
       }
