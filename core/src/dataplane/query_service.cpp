@@ -170,13 +170,18 @@ Result<std::vector<QueryAnswerMessage>> QueryService::ask(const Query& query, do
 }
 
 Result<std::shared_ptr<Connection>> QueryService::connect(const Query& query, const QueryAnswerMessage& answer,
-                                                          ReaderEvents events) {
+                                                          ReaderEvents events, bool latest_only) {
   COMUTAR_RETURN_IF_ERROR(query.validate(types_));
   if (answer.type_name != query.type) {
     return Error(ErrorCode::kInvalidArgument, "answer carries " + answer.type_name + ", the query asks for " + query.type);
   }
   const InformationType* type = types_.find(answer.type_name);
   ConnectionQos qos = derive_reader_qos(query, *type, answer.rate_hz);
+  if (latest_only) {
+    qos.reliability = Reliability::kBestEffort;
+    qos.durability = Durability::kVolatile;
+    qos.history_depth = 1;
+  }
   const double opened = clock_();
   auto holder = std::make_shared<std::weak_ptr<Connection>>();
   auto user = std::move(events.on_sample);

@@ -69,7 +69,11 @@ class QueryService {
   // Opens a connection to an answering producer with the QoS derived from the query. The time
   // window is enforced on the producer's side (LIFESPAN, history depth): stamps come from the
   // producer's clock. Nothing is delivered after the duration ends.
-  Result<std::shared_ptr<Connection>> connect(const Query& query, const QueryAnswerMessage& answer, ReaderEvents events);
+  // `latest_only`: the consumer keeps the newest sample and nothing else (a coalition member's
+  // input), so the connection is best effort, volatile, one deep, whatever the query's kind: a
+  // reliable, in-order one holds every later sample back behind a lost one.
+  Result<std::shared_ptr<Connection>> connect(const Query& query, const QueryAnswerMessage& answer, ReaderEvents events,
+                                              bool latest_only = false);
   // Closes the connections whose duration is over; returns how many it closed.
   std::size_t tick();
 

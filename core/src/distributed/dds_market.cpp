@@ -45,8 +45,11 @@ namespace {
 
 using SteadyClock = std::chrono::steady_clock;
 
-// An input fed from another robot's output over the data plane: a connection made with the QoS
-// the query "this type, from the last second, for as long as the task runs" implies.
+// An input fed from another robot's output over the data plane: a connection for the query
+// "this type, from the last second, for as long as the task runs", newest sample only (best
+// effort). The member's input is its latest sample; a reliable, in-order feed held every later
+// sample back behind a lost one until it was repaired, which under packet loss starved Fig. 6's
+// pusher of the imported box pose (issue #16).
 class DdsFeed final : public InputFeed {
  public:
   static std::shared_ptr<DdsFeed> open(QueryService& queries, const ProducerOffer& p) {
@@ -76,7 +79,7 @@ class DdsFeed final : public InputFeed {
         f->latest_.reset();  // the producer's process is gone: its last sample says nothing now
       }
     };
-    auto c = queries.connect(q, answer, std::move(events));
+    auto c = queries.connect(q, answer, std::move(events), /*latest_only=*/true);
     if (!c) {
       spdlog::error("cannot connect to {}: {}", answer.topic, c.error().message());
       return feed;  // feeds nothing: the consumer's chain is declared failed for lack of input
