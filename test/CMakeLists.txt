@@ -223,6 +223,10 @@ add_test(NAME blocked_by_a_still_robot
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/blocked_by_a_still_robot.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/test/data/blocked 226)
 set_tests_properties(blocked_by_a_still_robot PROPERTIES LABELS "integration;dds;faults" TIMEOUT 90)
+# The dispatcher waits for the robots it is told to expect before announcing (about 5 s).
+add_test(NAME dispatcher_expect
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/dispatcher_expect.sh $<TARGET_FILE:comutar> 227)
+set_tests_properties(dispatcher_expect PROPERTIES LABELS "integration;dds" TIMEOUT 60)
 # Coordination across processes: a relay's demands on its gateway, admitted by the gateway.
 add_test(NAME distributed_coordination
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/coordination.sh $<TARGET_FILE:comutar>

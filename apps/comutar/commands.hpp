@@ -101,6 +101,8 @@ struct DispatcherCommandOptions {
   double lease = 1.0;           // s without a beat after which a dispatcher counts as gone
   int http_port = -1;           // serve the HTTP API on this port (0: any free one); -1: none
   std::string http_host = "127.0.0.1";
+  std::vector<std::string> expect;  // robots to hear before supervising (up to expect_wait s)
+  double expect_wait = 10.0;
 };
 int dispatcher(const DomainOptions& domain, const DispatcherCommandOptions& options);
 

@@ -28,6 +28,8 @@ DispatcherOptions options_of(const DispatcherCommandOptions& options) {
   o.lease = options.lease;
   o.log_steps = !options.quiet_steps;
   o.sim_clock = options.sim_clock;
+  o.expect = options.expect;
+  if (!o.expect.empty()) o.settle_max = options.expect_wait;  // how long to wait for robots, restored ones too
   return o;
 }
 

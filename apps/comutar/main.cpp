@@ -135,6 +135,12 @@ struct Cli {
     d->add_option("--priority", dispatcher.priority, "among standby dispatchers, the highest takes over first");
     d->add_option("--lease", dispatcher.lease, "seconds of silence after which a dispatcher counts as gone")
         ->check(CLI::PositiveNumber);
+    d->add_option("--expect", dispatcher.expect,
+                  "robots to hear on the market before announcing anything (repeatable, or comma-separated), "
+                  "waited for up to --expect-wait seconds")
+        ->delimiter(',');
+    d->add_option("--expect-wait", dispatcher.expect_wait, "seconds to wait at most for the --expect robots (default 10)")
+        ->check(CLI::NonNegativeNumber);
     add_domain(d);
     on(d, [this] { return comutar::cli::dispatcher(domain, dispatcher); });
     auto* t = app.add_subcommand("task", "submit, list, show and cancel the tasks of a dispatcher");

@@ -239,7 +239,13 @@ Status Dispatcher::run(const std::atomic<bool>& stop) {
     } else {
       if (!supervising_ && settled(waited)) {
         supervising_ = true;
-        say("t=" + format_fixed(now()) + " supervising " + std::to_string(market_->live_robots().size()) + " robot(s)");
+        const auto live = market_->live_robots();
+        std::string unheard;
+        for (const std::string& id : options_.expect) {
+          if (live.count(id) == 0) unheard += (unheard.empty() ? "" : ", ") + id;
+        }
+        say("t=" + format_fixed(now()) + " supervising " + std::to_string(live.size()) + " robot(s)" +
+            (unheard.empty() ? "" : "; expected and not heard after " + format_fixed(waited, 1) + " s: " + unheard));
       }
       if (supervising_ && SteadyClock::now() >= next_reconcile) {
         reconcile();

@@ -53,6 +53,10 @@ struct DispatcherOptions {
   // Mission time is the simulator's, the newest heard on rt/clock (0 until the first), and the
   // clock moving on is a supervision tick; otherwise wall-clock seconds since the store's epoch.
   bool sim_clock = false;
+  // Robots to hear on the market before supervising (announcing anything), up to settle_max:
+  // a fleet started together is auctioned to together, not to whichever robot discovery
+  // brought first (under packet loss, seconds apart).
+  std::vector<std::string> expect;
 };
 
 class Dispatcher {
@@ -104,6 +108,8 @@ class Dispatcher {
   void follow();
   void beat_loop();
   TaskReplyMessage submit(const TaskRequestMessage& request);
+  // A submission of a stored task's id with its kind and parameters: a re-sent one.
+  bool same_as_stored(const TaskEntry& entry) const;
   Result<TaskEntry> entry_of(const TaskRequestMessage& request);
   TaskReplyMessage reply_to(const TaskRequestMessage& request) const;
   // The reply given to a request id, answered again if the request comes again (the newest kept).

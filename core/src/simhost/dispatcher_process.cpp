@@ -27,6 +27,11 @@ Result<std::unique_ptr<DispatcherProcess>> DispatcherProcess::start(const Dispat
                                 "--min-progress", format_number(sv.min_progress)};
   if (!sv.multitask) args.emplace_back("--no-multitask");
   args.insert(args.end(), {"--transport", transport_name(options.transport)});
+  if (!options.expect.empty()) {
+    std::string ids;
+    for (const std::string& id : options.expect) ids += (ids.empty() ? "" : ",") + id;
+    args.insert(args.end(), {"--expect", ids, "--expect-wait", format_number(options.expect_wait)});
+  }
   int fds[2];
   if (pipe2(fds, O_CLOEXEC) != 0) {
     return Error(ErrorCode::kInternal, std::string("cannot start the dispatcher: pipe: ") + std::strerror(errno));

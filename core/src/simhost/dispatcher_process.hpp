@@ -10,6 +10,7 @@
 #include <optional>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "comutar/result.hpp"
 #include "dataplane/data_plane.hpp"
@@ -24,6 +25,8 @@ struct DispatcherProcessOptions {
   SupervisionSpec supervision;
   std::string id = "dispatcher";
   DataPlaneOptions::Transport transport = DataPlaneOptions::Transport::kDefault;
+  std::vector<std::string> expect;  // robots it hears before announcing (--expect)
+  double expect_wait = 0.0;
 };
 
 class DispatcherProcess {

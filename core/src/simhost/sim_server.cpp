@@ -237,7 +237,13 @@ Status SimServer::start_dispatcher() {
     std::filesystem::create_directories(options_.out, ec);
     store_ = options_.out / "tasks.db";
   }
-  DispatcherProcessOptions o{options_.self, store_, domain_, scenario_.supervision, "dispatcher", options_.transport};
+  DispatcherProcessOptions o{options_.self, store_, domain_, scenario_.supervision, "dispatcher", options_.transport, {}, 0.0};
+  // The robots there from the start are heard before anything is announced (as long as this
+  // process waits for them itself).
+  for (const RobotPlacement& place : scenario_.robots) {
+    if (place.join_at <= 0) o.expect.push_back(place.robot.id);
+  }
+  o.expect_wait = options_.spawn_robots ? std::max(wait_, kSpawnedDiscoveryWait) : wait_;
   COMUTAR_ASSIGN_OR_RETURN(dispatcher_, DispatcherProcess::start(o, [](const std::string& line) {
     std::cout << ("[dispatcher] " + line + "\n") << std::flush;
   }));
