@@ -61,6 +61,9 @@ for i in range(100):
 posted = time.monotonic() - start
 code, reply = call("POST", base, {"id": "q000", "kind": "quick"})
 assert code == 400 and "exists already" in reply["error"], reply
+# The same submission again (a client's retry): acknowledged as before, nothing stored twice.
+code, reply = call("POST", base, {"id": "q001", "kind": "quick", "params": {"ticks": 3, "label": "n1"}})
+assert code == 201 and reply["id"] == "q001", (code, reply)
 deadline = time.monotonic() + 120
 while time.monotonic() < deadline:
     code, table = call("GET", base)

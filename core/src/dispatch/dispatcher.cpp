@@ -352,6 +352,15 @@ Result<TaskEntry> Dispatcher::entry_of(const TaskRequestMessage& request) {
   return *parsed.value;
 }
 
+bool Dispatcher::same_as_stored(const TaskEntry& entry) const {
+  auto stored = store_->tasks();
+  if (!stored) return false;
+  const Parameters params(entry.params);
+  return std::any_of(stored->begin(), stored->end(), [&](const TaskRecord& r) {
+    return r.spec.id == entry.id && r.spec.kind == entry.kind && r.spec.params.values() == params.values();
+  });
+}
+
 // Checked, named, stored, then acknowledged; `run` adds it to the supervisor.
 TaskReplyMessage Dispatcher::submit(const TaskRequestMessage& request) {
   TaskReplyMessage r = reply_to(request);
@@ -373,6 +382,13 @@ TaskReplyMessage Dispatcher::submit(const TaskRequestMessage& request) {
       entry->id = "task-" + std::to_string(next_id_++);
     } while (store_->contains(entry->id));
   } else if (store_->contains(entry->id)) {
+    // The same submission again (a retry whose first reply was late or lost) is stored already:
+    // it is acknowledged as it was. A different task under a taken id is refused.
+    if (same_as_stored(*entry)) {
+      r.accepted = true;
+      r.task_id = entry->id;
+      return r;
+    }
     r.error = "/id: task " + entry->id + " exists already";
     return r;
   }
