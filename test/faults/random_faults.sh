@@ -8,6 +8,7 @@
 # (holders.awk). With LOSS > 0 the run goes over UDP in a namespace that drops LOSS % of the
 # datagrams (exit 77, skipped, when that needs root and is not).
 # Usage: random_faults.sh <comutar> <scenario dir> <seed> <domain> [faults=3] [kinds=kill] [loss=0] [speed=2]
+# (TRANSPORT=udp in the environment: UDP only without loss.)
 set -euo pipefail
 comutar=$1
 dir=$2
