@@ -50,7 +50,7 @@ namespace fdds = eprosima::fastdds::dds;
 using eprosima::fastrtps::Duration_t;
 using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
 
-Duration_t duration(double seconds) { return Duration_t(static_cast<long double>(seconds)); }
+using dds::duration;
 
 template <class Qos>
 void apply_common(Qos& q, const ConnectionQos& c) {

@@ -23,10 +23,6 @@ using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
 // it then stopped hearing the simulator within seconds (a robot that exits on resume).
 constexpr double kParticipantLeases = 10.0;
 
-eprosima::fastrtps::Duration_t duration(double seconds) {
-  return eprosima::fastrtps::Duration_t(static_cast<long double>(seconds));
-}
-
 }  // namespace
 
 Result<std::string> load_profiles(const DataPlaneOptions& options) {

@@ -12,6 +12,11 @@
 
 namespace comutar::dds {
 
+// Seconds as a Fast DDS duration.
+inline eprosima::fastrtps::Duration_t duration(double seconds) {
+  return eprosima::fastrtps::Duration_t(static_cast<long double>(seconds));
+}
+
 // The profiles named by the options or by $FASTRTPS_DEFAULT_PROFILES_FILE, loaded; which file,
 // empty when none. Fast DDS itself only logs a missing or broken file and goes on without it.
 Result<std::string> load_profiles(const DataPlaneOptions& options);

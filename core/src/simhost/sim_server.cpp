@@ -143,14 +143,15 @@ Status SimServer::open() {
 Status SimServer::add_bodies() {
   for (std::size_t i = 0; i < scenario_.robots.size(); ++i) {
     const RobotPlacement& place = scenario_.robots[i];
-    Status s = simulator_->add_robot(body_of(place.robot, place.pose.value_or(Pose2D{})));
+    const sim::RobotSpec spec = body_of(place.robot, place.pose.value_or(Pose2D{}));
+    Status s = simulator_->add_robot(spec);
     if (!s.ok()) {
       return Error(s.error().code(), options_.scenario.string() + ": /robots/" + std::to_string(i) + "/pose: " + s.message());
     }
     auto b = std::make_unique<Body>();
     b->id = place.robot.id;
-    b->radius = body_of(place.robot, Pose2D{}).radius;
-    b->last_pose = place.pose.value_or(Pose2D{});
+    b->radius = spec.radius;
+    b->last_pose = spec.start;
     b->devices = simulator_->devices(b->id);
     COMUTAR_ASSIGN_OR_RETURN(auto sw, plane_->create_writer(sim_topic(b->id, "scan"), "range-data", sim_sensor_qos()));
     COMUTAR_ASSIGN_OR_RETURN(auto ow, plane_->create_writer(sim_topic(b->id, "odom"), "robot-pose", sim_sensor_qos()));
