@@ -382,6 +382,20 @@ TEST(Cli, BadCommandLineIsAUsageError) {
   EXPECT_EQ(run_cli("--help").code, 0);
 }
 
+// The options of issue #16 refuse what cannot work, with a reason and before anything runs.
+TEST(Cli, RestartAndExpectOptionsRefuseWhatCannotWork) {
+  const std::string scenario = comutar::test::source_path("scenarios/transport_survey/fleet3.json");
+  CliRun embedded = run_cli("sim " + scenario + " --restart-after 4 --no-images");
+  EXPECT_EQ(embedded.code, 2) << embedded.out;
+  EXPECT_NE(embedded.out.find("--restart-after restarts robot processes: it needs --processes"), std::string::npos)
+      << embedded.out;
+  EXPECT_EQ(embedded.out.find("simulated in"), std::string::npos) << "it ran anyway:\n" << embedded.out;
+  for (const char* args : {"sim x.json --processes --restart-after -1", "dispatcher --store x.db --expect-wait -2"}) {
+    CliRun r = run_cli(args);
+    EXPECT_EQ(r.code, 2) << "comutar " << args << "\n" << r.out;
+  }
+}
+
 // Input that cannot be read is a failed command (1), not a usage error (2).
 TEST(Cli, AManifestThatCannotBeReadIsAnInputError) {
   CliRun r = run_cli("validate /nonexistent/robot.json");
