@@ -2,8 +2,9 @@
 // reports the box's pose. Returns are split into runs where consecutive points jump apart, and
 // runs into straight pieces (split where a point lies farther than `line_tolerance` from the
 // chord, as in split-and-merge line extraction). The face is the nearest straight piece ahead
-// that is no longer than the face. An end of the piece is a corner of the box when the next beam
-// outwards sees past it (no return, or a farther one, or a bend); it is occluded when that beam
+// that is no longer than the face and no shorter than `min_visible`. An end of the piece is a
+// corner of the box when the next beam outwards sees past it (no return, or a farther one, or a
+// bend); it is occluded when that beam
 // hits something nearer (a teammate beside the box). One corner and the face's line fix the box:
 // its x axis is the face's normal, pointing away from the scanner, so the box is reported in the
 // frame it is pushed in (`length` = depth along x, `width` = the face).
@@ -44,6 +45,9 @@ class DetectBox final : public Action {
                    ParamSpec::number("cluster_gap", 0.2, 0.01, 5.0, "m", "largest jump between returns of one run"),
                    ParamSpec::number("line_tolerance", 0.03, 0.001, 1.0, "m", "largest deviation within one face"),
                    ParamSpec::integer("min_points", 5, 2, 10000, "fewest returns on the face"),
+                   ParamSpec::number("min_visible", 0.4, 0.0, 100.0, "m",
+                                     "shortest piece of the face taken for it: a round body (a teammate) has "
+                                     "straight-looking pieces up to sqrt(8 x radius x line_tolerance) long"),
                    ParamSpec::number("cpu", 0.1, 0.0, 8.0, "cores", "processing")},
         .constraints = {{ResourceOwner::kSelf, "cpu", "cpu", "line extraction"}},
     };
@@ -117,6 +121,7 @@ class DetectBox final : public Action {
         s1 = std::max(s1, s);
       }
       if (s1 - s0 > face + 0.1) continue;  // longer than the face: a wall
+      if (s1 - s0 < p.number("min_visible")) continue;  // too short to tell from a round body
       // The normal away from the scanner; the face must be ahead and face us.
       double nx = -dy, ny = dx;
       if ((cx - scan.origin.x) * nx + (cy - scan.origin.y) * ny < 0) {
@@ -165,8 +170,10 @@ class DetectBox final : public Action {
       auto ca = corner(a, -1);
       auto cb = corner(b, +1);
       // Both ends look like corners but the face is shorter than it is: one end is hidden. Keep
-      // the clear one.
-      if (ca && cb && std::abs(std::abs(cb->s - ca->s) - face) > 0.1 && ca->clear != cb->clear) {
+      // the clear one; when neither or both are clear, nothing says which end to trust and the
+      // piece is not the face.
+      if (ca && cb && std::abs(std::abs(cb->s - ca->s) - face) > 0.1) {
+        if (ca->clear == cb->clear) continue;
         (ca->clear ? cb : ca).reset();
       }
       double s_mid;

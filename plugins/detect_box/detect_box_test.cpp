@@ -87,6 +87,16 @@ TEST_F(DetectBoxTest, FindsATurnedBoxFromAfar) {
   expect_pose(seen[0], 2.0, 1.0, 0.25, "whole face in view");
 }
 
+// Fig. 6 under packet loss: one pusher reached the face first and stands at its place; the other,
+// awarded later, looks at the box past its teammate's body. A piece of that round body's outline
+// is straight within the line tolerance, nearer than the face; it must not be taken for the face.
+TEST_F(DetectBoxTest, DoesNotTakeATeammatesBodyForTheFace) {
+  sim::Obstacle box;
+  box.theta = 0.08;
+  auto seen = look(box, {{-0.63, 0.306, 0.03}, {-0.87, -0.297, 0.23}});
+  expect_pose(seen[1], 0.0, 0.0, 0.08, "the late pusher");
+}
+
 TEST_F(DetectBoxTest, ReportsNothingWithoutABoxAhead) {
   sim::Obstacle box;
   box.x = -4.0;  // behind the robot
