@@ -247,7 +247,8 @@ void DdsMarket::receive(const AuctionMessage& m) {
       return;
     }
     if (const auto* p = std::get_if<ProgressMessage>(&m)) {
-      Report r{p->robot, p->lead, p->progress, p->remaining_json, p->failed, clock_(), p->auction_id, p->active, p->window, p->motion};
+      Report r{p->robot,          p->lead,       p->progress, p->remaining_json, p->failed, clock_(),
+               SteadyClock::now(), p->auction_id, p->active,   p->window,         p->motion};
       if (auto last = latest_.find(p->robot); last != latest_.end()) {
         report_gaps_[p->robot].observe(r.received - last->second.received);
       }
@@ -384,10 +385,17 @@ Status DdsTaskObserver::intact(const Bid& holder, Time t, double stale_after) {
     }
   }
   const std::string key = holder.task_id + "@" + holder.bidder + "@" + holder.round;
-  const double first = first_seen_.try_emplace(key, t).first->second;
+  const Seen first = first_seen_.try_emplace(key, Seen{t, SteadyClock::now()}).first->second;
   auto rep = market_.report(holder.task_id, holder.bidder);
-  const double last = rep && rep->round == holder.round && rep->received >= first ? rep->received : first;
-  if (t - last > market_.report_silence(holder.bidder, std::max(2.0, stale_after))) {
+  const bool heard = rep && rep->round == holder.round && rep->received >= first.mission;
+  const double last = heard ? rep->received : first.mission;
+  // Silent for that long in mission time and for kReportSilence of wall clock: the wall clock
+  // is what the network's repairs take, whatever the simulator's pace (at its start, or after
+  // the world stood still for an auction, a pace measured from the clock would be too low).
+  const auto last_wall = heard ? rep->received_wall : first.wall;
+  const double wall_silence = std::chrono::duration<double>(SteadyClock::now() - last_wall).count();
+  if (t - last > market_.report_silence(holder.bidder, std::max(2.0, stale_after)) &&
+      wall_silence > DdsMarket::kReportSilence) {
     first_seen_.erase(key);
     return broken(holder.bidder + " has not reported for " + std::to_string(static_cast<int>(t - last)) + " s");
   }

@@ -87,6 +87,7 @@ class DdsMarket final : public Market {
     std::string remaining_json;    // what is left if the lead gives up
     std::vector<std::string> failed;  // members on that robot that failed
     double received = 0.0;         // this market's clock when it came
+    std::chrono::steady_clock::time_point received_wall;  // and the wall clock's
     std::string round;             // the round whose coalition it reports on
     std::vector<std::string> active;  // every active instance of the robot when it reported
     WindowCounts window;           // its last dynamic window
@@ -252,7 +253,11 @@ class DdsTaskObserver final : public TaskObserver {
 
  private:
   DdsMarket& market_;
-  std::map<std::string, double> first_seen_;  // "<task>@<bidder>" -> when the holder was first watched
+  struct Seen {
+    double mission;
+    std::chrono::steady_clock::time_point wall;
+  };
+  std::map<std::string, Seen> first_seen_;  // "<task>@<bidder>" -> when the holder was first watched
 };
 
 // Task parameters as the JSON text an announcement carries, and back.
