@@ -34,6 +34,17 @@ std::set<std::string> fastrtps_files() {
   return out;
 }
 
+// The /dev/shm/fastrtps_* segments process `pid` maps.
+std::set<std::string> mapped_by(const std::string& pid) {
+  std::set<std::string> out;
+  std::ifstream maps("/proc/" + pid + "/maps");
+  for (std::string line; std::getline(maps, line);) {
+    const auto at = line.find("/dev/shm/fastrtps_");
+    if (at != std::string::npos) out.insert(line.substr(at + 9));
+  }
+  return out;
+}
+
 TEST(ShmCleaner, RemovesWhatNobodyHoldsAndSparesTheRest) {
   const fs::path dir = fs::temp_directory_path() / ("comutar_shm_" + std::to_string(::getpid()));
   fs::remove_all(dir);
@@ -106,19 +117,29 @@ TEST(ShmCleaner, AKilledParticipantsSegmentsGoItsMappedPortsStayAndAreNotReused)
   ASSERT_TRUE(live.ok()) << live.error().message();
   std::this_thread::sleep_for(std::chrono::milliseconds(1100));
   const std::set<std::string> before = fastrtps_files();
+  const fs::path list = fs::temp_directory_path() / ("comutar_shm_child_" + std::to_string(::getpid()));
   const pid_t child = fork();
   ASSERT_GE(child, 0);
   if (child == 0) {
     auto plane = DataPlane::create(o, types);
     std::this_thread::sleep_for(std::chrono::milliseconds(1500));
+    {
+      std::ofstream out(list);
+      for (const std::string& f : mapped_by("self")) out << f << "\n";
+    }
     ::raise(SIGKILL);
   }
   int status = 0;
   ASSERT_EQ(waitpid(child, &status, 0), child);
+  // What the killed participant made: the segments it mapped that were not there before it
+  // (other tests' participants may come and go meanwhile, on other domains).
   std::set<std::string> left;
-  for (const std::string& f : fastrtps_files()) {
-    if (before.count(f) == 0 && f.size() > 3 && f.compare(f.size() - 3, 3, "_el") == 0) left.insert(f);
+  const std::set<std::string> now = fastrtps_files();
+  std::ifstream in(list);
+  for (std::string f; std::getline(in, f);) {
+    if (before.count(f + "_el") == 0 && now.count(f + "_el") != 0) left.insert(f + "_el");
   }
+  fs::remove(list);
   ASSERT_FALSE(left.empty()) << "the killed participant left no segment: nothing to clean";
   std::this_thread::sleep_for(std::chrono::milliseconds(1100));
   const ShmCleaned cleaned = clean_stale_shm("/dev/shm", std::chrono::seconds(1));
