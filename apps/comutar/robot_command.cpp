@@ -22,6 +22,9 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
+// Seconds (wall clock) a bridged robot waits for its first scan and its command topic's match
+// once its odometry came: a few discovery repairs at heavy loss.
+constexpr double kDevicePathWait = 5.0;
 
 // One run of `comutar robot`, a step per method. Threads: the calling thread owns everything and
 // runs the control loop; DDS and market threads call `say` and the clock, which are safe from
@@ -112,18 +115,32 @@ Status RobotProcess::create_node() {
   return {};
 }
 
-// The body in the sim-server: its devices over DDS, and no clock until its first odometry.
+// The body in the sim-server: its devices over DDS, and no clock until its first odometry. The
+// robot joins the market once its whole device path works, not only the odometry: under packet
+// loss each topic is discovered on its own (Fast DDS repairs a lost discovery message after a
+// second), and a robot awarded a task before its first scan, or before the simulator hears its
+// commands, stands still. The simulator publishes every sensor while it waits for the robots.
+// A scan that does not come (a laser halted before a restart) or an unmatched command topic is
+// said, and waited for no longer than kDevicePathWait beyond the odometry.
 Status RobotProcess::attach_bridge() {
   COMUTAR_ASSIGN_OR_RETURN(bridge_, simhost::BridgeDevices::create(node_->plane(), manifest_.id, clock_));
   node_->robot().set_devices(bridge_->devices());
-  const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(domain_.wait);
-  while (!bridge_->clock() && std::chrono::steady_clock::now() < give_up && !g_stop) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  if (!bridge_->clock()) {
+  using Clock = std::chrono::steady_clock;
+  auto wait_until = [](const auto& done, auto give_up) {
+    while (!done() && Clock::now() < give_up && !g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    return done();
+  };
+  if (!wait_until([this] { return bridge_->clock().has_value(); }, Clock::now() + std::chrono::duration<double>(domain_.wait))) {
     return Error(ErrorCode::kNotFound, "no simulator publishes " + simhost::sim_topic(manifest_.id, "odom") +
                                            " on domain " + std::to_string(domain_.domain) +
                                            " (start comutar sim-server first, or raise --wait)");
+  }
+  const auto rest = Clock::now() + std::chrono::duration<double>(std::min(domain_.wait, kDevicePathWait));
+  if (!wait_until([this] { return bridge_->scanned(); }, rest)) {
+    say("no scan on " + simhost::sim_topic(manifest_.id, "scan") + " yet (a halted laser?); joining without");
+  }
+  if (!wait_until([this] { return bridge_->commands_matched(); }, rest)) {
+    say("the simulator does not subscribe to " + simhost::sim_topic(manifest_.id, "cmd_vel") + " yet; joining anyway");
   }
   return {};
 }

@@ -384,6 +384,46 @@ TEST_F(AuctionDdsTest, AnAwardToARobotThatDiedIsWithdrawnAndNothingStaysReserved
   EXPECT_EQ(state(r1, "p0"), ActionState::kActive);
 }
 
+// What a dispatcher waits for before its first auction (--expect): the robot's participant is
+// matched both ways on every auction topic, not only present; never a robot nobody announced.
+TEST_F(AuctionDdsTest, ARobotCountsAsMatchedOnceEveryAuctionTopicIsMatchedBothWays) {
+  EXPECT_FALSE(plane->auction_matched("nobody"));
+  auto r1 = std::make_unique<FakeRobot>("r1", domain, catalog.types());
+  ASSERT_TRUE(test::wait_until([&] { return plane->auction_matched("r1"); }, 10s));
+  for (std::size_t t = 0; t < kAuctionTopicCount; ++t) {
+    EXPECT_GE(plane->auction_writers(static_cast<AuctionTopic>(t)), 2u) << topic_name(static_cast<AuctionTopic>(t));
+    EXPECT_GE(plane->auction_readers(static_cast<AuctionTopic>(t)), 2u) << topic_name(static_cast<AuctionTopic>(t));
+  }
+  EXPECT_FALSE(plane->auction_matched("r2"));
+  r1.reset();  // its participant goes: nothing of it is matched any more
+  EXPECT_TRUE(test::wait_until([&] { return !plane->auction_matched("r1"); }, 10s));
+}
+
+// A simulation at --speed 4 whose clock has just started: the market has not measured its pace
+// yet. A holder that says nothing is taken as stopped only after 2 s of wall clock, not after
+// 2 s of mission time (0.5 s of wall clock: less than one repair of a lost discovery message),
+// and no later than a few seconds.
+TEST_F(AuctionDdsTest, AHolderIsSilentOnlyAfterTwoSecondsOfWallClockWhateverThePace) {
+  FakeRobot quiet("quiet", domain, catalog.types());
+  const auto start = std::chrono::steady_clock::now();
+  auto mission = [start] { return 4.0 * std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  DdsMarket market(*plane, "auctioneer", nullptr, nullptr, mission, options);
+  ASSERT_TRUE(test::wait_until([&] { return market.live_robots().count("quiet") == 1; }, 10s));
+  DdsTaskObserver observer(market);
+  const Bid holder{"t", "quiet", "p0", {"quiet/p0"}, 1.0, "r1", true};
+  const auto watched = std::chrono::steady_clock::now();
+  std::optional<double> broken_after;
+  while (!broken_after && std::chrono::steady_clock::now() - watched < 6s) {
+    if (!observer.intact(holder, mission(), 1.0).ok()) {
+      broken_after = std::chrono::duration<double>(std::chrono::steady_clock::now() - watched).count();
+    }
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_TRUE(broken_after.has_value()) << "a holder that never reports is taken as stopped";
+  EXPECT_GE(*broken_after, DdsMarket::kReportSilence);
+  EXPECT_LT(*broken_after, DdsMarket::kReportSilence + 2.0);
+}
+
 TEST_F(AuctionDdsTest, OffersThatAreLateOrNeverTakenAreGivenBack) {
   options.hold_timeout = 0.5;
   RobotNode& producer = priced_node("producer", 100, {}, /*with_localize=*/true);

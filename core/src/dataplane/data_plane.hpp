@@ -174,6 +174,11 @@ class DataPlane {
   // Writers matched with this participant's reader of `topic`, its own included: a peer's
   // answers on that topic reach us once it is matched here.
   virtual std::size_t auction_writers(AuctionTopic topic) const = 0;
+  // Whether the participant that announced robot `robot_id` is matched with this one both ways
+  // on every auction topic. Each topic is discovered on its own: under packet loss a robot can
+  // be present for seconds before its bids or reports reach us (a lost discovery message is
+  // repaired after a second).
+  virtual bool auction_matched(const std::string& robot_id) const = 0;
 
   // The coordination topic (RELIABLE, VOLATILE), delivered like the auction's. Fails when a
   // value is plugin-defined (it has no wire form).

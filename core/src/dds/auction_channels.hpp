@@ -70,6 +70,11 @@ class AuctionChannels {
   std::size_t matched_writers(AuctionTopic topic) const {
     return count(topic, [](const auto& channel) { return channel.matched_writers(); });
   }
+  // Whether participant `p` is matched both ways on every auction topic: whatever either of us
+  // sends the other on them now arrives (or is repaired).
+  bool matched_both_ways(const ParticipantKey& p) const {
+    return std::apply([&](const auto&... channel) { return (channel.matched_both_ways(p) && ...); }, channels_);
+  }
   void on_message(std::function<void(const AuctionMessage&)> callback) {
     std::apply(
         [&](auto&... channel) {

@@ -4,8 +4,10 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
 #include <atomic>
 #include <functional>
+#include <map>
 #include <mutex>
 #include <string>
 
@@ -20,6 +22,7 @@
 #include <fastdds/dds/topic/ContentFilteredTopic.hpp>
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
+#include <fastdds/rtps/common/InstanceHandle.h>
 
 #include "dds/recipient_filter.hpp"
 
@@ -49,6 +52,36 @@ inline void repaired_quickly(fdds::DataWriterQos& q) {
     times.heartbeatPeriod = eprosima::fastrtps::Duration_t(kHeartbeatPeriod);
   }
 }
+
+// The participant (its GUID prefix) an endpoint that matched or unmatched belongs to.
+using ParticipantKey = std::array<eprosima::fastrtps::rtps::octet, 12>;
+inline ParticipantKey participant_of(const fdds::InstanceHandle_t& endpoint) {
+  ParticipantKey key{};
+  const auto guid = eprosima::fastrtps::rtps::iHandle2GUID(endpoint);
+  std::copy(std::begin(guid.guidPrefix.value), std::end(guid.guidPrefix.value), key.begin());
+  return key;
+}
+
+// Which participants have an endpoint matched with one of ours, from the matched statuses'
+// last handle and count change (Fast DDS 2.9 does not implement get_matched_publications).
+class MatchedParticipants {
+ public:
+  void change(const fdds::InstanceHandle_t& endpoint, int32_t count_change) {
+    if (count_change == 0) return;
+    std::lock_guard<std::mutex> lock(mutex_);
+    int& n = counts_[participant_of(endpoint)];
+    n += count_change;
+    if (n <= 0) counts_.erase(participant_of(endpoint));
+  }
+  bool has(const ParticipantKey& p) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return counts_.count(p) != 0;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::map<ParticipantKey, int> counts_;
+};
 
 template <class Msg, class PubSub>
 class Channel final : public fdds::DataReaderListener, public fdds::DataWriterListener {
@@ -107,11 +140,16 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
   std::size_t matched() const { return matched_.load(); }
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
     matched_ = static_cast<std::size_t>(std::max(0, s.current_count));
+    readers_of_.change(s.last_subscription_handle, s.current_count_change);
   }
+  // Whether participant `p` has a reader matched with this channel's writer and a writer
+  // matched with its reader: messages go both ways between us on this topic.
+  bool matched_both_ways(const ParticipantKey& p) const { return readers_of_.has(p) && writers_of_.has(p); }
   // Writers matched with this channel's reader (this participant's own included).
   std::size_t matched_writers() const { return matched_writers_.load(); }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
     matched_writers_ = static_cast<std::size_t>(std::max(0, s.current_count));
+    writers_of_.change(s.last_publication_handle, s.current_count_change);
   }
   void on_message(std::function<void(const Msg&)> cb) {
     std::lock_guard<std::mutex> lock(mutex_);
@@ -149,6 +187,7 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
   std::function<void(const Msg&)> callback_;
   std::atomic<std::size_t> matched_{0};
   std::atomic<std::size_t> matched_writers_{0};
+  MatchedParticipants readers_of_, writers_of_;  // remote endpoints' participants
 };
 
 }  // namespace comutar::dds

@@ -189,6 +189,16 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   void on_auction(std::function<void(const AuctionMessage&)> callback) override;
   std::size_t auction_readers(AuctionTopic topic) const override { return auction_.matched_readers(topic); }
   std::size_t auction_writers(AuctionTopic topic) const override { return auction_.matched_writers(topic); }
+  bool auction_matched(const std::string& robot_id) const override {
+    std::vector<dds::ParticipantKey> announcers;
+    {
+      std::lock_guard<std::mutex> lock(mutex_);
+      for (const auto& [handle, r] : robots_) {
+        if (r.robot_id == robot_id) announcers.push_back(dds::participant_of(handle));
+      }
+    }
+    return std::ranges::any_of(announcers, [&](const dds::ParticipantKey& p) { return auction_.matched_both_ways(p); });
+  }
   Status send_demand(const DemandMessage& message) override;
   void on_demand(std::function<void(const DemandMessage&)> callback) override;
   Result<TaskTopics*> tasks() override {

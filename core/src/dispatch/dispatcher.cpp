@@ -240,12 +240,18 @@ Status Dispatcher::run(const std::atomic<bool>& stop) {
       if (!supervising_ && settled(waited)) {
         supervising_ = true;
         const auto live = market_->live_robots();
-        std::string unheard;
+        std::string unheard, unmatched;
         for (const std::string& id : options_.expect) {
-          if (live.count(id) == 0) unheard += (unheard.empty() ? "" : ", ") + id;
+          if (live.count(id) == 0) {
+            unheard += (unheard.empty() ? "" : ", ") + id;
+          } else if (!plane_.auction_matched(id)) {
+            unmatched += (unmatched.empty() ? "" : ", ") + id;
+          }
         }
+        const std::string after = " after " + format_fixed(waited, 1) + " s: ";
         say("t=" + format_fixed(now()) + " supervising " + std::to_string(live.size()) + " robot(s)" +
-            (unheard.empty() ? "" : "; expected and not heard after " + format_fixed(waited, 1) + " s: " + unheard));
+            (unheard.empty() ? "" : "; expected and not heard" + after + unheard) +
+            (unmatched.empty() ? "" : "; present but not matched on every auction topic" + after + unmatched));
       }
       if (supervising_ && SteadyClock::now() >= next_reconcile) {
         reconcile();

@@ -104,7 +104,7 @@ bool Dispatcher::settled(double waited) const {
   if (waited >= options_.settle_max) return true;
   const auto live = market_->live_robots();
   for (const std::string& id : options_.expect) {
-    if (live.count(id) == 0) return false;
+    if (live.count(id) == 0 || !plane_.auction_matched(id)) return false;
   }
   for (const TaskRecord& r : supervisor_->records()) {
     if (r.state != TaskRecord::State::kRunning || !r.holder) continue;

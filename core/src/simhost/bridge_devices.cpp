@@ -96,4 +96,11 @@ std::optional<double> BridgeDevices::clock() const {
   return impl_->odom->stamp;
 }
 
+bool BridgeDevices::scanned() const {
+  std::lock_guard<std::mutex> lock(impl_->mutex);
+  return impl_->scan.has_value();
+}
+
+bool BridgeDevices::commands_matched() const { return impl_->cmd_writer->matched_readers() > 0; }
+
 }  // namespace comutar::simhost

@@ -30,6 +30,8 @@ class BridgeDevices {
   ~BridgeDevices();
   Devices devices();
   std::optional<double> clock() const;  // the newest odometry stamp: the simulator's time
+  bool scanned() const;                  // a scan has come
+  bool commands_matched() const;         // the simulator's command reader is matched here
 
  private:
   BridgeDevices() = default;

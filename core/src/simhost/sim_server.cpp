@@ -66,6 +66,9 @@ class SimServer {
   Status add_bodies();
   Status start_robots();
   void wait_for_robots();
+  bool connected(const std::string& robot) const;
+  void publish_while_waiting(std::chrono::steady_clock::time_point& next);
+  void wait_for_first_rounds();
   void say_if_still(Body& b, const DdsMarket::Report& rep, double t);
   std::string blocking_body(const Body& b, double t) const;
   Status start_dispatcher();
@@ -200,19 +203,65 @@ void SimServer::wait_for_robots() {
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait);
   auto next_sensors = std::chrono::steady_clock::now();
   while (!missing.empty() && std::chrono::steady_clock::now() < give_up && !stopped(0.0)) {
-    if (std::chrono::steady_clock::now() >= next_sensors) {
-      publish_sensors(simulator_->time());
-      publish_clock(simulator_->time());
-      next_sensors += std::chrono::milliseconds(100);
+    publish_while_waiting(next_sensors);
+    for (const RobotPresence& p : plane_->robots()) {
+      if (connected(p.robot_id)) missing.erase(p.robot_id);
     }
-    for (const RobotPresence& p : plane_->robots()) missing.erase(p.robot_id);
     for (const auto& [id, how] : robots_->exited()) {  // it will not come
       robots_->say_exited(id, how, 0.0);
       missing.erase(id);
     }
     std::this_thread::sleep_for(std::chrono::milliseconds(10));
   }
-  for (const auto& id : missing) std::cout << "[sim] robot " << id << " is not on the domain; starting without it\n";
+  for (const auto& id : missing) {
+    const bool present = std::ranges::any_of(plane_->robots(), [&](const RobotPresence& p) { return p.robot_id == id; });
+    std::cout << "[sim] robot " << id
+              << (present ? " is on the domain but its topics are not all matched here (" + sim_topic(id, "*") + ", the auction's)"
+                          : " is not on the domain")
+              << "; starting without it\n";
+  }
+}
+
+// While the clock stands at its start: every body's sensors and the clock, every 100 ms of wall
+// clock (a robot's clock is its odometry's stamps).
+void SimServer::publish_while_waiting(std::chrono::steady_clock::time_point& next) {
+  if (std::chrono::steady_clock::now() < next) return;
+  for (auto& b : bodies_) b->next_scan = simulator_->time();
+  publish_sensors(simulator_->time());
+  publish_clock(simulator_->time());
+  next += std::chrono::milliseconds(100);
+}
+
+// The clock starts once the dispatcher has run a first round for every task due at t = 0 (it
+// waits up to its --expect-wait for the robots to be matched on every auction topic): a world
+// that ran meanwhile had Fig. 6's laser fault at t = 8 come before the push began.
+void SimServer::wait_for_first_rounds() {
+  if (!tasks_) return;
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(std::max(wait_, kSpawnedDiscoveryWait) + 5.0);
+  auto next_sensors = std::chrono::steady_clock::now();
+  auto waiting = [this] {
+    std::lock_guard<std::mutex> lock(table_mutex_);
+    return std::ranges::any_of(scenario_.tasks, [&](const TaskEntry& task) {
+      auto it = table_.find(task.id);
+      return task.at <= 0 && (it == table_.end() || it->second.state == "pending");
+    });
+  };
+  while (waiting() && std::chrono::steady_clock::now() < give_up && !stopped(0.0)) {
+    publish_while_waiting(next_sensors);
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
+}
+
+// Its body's three topics are matched both ways here, and with an auction, every auction topic
+// (this process follows the robots' reports): under packet loss each is discovered on its own,
+// and a robot whose commands this process cannot hear yet would stand still.
+bool SimServer::connected(const std::string& robot) const {
+  if (market_ && !plane_->auction_matched(robot)) return false;
+  for (const auto& b : bodies_) {
+    if (b->id != robot) continue;
+    return b->cmd->matched_writers() > 0 && b->odom->matched_readers() > 0 && b->scan->matched_readers() > 0;
+  }
+  return true;  // not a body of this simulator
 }
 
 // With "allocation": "auction" the scenario's tasks go to the task service: a `comutar
@@ -493,6 +542,7 @@ Result<SimServerSummary> SimServer::run() {
   COMUTAR_RETURN_IF_ERROR(start_robots());
   wait_for_robots();
   if (!stopped(0.0)) COMUTAR_RETURN_IF_ERROR(submit_tasks());
+  wait_for_first_rounds();
   duration_ = options_.duration > 0 ? options_.duration : scenario_.duration;
   faults_ = scenario_.faults;
   std::stable_sort(faults_.begin(), faults_.end(), [](const FaultEntry& x, const FaultEntry& y) { return x.at < y.at; });
