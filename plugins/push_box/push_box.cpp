@@ -128,11 +128,17 @@ class PushBox final : public Action {
     return {ConstraintFunction::constant(ResourceRef::self("cpu"), "cpu", ctx.params().number("cpu"))};
   }
 
-  // Drive to the box, then push it the rest of the way.
-  double cost_estimate(const TaskSpec& /*task*/, const ActionContext& /*ctx*/) const override {
-    if (!have_pose_ || !fresh_) return 10.0;
-    return std::hypot(here_.x - box_.pose.x, here_.y - box_.pose.y) +
-           std::hypot(goal_.x - box_.pose.x, goal_.y - box_.pose.y);
+  // Drive to this pusher's place behind the face, then push the box the rest of the way. The
+  // place, not the box's centre: of two pushers, each is cheaper on its own side, so an auction
+  // does not send them across each other's path.
+  // The chain's inputs as they are now (a bidding instance has not stepped yet).
+  double cost_estimate(const TaskSpec& /*task*/, const ActionContext& ctx) const override {
+    const auto pose = ctx.input_as<RobotPose>("pose");
+    const auto box = ctx.input_as<BoxPose>("box");
+    if (!pose || !box || ctx.now() - box->stamp > ctx.params().number("box_timeout")) return 10.0;
+    const Pose2D spot = place(ctx.params(), *box);
+    return std::hypot(pose->pose.x - spot.x, pose->pose.y - spot.y) +
+           std::hypot(goal_.x - box->pose.x, goal_.y - box->pose.y);
   }
 
   double progress() const override { return progress_; }
@@ -143,11 +149,12 @@ class PushBox final : public Action {
     double v = 0, w = 0;
   };
 
-  Pose2D place(const Parameters& p) const {
-    const double c = std::cos(box_.pose.theta), s = std::sin(box_.pose.theta);
-    const double back = 0.5 * box_.length + p.number("robot_radius") + 0.01;
+  Pose2D place(const Parameters& p) const { return place(p, box_); }
+  static Pose2D place(const Parameters& p, const BoxPose& box) {
+    const double c = std::cos(box.pose.theta), s = std::sin(box.pose.theta);
+    const double back = 0.5 * box.length + p.number("robot_radius") + 0.01;
     const double off = p.number("offset");
-    return {box_.pose.x - back * c - off * s, box_.pose.y - back * s + off * c, box_.pose.theta};
+    return {box.pose.x - back * c - off * s, box.pose.y - back * s + off * c, box.pose.theta};
   }
 
   Command push_command(const Parameters& p, double along) const {
