@@ -22,6 +22,7 @@ DispatcherOptions options_of(const DispatcherCommandOptions& options) {
   o.supervision.fail_after = options.fail_after;
   o.supervision.give_up_after = options.give_up_after;
   o.supervision.stale_after = options.stale_after;
+  o.market.holder_lease = options.holder_lease;
   o.supervision.min_progress = options.min_progress;
   o.supervision.multitask = options.multitask;
   o.priority = options.priority;

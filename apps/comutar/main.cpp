@@ -123,6 +123,10 @@ struct Cli {
         ->check(CLI::NonNegativeNumber);
     d->add_option("--stale-after", dispatcher.stale_after, "seconds a coalition member may stay silent before it counts as stopped")
         ->check(CLI::PositiveNumber);
+    d->add_option("--holder-lease", dispatcher.holder_lease,
+                  "fencing: seconds (wall clock) a holder keeps a task whose reports go unacknowledged, and that the "
+                  "task waits before it is awarded again (0: no leases; docs/auction.md)")
+        ->check(CLI::Range(0.0, 60.0));
     d->add_option("--min-progress", dispatcher.min_progress, "what counts as progress within --give-up-after (0 to 1)")
         ->check(CLI::Range(0.0, 1.0));
     d->add_flag("--no-multitask{false}", dispatcher.multitask, "a robot running a task does not bid for another");
@@ -186,6 +190,9 @@ struct Cli {
                    "with --processes: start a robot process that died (crash, kill) again this many simulated "
                    "seconds later, as a service manager would (default 0: never)")
         ->check(CLI::NonNegativeNumber);
+    sm->add_option("--holder-lease", sim.holder_lease,
+                   "with --processes: the dispatcher's --holder-lease (fencing, wall-clock seconds; default 0: none)")
+        ->check(CLI::Range(0.0, 60.0));
     add_domain(sm);
     ss->add_option("-o,--out", server.out, "record the run: logs and figures in this folder");
     ss->add_flag("--no-images{false}", server.images, "with -o: write the logs only");

@@ -73,6 +73,7 @@ Result<RunOutcome> simulate_one(const CommonOptions& common, const DomainOptions
     so.stop_signal = &g_stop_signal;
     so.transport = domain.transport;
     so.restart_after = options.restart_after;
+    so.holder_lease = options.holder_lease;
     end_runs_on_signals();
     COMUTAR_ASSIGN_OR_RETURN(const simhost::SimServerSummary r, simhost::run_sim_server(domain.domain, domain.wait, so));
     std::cout << std::fixed << std::setprecision(1) << r.duration << " s simulated in " << r.wall_seconds
@@ -145,6 +146,10 @@ int simulate(const CommonOptions& common, const DomainOptions& domain, const Sim
   const bool several = options.scenarios.size() > 1;  // each into its own folder, then one figure
   if (options.restart_after > 0.0 && !options.processes) {
     std::cerr << "error: --restart-after restarts robot processes: it needs --processes (an embedded run has none)\n";
+    return 2;
+  }
+  if (options.holder_lease > 0.0 && !options.processes) {
+    std::cerr << "error: --holder-lease is the dispatcher's: it needs --processes (an embedded run has one process)\n";
     return 2;
   }
   Series series;

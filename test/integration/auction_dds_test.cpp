@@ -159,9 +159,14 @@ class AuctionDdsTest : public ::testing::Test {
     auctioneers.push_back(std::make_unique<Auctioneer>(*markets.back()));
     return *auctioneers.back();
   }
+  // n robots present, and each matched with the auctioneer both ways on every auction topic: a
+  // fake's raw bid sent before its writer is matched is lost (CI once saw a ghost's bids missed).
   void wait_for_robots(std::size_t n) {
     ASSERT_TRUE(test::wait_until([&] { return plane->robots().size() >= n; }, 10s)) << plane->robots().size();
     for (auto& m : markets) ASSERT_TRUE(test::wait_until([&] { return m->live_robots().size() >= n; }, 10s));
+    for (const RobotPresence& r : plane->robots()) {
+      ASSERT_TRUE(test::wait_until([&] { return plane->auction_matched(r.robot_id); }, 10s)) << r.robot_id;
+    }
   }
   static std::vector<std::string> holders(RobotNode& n) {
     MutexLock lock(n.mutex());
@@ -382,6 +387,110 @@ TEST_F(AuctionDdsTest, AnAwardToARobotThatDiedIsWithdrawnAndNothingStaysReserved
   ASSERT_TRUE(retry->winner.has_value());
   EXPECT_EQ(retry->winner->bidder, "r1");
   EXPECT_EQ(state(r1, "p0"), ActionState::kActive);
+}
+
+// Fencing (issue #16): a holder cut off from its supervising auctioneer, while it runs on, lets
+// the task go once its reports have gone unacknowledged for the lease, before the auctioneer
+// may award it to another robot; while they are acknowledged it keeps it.
+TEST_F(AuctionDdsTest, AHolderCutOffFromItsSupervisorLetsGoBeforeTheTaskCanBeAwardedAgain) {
+  options.holder_lease = 2.0;  // the auctioneer's (what `comutar dispatcher --holder-lease 2` sets)
+  RobotNode& r1 = priced_node("r1", 100, {R"({"cost": 5})"});
+  Auctioneer& a = auctioneer();
+  DdsMarket& market = *markets.back();
+  DdsTaskObserver observer(market);
+  wait_for_robots(1);
+  auto out = a.run(task("t"), 0.0);
+  ASSERT_TRUE(out.ok() && out->winner.has_value());
+  const Bid holder = *out->winner;
+  const auto start = std::chrono::steady_clock::now();
+  auto mission = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
+  // The robot steps and reports; the supervisor watches. Four seconds: twice the lease.
+  auto run_for = [&](double seconds, bool supervise) {
+    const double until = mission() + seconds;
+    while (mission() < until) {
+      r1.step(mission());
+      if (supervise) (void)observer.intact(holder, mission(), 5.0);
+      std::this_thread::sleep_for(20ms);
+    }
+  };
+  run_for(4.0, true);
+  EXPECT_EQ(holders(r1).size(), 1u) << "acknowledged: the holder keeps its task";
+  EXPECT_EQ(state(r1, "p0"), ActionState::kActive);
+  EXPECT_TRUE(market.fenced("t")) << "a lease was granted in the last 2 s";
+  // Cut off: the supervisor's participant goes, and nothing acknowledges the reports any more.
+  const auto cut = std::chrono::steady_clock::now();
+  auctioneers.clear();
+  markets.clear();
+  std::optional<double> let_go_after;
+  while (!let_go_after && std::chrono::steady_clock::now() - cut < 6s) {
+    r1.step(mission());
+    if (holders(r1).empty()) let_go_after = std::chrono::duration<double>(std::chrono::steady_clock::now() - cut).count();
+    std::this_thread::sleep_for(20ms);
+  }
+  ASSERT_TRUE(let_go_after.has_value()) << "a holder cut off from its supervisor keeps its task";
+  EXPECT_LE(*let_go_after, options.holder_lease + 0.2) << "within the lease of its last acknowledged report";
+  EXPECT_NE(state(r1, "p0"), ActionState::kActive);
+}
+
+// Without a holder lease (the default: a dispatcher restarted on its store must find its
+// robots still at work), nothing is acknowledged or fenced, and a holder whose supervisor went
+// keeps its task.
+TEST_F(AuctionDdsTest, WithoutAHolderLeaseAHolderKeepsItsTaskWhenItsSupervisorGoes) {
+  RobotNode& r1 = priced_node("r1", 100, {R"({"cost": 5})"});
+  Auctioneer& a = auctioneer();
+  DdsMarket& market = *markets.back();
+  DdsTaskObserver observer(market);
+  wait_for_robots(1);
+  auto out = a.run(task("t"), 0.0);
+  ASSERT_TRUE(out.ok() && out->winner.has_value());
+  double t = 0.0;
+  for (int i = 0; i < 100; ++i, t += 0.05) {  // 2 s of reports, watched
+    r1.step(t);
+    ASSERT_TRUE(observer.intact(*out->winner, t, 5.0).ok());
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_FALSE(market.fenced("t"));
+  auctioneers.clear();
+  markets.clear();
+  for (int i = 0; i < 150; ++i, t += 0.05) {  // 3 s alone
+    r1.step(t);
+    std::this_thread::sleep_for(20ms);
+  }
+  EXPECT_EQ(holders(r1).size(), 1u);
+  EXPECT_EQ(state(r1, "p0"), ActionState::kActive);
+}
+
+// The auctioneer's side of the fence: a holding that is no longer confirmed (its coalition
+// broke, or it was withdrawn) is not awarded again until the last lease granted on it has
+// lapsed; a task never leased here is not fenced.
+TEST_F(AuctionDdsTest, ATaskIsFencedUntilTheLastLeaseGrantedOnItLapses) {
+  options.holder_lease = 2.0;
+  RobotNode& r1 = priced_node("r1", 100, {R"({"cost": 5})"});
+  Auctioneer& a = auctioneer();
+  DdsMarket& market = *markets.back();
+  DdsTaskObserver observer(market);
+  wait_for_robots(1);
+  EXPECT_FALSE(market.fenced("t"));
+  auto out = a.run(task("t"), 0.0);
+  ASSERT_TRUE(out.ok() && out->winner.has_value());
+  double t = 0.0;
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        r1.step(t += 0.5);
+        (void)observer.intact(*out->winner, t, 100.0);
+        return market.fenced("t");
+      },
+      5s))
+      << "the holder's reports are acknowledged";
+  market.confirm_holding(*out->winner, false);  // the coalition broke
+  const auto broke = std::chrono::steady_clock::now();
+  ASSERT_TRUE(test::wait_until([&] {
+    r1.step(t += 0.5);
+    return !market.fenced("t");
+  }, 5s));
+  const double fenced_for = std::chrono::duration<double>(std::chrono::steady_clock::now() - broke).count();
+  EXPECT_LE(fenced_for, options.holder_lease + 0.2);
+  EXPECT_GE(fenced_for, options.holder_lease - 0.7) << "reports come twice a second: the last lease was granted at most 0.5 s before";
 }
 
 // What a dispatcher waits for before its first auction (--expect): the robot's participant is

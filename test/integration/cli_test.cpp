@@ -390,7 +390,9 @@ TEST(Cli, RestartAndExpectOptionsRefuseWhatCannotWork) {
   EXPECT_NE(embedded.out.find("--restart-after restarts robot processes: it needs --processes"), std::string::npos)
       << embedded.out;
   EXPECT_EQ(embedded.out.find("simulated in"), std::string::npos) << "it ran anyway:\n" << embedded.out;
-  for (const char* args : {"sim x.json --processes --restart-after -1", "dispatcher --store x.db --expect-wait -2"}) {
+  for (const char* args : {"sim x.json --processes --restart-after -1", "dispatcher --store x.db --expect-wait -2",
+                           "dispatcher --store x.db --holder-lease -1", "dispatcher --store x.db --holder-lease 100",
+                           "sim x.json --holder-lease 2"}) {
     CliRun r = run_cli(args);
     EXPECT_EQ(r.code, 2) << "comutar " << args << "\n" << r.out;
   }

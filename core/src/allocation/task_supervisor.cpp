@@ -198,9 +198,17 @@ bool TaskSupervisor::fails_unallocated(TaskRecord& r, Time t, const std::string&
   return true;
 }
 
+// The holder is withdrawn; the task goes to a new round at once, or, while a robot that lost
+// it may not know yet (its lease has not lapsed), on the first tick after (fencing).
 void TaskSupervisor::reauction(TaskRecord& r, Time t, std::vector<std::string>& log) {
   auctioneer_.release(r.spec.id, t);
   r.holder.reset();
+  if (observer_.fenced(r.spec.id)) {
+    r.state = TaskRecord::State::kPending;
+    r.announced_at = t;
+    r.next_try = t;
+    return;
+  }
   allocate(r, t, log);
 }
 
@@ -229,7 +237,7 @@ std::vector<std::string> TaskSupervisor::tick(Time t) {
   std::vector<TaskRecord*> due;
   for (TaskRecord& r : records_) {
     if ((r.state == State::kWaiting && r.inserted <= t + 1e-9) || (r.state == State::kPending && t + 1e-9 >= r.next_try)) {
-      due.push_back(&r);
+      if (!observer_.fenced(r.spec.id)) due.push_back(&r);
     }
   }
   if (!due.empty()) allocate_together(due, t, log);

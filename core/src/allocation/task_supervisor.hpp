@@ -68,6 +68,9 @@ class TaskObserver {
   virtual Parameters remaining(const Bid& holder, const TaskSpec& task) = 0;
   // How many robots may bid (when all of them gave a task up, they may all try again).
   virtual std::size_t robots() const = 0;
+  // Whether a robot that lost the task may not know it yet (its lease has not lapsed): the task
+  // is not awarded again before (fencing, docs/faults.md). Never, in one process.
+  virtual bool fenced(const std::string& /*task_id*/) const { return false; }
 };
 
 // One line per task (completed when and by whom, or how far its holder got; allocations; who

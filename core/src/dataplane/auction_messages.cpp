@@ -27,6 +27,8 @@ template <>
 constexpr std::string ReleaseMessage::*kSender<ReleaseMessage> = &ReleaseMessage::requester;
 template <>
 constexpr std::string ProgressMessage::*kSender<ProgressMessage> = &ProgressMessage::robot;
+template <>
+constexpr std::string ProgressAckMessage::*kSender<ProgressAckMessage> = &ProgressAckMessage::auctioneer;
 
 const std::string kEveryone;
 

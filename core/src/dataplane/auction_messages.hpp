@@ -114,7 +114,9 @@ struct MotionState {
 };
 
 struct ProgressMessage {
-  std::string robot, task_id, auction_id;
+  std::string robot;
+  std::uint32_t seq = 0;  // the robot's count of its reports
+  std::string task_id, auction_id;
   std::string lead;        // empty on a helper
   double progress = -1.0;  // of the lead; -1 on a helper
   std::string remaining_json;
@@ -123,18 +125,29 @@ struct ProgressMessage {
   MotionState motion;
 };
 
+// The supervising auctioneer's answer to a report: the holding of (task_id, auction_id) is good
+// for `lease` seconds of the robot's wall clock from when it sent report `seq`.
+struct ProgressAckMessage {
+  std::string recipient, auctioneer, task_id, auction_id;
+  std::uint32_t seq = 0;
+  double lease = 0.0;
+};
+
 // Any message of the auction. The alternatives' order is AuctionTopic's.
 using AuctionMessage = std::variant<AnnounceMessage, BidsMessage, AwardMessage, StartedMessage, WithdrawMessage,
-                                    RequestMessage, OfferMessage, ReleaseMessage, ProgressMessage>;
+                                    RequestMessage, OfferMessage, ReleaseMessage, ProgressMessage, ProgressAckMessage>;
 
-enum class AuctionTopic : std::size_t { kAnnounce, kBids, kAward, kStarted, kWithdraw, kRequest, kOffer, kRelease, kProgress };
+enum class AuctionTopic : std::size_t {
+  kAnnounce, kBids, kAward, kStarted, kWithdraw, kRequest, kOffer, kRelease, kProgress, kProgressAck
+};
 inline constexpr std::size_t kAuctionTopicCount = std::variant_size_v<AuctionMessage>;
 
 // "rt/comutar/auction/announce", ...: ROS 2 naming (the "rt/" prefix of a ROS 2 topic on DDS).
 inline constexpr std::array<const char*, kAuctionTopicCount> kAuctionTopicNames{
     "rt/comutar/auction/announce",   "rt/comutar/auction/bids",      "rt/comutar/auction/award",
     "rt/comutar/auction/started",    "rt/comutar/auction/withdraw",  "rt/comutar/coalition/request",
-    "rt/comutar/coalition/offer",    "rt/comutar/coalition/release", "rt/comutar/progress"};
+    "rt/comutar/coalition/offer",    "rt/comutar/coalition/release", "rt/comutar/progress",
+    "rt/comutar/progress/ack"};
 
 inline AuctionTopic topic_of(const AuctionMessage& m) { return static_cast<AuctionTopic>(m.index()); }
 inline const char* topic_name(AuctionTopic t) { return kAuctionTopicNames[static_cast<std::size_t>(t)]; }

@@ -33,6 +33,7 @@ COMUTAR_AUCTION_WIRE(RequestMessage, ProducerRequest)
 COMUTAR_AUCTION_WIRE(OfferMessage, OfferReply)
 COMUTAR_AUCTION_WIRE(ReleaseMessage, OfferRelease)
 COMUTAR_AUCTION_WIRE(ProgressMessage, ProgressReport)
+COMUTAR_AUCTION_WIRE(ProgressAckMessage, ProgressAck)
 #undef COMUTAR_AUCTION_WIRE
 
 template <class Plain>

@@ -176,6 +176,7 @@ ReleaseMessage from_wire(const msg::OfferRelease& m) { return {m.recipient(), m.
 msg::ProgressReport to_wire(const ProgressMessage& p) {
   msg::ProgressReport m;
   m.robot(p.robot);
+  m.seq(p.seq);
   m.task_id(p.task_id);
   m.auction_id(p.auction_id);
   m.lead(p.lead);
@@ -198,9 +199,24 @@ msg::ProgressReport to_wire(const ProgressMessage& p) {
 ProgressMessage from_wire(const msg::ProgressReport& m) {
   const msg::MotionWindow& w = m.window();
   const msg::MotionState& s = m.motion();
-  return {m.robot(),  m.task_id(), m.auction_id(), m.lead(), m.progress(), m.remaining_json(), m.failed(), m.active(),
-          {w.sampled(), w.outside(), w.blocked(), w.refused(), w.admissible()},
+  return {m.robot(),  m.seq(),    m.task_id(), m.auction_id(), m.lead(), m.progress(), m.remaining_json(), m.failed(),
+          m.active(), {w.sampled(), w.outside(), w.blocked(), w.refused(), w.admissible()},
           {s.stalls(), s.stopped(), s.still_for(), s.still_because()}};
+}
+
+msg::ProgressAck to_wire(const ProgressAckMessage& a) {
+  msg::ProgressAck m;
+  m.recipient(a.recipient);
+  m.auctioneer(a.auctioneer);
+  m.task_id(a.task_id);
+  m.auction_id(a.auction_id);
+  m.seq(a.seq);
+  m.lease(a.lease);
+  return m;
+}
+
+ProgressAckMessage from_wire(const msg::ProgressAck& m) {
+  return {m.recipient(), m.auctioneer(), m.task_id(), m.auction_id(), m.seq(), m.lease()};
 }
 
 }  // namespace comutar

@@ -27,5 +27,7 @@ msg::OfferRelease to_wire(const ReleaseMessage& r);
 ReleaseMessage from_wire(const msg::OfferRelease& m);
 msg::ProgressReport to_wire(const ProgressMessage& p);
 ProgressMessage from_wire(const msg::ProgressReport& m);
+msg::ProgressAck to_wire(const ProgressAckMessage& a);
+ProgressAckMessage from_wire(const msg::ProgressAck& m);
 
 }  // namespace comutar

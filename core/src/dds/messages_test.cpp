@@ -157,7 +157,7 @@ TEST(AuctionWire, CoalitionMessagesAndProgressRoundTrip) {
   ReleaseMessage rel{"r2", "r1", "t1", "localize"};
   EXPECT_EQ(through_cdr(rel).instance, "localize");
 
-  ProgressMessage p{"r1", "t1", "auc/3", "transport", 0.75, R"({"goal_x":2})", {}, {"transport", "localize"}, {30, 4, 6, 2, 18},
+  ProgressMessage p{"r1", 41, "t1", "auc/3", "transport", 0.75, R"({"goal_x":2})", {}, {"transport", "localize"}, {30, 4, 6, 2, 18},
                     {3, "no admissible motion", 4.5, "no admissible motion (30 of 30 candidates blocked)"}};
   ProgressMessage p2 = through_cdr(p);
   EXPECT_EQ(p2.motion.stalls, 3u);
@@ -168,6 +168,15 @@ TEST(AuctionWire, CoalitionMessagesAndProgressRoundTrip) {
   EXPECT_EQ(p2.active.size(), 2u);
   EXPECT_EQ(p2.window.sampled, 30u);
   EXPECT_EQ(p2.window.admissible, 18u);
+  EXPECT_EQ(p2.seq, 41u);
+
+  ProgressAckMessage ack{"r1", "dispatcher", "t1", "auc/3", 41, 2.0};
+  ProgressAckMessage ack2 = through_cdr(ack);
+  EXPECT_EQ(ack2.recipient, "r1");
+  EXPECT_EQ(ack2.auctioneer, "dispatcher");
+  EXPECT_EQ(ack2.auction_id, "auc/3");
+  EXPECT_EQ(ack2.seq, 41u);
+  EXPECT_DOUBLE_EQ(ack2.lease, 2.0);
 }
 
 TEST(AuctionWire, AnEnumValueOffItsSetReadsAsTheSafeSide) {

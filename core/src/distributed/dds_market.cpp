@@ -120,6 +120,8 @@ DdsMarket::DdsMarket(DataPlane& plane, std::string id, AuctionParticipant* local
     for (std::size_t i = 0; i < std::max<std::size_t>(1, options_.workers); ++i) {
       threads_.emplace_back([this] { pool_loop(); });
     }
+  } else {
+    threads_.emplace_back([this] { pool_loop(); });  // an auctioneer's sends from receive(): acknowledgements
   }
   plane_.on_auction([this, guard = guard_](const AuctionMessage& m) {
     MutexLock lock(guard->mutex);
@@ -213,8 +215,9 @@ const std::string& count_key(const AuctionMessage& m) {
   if (const auto* r = std::get_if<RequestMessage>(&m)) return either(r->task_id, r->auction_id);
   if (const auto* o = std::get_if<OfferMessage>(&m)) return either(o->task_id, o->auction_id);
   if (const auto* r = std::get_if<ReleaseMessage>(&m)) return r->task_id;
-  const auto& p = std::get<ProgressMessage>(m);
-  return either(p.task_id, p.auction_id);
+  if (const auto* p = std::get_if<ProgressMessage>(&m)) return either(p->task_id, p->auction_id);
+  const auto& k = std::get<ProgressAckMessage>(m);
+  return either(k.task_id, k.auction_id);
 }
 
 // The collector an answer belongs to (bids: the round; offers: the request; start reports: the
@@ -228,9 +231,40 @@ std::optional<std::string> collector_key(const AuctionMessage& m) {
 
 }  // namespace
 
+// A robot's report (the auctioneer side: booked, and acknowledged when its holding is
+// confirmed here) or an acknowledgement of the local robot's report (its holding's lease).
+bool DdsMarket::book_report(const AuctionMessage& m, std::optional<ProgressAckMessage>& ack) {
+  if (const auto* p = std::get_if<ProgressMessage>(&m)) {
+    Report r{p->robot,          p->lead,       p->progress, p->remaining_json, p->failed, clock_(),
+             SteadyClock::now(), p->auction_id, p->active,   p->window,         p->motion};
+    if (auto last = latest_.find(p->robot); last != latest_.end()) {
+      report_gaps_[p->robot].observe(r.received - last->second.received);
+    }
+    latest_[p->robot] = r;
+    if (!p->task_id.empty()) reports_[{p->task_id, p->robot}] = std::move(r);
+    if (auto c = confirmed_.find({p->task_id, p->auction_id}); c != confirmed_.end() && c->second.count(p->robot) != 0) {
+      ack = ProgressAckMessage{p->robot, id_, p->task_id, p->auction_id, p->seq, options_.holder_lease};
+      fences_[p->task_id] = after(options_.holder_lease);
+    }
+    return true;
+  }
+  if (const auto* k = std::get_if<ProgressAckMessage>(&m)) {
+    if (auto sent = report_sent_.find(k->seq); local_ != nullptr && sent != report_sent_.end() && k->lease > 0) {
+      const double seconds = std::min(k->lease, kMaxHolderLease);
+      const auto until =
+          sent->second + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(seconds));
+      Lease& lease = leases_[{k->task_id, k->auction_id}];
+      if (until > lease.until) lease = {until, seconds};
+    }
+    return true;
+  }
+  return false;
+}
+
 // Called on a DDS thread (or, for our own messages, on the writing thread): never blocks.
 void DdsMarket::receive(const AuctionMessage& m) {
   std::optional<ReleaseMessage> give_back;
+  std::optional<ProgressAckMessage> ack;
   bool for_local = false;
   {
     MutexLock lock(mutex_);
@@ -246,17 +280,9 @@ void DdsMarket::receive(const AuctionMessage& m) {
       ++stats_.overheard;
       return;
     }
-    if (const auto* p = std::get_if<ProgressMessage>(&m)) {
-      Report r{p->robot,          p->lead,       p->progress, p->remaining_json, p->failed, clock_(),
-               SteadyClock::now(), p->auction_id, p->active,   p->window,         p->motion};
-      if (auto last = latest_.find(p->robot); last != latest_.end()) {
-        report_gaps_[p->robot].observe(r.received - last->second.received);
-      }
-      latest_[p->robot] = r;
-      if (!p->task_id.empty()) reports_[{p->task_id, p->robot}] = std::move(r);
-      return;
-    }
-    if (auto key = collector_key(m)) {
+    if (book_report(m, ack)) {
+      // a report, or its acknowledgement: booked
+    } else if (auto key = collector_key(m)) {
       auto it = collectors_.find(*key);
       if (it == collectors_.end()) {
         ++stats_.stray;
@@ -284,6 +310,7 @@ void DdsMarket::receive(const AuctionMessage& m) {
   }
   // Sending from here would deliver our own message back into receive(): the pool does it.
   if (give_back) post([this, r = *give_back] { send(r); });
+  if (ack) post([this, a = std::move(*ack)] { send(a); });
 }
 
 void DdsMarket::serial_loop() {
@@ -371,7 +398,7 @@ std::optional<DdsMarket::Report> DdsMarket::report(const std::string& task_id, c
   return it->second;
 }
 
-Status DdsTaskObserver::intact(const Bid& holder, Time t, double stale_after) {
+Status DdsTaskObserver::check(const Bid& holder, Time t, double stale_after) {
   auto broken = [](std::string why) { return Status(Error(ErrorCode::kFailedPrecondition, std::move(why))); };
   const auto live = market_.live_robots();
   std::set<std::string> robots;
@@ -400,6 +427,35 @@ Status DdsTaskObserver::intact(const Bid& holder, Time t, double stale_after) {
     return broken(holder.bidder + " has not reported for " + std::to_string(static_cast<int>(t - last)) + " s");
   }
   return {};
+}
+
+Status DdsTaskObserver::intact(const Bid& holder, Time t, double stale_after) {
+  Status s = check(holder, t, stale_after);
+  market_.confirm_holding(holder, s.ok());
+  return s;
+}
+
+bool DdsTaskObserver::fenced(const std::string& task_id) const { return market_.fenced(task_id); }
+
+void DdsMarket::confirm_holding(const Bid& holder, bool intact) {
+  if (options_.holder_lease <= 0) return;  // no leases
+  MutexLock lock(mutex_);
+  const std::pair<std::string, std::string> key{holder.task_id, holder.round};
+  if (!intact) {
+    confirmed_.erase(key);
+    return;
+  }
+  std::set<std::string>& robots = confirmed_[key];
+  robots.clear();
+  for (const std::string& m : holder.coalition) robots.insert(robot_of(m));
+  // A round this task no longer has: its holding is not confirmed any more.
+  std::erase_if(confirmed_, [&](const auto& c) { return c.first.first == holder.task_id && c.first.second != holder.round; });
+}
+
+bool DdsMarket::fenced(const std::string& task_id) const {
+  MutexLock lock(mutex_);
+  auto it = fences_.find(task_id);
+  return it != fences_.end() && SteadyClock::now() < it->second;
 }
 
 std::optional<double> DdsTaskObserver::progress(const Bid& holder, Time) {

@@ -47,6 +47,10 @@ struct DdsMarketOptions {
   // Put before the number of every round and request id this end makes ("<id>/<prefix><n>"): an
   // auctioneer that restarts under the same id must not reuse the ids robots have seen closed.
   std::string round_prefix{};
+  // Auctioneer side, fencing: s (wall clock) a holder keeps a holding whose reports go
+  // unacknowledged here, and a task waits after its last acknowledgement before it is awarded
+  // again. 0: no leases (nothing acknowledged, nothing fenced).
+  double holder_lease = 0.0;
 };
 
 class DdsMarket final : public Market {
@@ -99,6 +103,20 @@ class DdsMarket final : public Market {
   std::vector<std::string> let_go_of_tasks(const std::string& why, Time t);
   // Robot side: reports every task the local robot runs members of.
   void report_progress(Robot& robot, Time t);
+  // Robot side: lets go of every holding whose lease lapsed (docs/auction.md, fencing): a
+  // supervising auctioneer with a holder lease acknowledges the reports on a holding it has
+  // this robot run, each acknowledgement good for the lease (wall clock) from when the report
+  // was sent; a robot that hears none for that long may be cut off, and the task be another
+  // robot's by now. Call it before every step that moves the robot. Returns the tasks let go.
+  std::vector<std::string> let_go_of_lapsed_holdings(Time t);
+  // Auctioneer side (the supervisor): `holder`'s coalition is intact, or not any more. Reports
+  // on a confirmed holding are acknowledged; once it is not, no longer.
+  void confirm_holding(const Bid& holder, bool intact);
+  // Auctioneer side: whether a holding of `task_id` acknowledged here may still be held by a
+  // robot that does not know it lost it (a lease granted less than holder_lease ago): no other
+  // robot is to be awarded the task before.
+  bool fenced(const std::string& task_id) const;
+  static constexpr double kMaxHolderLease = 60.0;  // s: a longer one in an acknowledgement is cut to it
   // Auctioneer side: the newest report from `robot` on `task_id`.
   std::optional<Report> report(const std::string& task_id, const std::string& robot) const;
   // How long (mission seconds) `robot` may go without a report before it counts as stopped:
@@ -184,6 +202,7 @@ class DdsMarket final : public Market {
   void pool_loop();
   void announce_loop();
   void post(std::function<void()> job);
+  bool book_report(const AuctionMessage& m, std::optional<ProgressAckMessage>& ack) COMUTAR_REQUIRES(mutex_);
 
   DataPlane& plane_;
   std::string id_;
@@ -216,6 +235,18 @@ class DdsMarket final : public Market {
   mutable PaceAnchor pace_from_ COMUTAR_GUARDED_BY(mutex_), pace_to_ COMUTAR_GUARDED_BY(mutex_);
   mutable double pace_ COMUTAR_GUARDED_BY(mutex_) = 1.0;
   std::set<std::string> closed_auctions_ COMUTAR_GUARDED_BY(mutex_);  // rounds awarded (a robot side)
+  // Fencing. Robot side: its reports' send times by seq, and each holding's lease, (task,
+  // round) -> until. Auctioneer side: confirmed holdings, (task, round) -> coalition robots, and
+  // each task's fence (the last lease granted on it ends then).
+  std::uint32_t report_seq_ COMUTAR_GUARDED_BY(mutex_) = 0;
+  std::map<std::uint32_t, std::chrono::steady_clock::time_point> report_sent_ COMUTAR_GUARDED_BY(mutex_);
+  struct Lease {
+    std::chrono::steady_clock::time_point until;
+    double seconds = 0.0;
+  };
+  std::map<std::pair<std::string, std::string>, Lease> leases_ COMUTAR_GUARDED_BY(mutex_);
+  std::map<std::pair<std::string, std::string>, std::set<std::string>> confirmed_ COMUTAR_GUARDED_BY(mutex_);
+  std::map<std::string, std::chrono::steady_clock::time_point> fences_ COMUTAR_GUARDED_BY(mutex_);
   std::uint64_t next_ COMUTAR_GUARDED_BY(mutex_) = 1;
   Stats stats_ COMUTAR_GUARDED_BY(mutex_);
   std::function<void(const std::string&)> on_event_ COMUTAR_GUARDED_BY(mutex_);
@@ -247,11 +278,13 @@ class DdsTaskObserver final : public TaskObserver {
  public:
   explicit DdsTaskObserver(DdsMarket& market) : market_(market) {}
   Status intact(const Bid& holder, Time t, double stale_after) override;
+  bool fenced(const std::string& task_id) const override;
   std::optional<double> progress(const Bid& holder, Time t) override;
   Parameters remaining(const Bid& holder, const TaskSpec& task) override;
   std::size_t robots() const override { return market_.live_robots().size(); }
 
  private:
+  Status check(const Bid& holder, Time t, double stale_after);
   DdsMarket& market_;
   struct Seen {
     double mission;

@@ -273,7 +273,12 @@ std::map<std::string, std::vector<std::string>> DdsMarket::award_round(const std
   return failed;
 }
 
+// Withdrawn: the holding's reports are acknowledged no more, so its lease lapses by the fence.
 void DdsMarket::release_task(const std::string& task_id, Time, const std::string& round) {
+  {
+    MutexLock lock(mutex_);
+    std::erase_if(confirmed_, [&](const auto& c) { return c.first.first == task_id && (round.empty() || c.first.second == round); });
+  }
   send(WithdrawMessage{task_id, {}, round});
 }
 

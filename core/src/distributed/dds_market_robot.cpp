@@ -3,9 +3,13 @@
 #include <cmath>
 
 #include "distributed/dds_market.hpp"
+#include "model/format.hpp"
 #include "model/names.hpp"
 
 namespace comutar {
+
+using SteadyClock = std::chrono::steady_clock;
+
 
 // The robot's end of the market: announcements answered with bids, requests with offers,
 // awards settled, progress reported. Runs only when the market has a local robot.
@@ -107,6 +111,36 @@ std::vector<std::string> DdsMarket::let_go_of_tasks(const std::string& why, Time
     if (released.instances.empty()) continue;
     let_go.push_back(r.task.id);
     report_event("task " + r.task.id + " (" + r.round + "): let go, " + why + ": released " +
+                 join_names(released.instances));
+  }
+  return let_go;
+}
+
+std::vector<std::string> DdsMarket::let_go_of_lapsed_holdings(Time t) {
+  std::vector<std::string> let_go;
+  if (local_ == nullptr) return let_go;
+  const auto running = local_->running();
+  std::vector<std::pair<AuctionParticipant::Running, double>> lapsed;
+  {
+    MutexLock lock(mutex_);
+    const auto now = SteadyClock::now();
+    std::erase_if(leases_, [&](const auto& l) {
+      return std::none_of(running.begin(), running.end(),
+                          [&](const auto& r) { return r.task.id == l.first.first && r.round == l.first.second; });
+    });
+    for (const AuctionParticipant::Running& r : running) {
+      auto it = leases_.find({r.task.id, r.round});
+      if (it == leases_.end() || now <= it->second.until) continue;  // not leased, or still good
+      lapsed.emplace_back(r, it->second.seconds);
+      leases_.erase(it);
+    }
+  }
+  for (const auto& [r, seconds] : lapsed) {
+    const auto released = local_->release_task(r.task.id, t, r.round);
+    if (released.instances.empty()) continue;
+    let_go.push_back(r.task.id);
+    report_event("task " + r.task.id + " (" + r.round + "): let go, the auctioneer has not acknowledged its reports for " +
+                 format_number(seconds) + " s, its lease (cut off from it? the task may be another robot's now): released " +
                  join_names(released.instances));
   }
   return let_go;
@@ -278,9 +312,20 @@ void DdsMarket::report_progress(Robot& robot, Time t) {
   // A silence is judged against at least kNetworkSilence of wall-clock time (see pace()).
   const double network = kNetworkSilence * pace();
   const auto running = local_->running();
-  if (running.empty()) send(base);  // nothing to report on: still say what runs here
+  auto numbered = [this](ProgressMessage& m) {
+    MutexLock lock(mutex_);
+    m.seq = ++report_seq_;
+    const auto now = SteadyClock::now();
+    report_sent_[m.seq] = now;
+    std::erase_if(report_sent_, [&](const auto& s) { return now - s.second > std::chrono::seconds(10); });
+  };
+  if (running.empty()) {  // nothing to report on: still say what runs here
+    numbered(base);
+    send(base);
+  }
   for (const AuctionParticipant::Running& r : running) {
     ProgressMessage m = base;
+    numbered(m);
     m.task_id = r.task.id;
     m.auction_id = r.round;
     m.lead = r.lead;

@@ -294,6 +294,7 @@ Status SimServer::start_dispatcher() {
     if (place.join_at <= 0) o.expect.push_back(place.robot.id);
   }
   o.expect_wait = options_.spawn_robots ? std::max(wait_, kSpawnedDiscoveryWait) : wait_;
+  o.holder_lease = options_.holder_lease;
   COMUTAR_ASSIGN_OR_RETURN(dispatcher_, DispatcherProcess::start(o, [](const std::string& line) {
     std::cout << ("[dispatcher] " + line + "\n") << std::flush;
   }));
