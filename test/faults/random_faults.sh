@@ -8,7 +8,7 @@
 # (holders.awk). With LOSS > 0 the run goes over UDP in a namespace that drops LOSS % of the
 # datagrams (exit 77, skipped, when that needs root and is not).
 # Usage: random_faults.sh <comutar> <scenario dir> <seed> <domain> [faults=3] [kinds=kill] [loss=0] [speed=2]
-# (TRANSPORT=udp in the environment: UDP only without loss.)
+# (TRANSPORT=udp in the environment: UDP only without loss; HOLDER_LEASE=2: the dispatcher fences.)
 set -euo pipefail
 comutar=$1
 dir=$2
@@ -23,8 +23,10 @@ if [[ "${RANDOM_FAULTS_INNER:-}" == 1 ]]; then  # the run and its faults (inside
   transport=()
   ((loss == 0)) || transport=(--transport udp)
   [[ -z "${TRANSPORT:-}" ]] || transport=(--transport "$TRANSPORT")  # e.g. udp without loss
+  lease=()
+  [[ -z "${HOLDER_LEASE:-}" ]] || lease=(--holder-lease "$HOLDER_LEASE")  # fencing (docs/auction.md)
   "$comutar" sim "$dir/fleet3.json" --processes --restart-after 4 --speed "$speed" -d "$domain" -o "$OUT" \
-    --no-images "${transport[@]}" > "$OUT/sim.log" 2>&1 &
+    --no-images "${transport[@]}" "${lease[@]}" > "$OUT/sim.log" 2>&1 &
   sim=$!
   for _ in $(seq 600); do grep -q "won by" "$OUT/sim.log" && break; sleep 0.1; done
   IFS=, read -r -a kind_list <<< "$kinds"

@@ -102,6 +102,7 @@ class SimServer {
   // process's clock (rt/clock); this one follows the task table and the robots' reports.
   ClockTopic* clock_ = nullptr;
   std::atomic<double> now_{0.0};  // the simulator's time, for the DDS threads
+  std::atomic<bool> dispatcher_supervising_{false};  // it said so (its relay thread)
   std::unique_ptr<DdsMarket> market_;  // the robots' reports: what runs where, and how far
   std::optional<TaskClient> tasks_;
   std::unique_ptr<DispatcherProcess> dispatcher_;
@@ -232,14 +233,16 @@ void SimServer::publish_while_waiting(std::chrono::steady_clock::time_point& nex
   next += std::chrono::milliseconds(100);
 }
 
-// The clock starts once the dispatcher has run a first round for every task due at t = 0 (it
-// waits up to its --expect-wait for the robots to be matched on every auction topic): a world
-// that ran meanwhile had Fig. 6's laser fault at t = 8 come before the push began.
+// The clock starts once the dispatcher supervises (it waits up to its --expect-wait for the
+// robots to be matched on every auction topic) and has run a first round for every task due at
+// t = 0: a world that ran meanwhile had Fig. 6's laser fault at t = 8 come before the push
+// began, and come and go's first transport start at t = 16.
 void SimServer::wait_for_first_rounds() {
   if (!tasks_) return;
   const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(std::max(wait_, kSpawnedDiscoveryWait) + 5.0);
   auto next_sensors = std::chrono::steady_clock::now();
   auto waiting = [this] {
+    if (!dispatcher_supervising_) return true;
     std::lock_guard<std::mutex> lock(table_mutex_);
     return std::ranges::any_of(scenario_.tasks, [&](const TaskEntry& task) {
       auto it = table_.find(task.id);
@@ -295,7 +298,10 @@ Status SimServer::start_dispatcher() {
   }
   o.expect_wait = options_.spawn_robots ? std::max(wait_, kSpawnedDiscoveryWait) : wait_;
   o.holder_lease = options_.holder_lease;
-  COMUTAR_ASSIGN_OR_RETURN(dispatcher_, DispatcherProcess::start(o, [](const std::string& line) {
+  // Its "t=… supervising N robot(s)" line: it has heard the robots it expects and announces from
+  // here on (docs/dispatcher.md).
+  COMUTAR_ASSIGN_OR_RETURN(dispatcher_, DispatcherProcess::start(o, [this](const std::string& line) {
+    if (line.find(" supervising ") != std::string::npos) dispatcher_supervising_ = true;
     std::cout << ("[dispatcher] " + line + "\n") << std::flush;
   }));
   std::cout << "[sim] started the dispatcher (pid " << dispatcher_->pid() << ", store " << store_.string()
