@@ -173,7 +173,7 @@ add_test(NAME loss_fig4_10
 set_tests_properties(loss_fig4_10 PROPERTIES LABELS "integration;dds;faults" TIMEOUT 150 SKIP_RETURN_CODE 77)
 # The slow part of the loss matrix (docs/faults.md): each in a namespace of its own.
 foreach(row IN ITEMS "box_push/fig4.json;30;fig4_30" "transport_survey/run_b.json;30;fig9b_30"
-                     "transport_survey/come_and_go.json;20;come_and_go_20")
+                     "transport_survey/come_and_go.json;20;come_and_go_20" "box_push/fault.json;20;fig6_20")
   list(GET row 0 scenario)
   list(GET row 1 loss)
   list(GET row 2 name)
@@ -213,6 +213,13 @@ foreach(row IN ITEMS "11;208;5;0" "12;210;5;0" "22;211;5;0" "14;217;3;10")
   set_tests_properties(random_faults_seed${seed}_loss${loss} PROPERTIES LABELS "integration;dds;faults;slow"
                        TIMEOUT 400 SKIP_RETURN_CODE 77)
 endforeach()
+# The same with fencing on (the dispatcher's --holder-lease 2), at 5 % loss in a namespace of
+# its own: leases lapse only where the holder is really cut off or paused (about 2 min).
+add_test(NAME random_faults_seed21_lease2
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/random_faults.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 21 217 4 kill,pause 5)
+set_tests_properties(random_faults_seed21_lease2 PROPERTIES LABELS "integration;dds;faults;slow" TIMEOUT 400
+                     SKIP_RETURN_CODE 77 ENVIRONMENT "HOLDER_LEASE=2")
 # A run SIGKILLed with everything it started keeps the records it wrote as it went (about 20 s).
 add_test(NAME sim_killed_keeps_records
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/sim_killed_keeps_records.sh $<TARGET_FILE:comutar>
