@@ -119,6 +119,10 @@ std::vector<std::string> DdsMarket::let_go_of_tasks(const std::string& why, Time
 std::vector<std::string> DdsMarket::let_go_of_lapsed_holdings(Time t) {
   std::vector<std::string> let_go;
   if (local_ == nullptr) return let_go;
+  {
+    MutexLock lock(mutex_);
+    if (leases_.empty()) return let_go;  // nothing leased (the default): nothing to do on this tick
+  }
   const auto running = local_->running();
   std::vector<std::pair<AuctionParticipant::Running, double>> lapsed;
   {
