@@ -6,6 +6,7 @@
 
 #include "dispatch/task_validation.hpp"
 #include "model/format.hpp"
+#include "model/names.hpp"
 
 namespace comutar {
 
@@ -239,19 +240,13 @@ Status Dispatcher::run(const std::atomic<bool>& stop) {
     } else {
       if (!supervising_ && settled(waited)) {
         supervising_ = true;
-        const auto live = market_->live_robots();
-        std::string unheard, unmatched;
-        for (const std::string& id : options_.expect) {
-          if (live.count(id) == 0) {
-            unheard += (unheard.empty() ? "" : ", ") + id;
-          } else if (!plane_.auction_matched(id)) {
-            unmatched += (unmatched.empty() ? "" : ", ") + id;
-          }
-        }
+        const ExpectedRobots expected = expected_robots();
         const std::string after = " after " + format_fixed(waited, 1) + " s: ";
-        say("t=" + format_fixed(now()) + " supervising " + std::to_string(live.size()) + " robot(s)" +
-            (unheard.empty() ? "" : "; expected and not heard" + after + unheard) +
-            (unmatched.empty() ? "" : "; present but not matched on every auction topic" + after + unmatched));
+        say("t=" + format_fixed(now()) + " supervising " + std::to_string(market_->live_robots().size()) + " robot(s)" +
+            (expected.unheard.empty() ? "" : "; expected and not heard" + after + join_names(expected.unheard)) +
+            (expected.unmatched.empty() ? ""
+                                        : "; present but not matched on every auction topic" + after +
+                                              join_names(expected.unmatched)));
       }
       if (supervising_ && SteadyClock::now() >= next_reconcile) {
         reconcile();

@@ -119,6 +119,12 @@ class Dispatcher {
   void take_inbox();
   // Before supervising a restored store: heard the robots long enough?
   bool settled(double waited) const;
+  // The --expect robots not on the market yet, and those on it but not matched on every
+  // auction topic yet.
+  struct ExpectedRobots {
+    std::vector<std::string> unheard, unmatched;
+  };
+  ExpectedRobots expected_robots() const;
   // A task the store does not say runs, reported on by a robot that still runs it (a step lost
   // in a crash, or a withdrawal lost before discovery): its coalition lets go before it is
   // announced again, so no task runs in two coalitions.

@@ -99,13 +99,25 @@ void Dispatcher::beat_loop() {
   }
 }
 
+Dispatcher::ExpectedRobots Dispatcher::expected_robots() const {
+  ExpectedRobots out;
+  const auto live = market_->live_robots();
+  for (const std::string& id : options_.expect) {
+    if (live.count(id) == 0) {
+      out.unheard.push_back(id);
+    } else if (!plane_.auction_matched(id)) {
+      out.unmatched.push_back(id);
+    }
+  }
+  return out;
+}
+
 bool Dispatcher::settled(double waited) const {
   if (waited < options_.settle) return false;
   if (waited >= options_.settle_max) return true;
+  const ExpectedRobots expected = expected_robots();
+  if (!expected.unheard.empty() || !expected.unmatched.empty()) return false;
   const auto live = market_->live_robots();
-  for (const std::string& id : options_.expect) {
-    if (live.count(id) == 0 || !plane_.auction_matched(id)) return false;
-  }
   for (const TaskRecord& r : supervisor_->records()) {
     if (r.state != TaskRecord::State::kRunning || !r.holder) continue;
     for (const std::string& m : r.holder->coalition) {

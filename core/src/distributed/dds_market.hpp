@@ -203,6 +203,7 @@ class DdsMarket final : public Market {
   void announce_loop();
   void post(std::function<void()> job);
   bool book_report(const AuctionMessage& m, std::optional<ProgressAckMessage>& ack) COMUTAR_REQUIRES(mutex_);
+  bool let_go(const AuctionParticipant::Running& r, const std::string& why, Time t);
 
   DataPlane& plane_;
   std::string id_;

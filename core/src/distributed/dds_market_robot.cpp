@@ -10,7 +10,6 @@ namespace comutar {
 
 using SteadyClock = std::chrono::steady_clock;
 
-
 // The robot's end of the market: announcements answered with bids, requests with offers,
 // awards settled, progress reported. Runs only when the market has a local robot.
 
@@ -103,25 +102,29 @@ void DdsMarket::handle(const AuctionMessage& m) {
   }
 }
 
+// Stops what the local robot runs for `r` and releases what it holds, saying why.
+bool DdsMarket::let_go(const AuctionParticipant::Running& r, const std::string& why, Time t) {
+  const auto released = local_->release_task(r.task.id, t, r.round);
+  if (released.instances.empty()) return false;
+  report_event("task " + r.task.id + " (" + r.round + "): let go, " + why + ": released " + join_names(released.instances));
+  return true;
+}
+
 std::vector<std::string> DdsMarket::let_go_of_tasks(const std::string& why, Time t) {
-  std::vector<std::string> let_go;
-  if (local_ == nullptr) return let_go;
+  std::vector<std::string> let_go_of;
+  if (local_ == nullptr) return let_go_of;
   for (const AuctionParticipant::Running& r : local_->running()) {
-    const auto released = local_->release_task(r.task.id, t);
-    if (released.instances.empty()) continue;
-    let_go.push_back(r.task.id);
-    report_event("task " + r.task.id + " (" + r.round + "): let go, " + why + ": released " +
-                 join_names(released.instances));
+    if (let_go(r, why, t)) let_go_of.push_back(r.task.id);
   }
-  return let_go;
+  return let_go_of;
 }
 
 std::vector<std::string> DdsMarket::let_go_of_lapsed_holdings(Time t) {
-  std::vector<std::string> let_go;
-  if (local_ == nullptr) return let_go;
+  std::vector<std::string> let_go_of;
+  if (local_ == nullptr) return let_go_of;
   {
     MutexLock lock(mutex_);
-    if (leases_.empty()) return let_go;  // nothing leased (the default): nothing to do on this tick
+    if (leases_.empty()) return let_go_of;  // nothing leased (the default): nothing to do on this tick
   }
   const auto running = local_->running();
   std::vector<std::pair<AuctionParticipant::Running, double>> lapsed;
@@ -140,14 +143,13 @@ std::vector<std::string> DdsMarket::let_go_of_lapsed_holdings(Time t) {
     }
   }
   for (const auto& [r, seconds] : lapsed) {
-    const auto released = local_->release_task(r.task.id, t, r.round);
-    if (released.instances.empty()) continue;
-    let_go.push_back(r.task.id);
-    report_event("task " + r.task.id + " (" + r.round + "): let go, the auctioneer has not acknowledged its reports for " +
-                 format_number(seconds) + " s, its lease (cut off from it? the task may be another robot's now): released " +
-                 join_names(released.instances));
+    if (let_go(r, "the auctioneer has not acknowledged its reports for " + format_number(seconds) +
+                      " s, its lease (cut off from it? the task may be another robot's now)",
+               t)) {
+      let_go_of.push_back(r.task.id);
+    }
   }
-  return let_go;
+  return let_go_of;
 }
 
 void DdsMarket::report_event(const std::string& line) {

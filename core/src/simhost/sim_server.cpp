@@ -1,6 +1,7 @@
 #include "simhost/sim_server.hpp"
 
 #include <algorithm>
+#include <functional>
 #include <atomic>
 #include <chrono>
 #include <iomanip>
@@ -67,7 +68,7 @@ class SimServer {
   Status start_robots();
   void wait_for_robots();
   bool connected(const std::string& robot) const;
-  void publish_while_waiting(std::chrono::steady_clock::time_point& next);
+  void hold_clock_until(const std::function<bool()>& done, double seconds);
   void wait_for_first_rounds();
   void say_if_still(Body& b, const DdsMarket::Report& rep, double t);
   std::string blocking_body(const Body& b, double t) const;
@@ -201,19 +202,18 @@ void SimServer::wait_for_robots() {
     if (place.join_at <= 0) missing.insert(place.robot.id);  // the others come later
   }
   const double wait = options_.spawn_robots ? std::max(wait_, kSpawnedDiscoveryWait) : wait_;
-  const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(wait);
-  auto next_sensors = std::chrono::steady_clock::now();
-  while (!missing.empty() && std::chrono::steady_clock::now() < give_up && !stopped(0.0)) {
-    publish_while_waiting(next_sensors);
-    for (const RobotPresence& p : plane_->robots()) {
-      if (connected(p.robot_id)) missing.erase(p.robot_id);
-    }
-    for (const auto& [id, how] : robots_->exited()) {  // it will not come
-      robots_->say_exited(id, how, 0.0);
-      missing.erase(id);
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  hold_clock_until(
+      [&] {
+        for (const RobotPresence& p : plane_->robots()) {
+          if (connected(p.robot_id)) missing.erase(p.robot_id);
+        }
+        for (const auto& [id, how] : robots_->exited()) {  // it will not come
+          robots_->say_exited(id, how, 0.0);
+          missing.erase(id);
+        }
+        return missing.empty();
+      },
+      wait);
   for (const auto& id : missing) {
     const bool present = std::ranges::any_of(plane_->robots(), [&](const RobotPresence& p) { return p.robot_id == id; });
     std::cout << "[sim] robot " << id
@@ -223,14 +223,21 @@ void SimServer::wait_for_robots() {
   }
 }
 
-// While the clock stands at its start: every body's sensors and the clock, every 100 ms of wall
-// clock (a robot's clock is its odometry's stamps).
-void SimServer::publish_while_waiting(std::chrono::steady_clock::time_point& next) {
-  if (std::chrono::steady_clock::now() < next) return;
-  for (auto& b : bodies_) b->next_scan = simulator_->time();
-  publish_sensors(simulator_->time());
-  publish_clock(simulator_->time());
-  next += std::chrono::milliseconds(100);
+// The clock stands at its start until `done` (or `seconds` of wall clock, or a stop signal);
+// meanwhile every body's sensors and the clock go out every 100 ms (a robot's clock is its
+// odometry's stamps).
+void SimServer::hold_clock_until(const std::function<bool()>& done, double seconds) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+  auto next = std::chrono::steady_clock::now();
+  while (!done() && std::chrono::steady_clock::now() < give_up && !stopped(0.0)) {
+    if (std::chrono::steady_clock::now() >= next) {
+      for (auto& b : bodies_) b->next_scan = simulator_->time();
+      publish_sensors(simulator_->time());
+      publish_clock(simulator_->time());
+      next += std::chrono::milliseconds(100);
+    }
+    std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  }
 }
 
 // The clock starts once the dispatcher supervises (it waits up to its --expect-wait for the
@@ -239,20 +246,16 @@ void SimServer::publish_while_waiting(std::chrono::steady_clock::time_point& nex
 // began, and come and go's first transport start at t = 16.
 void SimServer::wait_for_first_rounds() {
   if (!tasks_) return;
-  const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(std::max(wait_, kSpawnedDiscoveryWait) + 5.0);
-  auto next_sensors = std::chrono::steady_clock::now();
-  auto waiting = [this] {
-    if (!dispatcher_supervising_) return true;
-    std::lock_guard<std::mutex> lock(table_mutex_);
-    return std::ranges::any_of(scenario_.tasks, [&](const TaskEntry& task) {
-      auto it = table_.find(task.id);
-      return task.at <= 0 && (it == table_.end() || it->second.state == "pending");
-    });
-  };
-  while (waiting() && std::chrono::steady_clock::now() < give_up && !stopped(0.0)) {
-    publish_while_waiting(next_sensors);
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
+  hold_clock_until(
+      [this] {
+        if (!dispatcher_supervising_) return false;
+        std::lock_guard<std::mutex> lock(table_mutex_);
+        return std::ranges::none_of(scenario_.tasks, [&](const TaskEntry& task) {
+          auto it = table_.find(task.id);
+          return task.at <= 0 && (it == table_.end() || it->second.state == "pending");
+        });
+      },
+      std::max(wait_, kSpawnedDiscoveryWait) + 5.0);
 }
 
 // Its body's three topics are matched both ways here, and with an auction, every auction topic
