@@ -3,6 +3,7 @@
 #pragma once
 
 #include <filesystem>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -103,7 +104,7 @@ struct DispatcherCommandOptions {
   std::string http_host = "127.0.0.1";
   std::vector<std::string> expect;  // robots to hear before supervising (up to expect_wait s)
   double expect_wait = 10.0;
-  double holder_lease = 0.0;    // s a holder keeps a task unacknowledged (fencing); 0: no leases
+  double holder_lease = kDefaultHolderLease;  // s a holder keeps a task unacknowledged (fencing); 0: no leases
 };
 int dispatcher(const DomainOptions& domain, const DispatcherCommandOptions& options);
 
@@ -129,7 +130,7 @@ struct SimOptions {
   bool processes = false;
   double speed = 2.0;  // simulated seconds per wall-clock second, with `processes`
   double restart_after = 0.0;  // with `processes`: restart a robot process that died (s simulated; 0 never)
-  double holder_lease = 0.0;   // with `processes`: the dispatcher's --holder-lease (s wall clock; 0 none)
+  std::optional<double> holder_lease;  // with `processes`: the dispatcher's --holder-lease (s wall clock; 0 none)
 };
 int simulate(const CommonOptions& common, const DomainOptions& domain, const SimOptions& options);
 using simhost::SimServerOptions;

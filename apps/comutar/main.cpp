@@ -125,7 +125,7 @@ struct Cli {
         ->check(CLI::PositiveNumber);
     d->add_option("--holder-lease", dispatcher.holder_lease,
                   "fencing: seconds (wall clock) a holder keeps a task whose reports go unacknowledged, and that the "
-                  "task waits before it is awarded again (0: no leases; docs/auction.md)")
+                  "task waits before it is awarded again (default 2; 0: no leases; docs/auction.md)")
         ->check(CLI::Range(0.0, 60.0));
     d->add_option("--min-progress", dispatcher.min_progress, "what counts as progress within --give-up-after (0 to 1)")
         ->check(CLI::Range(0.0, 1.0));
@@ -191,7 +191,7 @@ struct Cli {
                    "seconds later, as a service manager would (default 0: never)")
         ->check(CLI::NonNegativeNumber);
     sm->add_option("--holder-lease", sim.holder_lease,
-                   "with --processes: the dispatcher's --holder-lease (fencing, wall-clock seconds; default 0: none)")
+                   "with --processes: the dispatcher's --holder-lease (fencing, wall-clock seconds; default 2; 0: none)")
         ->check(CLI::Range(0.0, 60.0));
     add_domain(sm);
     ss->add_option("-o,--out", server.out, "record the run: logs and figures in this folder");

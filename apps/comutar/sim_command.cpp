@@ -73,7 +73,7 @@ Result<RunOutcome> simulate_one(const CommonOptions& common, const DomainOptions
     so.stop_signal = &g_stop_signal;
     so.transport = domain.transport;
     so.restart_after = options.restart_after;
-    so.holder_lease = options.holder_lease;
+    if (options.holder_lease) so.holder_lease = *options.holder_lease;
     end_runs_on_signals();
     COMUTAR_ASSIGN_OR_RETURN(const simhost::SimServerSummary r, simhost::run_sim_server(domain.domain, domain.wait, so));
     std::cout << std::fixed << std::setprecision(1) << r.duration << " s simulated in " << r.wall_seconds
@@ -148,7 +148,7 @@ int simulate(const CommonOptions& common, const DomainOptions& domain, const Sim
     std::cerr << "error: --restart-after restarts robot processes: it needs --processes (an embedded run has none)\n";
     return 2;
   }
-  if (options.holder_lease > 0.0 && !options.processes) {
+  if (options.holder_lease && !options.processes) {
     std::cerr << "error: --holder-lease is the dispatcher's: it needs --processes (an embedded run has one process)\n";
     return 2;
   }

@@ -1,6 +1,8 @@
 # Who ran which task when, from the robots' own logs (issue #16): a robot holds a task from its
 # line "task T (ROUND): in the coalition of R/..., started" (R itself: the holder, not a member)
-# until "task T (ROUND) withdrawn by ...", "task T (ROUND): let go, ..." (at its "since t=",
+# until "task T (ROUND) withdrawn by ...", "task T (ROUND): held still, ..." (its lease lapsed:
+# it is not stepped and does not move; "task T (ROUND): goes on, ..." opens it again),
+# "task T (ROUND): let go, ..." (at its "since t=",
 # when its process last ran before a pause; a withdraw taken on resuming from a pause counts from
 # the pause too), or the end of its
 # process (the simulator's "[sim t=X] the process of robot R ended on its own", from sim.log,
@@ -40,8 +42,10 @@ match($0, /^\[[^ ]+ t=[0-9.e+-]+\] task [^ ]+ \([^)]*\)/) {
     if (lead != r) next
     # an interval still open from a process that has died since is closed at its death
     for (k in open_at) if (open_robot[k] == r && next_death(r, open_at[k]) <= t) close_at(k, next_death(r, open_at[k]))
-    open_at[key] = t; open_task[key] = id; open_robot[key] = r; open_round[key] = round
-  } else if ($0 ~ / withdrawn by /) {
+    open_at[key] = t; open_task[key] = id; open_robot[key] = r; open_round[key] = round; led[key] = 1
+  } else if ($0 ~ /: goes on, /) {
+    if ((key in led) && !(key in open_at)) { open_at[key] = t; open_task[key] = id; open_robot[key] = r; open_round[key] = round }
+  } else if ($0 ~ /: held still, / || $0 ~ / withdrawn by /) {
     close_at(key, t)
   } else if ($0 ~ /: let go, /) {  # "... did not run for 6.1 s since t=12.30, ...": it stopped then
     since = $0

@@ -25,6 +25,20 @@ grep -q "TWO HOLDERS: transport held by r1 (dispatcher/b1.1) and r2 (dispatcher/
 out=$(check) || fail "a killed holder flagged: $out"
 grep -q "holding: transport r1 dispatcher/b1.1 from t=0.10 to t=12.50" <<< "$out" || fail "the kill does not end r1's holding: $out"
 
+# r1 cut off from t=13: held still at t=14.5 (its lease lapsed), withdrawn at t=20 once it hears
+# the dispatcher again; r2 from t=16.1: one holder at a time. Had r1 gone on at t=15, two.
+held="[r1 t=14.5] task transport (dispatcher/b1.1): held still, the auctioneer has not acknowledged its reports for 2 s, its lease"
+withdrawn="[r1 t=20] task transport (dispatcher/b1.1) withdrawn by dispatcher: released transport"
+{ started r1 0.1 dispatcher/b1.1 r1; echo "$held"; echo "$withdrawn"; } > "$work/r1.log"
+started r2 16.1 dispatcher/b1.3 r2 > "$work/r2.log"
+out=$(check) || fail "a holder held still flagged: $out"
+grep -q "holding: transport r1 dispatcher/b1.1 from t=0.10 to t=14.50" <<< "$out" || fail "holding still does not end r1's run: $out"
+{ started r1 0.1 dispatcher/b1.1 r1; echo "$held"
+  echo "[r1 t=15] task transport (dispatcher/b1.1): goes on, its reports are acknowledged again"; echo "$withdrawn"; } > "$work/r1.log"
+if out=$(check); then fail "a holder that went on beside its successor not flagged: $out"; fi
+grep -q "TWO HOLDERS: transport held by r1 (dispatcher/b1.1) and r2 (dispatcher/b1.3) from t=16.10 to t=20.00" <<< "$out" ||
+  fail "the overlap after going on is not named: $out"
+
 # r1 paused from t=12: it lets go at t=20, saying since when it had not run; a member is no holder.
 echo "[sim] all tasks completed: total 40.0 s" > "$work/sim.log"
 { started r1 0.1 dispatcher/b1.1 r1

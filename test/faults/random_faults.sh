@@ -8,7 +8,8 @@
 # (holders.awk). With LOSS > 0 the run goes over UDP in a namespace that drops LOSS % of the
 # datagrams (exit 77, skipped, when that needs root and is not).
 # Usage: random_faults.sh <comutar> <scenario dir> <seed> <domain> [faults=3] [kinds=kill] [loss=0] [speed=2]
-# (TRANSPORT=udp in the environment: UDP only without loss; HOLDER_LEASE=2: the dispatcher fences.)
+# (TRANSPORT=udp in the environment: UDP only without loss; HOLDER_LEASE=L: the dispatcher's
+# --holder-lease, 0 for no fencing; unset, its default.)
 set -euo pipefail
 comutar=$1
 dir=$2

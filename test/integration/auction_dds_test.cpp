@@ -172,6 +172,27 @@ class AuctionDdsTest : public ::testing::Test {
     MutexLock lock(n.mutex());
     return n.robot().ledger().holders();
   }
+  // A robot node with one quick_task instance "q" that takes `ticks` steps to finish.
+  RobotNode& quick_node(const std::string& id, int ticks = 100000) {
+    RobotNodeOptions o;
+    o.dds.domain_id = domain;
+    o.dds.liveliness_lease = 1.0;
+    o.market = options;
+    const std::string json = R"({"id": ")" + id + R"(", "resources": {"bandwidth": {"capacity": 100}}, "actions": [)" +
+                             R"({"name": "q", "action": "quick_task", "params": {"ticks": )" + std::to_string(ticks) + "}}]}";
+    auto node = RobotNode::create(test::robot_manifest(json), catalog, Devices{}, o, {});
+    EXPECT_TRUE(node.ok()) << (node.ok() ? "" : node.error().message());
+    nodes.push_back(std::move(*node));
+    return *nodes.back();
+  }
+  static bool held_still(RobotNode& n) {
+    MutexLock lock(n.mutex());
+    return n.robot().holds_still();
+  }
+  static double progress(RobotNode& n, const std::string& inst = "q") {
+    MutexLock lock(n.mutex());
+    return n.robot().progress(inst);
+  }
   static ActionState state(RobotNode& n, const std::string& inst) {
     MutexLock lock(n.mutex());
     return *n.robot().state(inst);
@@ -389,52 +410,138 @@ TEST_F(AuctionDdsTest, AnAwardToARobotThatDiedIsWithdrawnAndNothingStaysReserved
   EXPECT_EQ(state(r1, "p0"), ActionState::kActive);
 }
 
-// Fencing (issue #16): a holder cut off from its supervising auctioneer, while it runs on, lets
-// the task go once its reports have gone unacknowledged for the lease, before the auctioneer
-// may award it to another robot; while they are acknowledged it keeps it.
-TEST_F(AuctionDdsTest, AHolderCutOffFromItsSupervisorLetsGoBeforeTheTaskCanBeAwardedAgain) {
-  options.holder_lease = 2.0;  // the auctioneer's (what `comutar dispatcher --holder-lease 2` sets)
-  RobotNode& r1 = priced_node("r1", 100, {R"({"cost": 5})"});
+// A holder cut off from its supervisor (its participant goes: a partition, or a restart) holds
+// its task still within the lease of its last acknowledged report: its members are not stepped
+// and it does not move, but it keeps what it holds. A supervisor that confirms the same holding
+// again (a dispatcher restarted on its store) acknowledges its reports, and it goes on.
+TEST_F(AuctionDdsTest, ACutOffHolderHoldsStillAndGoesOnOnceItsHoldingIsAcknowledgedAgain) {
+  options.holder_lease = 2.0;  // the auctioneer's (what `comutar dispatcher` sets by default)
+  RobotNode& r1 = quick_node("r1");
   Auctioneer& a = auctioneer();
-  DdsMarket& market = *markets.back();
-  DdsTaskObserver observer(market);
   wait_for_robots(1);
-  auto out = a.run(task("t"), 0.0);
+  auto out = a.run(TaskSpec{"t", "quick", {}}, 0.0);
   ASSERT_TRUE(out.ok() && out->winner.has_value());
   const Bid holder = *out->winner;
   const auto start = std::chrono::steady_clock::now();
-  auto mission = [&] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
-  // The robot steps and reports; the supervisor watches. Four seconds: twice the lease.
-  auto run_for = [&](double seconds, bool supervise) {
+  auto mission = [&] { return seconds_since(start); };
+  auto step_for = [&](double seconds, DdsTaskObserver* supervisor) {
     const double until = mission() + seconds;
     while (mission() < until) {
       r1.step(mission());
-      if (supervise) (void)observer.intact(holder, mission(), 5.0);
+      if (supervisor != nullptr) (void)supervisor->intact(holder, mission(), 5.0);
       std::this_thread::sleep_for(20ms);
     }
   };
-  run_for(4.0, true);
-  EXPECT_EQ(holders(r1).size(), 1u) << "acknowledged: the holder keeps its task";
-  EXPECT_EQ(state(r1, "p0"), ActionState::kActive);
-  EXPECT_TRUE(market.fenced("t")) << "a lease was granted in the last 2 s";
+  {
+    DdsTaskObserver observer(*markets.back());
+    step_for(4.0, &observer);  // twice the lease
+    EXPECT_TRUE(markets.back()->fenced("t")) << "a lease was granted in the last 2 s";
+  }
+  EXPECT_FALSE(held_still(r1)) << "acknowledged: the holder goes on";
+  EXPECT_GT(progress(r1), 0.0);
   // Cut off: the supervisor's participant goes, and nothing acknowledges the reports any more.
   const auto cut = std::chrono::steady_clock::now();
   auctioneers.clear();
   markets.clear();
-  std::optional<double> let_go_after;
-  while (!let_go_after && std::chrono::steady_clock::now() - cut < 6s) {
+  std::optional<double> held_after;
+  while (!held_after && std::chrono::steady_clock::now() - cut < 6s) {
     r1.step(mission());
-    if (holders(r1).empty()) let_go_after = std::chrono::duration<double>(std::chrono::steady_clock::now() - cut).count();
+    if (held_still(r1)) held_after = seconds_since(cut);
     std::this_thread::sleep_for(20ms);
   }
-  ASSERT_TRUE(let_go_after.has_value()) << "a holder cut off from its supervisor keeps its task";
-  EXPECT_LE(*let_go_after, options.holder_lease + 0.2) << "within the lease of its last acknowledged report";
-  EXPECT_NE(state(r1, "p0"), ActionState::kActive);
+  ASSERT_TRUE(held_after.has_value()) << "a holder cut off from its supervisor goes on with its task";
+  EXPECT_LE(*held_after, options.holder_lease + 0.2) << "within the lease of its last acknowledged report";
+  EXPECT_EQ(holders(r1).size(), 1u) << "held still, not let go: its supervisor may be restarting";
+  EXPECT_EQ(state(r1, "q"), ActionState::kActive);
+  const double before = progress(r1);
+  step_for(1.0, nullptr);
+  EXPECT_EQ(progress(r1), before) << "a held member is not stepped";
+  // The supervisor is back (a dispatcher restarted on its store supervises the same holding).
+  auctioneer("restarted");
+  DdsTaskObserver observer(*markets.back());
+  ASSERT_TRUE(test::wait_until([&] { return markets.back()->live_robots().count("r1") == 1; }, 10s));
+  const auto back = std::chrono::steady_clock::now();
+  while (held_still(r1) && std::chrono::steady_clock::now() - back < 5s) step_for(0.05, &observer);
+  EXPECT_FALSE(held_still(r1)) << "acknowledged again: the holder goes on";
+  EXPECT_LE(seconds_since(back), 2.0) << "within a report or two";
+  step_for(0.5, &observer);
+  EXPECT_GT(progress(r1), before);
 }
 
-// Without a holder lease (the default: a dispatcher restarted on its store must find its
-// robots still at work), nothing is acknowledged or fenced, and a holder whose supervisor went
-// keeps its task.
+// Cut off right after the award, before any report was acknowledged: the holding is leased from
+// when the robot bid (the award says the auctioneer's lease), and the task fenced from when it
+// was awarded, so the holder holds still before the task can be awarded again.
+TEST_F(AuctionDdsTest, AHolderNeverAcknowledgedHoldsStillWithinTheLeaseOfItsBid) {
+  options.holder_lease = 2.0;
+  RobotNode& r1 = quick_node("r1");
+  Auctioneer& a = auctioneer();
+  wait_for_robots(1);
+  const auto asked = std::chrono::steady_clock::now();
+  auto out = a.run(TaskSpec{"t", "quick", {}}, 0.0);
+  ASSERT_TRUE(out.ok() && out->winner.has_value());
+  EXPECT_TRUE(markets.back()->fenced("t")) << "fenced from the award on";
+  auctioneers.clear();
+  markets.clear();
+  const auto start = std::chrono::steady_clock::now();
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        r1.step(seconds_since(start));
+        return held_still(r1);
+      },
+      5s))
+      << "a holder never acknowledged runs on unfenced";
+  EXPECT_LE(seconds_since(asked), options.holder_lease + 0.2) << "within the lease from its bid";
+  EXPECT_EQ(holders(r1).size(), 1u);
+}
+
+// A holder cut off while its task was awarded to another robot missed the withdraw. Held still,
+// it reports on the old round; the supervisor answers such a report with the withdraw again,
+// and the holder lets go.
+TEST_F(AuctionDdsTest, AHolderThatMissedItsWithdrawLetsGoOnceItsSupervisorHearsIt) {
+  options.holder_lease = 2.0;
+  RobotNode& r1 = quick_node("r1");
+  Auctioneer& a = auctioneer();
+  wait_for_robots(1);
+  auto out = a.run(TaskSpec{"t", "quick", {}}, 0.0);
+  ASSERT_TRUE(out.ok() && out->winner.has_value());
+  const Bid holder = *out->winner;
+  const auto start = std::chrono::steady_clock::now();
+  {
+    DdsTaskObserver observer(*markets.back());
+    ASSERT_TRUE(test::wait_until(
+        [&] {
+          r1.step(seconds_since(start));
+          (void)observer.intact(holder, seconds_since(start), 5.0);
+          return markets.back()->fenced("t");
+        },
+        5s));
+  }
+  auctioneers.clear();  // cut off while the task goes to another robot
+  markets.clear();
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        r1.step(seconds_since(start));
+        return held_still(r1);
+      },
+      5s));
+  auctioneer("supervisor");
+  const Bid successor{"t", "r2", "p0", {"r2/p0"}, 1.0, holder.round + "-again", true};
+  markets.back()->confirm_holding(successor, true);
+  const auto heard = std::chrono::steady_clock::now();
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        r1.step(seconds_since(start));
+        return holders(r1).empty();
+      },
+      10s))
+      << "a holder of a superseded round keeps it";
+  EXPECT_LE(seconds_since(heard), 3.0);
+  EXPECT_NE(state(r1, "q"), ActionState::kActive);
+}
+
+// Without a holder lease (`comutar dispatcher --holder-lease 0`, and an auctioneer such as
+// `comutar announce` that supervises nothing), nothing is acknowledged or fenced, and a holder
+// whose supervisor went goes on with its task.
 TEST_F(AuctionDdsTest, WithoutAHolderLeaseAHolderKeepsItsTaskWhenItsSupervisorGoes) {
   RobotNode& r1 = priced_node("r1", 100, {R"({"cost": 5})"});
   Auctioneer& a = auctioneer();
@@ -491,6 +598,39 @@ TEST_F(AuctionDdsTest, ATaskIsFencedUntilTheLastLeaseGrantedOnItLapses) {
   const double fenced_for = std::chrono::duration<double>(std::chrono::steady_clock::now() - broke).count();
   EXPECT_LE(fenced_for, options.holder_lease + 0.2);
   EXPECT_GE(fenced_for, options.holder_lease - 0.7) << "reports come twice a second: the last lease was granted at most 0.5 s before";
+}
+
+// A holder withdrawn while it is heard: once a report it sent after letting go says its lead is
+// no longer active, the task is fenced no more (a coalition re-formed after a failed member is
+// re-auctioned at once); the lease is what holds for a holder that says nothing.
+TEST_F(AuctionDdsTest, AWithdrawnHolderThatReportsItLetGoFencesItsTaskNoLonger) {
+  options.holder_lease = 2.0;
+  RobotNode& r1 = quick_node("r1");
+  Auctioneer& a = auctioneer();
+  DdsMarket& market = *markets.back();
+  DdsTaskObserver observer(market);
+  wait_for_robots(1);
+  auto out = a.run(TaskSpec{"t", "quick", {}}, 0.0);
+  ASSERT_TRUE(out.ok() && out->winner.has_value());
+  double t = 0.0;
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        r1.step(t += 0.05);
+        (void)observer.intact(*out->winner, t, 100.0);
+        return !holders(r1).empty() && market.report("t", "r1").has_value();
+      },
+      5s));
+  a.release("t", t);
+  const auto withdrawn = std::chrono::steady_clock::now();
+  EXPECT_TRUE(market.fenced("t")) << "right after the withdraw: the holder may not have heard it";
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        r1.step(t += 0.05);
+        return !market.fenced("t");
+      },
+      5s));
+  EXPECT_TRUE(holders(r1).empty());
+  EXPECT_LT(seconds_since(withdrawn), 1.5) << "lifted by the holder's report, not by the lease (2 s)";
 }
 
 // What a dispatcher waits for before its first auction (--expect): the robot's participant is

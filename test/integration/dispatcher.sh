@@ -3,8 +3,9 @@
 # processes (their own simulators). A task submitted with no dispatcher, a store that is not
 # one, and bad tasks (a kind nobody has, an undeclared or mistyped parameter) are clear errors
 # and store nothing. Three tasks are submitted; the dispatcher is killed (SIGKILL) while they
-# run and restarted on the same store: every task completes, and none starts twice. A damaged
-# store is refused as clearly as a file that is not one. A task
+# run and restarted on the same store a few seconds later (a holder holds its task still
+# meanwhile, and goes on once the new dispatcher confirms it): every task completes, and none
+# starts twice. A damaged store is refused as clearly as a file that is not one. A task
 # cancelled while it runs is withdrawn: its robot releases its actions and its ledger is empty.
 # Usage: dispatcher.sh <comutar executable> <scenario dir> <domain id>
 set -euo pipefail
@@ -98,6 +99,10 @@ done
 wait_for "$work/dispatcher1.log" "task t1 running" 20 || fail "t1 never ran"
 kill -9 "$dispatcher"
 echo "dispatcher: killed while running: $(grep -c 'completed:' "$work/dispatcher1.log" || true) of 3 completed"
+# Away for longer than its holder lease (2 s): a holder holds its task still, it does not drop it.
+held_still() { cat "$work/r1.log" "$work/r2.log" | grep -q "task t[123] (.*): held still, the auctioneer has not acknowledged"; }
+for _ in $(seq 60); do held_still && break; sleep 0.1; done
+held_still || fail "no holder held its task still without its dispatcher: $(grep -h 'task t' "$work"/r[12].log | tail -4)"
 "$comutar" dispatcher --store "$store" -d "$domain" > "$work/dispatcher2.log" 2>&1 &
 pids+=($!)
 wait_for "$work/dispatcher2.log" "resumed 3 task(s)" 10 || fail "the restarted dispatcher did not resume the store"
@@ -108,6 +113,8 @@ for i in 1 2 3; do
   n=$(cat "$work/r1.log" "$work/r2.log" | grep -c "task t$i (.*started" || true)
   [ "$n" = 1 ] || fail "t$i started $n times"
 done
+cat "$work/r1.log" "$work/r2.log" | grep -q "task t[123] (.*): goes on, its reports are acknowledged again" ||
+  fail "a holder held still did not go on once the restarted dispatcher confirmed its task"
 "$comutar" task show t1 --json -d "$domain" -w 5 > "$work/t1.json"
 python3 - "$work/t1.json" <<'PY' || fail "t1's history is not its life"
 import json, sys

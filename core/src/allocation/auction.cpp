@@ -591,6 +591,19 @@ AuctionParticipant::Released AuctionParticipant::release_task(const std::string&
   return out;
 }
 
+bool AuctionParticipant::hold_still(const std::string& task_id, const std::string& round, bool held) {
+  ParticipantLock lock(*this);
+  std::vector<std::string> instances;
+  {
+    MutexLock state(state_mutex_);
+    auto it = held_.find(task_id);
+    if (it == held_.end() || it->second.round != round) return false;
+    instances = it->second.instances;
+  }
+  robot_.hold_still(instances, held);
+  return true;
+}
+
 std::size_t AuctionParticipant::expire_tentative(double max_age, Time t) {
   std::vector<std::string> old;
   {

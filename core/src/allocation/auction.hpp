@@ -119,6 +119,9 @@ class AuctionParticipant {
   // With a `round`, only what is held for that round: a withdraw delivered late, or twice,
   // leaves a newer award of the same task alone.
   Released release_task(const std::string& task_id, Time t, const std::string& round = {});
+  // Holds the task's members here still, or lets them go on (Robot::hold_still), when what is
+  // held for the task is of `round`; false when it is not.
+  bool hold_still(const std::string& task_id, const std::string& round, bool held);
   // Releases tentative reservations (bids and offers never settled: a lost award, an auctioneer
   // that died) held for longer than `max_age` seconds of wall time; returns how many.
   std::size_t expire_tentative(double max_age, Time t);

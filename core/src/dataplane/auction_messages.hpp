@@ -59,6 +59,9 @@ struct AwardMessage {
   std::string auction_id, auctioneer;
   RoundKind round = RoundKind::kSingleTask;
   std::vector<Entry> awards;  // one per task of the round
+  // s (wall clock): the auctioneer's holder lease (fencing). A robot that runs members leases
+  // each holding from when it answered the round; 0: none.
+  double holder_lease = 0.0;
 };
 
 struct StartedMessage {
@@ -132,6 +135,9 @@ struct ProgressAckMessage {
   std::uint32_t seq = 0;
   double lease = 0.0;
 };
+// s: a dispatcher's holder lease unless told otherwise, as long as the liveliness lease (a
+// robot held still that long is taken as gone by the others as long).
+inline constexpr double kDefaultHolderLease = 2.0;
 
 // Any message of the auction. The alternatives' order is AuctionTopic's.
 using AuctionMessage = std::variant<AnnounceMessage, BidsMessage, AwardMessage, StartedMessage, WithdrawMessage,

@@ -78,6 +78,7 @@ msg::Award to_wire(const AwardMessage& a) {
     w.held(e.held);
     m.awards().push_back(std::move(w));
   }
+  m.holder_lease(a.holder_lease);
   return m;
 }
 
@@ -86,6 +87,7 @@ AwardMessage from_wire(const msg::Award& m) {
   for (const msg::TaskAward& w : m.awards()) {
     a.awards.push_back({w.task_id(), w.bidder(), w.instance(), w.cost(), w.members(), w.held()});
   }
+  a.holder_lease = m.holder_lease();
   return a;
 }
 

@@ -114,9 +114,10 @@ TEST(AuctionWire, AnnouncementsBidsAndAwardsRoundTrip) {
   EXPECT_EQ(b2.answers[1].answer, BidsMessage::Answer::kRefusal);
   EXPECT_EQ(b2.answers[1].reason, "no survey action");
 
-  AwardMessage w{"auc/3", "auc", RoundKind::kSingleTask, {{"t1", "r1", "transport", 4.25, {"r1/transport"}, true}}};
+  AwardMessage w{"auc/3", "auc", RoundKind::kSingleTask, {{"t1", "r1", "transport", 4.25, {"r1/transport"}, true}}, 2.5};
   AwardMessage w2 = through_cdr(w);
   EXPECT_EQ(w2.round, RoundKind::kSingleTask);
+  EXPECT_EQ(w2.holder_lease, 2.5);
   ASSERT_EQ(w2.awards.size(), 1u);
   EXPECT_EQ(w2.awards[0].bidder, "r1");
   EXPECT_EQ(w2.awards[0].members, std::vector<std::string>{"r1/transport"});

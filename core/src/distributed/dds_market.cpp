@@ -188,6 +188,7 @@ void DdsMarket::wait_for_peers(AuctionTopic out, AuctionTopic back, double windo
 
 void DdsMarket::send(AuctionMessage m) {
   if (sender_of(m).empty()) set_sender(m, id_);
+  if (local_ != nullptr) note_answer(m);
   Status s = plane_.send_auction(m);
   if (!s.ok()) spdlog::error("[{}] {}", id_, s.message());
 }
@@ -233,7 +234,8 @@ std::optional<std::string> collector_key(const AuctionMessage& m) {
 
 // A robot's report (the auctioneer side: booked, and acknowledged when its holding is
 // confirmed here) or an acknowledgement of the local robot's report (its holding's lease).
-bool DdsMarket::book_report(const AuctionMessage& m, std::optional<ProgressAckMessage>& ack) {
+// `reply`: the acknowledgement, or the withdraw again of a round this task no longer has.
+bool DdsMarket::book_report(const AuctionMessage& m, std::optional<AuctionMessage>& reply) {
   if (const auto* p = std::get_if<ProgressMessage>(&m)) {
     Report r{p->robot,          p->lead,       p->progress, p->remaining_json, p->failed, clock_(),
              SteadyClock::now(), p->auction_id, p->active,   p->window,         p->motion};
@@ -242,9 +244,14 @@ bool DdsMarket::book_report(const AuctionMessage& m, std::optional<ProgressAckMe
     }
     latest_[p->robot] = r;
     if (!p->task_id.empty()) reports_[{p->task_id, p->robot}] = std::move(r);
-    if (auto c = confirmed_.find({p->task_id, p->auction_id}); c != confirmed_.end() && c->second.count(p->robot) != 0) {
-      ack = ProgressAckMessage{p->robot, id_, p->task_id, p->auction_id, p->seq, options_.holder_lease};
+    // The lead's robot is leased: the one that moves for the task. A helper only feeds it, and
+    // holding it still would starve the lead (and stop the helper's own tasks).
+    if (auto c = confirmed_.find({p->task_id, p->auction_id});
+        c != confirmed_.end() && c->second.count(p->robot) != 0 && !p->lead.empty()) {
+      reply = ProgressAckMessage{p->robot, id_, p->task_id, p->auction_id, p->seq, options_.holder_lease};
       fences_[p->task_id] = after(options_.holder_lease);
+    } else if (stale_round(p->task_id, p->auction_id)) {
+      reply = WithdrawMessage{p->task_id, id_, p->auction_id};
     }
     return true;
   }
@@ -254,7 +261,10 @@ bool DdsMarket::book_report(const AuctionMessage& m, std::optional<ProgressAckMe
       const auto until =
           sent->second + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(seconds));
       Lease& lease = leases_[{k->task_id, k->auction_id}];
-      if (until > lease.until) lease = {until, seconds};
+      if (until > lease.until) {
+        lease.until = until;
+        lease.seconds = seconds;
+      }
     }
     return true;
   }
@@ -264,7 +274,7 @@ bool DdsMarket::book_report(const AuctionMessage& m, std::optional<ProgressAckMe
 // Called on a DDS thread (or, for our own messages, on the writing thread): never blocks.
 void DdsMarket::receive(const AuctionMessage& m) {
   std::optional<ReleaseMessage> give_back;
-  std::optional<ProgressAckMessage> ack;
+  std::optional<AuctionMessage> reply;
   bool for_local = false;
   {
     MutexLock lock(mutex_);
@@ -280,7 +290,7 @@ void DdsMarket::receive(const AuctionMessage& m) {
       ++stats_.overheard;
       return;
     }
-    if (book_report(m, ack)) {
+    if (book_report(m, reply)) {
       // a report, or its acknowledgement: booked
     } else if (auto key = collector_key(m)) {
       auto it = collectors_.find(*key);
@@ -310,7 +320,7 @@ void DdsMarket::receive(const AuctionMessage& m) {
   }
   // Sending from here would deliver our own message back into receive(): the pool does it.
   if (give_back) post([this, r = *give_back] { send(r); });
-  if (ack) post([this, a = std::move(*ack)] { send(a); });
+  if (reply) post([this, r = std::move(*reply)] { send(r); });
 }
 
 void DdsMarket::serial_loop() {
@@ -452,10 +462,67 @@ void DdsMarket::confirm_holding(const Bid& holder, bool intact) {
   std::erase_if(confirmed_, [&](const auto& c) { return c.first.first == holder.task_id && c.first.second != holder.round; });
 }
 
+// Robot side: when it first offered itself for a (task, round), by bid or by offer; a holding
+// awarded to it is leased from then (settle_lease), never from later than the auctioneer's fence.
+void DdsMarket::note_answer(const AuctionMessage& m) {
+  std::vector<std::pair<std::string, std::string>> keys;
+  if (const auto* b = std::get_if<BidsMessage>(&m)) {
+    for (const BidsMessage::Entry& e : b->answers) {
+      if (e.answer == BidsMessage::Answer::kBid) keys.emplace_back(e.task_id, b->auction_id);
+    }
+  } else if (const auto* o = std::get_if<OfferMessage>(&m); o != nullptr && o->offered) {
+    keys.emplace_back(o->task_id, o->auction_id);
+  }
+  if (keys.empty()) return;
+  MutexLock lock(mutex_);
+  const auto now = SteadyClock::now();
+  std::erase_if(answered_, [&](const auto& a) { return now - a.second > std::chrono::seconds(120); });
+  for (auto& k : keys) answered_.try_emplace(std::move(k), now);
+}
+
+// Robot side: the award of `task_id` in round `round` has this robot lead it: with a holder
+// lease, the holding is good until the lease from the robot's answer lapses.
+void DdsMarket::settle_lease(const std::string& task_id, const std::string& round, double lease) {
+  if (lease <= 0) return;
+  const double seconds = std::min(lease, kMaxHolderLease);
+  MutexLock lock(mutex_);
+  auto a = answered_.find({task_id, round});
+  const auto from = a != answered_.end() ? a->second : SteadyClock::now();
+  leases_.try_emplace({task_id, round},
+                      Lease{from + std::chrono::duration_cast<SteadyClock::duration>(std::chrono::duration<double>(seconds)),
+                            seconds});
+}
+
+// A report on a round of a task whose holding here is another round's: a holder that missed
+// its withdraw (cut off when it was sent) and holds the task still. Withdrawn again, at most
+// once a second, so that it lets go once it hears us.
+bool DdsMarket::stale_round(const std::string& task_id, const std::string& round) {
+  if (options_.holder_lease <= 0 || task_id.empty()) return false;
+  const bool superseded = std::any_of(confirmed_.begin(), confirmed_.end(), [&](const auto& c) {
+    return c.first.first == task_id && c.first.second != round;
+  });
+  if (!superseded) return false;
+  const auto now = SteadyClock::now();
+  std::erase_if(rewithdrawn_, [&](const auto& w) { return now - w.second > std::chrono::seconds(30); });
+  auto [it, fresh] = rewithdrawn_.try_emplace({task_id, round}, now);
+  if (!fresh && now - it->second < std::chrono::seconds(1)) return false;
+  it->second = now;
+  return true;
+}
+
+// Until the last lease granted lapses; sooner when the withdrawn holding's lead robot reported,
+// after the withdraw was sent, that the lead is no longer active: its reports come in the order
+// it sent them, so it had let go. A lead that says nothing keeps the task fenced to the end.
 bool DdsMarket::fenced(const std::string& task_id) const {
   MutexLock lock(mutex_);
   auto it = fences_.find(task_id);
-  return it != fences_.end() && SteadyClock::now() < it->second;
+  if (it == fences_.end() || SteadyClock::now() >= it->second) return false;
+  auto w = withdrawn_.find(task_id);
+  if (w == withdrawn_.end() || w->second.robot.empty()) return true;
+  auto rep = latest_.find(w->second.robot);
+  if (rep == latest_.end() || rep->second.received_wall <= w->second.at) return true;
+  const auto& active = rep->second.active;
+  return std::find(active.begin(), active.end(), w->second.lead) != active.end();
 }
 
 std::optional<double> DdsTaskObserver::progress(const Bid& holder, Time) {

@@ -49,7 +49,9 @@ struct DdsMarketOptions {
   std::string round_prefix{};
   // Auctioneer side, fencing: s (wall clock) a holder keeps a holding whose reports go
   // unacknowledged here, and a task waits after its last acknowledgement before it is awarded
-  // again. 0: no leases (nothing acknowledged, nothing fenced).
+  // again. 0: no leases (nothing acknowledged, nothing fenced). The market's own default is
+  // none (an auctioneer such as `comutar announce` supervises nothing); a dispatcher's is
+  // kDefaultHolderLease.
   double holder_lease = 0.0;
 };
 
@@ -103,18 +105,20 @@ class DdsMarket final : public Market {
   std::vector<std::string> let_go_of_tasks(const std::string& why, Time t);
   // Robot side: reports every task the local robot runs members of.
   void report_progress(Robot& robot, Time t);
-  // Robot side: lets go of every holding whose lease lapsed (docs/auction.md, fencing): a
-  // supervising auctioneer with a holder lease acknowledges the reports on a holding it has
-  // this robot run, each acknowledgement good for the lease (wall clock) from when the report
-  // was sent; a robot that hears none for that long may be cut off, and the task be another
-  // robot's by now. Call it before every step that moves the robot. Returns the tasks let go.
-  std::vector<std::string> let_go_of_lapsed_holdings(Time t);
+  // Robot side: holds still every holding whose lease lapsed, and lets one whose lease was
+  // renewed go on (docs/auction.md, fencing): a supervising auctioneer with a holder lease
+  // acknowledges the reports on a holding it has this robot run, each acknowledgement good for
+  // the lease (wall clock) from when the report was sent; a robot that hears none for that long
+  // may be cut off, and the task be another robot's by now, or its supervisor be restarting.
+  // Call it before every step that moves the robot. Returns the tasks held still.
+  std::vector<std::string> hold_lapsed_holdings(Time t);
   // Auctioneer side (the supervisor): `holder`'s coalition is intact, or not any more. Reports
   // on a confirmed holding are acknowledged; once it is not, no longer.
   void confirm_holding(const Bid& holder, bool intact);
-  // Auctioneer side: whether a holding of `task_id` acknowledged here may still be held by a
-  // robot that does not know it lost it (a lease granted less than holder_lease ago): no other
-  // robot is to be awarded the task before.
+  // Auctioneer side: whether a holding of `task_id` awarded or acknowledged here may still be
+  // held by a robot that does not know it lost it (a lease granted less than holder_lease ago,
+  // and, once withdrawn, its lead's robot has not reported since that the lead is inactive): no
+  // other robot is to be awarded the task before.
   bool fenced(const std::string& task_id) const;
   static constexpr double kMaxHolderLease = 60.0;  // s: a longer one in an acknowledgement is cut to it
   // Auctioneer side: the newest report from `robot` on `task_id`.
@@ -191,7 +195,9 @@ class DdsMarket final : public Market {
   void report_started(const std::string& task, const std::string& round, const std::string& lead,
                       const std::vector<std::string>& failed);
   void answer_request(const RequestMessage& m);
-  void send(AuctionMessage m);
+  void send(AuctionMessage m) COMUTAR_EXCLUDES(mutex_);
+  void note_answer(const AuctionMessage& m) COMUTAR_EXCLUDES(mutex_);
+  void settle_lease(const std::string& task_id, const std::string& round, double lease) COMUTAR_EXCLUDES(mutex_);
   // Waits (at most `window`) until every live robot's reader of `out` is matched with our writer
   // and its writer of `back` (where it answers) with our reader: a robot just discovered on the
   // presence topic would otherwise miss what we send, or its answer would be lost.
@@ -202,7 +208,8 @@ class DdsMarket final : public Market {
   void pool_loop();
   void announce_loop();
   void post(std::function<void()> job);
-  bool book_report(const AuctionMessage& m, std::optional<ProgressAckMessage>& ack) COMUTAR_REQUIRES(mutex_);
+  bool book_report(const AuctionMessage& m, std::optional<AuctionMessage>& reply) COMUTAR_REQUIRES(mutex_);
+  bool stale_round(const std::string& task_id, const std::string& round) COMUTAR_REQUIRES(mutex_);
   bool let_go(const AuctionParticipant::Running& r, const std::string& why, Time t);
 
   DataPlane& plane_;
@@ -244,10 +251,22 @@ class DdsMarket final : public Market {
   struct Lease {
     std::chrono::steady_clock::time_point until;
     double seconds = 0.0;
+    bool lapsed = false;  // its task is held still
   };
   std::map<std::pair<std::string, std::string>, Lease> leases_ COMUTAR_GUARDED_BY(mutex_);
+  // (task, round) -> when this robot first bid or offered for it
+  std::map<std::pair<std::string, std::string>, std::chrono::steady_clock::time_point> answered_
+      COMUTAR_GUARDED_BY(mutex_);
   std::map<std::pair<std::string, std::string>, std::set<std::string>> confirmed_ COMUTAR_GUARDED_BY(mutex_);
   std::map<std::string, std::chrono::steady_clock::time_point> fences_ COMUTAR_GUARDED_BY(mutex_);
+  struct Withdrawn {
+    std::string robot, lead;  // the holding's lead, from its reports (empty: never heard)
+    std::chrono::steady_clock::time_point at;
+  };
+  std::map<std::string, Withdrawn> withdrawn_ COMUTAR_GUARDED_BY(mutex_);  // task -> its last withdraw
+  // (task, round) -> when a report on it was last answered by a withdraw (stale_round)
+  std::map<std::pair<std::string, std::string>, std::chrono::steady_clock::time_point> rewithdrawn_
+      COMUTAR_GUARDED_BY(mutex_);
   std::uint64_t next_ COMUTAR_GUARDED_BY(mutex_) = 1;
   Stats stats_ COMUTAR_GUARDED_BY(mutex_);
   std::function<void(const std::string&)> on_event_ COMUTAR_GUARDED_BY(mutex_);

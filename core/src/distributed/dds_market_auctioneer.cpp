@@ -83,6 +83,15 @@ std::vector<AuctionMessage> DdsMarket::announce_and_wait(AnnounceMessage announc
 
 std::vector<AuctionMessage> DdsMarket::award_and_wait(AwardMessage award, const std::set<std::string>& robots) {
   const std::string key = award.auction_id + "/award";
+  award.holder_lease = options_.holder_lease;
+  if (options_.holder_lease > 0) {  // the winners' leases run from before this award: fenced meanwhile
+    MutexLock lock(mutex_);
+    for (const AwardMessage::Entry& e : award.awards) {
+      if (e.bidder.empty()) continue;
+      fences_[e.task_id] = after(options_.holder_lease);
+      withdrawn_.erase(e.task_id);
+    }
+  }
   auto c = open(key, Exchange::kStarts);
   send(std::move(award));
   return wait(key, c, award_window(), [&] {
@@ -273,11 +282,17 @@ std::map<std::string, std::vector<std::string>> DdsMarket::award_round(const std
   return failed;
 }
 
-// Withdrawn: the holding's reports are acknowledged no more, so its lease lapses by the fence.
+// Withdrawn: the holding's reports are acknowledged no more, so its lease lapses by the fence,
+// unless its lead's robot says sooner that it let go (fenced).
 void DdsMarket::release_task(const std::string& task_id, Time, const std::string& round) {
   {
     MutexLock lock(mutex_);
     std::erase_if(confirmed_, [&](const auto& c) { return c.first.first == task_id && (round.empty() || c.first.second == round); });
+    Withdrawn w{{}, {}, SteadyClock::now()};
+    for (const auto& [key, rep] : reports_) {
+      if (key.first == task_id && !rep.lead.empty() && (round.empty() || rep.round == round)) w = {key.second, rep.lead, w.at};
+    }
+    withdrawn_[task_id] = std::move(w);
   }
   send(WithdrawMessage{task_id, {}, round});
 }

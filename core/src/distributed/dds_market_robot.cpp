@@ -119,15 +119,23 @@ std::vector<std::string> DdsMarket::let_go_of_tasks(const std::string& why, Time
   return let_go_of;
 }
 
-std::vector<std::string> DdsMarket::let_go_of_lapsed_holdings(Time t) {
-  std::vector<std::string> let_go_of;
-  if (local_ == nullptr) return let_go_of;
+// A lapsed lease holds the task still (its supervisor may be restarting, or the robot cut off
+// from it); an acknowledgement renewing it lets it go on. Only a withdraw, or a pause past the
+// liveliness lease, lets the task go: a supervisor that re-awards it withdraws it from here.
+std::vector<std::string> DdsMarket::hold_lapsed_holdings(Time) {
+  std::vector<std::string> held;
+  if (local_ == nullptr) return held;
   {
     MutexLock lock(mutex_);
-    if (leases_.empty()) return let_go_of;  // nothing leased (the default): nothing to do on this tick
+    if (leases_.empty()) return held;  // nothing leased: nothing to do on this tick
   }
   const auto running = local_->running();
-  std::vector<std::pair<AuctionParticipant::Running, double>> lapsed;
+  struct Change {
+    AuctionParticipant::Running r;
+    double seconds;
+    bool hold;
+  };
+  std::vector<Change> changes;
   {
     MutexLock lock(mutex_);
     const auto now = SteadyClock::now();
@@ -137,19 +145,22 @@ std::vector<std::string> DdsMarket::let_go_of_lapsed_holdings(Time t) {
     });
     for (const AuctionParticipant::Running& r : running) {
       auto it = leases_.find({r.task.id, r.round});
-      if (it == leases_.end() || now <= it->second.until) continue;  // not leased, or still good
-      lapsed.emplace_back(r, it->second.seconds);
-      leases_.erase(it);
+      if (it == leases_.end()) continue;  // not leased
+      Lease& lease = it->second;
+      const bool lapsed = now > lease.until;
+      if (lapsed != lease.lapsed) changes.push_back({r, lease.seconds, lapsed});
+      lease.lapsed = lapsed;
+      if (lapsed) held.push_back(r.task.id);
     }
   }
-  for (const auto& [r, seconds] : lapsed) {
-    if (let_go(r, "the auctioneer has not acknowledged its reports for " + format_number(seconds) +
-                      " s, its lease (cut off from it? the task may be another robot's now)",
-               t)) {
-      let_go_of.push_back(r.task.id);
-    }
+  for (const Change& c : changes) {
+    if (!local_->hold_still(c.r.task.id, c.r.round, c.hold)) continue;
+    report_event("task " + c.r.task.id + " (" + c.r.round + "): " +
+                 (c.hold ? "held still, the auctioneer has not acknowledged its reports for " + format_number(c.seconds) +
+                               " s, its lease (cut off from it, or is it restarting?)"
+                         : "goes on, its reports are acknowledged again"));
   }
-  return let_go_of;
+  return held;
 }
 
 void DdsMarket::report_event(const std::string& line) {
@@ -180,6 +191,7 @@ void DdsMarket::settle_award(const AwardMessage& m) {
   if (!e.bidder.empty()) winner = Bid{e.task_id, e.bidder, e.instance, e.members, e.cost, m.auction_id};
   auto failed = local_->settle(e.task_id, winner, clock_(), m.auction_id);
   if (!in_coalition(e.members)) return;
+  if (e.bidder == id_) settle_lease(e.task_id, m.auction_id, m.holder_lease);
   report_started(e.task_id, m.auction_id, e.bidder + "/" + e.instance, failed);
   send(StartedMessage{m.auctioneer, {}, m.auction_id, RoundKind::kSingleTask, {{e.task_id, std::move(failed)}}});
 }
@@ -195,6 +207,7 @@ void DdsMarket::settle_round(const AwardMessage& m) {
   StartedMessage s{m.auctioneer, {}, m.auction_id, RoundKind::kJoint, {}};
   for (const auto& [task, winner] : awards) {
     if (!winner || !in_coalition(winner->coalition)) continue;
+    if (winner->bidder == id_) settle_lease(task, m.auction_id, m.holder_lease);
     StartedMessage::Task t{task, {}};
     if (auto f = failed.find(task); f != failed.end()) t.failed = f->second;
     report_started(task, m.auction_id, winner->bidder + "/" + winner->instance, t.failed);

@@ -211,7 +211,7 @@ std::optional<Time> Robot::active_since(std::string_view instance) const {
 void Robot::step(Time t) {
   now_ = t;
   for (Instance* inst : activation_order()) {
-    if (inst->state != ActionState::kActive) continue;
+    if (inst->state != ActionState::kActive || inst->held) continue;
     Status s = guarded("step", [&] { return inst->action->step(*inst->ctx); });
     if (s.ok()) continue;
     spdlog::error("[{}] stopped at t={}: {}", inst->holder, t, s.message());
@@ -222,6 +222,16 @@ void Robot::step(Time t) {
   // Motion control runs once per control period (the dynamic window is what the accelerations
   // reach in that time); between two, the drive keeps its command.
   if (feasibility_ && (last_motion_.t == 0.0 || t - last_motion_.t >= motion_.window.control_period - 1e-9)) control(t);
+}
+
+void Robot::hold_still(const std::vector<std::string>& instances, bool held) {
+  for (const std::string& name : instances) {
+    if (Instance* inst = find(name); inst != nullptr && inst->admitted()) inst->held = held;
+  }
+}
+
+bool Robot::holds_still() const {
+  return std::any_of(instances_.begin(), instances_.end(), [](const auto& inst) { return inst->held; });
 }
 
 void Robot::enable_motion(MotionSettings settings) {

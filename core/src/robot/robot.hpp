@@ -103,6 +103,12 @@ class Robot {
   // One control tick: steps active actions, producers first. An action whose step throws or
   // fails is deactivated and released, and its error recorded; the others keep running.
   void step(Time t);
+  // Holds `instances` still (or lets them go on): a held instance keeps what it reserved and
+  // stays active but is not stepped, and while any is held the robot does not move (its drive
+  // is commanded to a stop every control period). A task whose supervisor cannot hear the robot
+  // is held so (docs/auction.md, fencing); releasing an instance ends its hold.
+  void hold_still(const std::vector<std::string>& instances, bool held);
+  bool holds_still() const;
 
   std::optional<Sample> latest(std::string_view instance, std::string_view port) const;
   // What is left of `task` if the instance gives it up (Action::remaining); the task's own

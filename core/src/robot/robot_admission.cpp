@@ -273,6 +273,7 @@ void Robot::free_instance(Instance& inst, Time t) {
   inst.reserved_on.clear();
   if (inst.state != ActionState::kFailed) inst.state = ActionState::kIdle;
   inst.requested = false;
+  inst.held = false;
   auto inputs = std::move(inst.inputs);
   inst.inputs.clear();
   for (auto& [port, src] : inputs) {

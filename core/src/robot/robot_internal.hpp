@@ -53,6 +53,7 @@ struct Robot::Instance {
   std::unique_ptr<Context> ctx;
   ActionState state = ActionState::kIdle;
   bool requested = false;             // admitted for its own sake, not only as a producer
+  bool held = false;                  // held still: not stepped, and the robot does not move
   std::set<std::string> needed_by;    // admitted consumers of its outputs
   std::map<std::string, std::pair<std::string, std::string>> inputs;  // port -> (producer, port)
   std::map<std::string, std::shared_ptr<InputFeed>> feeds;            // port -> feed from outside

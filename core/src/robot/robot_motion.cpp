@@ -163,6 +163,7 @@ void Robot::control(Time t) {
     last_motion_ = report;
   };
   if (devices_.drive == nullptr) return stop("no drive");
+  if (holds_still()) return stop("held still: a task it runs has lost its supervisor's acknowledgement");
   const std::optional<RobotPose> pose = pose_estimate();
   // Without a pose nothing can be checked; that only matters when an active action needs the
   // pose or asks to move (after a task, its chain's localize is released with it).

@@ -27,7 +27,7 @@ Result<std::unique_ptr<DispatcherProcess>> DispatcherProcess::start(const Dispat
                                 "--min-progress", format_number(sv.min_progress)};
   if (!sv.multitask) args.emplace_back("--no-multitask");
   args.insert(args.end(), {"--transport", transport_name(options.transport)});
-  if (options.holder_lease > 0) args.insert(args.end(), {"--holder-lease", format_number(options.holder_lease)});
+  args.insert(args.end(), {"--holder-lease", format_number(options.holder_lease)});
   if (!options.expect.empty()) {
     std::string ids;
     for (const std::string& id : options.expect) ids += (ids.empty() ? "" : ",") + id;

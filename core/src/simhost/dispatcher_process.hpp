@@ -27,7 +27,7 @@ struct DispatcherProcessOptions {
   DataPlaneOptions::Transport transport = DataPlaneOptions::Transport::kDefault;
   std::vector<std::string> expect;  // robots it hears before announcing (--expect)
   double expect_wait = 0.0;
-  double holder_lease = 0.0;  // --holder-lease, when above 0
+  double holder_lease = kDefaultHolderLease;  // --holder-lease
 };
 
 class DispatcherProcess {

@@ -35,7 +35,7 @@ struct SimServerOptions {
   // With spawn_robots: a robot process that ends on its own (crash, kill) is started again this
   // many simulated seconds later (simhost::RobotProcessOptions::restart_after); 0: never.
   double restart_after = 0.0;
-  double holder_lease = 0.0;  // the dispatcher's --holder-lease (fencing); 0: none
+  double holder_lease = kDefaultHolderLease;  // the dispatcher's --holder-lease (fencing); 0: none
 };
 
 struct SimServerSummary {
