@@ -187,6 +187,19 @@ add_test(NAME kill_under_loss_20
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/kill_under_loss.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 20 217)
 set_tests_properties(kill_under_loss_20 PROPERTIES LABELS "integration;dds;faults;slow" TIMEOUT 200 SKIP_RETURN_CODE 77)
+# Fencing: a holder cut off from the dispatcher only (nftables between their processes, in a
+# namespace of its own) holds still before its successor starts, and lets go once the partition
+# heals (about 60 s). Without fencing (slow), the same partition has two robots drive the task.
+add_test(NAME partition_holder_holds_still
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/partition.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 217)
+set_tests_properties(partition_holder_holds_still PROPERTIES LABELS "integration;dds;faults" TIMEOUT 200
+                     SKIP_RETURN_CODE 77)
+add_test(NAME partition_without_fencing_two_holders
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/partition.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 217 --holder-lease 0)
+set_tests_properties(partition_without_fencing_two_holders PROPERTIES LABELS "integration;dds;faults;slow" TIMEOUT 200
+                     SKIP_RETURN_CODE 77 ENVIRONMENT "EXPECT_TWO_HOLDERS=1")
 # Fencing: the holder of a task paused about 6 s lets it go on resume and does not drive beside
 # its successor (about 35 s).
 add_test(NAME paused_holder_lets_go
@@ -213,13 +226,13 @@ foreach(row IN ITEMS "11;208;5;0" "12;210;5;0" "22;211;5;0" "14;217;3;10")
   set_tests_properties(random_faults_seed${seed}_loss${loss} PROPERTIES LABELS "integration;dds;faults;slow"
                        TIMEOUT 400 SKIP_RETURN_CODE 77)
 endforeach()
-# The same with fencing on (the dispatcher's --holder-lease 2), at 5 % loss in a namespace of
-# its own: leases lapse only where the holder is really cut off or paused (about 2 min).
-add_test(NAME random_faults_seed21_lease2
+# At 5 % loss in a namespace of its own, four kills and pauses: the holder leases (fencing, on
+# by default) lapse only where a holder is really cut off or paused (about 2 min).
+add_test(NAME random_faults_seed21_loss5
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/random_faults.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 21 217 4 kill,pause 5)
-set_tests_properties(random_faults_seed21_lease2 PROPERTIES LABELS "integration;dds;faults;slow" TIMEOUT 400
-                     SKIP_RETURN_CODE 77 ENVIRONMENT "HOLDER_LEASE=2")
+set_tests_properties(random_faults_seed21_loss5 PROPERTIES LABELS "integration;dds;faults;slow" TIMEOUT 400
+                     SKIP_RETURN_CODE 77)
 # A run SIGKILLed with everything it started keeps the records it wrote as it went (about 20 s).
 add_test(NAME sim_killed_keeps_records
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/faults/sim_killed_keeps_records.sh $<TARGET_FILE:comutar>
