@@ -173,14 +173,14 @@ class AuctionDdsTest : public ::testing::Test {
     return n.robot().ledger().holders();
   }
   // A robot node with one quick_task instance "q" that takes `ticks` steps to finish.
-  RobotNode& quick_node(const std::string& id, int ticks = 100000) {
+  RobotNode& quick_node(const std::string& id, int ticks = 100000, QueryService::Clock clock = {}) {
     RobotNodeOptions o;
     o.dds.domain_id = domain;
     o.dds.liveliness_lease = 1.0;
     o.market = options;
     const std::string json = R"({"id": ")" + id + R"(", "resources": {"bandwidth": {"capacity": 100}}, "actions": [)" +
                              R"({"name": "q", "action": "quick_task", "params": {"ticks": )" + std::to_string(ticks) + "}}]}";
-    auto node = RobotNode::create(test::robot_manifest(json), catalog, Devices{}, o, {});
+    auto node = RobotNode::create(test::robot_manifest(json), catalog, Devices{}, o, std::move(clock));
     EXPECT_TRUE(node.ok()) << (node.ok() ? "" : node.error().message());
     nodes.push_back(std::move(*node));
     return *nodes.back();
@@ -492,6 +492,50 @@ TEST_F(AuctionDdsTest, AHolderNeverAcknowledgedHoldsStillWithinTheLeaseOfItsBid)
       << "a holder never acknowledged runs on unfenced";
   EXPECT_LE(seconds_since(asked), options.holder_lease + 0.2) << "within the lease from its bid";
   EXPECT_EQ(holders(r1).size(), 1u);
+}
+
+// While the world stands still (the simulator's clock does not move: a round is open there) the
+// robot does not step; its last reports are sent again, so its lease holds and it does not
+// stand held still when the world moves on. A robot whose clock moves but whose loop does not
+// step (stuck) sends nothing, and its lease lapses.
+TEST_F(AuctionDdsTest, AHolderWhoseWorldStandsStillKeepsItsLeaseButAStuckOneDoesNot) {
+  options.holder_lease = 2.0;
+  auto clock = std::make_shared<std::atomic<double>>(1.0);
+  RobotNode& r1 = quick_node("r1", 100000, [clock] { return clock->load(); });
+  Auctioneer& a = auctioneer();
+  DdsMarket& market = *markets.back();
+  DdsTaskObserver observer(market);
+  wait_for_robots(1);
+  auto out = a.run(TaskSpec{"t", "quick", {}}, 1.0);
+  ASSERT_TRUE(out.ok() && out->winner.has_value());
+  for (int i = 0; i < 40; ++i) {  // 2 s of steps, supervised
+    clock->store(clock->load() + 0.05);
+    r1.step(clock->load());
+    ASSERT_TRUE(observer.intact(*out->winner, clock->load(), 5.0).ok());
+    std::this_thread::sleep_for(50ms);
+  }
+  const auto stood = std::chrono::steady_clock::now();
+  while (std::chrono::steady_clock::now() - stood < 3500ms) {  // the world stands still: no step
+    (void)observer.intact(*out->winner, clock->load(), 5.0);
+    std::this_thread::sleep_for(50ms);
+  }
+  ASSERT_TRUE(market.latest_report("r1").has_value());
+  EXPECT_LT(seconds_since(market.latest_report("r1")->received_wall), 1.0) << "its last reports are sent again";
+  r1.step(clock->load());
+  EXPECT_FALSE(held_still(r1)) << "its lease held while the world stood still";
+  // Stuck: the clock moves on, the loop does not step.
+  const auto stuck = std::chrono::steady_clock::now();
+  std::optional<double> held_after;
+  while (!held_after && std::chrono::steady_clock::now() - stuck < 5s) {
+    clock->store(clock->load() + 0.05);
+    (void)observer.intact(*out->winner, clock->load(), 5.0);
+    std::this_thread::sleep_for(50ms);
+    if (seconds_since(stuck) > 2.5) {
+      r1.step(clock->load());  // it steps at last: past its lease
+      if (held_still(r1)) held_after = seconds_since(stuck);
+    }
+  }
+  EXPECT_TRUE(held_after.has_value()) << "a stuck robot's lease was kept alive";
 }
 
 // A holder cut off while its task was awarded to another robot missed the withdraw. Held still,

@@ -117,6 +117,7 @@ DdsMarket::DdsMarket(DataPlane& plane, std::string id, AuctionParticipant* local
   if (local_ != nullptr) {
     threads_.emplace_back([this] { serial_loop(); });
     threads_.emplace_back([this] { announce_loop(); });
+    threads_.emplace_back([this] { standstill_loop(); });
     for (std::size_t i = 0; i < std::max<std::size_t>(1, options_.workers); ++i) {
       threads_.emplace_back([this] { pool_loop(); });
     }

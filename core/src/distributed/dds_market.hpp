@@ -137,6 +137,10 @@ class DdsMarket final : public Market {
   // Reports are reliable and in order: one lost at 30 % loss holds those behind it until it is
   // repaired, which took more than 1 s about once a minute (a healthy holder re-formed away).
   static constexpr double kReportSilence = 2.0;  // s, wall clock
+  // A feed made for a new coalition needs its endpoints discovered first, which Fast DDS 2.9
+  // repairs once a second per lost message: its first sample has at least this much wall clock
+  // (first_output, in mission time, counts less at --speed 4).
+  static constexpr double kFirstOutputSilence = 5.0;  // s, wall clock
   // The newest report of any kind from `robot` (what runs there), if any came.
   std::optional<Report> latest_report(const std::string& robot) const;
   // Rounds another auctioneer announced and has not awarded yet (one it abandoned counts until
@@ -207,6 +211,8 @@ class DdsMarket final : public Market {
   void serial_loop();
   void pool_loop();
   void announce_loop();
+  void standstill_loop();
+  void send_reports(std::vector<ProgressMessage> reports, Time t) COMUTAR_EXCLUDES(mutex_);
   void post(std::function<void()> job);
   bool book_report(const AuctionMessage& m, std::optional<AuctionMessage>& reply) COMUTAR_REQUIRES(mutex_);
   bool stale_round(const std::string& task_id, const std::string& round) COMUTAR_REQUIRES(mutex_);
@@ -254,6 +260,15 @@ class DdsMarket final : public Market {
     bool lapsed = false;  // its task is held still
   };
   std::map<std::pair<std::string, std::string>, Lease> leases_ COMUTAR_GUARDED_BY(mutex_);
+  // Robot side: its last reports, its clock then, when they were last sent, and the clock of
+  // its last step (hold_lapsed_holdings).
+  struct LastReports {
+    std::vector<ProgressMessage> reports;
+    Time t = 0.0;
+    std::chrono::steady_clock::time_point sent{};
+    Time stepped = 0.0;
+  };
+  LastReports last_reports_ COMUTAR_GUARDED_BY(mutex_);
   // (task, round) -> when this robot first bid or offered for it
   std::map<std::pair<std::string, std::string>, std::chrono::steady_clock::time_point> answered_
       COMUTAR_GUARDED_BY(mutex_);

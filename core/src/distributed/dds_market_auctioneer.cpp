@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <thread>
 
 #include <spdlog/spdlog.h>
 
@@ -83,6 +84,16 @@ std::vector<AuctionMessage> DdsMarket::announce_and_wait(AnnounceMessage announc
 
 std::vector<AuctionMessage> DdsMarket::award_and_wait(AwardMessage award, const std::set<std::string>& robots) {
   const std::string key = award.auction_id + "/award";
+  // A robot that bid has its bid writer matched, not yet perhaps its start report's (each
+  // topic is discovered on its own): a start report sent before would be lost, and the award
+  // voided though the robot started.
+  const auto matched_by = after(options_.award_window * options_.max_window_factor);
+  auto unmatched = [&] {
+    const auto live = live_robots();  // a robot gone is not waited for
+    return std::any_of(robots.begin(), robots.end(),
+                       [&](const std::string& r) { return live.count(r) != 0 && !plane_.auction_matched(r); });
+  };
+  while (SteadyClock::now() < matched_by && unmatched()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   award.holder_lease = options_.holder_lease;
   if (options_.holder_lease > 0) {  // the winners' leases run from before this award: fenced meanwhile
     MutexLock lock(mutex_);

@@ -122,11 +122,12 @@ std::vector<std::string> DdsMarket::let_go_of_tasks(const std::string& why, Time
 // A lapsed lease holds the task still (its supervisor may be restarting, or the robot cut off
 // from it); an acknowledgement renewing it lets it go on. Only a withdraw, or a pause past the
 // liveliness lease, lets the task go: a supervisor that re-awards it withdraws it from here.
-std::vector<std::string> DdsMarket::hold_lapsed_holdings(Time) {
+std::vector<std::string> DdsMarket::hold_lapsed_holdings(Time t) {
   std::vector<std::string> held;
   if (local_ == nullptr) return held;
   {
     MutexLock lock(mutex_);
+    last_reports_.stepped = t;
     if (leases_.empty()) return held;  // nothing leased: nothing to do on this tick
   }
   const auto running = local_->running();
@@ -331,20 +332,10 @@ void DdsMarket::report_progress(Robot& robot, Time t) {
   // A silence is judged against at least kNetworkSilence of wall-clock time (see pace()).
   const double network = kNetworkSilence * pace();
   const auto running = local_->running();
-  auto numbered = [this](ProgressMessage& m) {
-    MutexLock lock(mutex_);
-    m.seq = ++report_seq_;
-    const auto now = SteadyClock::now();
-    report_sent_[m.seq] = now;
-    std::erase_if(report_sent_, [&](const auto& s) { return now - s.second > std::chrono::seconds(10); });
-  };
-  if (running.empty()) {  // nothing to report on: still say what runs here
-    numbered(base);
-    send(base);
-  }
+  std::vector<ProgressMessage> reports;
+  if (running.empty()) reports.push_back(base);  // nothing to report on: still say what runs here
   for (const AuctionParticipant::Running& r : running) {
     ProgressMessage m = base;
-    numbered(m);
     m.task_id = r.task.id;
     m.auction_id = r.round;
     m.lead = r.lead;
@@ -359,11 +350,57 @@ void DdsMarket::report_progress(Robot& robot, Time t) {
     for (const std::string& inst : chain) {
       // a halted sensor, as the embedded runtime sees it
       (void)robot.fail_if_silent(inst, t, std::max(options_.stale_after, network),
-                                 std::max(options_.first_output, network));
+                                 std::max(options_.first_output, kFirstOutputSilence * pace()));
       auto st = robot.state(inst);
       if (st && *st == ActionState::kFailed) m.failed.push_back(id_ + "/" + inst + " (" + robot.last_error(inst) + ")");
     }
-    send(std::move(m));
+    reports.push_back(std::move(m));
+  }
+  send_reports(std::move(reports), t);
+}
+
+// Numbered (each acknowledgement names the report it answers), sent, and kept for
+// standstill_loop.
+void DdsMarket::send_reports(std::vector<ProgressMessage> reports, Time t) {
+  {
+    MutexLock lock(mutex_);
+    const auto now = SteadyClock::now();
+    for (ProgressMessage& m : reports) {
+      m.seq = ++report_seq_;
+      report_sent_[m.seq] = now;
+    }
+    std::erase_if(report_sent_, [&](const auto& s) { return now - s.second > std::chrono::seconds(10); });
+    last_reports_.reports = reports;
+    last_reports_.t = t;
+    last_reports_.sent = now;
+  }
+  for (ProgressMessage& m : reports) send(std::move(m));
+}
+
+// While the simulator's world stands still (its clock does not move: an auction round is open
+// there), the robot does not step, so it would not report, its holder leases would lapse, and
+// it would stand held still when the world moves again until an acknowledgement came. Its last
+// reports are still true then: they are sent again every half second of wall clock. A robot
+// whose clock moves on but whose loop does not step (stuck) is not covered for: its reports
+// stop, as they should.
+void DdsMarket::standstill_loop() {
+  for (;;) {
+    {
+      MutexLock lock(queue_mutex_);
+      lock.wait_until(queue_changed_, SteadyClock::now() + std::chrono::milliseconds(100));
+      if (stopping_) return;
+    }
+    std::vector<ProgressMessage> again;
+    Time t = 0.0, stepped = 0.0;
+    {
+      MutexLock lock(mutex_);
+      if (last_reports_.reports.empty() || SteadyClock::now() - last_reports_.sent < std::chrono::milliseconds(500)) continue;
+      again = last_reports_.reports;
+      t = last_reports_.t;
+      stepped = last_reports_.stepped;
+    }
+    if (clock_() > stepped + 1e-9) continue;  // the world moves: the loop's own reports are due
+    send_reports(std::move(again), t);
   }
 }
 

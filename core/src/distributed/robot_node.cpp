@@ -132,8 +132,12 @@ void RobotNode::step(Time t) {
     o.last_stamp = s->stamp();
     if (queries_->feed(o.instance, o.port, record_of(*s, robot_->id())).ok()) ++o.count;
   }
-  if (market_ && t + 1e-9 >= next_report_) {  // tasks it runs members of, twice a second
+  // Tasks it runs members of, twice a second of mission time, and of wall clock when the
+  // simulation runs slower than real time: holder leases are wall clock.
+  const auto wall = std::chrono::steady_clock::now();
+  if (market_ && (t + 1e-9 >= next_report_ || wall - last_report_wall_ >= std::chrono::milliseconds(500))) {
     next_report_ = t + 0.5;
+    last_report_wall_ = wall;
     market_->report_progress(*robot_, t);
   }
   queries_->tick();

@@ -3,6 +3,7 @@
 // query protocol, its presence announcement, and its end of the auction (DdsMarket).
 #pragma once
 
+#include <chrono>
 #include <map>
 #include <memory>
 #include <string>
@@ -92,6 +93,7 @@ class RobotNode final : public ResourceDirectory {
   std::unique_ptr<DemandExchange> demands_;  // outlives robot_, which points at its proxies
   std::vector<Output> outputs_;
   double next_report_ = 0.0;
+  std::chrono::steady_clock::time_point last_report_wall_{};
   RobotPresence presence_;  // what join() announces
   DdsMarketOptions market_options_;
   const InformationTypeRegistry* types_ = nullptr;
