@@ -677,6 +677,34 @@ TEST_F(AuctionDdsTest, AWithdrawnHolderThatReportsItLetGoFencesItsTaskNoLonger) 
   EXPECT_LT(seconds_since(withdrawn), 1.5) << "lifted by the holder's report, not by the lease (2 s)";
 }
 
+// A holder that stops cleanly (its process told to end: a robot leaving the fleet) lets its
+// task go and says so in a last report before its participant goes: the supervisor, hearing it
+// gone, re-auctions at once instead of waiting out the lease.
+TEST_F(AuctionDdsTest, AHolderThatStopsCleanlyLeavesItsTaskUnfenced) {
+  options.holder_lease = 2.0;
+  quick_node("r1");
+  Auctioneer& a = auctioneer();
+  DdsMarket& market = *markets.back();
+  DdsTaskObserver observer(market);
+  wait_for_robots(1);
+  auto out = a.run(TaskSpec{"t", "quick", {}}, 0.0);
+  ASSERT_TRUE(out.ok() && out->winner.has_value());
+  double t = 0.0;
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        nodes.back()->step(t += 0.05);
+        (void)observer.intact(*out->winner, t, 100.0);
+        return market.fenced("t") && market.report("t", "r1").has_value();
+      },
+      5s));
+  nodes.clear();  // r1 stops
+  ASSERT_TRUE(test::wait_until([&] { return market.live_robots().count("r1") == 0; }, 5s));
+  const auto left = std::chrono::steady_clock::now();
+  a.release("t", t);  // what the supervisor does when the holder leaves
+  EXPECT_FALSE(market.fenced("t")) << "its last report said it let go";
+  EXPECT_LT(seconds_since(left), 0.1);
+}
+
 // What a dispatcher waits for before its first auction (--expect): the robot's participant is
 // matched both ways on every auction topic, not only present; never a robot nobody announced.
 TEST_F(AuctionDdsTest, ARobotCountsAsMatchedOnceEveryAuctionTopicIsMatchedBothWays) {

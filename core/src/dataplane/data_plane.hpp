@@ -179,6 +179,9 @@ class DataPlane {
   // be present for seconds before its bids or reports reach us (a lost discovery message is
   // repaired after a second).
   virtual bool auction_matched(const std::string& robot_id) const = 0;
+  // Waits up to `seconds` until every reader acknowledged what this participant wrote on
+  // `topic` (a robot's last report before its participant goes); false when some did not.
+  virtual bool flush_auction(AuctionTopic topic, double seconds) const = 0;
 
   // The coordination topic (RELIABLE, VOLATILE), delivered like the auction's. Fails when a
   // value is plugin-defined (it has no wire form).

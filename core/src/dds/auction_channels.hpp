@@ -71,6 +71,10 @@ class AuctionChannels {
   std::size_t matched_writers(AuctionTopic topic) const {
     return count(topic, [](const auto& channel) { return channel.matched_writers(); });
   }
+  // Waits up to `seconds` until what was written on `topic` is acknowledged by every reader.
+  bool wait_acked(AuctionTopic topic, double seconds) const {
+    return count(topic, [&](const auto& channel) { return channel.wait_acked(seconds) ? std::size_t{1} : 0; }) == 1;
+  }
   // Whether participant `p` is matched both ways on every auction topic: whatever either of us
   // sends the other on them now arrives (or is repaired).
   bool matched_both_ways(const ParticipantKey& p) const {

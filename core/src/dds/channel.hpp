@@ -136,6 +136,11 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
     if (writer_ != nullptr) writer_->set_listener(nullptr);
   }
   bool write(Msg& m) { return writer_ != nullptr && writer_->write(&m); }
+  // Waits up to `seconds` until every matched reader acknowledged what was written.
+  bool wait_acked(double seconds) const {
+    return writer_ == nullptr || writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(seconds)) ==
+                                     eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
+  }
   // Readers of this channel's writer (this participant's own included).
   std::size_t matched() const { return matched_.load(); }
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {

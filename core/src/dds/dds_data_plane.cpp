@@ -189,6 +189,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   void on_auction(std::function<void(const AuctionMessage&)> callback) override;
   std::size_t auction_readers(AuctionTopic topic) const override { return auction_.matched_readers(topic); }
   std::size_t auction_writers(AuctionTopic topic) const override { return auction_.matched_writers(topic); }
+  bool flush_auction(AuctionTopic topic, double seconds) const override { return auction_.wait_acked(topic, seconds); }
   bool auction_matched(const std::string& robot_id) const override {
     std::vector<dds::ParticipantKey> announcers;
     {

@@ -239,7 +239,7 @@ std::optional<std::string> collector_key(const AuctionMessage& m) {
 bool DdsMarket::book_report(const AuctionMessage& m, std::optional<AuctionMessage>& reply) {
   if (const auto* p = std::get_if<ProgressMessage>(&m)) {
     Report r{p->robot,          p->lead,       p->progress, p->remaining_json, p->failed, clock_(),
-             SteadyClock::now(), p->auction_id, p->active,   p->window,         p->motion};
+             SteadyClock::now(), p->auction_id, p->active,   p->seq,            p->window, p->motion};
     if (auto last = latest_.find(p->robot); last != latest_.end()) {
       report_gaps_[p->robot].observe(r.received - last->second.received);
     }
@@ -511,9 +511,10 @@ bool DdsMarket::stale_round(const std::string& task_id, const std::string& round
   return true;
 }
 
-// Until the last lease granted lapses; sooner when the withdrawn holding's lead robot reported,
-// after the withdraw was sent, that the lead is no longer active: its reports come in the order
-// it sent them, so it had let go. A lead that says nothing keeps the task fenced to the end.
+// Until the last lease granted lapses; sooner when the withdrawn holding's lead robot sent,
+// after its newest report on the holding, one that says the lead is no longer active: its
+// reports come in the order it sent them (numbered), so it had let go (a robot that stopped
+// says so in its last report). A lead that says nothing keeps the task fenced to the end.
 bool DdsMarket::fenced(const std::string& task_id) const {
   MutexLock lock(mutex_);
   auto it = fences_.find(task_id);
@@ -521,7 +522,7 @@ bool DdsMarket::fenced(const std::string& task_id) const {
   auto w = withdrawn_.find(task_id);
   if (w == withdrawn_.end() || w->second.robot.empty()) return true;
   auto rep = latest_.find(w->second.robot);
-  if (rep == latest_.end() || rep->second.received_wall <= w->second.at) return true;
+  if (rep == latest_.end() || rep->second.seq <= w->second.seq) return true;
   const auto& active = rep->second.active;
   return std::find(active.begin(), active.end(), w->second.lead) != active.end();
 }

@@ -96,6 +96,7 @@ class DdsMarket final : public Market {
     std::chrono::steady_clock::time_point received_wall;  // and the wall clock's
     std::string round;             // the round whose coalition it reports on
     std::vector<std::string> active;  // every active instance of the robot when it reported
+    std::uint32_t seq = 0;         // the robot's count of its reports
     WindowCounts window;           // its last dynamic window
     MotionState motion;            // stalls, why it stopped, how long it has not got anywhere
   };
@@ -276,7 +277,7 @@ class DdsMarket final : public Market {
   std::map<std::string, std::chrono::steady_clock::time_point> fences_ COMUTAR_GUARDED_BY(mutex_);
   struct Withdrawn {
     std::string robot, lead;  // the holding's lead, from its reports (empty: never heard)
-    std::chrono::steady_clock::time_point at;
+    std::uint32_t seq = 0;    // its newest report on the holding when it was withdrawn
   };
   std::map<std::string, Withdrawn> withdrawn_ COMUTAR_GUARDED_BY(mutex_);  // task -> its last withdraw
   // (task, round) -> when a report on it was last answered by a withdraw (stale_round)

@@ -299,9 +299,9 @@ void DdsMarket::release_task(const std::string& task_id, Time, const std::string
   {
     MutexLock lock(mutex_);
     std::erase_if(confirmed_, [&](const auto& c) { return c.first.first == task_id && (round.empty() || c.first.second == round); });
-    Withdrawn w{{}, {}, SteadyClock::now()};
+    Withdrawn w;
     for (const auto& [key, rep] : reports_) {
-      if (key.first == task_id && !rep.lead.empty() && (round.empty() || rep.round == round)) w = {key.second, rep.lead, w.at};
+      if (key.first == task_id && !rep.lead.empty() && (round.empty() || rep.round == round)) w = {key.second, rep.lead, rep.seq};
     }
     withdrawn_[task_id] = std::move(w);
   }

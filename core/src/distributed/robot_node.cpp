@@ -88,6 +88,16 @@ Status RobotNode::join() {
 }
 
 void RobotNode::stop(Time t) {
+  if (market_ && robot_) {
+    // Said before the participant goes: its tasks are let go, and its last report, which says
+    // nothing of them runs here, reaches the supervisor, whose fence on them then ends at once.
+    (void)market_->let_go_of_tasks("the robot stops", t);
+    {
+      MutexLock lock(mutex_);
+      market_->report_progress(*robot_, t);
+    }
+    (void)plane_->flush_auction(AuctionTopic::kProgress, 0.5);
+  }
   market_.reset();  // no auction message is handled from here on
   if (demands_) demands_->stop();  // holders of demands on us are told
   if (robot_) {
