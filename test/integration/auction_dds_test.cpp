@@ -35,7 +35,7 @@ struct FakeRobot {
   std::function<std::optional<AuctionMessage>(const AuctionMessage&)> respond;
   std::atomic<int> delay_ms{0};  // before each reply: a slow link, or a retransmission
 
-  FakeRobot(const std::string& id, int domain, const InformationTypeRegistry& types) {
+  FakeRobot(const std::string& id, int domain, const InformationTypeRegistry& types, bool present = true) : id_(id) {
     DataPlaneOptions o;
     o.domain_id = domain;
     o.participant_name = id;
@@ -60,11 +60,16 @@ struct FakeRobot {
         }).detach();
       }
     });
+    if (present) appear();
+  }
+  // Announces it (a fake made absent: its presence is heard only now).
+  void appear() {
     RobotPresence presence;
-    presence.robot_id = id;
+    presence.robot_id = id_;
     EXPECT_TRUE(plane->announce(presence).ok());
   }
   ~FakeRobot() { plane->on_auction({}); }
+  std::string id_;
   template <class Message>
   std::size_t count(bool (*which)(const Message&) = [](const Message&) { return true; }) {
     std::lock_guard<std::mutex> lock(mutex);
@@ -408,6 +413,28 @@ TEST_F(AuctionDdsTest, AnAwardToARobotThatDiedIsWithdrawnAndNothingStaysReserved
   ASSERT_TRUE(retry->winner.has_value());
   EXPECT_EQ(retry->winner->bidder, "r1");
   EXPECT_EQ(state(r1, "p0"), ActionState::kActive);
+}
+
+// A winner whose presence the auctioneer has not heard yet (a dispatcher just started, the
+// presence sample still in flight) is waited for: its start report counts, and the award is not
+// voided as if its robot were gone (dispatcher_standby once saw a task started twice so).
+TEST_F(AuctionDdsTest, AWinnerWhosePresenceIsHeardJustAfterTheAwardStartsIt) {
+  FakeRobot late("late", domain, catalog.types(), /*present=*/false);
+  late.respond = [](const AuctionMessage& m) -> std::optional<AuctionMessage> {
+    const auto* w = std::get_if<AwardMessage>(&m);
+    if (w == nullptr || w->awards.empty() || w->awards.front().bidder != "late") return std::nullopt;
+    return StartedMessage{w->auctioneer, {}, w->auction_id, RoundKind::kSingleTask, {{w->awards.front().task_id, {}}}};
+  };
+  DdsMarket market(*plane, "auctioneer", nullptr, nullptr, DdsMarket::Clock{}, options);
+  ASSERT_TRUE(late.matched_with(2));
+  std::thread appear([&] {
+    std::this_thread::sleep_for(300ms);
+    late.appear();
+  });
+  const auto failed = market.award("t", Bid{"t", "late", "p0", {"late/p0"}, 1.0, "auctioneer/r1", true}, 0.0);
+  appear.join();
+  EXPECT_TRUE(failed.empty()) << failed.front();
+  EXPECT_EQ(late.count<AwardMessage>(), 1u);
 }
 
 // A holder cut off from its supervisor (its participant goes: a partition, or a restart) holds

@@ -85,15 +85,19 @@ std::vector<AuctionMessage> DdsMarket::announce_and_wait(AnnounceMessage announc
 std::vector<AuctionMessage> DdsMarket::award_and_wait(AwardMessage award, const std::set<std::string>& robots) {
   const std::string key = award.auction_id + "/award";
   // A robot that bid has its bid writer matched, not yet perhaps its start report's (each
-  // topic is discovered on its own): a start report sent before would be lost, and the award
-  // voided though the robot started.
+  // topic is discovered on its own), nor perhaps its presence heard (a dispatcher just
+  // started): a start report sent before would be lost, or not waited for, and the award
+  // voided though the robot started. A robot not present after a second is taken as gone.
+  const auto sent = SteadyClock::now();
   const auto matched_by = after(options_.award_window * options_.max_window_factor);
-  auto unmatched = [&] {
-    const auto live = live_robots();  // a robot gone is not waited for
-    return std::any_of(robots.begin(), robots.end(),
-                       [&](const std::string& r) { return live.count(r) != 0 && !plane_.auction_matched(r); });
+  auto waiting = [&] {
+    const auto live = live_robots();
+    const bool grace = SteadyClock::now() - sent < std::chrono::seconds(1);
+    return std::any_of(robots.begin(), robots.end(), [&](const std::string& r) {
+      return live.count(r) != 0 ? !plane_.auction_matched(r) : grace;
+    });
   };
-  while (SteadyClock::now() < matched_by && unmatched()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  while (SteadyClock::now() < matched_by && waiting()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   award.holder_lease = options_.holder_lease;
   if (options_.holder_lease > 0) {  // the winners' leases run from before this award: fenced meanwhile
     MutexLock lock(mutex_);
