@@ -111,8 +111,9 @@ class DdsMarket final : public Market {
   // acknowledges the reports on a holding it has this robot run, each acknowledgement good for
   // the lease (wall clock) from when the report was sent; a robot that hears none for that long
   // may be cut off, and the task be another robot's by now, or its supervisor be restarting.
-  // Call it before every step that moves the robot. Returns the tasks held still.
-  std::vector<std::string> hold_lapsed_holdings(Time t);
+  // Call it before every step that moves the robot: it also records the step's clock. Returns
+  // the tasks held still.
+  std::vector<std::string> before_step(Time t);
   // Auctioneer side (the supervisor): `holder`'s coalition is intact, or not any more. Reports
   // on a confirmed holding are acknowledged; once it is not, no longer.
   void confirm_holding(const Bid& holder, bool intact);
@@ -213,6 +214,7 @@ class DdsMarket final : public Market {
   void pool_loop();
   void announce_loop();
   void standstill_loop();
+  std::vector<std::string> hold_lapsed_holdings() COMUTAR_EXCLUDES(mutex_);
   void send_reports(std::vector<ProgressMessage> reports, Time t) COMUTAR_EXCLUDES(mutex_);
   void post(std::function<void()> job);
   bool book_report(const AuctionMessage& m, std::optional<AuctionMessage>& reply) COMUTAR_REQUIRES(mutex_);
@@ -262,7 +264,7 @@ class DdsMarket final : public Market {
   };
   std::map<std::pair<std::string, std::string>, Lease> leases_ COMUTAR_GUARDED_BY(mutex_);
   // Robot side: its last reports, its clock then, when they were last sent, and the clock of
-  // its last step (hold_lapsed_holdings).
+  // its last step (before_step).
   struct LastReports {
     std::vector<ProgressMessage> reports;
     Time t = 0.0;

@@ -122,12 +122,19 @@ std::vector<std::string> DdsMarket::let_go_of_tasks(const std::string& why, Time
 // A lapsed lease holds the task still (its supervisor may be restarting, or the robot cut off
 // from it); an acknowledgement renewing it lets it go on. Only a withdraw, or a pause past the
 // liveliness lease, lets the task go: a supervisor that re-awards it withdraws it from here.
-std::vector<std::string> DdsMarket::hold_lapsed_holdings(Time t) {
+std::vector<std::string> DdsMarket::before_step(Time t) {
+  {
+    MutexLock lock(mutex_);
+    last_reports_.stepped = t;  // what standstill_loop compares the clock with
+  }
+  return hold_lapsed_holdings();
+}
+
+std::vector<std::string> DdsMarket::hold_lapsed_holdings() {
   std::vector<std::string> held;
   if (local_ == nullptr) return held;
   {
     MutexLock lock(mutex_);
-    last_reports_.stepped = t;
     if (leases_.empty()) return held;  // nothing leased: nothing to do on this tick
   }
   const auto running = local_->running();

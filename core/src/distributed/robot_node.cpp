@@ -132,7 +132,7 @@ ScriptEvent RobotNode::apply(const ScriptStep& step) {
 }
 
 void RobotNode::step(Time t) {
-  if (market_) (void)market_->hold_lapsed_holdings(t);  // before anything moves
+  if (market_) (void)market_->before_step(t);  // before anything moves
   MutexLock lock(mutex_);
   robot_->step(t);
   demands_->tick(t);
