@@ -11,10 +11,12 @@ install(TARGETS comutar_core EXPORT comutarTargets
 install(DIRECTORY core/include/comutar DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS comutar RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 
-# What a user of the installed tree needs besides the binaries: the wire types as IDL (for any
-# DDS program), the manifests' JSON Schemas, the scenarios as examples, the docs, the licence.
+# What a user of the installed tree needs besides the binaries: the wire types as IDL in their
+# wire form (for any vendor's DDS program, idl/CMakeLists.txt), the comutar_msgs ROS 2 package, the
+# manifests' JSON Schemas, the scenarios as examples, the docs, the licence.
 set(COMUTAR_INSTALL_DATA_DIR ${CMAKE_INSTALL_DATADIR}/comutar)
-install(DIRECTORY idl/ DESTINATION ${COMUTAR_INSTALL_DATA_DIR}/idl FILES_MATCHING PATTERN "*.idl")
+install(DIRECTORY ${COMUTAR_WIRE_IDL_DIR}/ DESTINATION ${COMUTAR_INSTALL_DATA_DIR}/idl FILES_MATCHING PATTERN "*.idl")
+install(DIRECTORY packaging/ros2/comutar DESTINATION ${COMUTAR_INSTALL_DATA_DIR}/ros2)
 install(DIRECTORY docs/schemas/ DESTINATION ${COMUTAR_INSTALL_DATA_DIR}/schemas)
 install(DIRECTORY scenarios/ DESTINATION ${COMUTAR_INSTALL_DATA_DIR}/examples/scenarios)
 install(DIRECTORY docs/ DESTINATION ${CMAKE_INSTALL_DOCDIR} PATTERN schemas EXCLUDE)

@@ -31,15 +31,18 @@ comutar_module(distributed SOURCES dds_market.cpp dds_market_auctioneer.cpp dds_
   robot_node.cpp DEPENDS allocation dataplane)
 # The data plane on Fast DDS (the only module that uses Fast DDS and the generated types).
 comutar_module(dds SOURCES dds_data_plane.cpp participant_qos.cpp auction_codec.cpp framework_codec.cpp type_bindings.cpp recipient_filter.cpp
-  task_codec.cpp task_topics.cpp clock_topic.cpp shm_cleaner.cpp
+  task_codec.cpp task_topics.cpp clock_topic.cpp shm_cleaner.cpp ros2_bindings.cpp ros_discovery.cpp
   DEPENDS dataplane LIBRARIES comutar_msgs fastrtps fastcdr)
+
+# A robot's body behind its standard ROS 2 topics (odom, scan, cmd_vel, map): docs/ros2.md.
+comutar_module(ros2 SOURCES ros2_topics.cpp ros2_devices.cpp occupancy.cpp DEPENDS dataplane feasibility)
 
 # The task service: the dispatcher, its SQLite store and HTTP API (the only module that uses SQLite
 # and cpp-httplib).
 comutar_module(dispatch SOURCES task_store.cpp task_validation.cpp dispatcher.cpp dispatcher_roles.cpp task_client.cpp task_json.cpp task_table.cpp http_api.cpp
   DEPENDS distributed LIBRARIES SQLite::SQLite3 PkgConfig::HTTPLIB)
 
-set(COMUTAR_CORE_MODULES model plugin manifest feasibility robot dataplane allocation embedded distributed dds dispatch)
+set(COMUTAR_CORE_MODULES model plugin manifest feasibility robot dataplane allocation embedded distributed dds dispatch ros2)
 add_library(comutar_core SHARED)
 add_library(comutar::core ALIAS comutar_core)
 foreach(m IN LISTS COMUTAR_CORE_MODULES)
@@ -68,8 +71,8 @@ target_link_libraries(comutar_host INTERFACE comutar_core nlohmann_json::nlohman
 # The simulator host: the simulator's DDS process (sim-server), the embedded run, the robot
 # processes of a one-command distributed run, run records and figures. Its own library: the
 # core knows nothing of the simulator.
-comutar_module(simhost SOURCES bridge_devices.cpp dispatcher_process.cpp robot_processes.cpp run_record.cpp sim_run.cpp sim_server.cpp spawn.cpp
-  DEPENDS embedded dispatch LIBRARIES comutar_sim)
+comutar_module(simhost SOURCES dispatcher_process.cpp robot_processes.cpp run_record.cpp sim_run.cpp sim_server.cpp spawn.cpp world_map.cpp
+  DEPENDS embedded dispatch ros2 LIBRARIES comutar_sim)
 add_library(comutar_simhost STATIC)
 target_link_libraries(comutar_simhost PUBLIC comutar_module_simhost comutar_host comutar_sim)
 comutar_write_module_table()

@@ -66,11 +66,14 @@ struct RobotOptions {
   std::filesystem::path world;          // empty: an empty 20 m x 20 m room
   std::vector<double> pose{0, 0, 0};    // start pose in the world
   std::vector<std::string> activate;    // action instances to start
-  double duration = 0;                  // s of simulated time; 0 = until interrupted
+  double duration = 0;                  // s of the robot's clock from its start; 0 = until interrupted
   double time_step = 0.05;              // s
   unsigned seed = 1;
   std::string query;                    // optional: query another robot and print what arrives
-  bool sim_bridge = false;              // the body lives in `comutar sim-server`, over DDS
+  std::string devices = "sim";          // sim: simulated here; ros2: behind ROS 2 topics (docs/ros2.md)
+  std::string ros_namespace;            // --devices ros2: the topics' namespace; empty: the robot's id
+  bool use_sim_time = false;            // --devices ros2: the clock is rt/clock, not the system's
+  bool sim_bridge = false;              // `comutar sim-server`'s body: --devices ros2 --use-sim-time
   std::filesystem::path script;         // a scenario whose script steps for this robot run here
 };
 

@@ -1,4 +1,5 @@
 // `comutar dispatcher`: the task service as its own process (docs/dispatcher.md).
+#include <cctype>
 #include <atomic>
 #include <csignal>
 #include <iostream>
@@ -49,6 +50,16 @@ int dispatcher(const DomainOptions& domain, const DispatcherCommandOptions& opti
   auto plane = open_plane(domain, types, "comutar-" + options.id);
   if (!plane) {
     std::cerr << "error: " << plane.error().message() << "\n";
+    return 1;
+  }
+  // A ROS 2 node: its id with what a ROS 2 name may not hold made '_'.
+  std::string node = options.id;
+  for (char& c : node) {
+    if (std::isalnum(static_cast<unsigned char>(c)) == 0) c = '_';
+  }
+  if (node.empty() || std::isdigit(static_cast<unsigned char>(node.front())) != 0) node = "dispatcher_" + node;
+  if (Status s = (*plane)->advertise_ros_node(node, "/"); !s.ok()) {
+    std::cerr << "error: " << s.message() << "\n";
     return 1;
   }
   auto d = Dispatcher::open(**plane, std::move(*store), options_of(options));

@@ -96,7 +96,7 @@ struct Cli {
   }
 
   void add_robot_command(CLI::App& app) {
-    auto* rb = app.add_subcommand("robot", "run one robot in this process on the simulator (distributed mode)");
+    auto* rb = app.add_subcommand("robot", "run one robot in this process: its body simulated here, or behind ROS 2 topics");
     rb->add_option("manifest", robot.manifest, "robot manifest")->required();
     rb->add_option("--world", robot.world, "world file for the simulator");
     rb->add_option("--pose", robot.pose, "start pose x y theta")->expected(3);
@@ -105,7 +105,14 @@ struct Cli {
     rb->add_option("--time-step", robot.time_step, "control period, s")->check(CLI::PositiveNumber);
     rb->add_option("--seed", robot.seed, "seed of the simulator's random sources");
     rb->add_option("-q,--query", robot.query, "query the domain and print the samples that arrive");
-    rb->add_flag("--sim-bridge", robot.sim_bridge, "the body is simulated by comutar sim-server on the domain");
+    rb->add_option("--devices", robot.devices,
+                   "sim: a body simulated in this process; ros2: a base behind its ROS 2 topics (odom, scan, cmd_vel, map)")
+        ->check(CLI::IsMember({"sim", "ros2"}));
+    rb->add_option("--namespace", robot.ros_namespace, "with --devices ros2: the topics' namespace (default: the robot's id)");
+    rb->add_flag("--use-sim-time", robot.use_sim_time,
+                 "with --devices ros2: the robot's clock is rt/clock (a simulator's), not the system's");
+    rb->add_flag("--sim-bridge", robot.sim_bridge,
+                 "the body is comutar sim-server's on the domain: --devices ros2 --use-sim-time");
     rb->add_option("--script", robot.script,
                    "scenario file: its script's steps for this robot (admit, activate, release) run at their times")
         ->check(CLI::ExistingFile);

@@ -454,6 +454,12 @@ std::optional<Pose2D> Simulator::pose(const std::string& robot) const {
   return b->pose;
 }
 
+std::optional<std::pair<double, double>> Simulator::velocity(const std::string& robot) const {
+  const Body* b = find(robot);
+  if (b == nullptr) return std::nullopt;
+  return std::make_pair(b->v, b->w);
+}
+
 Devices Simulator::devices(const std::string& robot) {
   Body* b = find(robot);
   if (b == nullptr) return {};

@@ -20,12 +20,27 @@ for p in read_laser localize detect_obstacle detect_box push_box export_data imp
   "$comutar" plugin-info "comutar_$p" > /dev/null || fail "the installed CLI cannot load comutar_$p"
 done
 [[ $(ls "$plugins" | wc -l) -eq 11 ]] || fail "expected 11 plugins in $plugins: $(ls "$plugins")"
-for f in share/comutar/idl/Auction.idl share/comutar/idl/Framework.idl share/comutar/schemas/robot.schema.json \
+for f in share/comutar/idl/comutar/msg/Auction.idl share/comutar/idl/comutar/msg/Framework.idl \
+         share/comutar/idl/sensor_msgs/msg/LaserScan.idl share/comutar/idl/rmw_dds_common/msg/ParticipantEntitiesInfo.idl \
+         share/comutar/ros2/comutar/package.xml share/comutar/ros2/comutar/msg/RobotAnnouncement.msg \
+         share/comutar/schemas/robot.schema.json \
          share/comutar/schemas/scenario.schema.json share/comutar/examples/scenarios/box_push/scenario.json \
          share/doc/comutar/plugin-guide.md share/doc/comutar/LICENSE share/doc/comutar/README.md; do
   [[ -f "$prefix/$f" ]] || fail "$f is not installed"
 done
 "$comutar" --version | grep -q "^comutar " || fail "the installed CLI has no --version"
+# The installed IDL is the wire form, and another vendor's compiler takes every file unchanged.
+grep -q "module msg { module dds_ {" "$prefix/share/comutar/idl/comutar/msg/Framework.idl" ||
+  fail "the installed IDL does not name the types as the wire does"
+grep -q "struct RobotAnnouncement_ {" "$prefix/share/comutar/idl/comutar/msg/Framework.idl" ||
+  fail "the installed IDL has no RobotAnnouncement_"
+idl_count=0
+while IFS= read -r -d '' f; do
+  idlc -x final -I "$prefix/share/comutar/idl" -o "$work/idlc" "$f" > "$work/idlc.log" 2>&1 ||
+    fail "Cyclone's idlc rejects the installed $(basename "$f"): $(cat "$work/idlc.log")"
+  idl_count=$((idl_count + 1))
+done < <(mkdir -p "$work/idlc" && find "$prefix/share/comutar/idl" -name '*.idl' -print0)
+(( idl_count >= 26 )) || fail "only $idl_count IDL files installed"
 
 # The README's scenarios, run by the installed CLI from the installed examples.
 ex="$prefix/share/comutar/examples/scenarios"
@@ -68,10 +83,10 @@ for dep in libfastrtps libfcl libspdlog libstdc++6; do
   grep -q "$dep" "$work/depends.txt" || fail "the .deb does not depend on $dep: $(cat "$work/depends.txt")"
 done
 dpkg-deb -c "$deb" > "$work/contents.txt"
-for f in ./usr/bin/comutar ./usr/lib/comutar/plugins/libcomutar_transport.so ./usr/share/comutar/idl/Auction.idl \
+for f in ./usr/bin/comutar ./usr/lib/comutar/plugins/libcomutar_transport.so ./usr/share/comutar/idl/comutar/msg/Auction.idl \
          ./usr/share/doc/comutar/LICENSE ./usr/lib/pkgconfig/comutar.pc; do
   grep -q " $f\$" "$work/contents.txt" || fail "the .deb has no $f"
 done
 dpkg-deb -x "$deb" "$work/root"
 file "$work/root/usr/bin/comutar" | grep -q ", stripped" || fail "the packaged executable is not stripped"
-echo "install: 11 plugins, IDL, schemas, examples, docs; the installed CLI ran the README's scenarios; pkg-config and the .deb work"
+echo "install: 11 plugins, $idl_count IDL files (idlc takes each), the ROS 2 package, schemas, examples, docs; the installed CLI ran the README's scenarios; pkg-config and the .deb work"

@@ -1,24 +1,57 @@
-# Interoperability with another vendor: a Cyclone DDS peer built from comutar's IDL.
+# Interoperability with another vendor: a Cyclone DDS peer built with Cyclone's idlc from the IDL
+# comutar installs (share/comutar/idl, its wire form: idl/CMakeLists.txt), unchanged.
 enable_language(C)
 find_package(CycloneDDS REQUIRED)
-find_program(INTEROP_PYTHON3 python3 REQUIRED)
+find_program(IDLC_EXECUTABLE idlc REQUIRED)  # Debian: cyclonedds-tools
 
-# Rewrite the IDL with ROS 2 names (what rosidl does) at configure time; re-run when it changes.
-set(ros2_idl_dir "${CMAKE_CURRENT_BINARY_DIR}/ros2_idl")
-set(idl_sources "${PROJECT_SOURCE_DIR}/idl/RobotPose.idl" "${PROJECT_SOURCE_DIR}/idl/Dispatch.idl")
-execute_process(
-  COMMAND ${INTEROP_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/ros2_idl.py ${ros2_idl_dir} ${idl_sources}
-  RESULT_VARIABLE ros2_idl_result)
-if(NOT ros2_idl_result EQUAL 0)
-  message(FATAL_ERROR "ros2_idl.py failed")
-endif()
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS ${idl_sources} ${CMAKE_CURRENT_SOURCE_DIR}/ros2_idl.py)
+set(cyclone_dir "${CMAKE_CURRENT_BINARY_DIR}/cyclone")
+set(cyclone_sources)
+foreach(f IN LISTS COMUTAR_WIRE_IDL_FILES)
+  get_filename_component(dir "${f}" DIRECTORY)
+  get_filename_component(base "${f}" NAME_WE)
+  set(out "${cyclone_dir}/${dir}")
+  add_custom_command(
+    OUTPUT "${out}/${base}.c" "${out}/${base}.h"
+    COMMAND ${CMAKE_COMMAND} -E make_directory "${out}"
+    COMMAND ${IDLC_EXECUTABLE} -x final -I "${COMUTAR_WIRE_IDL_DIR}" -o "${out}" "${COMUTAR_WIRE_IDL_DIR}/${f}"
+    DEPENDS comutar_wire_idl "${COMUTAR_WIRE_IDL_DIR}/${f}"
+    COMMENT "idlc: ${f} as installed"
+    VERBATIM)
+  list(APPEND cyclone_sources "${out}/${base}.c")
+endforeach()
+add_library(comutar_cyclone_types STATIC ${cyclone_sources})
+target_include_directories(comutar_cyclone_types PUBLIC "${cyclone_dir}")
+target_link_libraries(comutar_cyclone_types PUBLIC CycloneDDS::ddsc)
 
-idlc_generate(TARGET comutar_cyclone_types FILES "${ros2_idl_dir}/RobotPose.idl" "${ros2_idl_dir}/Dispatch.idl"
-  "${CMAKE_CURRENT_SOURCE_DIR}/rosgraph_clock.idl" DEFAULT_EXTENSIBILITY final)
 add_executable(cyclone_peer cyclone_peer.c)
 target_link_libraries(cyclone_peer PRIVATE comutar_cyclone_types CycloneDDS::ddsc)
 
 comutar_add_test(interop_tests LABEL interop SOURCES interop_test.cpp)
 add_dependencies(interop_tests cyclone_peer)
 target_compile_definitions(interop_tests PRIVATE CYCLONE_PEER="$<TARGET_FILE:cyclone_peer>")
+
+# A ROS 2 base on the wire (Odometry, LaserScan, Twist; a sim-server's topics read as ROS 2 reads them).
+add_executable(ros2_base ros2_base.c)
+target_link_libraries(ros2_base PRIVATE comutar_cyclone_types CycloneDDS::ddsc m)
+foreach(row "drive;90" "blind;91")
+  list(GET row 0 case)
+  list(GET row 1 domain)
+  add_test(NAME ros2_base_${case}
+    COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros2_robot.sh $<TARGET_FILE:comutar> $<TARGET_FILE:ros2_base>
+            $<TARGET_FILE:cyclone_peer> ${PROJECT_SOURCE_DIR}/scenarios/transport_survey/r1.json ${domain} ${case})
+  set_tests_properties(ros2_base_${case} PROPERTIES LABELS "interop;dds" TIMEOUT 90)
+endforeach()
+add_test(NAME ros2_sim_server_topics
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros2_sim.sh $<TARGET_FILE:comutar> $<TARGET_FILE:ros2_base>
+          ${PROJECT_SOURCE_DIR}/scenarios/box_push 92)
+set_tests_properties(ros2_sim_server_topics PROPERTIES LABELS "interop;dds" TIMEOUT 60)
+# The ROS 2 package's .msg files describe the wire exactly (the IDL's structs, fields, layouts).
+find_package(Python3 REQUIRED COMPONENTS Interpreter)
+add_test(NAME ros2_msgs_match_idl
+  COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/msg_matches_idl.py ${PROJECT_SOURCE_DIR}/idl/comutar/msg
+          ${PROJECT_SOURCE_DIR}/packaging/ros2/comutar)
+set_tests_properties(ros2_msgs_match_idl PROPERTIES LABELS "interop")
+add_test(NAME ros2_names_refused
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros2_names.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey/r1.json 93)
+set_tests_properties(ros2_names_refused PROPERTIES LABELS "interop")

@@ -7,16 +7,24 @@
  *   cyclone_peer table <domain> <count> <timeout_s>                 prints "task <id> <kind> <state>" per task
  *   cyclone_peer clock <domain> <count> <timeout_s>                 reads rt/clock as rclcpp does, prints "clock <s>"
  *   cyclone_peer tick <domain> <seconds> <count>                    publishes rt/clock as a ROS 2 simulator does
+ *   cyclone_peer presence <domain> <robot> <timeout_s>              reads rt/comutar/robots as a late joiner, prints
+ *                                                                   "robot <id> <version> actions <a> <b> ..." per robot
+ *   cyclone_peer auction <domain> <timeout_s>                       reads rt/comutar/auction/announce and .../award,
+ *                                                                   prints "announce <round> <task> <kind>" and
+ *                                                                   "award <round> <task> <bidder>/<instance> <cost>"
  * Exit status 0 when <count> samples were received (sub, table), sent to a matched reader (pub),
- * or the dispatcher replied (submit, accepted or not). */
+ * the dispatcher replied (submit, accepted or not), <robot> was heard (presence), or an award
+ * came (auction). */
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
 
-#include "Dispatch.h"
-#include "RobotPose.h"
-#include "rosgraph_clock.h"
+#include "comutar/msg/Auction.h"
+#include "comutar/msg/Dispatch.h"
+#include "comutar/msg/Framework.h"
+#include "comutar/msg/RobotPose.h"
+#include "rosgraph_msgs/msg/Clock.h"
 #include "dds/dds.h"
 
 static int subscribe(dds_entity_t participant, dds_entity_t topic, int count, double timeout_s) {
@@ -230,12 +238,90 @@ static int clock_pub(dds_entity_t participant, double seconds, int count) {
   return 0;
 }
 
+/* Presence as any DDS tool reads it: RELIABLE, TRANSIENT_LOCAL, one sample per robot. */
+static int presence(dds_entity_t participant, const char* robot, double timeout_s) {
+  dds_entity_t topic =
+      dds_create_topic(participant, &comutar_msg_dds__RobotAnnouncement__desc, "rt/comutar/robots", NULL, NULL);
+  dds_qos_t* qos = reliable(1);
+  dds_entity_t reader = dds_create_reader(participant, topic, qos, NULL);
+  dds_delete_qos(qos);
+  if (reader < 0) return 2;
+  int found = 0;
+  const dds_time_t end = dds_time() + (dds_duration_t)(timeout_s * 1e9);
+  while (!found && dds_time() < end) {
+    void* samples[1] = {NULL};
+    dds_sample_info_t info;
+    if (dds_take(reader, samples, &info, 1, 1) > 0) {
+      const comutar_msg_dds__RobotAnnouncement_* a = samples[0];
+      if (info.valid_data) {
+        printf("robot %s %s actions", a->robot_id, a->comutar_version);
+        for (uint32_t i = 0; i < a->actions._length; ++i) printf(" %s", a->actions._buffer[i].instance);
+        printf("\n");
+        fflush(stdout);
+        found = strcmp(a->robot_id, robot) == 0;
+      }
+      dds_return_loan(reader, samples, 1);
+    } else {
+      dds_sleepfor(DDS_MSECS(10));
+    }
+  }
+  return found ? 0 : 1;
+}
+
+/* The auction's public topics, as an observer reads them (RELIABLE, VOLATILE). */
+static int auction(dds_entity_t participant, double timeout_s) {
+  dds_entity_t at = dds_create_topic(participant, &comutar_msg_dds__Announcement__desc, "rt/comutar/auction/announce",
+                                     NULL, NULL);
+  dds_entity_t wt = dds_create_topic(participant, &comutar_msg_dds__Award__desc, "rt/comutar/auction/award", NULL, NULL);
+  dds_qos_t* qos = reliable(0);
+  dds_entity_t announces = dds_create_reader(participant, at, qos, NULL);
+  dds_entity_t awards = dds_create_reader(participant, wt, qos, NULL);
+  dds_delete_qos(qos);
+  if (announces < 0 || awards < 0) return 2;
+  int awarded = 0;
+  const dds_time_t end = dds_time() + (dds_duration_t)(timeout_s * 1e9);
+  while (!awarded && dds_time() < end) {
+    void* samples[1] = {NULL};
+    dds_sample_info_t info;
+    int any = 0;
+    if (dds_take(announces, samples, &info, 1, 1) > 0) {
+      const comutar_msg_dds__Announcement_* a = samples[0];
+      for (uint32_t i = 0; info.valid_data && i < a->tasks._length; ++i) {
+        printf("announce %s %s %s\n", a->auction_id, a->tasks._buffer[i].task_id, a->tasks._buffer[i].task_kind);
+      }
+      dds_return_loan(announces, samples, 1);
+      any = 1;
+    }
+    samples[0] = NULL;
+    if (dds_take(awards, samples, &info, 1, 1) > 0) {
+      const comutar_msg_dds__Award_* w = samples[0];
+      for (uint32_t i = 0; info.valid_data && i < w->awards._length; ++i) {
+        const comutar_msg_dds__TaskAward_* x = &w->awards._buffer[i];
+        printf("award %s %s %s/%s %.2f\n", w->auction_id, x->task_id, x->bidder, x->instance, x->cost);
+        awarded = 1;
+      }
+      dds_return_loan(awards, samples, 1);
+      any = 1;
+    }
+    fflush(stdout);
+    if (!any) dds_sleepfor(DDS_MSECS(5));
+  }
+  return awarded ? 0 : 1;
+}
+
 int main(int argc, char** argv) {
   if (argc == 5 && (strcmp(argv[1], "clock") == 0 || strcmp(argv[1], "tick") == 0)) {
     dds_entity_t p = dds_create_participant((dds_domainid_t)atoi(argv[2]), NULL, NULL);
     if (p < 0) return 2;
     const int rc = strcmp(argv[1], "clock") == 0 ? clock_sub(p, atoi(argv[3]), atof(argv[4]))
                                                  : clock_pub(p, atof(argv[3]), atoi(argv[4]));
+    dds_delete(p);
+    return rc;
+  }
+  if ((argc == 5 && strcmp(argv[1], "presence") == 0) || (argc == 4 && strcmp(argv[1], "auction") == 0)) {
+    dds_entity_t p = dds_create_participant((dds_domainid_t)atoi(argv[2]), NULL, NULL);
+    if (p < 0) return 2;
+    const int rc = argc == 5 ? presence(p, argv[3], atof(argv[4])) : auction(p, atof(argv[3]));
     dds_delete(p);
     return rc;
   }

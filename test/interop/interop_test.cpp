@@ -114,7 +114,7 @@ TEST(CycloneInterop, ComutarConsumerReceivesWhatCyclonePublishes) {
   EXPECT_GT(got.back().pose.x, got.front().pose.x);
 }
 
-// The task service to any DDS program: a Cyclone program built from idl/Dispatch.idl submits
+// The task service to any DDS program: a Cyclone program built from idl/comutar/msg/Dispatch.idl submits
 // a task (stored, acknowledged), is refused with the JSON path for a bad one (nothing stored),
 // and reads the task table as a late joiner.
 TEST(CycloneInterop, ACycloneProgramSubmitsTasksAndReadsTheTaskTable) {

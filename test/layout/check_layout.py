@@ -25,12 +25,28 @@ MAX_FILE_LINES = 700
 NS = "__ns__"  # stands for "::" in nested namespace names while pmccabe reads them
 SOURCE_SUFFIXES = {".cpp", ".hpp", ".h", ".c"}
 INCLUDE = re.compile(r'^\s*#\s*include\s+([<"])([^">]+)[">]', re.M)
-DDS_PREFIXES = ("fastdds/", "fastrtps/", "fastcdr/", "comutar/msg/")
+FAST_DDS_PREFIXES = ("fastdds/", "fastrtps/", "fastcdr/")
+
+
+def generated_prefixes(root):
+    """"<package>/msg/" of every package fastddsgen generates types for (idl/CMakeLists.txt):
+    comutar's own (idl/comutar) and the ROS 2 ones (idl/ros2/<package>)."""
+    idl = root / "idl"
+    packages = {"comutar"}
+    for folder in (idl, idl / "ros2"):
+        if folder.is_dir():
+            packages |= {p.name for p in folder.iterdir() if p.is_dir() and p.name != "ros2"}
+    return tuple(f"{p}/msg/" for p in sorted(packages))
+
+
 # Outside core/src/dds, a few files may use Fast DDS directly, each for a reason.
 DDS_ALLOWED = {
     "bench/data_plane_latency.cpp": "the raw Fast DDS baseline the data plane is measured against",
     "test/interop/interop_test.cpp": "decodes comutar's topics with the generated types, as a DDS tool would",
 }
+# C programs under test/interop are Cyclone DDS peers: they include the C headers Cyclone's idlc
+# writes from the installed IDL, which share the generated types' paths but are not Fast DDS's.
+CYCLONE_PEERS = "test/interop/"
 
 
 def load_modules(table):
@@ -80,7 +96,7 @@ def check_modules(root, deps, closure, errors):
             if kind != '"':
                 continue
             head = name.split("/", 1)[0]
-            if name.startswith("comutar/msg/"):
+            if name.startswith(generated_prefixes(root)):
                 if module != "dds":
                     errors.append(f"core/src/{rel}: includes {name}: generated DDS types belong to module dds")
             elif head == "comutar":
@@ -105,7 +121,9 @@ def check_walls(root, deps, errors):
     for p in sources(root, *checked):
         rel = p.relative_to(root).as_posix()
         for kind, name in includes(p):
-            dds = name.startswith(DDS_PREFIXES)
+            generated = name.startswith(generated_prefixes(root))
+            cyclone_peer = rel.startswith(CYCLONE_PEERS) and rel.endswith(".c") and generated
+            dds = name.startswith(FAST_DDS_PREFIXES) or (generated and not cyclone_peer)
             if dds and not rel.startswith("core/src/dds/") and rel not in DDS_ALLOWED:
                 errors.append(f"{rel}: includes {name}: Fast DDS and its types only in core/src/dds/")
             if name.startswith("fcl/") and not (rel.startswith("core/src/feasibility/") or rel.startswith("sim/")):

@@ -1,5 +1,5 @@
 // The auction's messages as plain structs, one per role, each on its own topic
-// (idl/Auction.idl has their wire form; docs/auction.md the table of topics and who writes each).
+// (idl/comutar/msg/Auction.idl has their wire form; docs/auction.md the table of topics and who writes each).
 // The auctioneer writes announcements, awards and withdrawals; robots write bids, start reports,
 // the coalition requests, offers and releases among themselves, and progress.
 #pragma once

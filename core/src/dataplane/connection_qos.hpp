@@ -29,6 +29,9 @@ struct ConnectionQos {
   std::vector<std::string> filter_parameters;
   std::optional<double> downsample_period;  // s; done in our code (no TIME_BASED_FILTER in Fast DDS 2.x)
   double lifetime = 0.0;               // s the connection lasts; 0 = until the first answer
+  // Liveliness with no lease, ROS 2's default (device topics, docs/ros2.md): a ROS 2 writer offers
+  // none, and a reader asking for a lease would never match it.
+  bool ros2_liveliness = false;
   std::optional<std::string> profile;  // a Fast DDS XML profile name that overrides all of the above
 
   // "reliability=best_effort durability=volatile depth=15 deadline=0.133s ..." for the CLI.

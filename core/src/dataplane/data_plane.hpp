@@ -117,14 +117,14 @@ struct QueryAnswerMessage {
   double cost = 0;
 };
 
-// What a demand message asks or says (idl/Framework.idl: who sends each).
+// What a demand message asks or says (idl/comutar/msg/Framework.idl: who sends each).
 enum class DemandKind { kCheck, kReserve, kReply, kUpdate, kRelease, kRevoke };
 inline const char* to_string(DemandKind kind) {
   static constexpr std::array<const char*, 6> kNames{"check", "reserve", "reply", "update", "release", "revoke"};
   return kNames[static_cast<std::size_t>(kind)];
 }
 
-// Demands on another robot's resources, on rt/comutar/demands (idl/Framework.idl says what each
+// Demands on another robot's resources, on rt/comutar/demands (idl/comutar/msg/Framework.idl says what each
 // kind carries). Values are scalars or regions; a plugin-defined value cannot travel.
 struct DemandMessage {
   struct Value {
@@ -188,10 +188,14 @@ class DataPlane {
   virtual Status send_demand(const DemandMessage& message) = 0;
   virtual void on_demand(std::function<void(const DemandMessage&)> callback) = 0;
 
-  // The task service's topics (idl/Dispatch.idl), created on first use: robots never pay for them.
+  // The task service's topics (idl/comutar/msg/Dispatch.idl), created on first use: robots never pay for them.
   virtual Result<TaskTopics*> tasks() = 0;
   // The simulated clock (rt/clock), created on first use.
   virtual Result<ClockTopic*> clock() = 0;
+  // This participant as a ROS 2 node, `name` in `ns` ("/" or "/fleet"), on ros_discovery_info
+  // (docs/ros2.md): `ros2 node list` shows it. Its readers and writers are published again as
+  // they are created.
+  virtual Status advertise_ros_node(const std::string& name, const std::string& ns) = 0;
 
   // What the participant runs with, for logs: "participant 'r1' on domain 7, lease 20 s
   // (announced every 2 s), profiles from /etc/fleet.xml".

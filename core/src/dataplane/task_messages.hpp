@@ -1,4 +1,4 @@
-// The task service's messages as plain structs (idl/Dispatch.idl has the wire types and who
+// The task service's messages as plain structs (idl/comutar/msg/Dispatch.idl has the wire types and who
 // writes each topic; docs/dispatcher.md the protocol).
 #pragma once
 

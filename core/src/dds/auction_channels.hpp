@@ -1,5 +1,5 @@
 // The auction's topics, one Channel per message role (dataplane/auction_messages.hpp ↔
-// idl/Auction.idl). The readers of the addressed topics (bids, start reports, offers, releases)
+// idl/comutar/msg/Auction.idl). The readers of the addressed topics (bids, start reports, offers, releases)
 // filter for the participant's recipient id when it has one.
 #pragma once
 

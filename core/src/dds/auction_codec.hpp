@@ -1,5 +1,5 @@
 // The auction's messages between their plain structs (dataplane/auction_messages.hpp) and their
-// generated DDS types (idl/Auction.idl): one place for every field of the auction's topics, in
+// generated DDS types (idl/comutar/msg/Auction.idl): one place for every field of the auction's topics, in
 // both directions. An enum value off the IDL's closed set reads as the safe side (a refusal, a
 // declined offer, a single-task round).
 #pragma once

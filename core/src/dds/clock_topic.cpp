@@ -12,8 +12,9 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 
-#include "comutar/msg/ClockPubSubTypes.h"
 #include "dds/channel.hpp"
+#include "dds/ros_time.hpp"
+#include "rosgraph_msgs/msg/ClockPubSubTypes.h"
 
 namespace comutar::dds {
 
@@ -24,14 +25,7 @@ using eprosima::fastrtps::types::ReturnCode_t;
 
 rosgraph_msgs::msg::Clock to_wire(double t) {
   rosgraph_msgs::msg::Clock m;
-  double whole = std::floor(std::max(0.0, t));
-  auto nanosec = static_cast<std::uint32_t>(std::llround((std::max(0.0, t) - whole) * 1e9));
-  if (nanosec >= 1000000000U) {  // rounded up to the next second
-    whole += 1.0;
-    nanosec = 0;
-  }
-  m.clock().sec(static_cast<std::int32_t>(whole));
-  m.clock().nanosec(nanosec);
+  m.clock(to_ros_time(t));
   return m;
 }
 
@@ -94,7 +88,7 @@ class DdsClockTopic final : public ClockTopic, public fdds::DataReaderListener {
     while (r->take_next_sample(&m, &info) == ReturnCode_t::RETCODE_OK) {
       if (!info.valid_data) continue;
       std::lock_guard<std::mutex> lock(callback_mutex_);
-      if (callback_) callback_(m.clock().sec() + 1e-9 * m.clock().nanosec());
+      if (callback_) callback_(from_ros_time(m.clock()));
     }
   }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {

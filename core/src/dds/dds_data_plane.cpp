@@ -30,6 +30,8 @@
 #include "dds/auction_channels.hpp"
 #include "dds/channel.hpp"
 #include "dds/clock_topic.hpp"
+#include "dds/endpoint_qos.hpp"
+#include "dds/ros_discovery.hpp"
 #include "dds/framework_codec.hpp"
 #include "dds/participant_qos.hpp"
 #include "dds/recipient_filter.hpp"
@@ -51,17 +53,6 @@ using eprosima::fastrtps::Duration_t;
 using ReturnCode = eprosima::fastrtps::types::ReturnCode_t;
 
 using dds::duration;
-
-template <class Qos>
-void apply_common(Qos& q, const ConnectionQos& c) {
-  q.reliability().kind = c.reliability == Reliability::kReliable ? fdds::RELIABLE_RELIABILITY_QOS
-                                                                 : fdds::BEST_EFFORT_RELIABILITY_QOS;
-  q.durability().kind = c.durability == Durability::kTransientLocal ? fdds::TRANSIENT_LOCAL_DURABILITY_QOS
-                                                                    : fdds::VOLATILE_DURABILITY_QOS;
-  q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
-  q.history().depth = static_cast<int32_t>(c.history_depth);
-  if (c.deadline) q.deadline().period = duration(*c.deadline);
-}
 
 // A type registered with the participant, shared by the topics that carry it.
 struct RegisteredType {
@@ -218,6 +209,17 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
     }
     return clock_topic_.get();
   }
+  Status advertise_ros_node(const std::string& name, const std::string& ns) override {
+    std::lock_guard<std::mutex> lock(tasks_mutex_);
+    if (ros_node_) return Error(ErrorCode::kFailedPrecondition, "this participant is a ROS 2 node already");
+    COMUTAR_ASSIGN_OR_RETURN(ros_node_, dds::make_ros_discovery(participant_, publisher_, subscriber_, name, ns));
+    return {};
+  }
+  // The ROS 2 node's readers and writers changed: published again.
+  void ros_graph_changed() {
+    std::lock_guard<std::mutex> lock(tasks_mutex_);
+    if (ros_node_) (void)ros_node_->refresh();
+  }
   std::vector<RobotPresence> robots() const override {
     std::lock_guard<std::mutex> lock(mutex_);
     std::vector<RobotPresence> out;
@@ -288,6 +290,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   std::mutex tasks_mutex_;
   std::unique_ptr<TaskTopics> task_topics_;  // created on first use (guarded by tasks_mutex_)
   std::unique_ptr<ClockTopic> clock_topic_;  // likewise
+  std::unique_ptr<dds::RosDiscovery> ros_node_;  // advertise_ros_node's (guarded by tasks_mutex_)
 };
 
 DdsWriter::~DdsWriter() {
@@ -396,6 +399,7 @@ DdsDataPlane::~DdsDataPlane() {
     std::lock_guard<std::mutex> lock(tasks_mutex_);
     task_topics_.reset();  // its listeners go before the entities do
     clock_topic_.reset();
+    ros_node_.reset();
   }
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
@@ -404,10 +408,10 @@ DdsDataPlane::~DdsDataPlane() {
 Result<const RegisteredType*> DdsDataPlane::register_type(const std::string& information_type) {
   auto it = registered_.find(information_type);
   if (it != registered_.end()) return &it->second;
-  if (!types_->contains(information_type)) {
+  const dds::TypeBinding* binding = dds::find_binding(information_type);
+  if (!types_->contains(information_type) && (binding == nullptr || !binding->device_topic)) {
     return Error(ErrorCode::kNotFound, "unknown information type '" + information_type + "'");
   }
-  const dds::TypeBinding* binding = dds::find_binding(information_type);
   if (binding == nullptr) {
     return Error(ErrorCode::kNotFound, "information type '" + information_type + "' has no DDS binding");
   }
@@ -446,13 +450,7 @@ Result<std::unique_ptr<SampleWriter>> DdsDataPlane::create_writer(const std::str
   if (qos.profile) {
     w->writer = publisher_->create_datawriter_with_profile(t, *qos.profile, w.get(), fdds::StatusMask::all());
   } else {
-    fdds::DataWriterQos wq = publisher_->get_default_datawriter_qos();
-    apply_common(wq, qos);
-    if (qos.lifespan) wq.lifespan().duration = duration(*qos.lifespan);
-    wq.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
-    wq.liveliness().lease_duration = duration(options_.liveliness_lease);
-    wq.liveliness().announcement_period = duration(options_.liveliness_lease / 3);
-    dds::repaired_quickly(wq);
+    const fdds::DataWriterQos wq = dds::writer_qos(publisher_->get_default_datawriter_qos(), qos, options_.liveliness_lease);
     w->writer = publisher_->create_datawriter(t, wq, w.get(), fdds::StatusMask::all());
   }
   if (w->writer == nullptr) {
@@ -460,6 +458,7 @@ Result<std::unique_ptr<SampleWriter>> DdsDataPlane::create_writer(const std::str
     return Error(ErrorCode::kInvalidArgument, "cannot create a writer on '" + topic + "'" +
                                                   (qos.profile ? " with profile '" + *qos.profile + "'" : std::string()));
   }
+  ros_graph_changed();
   return std::unique_ptr<SampleWriter>(std::move(w));
 }
 
@@ -483,16 +482,14 @@ Result<std::unique_ptr<SampleReader>> DdsDataPlane::create_reader(const std::str
   if (qos.profile) {
     r->reader = subscriber_->create_datareader_with_profile(desc, *qos.profile, r.get(), fdds::StatusMask::all());
   } else {
-    fdds::DataReaderQos rq = subscriber_->get_default_datareader_qos();
-    apply_common(rq, qos);
-    rq.liveliness().kind = fdds::AUTOMATIC_LIVELINESS_QOS;
-    rq.liveliness().lease_duration = duration(options_.liveliness_lease);
+    const fdds::DataReaderQos rq = dds::reader_qos(subscriber_->get_default_datareader_qos(), qos, options_.liveliness_lease);
     r->reader = subscriber_->create_datareader(desc, rq, r.get(), fdds::StatusMask::all());
   }
   if (r->reader == nullptr) {
     return Error(ErrorCode::kInvalidArgument, "cannot create a reader on '" + topic + "'" +
                                                   (qos.profile ? " with profile '" + *qos.profile + "'" : std::string()));
   }
+  ros_graph_changed();
   return std::unique_ptr<SampleReader>(std::move(r));
 }
 

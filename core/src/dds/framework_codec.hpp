@@ -1,5 +1,5 @@
 // The framework's messages between their plain structs (dataplane/data_plane.hpp) and their
-// generated DDS types (idl/Framework.idl): one place for every field of the query and demand
+// generated DDS types (idl/comutar/msg/Framework.idl): one place for every field of the query and demand
 // topics, in both directions. The auction's are in auction_codec.hpp.
 #pragma once
 

@@ -2,7 +2,7 @@
 // a robot's reader takes what is for everyone (an empty `recipient`) or for it. Fast DDS's
 // built-in SQL filter deserializes every sample into a DynamicData once per filtering reader,
 // which costs milliseconds for a joint round's answers; this one reads the leading string of the
-// CDR payload, which every addressed type (idl/Auction.idl) begins with. The filter expression
+// CDR payload, which every addressed type (idl/comutar/msg/Auction.idl) begins with. The filter expression
 // is the SQL it stands for, so that DDS tools show what it does.
 #pragma once
 

@@ -1,5 +1,5 @@
 // The task service's messages between their plain structs (dataplane/task_messages.hpp) and
-// their generated DDS types (idl/Dispatch.idl), both directions in one place.
+// their generated DDS types (idl/comutar/msg/Dispatch.idl), both directions in one place.
 #pragma once
 
 #include <optional>

@@ -15,19 +15,10 @@
 #include "comutar/msg/RangeDataPubSubTypes.h"
 #include "comutar/msg/RobotPosePubSubTypes.h"
 #include "comutar/types.hpp"
+#include "dds/ros_time.hpp"
 
 namespace comutar::dds {
 namespace {
-
-msg::Time to_time(double t) {
-  msg::Time out;
-  const double sec = std::floor(t);
-  out.sec(static_cast<int32_t>(sec));
-  out.nanosec(static_cast<uint32_t>(std::llround((t - sec) * 1e9) % 1000000000LL));
-  return out;
-}
-
-double from_time(const msg::Time& t) { return t.sec() + t.nanosec() * 1e-9; }
 
 using GetIdentifier = const eprosima::fastrtps::types::TypeIdentifier* (*)(bool);
 using GetObject = const eprosima::fastrtps::types::TypeObject* (*)(bool);
@@ -72,7 +63,7 @@ TypeBinding make(void (*to)(const T&, D&), T (*from)(const D&), GetIdentifier id
 }
 
 void pose_to(const RobotPose& v, msg::RobotPose& d) {
-  d.stamp(to_time(v.stamp));
+  d.stamp(to_ros_time(v.stamp));
   d.frame_id(v.frame_id);
   d.robot_id(v.robot_id);
   d.x(v.pose.x);
@@ -82,7 +73,7 @@ void pose_to(const RobotPose& v, msg::RobotPose& d) {
 }
 RobotPose pose_from(const msg::RobotPose& d) {
   RobotPose v;
-  v.stamp = from_time(d.stamp());
+  v.stamp = from_ros_time(d.stamp());
   v.frame_id = d.frame_id();
   v.robot_id = d.robot_id();
   v.pose = {d.x(), d.y(), d.theta()};
@@ -91,7 +82,7 @@ RobotPose pose_from(const msg::RobotPose& d) {
 }
 
 void range_to(const RangeData& v, msg::RangeData& d) {
-  d.stamp(to_time(v.stamp));
+  d.stamp(to_ros_time(v.stamp));
   d.frame_id(v.frame_id);
   d.origin_x(v.origin.x);
   d.origin_y(v.origin.y);
@@ -104,7 +95,7 @@ void range_to(const RangeData& v, msg::RangeData& d) {
 }
 RangeData range_from(const msg::RangeData& d) {
   RangeData v;
-  v.stamp = from_time(d.stamp());
+  v.stamp = from_ros_time(d.stamp());
   v.frame_id = d.frame_id();
   v.origin = {d.origin_x(), d.origin_y(), d.origin_theta()};
   v.angle_min = d.angle_min();
@@ -116,7 +107,7 @@ RangeData range_from(const msg::RangeData& d) {
 }
 
 void box_to(const BoxPose& v, msg::BoxPose& d) {
-  d.stamp(to_time(v.stamp));
+  d.stamp(to_ros_time(v.stamp));
   d.frame_id(v.frame_id);
   d.box_id(v.box_id);
   d.x(v.pose.x);
@@ -127,7 +118,7 @@ void box_to(const BoxPose& v, msg::BoxPose& d) {
 }
 BoxPose box_from(const msg::BoxPose& d) {
   BoxPose v;
-  v.stamp = from_time(d.stamp());
+  v.stamp = from_ros_time(d.stamp());
   v.frame_id = d.frame_id();
   v.box_id = d.box_id();
   v.pose = {d.x(), d.y(), d.theta()};
@@ -137,7 +128,7 @@ BoxPose box_from(const msg::BoxPose& d) {
 }
 
 void obstacles_to(const Obstacles& v, msg::Obstacles& d) {
-  d.stamp(to_time(v.stamp));
+  d.stamp(to_ros_time(v.stamp));
   d.frame_id(v.frame_id);
   d.obstacles().clear();
   for (const Circle& c : v.obstacles) {
@@ -150,20 +141,20 @@ void obstacles_to(const Obstacles& v, msg::Obstacles& d) {
 }
 Obstacles obstacles_from(const msg::Obstacles& d) {
   Obstacles v;
-  v.stamp = from_time(d.stamp());
+  v.stamp = from_ros_time(d.stamp());
   v.frame_id = d.frame_id();
   for (const msg::Circle& c : d.obstacles()) v.obstacles.push_back({c.x(), c.y(), c.radius()});
   return v;
 }
 
 void command_to(const VelocityCommand& v, msg::VelocityCommand& d) {
-  d.stamp(to_time(v.stamp));
+  d.stamp(to_ros_time(v.stamp));
   d.robot_id(v.robot_id);
   d.linear(v.linear);
   d.angular(v.angular);
 }
 VelocityCommand command_from(const msg::VelocityCommand& d) {
-  return {from_time(d.stamp()), d.robot_id(), d.linear(), d.angular()};
+  return {from_ros_time(d.stamp()), d.robot_id(), d.linear(), d.angular()};
 }
 
 const std::map<std::string, TypeBinding, std::less<>>& bindings() {
@@ -182,6 +173,10 @@ const std::map<std::string, TypeBinding, std::less<>>& bindings() {
                           make<VelocityCommand, msg::VelocityCommand, msg::VelocityCommandPubSubType>(
                               &command_to, &command_from, &msg::GetVelocityCommandIdentifier,
                               &msg::GetVelocityCommandObject)}) {
+      std::string key = b.information_type;
+      m.emplace(std::move(key), std::move(b));
+    }
+    for (TypeBinding& b : ros2_bindings()) {
       std::string key = b.information_type;
       m.emplace(std::move(key), std::move(b));
     }

@@ -6,6 +6,7 @@
 #include <memory>
 #include <optional>
 #include <string>
+#include <vector>
 
 #include <fastdds/dds/topic/TopicDataType.hpp>
 
@@ -19,7 +20,13 @@ struct TypeBinding {
   std::function<eprosima::fastdds::dds::TopicDataType*()> make_type;
   std::function<Status(const Sample&, void* data)> to_dds;
   std::function<std::optional<Sample>(const void* data)> from_dds;
+  // A device's topic (ROS 2's odometry, scan, cmd_vel, map: dataplane/ros2_messages.hpp), not an
+  // information type actions exchange: it needs no entry in the information type registry.
+  bool device_topic = false;
 };
+
+// The bindings of the standard ROS 2 messages a robot's devices speak (dds/ros2_bindings.cpp).
+std::vector<TypeBinding> ros2_bindings();
 
 // The binding of a built-in information type, or nullptr when the type has no DDS form.
 const TypeBinding* find_binding(std::string_view information_type);

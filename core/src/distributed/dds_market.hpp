@@ -1,5 +1,5 @@
 // The auction over DDS (the distributed mode): every message of Alg. 1 is a sample on the topic
-// of its role (dataplane/auction_messages.hpp, idl/Auction.idl, docs/auction.md). A DdsMarket is
+// of its role (dataplane/auction_messages.hpp, idl/comutar/msg/Auction.idl, docs/auction.md). A DdsMarket is
 // one participant's end of it: an auctioneer (a CLI, a scenario runner, or a robot) collects bids through it, and a robot's
 // DdsMarket answers announcements and coalition requests with its local AuctionParticipant.
 //

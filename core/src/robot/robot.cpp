@@ -181,6 +181,16 @@ Status Robot::fail(std::string_view instance, const std::string& reason, Time t)
   return {};
 }
 
+Status Robot::recover(std::string_view instance) {
+  Instance* inst = find(instance);
+  if (inst == nullptr) return Error(ErrorCode::kNotFound, "no action instance '" + std::string(instance) + "'");
+  if (inst->state != ActionState::kFailed) {
+    return Error(ErrorCode::kFailedPrecondition, std::string(instance) + " is " + to_string(inst->state) + ", not failed");
+  }
+  inst->state = ActionState::kIdle;
+  return {};
+}
+
 Parameters Robot::remaining(std::string_view instance, const TaskSpec& task) const {
   const Instance* inst = find(instance);
   if (inst == nullptr) return task.params;

@@ -126,6 +126,9 @@ class Robot {
   // Declares an instance failed (a producer that stopped): it is deactivated and released, and
   // stays out of every chain and bid until the robot is recomposed.
   Status fail(std::string_view instance, const std::string& reason, Time t);
+  // A failed instance whose cause has gone (its device is back) is idle again, and may be admitted
+  // into chains and bids; an error for an instance that is not failed.
+  Status recover(std::string_view instance);
 
   // Re-creates and configures an idle instance with the robot manifest's parameters overridden
   // by a task's (only parameters the action declares; each checked against its spec). The

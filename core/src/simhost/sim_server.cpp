@@ -22,20 +22,27 @@
 #include "distributed/dds_market.hpp"
 #include "manifest/manifest.hpp"
 #include "model/format.hpp"
-#include "simhost/bridge_devices.hpp"
+#include "ros2/ros2_topics.hpp"
 #include "simhost/dispatcher_process.hpp"
 #include "simhost/robot_processes.hpp"
 #include "simhost/run_record.hpp"
 #include "simhost/sim_run.hpp"
+#include "simhost/world_map.hpp"
 
 namespace comutar::simhost {
 
 namespace {
 
 constexpr double kCommandTimeout = 0.3;  // s of simulated time
+const std::string kOdometryType{InformationTypeOf<ros2::Odometry>::name};
+const std::string kScanType{InformationTypeOf<ros2::LaserScan>::name};
+const std::string kTwistType{InformationTypeOf<ros2::Twist>::name};
+const std::string kMapType{InformationTypeOf<ros2::OccupancyGrid>::name};
 
-// One simulated body on the domain: its sensors' writers, its drive's reader, and the newest
-// command (handed over from a DDS thread to the stepping loop under `mutex`).
+// One simulated body on the domain, as a ROS 2 base driver has it (docs/ros2.md): its odometry
+// and laser writers on rt/<robot>/odom and rt/<robot>/scan, its cmd_vel reader, and the newest
+// command with the simulated time it came at (handed over from a DDS thread to the stepping loop
+// under `mutex`).
 struct Body {
   std::string id;
   Devices devices;
@@ -43,7 +50,8 @@ struct Body {
   std::unique_ptr<SampleReader> cmd;
   double next_scan = 0.0;
   std::mutex mutex;
-  std::optional<VelocityCommand> command;
+  std::optional<ros2::Twist> command;
+  double command_at = 0.0;
   bool said_still = false;  // its robot's "has not moved" was logged (record thread only)
   double radius = 0.2;
   Pose2D last_pose{};       // where it was when it last moved 2 cm, and when (stepping loop)
@@ -99,9 +107,10 @@ class SimServer {
   std::vector<std::unique_ptr<Body>> bodies_;
   std::optional<RobotProcesses> robots_;
   double duration_ = 0.0;
-  // With "allocation": "auction": the scenario's tasks are a dispatcher process's, on this
-  // process's clock (rt/clock); this one follows the task table and the robots' reports.
+  // The simulated time on rt/clock: the robots' (--use-sim-time) and, with "allocation":
+  // "auction", the dispatcher process's, whose task table and the robots' reports this one follows.
   ClockTopic* clock_ = nullptr;
+  std::unique_ptr<SampleWriter> map_;  // rt/map, transient local: the world's static obstacles
   std::atomic<double> now_{0.0};  // the simulator's time, for the DDS threads
   std::atomic<bool> dispatcher_supervising_{false};  // it said so (its relay thread)
   std::unique_ptr<DdsMarket> market_;  // the robots' reports: what runs where, and how far
@@ -142,6 +151,11 @@ Status SimServer::open() {
   dds.transport = options_.transport;
   const auto types = InformationTypeRegistry::with_builtins();
   COMUTAR_ASSIGN_OR_RETURN(plane_, DataPlane::create(dds, types));
+  // As a ROS 2 simulator: a node, its time on rt/clock, the world's static obstacles on rt/map.
+  COMUTAR_RETURN_IF_ERROR(plane_->advertise_ros_node("comutar_sim", "/"));
+  COMUTAR_ASSIGN_OR_RETURN(clock_, plane_->clock());
+  COMUTAR_ASSIGN_OR_RETURN(map_, plane_->create_writer(ros2::topic("", "map"), kMapType, ros2::map_qos()));
+  COMUTAR_RETURN_IF_ERROR(map_->write(Sample::of(occupancy_of(world_), 0.0)));
   return add_bodies();
 }
 
@@ -158,19 +172,18 @@ Status SimServer::add_bodies() {
     b->radius = spec.radius;
     b->last_pose = spec.start;
     b->devices = simulator_->devices(b->id);
-    COMUTAR_ASSIGN_OR_RETURN(auto sw, plane_->create_writer(sim_topic(b->id, "scan"), "range-data", sim_sensor_qos()));
-    COMUTAR_ASSIGN_OR_RETURN(auto ow, plane_->create_writer(sim_topic(b->id, "odom"), "robot-pose", sim_sensor_qos()));
-    b->scan = std::move(sw);
-    b->odom = std::move(ow);
+    COMUTAR_ASSIGN_OR_RETURN(b->scan, plane_->create_writer(ros2::topic(b->id, "scan"), kScanType, ros2::sensor_qos()));
+    COMUTAR_ASSIGN_OR_RETURN(b->odom, plane_->create_writer(ros2::topic(b->id, "odom"), kOdometryType, ros2::sensor_qos()));
     ReaderEvents ev;
     Body* body = b.get();
-    ev.on_sample = [body](const Sample& sample) {  // a DDS thread: hand over to the stepping loop
-      if (const auto* c = sample.get<VelocityCommand>()) {
+    ev.on_sample = [this, body](const Sample& sample) {  // a DDS thread: hand over to the stepping loop
+      if (const auto* c = sample.get<ros2::Twist>()) {
         std::lock_guard<std::mutex> lock(body->mutex);
         body->command = *c;
+        body->command_at = now_.load();
       }
     };
-    COMUTAR_ASSIGN_OR_RETURN(b->cmd, plane_->create_reader(sim_topic(b->id, "cmd_vel"), "velocity-command", sim_command_qos(), ev));
+    COMUTAR_ASSIGN_OR_RETURN(b->cmd, plane_->create_reader(ros2::topic(b->id, "cmd_vel"), kTwistType, ros2::command_qos(), ev));
     bodies_.push_back(std::move(b));
   }
   return {};
@@ -217,7 +230,7 @@ void SimServer::wait_for_robots() {
   for (const auto& id : missing) {
     const bool present = std::ranges::any_of(plane_->robots(), [&](const RobotPresence& p) { return p.robot_id == id; });
     std::cout << "[sim] robot " << id
-              << (present ? " is on the domain but its topics are not all matched here (" + sim_topic(id, "*") + ", the auction's)"
+              << (present ? " is on the domain but its topics are not all matched here (" + ros2::topic(id, "*") + ", the auction's)"
                           : " is not on the domain")
               << "; starting without it\n";
   }
@@ -277,7 +290,6 @@ bool SimServer::connected(const std::string& robot) const {
 // it; its lines are printed here as it says them.
 Status SimServer::start_dispatcher() {
   if (scenario_.allocation != "auction") return {};
-  COMUTAR_ASSIGN_OR_RETURN(clock_, plane_->clock());
   market_ = std::make_unique<DdsMarket>(*plane_, "comutar_sim", nullptr, nullptr, [this] { return now_.load(); });
   COMUTAR_ASSIGN_OR_RETURN(TaskClient client, TaskClient::create(*plane_, "sim-" + std::to_string(getpid())));
   tasks_.emplace(std::move(client));
@@ -459,7 +471,7 @@ std::string SimServer::blocking_body(const Body& b, double t) const {
 void SimServer::drive_bodies() {
   for (auto& b : bodies_) {
     std::lock_guard<std::mutex> lock(b->mutex);
-    if (b->command && simulator_->time() - b->command->stamp <= kCommandTimeout) {
+    if (b->command && simulator_->time() - b->command_at <= kCommandTimeout) {
       b->devices.drive->command(b->command->linear, b->command->angular);
     } else {
       b->devices.drive->command(0.0, 0.0);
@@ -539,10 +551,13 @@ void SimServer::publish_clock(double t) {
 
 void SimServer::publish_sensors(double t) {
   for (auto& b : bodies_) {
-    if (auto o = b->devices.odometry->pose(t)) (void)b->odom->write(Sample::of(*o, t));
+    if (auto o = b->devices.odometry->pose(t)) {
+      const auto [v, w] = simulator_->velocity(b->id).value_or(std::make_pair(0.0, 0.0));
+      (void)b->odom->write(Sample::of(odometry_of(*o, v, w, t), t));
+    }
     if (t + 1e-9 >= b->next_scan && halted_.count(b->id) == 0) {
-      b->next_scan = t + 0.1;  // 10 Hz, the laser's rate
-      if (auto scan = b->devices.range_sensor->scan(t)) (void)b->scan->write(Sample::of(*scan, t));
+      b->next_scan = t + kScanPeriod;
+      if (auto scan = b->devices.range_sensor->scan(t)) (void)b->scan->write(Sample::of(laser_scan_of(*scan, t), t));
     }
   }
 }

@@ -14,6 +14,7 @@
 #include <memory>
 #include <random>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "comutar/devices.hpp"
@@ -57,6 +58,8 @@ class Simulator {
 
   // Ground truth and sensing for one robot (by id); null devices for an unknown robot.
   std::optional<Pose2D> pose(const std::string& robot) const;
+  // Its velocity now (m/s forward, rad/s counter-clockwise): what a base reports as its twist.
+  std::optional<std::pair<double, double>> velocity(const std::string& robot) const;
   // A movable box's current shape and pose (by id), and all of them.
   std::optional<Obstacle> box(const std::string& id) const;
   std::vector<Obstacle> boxes() const;

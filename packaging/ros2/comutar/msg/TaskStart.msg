@@ -1,0 +1,2 @@
+string task_id
+string[] failed  # members on the robot that could not start, with why
