@@ -19,6 +19,15 @@ foreach(f IN LISTS COMUTAR_WIRE_IDL_FILES)
     VERBATIM)
   list(APPEND cyclone_sources "${out}/${base}.c")
 endforeach()
+# ros_discovery_info in ROS 2 Humble's layout (24-byte Gids), for the Humble reader of ros2_base.
+add_custom_command(
+  OUTPUT "${cyclone_dir}/humble/ParticipantEntitiesInfoHumble.c" "${cyclone_dir}/humble/ParticipantEntitiesInfoHumble.h"
+  COMMAND ${CMAKE_COMMAND} -E make_directory "${cyclone_dir}/humble"
+  COMMAND ${IDLC_EXECUTABLE} -x final -o "${cyclone_dir}/humble" "${CMAKE_CURRENT_SOURCE_DIR}/ParticipantEntitiesInfoHumble.idl"
+  DEPENDS "${CMAKE_CURRENT_SOURCE_DIR}/ParticipantEntitiesInfoHumble.idl"
+  COMMENT "idlc: ros_discovery_info in Humble's layout"
+  VERBATIM)
+list(APPEND cyclone_sources "${cyclone_dir}/humble/ParticipantEntitiesInfoHumble.c")
 add_library(comutar_cyclone_types STATIC ${cyclone_sources})
 target_include_directories(comutar_cyclone_types PUBLIC "${cyclone_dir}")
 target_link_libraries(comutar_cyclone_types PUBLIC CycloneDDS::ddsc)

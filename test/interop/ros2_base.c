@@ -17,10 +17,11 @@
  *     prints one line per topic and "moved <dx>" (how far odometry went). Exit 0 when every topic
  *     was decoded and the body moved.
  *
- *   ros2_base nodes <domain> <name> <timeout_s>
+ *   ros2_base nodes <domain> <name> <timeout_s> [humble]
  *     Reads ros_discovery_info as ROS 2's graph cache does (rmw_dds_common/ParticipantEntitiesInfo,
- *     Iron-on layout, transient local) and prints "node <namespace> <name> readers <r> writers <w>"
- *     for each node heard. Exit 0 once node <name> was heard with readers and writers. */
+ *     transient local; Iron-on layout, or Humble's 24-byte Gids) and prints "node <namespace>
+ *     <name> readers <r> writers <w>" for each node heard. Exit 0 once node <name> was heard with
+ *     readers and writers. */
 #include <math.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -30,6 +31,7 @@
 #include "geometry_msgs/msg/Twist.h"
 #include "nav_msgs/msg/OccupancyGrid.h"
 #include "nav_msgs/msg/Odometry.h"
+#include "humble/ParticipantEntitiesInfoHumble.h"
 #include "rmw_dds_common/msg/ParticipantEntitiesInfo.h"
 #include "rosgraph_msgs/msg/Clock.h"
 #include "sensor_msgs/msg/LaserScan.h"
@@ -241,9 +243,32 @@ static int listen_to(dds_entity_t p, const char* robot, double timeout_s) {
   return seen_scan && seen_clock && seen_map && x - x0 > 0.2 ? 0 : 1;
 }
 
-static int nodes(dds_entity_t p, const char* name, double timeout_s) {
-  dds_entity_t topic = dds_create_topic(p, &rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc, "ros_discovery_info",
-                                        NULL, NULL);
+/* Humble's layout under the wire name every distribution uses (a copy that outlives the topic). */
+static const dds_topic_descriptor_t* humble_desc(void) {
+  dds_topic_descriptor_t d = rmw_dds_common_humble_msg_dds__ParticipantEntitiesInfo__desc;
+  d.m_typename = "rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_";
+  void* copy = malloc(sizeof d);
+  if (copy != NULL) memcpy(copy, &d, sizeof d);
+  return copy;
+}
+
+#define PRINT_NODES(type_prefix)                                                                               \
+  do {                                                                                                         \
+    const type_prefix##ParticipantEntitiesInfo_* m = samples[0];                                              \
+    for (uint32_t i = 0; info.valid_data && i < m->node_entities_info_seq._length; ++i) {                      \
+      const type_prefix##NodeEntitiesInfo_* n = &m->node_entities_info_seq._buffer[i];                         \
+      printf("node %s %s readers %u writers %u\n", n->node_namespace, n->node_name,                           \
+             (unsigned)n->reader_gid_seq._length, (unsigned)n->writer_gid_seq._length);                        \
+      if (strcmp(n->node_name, name) == 0 && n->reader_gid_seq._length > 0 && n->writer_gid_seq._length > 0) { \
+        found = 1;                                                                                             \
+      }                                                                                                        \
+    }                                                                                                          \
+  } while (0)
+
+static int nodes(dds_entity_t p, const char* name, double timeout_s, int humble) {
+  const dds_topic_descriptor_t* type = humble ? humble_desc() : &rmw_dds_common_msg_dds__ParticipantEntitiesInfo__desc;
+  if (type == NULL) return 2;
+  dds_entity_t topic = dds_create_topic(p, type, "ros_discovery_info", NULL, NULL);
   dds_qos_t* q = default_qos();
   dds_qset_durability(q, DDS_DURABILITY_TRANSIENT_LOCAL);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
@@ -256,13 +281,12 @@ static int nodes(dds_entity_t p, const char* name, double timeout_s) {
     void* samples[1] = {NULL};
     dds_sample_info_t info;
     if (dds_take(reader, samples, &info, 1, 1) > 0) {
-      rmw_dds_common_msg_dds__ParticipantEntitiesInfo_* m = samples[0];
-      for (uint32_t i = 0; info.valid_data && i < m->node_entities_info_seq._length; ++i) {
-        const rmw_dds_common_msg_dds__NodeEntitiesInfo_* n = &m->node_entities_info_seq._buffer[i];
-        printf("node %s %s readers %u writers %u\n", n->node_namespace, n->node_name, (unsigned)n->reader_gid_seq._length,
-               (unsigned)n->writer_gid_seq._length);
-        if (strcmp(n->node_name, name) == 0 && n->reader_gid_seq._length > 0 && n->writer_gid_seq._length > 0) found = 1;
+      if (humble) {
+        PRINT_NODES(rmw_dds_common_humble_msg_dds__);
+      } else {
+        PRINT_NODES(rmw_dds_common_msg_dds__);
       }
+      fflush(stdout);
       dds_return_loan(reader, samples, 1);
     } else {
       dds_sleepfor(DDS_MSECS(10));
@@ -274,18 +298,18 @@ static int nodes(dds_entity_t p, const char* name, double timeout_s) {
 int main(int argc, char** argv) {
   const int is_base = argc >= 5 && argc <= 6 && strcmp(argv[1], "base") == 0;
   const int is_listen = argc == 5 && strcmp(argv[1], "listen") == 0;
-  const int is_nodes = argc == 5 && strcmp(argv[1], "nodes") == 0;
+  const int is_nodes = (argc == 5 || (argc == 6 && strcmp(argv[5], "humble") == 0)) && strcmp(argv[1], "nodes") == 0;
   if (!is_base && !is_listen && !is_nodes) {
     fprintf(stderr, "usage: %s base <domain> <ns> <seconds> [odom_stops_at]\n"
                     "       %s listen <domain> <robot> <timeout_s>\n"
-                    "       %s nodes <domain> <name> <timeout_s>\n", argv[0], argv[0], argv[0]);
+                    "       %s nodes <domain> <name> <timeout_s> [humble]\n", argv[0], argv[0], argv[0]);
     return 2;
   }
   dds_entity_t p = dds_create_participant((dds_domainid_t)atoi(argv[2]), NULL, NULL);
   if (p < 0) return 2;
   const int rc = is_base     ? base(p, argv[3], atof(argv[4]), argc == 6 ? atof(argv[5]) : 0.0)
                  : is_listen ? listen_to(p, argv[3], atof(argv[4]))
-                             : nodes(p, argv[3], atof(argv[4]));
+                             : nodes(p, argv[3], atof(argv[4]), argc == 6);
   fflush(stdout);
   dds_delete(p);
   return rc;

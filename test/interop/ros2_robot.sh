@@ -10,6 +10,8 @@
 #          action, and recover it once odometry is back.
 #   drive also: cyclone_peer, built from the same installed IDL, decodes r1's presence and the
 #          auction's announcement and award.
+# Both: r1 is the ROS 2 node /r1 on ros_discovery_info, in Jazzy's layout (drive) and, with
+# ROS_DISTRO=humble, in Humble's 24-byte one (blind).
 # Usage: ros2_robot.sh <comutar> <ros2_base> <cyclone_peer> <manifest> <domain> drive|blind
 set -euo pipefail
 comutar=$1
@@ -26,10 +28,15 @@ stops=""
 "$base" base "$domain" r1 24 $stops > "$work/base.log" 2>&1 &
 base_pid=$!
 pids+=($base_pid)
-"$comutar" robot "$manifest" --devices ros2 -d "$domain" -w 10 -t 26 > "$work/robot.log" 2>&1 &
+# The ROS 2 graph in Jazzy's layout (drive) and in Humble's (blind), as $ROS_DISTRO says.
+distro=jazzy layout=""
+[[ "$case" == blind ]] && distro=humble layout=humble
+ROS_DISTRO=$distro "$comutar" robot "$manifest" --devices ros2 -d "$domain" -w 10 -t 26 > "$work/robot.log" 2>&1 &
 pids+=($!)
 wait_for "$work/robot.log" "DDS participant" 10 || fail "the robot did not start"
-"$base" nodes "$domain" r1 10 > "$work/nodes.log" 2>&1 || fail "the robot is not the ROS 2 node /r1 on ros_discovery_info"
+"$base" nodes "$domain" r1 10 $layout > "$work/nodes.log" 2>&1 ||
+  fail "the robot is not the ROS 2 node /r1 on ros_discovery_info ($distro's layout)"
+grep -q "^node / r1 readers" "$work/nodes.log" || fail "r1 is not in the root namespace: $(cat "$work/nodes.log")"
 if [[ "$case" == drive ]]; then  # comutar's own topics decoded by the same vendor's program, as installed
   "$peer" presence "$domain" r1 10 > "$work/presence.log" 2>&1 || fail "Cyclone did not decode r1's presence"
   "$peer" auction "$domain" 20 > "$work/auction.log" 2>&1 &
