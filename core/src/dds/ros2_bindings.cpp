@@ -13,15 +13,6 @@
 namespace comutar::dds {
 namespace {
 
-template <class T>
-double stamp_of(const T& v) {
-  if constexpr (requires { v.stamp; }) {
-    return v.stamp;
-  } else {
-    return 0.0;  // an unstamped message (geometry_msgs/Twist)
-  }
-}
-
 template <class T, class D, class PubSub>
 TypeBinding make(void (*to)(const T&, D&), T (*from)(const D&)) {
   TypeBinding b;
@@ -34,20 +25,7 @@ TypeBinding make(void (*to)(const T&, D&), T (*from)(const D&)) {
     t->auto_fill_type_object(false);
     return static_cast<eprosima::fastdds::dds::TopicDataType*>(t);
   };
-  b.to_dds = [to](const Sample& s, void* data) -> Status {
-    const T* v = s.get<T>();
-    if (v == nullptr) {
-      return Error(ErrorCode::kInvalidArgument, "sample of type " + s.type() + " written as " +
-                                                    std::string(InformationTypeOf<T>::name));
-    }
-    to(*v, *static_cast<D*>(data));
-    return {};
-  };
-  b.from_dds = [from](const void* data) -> std::optional<Sample> {
-    T v = from(*static_cast<const D*>(data));
-    const double stamp = stamp_of(v);
-    return Sample::of(std::move(v), stamp);
-  };
+  convert_with(b, to, from);
   return b;
 }
 

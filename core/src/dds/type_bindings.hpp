@@ -28,6 +28,27 @@ struct TypeBinding {
 // The bindings of the standard ROS 2 messages a robot's devices speak (dds/ros2_bindings.cpp).
 std::vector<TypeBinding> ros2_bindings();
 
+// Fills `b`'s conversions from two functions between C++ struct T and generated struct D; the
+// sample's stamp is T's `stamp` (0 for a type without one, as geometry_msgs/Twist).
+template <class T, class D>
+void convert_with(TypeBinding& b, void (*to)(const T&, D&), T (*from)(const D&)) {
+  b.to_dds = [to](const Sample& s, void* data) -> Status {
+    const T* v = s.get<T>();
+    if (v == nullptr) {
+      return Error(ErrorCode::kInvalidArgument, "sample of type " + s.type() + " written as " +
+                                                    std::string(InformationTypeOf<T>::name));
+    }
+    to(*v, *static_cast<D*>(data));
+    return {};
+  };
+  b.from_dds = [from](const void* data) -> std::optional<Sample> {
+    T v = from(*static_cast<const D*>(data));
+    double stamp = 0.0;
+    if constexpr (requires { v.stamp; }) stamp = v.stamp;
+    return Sample::of(std::move(v), stamp);
+  };
+}
+
 // The binding of a built-in information type, or nullptr when the type has no DDS form.
 const TypeBinding* find_binding(std::string_view information_type);
 

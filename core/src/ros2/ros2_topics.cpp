@@ -28,31 +28,21 @@ Status check_namespace(std::string_view ns) {
   return {};
 }
 
-ConnectionQos sensor_qos() {
+namespace {
+
+ConnectionQos ros2_qos(Reliability reliability, Durability durability, std::size_t depth) {
   ConnectionQos q;
-  q.reliability = Reliability::kBestEffort;
-  q.durability = Durability::kVolatile;
-  q.history_depth = 5;
+  q.reliability = reliability;
+  q.durability = durability;
+  q.history_depth = depth;
   q.ros2_liveliness = true;
   return q;
 }
 
-ConnectionQos command_qos() {
-  ConnectionQos q;
-  q.reliability = Reliability::kReliable;
-  q.durability = Durability::kVolatile;
-  q.history_depth = 10;
-  q.ros2_liveliness = true;
-  return q;
-}
+}  // namespace
 
-ConnectionQos map_qos() {
-  ConnectionQos q;
-  q.reliability = Reliability::kReliable;
-  q.durability = Durability::kTransientLocal;
-  q.history_depth = 1;
-  q.ros2_liveliness = true;
-  return q;
-}
+ConnectionQos sensor_qos() { return ros2_qos(Reliability::kBestEffort, Durability::kVolatile, 5); }
+ConnectionQos command_qos() { return ros2_qos(Reliability::kReliable, Durability::kVolatile, 10); }
+ConnectionQos map_qos() { return ros2_qos(Reliability::kReliable, Durability::kTransientLocal, 1); }
 
 }  // namespace comutar::ros2
