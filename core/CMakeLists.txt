@@ -32,7 +32,7 @@ comutar_module(distributed SOURCES dds_market.cpp dds_market_auctioneer.cpp dds_
 # The data plane on Fast DDS (the only module that uses Fast DDS and the generated types).
 comutar_module(dds SOURCES dds_data_plane.cpp participant_qos.cpp auction_codec.cpp framework_codec.cpp type_bindings.cpp recipient_filter.cpp
   task_codec.cpp task_topics.cpp clock_topic.cpp shm_cleaner.cpp ros2_bindings.cpp ros_discovery.cpp
-  DEPENDS dataplane LIBRARIES comutar_msgs fastrtps fastcdr)
+  DEPENDS dataplane LIBRARIES comutar_msgs comutar_ros2_msgs fastrtps fastcdr)
 
 # A robot's body behind its standard ROS 2 topics (odom, scan, cmd_vel, map): docs/ros2.md.
 comutar_module(ros2 SOURCES ros2_topics.cpp ros2_devices.cpp occupancy.cpp DEPENDS dataplane feasibility)
@@ -52,7 +52,7 @@ target_include_directories(comutar_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # Fast DDS and the generated types stay private: plugins and apps never see them.
-target_link_libraries(comutar_core PRIVATE comutar_msgs fastrtps fastcdr fcl SQLite::SQLite3 PkgConfig::HTTPLIB
+target_link_libraries(comutar_core PRIVATE comutar_msgs comutar_ros2_msgs fastrtps fastcdr fcl SQLite::SQLite3 PkgConfig::HTTPLIB
   nlohmann_json::nlohmann_json
   spdlog::spdlog ${CMAKE_DL_LIBS})
 set_target_properties(comutar_core PROPERTIES

@@ -29,8 +29,14 @@ set(ROS2_IDL_FILES
   rmw_dds_common/msg/Gid.idl
   rmw_dds_common/msg/NodeEntitiesInfo.idl
   rmw_dds_common/msg/ParticipantEntitiesInfo.idl)
-comutar_generate_idl(comutar_msgs ROOTS "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/ros2"
-  IDL ${COMUTAR_IDL_FILES} ${ROS2_IDL_FILES} rmw_dds_common/msg/ParticipantEntitiesInfoHumble.idl)
+# comutar's own types (content filters look at them: TypeObjects) with the ROS 2 time they stamp
+# with; then the other ROS 2 messages, which no filter looks at.
+set(roots "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/ros2")
+comutar_generate_idl(comutar_msgs TYPEOBJECT ROOTS ${roots} IDL builtin_interfaces/msg/Time.idl ${COMUTAR_IDL_FILES})
+set(ros2_generated ${ROS2_IDL_FILES})
+list(REMOVE_ITEM ros2_generated builtin_interfaces/msg/Time.idl)
+comutar_generate_idl(comutar_ros2_msgs ROOTS ${roots} LINK comutar_msgs
+  IDL ${ros2_generated} rmw_dds_common/msg/ParticipantEntitiesInfoHumble.idl)
 
 # The wire form (docs/ros2.md): what is installed under share/comutar/idl, so that another
 # vendor's IDL compiler decodes every topic as shipped (test/interop builds a Cyclone peer from it).
