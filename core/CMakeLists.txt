@@ -6,7 +6,7 @@ include(ComutarModules)
 # The SDK's implementation, the resource algebra and the per-robot ledger.
 comutar_module(model SOURCES
   action.cpp information_type.cpp query.cpp resource.cpp result.cpp resource_ledger.cpp version.cpp names.cpp
-  response_time.cpp)
+  response_time.cpp input_file.cpp)
 set_source_files_properties(src/model/version.cpp PROPERTIES
   COMPILE_DEFINITIONS "COMUTAR_VERSION_STRING=\"${PROJECT_VERSION}\"")
 # Action types from plugins: the catalog, the loader, and what a plugin declares, printed.

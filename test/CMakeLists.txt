@@ -10,6 +10,7 @@ comutar_add_test(unit_tests LABEL unit SOURCES
   ${core_src}/model/names_test.cpp
   ${core_src}/model/response_time_test.cpp
   ${core_src}/model/lists_test.cpp
+  ${core_src}/model/input_file_test.cpp
   ${core_src}/manifest/manifest_test.cpp
   ${core_src}/dataplane/sensor_database_test.cpp
   ${core_src}/dataplane/connection_qos_test.cpp
@@ -261,3 +262,8 @@ set_tests_properties(distributed_robot_killed PROPERTIES LABELS "integration;dds
 comutar_add_test(motion_tests LABEL integration SOURCES integration/motion_test.cpp LIBRARIES comutar_sim)
 add_dependencies(motion_tests comutar_test_plugins comutar_read_laser comutar_localize comutar_detect_obstacle
   comutar_avoid_obstacle comutar_transport comutar_survey)
+# Hostile files and numbers (issue #17, item 3): refused with their path, never an abort or a hang.
+add_test(NAME bad_inputs_refused
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/bad_inputs.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey)
+set_tests_properties(bad_inputs_refused PROPERTIES LABELS "integration" TIMEOUT 120)

@@ -8,11 +8,18 @@
 #include <CLI/CLI.hpp>
 
 #include "commands.hpp"
+#include "manifest/manifest.hpp"
 #include "model/version.hpp"
 
 namespace {
 
 using namespace comutar::cli;
+using comutar::kMaxDuration;
+using comutar::kMaxTimeStep;
+using comutar::kMinTimeStep;
+
+// A simulation's pace: from a thousandth of real time to a thousand times it.
+const CLI::Range kSpeeds(0.001, 1000.0);
 
 // Every command's options, and the command each subcommand runs once parsed.
 struct Cli {
@@ -101,8 +108,9 @@ struct Cli {
     rb->add_option("--world", robot.world, "world file for the simulator");
     rb->add_option("--pose", robot.pose, "start pose x y theta")->expected(3);
     rb->add_option("-a,--activate", robot.activate, "action instances to activate")->delimiter(',');
-    rb->add_option("-t,--duration", robot.duration, "seconds to run (0: until interrupted)");
-    rb->add_option("--time-step", robot.time_step, "control period, s")->check(CLI::PositiveNumber);
+    rb->add_option("-t,--duration", robot.duration, "seconds to run (0: until interrupted)")
+        ->check(CLI::Range(0.0, kMaxDuration));
+    rb->add_option("--time-step", robot.time_step, "control period, s")->check(CLI::Range(kMinTimeStep, kMaxTimeStep));
     rb->add_option("--seed", robot.seed, "seed of the simulator's random sources");
     rb->add_option("-q,--query", robot.query, "query the domain and print the samples that arrive");
     rb->add_option("--devices", robot.devices,
@@ -177,8 +185,9 @@ struct Cli {
   void add_sim_commands(CLI::App& app) {
     auto* ss = app.add_subcommand("sim-server", "run a scenario's world and bodies on DDS for robots started with --sim-bridge");
     ss->add_option("scenario", server.scenario, "scenario JSON file (world and robot placements)")->required();
-    ss->add_option("--speed", server.speed, "simulated seconds per wall-clock second")->check(CLI::PositiveNumber);
-    ss->add_option("-t,--duration", server.duration, "seconds of simulated time (default: the scenario's)");
+    ss->add_option("--speed", server.speed, "simulated seconds per wall-clock second")->check(kSpeeds);
+    ss->add_option("-t,--duration", server.duration, "seconds of simulated time (default: the scenario's)")
+        ->check(CLI::Range(0.0, kMaxDuration));
     ss->add_option("--seed", server.seed, "seed of the simulator's random sources");
     add_domain(ss);
     auto* sm = app.add_subcommand("sim", "run a scenario embedded on the simulator; log it and draw its figures");
@@ -191,8 +200,7 @@ struct Cli {
     sm->add_flag("--no-images", sim.no_images, "write the logs only");
     sm->add_flag("--processes", sim.processes,
                  "one process per robot (comutar robot --sim-bridge, started here), the simulator in this one");
-    sm->add_option("--speed", sim.speed, "with --processes: simulated seconds per wall-clock second")
-        ->check(CLI::PositiveNumber);
+    sm->add_option("--speed", sim.speed, "with --processes: simulated seconds per wall-clock second")->check(kSpeeds);
     sm->add_option("--restart-after", sim.restart_after,
                    "with --processes: start a robot process that died (crash, kill) again this many simulated "
                    "seconds later, as a service manager would (default 0: never)")

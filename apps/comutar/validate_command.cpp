@@ -1,4 +1,5 @@
-// `comutar validate`: a robot or scenario manifest checked against the plugins it names.
+// `comutar validate`: a robot or scenario manifest checked against the plugins it names, and a
+// world file (a scenario's own included) as the simulator would check it.
 #include "commands.hpp"
 
 #include <algorithm>
@@ -7,8 +8,12 @@
 #include <iostream>
 #include <sstream>
 
+#include <nlohmann/json.hpp>
+
+#include "comutar/sim/world.hpp"
 #include "embedded/embedded_runtime.hpp"
 #include "manifest/manifest.hpp"
+#include "model/input_file.hpp"
 #include "plugin/plugin_loader.hpp"
 
 namespace comutar::cli {
@@ -17,12 +22,27 @@ namespace {
 
 namespace fs = std::filesystem;
 
-std::string read_text(const fs::path& file, bool& ok) {
-  std::ifstream in(file);
-  ok = static_cast<bool>(in);
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
+// A world file: every issue with its path, as sim and sim-server would refuse it.
+std::size_t check_world(const fs::path& file) {
+  std::vector<sim::WorldIssue> issues;
+  auto text = read_input_file(file);
+  if (!text) {
+    std::cerr << "error: " << text.error().message() << "\n";
+    return 1;
+  }
+  if (auto j = parse_json_input(*text); !j) {  // with the path of a number that does not fit
+    std::cerr << "error: " << file.string() << ": " << j.error().message() << "\n";
+    return 1;
+  }
+  (void)sim::parse_world(*text, &issues);
+  for (const auto& i : issues) std::cerr << "error: " << file.string() << ": " << i.path << ": " << i.message << "\n";
+  return issues.size();
+}
+
+bool looks_like_world(const std::string& text) {
+  const auto j = nlohmann::json::parse(text, nullptr, false);
+  return j.is_object() && !j.contains("id") && !j.contains("robots") &&
+         (j.contains("bounds") || j.contains("obstacles") || j.contains("boxes"));
 }
 
 std::size_t check_robot(const RobotManifest& robot, PluginLoader& loader, Catalog& catalog) {
@@ -65,11 +85,16 @@ std::size_t check_runnable(const std::string& file, const Result<std::unique_ptr
 }  // namespace
 
 int validate(const CommonOptions& common, const ValidateOptions& options) {
-  bool readable = false;
-  const std::string text = read_text(options.manifest, readable);
-  if (!readable) {
-    std::cerr << "error: cannot open " << options.manifest << "\n";
+  const auto read = read_input_file(options.manifest);
+  if (!read) {
+    std::cerr << "error: " << read.error().message() << "\n";
     return 1;
+  }
+  const std::string& text = *read;
+  if (looks_like_world(text)) {
+    const std::size_t problems = check_world(options.manifest);
+    if (problems == 0) std::cout << "ok: world " << options.manifest.string() << "\n";
+    return problems == 0 ? 0 : 1;
   }
   Catalog catalog;
   PluginLoader loader(catalog);
@@ -83,6 +108,7 @@ int validate(const CommonOptions& common, const ValidateOptions& options) {
       return 1;
     }
     add_shipped_plugin_path(loader, common);
+    if (!scenario.value->world.empty()) problems += check_world(options.manifest.parent_path() / scenario.value->world);
     for (const auto& place : scenario.value->robots) problems += check_robot(place.robot, loader, catalog);
     if (problems == 0) {
       problems = check_runnable(options.manifest.string(), EmbeddedRuntime::create(*scenario.value, loader, catalog));

@@ -24,6 +24,7 @@ class Checker {
       if (!ok) error(path + "/" + k, "unknown key");
     }
   }
+  static constexpr double kMaxMagnitude = 1e4;
   std::optional<double> number(const json& j, const char* key, const std::string& path, bool required,
                                bool positive = false) {
     auto it = j.find(key);
@@ -38,6 +39,12 @@ class Checker {
     const double v = it->get<double>();
     if (!std::isfinite(v)) {
       error(path + "/" + key, "is not finite");
+      return std::nullopt;
+    }
+    if (std::abs(v) > kMaxMagnitude) {  // 10 km, 10 t: a world's coordinates, sizes and masses
+      std::ostringstream os;
+      os << v << " is out of range (at most " << kMaxMagnitude << " in magnitude)";
+      error(path + "/" + key, os.str());
       return std::nullopt;
     }
     if (positive && v <= 0) {
@@ -127,6 +134,12 @@ void read_header(Checker& c, const json& j, WorldSpec& w) {
   w.y0 = (*b)[2].get<double>();
   w.y1 = (*b)[3].get<double>();
   if (!(w.x1 > w.x0 && w.y1 > w.y0)) c.error("/bounds", "needs x1 > x0 and y1 > y0");
+  for (double v : {w.x0, w.x1, w.y0, w.y1}) {
+    if (std::abs(v) > Checker::kMaxMagnitude) {
+      c.error("/bounds", "a world spans at most 10 km from its origin (10000 m), not " + std::to_string(v) + " m");
+      break;
+    }
+  }
 }
 
 // Calls fn(member, path, index) for each member of the array at `key`, an object or an error.
@@ -221,12 +234,8 @@ Result<WorldSpec> parse_world(const std::string& text, std::vector<WorldIssue>* 
   std::vector<WorldIssue> issues;
   Checker c(issues);
   WorldSpec w;
-  json j;
-  try {
-    j = json::parse(text);
-  } catch (const json::parse_error& e) {
-    issues.push_back({"/", std::string("malformed JSON: ") + e.what()});
-  }
+  json j = json::parse(text, nullptr, /*allow_exceptions=*/false);  // never throws (1e400 included)
+  if (j.is_discarded()) issues.push_back({"/", "malformed JSON (or a number that does not fit a double)"});
   if (issues.empty() && !j.is_object()) c.error("/", "expected an object");
   if (issues.empty()) {
     c.only(j, "", {"name", "bounds", "obstacles", "boxes", "allow_overlap"});
@@ -248,6 +257,16 @@ Result<WorldSpec> parse_world(const std::string& text, std::vector<WorldIssue>* 
 }
 
 Result<WorldSpec> load_world(const std::filesystem::path& file) {
+  constexpr std::uintmax_t kMaxWorldFile = 16u << 20;  // a FIFO would block, /dev/zero never end
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(file, ec)) {
+    return Error(std::filesystem::exists(file, ec) ? ErrorCode::kInvalidArgument : ErrorCode::kNotFound,
+                 std::filesystem::exists(file, ec) ? "world file " + file.string() + " is not a regular file"
+                                                   : "cannot open world file " + file.string());
+  }
+  if (std::filesystem::file_size(file, ec) > kMaxWorldFile) {
+    return Error(ErrorCode::kInvalidArgument, "world file " + file.string() + " is larger than 16 MiB");
+  }
   std::ifstream in(file);
   if (!in) return Error(ErrorCode::kNotFound, "cannot open world file " + file.string());
   std::ostringstream ss;

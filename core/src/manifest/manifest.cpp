@@ -1,5 +1,6 @@
 #include "manifest/manifest.hpp"
 #include "model/format.hpp"
+#include "model/input_file.hpp"
 #include "model/names.hpp"
 
 #include <algorithm>
@@ -216,21 +217,15 @@ class Reader {
 };
 
 std::optional<json> parse_json(const std::string& text, std::vector<ManifestIssue>& errors, const std::string& file) {
-  try {
-    return json::parse(text);
-  } catch (const json::parse_error& e) {
-    errors.push_back({file, "/", std::string("malformed JSON: ") + e.what()});
-    return std::nullopt;
-  }
+  auto j = parse_json_input(text);
+  if (j) return std::move(*j);
+  const std::string& why = j.error().message();  // "<pointer>: <what>"
+  const auto colon = why.find(": ");
+  errors.push_back({file, why.substr(0, colon), colon == std::string::npos ? why : why.substr(colon + 2)});
+  return std::nullopt;
 }
 
-Result<std::string> read_file(const std::filesystem::path& file) {
-  std::ifstream in(file, std::ios::binary);
-  if (!in) return Error(ErrorCode::kNotFound, "cannot open " + file.string());
-  std::ostringstream ss;
-  ss << in.rdbuf();
-  return ss.str();
-}
+Result<std::string> read_file(const std::filesystem::path& file) { return read_input_file(file); }
 
 void read_robot(Reader& r, const json& j, RobotManifest& m) {
   if (!r.expect_object(j, "")) return;
@@ -492,8 +487,17 @@ ManifestResult<ScenarioManifest> parse_scenario_manifest(const std::string& json
   s.name = r.identifier(j, "name", "", true).value_or("");
   s.description = r.text(j, "description", "", false).value_or("");
   s.world = r.text(j, "world", "", false).value_or("");
-  s.duration = r.number(j, "duration", "", false, true).value_or(s.duration);
-  s.time_step = r.number(j, "time_step", "", false, true).value_or(s.time_step);
+  if (auto d = r.number(j, "duration", "", false, true)) {
+    s.duration = *d;
+    if (*d > kMaxDuration) r.error("/duration", format_number(*d) + " s is more than " + format_fixed(kMaxDuration, 0) + " s (30 days)");
+  }
+  if (auto dt = r.number(j, "time_step", "", false, true)) {
+    s.time_step = *dt;
+    if (*dt < kMinTimeStep || *dt > kMaxTimeStep) {
+      r.error("/time_step", format_number(*dt) + " s is outside [" + format_number(kMinTimeStep) + ", " +
+                                format_number(kMaxTimeStep) + "] s");
+    }
+  }
   if (auto it = j.find("environment"); it != j.end() && r.expect_object(*it, "/environment")) {
     r.only_keys(*it, "/environment", {"resources"});
     s.environment = r.resources(*it, "resources", "/environment");
@@ -643,13 +647,10 @@ std::vector<std::filesystem::path> plugin_search_paths(const RobotManifest& robo
 }
 
 std::string detect_manifest_kind(const std::string& json_text) {
-  try {
-    json j = json::parse(json_text);
-    if (!j.is_object()) return "";
-    if (j.contains("robots")) return "scenario";
-    if (j.contains("id")) return "robot";
-  } catch (const json::parse_error&) {
-  }
+  const json j = json::parse(json_text, nullptr, /*allow_exceptions=*/false);
+  if (j.is_discarded() || !j.is_object()) return "";
+  if (j.contains("robots")) return "scenario";
+  if (j.contains("id")) return "robot";
   return "";
 }
 

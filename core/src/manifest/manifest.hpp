@@ -15,6 +15,12 @@
 
 namespace comutar {
 
+// What a scenario's clock may be: a control period from 1 ms to 1 s, a run of at most 30 days
+// (a time step of 5e-324 s or a duration of 1e12 s would never end).
+inline constexpr double kMinTimeStep = 0.001;
+inline constexpr double kMaxTimeStep = 1.0;
+inline constexpr double kMaxDuration = 30 * 86400.0;
+
 struct ManifestIssue {
   std::string file;  // empty for in-memory JSON
   std::string path;  // JSON pointer, e.g. "/actions/2/params/max_speed"

@@ -1,5 +1,6 @@
 #include "simhost/world_map.hpp"
 
+#include <algorithm>
 #include <cmath>
 
 namespace comutar::simhost {
@@ -49,6 +50,9 @@ ros2::LaserScan laser_scan_of(const RangeData& scan, double t) {
 }
 
 ros2::OccupancyGrid occupancy_of(const sim::WorldSpec& world, float resolution) {
+  // At most kMaxMapCells cells: a larger world gets coarser cells, not gigabytes of map.
+  const double area = (world.x1 - world.x0) * (world.y1 - world.y0);
+  resolution = std::max(resolution, static_cast<float>(std::sqrt(area / kMaxMapCells)));
   ros2::OccupancyGrid g;
   g.frame_id = "map";
   g.resolution = resolution;
