@@ -43,7 +43,7 @@ if [[ "$case" == drive ]]; then  # comutar's own topics decoded by the same vend
   auction_pid=$!
   sleep 1  # its readers matched before the round opens (a volatile topic)
 fi
-"$comutar" announce transport --id t1 -p producer_x=0.5 -p producer_y=0 -p consumer_x=1.5 -p consumer_y=0 -p trips=1 \
+"$comutar" announce transport --id t1 -p producer_x=0.5 -p producer_y=0 -p consumer_x=1.5 -p consumer_y=0 -p trips=1 -p tolerance=0.1 \
   -d "$domain" -w 10 > "$work/announce.log" 2>&1 || fail "the transport was not awarded"
 grep -q "won by r1/transport" "$work/announce.log" || fail "r1 did not win the transport"
 wait "$base_pid" || fail "the base got no Twist"
@@ -56,8 +56,9 @@ min=20
 [[ "$case" == blind ]] && min=10
 (( nonzero >= min )) || fail "only $nonzero non-zero Twists of $twists reached the base"
 if [[ "$case" == drive ]]; then
-  awk -v x="$x" -v y="$y" 'BEGIN { exit !(x > 1.2 && x < 1.8 && y > -0.3 && y < 0.3) }' ||
-    fail "the base ended at ($x, $y), not within 0.3 m of (1.5, 0)"
+  # The transport counts a visit within its tolerance (0.1 m here) and the base coasts to a stop.
+  awk -v x="$x" -v y="$y" 'BEGIN { exit !(x > 1.3 && x < 1.7 && y > -0.2 && y < 0.2) }' ||
+    fail "the base ended at ($x, $y), not within 0.2 m of (1.5, 0)"
   wait "$auction_pid" || fail "Cyclone decoded no award"
   grep -q "^robot r1 .* actions laser localize detect avoid transport survey" "$work/presence.log" || fail "r1's presence misread"
   grep -q "^announce .* t1 transport" "$work/auction.log" || fail "the announcement misread"
