@@ -32,7 +32,7 @@ check_thread_safety() {
     -DCOMUTAR_BUILD_TESTS=OFF -DCOMUTAR_BUILD_BENCH=OFF > "$tsa.configure.log" 2>&1 || { cat "$tsa.configure.log"; exit 1; }
   cmake --build "$tsa" -j "$jobs" --target comutar_module_model comutar_module_plugin comutar_module_manifest \
     comutar_module_feasibility comutar_module_robot comutar_module_dataplane comutar_module_allocation \
-    comutar_module_embedded comutar_module_distributed
+    comutar_module_embedded comutar_module_distributed comutar_module_ros2
   echo "thread safety: the lock annotations hold (clang -Wthread-safety)"
 }
 
