@@ -216,8 +216,9 @@ Status RobotProcess::take_map(MotionSettings& motion) {
 }
 
 // A robot never drives blind: once odometry is stale the base gets zero Twists (Ros2Devices),
-// and the actions producing the robot's pose fail, so that what needs the pose re-forms elsewhere;
-// they are recovered (idle again, and may bid) when odometry comes back.
+// and the actions that produce or take the robot's pose fail, so that what needs the pose
+// re-forms elsewhere (and this robot does not bid for it with a teammate's pose); they are
+// recovered (idle again, and may bid) when odometry comes back.
 void RobotProcess::watch_odometry(double t) {
   const bool stale = ros2_->odometry_stale(t);
   if (stale && !stale_said_) {
@@ -228,8 +229,11 @@ void RobotProcess::watch_odometry(double t) {
     for (const std::string& inst : robot.instances()) {
       auto st = robot.state(inst);
       if (!st || *st == ActionState::kFailed) continue;
-      const auto& outs = robot.manifest_of(inst)->outputs;
-      if (std::none_of(outs.begin(), outs.end(), [](const auto& o) { return o.type == "robot-pose"; })) continue;
+      const ActionManifest* m = robot.manifest_of(inst);
+      auto pose = [](const Port& p) { return p.type == "robot-pose"; };
+      if (std::none_of(m->outputs.begin(), m->outputs.end(), pose) && std::none_of(m->inputs.begin(), m->inputs.end(), pose)) {
+        continue;  // neither makes the pose nor moves by it
+      }
       if (robot.fail(inst, why, t).ok()) failed_blind_.push_back(inst);
     }
     say(why + ": the base is stopped (zero Twist)" +

@@ -64,3 +64,7 @@ add_test(NAME ros2_names_refused
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros2_names.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/transport_survey/r1.json 93)
 set_tests_properties(ros2_names_refused PROPERTIES LABELS "interop")
+add_test(NAME ros2_base_failover
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros2_failover.sh $<TARGET_FILE:comutar> $<TARGET_FILE:ros2_base>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 96)
+set_tests_properties(ros2_base_failover PROPERTIES LABELS "interop;dds" TIMEOUT 90)

@@ -68,7 +68,7 @@ else
   (( blind == 0 )) || fail "$blind non-zero Twists reached the base after its odometry stopped"
   wait_for "$work/robot.log" "odometry on rt/r1/odom is stale" 5 || fail "the robot did not say its odometry was stale"
   grep -q "the base is stopped (zero Twist); failed localize" "$work/robot.log" || fail "the pose action did not fail"
-  grep -q "odometry on rt/r1/odom is back; localize may take tasks again" "$work/robot.log" ||
+  grep -q "odometry on rt/r1/odom is back; localize, .*transport.* may take tasks again" "$work/robot.log" ||
     fail "the robot did not recover its pose action when odometry came back"
   echo "ros2_robot blind: $nonzero non-zero Twists, none while odometry was gone; localize failed, then recovered"
 fi
