@@ -105,7 +105,7 @@ struct Cli {
   void add_robot_command(CLI::App& app) {
     auto* rb = app.add_subcommand("robot", "run one robot in this process: its body simulated here, or behind ROS 2 topics");
     rb->add_option("manifest", robot.manifest, "robot manifest")->required();
-    rb->add_option("--world", robot.world, "world file for the simulator");
+    rb->add_option("--world", robot.world, "world file: the simulated body's (--devices sim), or the map (--devices ros2; default: rt/map)");
     rb->add_option("--pose", robot.pose, "start pose x y theta")->expected(3);
     rb->add_option("-a,--activate", robot.activate, "action instances to activate")->delimiter(',');
     rb->add_option("-t,--duration", robot.duration, "seconds to run (0: until interrupted)")
