@@ -68,3 +68,7 @@ add_test(NAME ros2_base_failover
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros2_failover.sh $<TARGET_FILE:comutar> $<TARGET_FILE:ros2_base>
           ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 96)
 set_tests_properties(ros2_base_failover PROPERTIES LABELS "interop;dds" TIMEOUT 90)
+add_test(NAME log_flood_bounded
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/log_flood.sh $<TARGET_FILE:comutar> $<TARGET_FILE:cyclone_peer>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey/r1.json 97)
+set_tests_properties(log_flood_bounded PROPERTIES LABELS "interop;dds" TIMEOUT 90)

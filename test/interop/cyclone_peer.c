@@ -9,6 +9,8 @@
  *   cyclone_peer tick <domain> <seconds> <count>                    publishes rt/clock as a ROS 2 simulator does
  *   cyclone_peer presence <domain> <robot> <timeout_s>              reads rt/comutar/robots as a late joiner, prints
  *                                                                   "robot <id> <version> actions <a> <b> ..." per robot
+ *   cyclone_peer queries <domain> <count> <bytes>                  once a reader matches, publishes <count> malformed
+ *                                                                   queries of <bytes> bytes on rt/comutar/queries
  *   cyclone_peer auction <domain> <timeout_s>                       reads rt/comutar/auction/announce and .../award,
  *                                                                   prints "announce <round> <task> <kind>" and
  *                                                                   "award <round> <task> <bidder>/<instance> <cost>"
@@ -309,6 +311,48 @@ static int auction(dds_entity_t participant, double timeout_s) {
   return awarded ? 0 : 1;
 }
 
+/* A flood of malformed queries, as a hostile peer sends them (what each robot must not log whole). */
+static int queries(dds_entity_t participant, int count, int bytes) {
+  dds_entity_t topic = dds_create_topic(participant, &comutar_msg_dds__QueryRequest__desc, "rt/comutar/queries", NULL, NULL);
+  dds_qos_t* qos = reliable(0);
+  dds_qset_reliability(qos, DDS_RELIABILITY_RELIABLE, DDS_SECS(10));  /* 2 MB samples take a while */
+  dds_qset_history(qos, DDS_HISTORY_KEEP_ALL, 0);
+  dds_entity_t writer = dds_create_writer(participant, topic, qos, NULL);
+  dds_delete_qos(qos);
+  if (writer < 0) return 2;
+  dds_publication_matched_status_t matched = {0};
+  const dds_time_t end = dds_time() + DDS_SECS(15);
+  while (matched.current_count == 0 && dds_time() < end) {
+    dds_get_publication_matched_status(writer, &matched);
+    dds_sleepfor(DDS_MSECS(10));
+  }
+  if (matched.current_count == 0) return 1;
+  char* junk = malloc((size_t)bytes + 1);
+  if (junk == NULL) return 2;
+  memset(junk, 'x', (size_t)bytes);
+  junk[bytes] = '\0';
+  char id[32];
+  for (int i = 0; i < count; ++i) {
+    comutar_msg_dds__QueryRequest_ q;
+    memset(&q, 0, sizeof q);
+    snprintf(id, sizeof id, "flood/%d", i);
+    q.query_id = id;
+    q.consumer = junk;
+    q.query = junk;
+    q.deadline = 1.0;
+    const dds_return_t rc = dds_write(writer, &q);
+    if (rc < 0) {
+      fprintf(stderr, "cyclone_peer: query %d: %s\n", i, dds_strretcode(-rc));
+      return 2;
+    }
+    dds_sleepfor(DDS_MSECS(50));  /* every one delivered: a reader keeps only its last few */
+  }
+  dds_sleepfor(DDS_MSECS(500));
+  free(junk);
+  printf("sent %d queries of %d bytes\n", count, bytes);
+  return 0;
+}
+
 int main(int argc, char** argv) {
   if (argc == 5 && (strcmp(argv[1], "clock") == 0 || strcmp(argv[1], "tick") == 0)) {
     dds_entity_t p = dds_create_participant((dds_domainid_t)atoi(argv[2]), NULL, NULL);
@@ -322,6 +366,13 @@ int main(int argc, char** argv) {
     dds_entity_t p = dds_create_participant((dds_domainid_t)atoi(argv[2]), NULL, NULL);
     if (p < 0) return 2;
     const int rc = argc == 5 ? presence(p, argv[3], atof(argv[4])) : auction(p, atof(argv[3]));
+    dds_delete(p);
+    return rc;
+  }
+  if (argc == 5 && strcmp(argv[1], "queries") == 0) {
+    dds_entity_t p = dds_create_participant((dds_domainid_t)atoi(argv[2]), NULL, NULL);
+    if (p < 0) return 2;
+    const int rc = queries(p, atoi(argv[3]), atoi(argv[4]));
     dds_delete(p);
     return rc;
   }

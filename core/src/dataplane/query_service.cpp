@@ -1,4 +1,5 @@
 #include "dataplane/query_service.hpp"
+#include "model/format.hpp"
 
 #include <algorithm>
 #include <chrono>
@@ -104,7 +105,8 @@ void QueryService::handle_query(const QueryRequestMessage& request) {
       if (malformed_ids_.size() > 1000) malformed_ids_.pop_front();
     }
     ++malformed_;
-    spdlog::warn("[{}] ignoring query {} from {}: {}", robot_id_, request.query_id, request.consumer, valid.message());
+    spdlog::warn("[{}] ignoring query {} from {}: {}", robot_id_, clipped(request.query_id, 80), clipped(request.consumer, 80),
+                 clipped(valid.message()));
     return;
   }
   std::vector<QueryAnswerMessage> answers;
