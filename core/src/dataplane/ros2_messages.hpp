@@ -53,6 +53,13 @@ struct OccupancyGrid {
   std::vector<std::int8_t> data;  // row-major; 0..100 occupied probability, -1 unknown
 };
 
+// The planar (x, y, yaw) block of ROS 2's row-major 6x6 covariance (x, y, z, roll, pitch, yaw):
+// element (i, j) of the 3x3 is element planar_index(i, j) of the 6x6.
+inline int planar_index(int i, int j) {
+  constexpr int kPlanar[3] = {0, 1, 5};
+  return 6 * kPlanar[i] + kPlanar[j];
+}
+
 // A quaternion's yaw and back (rotation about z only).
 inline double yaw_of(double x, double y, double z, double w) {
   return std::atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z));

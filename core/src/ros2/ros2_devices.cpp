@@ -31,9 +31,8 @@ RobotPose robot_pose_of(const Odometry& odom, const std::string& robot) {
   p.frame_id = odom.frame_id;
   p.robot_id = robot;
   p.pose = {odom.x, odom.y, odom.yaw};
-  constexpr int kPlanar[3] = {0, 1, 5};  // x, y, yaw in ROS 2's 6x6
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) p.covariance[3 * i + j] = odom.pose_covariance[6 * kPlanar[i] + kPlanar[j]];
+    for (int j = 0; j < 3; ++j) p.covariance[3 * i + j] = odom.pose_covariance[planar_index(i, j)];
   }
   return p;
 }

@@ -1,7 +1,7 @@
 // The simulator as its own DDS process (`comutar sim-server`, and `comutar sim --processes`): a
 // scenario's world and bodies as ROS 2 bases (rt/<robot>/odom, scan, cmd_vel; rt/clock; rt/map:
-// docs/ros2.md), the task supervisor
-// when the scenario is auctioned, and the run's records and figures.
+// docs/ros2.md), the task supervisor when the scenario is auctioned, and the run's records and
+// figures.
 #pragma once
 
 #include <atomic>

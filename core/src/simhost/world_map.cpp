@@ -24,9 +24,8 @@ ros2::Odometry odometry_of(const RobotPose& pose, double linear, double angular,
   o.x = pose.pose.x;
   o.y = pose.pose.y;
   o.yaw = pose.pose.theta;
-  constexpr int kPlanar[3] = {0, 1, 5};  // x, y, yaw in ROS 2's 6x6
   for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) o.pose_covariance[6 * kPlanar[i] + kPlanar[j]] = pose.covariance[3 * i + j];
+    for (int j = 0; j < 3; ++j) o.pose_covariance[ros2::planar_index(i, j)] = pose.covariance[3 * i + j];
   }
   o.linear = linear;
   o.angular = angular;
