@@ -1,12 +1,14 @@
 # Benchmarks: figures printed by harnesses, never asserted in tests. The baseline in
 # data_plane_latency uses Fast DDS directly, on purpose: it is what the data plane is measured against.
+# The smoke runs use domains 84-87 and 94 (data_plane_latency also domain + 1), which no test
+# uses, so `ctest -L dds` can run them beside the default suite.
 add_executable(data_plane_latency data_plane_latency.cpp)
 target_link_libraries(data_plane_latency PRIVATE comutar_host comutar_msgs fastrtps fastcdr)
 comutar_set_warnings(data_plane_latency)
 
 if(COMUTAR_BUILD_TESTS)
   # A short run so that the harness itself keeps working; label `slow` keeps it out of the default run.
-  add_test(NAME bench_data_plane_smoke COMMAND data_plane_latency --samples 200 --rounds 1 --domain 226)
+  add_test(NAME bench_data_plane_smoke COMMAND data_plane_latency --samples 200 --rounds 1 --domain 84)
   set_tests_properties(bench_data_plane_smoke PROPERTIES LABELS "slow;bench" TIMEOUT 120)
 endif()
 
@@ -43,7 +45,7 @@ target_compile_definitions(auction_dds_bench PRIVATE COMUTAR_PLUGIN_DIR="${COMUT
 add_dependencies(auction_dds_bench comutar_localize comutar_transport)
 comutar_set_warnings(auction_dds_bench)
 if(COMUTAR_BUILD_TESTS)
-  add_test(NAME bench_auction_dds_smoke COMMAND auction_dds_bench --instances 1 --robots 2,4 --domain 227)
+  add_test(NAME bench_auction_dds_smoke COMMAND auction_dds_bench --instances 1 --robots 2,4 --domain 87)
   set_tests_properties(bench_auction_dds_smoke PROPERTIES LABELS "slow;bench;dds" TIMEOUT 180)
 endif()
 
@@ -53,7 +55,7 @@ target_compile_definitions(dispatcher_bench PRIVATE COMUTAR_TEST_PLUGIN_DIR="${P
 comutar_set_warnings(dispatcher_bench)
 if(COMUTAR_BUILD_TESTS)
   add_dependencies(dispatcher_bench comutar_test_plugins)
-  add_test(NAME bench_dispatcher_smoke COMMAND dispatcher_bench --tasks 20 --robots 2 --failovers 2 --domain 217 --dir ${CMAKE_CURRENT_BINARY_DIR})
+  add_test(NAME bench_dispatcher_smoke COMMAND dispatcher_bench --tasks 20 --robots 2 --failovers 2 --domain 86 --dir ${CMAKE_CURRENT_BINARY_DIR})
   set_tests_properties(bench_dispatcher_smoke PROPERTIES LABELS "slow;bench;dds" TIMEOUT 180)
 endif()
 

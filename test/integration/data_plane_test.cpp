@@ -14,6 +14,7 @@
 #include "comutar/types.hpp"
 #include "dataplane/connection_qos.hpp"
 #include "dataplane/data_plane.hpp"
+#include "dispatch/task_client.hpp"
 #include "test_support.hpp"
 
 namespace comutar {
@@ -306,6 +307,43 @@ TEST_F(DataPlaneTest, PeerPublishingAnotherTypeOnOurTopicIsNeverDelivered) {
   EXPECT_EQ((*w)->matched_readers(), 0u);
   EXPECT_EQ((*r)->matched_writers(), 0u);
   EXPECT_EQ(inbox.size(), 0u);
+}
+
+// A short-lived client (`comutar task list`) torn down while a dispatcher's table pours in: its
+// participant goes with a DDS thread inside the table's callback. Leaving only the listeners
+// unset crashed such clients at exit under load (a callback read its freed channel); deleting
+// each endpoint first waits for the callback, so twenty clients come and go cleanly.
+TEST_F(DataPlaneTest, ATaskClientTornDownWhileTheTablePoursInEndsCleanly) {
+  auto table = producer->tasks();
+  ASSERT_TRUE(table.ok()) << table.error().message();
+  std::atomic<bool> stop{false};
+  std::thread pour([&] {
+    TaskStatusMessage s;
+    s.kind = "quick";
+    s.dispatcher = "producer";
+    for (int i = 0; !stop; ++i) {
+      s.task_id = "t" + std::to_string(i % 400);
+      s.progress = (i % 100) / 100.0;
+      (void)(*table)->publish(s);
+      if (i % 50 == 49) std::this_thread::sleep_for(1ms);
+    }
+  });
+  for (int round = 0; round < 20; ++round) {
+    DataPlaneOptions o;
+    o.domain_id = domain_for_this_test();
+    o.participant_name = "client" + std::to_string(round);
+    auto plane = DataPlane::create(o, types);
+    ASSERT_TRUE(plane.ok()) << plane.error().message();
+    auto client = TaskClient::create(**plane, o.participant_name);
+    ASSERT_TRUE(client.ok()) << client.error().message();
+    std::atomic<int> heard{0};
+    client->on_status([&](const TaskStatusMessage&) { ++heard; });
+    ASSERT_TRUE(wait_until([&] { return heard.load() > 0; }, 10s)) << "round " << round;
+    client->on_status({});
+    plane->reset();  // the client's own table callback still set, as at a command's exit
+  }
+  stop = true;
+  pour.join();
 }
 
 TEST_F(DataPlaneTest, BadInputsAreClearErrors) {

@@ -10,6 +10,7 @@
 #include <map>
 #include <mutex>
 #include <string>
+#include <thread>
 
 #include <fastdds/dds/domain/DomainParticipant.hpp>
 #include <fastdds/dds/publisher/DataWriter.hpp>
@@ -92,6 +93,8 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
   enum class Kind { kMessages, kTable };
   bool start(fdds::DomainParticipant* participant, fdds::Publisher* pub, fdds::Subscriber* sub, const char* name,
              int32_t depth = 100, const std::string& recipient = {}, Kind kind = Kind::kMessages) {
+    publisher_ = pub;
+    subscriber_ = sub;
     type_ = fdds::TypeSupport(new PubSub());
     type_->auto_fill_type_information(false);
     type_->auto_fill_type_object(false);
@@ -129,11 +132,22 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
     reader_ = sub->create_datareader(read_from, rq, this, mask);
     return writer_ != nullptr && reader_ != nullptr;
   }
-  // Before this channel goes while its entities stay (until the participant deletes them): the
-  // writer's listener too, or unmatching a reader later would call into a destroyed channel.
+  // Before this channel goes: its reader and writer are deleted, which waits for a callback a DDS
+  // thread is running in it (Fast DDS holds the endpoint's lock while it calls the listener), so
+  // no thread is in or enters this channel once stop() returned. Only unsetting the listeners
+  // would leave a callback already running to read a destroyed channel (a short-lived
+  // `comutar task` client crashed so at exit, under load).
   void stop() {
-    if (reader_ != nullptr) reader_->set_listener(nullptr);
-    if (writer_ != nullptr) writer_->set_listener(nullptr);
+    if (reader_ != nullptr) {
+      reader_->set_listener(nullptr);
+      subscriber_->delete_datareader(reader_);
+      reader_ = nullptr;
+    }
+    if (writer_ != nullptr) {
+      writer_->set_listener(nullptr);
+      publisher_->delete_datawriter(writer_);
+      writer_ = nullptr;
+    }
   }
   bool write(Msg& m) { return writer_ != nullptr && writer_->write(&m); }
   // Waits up to `seconds` until every matched reader acknowledged what was written.
@@ -156,7 +170,11 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
     matched_writers_ = static_cast<std::size_t>(std::max(0, s.current_count));
     writers_of_.change(s.last_publication_handle, s.current_count_change);
   }
+  // Once this returns, the old callback is not running and will not be called (unless the
+  // callback itself set a new one: then it finishes its own run).
   void on_message(std::function<void(const Msg&)> cb) {
+    std::unique_lock<std::mutex> running(dispatch_, std::defer_lock);
+    if (dispatching_.load() != std::this_thread::get_id()) running.lock();
     std::lock_guard<std::mutex> lock(mutex_);
     callback_ = std::move(cb);
   }
@@ -169,6 +187,8 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
     q.resource_limits().max_samples_per_instance = 1;
   }
   void on_data_available(fdds::DataReader* r) override {
+    std::lock_guard<std::mutex> running(dispatch_);
+    dispatching_ = std::this_thread::get_id();
     Msg m;
     fdds::SampleInfo info;
     while (r->take_next_sample(&m, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
@@ -180,9 +200,12 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
       }
       if (cb) cb(m);
     }
+    dispatching_ = std::thread::id();
   }
 
  private:
+  fdds::Publisher* publisher_ = nullptr;
+  fdds::Subscriber* subscriber_ = nullptr;
   fdds::TypeSupport type_;
   fdds::Topic* topic_ = nullptr;
   fdds::ContentFilteredTopic* filtered_ = nullptr;
@@ -190,6 +213,8 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
   fdds::DataReader* reader_ = nullptr;
   std::mutex mutex_;
   std::function<void(const Msg&)> callback_;
+  std::mutex dispatch_;  // held while the callback runs
+  std::atomic<std::thread::id> dispatching_{};
   std::atomic<std::size_t> matched_{0};
   std::atomic<std::size_t> matched_writers_{0};
   MatchedParticipants readers_of_, writers_of_;  // remote endpoints' participants

@@ -33,9 +33,15 @@ class DdsClockTopic final : public ClockTopic, public fdds::DataReaderListener {
  public:
   DdsClockTopic(fdds::DomainParticipant* p, fdds::Publisher* pub, fdds::Subscriber* sub)
       : participant_(p), publisher_(pub), subscriber_(sub) {}
+  // Deleting the reader waits for a callback a DDS thread is running in this object (which may
+  // be waiting for callback_mutex_, so that is not held here).
   ~DdsClockTopic() override {
     std::lock_guard<std::mutex> lock(mutex_);
-    if (reader_ != nullptr) reader_->set_listener(nullptr);
+    if (reader_ != nullptr) {
+      reader_->set_listener(nullptr);
+      subscriber_->delete_datareader(reader_);
+    }
+    if (writer_ != nullptr) publisher_->delete_datawriter(writer_);
   }
   bool start() {
     type_ = fdds::TypeSupport(new rosgraph_msgs::msg::ClockPubSubType());

@@ -395,12 +395,19 @@ DdsDataPlane::~DdsDataPlane() {
   auction_.stop();
   demands_.stop();
   answers_.stop();
+  std::unique_ptr<TaskTopics> tasks;
+  std::unique_ptr<ClockTopic> clock;
+  std::unique_ptr<dds::RosDiscovery> node;
   {
     std::lock_guard<std::mutex> lock(tasks_mutex_);
-    task_topics_.reset();  // its listeners go before the entities do
-    clock_topic_.reset();
-    ros_node_.reset();
+    tasks = std::move(task_topics_);
+    clock = std::move(clock_topic_);
+    node = std::move(ros_node_);
   }
+  // Each deletes its endpoints, waiting for a callback in flight (which may need tasks_mutex_).
+  tasks.reset();
+  clock.reset();
+  node.reset();
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
 }
