@@ -20,6 +20,7 @@ comutar_module(feasibility SOURCES position_feasibility.cpp DEPENDS model LIBRAR
 comutar_module(robot SOURCES robot.cpp robot_admission.cpp robot_motion.cpp DEPENDS manifest feasibility)
 # Sensor databases, queries and their QoS, and the interface to DDS (no Fast DDS here).
 comutar_module(dataplane SOURCES auction_messages.cpp connection_qos.cpp transport.cpp sensor_database.cpp query_service.cpp
+  provenance.cpp
   DEPENDS model)
 # The auction (Algorithm 1) and the task supervisor (re-forming, give-up, come and go).
 comutar_module(allocation SOURCES auction.cpp in_process_market.cpp auctioneer.cpp task_supervisor.cpp task_check.cpp
@@ -31,7 +32,8 @@ comutar_module(distributed SOURCES dds_market.cpp dds_market_auctioneer.cpp dds_
   robot_node.cpp DEPENDS allocation dataplane)
 # The data plane on Fast DDS (the only module that uses Fast DDS and the generated types).
 comutar_module(dds SOURCES dds_data_plane.cpp participant_qos.cpp auction_codec.cpp framework_codec.cpp type_bindings.cpp recipient_filter.cpp
-  task_codec.cpp task_topics.cpp clock_topic.cpp shm_cleaner.cpp ros2_bindings.cpp ros_discovery.cpp
+  task_codec.cpp task_topics.cpp clock_topic.cpp shm_cleaner.cpp ros2_bindings.cpp ros_discovery.cpp message_guard.cpp
+  presence_book.cpp
   DEPENDS dataplane LIBRARIES comutar_msgs comutar_ros2_msgs fastrtps fastcdr)
 
 # A robot's body behind its standard ROS 2 topics (odom, scan, cmd_vel, map): docs/ros2.md.

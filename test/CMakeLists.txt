@@ -14,6 +14,7 @@ comutar_add_test(unit_tests LABEL unit SOURCES
   ${core_src}/manifest/manifest_test.cpp
   ${core_src}/dataplane/sensor_database_test.cpp
   ${core_src}/dataplane/connection_qos_test.cpp
+  ${core_src}/dataplane/provenance_test.cpp
   ${core_src}/feasibility/position_feasibility_test.cpp
   ${core_src}/dds/messages_test.cpp
   LIBRARIES comutar_msgs)

@@ -79,7 +79,8 @@ struct Cli {
   }
 
   void add_domain_commands(CLI::App& app) {
-    auto* r = app.add_subcommand("robots", "list the robots announced on a DDS domain, with their actions");
+    auto* r = app.add_subcommand(
+        "robots", "list the robots announced on a DDS domain, with their actions (exit 3: a robot id announced twice)");
     add_domain(r);
     on(r, [this] { return robots(domain); });
     auto* e = app.add_subcommand("echo", "broadcast a query, connect to the first producer that answers, print samples");

@@ -1,4 +1,5 @@
-// `comutar robots`: who is on a DDS domain, with their resources and actions.
+// `comutar robots`: who is on a DDS domain, with their resources and actions, and robot ids
+// announced twice (exit 3).
 #include "commands.hpp"
 
 #include <chrono>
@@ -31,7 +32,14 @@ int robots(const DomainOptions& domain) {
       std::cout << "\n";
     }
   }
-  return 0;
+  // A second participant announcing an id another holds: refused, and said here (two robots
+  // started with one manifest, or a participant posing as a robot).
+  const auto conflicts = (*plane)->presence_conflicts();
+  for (const auto& c : conflicts) {
+    std::cout << "conflict: robot id " << c.robot << " is announced by participant " << c.holder
+              << " and again by participant " << c.refused << " (refused while the first is on the domain)\n";
+  }
+  return conflicts.empty() ? 0 : 3;
 }
 
 }  // namespace comutar::cli

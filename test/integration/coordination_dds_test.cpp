@@ -34,7 +34,7 @@ double wall_now() {
 class CoordinationDdsTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    domain = test::unique_domain(180);
+    domain = test::unique_domain(188);  // 188 to 193: auction_dds_tests use 160 to 187
     ASSERT_TRUE(loader.load(test::test_plugin_file("test_demands")).ok());
     ASSERT_TRUE(loader.load(test::plugin_file("comutar_relay_data")).ok());
     ASSERT_TRUE(loader.load(test::test_plugin_file("test_custom_kind")).ok());
@@ -220,7 +220,20 @@ TEST_F(CoordinationDdsTest, ForgedMalformedOrOutgrownDemandsAreRefusedAndReserve
     ASSERT_FALSE(r->refusals.empty()) << id;
     EXPECT_NE(r->refusals[0].find(expected), std::string::npos) << id << ": " << r->refusals[0];
   };
-  refusal("forged", {"gw/own", "bandwidth", "bandwidth", 1.0}, "not its own");
+  // A demand in another robot's action's name does not reach gw at all: the data plane drops it
+  // (dataplane/provenance.hpp), and no reply comes.
+  {
+    DemandMessage forged;
+    forged.kind = DemandKind::kReserve;
+    forged.request_id = "rogue/forged";
+    forged.sender = "rogue";
+    forged.owner = "gw";
+    forged.demands = {{"gw/own", "bandwidth", "bandwidth", 1.0}};
+    ASSERT_TRUE((*rogue)->send_demand(forged).ok());
+    std::this_thread::sleep_for(500ms);
+    std::lock_guard<std::mutex> lock(mutex);
+    EXPECT_EQ(replies.count("rogue/forged"), 0u);
+  }
   refusal("nan", {"rogue/a", "bandwidth", "bandwidth", std::nan("")}, "bandwidth@gw");
   refusal("negative", {"rogue/a", "bandwidth", "bandwidth", -5.0}, "bandwidth@gw");
   refusal("over", {"rogue/a", "bandwidth", "bandwidth", 1e9}, "bandwidth@gw");
@@ -228,9 +241,9 @@ TEST_F(CoordinationDdsTest, ForgedMalformedOrOutgrownDemandsAreRefusedAndReserve
   refusal("kind", {"rogue/a", "bandwidth", "position", Region::box(0, 1, 0, 1)}, "of kind bandwidth");
   EXPECT_TRUE(holders(gw).empty());
   EXPECT_TRUE(gw.demands().guests().empty());
-  // Six refusals, one per case, or more if a slow reply made a request go out again (each copy is
+  // Five refusals, one per case, or more if a slow reply made a request go out again (each copy is
   // answered); never more than were sent.
-  EXPECT_GE(gw.demands().stats().refused, 6u);
+  EXPECT_GE(gw.demands().stats().refused, 5u);
   EXPECT_LE(gw.demands().stats().refused, sends);
   // A sane one is admitted; a release sent in its holder's name by someone else is ignored.
   auto ok = reserve("sane", {{"rogue/a", "bandwidth", "bandwidth", 5.0}});

@@ -96,6 +96,12 @@ struct RobotPresence {
 
 enum class PresenceChange { kJoined, kLeft };
 
+// A robot id announced by two live participants (named by their GUID prefixes): the second
+// is refused while the first holds it (dataplane/provenance.hpp).
+struct PresenceConflict {
+  std::string robot, holder, refused;
+};
+
 // A query broadcast on rt/comutar/queries.
 struct QueryRequestMessage {
   std::string query_id;  // "<consumer>/<n>"
@@ -156,6 +162,7 @@ class DataPlane {
   // already known when the callback is set are reported as joining at once.
   virtual void on_presence(std::function<void(PresenceChange, const RobotPresence&)> callback) = 0;
   virtual std::vector<RobotPresence> robots() const = 0;
+  virtual std::vector<PresenceConflict> presence_conflicts() const { return {}; }
 
   // The query protocol's two topics (RELIABLE, VOLATILE). Callbacks run on DDS threads.
   virtual Status send_query(const QueryRequestMessage& request) = 0;

@@ -80,11 +80,12 @@ class AuctionChannels {
   bool matched_both_ways(const ParticipantKey& p) const {
     return std::apply([&](const auto&... channel) { return (channel.matched_both_ways(p) && ...); }, channels_);
   }
-  void on_message(std::function<void(const AuctionMessage&)> callback) {
+  // Every message with the participant that wrote it.
+  void on_message_from(std::function<void(const AuctionMessage&, const ParticipantKey&)> callback) {
     std::apply(
         [&](auto&... channel) {
-          (channel.on_message([callback](const auto& wire) {
-             if (callback) callback(AuctionMessage(from_wire(wire)));
+          (channel.on_message_from([callback](const auto& wire, const ParticipantKey& from) {
+             if (callback) callback(AuctionMessage(from_wire(wire)), from);
            }),
            ...);
         },

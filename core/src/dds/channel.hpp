@@ -127,6 +127,7 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
     rq.history().depth = depth;
     sized_as_written(rq);
     if (kind == Kind::kTable) as_table(rq);
+    keep_unread_ = kind == Kind::kTable;
     fdds::StatusMask mask = fdds::StatusMask::data_available();
     mask << fdds::StatusMask::subscription_matched();
     reader_ = sub->create_datareader(read_from, rq, this, mask);
@@ -173,10 +174,23 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
   // Once this returns, the old callback is not running and will not be called (unless the
   // callback itself set a new one: then it finishes its own run).
   void on_message(std::function<void(const Msg&)> cb) {
-    std::unique_lock<std::mutex> running(dispatch_, std::defer_lock);
-    if (dispatching_.load() != std::this_thread::get_id()) running.lock();
-    std::lock_guard<std::mutex> lock(mutex_);
-    callback_ = std::move(cb);
+    if (!cb) return on_message_from({});
+    on_message_from([cb = std::move(cb)](const Msg& m, const ParticipantKey&) { cb(m); });
+  }
+  // The same, with the participant that wrote each message.
+  // A table's entries that came while no callback was set are delivered to the first one set
+  // (TRANSIENT_LOCAL entries arrive right after matching, maybe before the callback is); other
+  // messages that find no callback are dropped.
+  void on_message_from(std::function<void(const Msg&, const ParticipantKey&)> cb) {
+    const bool set = static_cast<bool>(cb);
+    {
+      std::unique_lock<std::mutex> running(dispatch_, std::defer_lock);
+      if (dispatching_.load() != std::this_thread::get_id()) running.lock();
+      std::lock_guard<std::mutex> lock(mutex_);
+      callback_ = std::move(cb);
+    }
+    // Not under dispatch_: a DDS thread holds the reader's lock while it waits for dispatch_.
+    if (set && keep_unread_ && reader_ != nullptr) deliver_all(reader_);
   }
   template <class Qos>
   static void as_table(Qos& q) {
@@ -189,21 +203,25 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
   void on_data_available(fdds::DataReader* r) override {
     std::lock_guard<std::mutex> running(dispatch_);
     dispatching_ = std::this_thread::get_id();
-    Msg m;
-    fdds::SampleInfo info;
-    while (r->take_next_sample(&m, &info) == eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) {
-      if (!info.valid_data) continue;
-      std::function<void(const Msg&)> cb;
-      {
-        std::lock_guard<std::mutex> lock(mutex_);
-        cb = callback_;
-      }
-      if (cb) cb(m);
-    }
+    deliver_all(r);
     dispatching_ = std::thread::id();
   }
 
  private:
+  void deliver_all(fdds::DataReader* r) {
+    Msg m;
+    fdds::SampleInfo info;
+    for (;;) {
+      std::function<void(const Msg&, const ParticipantKey&)> cb;
+      {
+        std::lock_guard<std::mutex> lock(mutex_);
+        cb = callback_;
+      }
+      if (!cb && keep_unread_) break;  // a table's entries wait in the reader for the callback to come
+      if (r->take_next_sample(&m, &info) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) break;
+      if (info.valid_data && cb) cb(m, participant_of(info.publication_handle));
+    }
+  }
   fdds::Publisher* publisher_ = nullptr;
   fdds::Subscriber* subscriber_ = nullptr;
   fdds::TypeSupport type_;
@@ -212,7 +230,8 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
   fdds::DataWriter* writer_ = nullptr;
   fdds::DataReader* reader_ = nullptr;
   std::mutex mutex_;
-  std::function<void(const Msg&)> callback_;
+  std::function<void(const Msg&, const ParticipantKey&)> callback_;
+  bool keep_unread_ = false;
   std::mutex dispatch_;  // held while the callback runs
   std::atomic<std::thread::id> dispatching_{};
   std::atomic<std::size_t> matched_{0};

@@ -33,7 +33,9 @@
 #include "dds/endpoint_qos.hpp"
 #include "dds/ros_discovery.hpp"
 #include "dds/framework_codec.hpp"
+#include "dds/message_guard.hpp"
 #include "dds/participant_qos.hpp"
+#include "dds/presence_book.hpp"
 #include "dds/recipient_filter.hpp"
 #include "dds/shm_cleaner.hpp"
 #include "dds/task_topics.hpp"
@@ -161,12 +163,11 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
                                                       const ConnectionQos& qos, ReaderEvents events) override;
   Status announce(const RobotPresence& robot) override;
   void on_presence(std::function<void(PresenceChange, const RobotPresence&)> callback) override {
-    std::vector<RobotPresence> known;
     {
       std::lock_guard<std::mutex> lock(mutex_);
       presence_callback_ = callback;
-      for (const auto& [handle, r] : robots_) known.push_back(r);
     }
+    const std::vector<RobotPresence> known = book_->robots();
     // Robots discovered before the callback was set are reported as joining now.
     if (callback) {
       for (const auto& r : known) callback(PresenceChange::kJoined, r);
@@ -182,13 +183,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   std::size_t auction_writers(AuctionTopic topic) const override { return auction_.matched_writers(topic); }
   bool flush_auction(AuctionTopic topic, double seconds) const override { return auction_.wait_acked(topic, seconds); }
   bool auction_matched(const std::string& robot_id) const override {
-    std::vector<dds::ParticipantKey> announcers;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      for (const auto& [handle, r] : robots_) {
-        if (r.robot_id == robot_id) announcers.push_back(dds::participant_of(handle));
-      }
-    }
+    const std::vector<dds::ParticipantKey> announcers = book_->participants_of(robot_id);
     return std::ranges::any_of(announcers, [&](const dds::ParticipantKey& p) { return auction_.matched_both_ways(p); });
   }
   Status send_demand(const DemandMessage& message) override;
@@ -220,12 +215,8 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
     std::lock_guard<std::mutex> lock(tasks_mutex_);
     if (ros_node_) (void)ros_node_->refresh();
   }
-  std::vector<RobotPresence> robots() const override {
-    std::lock_guard<std::mutex> lock(mutex_);
-    std::vector<RobotPresence> out;
-    for (const auto& [handle, r] : robots_) out.push_back(r);
-    return out;
-  }
+  std::vector<RobotPresence> robots() const override { return book_->robots(); }
+  std::vector<PresenceConflict> presence_conflicts() const override { return book_->conflicts(); }
 
   // Presence reader callbacks.
   void on_data_available(fdds::DataReader* reader) override;
@@ -234,11 +225,11 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   // lease), it comes back with the announcement it had: its sample was taken, and is not sent
   // again.
   void on_liveliness_changed(fdds::DataReader*, const fdds::LivelinessChangedStatus& s) override {
-    if (s.not_alive_count_change > 0) lapse(s.last_publication_handle);
-    if (s.alive_count_change > 0) revive(s.last_publication_handle);
+    if (s.not_alive_count_change > 0) report(book_->lapsed(s.last_publication_handle));
+    if (s.alive_count_change > 0) report(book_->revived(s.last_publication_handle));
   }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
-    if (s.current_count_change < 0) forget(s.last_publication_handle);
+    if (s.current_count_change < 0) report(book_->left(s.last_publication_handle));
   }
 
   fdds::Topic* acquire_topic(const std::string& name, const std::string& type_name);
@@ -250,9 +241,9 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
  private:
   DdsDataPlane() = default;
   Result<const RegisteredType*> register_type(const std::string& information_type);
-  void forget(const fdds::InstanceHandle_t& writer);
-  void lapse(const fdds::InstanceHandle_t& writer);
-  void revive(const fdds::InstanceHandle_t& writer);
+  // Presence changes to the callback, then what the guard held for robots now present.
+  void report(dds::PresenceBook::Changes changes);
+  void deliver(const dds::MessageGuard::Message& m);
   void start_presence();
 
   DataPlaneOptions options_;
@@ -278,11 +269,14 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   std::condition_variable asserter_wake_;
   bool asserter_stop_ = false;
   fdds::DataReader* presence_reader_ = nullptr;
-  mutable std::mutex mutex_;
-  std::map<fdds::InstanceHandle_t, RobotPresence> robots_;
   static inline dds::ShmCleaned shm_cleaned_;  // at this process's first plane
-  std::map<fdds::InstanceHandle_t, RobotPresence> lapsed_;  // writers not alive, still matched
+  std::unique_ptr<dds::MessageGuard> guard_;
+  std::unique_ptr<dds::PresenceBook> book_;
+  mutable std::mutex mutex_;  // the callbacks
   std::function<void(PresenceChange, const RobotPresence&)> presence_callback_;
+  std::function<void(const AuctionMessage&)> auction_callback_;
+  std::function<void(const DemandMessage&)> demand_callback_;
+  const dds::MessageGuard::Deliver deliver_ = [this](const dds::MessageGuard::Message& m) { deliver(m); };
   dds::Channel<msg::QueryRequest, msg::QueryRequestPubSubType> queries_;
   dds::Channel<msg::QueryAnswer, msg::QueryAnswerPubSubType> answers_;
   dds::AuctionChannels auction_;
@@ -363,6 +357,8 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& op
   if (plane->publisher_ == nullptr || plane->subscriber_ == nullptr) {
     return Error(ErrorCode::kInternal, "cannot create a DDS publisher or subscriber");
   }
+  plane->guard_ = std::make_unique<dds::MessageGuard>(options.participant_name);
+  plane->book_ = std::make_unique<dds::PresenceBook>(*plane->guard_);
   plane->start_presence();
   // Every writer filters for the readers that ask it to (writer-side filtering needs the filter
   // class in the writer's participant too).
@@ -546,25 +542,7 @@ Status DdsDataPlane::announce(const RobotPresence& robot) {
       }
     });
   }
-  msg::RobotAnnouncement a;
-  a.robot_id(robot.robot_id);
-  for (const auto& act : robot.actions) {
-    msg::ActionInfo info;
-    info.instance(act.instance);
-    info.action(act.action);
-    info.output_types(act.output_types);
-    info.tasks(act.tasks);
-    for (const ParamSpec& ps : act.task_params) info.task_params().push_back(param_to_wire(ps));
-    a.actions().push_back(info);
-  }
-  for (const auto& res : robot.resources) {
-    msg::ResourceInfo info;
-    info.name(res.name);
-    info.kind(res.kind);
-    info.capacity(res.capacity ? *res.capacity : std::nan(""));
-    a.resources().push_back(info);
-  }
-  a.comutar_version(robot.version);
+  msg::RobotAnnouncement a = to_wire(robot);
   if (!announcer_->write(&a)) return Error(ErrorCode::kInternal, "cannot publish the robot announcement");
   return {};
 }
@@ -574,30 +552,7 @@ void DdsDataPlane::on_data_available(fdds::DataReader* reader) {
   fdds::SampleInfo info;
   while (reader->take_next_sample(&a, &info) == ReturnCode::RETCODE_OK) {
     if (!info.valid_data) continue;
-    RobotPresence p;
-    p.robot_id = a.robot_id();
-    p.version = a.comutar_version();
-    for (const auto& act : a.actions()) {
-      RobotPresence::ActionInfo action{act.instance(), act.action(), act.output_types(), act.tasks(), {}};
-      for (const auto& w : act.task_params()) {
-        if (auto ps = param_from_wire(w)) action.task_params.push_back(*ps);
-      }
-      p.actions.push_back(std::move(action));
-    }
-    for (const auto& res : a.resources()) {
-      p.resources.push_back({res.name(), res.kind(),
-                             std::isnan(res.capacity()) ? std::nullopt : std::optional<double>(res.capacity())});
-    }
-    std::function<void(PresenceChange, const RobotPresence&)> cb;
-    bool joined = false;
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      joined = robots_.find(info.publication_handle) == robots_.end();
-      robots_[info.publication_handle] = p;
-      lapsed_.erase(info.publication_handle);
-      cb = presence_callback_;
-    }
-    if (joined && cb) cb(PresenceChange::kJoined, p);
+    report(book_->heard(info.publication_handle, from_wire(a)));
   }
 }
 
@@ -631,7 +586,13 @@ Status DdsDataPlane::send_auction(const AuctionMessage& m) {
 }
 
 void DdsDataPlane::on_auction(std::function<void(const AuctionMessage&)> callback) {
-  auction_.on_message(std::move(callback));
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auction_callback_ = std::move(callback);
+  }
+  auction_.on_message_from([this](const AuctionMessage& m, const dds::ParticipantKey& from) {
+    guard_->admit(m, dds::peer_id(from), deliver_);
+  });
 }
 
 Status DdsDataPlane::send_demand(const DemandMessage& d) {
@@ -641,47 +602,39 @@ Status DdsDataPlane::send_demand(const DemandMessage& d) {
 }
 
 void DdsDataPlane::on_demand(std::function<void(const DemandMessage&)> callback) {
-  demands_.on_message([cb = std::move(callback)](const msg::DemandMessage& m) {
-    auto d = from_wire(m);
-    if (cb && d) cb(*d);
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    demand_callback_ = std::move(callback);
+  }
+  demands_.on_message_from([this](const msg::DemandMessage& m, const dds::ParticipantKey& from) {
+    if (auto d = from_wire(m)) {
+      guard_->admit(*d, dds::peer_id(from), deliver_);
+    }
   });
 }
 
-// The writer unmatched (its participant left or its lease expired): gone for good.
-void DdsDataPlane::forget(const fdds::InstanceHandle_t& writer) {
-  lapse(writer);
-  std::lock_guard<std::mutex> lock(mutex_);
-  lapsed_.erase(writer);
-}
-
-void DdsDataPlane::lapse(const fdds::InstanceHandle_t& writer) {
-  std::function<void(PresenceChange, const RobotPresence&)> cb;
-  RobotPresence gone;
+void DdsDataPlane::deliver(const dds::MessageGuard::Message& m) {
+  std::function<void(const AuctionMessage&)> on_auction;
+  std::function<void(const DemandMessage&)> on_demand;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    auto it = robots_.find(writer);
-    if (it == robots_.end()) return;
-    gone = it->second;
-    lapsed_[writer] = gone;
-    robots_.erase(it);
-    cb = presence_callback_;
+    on_auction = auction_callback_;
+    on_demand = demand_callback_;
   }
-  if (cb) cb(PresenceChange::kLeft, gone);
+  if (const auto* a = std::get_if<AuctionMessage>(&m); a != nullptr && on_auction) on_auction(*a);
+  if (const auto* d = std::get_if<DemandMessage>(&m); d != nullptr && on_demand) on_demand(*d);
 }
 
-void DdsDataPlane::revive(const fdds::InstanceHandle_t& writer) {
+void DdsDataPlane::report(dds::PresenceBook::Changes changes) {
   std::function<void(PresenceChange, const RobotPresence&)> cb;
-  RobotPresence back;
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    auto it = lapsed_.find(writer);
-    if (it == lapsed_.end() || robots_.count(writer) != 0) return;
-    back = it->second;
-    robots_[writer] = back;
-    lapsed_.erase(it);
     cb = presence_callback_;
   }
-  if (cb) cb(PresenceChange::kJoined, back);
+  if (cb) {
+    for (const auto& [change, robot] : changes.events) cb(change, robot);
+  }
+  for (auto& [m, peer] : changes.ready) guard_->admit(std::move(m), peer, deliver_);
 }
 
 }  // namespace

@@ -126,4 +126,45 @@ std::optional<ParamSpec> param_from_wire(const msg::ParamInfo& m) {
   return p;
 }
 
+msg::RobotAnnouncement to_wire(const RobotPresence& robot) {
+  msg::RobotAnnouncement a;
+  a.robot_id(robot.robot_id);
+  for (const auto& act : robot.actions) {
+    msg::ActionInfo info;
+    info.instance(act.instance);
+    info.action(act.action);
+    info.output_types(act.output_types);
+    info.tasks(act.tasks);
+    for (const ParamSpec& ps : act.task_params) info.task_params().push_back(param_to_wire(ps));
+    a.actions().push_back(info);
+  }
+  for (const auto& res : robot.resources) {
+    msg::ResourceInfo info;
+    info.name(res.name);
+    info.kind(res.kind);
+    info.capacity(res.capacity ? *res.capacity : std::nan(""));
+    a.resources().push_back(info);
+  }
+  a.comutar_version(robot.version);
+  return a;
+}
+
+RobotPresence from_wire(const msg::RobotAnnouncement& a) {
+  RobotPresence p;
+  p.robot_id = a.robot_id();
+  p.version = a.comutar_version();
+  for (const auto& act : a.actions()) {
+    RobotPresence::ActionInfo action{act.instance(), act.action(), act.output_types(), act.tasks(), {}};
+    for (const auto& w : act.task_params()) {
+      if (auto ps = param_from_wire(w)) action.task_params.push_back(*ps);
+    }
+    p.actions.push_back(std::move(action));
+  }
+  for (const auto& res : a.resources()) {
+    p.resources.push_back({res.name(), res.kind(),
+                           std::isnan(res.capacity()) ? std::nullopt : std::optional<double>(res.capacity())});
+  }
+  return p;
+}
+
 }  // namespace comutar

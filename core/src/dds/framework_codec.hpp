@@ -20,6 +20,10 @@ Result<msg::DemandMessage> to_wire(const DemandMessage& d);
 // Empty for a kind off the IDL's closed set (a newer or broken peer): the message is dropped.
 std::optional<DemandMessage> from_wire(const msg::DemandMessage& m);
 // A task parameter's declaration (name, type, range; not its default); empty for an unknown type.
+// A robot's presence on rt/comutar/robots.
+msg::RobotAnnouncement to_wire(const RobotPresence& robot);
+RobotPresence from_wire(const msg::RobotAnnouncement& a);
+
 msg::ParamInfo param_to_wire(const ParamSpec& p);
 std::optional<ParamSpec> param_from_wire(const msg::ParamInfo& m);
 

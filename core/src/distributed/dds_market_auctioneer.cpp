@@ -203,6 +203,7 @@ std::vector<std::string> DdsMarket::award(const std::string& task_id, const std:
     auction_id = auction_of_[task_id];
     auction_of_.erase(task_id);
   }
+  if (auction_id.empty() && winner) auction_id = winner->round;  // a holding confirmed, not bid for here
   AwardMessage m{auction_id, {}, RoundKind::kSingleTask, {award_entry(task_id, winner)}};
   if (!winner) {
     send(std::move(m));

@@ -1,0 +1,93 @@
+#include "dds/message_guard.hpp"
+
+#include <spdlog/spdlog.h>
+
+#include <algorithm>
+
+#include "model/format.hpp"
+
+namespace comutar::dds {
+
+namespace {
+
+using SteadyClock = std::chrono::steady_clock;
+
+// Names in the log come from the wire: clipped.
+constexpr std::size_t kLoggedNames = 4096;
+
+}  // namespace
+
+void MessageGuard::refuse(const PeerId& peer, const std::string& name, const std::string& why) {
+  ++dropped_;
+  if (logged_.size() >= kLoggedNames || !logged_.emplace(peer, name).second) return;
+  spdlog::warn("[{}] dropping messages from participant {} as '{}': {} (logged once)", me_, peer, clipped(name, 80),
+               clipped(why, 200));
+}
+
+void MessageGuard::expire(SteadyClock::time_point now) {
+  std::erase_if(held_, [&](const Held& h) {
+    if (h.until > now) return false;
+    refuse(h.peer, h.name, "no presence of robot " + h.name + " came from its participant within " +
+                               format_number(kHoldSeconds) + " s");
+    return true;
+  });
+}
+
+void MessageGuard::admit(Message m, const PeerId& peer, const Deliver& deliver) {
+  Provenance::Decision d;
+  std::string name;
+  {
+    MutexLock lock(mutex_);
+    const auto now = SteadyClock::now();
+    expire(now);
+    std::visit(
+        [&](const auto& x) {
+          d = provenance_.check(x, peer);
+          if constexpr (std::is_same_v<std::decay_t<decltype(x)>, AuctionMessage>) {
+            name = sender_of(x);
+          } else {
+            name = x.sender;
+          }
+        },
+        m);
+    if (d.verdict == Provenance::Verdict::kDrop) return refuse(peer, name, d.why);
+    if (d.verdict == Provenance::Verdict::kDefer) {
+      if (held_.size() >= kHeld) return refuse(peer, name, d.why + ", and too many messages wait already");
+      held_.push_back({std::move(m), peer, name, now + std::chrono::milliseconds(static_cast<int>(kHoldSeconds * 1000))});
+      return;
+    }
+  }
+  if (deliver) deliver(m);
+}
+
+std::optional<std::vector<MessageGuard::Message>> MessageGuard::claim_robot(const std::string& robot, const PeerId& peer) {
+  MutexLock lock(mutex_);
+  if (!provenance_.claim_robot(robot, peer)) {
+    refuse(peer, robot, "a second presence of robot " + robot + ", which another participant announced");
+    return std::nullopt;
+  }
+  std::vector<Message> ready;
+  std::erase_if(held_, [&](Held& h) {
+    if (h.peer != peer || h.name != robot) return false;
+    ready.push_back(std::move(h.message));
+    return true;
+  });
+  return ready;
+}
+
+void MessageGuard::release_robot(const std::string& robot, const PeerId& peer) {
+  MutexLock lock(mutex_);
+  provenance_.release_robot(robot, peer);
+}
+
+std::vector<Provenance::Conflict> MessageGuard::conflicts() const {
+  MutexLock lock(mutex_);
+  return provenance_.conflicts();
+}
+
+std::size_t MessageGuard::dropped() const {
+  MutexLock lock(mutex_);
+  return dropped_;
+}
+
+}  // namespace comutar::dds
