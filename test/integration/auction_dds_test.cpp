@@ -111,7 +111,7 @@ std::function<std::optional<AuctionMessage>(const AuctionMessage&)> on_announce(
 class AuctionDdsTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    domain = test::unique_domain(160);
+    domain = test::unique_domain(160);  // 160 to 187 (coordination_dds_tests from 188)
     ASSERT_TRUE(loader.load(test::test_plugin_file("test_demands")).ok());
     ASSERT_TRUE(loader.load(test::plugin_file("comutar_localize")).ok());
     DataPlaneOptions o;
@@ -345,11 +345,12 @@ TEST_F(AuctionDdsTest, AWithdrawOfAnEarlierRoundLeavesANewerAwardAlone) {
   ASSERT_TRUE(second.ok() && second->winner) << (second.ok() ? "no winner" : second.error().message());
   ASSERT_NE(second->winner->round, earlier);
   ASSERT_EQ(holders(r1), std::vector<std::string>{"r1/p0"});
-  ASSERT_TRUE(late.plane->send_auction(WithdrawMessage{"t1", "auctioneer", earlier}).ok());
+  // The auctioneer's own participant sends them, late.
+  ASSERT_TRUE(plane->send_auction(WithdrawMessage{"t1", "auctioneer", earlier}).ok());
   std::this_thread::sleep_for(500ms);
   EXPECT_EQ(holders(r1), std::vector<std::string>{"r1/p0"}) << "a late withdraw of round " << earlier;
   EXPECT_EQ(state(r1, "p0"), ActionState::kActive);
-  ASSERT_TRUE(late.plane->send_auction(WithdrawMessage{"t1", "auctioneer", second->winner->round}).ok());
+  ASSERT_TRUE(plane->send_auction(WithdrawMessage{"t1", "auctioneer", second->winner->round}).ok());
   EXPECT_TRUE(test::wait_until([&] { return holders(r1).empty(); }, 5s)) << "the withdraw of the current round";
 }
 
@@ -595,7 +596,7 @@ TEST_F(AuctionDdsTest, AHolderThatMissedItsWithdrawLetsGoOnceItsSupervisorHearsI
         return held_still(r1);
       },
       5s));
-  auctioneer("supervisor");
+  auctioneer("auctioneer");  // restarted on its store: the same id
   const Bid successor{"t", "r2", "p0", {"r2/p0"}, 1.0, holder.round + "-again", true};
   markets.back()->confirm_holding(successor, true);
   const auto heard = std::chrono::steady_clock::now();
@@ -952,6 +953,106 @@ TEST_F(AuctionDdsTest, AJointRoundsAbsurdAnswersAreDroppedAndADeadWinnerHoldsNot
   ASSERT_TRUE(retry.ok());
   EXPECT_FALSE((*retry)[0].winner.has_value());
   EXPECT_EQ(holders(r1), std::vector<std::string>{"r1/p0"});
+}
+
+// Issue #17's forgeries by a peer on the domain with no credentials, security off: each is
+// dropped by the data plane (dataplane/provenance.hpp) and the real robots' work goes on.
+
+// A bid of cost 0 under r1's name, from another participant, neither wins nor hides r1's own.
+TEST_F(AuctionDdsTest, ABidInAnotherRobotsNameIsDroppedAndTheRealBidWins) {
+  RobotNode& r1 = priced_node("r1", 100, {R"({"cost": 5})"});
+  FakeRobot evil("evil", domain, catalog.types());
+  DataPlane* forger = evil.plane.get();
+  evil.respond = on_announce([forger](const AnnounceMessage& m) {
+    BidsMessage b = bid_for(m, 0.0, "r1");
+    b.bidder = "r1";
+    (void)forger->send_auction(b);
+    return bid_for(m, 9.0, "evil");  // and an honest bid of its own
+  });
+  Auctioneer& a = auctioneer();
+  wait_for_robots(2);
+  auto out = a.run(task("t"), 0.0);
+  ASSERT_TRUE(out.ok()) << out.error().message();
+  ASSERT_TRUE(out->winner.has_value());
+  EXPECT_EQ(out->winner->bidder, "r1");
+  EXPECT_DOUBLE_EQ(out->winner->cost, 5.0) << "r1's own bid, not the forged one";
+  EXPECT_EQ(holders(r1), std::vector<std::string>{"r1/p0"});
+}
+
+// A made-up bidder with no presence is not heard: its cost-0 bid does not take the task.
+TEST_F(AuctionDdsTest, ABidderNobodyAnnouncedIsNotHeard) {
+  RobotNode& r1 = priced_node("r1", 100, {R"({"cost": 5})"});
+  FakeRobot ghost("ghost", domain, catalog.types(), /*present=*/false);
+  ghost.respond = on_announce([](const AnnounceMessage& m) { return bid_for(m, 0.0, "ghost"); });
+  FakeRobot slow("slow", domain, catalog.types());  // keeps the round open until the ghost's bid is in
+  slow.delay_ms = 500;
+  slow.respond = on_announce([](const AnnounceMessage& m) { return bid_for(m, 50.0, "slow"); });
+  Auctioneer& a = auctioneer();
+  wait_for_robots(2);
+  ASSERT_TRUE(ghost.matched_with(3));
+  auto out = a.run(task("t"), 0.0);
+  ASSERT_TRUE(out.ok()) << out.error().message();
+  ASSERT_TRUE(out->winner.has_value());
+  EXPECT_EQ(out->winner->bidder, "r1");
+  EXPECT_EQ(holders(r1), std::vector<std::string>{"r1/p0"});
+}
+
+// A withdraw from a participant that announced and acknowledged nothing, or in a robot's name,
+// leaves r1's running task alone; the auctioneer's own withdraw works. (One in the auctioneer's
+// own name takes DDS Security to refuse: auctioneers have no presence to bind a name to.)
+TEST_F(AuctionDdsTest, AWithdrawFromAnotherParticipantLeavesTheHolderAlone) {
+  RobotNode& r1 = priced_node("r1", 100, {R"({"cost": 5})"});
+  FakeRobot evil("evil", domain, catalog.types());
+  Auctioneer& a = auctioneer();
+  wait_for_robots(2);
+  auto out = a.run(task("t"), 0.0);
+  ASSERT_TRUE(out.ok() && out->winner) << (out.ok() ? "no winner" : out.error().message());
+  ASSERT_TRUE(evil.matched_with(2));
+  ASSERT_TRUE(evil.plane->send_auction(WithdrawMessage{"t", "evil", ""}).ok());
+  ASSERT_TRUE(evil.plane->send_auction(WithdrawMessage{"t", "evil", out->winner->round}).ok());
+  ASSERT_TRUE(evil.plane->send_auction(WithdrawMessage{"t", "r1", ""}).ok());  // in a robot's name
+  std::this_thread::sleep_for(500ms);
+  EXPECT_EQ(holders(r1), std::vector<std::string>{"r1/p0"}) << "a forged withdraw released it";
+  EXPECT_EQ(state(r1, "p0"), ActionState::kActive);
+  a.release("t", 0.0);
+  EXPECT_TRUE(test::wait_until([&] { return holders(r1).empty(); }, 5s)) << "the auctioneer's own withdraw";
+}
+
+// A second participant announcing the id r1 is refused while r1 is on the domain, and listed
+// as a conflict; when r1 leaves, r1 is gone from the robots (the duplicate takes the name, as a
+// restarted robot would).
+TEST_F(AuctionDdsTest, ASecondPresenceOfARobotIdIsRefusedAndReported) {
+  priced_node("r1", 100, {R"({"cost": 5})"});
+  wait_for_robots(1);
+  FakeRobot twin("r1", domain, catalog.types());
+  ASSERT_TRUE(test::wait_until([&] { return !plane->presence_conflicts().empty(); }, 5s));
+  const PresenceConflict c = plane->presence_conflicts().front();
+  EXPECT_EQ(c.robot, "r1");
+  EXPECT_NE(c.holder, c.refused);
+  EXPECT_EQ(plane->robots().size(), 1u) << "one r1";
+  nodes.clear();  // the real r1 leaves
+  EXPECT_TRUE(test::wait_until([&] { return plane->presence_conflicts().empty(); }, 10s));
+  EXPECT_EQ(plane->robots().size(), 1u) << "the other r1 took the name";
+}
+
+// An announcement that is never awarded (issue #17: one every 10 s kept r1's action reserved)
+// holds r1's bid only for its window, as long again, and a second; not the 10 s hold timeout.
+TEST_F(AuctionDdsTest, ARoundNeverAwardedLetsGoOfItsBidSoonAfterItsWindow) {
+  RobotNode& r1 = priced_node("r1", 100, {R"({"cost": 5})"});
+  FakeRobot teaser("teaser", domain, catalog.types());
+  wait_for_robots(1);
+  ASSERT_TRUE(teaser.matched_with(2));
+  ASSERT_TRUE(test::wait_until([&] { return teaser.plane->auction_readers(AuctionTopic::kAnnounce) >= 2; }, 10s));
+  bool held = false;
+  for (int k = 1; k <= 5 && !held; ++k) {  // again if r1 was not listening yet
+    AnnounceMessage a{"teaser/" + std::to_string(k), "teaser", RoundKind::kSingleTask, 0.3, {}, {{"t", "priced", "{}"}}};
+    ASSERT_TRUE(teaser.plane->send_auction(a).ok());
+    held = test::wait_until([&] { return !holders(r1).empty(); }, 1s);
+  }
+  ASSERT_TRUE(held) << "r1 bid and holds its action";
+  const auto bid = std::chrono::steady_clock::now();
+  ASSERT_TRUE(test::wait_until([&] { return holders(r1).empty(); }, 8s)) << "still held for a round never awarded";
+  EXPECT_LT(seconds_since(bid), 4.0) << "held past its window";
 }
 
 }  // namespace

@@ -180,7 +180,7 @@ static int listen_to(dds_entity_t p, const char* robot, double timeout_s) {
   const double start = now_s();
   double next_cmd = start;
   while (now_s() - start < timeout_s && !(seen_scan && seen_clock && seen_map && x - x0 > 0.2)) {
-    if (now_s() >= next_cmd) {
+    if (!isnan(x0) && now_s() >= next_cmd) { /* driven once its odometry is heard: the start is where it stood */
       next_cmd += 0.05;
       geometry_msgs_msg_dds__Twist_ c;
       memset(&c, 0, sizeof c);

@@ -14,10 +14,10 @@ domain=$4
 source "$(dirname "$0")/../integration/prologue.sh"
 test_prologue ros2_sim
 
-"$comutar" sim-server "$dir/scenario.json" -d "$domain" -w 2 -t 12 > "$work/sim.log" 2>&1 &
+"$comutar" sim-server "$dir/scenario.json" -d "$domain" -w 2 -t 40 > "$work/sim.log" 2>&1 &
 pids+=($!)
 wait_for "$work/sim.log" "starting without it" 15 || fail "the simulator did not start"
-"$base" listen "$domain" left 15 > "$work/listen.log" 2>&1 || fail "the ROS 2 reader did not decode every topic"
+"$base" listen "$domain" left 30 > "$work/listen.log" 2>&1 || fail "the ROS 2 reader did not decode every topic"
 cat "$work/listen.log"
 read -r x y < <(sed -n 's/^odom frame=odom child=base_link x=\([-0-9.]*\) y=\([-0-9.]*\) .*/\1 \2/p' "$work/listen.log")
 awk -v x="$x" -v y="$y" 'BEGIN { exit !(x > -0.95 && x < -0.8 && y > 0.25 && y < 0.35) }' ||

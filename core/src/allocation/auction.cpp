@@ -623,4 +623,20 @@ std::size_t AuctionParticipant::expire_tentative(double max_age, Time t) {
   return old.size();
 }
 
+std::size_t AuctionParticipant::expire_rounds(const std::set<std::string>& rounds, Time t) {
+  std::vector<std::pair<std::string, std::string>> old;  // key, round
+  {
+    MutexLock state(state_mutex_);
+    for (const auto& [key, h] : held_) {
+      if (!h.settled && rounds.count(h.round) != 0) old.emplace_back(key, h.round);
+    }
+    for (const std::string& r : rounds) alternatives_.erase(r);
+  }
+  for (const auto& [key, round] : old) {
+    spdlog::warn("[{}] {}: round {} closed with no award heard; its tentative reservation released", id(), key, round);
+    release_task(key, t, round);
+  }
+  return old.size();
+}
+
 }  // namespace comutar

@@ -125,6 +125,9 @@ class AuctionParticipant {
   // Releases tentative reservations (bids and offers never settled: a lost award, an auctioneer
   // that died) held for longer than `max_age` seconds of wall time; returns how many.
   std::size_t expire_tentative(double max_age, Time t);
+  // Releases tentative reservations held for any of `rounds` (rounds whose window passed with
+  // no award heard); returns how many.
+  std::size_t expire_rounds(const std::set<std::string>& rounds, Time t);
   // The tasks whose coalition runs members here: the task, the instance that accomplishes it
   // when this robot won it (empty when it only serves a teammate), and the members here.
   struct Running {

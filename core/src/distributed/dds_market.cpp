@@ -45,6 +45,10 @@ namespace {
 
 using SteadyClock = std::chrono::steady_clock;
 
+// Rounds awaiting their award that a robot keeps track of (a flood of announcements is not
+// remembered past it; their holds still lapse after hold_timeout).
+constexpr std::size_t kUnawardedRounds = 100000;
+
 // An input fed from another robot's output over the data plane: a connection for the query
 // "this type, from the last second, for as long as the task runs", newest sample only (best
 // effort). The member's input is its latest sample; a reliable, in-order feed held every later
@@ -284,8 +288,10 @@ void DdsMarket::receive(const AuctionMessage& m) {
       const auto now = SteadyClock::now();
       std::erase_if(open_rounds_, [&](const auto& r) { return r.second <= now; });
       open_rounds_[a->auction_id] = after(a->deadline + 1.0);
+      if (unawarded_.size() < kUnawardedRounds) unawarded_.emplace(a->auction_id, after(2 * a->deadline + 1.0));
     } else if (const auto* w = std::get_if<AwardMessage>(&m)) {
       open_rounds_.erase(w->auction_id);
+      unawarded_.erase(w->auction_id);
     }
     if (const std::string& to = recipient_of(m); !to.empty() && to != id_) {
       ++stats_.overheard;
@@ -344,6 +350,12 @@ void DdsMarket::serial_loop() {
     if (SteadyClock::now() - last_expiry > std::chrono::seconds(1)) {
       last_expiry = SteadyClock::now();
       local_->expire_tentative(options_.hold_timeout, clock_());
+      std::set<std::string> lapsed;
+      {
+        MutexLock lock(mutex_);
+        std::erase_if(unawarded_, [&](const auto& r) { return r.second <= last_expiry && lapsed.insert(r.first).second; });
+      }
+      if (!lapsed.empty()) local_->expire_rounds(lapsed, clock_());
     }
   }
 }

@@ -243,6 +243,9 @@ class DdsMarket final : public Market {
   // (task, robot) -> newest
   std::map<std::pair<std::string, std::string>, Report> reports_ COMUTAR_GUARDED_BY(mutex_);
   std::map<std::string, std::chrono::steady_clock::time_point> open_rounds_ COMUTAR_GUARDED_BY(mutex_);  // id -> until
+  // Rounds announced and not yet awarded -> when what was bid or offered in them is let go (the
+  // window, as long again, and a second: an award lost or never sent).
+  std::map<std::string, std::chrono::steady_clock::time_point> unawarded_ COMUTAR_GUARDED_BY(mutex_);
   std::map<std::string, Report> latest_ COMUTAR_GUARDED_BY(mutex_);  // robot -> newest of any kind
   std::map<std::string, ResponseTime> report_gaps_ COMUTAR_GUARDED_BY(mutex_);  // robot -> between reports
   struct PaceAnchor {
