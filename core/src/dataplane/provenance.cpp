@@ -24,8 +24,6 @@ constexpr bool kFromAuctioneer = std::is_same_v<M, AnnounceMessage> || std::is_s
 
 }  // namespace
 
-std::string robot_named_by(const std::string& member) { return member.substr(0, member.find('/')); }
-
 bool Provenance::claim_robot(const std::string& robot, const PeerId& peer) {
   auto it = robots_.find(robot);
   if (it != robots_.end() && it->second != peer) {
@@ -129,9 +127,9 @@ Provenance::Decision Provenance::check(const DemandMessage& m, const PeerId& pee
     case DemandKind::kReserve:
     case DemandKind::kUpdate:
     case DemandKind::kRelease: {
-      const bool others = (!m.holder.empty() && robot_named_by(m.holder) != m.sender) ||
+      const bool others = (!m.holder.empty() && robot_of(m.holder) != m.sender) ||
                           std::any_of(m.demands.begin(), m.demands.end(),
-                                      [&](const DemandMessage::Value& v) { return robot_named_by(v.holder) != m.sender; });
+                                      [&](const DemandMessage::Value& v) { return robot_of(v.holder) != m.sender; });
       if (others) return drop(std::string("a ") + to_string(m.kind) + " for holder " + m.holder + " sent by " + m.sender);
       break;
     }

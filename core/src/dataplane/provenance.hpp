@@ -28,6 +28,7 @@
 
 #include "dataplane/auction_messages.hpp"
 #include "dataplane/data_plane.hpp"
+#include "model/names.hpp"
 
 namespace comutar {
 
@@ -69,8 +70,5 @@ class Provenance {
   std::deque<std::string> supervised_order_;                  // oldest first, to bound supervisors_
   std::set<std::string> auctioneers_;  // names that announced a round or acknowledged a report
 };
-
-// The robot a "<robot>/<instance>" member or holder names.
-std::string robot_named_by(const std::string& member);
 
 }  // namespace comutar

@@ -18,7 +18,6 @@ constexpr std::size_t kLoggedNames = 4096;
 }  // namespace
 
 void MessageGuard::refuse(const PeerId& peer, const std::string& name, const std::string& why) {
-  ++dropped_;
   if (logged_.size() >= kLoggedNames || !logged_.emplace(peer, name).second) return;
   spdlog::warn("[{}] dropping messages from participant {} as '{}': {} (logged once)", me_, peer, clipped(name, 80),
                clipped(why, 200));
@@ -83,11 +82,6 @@ void MessageGuard::release_robot(const std::string& robot, const PeerId& peer) {
 std::vector<Provenance::Conflict> MessageGuard::conflicts() const {
   MutexLock lock(mutex_);
   return provenance_.conflicts();
-}
-
-std::size_t MessageGuard::dropped() const {
-  MutexLock lock(mutex_);
-  return dropped_;
 }
 
 }  // namespace comutar::dds

@@ -37,7 +37,6 @@ class MessageGuard {
   std::optional<std::vector<Message>> claim_robot(const std::string& robot, const PeerId& peer);
   void release_robot(const std::string& robot, const PeerId& peer);
   std::vector<Provenance::Conflict> conflicts() const;
-  std::size_t dropped() const;
 
  private:
   struct Held {
@@ -54,7 +53,6 @@ class MessageGuard {
   Provenance provenance_ COMUTAR_GUARDED_BY(mutex_);
   std::vector<Held> held_ COMUTAR_GUARDED_BY(mutex_);
   std::set<std::pair<PeerId, std::string>> logged_ COMUTAR_GUARDED_BY(mutex_);
-  std::size_t dropped_ COMUTAR_GUARDED_BY(mutex_) = 0;
 };
 
 }  // namespace comutar::dds

@@ -23,6 +23,9 @@ std::string join_names(const Names& names) {
   return out.empty() ? "none" : out;
 }
 
+// The robot of a "<robot>/<action instance>" name (a coalition member, a demand's holder).
+inline std::string robot_of(const std::string& member) { return member.substr(0, member.find('/')); }
+
 // A name that is one token of a ROS 2 topic name: not empty, letters, digits and underscores only,
 // not starting with a digit, no "__" (ROS 2 reserves it). The error says which rule, e.g.
 // "robot id 'robot-1': '-' is not allowed in a ROS 2 name (letters, digits, '_')".

@@ -13,6 +13,7 @@
 #include "plugin/catalog.hpp"
 #include "feasibility/position_feasibility.hpp"
 #include "manifest/manifest.hpp"
+#include "model/names.hpp"
 #include "model/resource_ledger.hpp"
 
 namespace comutar {
@@ -27,9 +28,6 @@ class ResourceDirectory {
 };
 
 enum class ActionState { kIdle, kAdmitted, kActive, kFailed };
-
-// The robot of a "<robot>/<action instance>" name (a coalition member, a demand's holder).
-inline std::string robot_of(const std::string& member) { return member.substr(0, member.find('/')); }
 
 // An input fed from outside the robot: another robot's action output, in process (the embedded
 // runtime) or through a data-plane connection (a query's answer). Wired by whoever formed the
