@@ -41,6 +41,7 @@ find_package(nlohmann_json 3.11 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(spdlog REQUIRED)
 find_package(SQLite3 REQUIRED)
+find_package(OpenSSL REQUIRED)  # DDS Security's certificates (core/src/security)
 # cpp-httplib as Debian builds it (a shared library with OpenSSL, zlib and brotli support): its
 # pkg-config flags must be used, they change the library's classes.
 find_package(PkgConfig REQUIRED)

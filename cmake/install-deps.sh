@@ -14,6 +14,8 @@ packages=(
   libeigen3-dev libfcl-dev libccd-dev
   # manifests, command line, logging
   nlohmann-json3-dev libcli11-dev libspdlog-dev
+  # DDS Security: certificates and signed documents (libcrypto), and openssl to inspect them
+  libssl-dev openssl
   # the task service's store and HTTP API (curl: the README's HTTP example)
   libsqlite3-dev libcpp-httplib-dev curl
   # tests: GoogleTest, JSON Schema validation of example manifests, Cyclone DDS interop

@@ -18,6 +18,9 @@ comutar_module(manifest SOURCES manifest.cpp DEPENDS plugin)
 comutar_module(feasibility SOURCES position_feasibility.cpp DEPENDS model LIBRARIES fcl)
 # One composed robot: admission (Eq. 5), chains, motion control, failures.
 comutar_module(robot SOURCES robot.cpp robot_admission.cpp robot_motion.cpp DEPENDS manifest feasibility)
+# DDS Security's identities: a CA, certificates, signed governance and permissions, roles (the only
+# module that uses OpenSSL directly).
+comutar_module(security SOURCES roles.cpp pki.cpp identity.cpp openssl_util.cpp DEPENDS model LIBRARIES OpenSSL::Crypto)
 # Sensor databases, queries and their QoS, and the interface to DDS (no Fast DDS here).
 comutar_module(dataplane SOURCES auction_messages.cpp connection_qos.cpp transport.cpp sensor_database.cpp query_service.cpp
   provenance.cpp
@@ -33,8 +36,8 @@ comutar_module(distributed SOURCES dds_market.cpp dds_market_auctioneer.cpp dds_
 # The data plane on Fast DDS (the only module that uses Fast DDS and the generated types).
 comutar_module(dds SOURCES dds_data_plane.cpp participant_qos.cpp auction_codec.cpp framework_codec.cpp type_bindings.cpp recipient_filter.cpp
   task_codec.cpp task_topics.cpp clock_topic.cpp shm_cleaner.cpp ros2_bindings.cpp ros_discovery.cpp message_guard.cpp
-  presence_book.cpp
-  DEPENDS dataplane LIBRARIES comutar_msgs comutar_ros2_msgs fastrtps fastcdr)
+  presence_book.cpp secure_participant.cpp
+  DEPENDS dataplane security LIBRARIES comutar_msgs comutar_ros2_msgs fastrtps fastcdr)
 
 # A robot's body behind its standard ROS 2 topics (odom, scan, cmd_vel, map): docs/ros2.md.
 comutar_module(ros2 SOURCES ros2_topics.cpp ros2_devices.cpp occupancy.cpp DEPENDS dataplane feasibility)
@@ -44,7 +47,7 @@ comutar_module(ros2 SOURCES ros2_topics.cpp ros2_devices.cpp occupancy.cpp DEPEN
 comutar_module(dispatch SOURCES task_store.cpp task_validation.cpp dispatcher.cpp dispatcher_roles.cpp task_client.cpp task_json.cpp task_table.cpp http_api.cpp
   DEPENDS distributed LIBRARIES SQLite::SQLite3 PkgConfig::HTTPLIB)
 
-set(COMUTAR_CORE_MODULES model plugin manifest feasibility robot dataplane allocation embedded distributed dds dispatch ros2)
+set(COMUTAR_CORE_MODULES model plugin manifest feasibility robot security dataplane allocation embedded distributed dds dispatch ros2)
 add_library(comutar_core SHARED)
 add_library(comutar::core ALIAS comutar_core)
 foreach(m IN LISTS COMUTAR_CORE_MODULES)
@@ -54,7 +57,7 @@ target_include_directories(comutar_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 # Fast DDS and the generated types stay private: plugins and apps never see them.
-target_link_libraries(comutar_core PRIVATE comutar_msgs comutar_ros2_msgs fastrtps fastcdr fcl SQLite::SQLite3 PkgConfig::HTTPLIB
+target_link_libraries(comutar_core PRIVATE comutar_msgs comutar_ros2_msgs fastrtps fastcdr fcl SQLite::SQLite3 PkgConfig::HTTPLIB OpenSSL::Crypto
   nlohmann_json::nlohmann_json
   spdlog::spdlog ${CMAKE_DL_LIBS})
 set_target_properties(comutar_core PROPERTIES

@@ -19,6 +19,9 @@ comutar_add_test(unit_tests LABEL unit SOURCES
   ${core_src}/dds/messages_test.cpp
   LIBRARIES comutar_msgs)
 
+# Real certificates and signed documents, checked with OpenSSL.
+comutar_add_test(security_tests LABEL unit SOURCES ${core_src}/security/security_test.cpp LIBRARIES OpenSSL::Crypto)
+
 comutar_add_test(task_supervisor_tests LABEL unit SOURCES ${core_src}/allocation/task_supervisor_test.cpp)
 add_dependencies(task_supervisor_tests comutar_test_plugins)
 

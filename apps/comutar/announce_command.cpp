@@ -111,8 +111,15 @@ bool print_outcome(const TaskSpec& task, const AuctionOutcome& out, bool alone, 
 }  // namespace
 
 int announce(const DomainOptions& domain, const AnnounceOptions& options) {
-  const std::string me = "cli-" + std::to_string(::getpid());
-  auto tasks = announced_tasks(options, me);
+  // Under DDS Security the auctioneer is the certificate's name; its rounds are this process's.
+  const std::string cli = "cli-" + std::to_string(::getpid());
+  const auto name = name_on_market(domain, cli);
+  if (!name) {
+    std::cerr << "error: " << name.error().message() << "\n";
+    return 1;
+  }
+  const std::string me = *name;
+  auto tasks = announced_tasks(options, cli);
   if (!tasks) {  // the command line (2), or the tasks file it names (1)
     std::cerr << "error: " << tasks.error().message() << "\n";
     return tasks.error().code() == ErrorCode::kInvalidArgument ? 2 : 1;
@@ -125,6 +132,7 @@ int announce(const DomainOptions& domain, const AnnounceOptions& options) {
   }
   DdsMarketOptions mo;
   mo.bid_window = options.window;
+  if (!domain.security.empty()) mo.round_prefix = "p" + std::to_string(::getpid()) + ".";
   DdsMarket market(**plane, me, nullptr, nullptr, {}, mo);
   if (Status found = wait_for_robots(market, domain, options.robots); !found.ok()) {
     std::cerr << "error: " << found.message() << "\n";

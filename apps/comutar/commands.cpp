@@ -6,6 +6,7 @@
 
 #include "manifest/manifest.hpp"
 #include "plugin/plugin_loader.hpp"
+#include "security/identity.hpp"
 
 namespace comutar::cli {
 namespace fs = std::filesystem;
@@ -32,12 +33,19 @@ void print_issues(const std::vector<ManifestIssue>& issues) {
   for (const auto& i : issues) std::cerr << "error: " << i.to_string() << "\n";
 }
 
+Result<std::string> name_on_market(const DomainOptions& d, const std::string& otherwise) {
+  if (d.security.empty()) return otherwise;
+  COMUTAR_ASSIGN_OR_RETURN(const security::Identity id, security::load_identity(d.security));
+  return id.name;
+}
+
 Result<std::unique_ptr<DataPlane>> open_plane(const DomainOptions& d, const InformationTypeRegistry& types,
                                               const std::string& name) {
   DataPlaneOptions o;
   o.domain_id = d.domain;
   o.participant_name = name;
   o.transport = d.transport;
+  o.security = d.security;
   return DataPlane::create(o, types);
 }
 

@@ -45,6 +45,7 @@ struct DomainOptions {
   int domain = 0;
   double wait = 2.0;  // seconds to listen for robots or answers
   DataPlaneOptions::Transport transport = DataPlaneOptions::Transport::kDefault;  // --transport
+  std::string security;  // --security DIR/NAME, or $COMUTAR_SECURITY: DDS Security with that identity
 };
 
 struct EchoOptions {
@@ -86,6 +87,9 @@ void add_shipped_plugin_path(PluginLoader& loader, const CommonOptions& common);
 void add_search_paths(PluginLoader& loader, const CommonOptions& common);
 // "error: <file>: <path>: <message>" on stderr, one line each.
 void print_issues(const std::vector<ManifestIssue>& issues);
+// Under --security, the name of its identity (what this participant must call itself on the
+// market); `otherwise` without it. An unusable identity folder is an error.
+Result<std::string> name_on_market(const DomainOptions& d, const std::string& otherwise);
 // A participant on the domain for a command-line tool.
 Result<std::unique_ptr<DataPlane>> open_plane(const DomainOptions& d, const InformationTypeRegistry& types,
                                               const std::string& name);
@@ -138,6 +142,14 @@ struct SimOptions {
 int simulate(const CommonOptions& common, const DomainOptions& domain, const SimOptions& options);
 using simhost::SimServerOptions;
 int sim_server(const DomainOptions& domain, const SimServerOptions& options);
+
+// `comutar security init DIR --participant NAME:ROLE...`.
+struct SecurityInitOptions {
+  std::filesystem::path dir;
+  std::vector<std::string> participants;  // NAME:ROLE
+  int days = 365;
+};
+int security_init(const SecurityInitOptions& options);
 
 int validate(const CommonOptions& common, const ValidateOptions& options);
 int robot(const CommonOptions& common, const DomainOptions& domain, const RobotOptions& options);

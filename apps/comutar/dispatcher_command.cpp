@@ -40,6 +40,13 @@ DispatcherOptions options_of(const DispatcherCommandOptions& options) {
 int dispatcher(const DomainOptions& domain, const DispatcherCommandOptions& options) {
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
+  if (auto name = name_on_market(domain, options.id); !name || *name != options.id) {
+    std::cerr << "error: " << (!name ? name.error().message()
+                                     : "--id " + options.id + ": under DDS Security a dispatcher is named by its certificate: '" +
+                                           *name + "' (" + domain.security + "); pass --id " + *name)
+              << "\n";
+    return 1;
+  }
   auto store = TaskStore::open(options.store);
   if (!store) {
     std::cerr << "error: " << store.error().message() << "\n";

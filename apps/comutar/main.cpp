@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "manifest/manifest.hpp"
 #include "model/version.hpp"
+#include "security/identity.hpp"
 
 namespace {
 
@@ -36,6 +37,7 @@ struct Cli {
   SimOptions sim;
   DispatcherCommandOptions dispatcher;
   TaskCommandOptions task;
+  SecurityInitOptions security;
   std::vector<std::pair<CLI::App*, std::function<int()>>> commands;
 
   CLI::Option* add_domain(CLI::App* cmd) {
@@ -48,6 +50,9 @@ struct Cli {
           auto t = comutar::parse_transport(name);
           return t ? std::string() : t.error().message();
         });
+    cmd->add_option("--security", domain.security,
+                    "DDS Security with this identity folder (DIR/NAME of `comutar security init`; default: $COMUTAR_SECURITY)")
+        ->envname(comutar::security::kSecurityEnv);
     return cmd->add_option("-w,--wait", domain.wait, "seconds to wait for robots or answers")->check(CLI::PositiveNumber);
   }
   // A task command waits 5 s for a dispatcher unless told otherwise: discovery and one request.
@@ -183,6 +188,19 @@ struct Cli {
     on(c, with_task_wait(add_domain(c), task_cancel));
   }
 
+  void add_security_commands(CLI::App& app) {
+    auto* s = app.add_subcommand("security", "DDS Security: certificates, roles and signed permissions (docs/security.md)");
+    s->require_subcommand(1);
+    auto* init = s->add_subcommand("init", "create a CA (or use the one in DIR) and issue each participant's identity folder");
+    init->add_option("dir", security.dir, "folder of the CA; each participant's identity goes to DIR/NAME")->required();
+    init->add_option("-p,--participant", security.participants,
+                     "NAME:ROLE, roles dispatcher, robot, monitor, operator, simulator (repeatable, or comma-separated)")
+        ->required()
+        ->delimiter(',');
+    init->add_option("--days", security.days, "validity of the certificates and permissions, days (default 365)");
+    on(init, [this] { return security_init(security); });
+  }
+
   void add_sim_commands(CLI::App& app) {
     auto* ss = app.add_subcommand("sim-server", "run a scenario's world and bodies on DDS for robots started with --sim-bridge");
     ss->add_option("scenario", server.scenario, "scenario JSON file (world and robot placements)")->required();
@@ -231,6 +249,7 @@ int main(int argc, char** argv) {
   cli.add_robot_command(app);
   cli.add_sim_commands(app);
   cli.add_task_commands(app);
+  cli.add_security_commands(app);
   // Exit codes: 0 done; 1 the command ran and failed (it says why); 2 the command line is wrong.
   try {
     app.parse(argc, argv);

@@ -127,9 +127,16 @@ Status RobotProcess::load() {
 }
 
 Status RobotProcess::create_node() {
+  // Under DDS Security a robot is named by its certificate: its peers drop what another name says.
+  COMUTAR_ASSIGN_OR_RETURN(const std::string name, name_on_market(domain_, manifest_.id));
+  if (name != manifest_.id) {
+    return Error(ErrorCode::kInvalidArgument, "robot id '" + manifest_.id + "' is not the name of the certificate in " +
+                                                  domain_.security + " ('" + name + "'): its peers would drop all it says");
+  }
   RobotNodeOptions node_options;
   node_options.dds.domain_id = domain_.domain;
   node_options.dds.transport = domain_.transport;
+  node_options.dds.security = domain_.security;
   node_options.join = !ros2();  // a ROS 2 body's devices come first (attach_devices)
   const Devices devices = ros2() ? Devices{} : simulator_->devices(manifest_.id);
   COMUTAR_ASSIGN_OR_RETURN(node_, RobotNode::create(manifest_, catalog_, devices, node_options,

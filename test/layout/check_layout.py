@@ -128,6 +128,8 @@ def check_walls(root, deps, errors):
                 errors.append(f"{rel}: includes {name}: Fast DDS and its types only in core/src/dds/")
             if name.startswith("fcl/") and not (rel.startswith("core/src/feasibility/") or rel.startswith("sim/")):
                 errors.append(f"{rel}: includes {name}: FCL only in core/src/feasibility/ and sim/")
+            if name.startswith("openssl/") and not rel.startswith("core/src/security/"):
+                errors.append(f"{rel}: includes {name}: OpenSSL only in core/src/security/")
             if name in SERVICE_HEADERS and not rel.startswith("core/src/dispatch/") and rel not in SERVICE_ALLOWED:
                 errors.append(f"{rel}: includes {name}: SQLite and cpp-httplib only in core/src/dispatch/")
             head = name.split("/", 1)[0]

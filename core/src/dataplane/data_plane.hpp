@@ -40,6 +40,9 @@ struct DataPlaneOptions {
   // offers, releases) take only messages for this id (a content filter the writers apply): a
   // robot does not receive the bids sent to others.
   std::string auction_recipient;
+  // An identity folder of `comutar security init` (DIR/NAME): DDS Security on, with that
+  // certificate and its role's permissions (docs/security.md). Empty: off.
+  std::string security;
 };
 
 // The command-line names of the transports ("default", "udp", "udp-loopback", "shm") and back;
@@ -178,7 +181,8 @@ class DataPlane {
   // Readers matched with this participant's writer on `topic`, its own included. A participant
   // seen on the presence topic may not be matched here yet: what is sent to it now is lost.
   virtual std::size_t auction_readers(AuctionTopic topic) const = 0;
-  // Writers matched with this participant's reader of `topic`, its own included: a peer's
+  // Writers matched with this participant's reader of `topic`, counting this participant as
+  // one whether or not it writes there (under DDS Security it may not): a peer's
   // answers on that topic reach us once it is matched here.
   virtual std::size_t auction_writers(AuctionTopic topic) const = 0;
   // Whether the participant that announced robot `robot_id` is matched with this one both ways

@@ -25,6 +25,7 @@ constexpr bool kFromAuctioneer = std::is_same_v<M, AnnounceMessage> || std::is_s
 }  // namespace
 
 bool Provenance::claim_robot(const std::string& robot, const PeerId& peer) {
+  if (!certified(robot, peer)) return false;  // not a conflict: that peer may never hold the name
   auto it = robots_.find(robot);
   if (it != robots_.end() && it->second != peer) {
     const bool known = std::any_of(conflicts_.begin(), conflicts_.end(),
@@ -47,6 +48,7 @@ std::vector<Provenance::Conflict> Provenance::conflicts() const { return conflic
 
 Provenance::Decision Provenance::robot_speaks(const std::string& name, const PeerId& peer) const {
   if (name.empty()) return drop("it names no robot");
+  if (!certified(name, peer)) return drop("it claims to be robot " + name + " without " + name + "'s certificate");
   auto it = robots_.find(name);
   if (it == robots_.end()) return {Verdict::kDefer, "no presence of robot " + name + " heard from its participant"};
   if (it->second != peer) return drop("it claims to be robot " + name + ", whose presence another participant announced");
@@ -58,6 +60,7 @@ Provenance::Decision Provenance::robot_speaks(const std::string& name, const Pee
 // DDS Security tells them apart). It may not be a robot's that another participant announced.
 Provenance::Decision Provenance::auctioneer_speaks(const std::string& name, const PeerId& peer) const {
   if (name.empty()) return drop("it names no auctioneer");
+  if (!certified(name, peer)) return drop("it claims to be auctioneer " + name + " without " + name + "'s certificate");
   if (auto r = robots_.find(name); r != robots_.end() && r->second != peer) {
     return drop("it claims to be " + name + ", a robot whose presence another participant announced");
   }

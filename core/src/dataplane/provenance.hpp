@@ -12,6 +12,7 @@
 //     from an auctioneer that announced rounds or acknowledged reports (a dispatcher that took
 //     over supervises what another announced);
 //   - a demand is sent by its holder's robot, a reply or revoke by the owner.
+// With DDS Security (bind_names), each name must also be its sender's certificate's.
 // What this cannot stop without DDS Security: a participant that plays every part itself under
 // names nobody else holds (a made-up robot with its own presence, an auctioneer of its own), or
 // one that speaks in an auctioneer's name (auctioneers have no presence to bind a name to).
@@ -47,7 +48,15 @@ class Provenance {
     PeerId holder, refused;
   };
 
+  // With DDS Security: whether `peer` authenticated with `name`'s certificate. Once set, every
+  // name a message or a presence claims (a robot's, an auctioneer's) must be its sender's
+  // certificate's, on top of the rules above.
+  using Certifier = std::function<bool(const std::string& name, const PeerId& peer)>;
+
   Provenance() = default;
+  void bind_names(Certifier certifier) { certifier_ = std::move(certifier); }
+  // True without a certifier.
+  bool certified(const std::string& name, const PeerId& peer) const { return !certifier_ || certifier_(name, peer); }
 
   // A presence of `robot` from `peer`: false, and a conflict kept, while another participant's
   // presence holds the name.
@@ -64,6 +73,7 @@ class Provenance {
   void supervised_by(const std::string& task, const std::string& auctioneer);
   bool supervises(const std::string& task, const std::string& auctioneer) const;
 
+  Certifier certifier_;
   std::map<std::string, PeerId> robots_;  // by presence
   std::vector<Conflict> conflicts_;
   std::map<std::string, std::set<std::string>> supervisors_;  // task -> auctioneers that announced or acknowledged it

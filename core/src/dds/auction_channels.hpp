@@ -45,11 +45,11 @@ class AuctionChannels {
   static constexpr int32_t kDepth = 5000;
 
   bool start(fdds::DomainParticipant* participant, fdds::Publisher* pub, fdds::Subscriber* sub,
-             const std::string& recipient) {
+             const std::string& recipient, const WriteAccess& access = {}) {
     return std::apply(
         [&](auto&... channel) {
           std::size_t i = 0;
-          return (start_one(channel, participant, pub, sub, recipient, i++) && ...);
+          return (start_one(channel, participant, pub, sub, recipient, access, i++) && ...);
         },
         channels_);
   }
@@ -70,6 +70,9 @@ class AuctionChannels {
   }
   std::size_t matched_writers(AuctionTopic topic) const {
     return count(topic, [](const auto& channel) { return channel.matched_writers(); });
+  }
+  bool has_writer(AuctionTopic topic) const {
+    return count(topic, [](const auto& channel) { return channel.has_writer() ? std::size_t{1} : 0; }) == 1;
   }
   // Waits up to `seconds` until what was written on `topic` is acknowledged by every reader.
   bool wait_acked(AuctionTopic topic, double seconds) const {
@@ -111,9 +114,11 @@ class AuctionChannels {
   }
   template <class C>
   static bool start_one(C& channel, fdds::DomainParticipant* participant, fdds::Publisher* pub,
-                        fdds::Subscriber* sub, const std::string& recipient, std::size_t index) {
+                        fdds::Subscriber* sub, const std::string& recipient, const WriteAccess& access,
+                        std::size_t index) {
     return channel.start(participant, pub, sub, kAuctionTopicNames[index], kDepth,
-                         Channels::kAddressed[index] ? recipient : std::string());
+                         Channels::kAddressed[index] ? recipient : std::string(), C::Kind::kMessages,
+                         access.now(kAuctionTopicNames[index]));
   }
 
   Channels::type channels_;

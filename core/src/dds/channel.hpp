@@ -54,6 +54,20 @@ inline void repaired_quickly(fdds::DataWriterQos& q) {
   }
 }
 
+// Which topics this participant writes. Without DDS Security, all; with it, those its role's
+// permissions grant (security/roles.hpp): a writer on any other is created only when something
+// is written there, and access control refuses it.
+struct WriteAccess {
+  std::function<bool(const std::string& topic)> granted;  // empty: every topic
+  std::string who;  // "participant 'r1' (role robot, /etc/comutar/r1/permissions.xml)"
+  bool now(const std::string& topic) const { return !granted || granted(topic); }
+  // Why a write on `topic` failed: `otherwise`, or that access control refused it.
+  std::string why(const std::string& topic, std::string otherwise) const {
+    if (now(topic)) return otherwise;
+    return "access control refused: " + who + " may not write " + topic + " (DDS Security permissions)";
+  }
+};
+
 // The participant (its GUID prefix) an endpoint that matched or unmatched belongs to.
 using ParticipantKey = std::array<eprosima::fastrtps::rtps::octet, 12>;
 inline ParticipantKey participant_of(const fdds::InstanceHandle_t& endpoint) {
@@ -84,15 +98,19 @@ class MatchedParticipants {
   std::map<ParticipantKey, int> counts_;
 };
 
+enum class ChannelKind { kMessages, kTable };
+
 template <class Msg, class PubSub>
 class Channel final : public fdds::DataReaderListener, public fdds::DataWriterListener {
  public:
   // `depth` bounds the samples kept for a slow reader: past it, RELIABLE KEEP_LAST drops the oldest.
   // A `recipient` makes the reader a content filter, "recipient = '' OR recipient = <it>": the
   // writers then send it only what is for everyone or for it (writer-side filtering).
-  enum class Kind { kMessages, kTable };
+  using Kind = ChannelKind;
+  // `write_now` false: the writer is created on the first write, not now (under DDS Security,
+  // a topic this participant's permissions do not grant: access control refuses it then).
   bool start(fdds::DomainParticipant* participant, fdds::Publisher* pub, fdds::Subscriber* sub, const char* name,
-             int32_t depth = 100, const std::string& recipient = {}, Kind kind = Kind::kMessages) {
+             int32_t depth = 100, const std::string& recipient = {}, Kind kind = Kind::kMessages, bool write_now = true) {
     publisher_ = pub;
     subscriber_ = sub;
     type_ = fdds::TypeSupport(new PubSub());
@@ -118,8 +136,8 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
     sized_as_written(wq);
     repaired_quickly(wq);
     if (kind == Kind::kTable) as_table(wq);
-    writer_ = pub->create_datawriter(topic_, wq, static_cast<fdds::DataWriterListener*>(this),
-                                     fdds::StatusMask::publication_matched());
+    writer_qos_ = wq;
+    if (write_now && !create_writer()) return false;
     fdds::DataReaderQos rq = sub->get_default_datareader_qos();
     rq.reliability().kind = fdds::RELIABLE_RELIABILITY_QOS;
     rq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
@@ -131,7 +149,7 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
     fdds::StatusMask mask = fdds::StatusMask::data_available();
     mask << fdds::StatusMask::subscription_matched();
     reader_ = sub->create_datareader(read_from, rq, this, mask);
-    return writer_ != nullptr && reader_ != nullptr;
+    return reader_ != nullptr;
   }
   // Before this channel goes: its reader and writer are deleted, which waits for a callback a DDS
   // thread is running in it (Fast DDS holds the endpoint's lock while it calls the listener), so
@@ -144,18 +162,29 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
       subscriber_->delete_datareader(reader_);
       reader_ = nullptr;
     }
-    if (writer_ != nullptr) {
-      writer_->set_listener(nullptr);
-      publisher_->delete_datawriter(writer_);
-      writer_ = nullptr;
+    std::lock_guard<std::mutex> lock(writer_mutex_);
+    writer_refused_ = true;  // no writer is created once stopped
+    if (fdds::DataWriter* w = writer_.exchange(nullptr); w != nullptr) {
+      w->set_listener(nullptr);
+      publisher_->delete_datawriter(w);
     }
   }
-  bool write(Msg& m) { return writer_ != nullptr && writer_->write(&m); }
+  bool write(Msg& m) {
+    fdds::DataWriter* w = writer_.load();
+    if (w == nullptr) {
+      std::lock_guard<std::mutex> lock(writer_mutex_);
+      if (writer_ == nullptr && (publisher_ == nullptr || writer_refused_ || !create_writer())) return false;
+      w = writer_.load();
+    }
+    return w->write(&m);
+  }
   // Waits up to `seconds` until every matched reader acknowledged what was written.
   bool wait_acked(double seconds) const {
-    return writer_ == nullptr || writer_->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(seconds)) ==
+    fdds::DataWriter* w = writer_.load();
+    return w == nullptr || w->wait_for_acknowledgments(eprosima::fastrtps::Duration_t(seconds)) ==
                                      eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
+  bool has_writer() const { return writer_.load() != nullptr; }
   // Readers of this channel's writer (this participant's own included).
   std::size_t matched() const { return matched_.load(); }
   void on_publication_matched(fdds::DataWriter*, const fdds::PublicationMatchedStatus& s) override {
@@ -208,6 +237,13 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
   }
 
  private:
+  // Once refused (access control), not tried again: each attempt would log the refusal.
+  bool create_writer() {
+    writer_ = publisher_->create_datawriter(topic_, writer_qos_, static_cast<fdds::DataWriterListener*>(this),
+                                            fdds::StatusMask::publication_matched());
+    writer_refused_ = writer_ == nullptr;
+    return !writer_refused_;
+  }
   void deliver_all(fdds::DataReader* r) {
     Msg m;
     fdds::SampleInfo info;
@@ -227,7 +263,10 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
   fdds::TypeSupport type_;
   fdds::Topic* topic_ = nullptr;
   fdds::ContentFilteredTopic* filtered_ = nullptr;
-  fdds::DataWriter* writer_ = nullptr;
+  fdds::DataWriterQos writer_qos_;
+  std::mutex writer_mutex_;  // creating or deleting the writer
+  bool writer_refused_ = false;
+  std::atomic<fdds::DataWriter*> writer_{nullptr};
   fdds::DataReader* reader_ = nullptr;
   std::mutex mutex_;
   std::function<void(const Msg&, const ParticipantKey&)> callback_;

@@ -37,6 +37,7 @@
 #include "dds/participant_qos.hpp"
 #include "dds/presence_book.hpp"
 #include "dds/recipient_filter.hpp"
+#include "dds/secure_participant.hpp"
 #include "dds/shm_cleaner.hpp"
 #include "dds/task_topics.hpp"
 #include "dds/type_bindings.hpp"
@@ -180,7 +181,9 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   Status send_auction(const AuctionMessage& message) override;
   void on_auction(std::function<void(const AuctionMessage&)> callback) override;
   std::size_t auction_readers(AuctionTopic topic) const override { return auction_.matched_readers(topic); }
-  std::size_t auction_writers(AuctionTopic topic) const override { return auction_.matched_writers(topic); }
+  std::size_t auction_writers(AuctionTopic topic) const override {
+    return auction_.matched_writers(topic) + (auction_.has_writer(topic) ? 0 : 1);
+  }
   bool flush_auction(AuctionTopic topic, double seconds) const override { return auction_.wait_acked(topic, seconds); }
   bool auction_matched(const std::string& robot_id) const override {
     const std::vector<dds::ParticipantKey> announcers = book_->participants_of(robot_id);
@@ -193,7 +196,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
     // which takes mutex_.
     std::lock_guard<std::mutex> lock(tasks_mutex_);
     if (!task_topics_) {
-      COMUTAR_ASSIGN_OR_RETURN(task_topics_, dds::make_task_topics(participant_, publisher_, subscriber_));
+      COMUTAR_ASSIGN_OR_RETURN(task_topics_, dds::make_task_topics(participant_, publisher_, subscriber_, security_.access));
     }
     return task_topics_.get();
   }
@@ -270,6 +273,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   bool asserter_stop_ = false;
   fdds::DataReader* presence_reader_ = nullptr;
   static inline dds::ShmCleaned shm_cleaned_;  // at this process's first plane
+  dds::Security security_;
   std::unique_ptr<dds::MessageGuard> guard_;
   std::unique_ptr<dds::PresenceBook> book_;
   mutable std::mutex mutex_;  // the callbacks
@@ -320,7 +324,7 @@ std::string DdsDataPlane::describe() const {
   auto seconds = [](const Duration_t& t) { return format_number(t.seconds + t.nanosec * 1e-9); };
   return "participant '" + std::string(q.name().c_str()) + "' on domain " + std::to_string(options_.domain_id) +
          ", transport " + transport_name(options_.transport) + ", lease " + seconds(d.leaseDuration) + " s (announced every " + seconds(d.leaseDuration_announcementperiod) +
-         " s)" + (profiles_.empty() ? "" : ", profiles from " + profiles_) +
+         " s)" + (profiles_.empty() ? "" : ", profiles from " + profiles_) + security_.describe() +
          (shm_cleaned_.segments == 0
               ? ""
               : "; removed " + std::to_string(shm_cleaned_.segments) + " shared-memory segment(s) of ended processes (" +
@@ -344,13 +348,15 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& op
   fdds::DomainParticipantQos pqos = factory->get_default_participant_qos();
   dds::own_defaults(options, pqos);
   dds::apply_transport(options.transport, pqos);
+  COMUTAR_ASSIGN_OR_RETURN(plane->security_, dds::secure(options, pqos));
   if (dds::choose_participant_id(options.domain_id, pqos) >= 0) {
     plane->participant_ = factory->create_participant(options.domain_id, pqos);
     pqos.wire_protocol().participant_id = -1;  // refused (taken in this process): Fast DDS's own choice
   }
   if (plane->participant_ == nullptr) plane->participant_ = factory->create_participant(options.domain_id, pqos);
   if (plane->participant_ == nullptr) {
-    return Error(ErrorCode::kInternal, "cannot create a DDS participant on domain " + std::to_string(options.domain_id));
+    return Error(ErrorCode::kInternal, "cannot create a DDS participant on domain " + std::to_string(options.domain_id) +
+                                           (plane->security_.identity ? " with DDS Security (" + options.security + "): Fast DDS logged why above" : ""));
   }
   plane->publisher_ = plane->participant_->create_publisher(fdds::PUBLISHER_QOS_DEFAULT);
   plane->subscriber_ = plane->participant_->create_subscriber(fdds::SUBSCRIBER_QOS_DEFAULT);
@@ -358,6 +364,7 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& op
     return Error(ErrorCode::kInternal, "cannot create a DDS publisher or subscriber");
   }
   plane->guard_ = std::make_unique<dds::MessageGuard>(options.participant_name);
+  if (plane->security_.certifier) plane->guard_->bind_names(plane->security_.certifier);
   plane->book_ = std::make_unique<dds::PresenceBook>(*plane->guard_);
   plane->start_presence();
   // Every writer filters for the readers that ask it to (writer-side filtering needs the filter
@@ -367,10 +374,15 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& op
     return Error(ErrorCode::kInternal, "cannot register the auction topics' recipient filter");
   }
   if (plane->presence_reader_ == nullptr) return Error(ErrorCode::kInternal, "cannot create the presence reader");
-  if (!plane->queries_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueriesTopic) ||
-      !plane->answers_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueryAnswersTopic) ||
-      !plane->auction_.start(plane->participant_, plane->publisher_, plane->subscriber_, options.auction_recipient) ||
-      !plane->demands_.start(plane->participant_, plane->publisher_, plane->subscriber_, kDemandsTopic, 1000)) {
+  const dds::WriteAccess& access = plane->security_.access;
+  constexpr auto kMessages = dds::ChannelKind::kMessages;
+  if (!plane->queries_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueriesTopic, 100, {}, kMessages,
+                             access.now(kQueriesTopic)) ||
+      !plane->answers_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueryAnswersTopic, 100, {},
+                             kMessages, access.now(kQueryAnswersTopic)) ||
+      !plane->auction_.start(plane->participant_, plane->publisher_, plane->subscriber_, options.auction_recipient, access) ||
+      !plane->demands_.start(plane->participant_, plane->publisher_, plane->subscriber_, kDemandsTopic, 1000, {},
+                             kMessages, access.now(kDemandsTopic))) {
     return Error(ErrorCode::kInternal, "cannot create the query, auction and demand topics");
   }
   return std::unique_ptr<DataPlane>(std::move(plane));
@@ -458,8 +470,9 @@ Result<std::unique_ptr<SampleWriter>> DdsDataPlane::create_writer(const std::str
   }
   if (w->writer == nullptr) {
     release_topic(t);
-    return Error(ErrorCode::kInvalidArgument, "cannot create a writer on '" + topic + "'" +
-                                                  (qos.profile ? " with profile '" + *qos.profile + "'" : std::string()));
+    return Error(ErrorCode::kInvalidArgument,
+                 security_.access.why(topic, "cannot create a writer on '" + topic + "'" +
+                                                 (qos.profile ? " with profile '" + *qos.profile + "'" : std::string())));
   }
   ros_graph_changed();
   return std::unique_ptr<SampleWriter>(std::move(w));
@@ -534,7 +547,7 @@ Status DdsDataPlane::announce(const RobotPresence& robot) {
     dds::sized_as_written(wq);
     dds::repaired_quickly(wq);
     announcer_ = publisher_->create_datawriter(robots_topic_, wq);
-    if (announcer_ == nullptr) return Error(ErrorCode::kInternal, "cannot create the announcement writer");
+    if (announcer_ == nullptr) return Error(ErrorCode::kInternal, security_.access.why(kRobotsTopic, "cannot create the announcement writer"));
     asserter_ = std::thread([this, period = std::chrono::duration<double>(options_.liveliness_lease / 8)] {
       std::unique_lock<std::mutex> lock(asserter_mutex_);
       while (!asserter_wake_.wait_for(lock, period, [this] { return asserter_stop_; })) {
@@ -558,13 +571,15 @@ void DdsDataPlane::on_data_available(fdds::DataReader* reader) {
 
 Status DdsDataPlane::send_query(const QueryRequestMessage& r) {
   msg::QueryRequest m = to_wire(r);
-  if (!queries_.write(m)) return Error(ErrorCode::kInternal, "cannot publish query " + r.query_id);
+  if (!queries_.write(m)) return Error(ErrorCode::kInternal, security_.access.why(kQueriesTopic, "cannot publish query " + r.query_id));
   return {};
 }
 
 Status DdsDataPlane::send_answer(const QueryAnswerMessage& a) {
   msg::QueryAnswer m = to_wire(a);
-  if (!answers_.write(m)) return Error(ErrorCode::kInternal, "cannot publish the answer to " + a.query_id);
+  if (!answers_.write(m)) {
+    return Error(ErrorCode::kInternal, security_.access.why(kQueryAnswersTopic, "cannot publish the answer to " + a.query_id));
+  }
   return {};
 }
 
@@ -581,7 +596,10 @@ void DdsDataPlane::on_answer(std::function<void(const QueryAnswerMessage&)> call
 }
 
 Status DdsDataPlane::send_auction(const AuctionMessage& m) {
-  if (!auction_.write(m)) return Error(ErrorCode::kInternal, std::string("cannot publish on ") + topic_name(topic_of(m)));
+  if (!auction_.write(m)) {
+    const std::string topic = topic_name(topic_of(m));
+    return Error(ErrorCode::kInternal, security_.access.why(topic, "cannot publish on " + topic));
+  }
   return {};
 }
 
@@ -597,7 +615,9 @@ void DdsDataPlane::on_auction(std::function<void(const AuctionMessage&)> callbac
 
 Status DdsDataPlane::send_demand(const DemandMessage& d) {
   COMUTAR_ASSIGN_OR_RETURN(auto m, to_wire(d));
-  if (!demands_.write(m)) return Error(ErrorCode::kInternal, std::string("cannot publish the demand message ") + to_string(d.kind));
+  if (!demands_.write(m)) {
+    return Error(ErrorCode::kInternal, security_.access.why(kDemandsTopic, std::string("cannot publish the demand message ") + to_string(d.kind)));
+  }
   return {};
 }
 

@@ -62,7 +62,10 @@ void MessageGuard::admit(Message m, const PeerId& peer, const Deliver& deliver) 
 std::optional<std::vector<MessageGuard::Message>> MessageGuard::claim_robot(const std::string& robot, const PeerId& peer) {
   MutexLock lock(mutex_);
   if (!provenance_.claim_robot(robot, peer)) {
-    refuse(peer, robot, "a second presence of robot " + robot + ", which another participant announced");
+    refuse(peer, robot,
+           provenance_.certified(robot, peer)
+               ? "a second presence of robot " + robot + ", which another participant announced"
+               : "a presence of robot " + robot + " from a participant without " + robot + "'s certificate");
     return std::nullopt;
   }
   std::vector<Message> ready;

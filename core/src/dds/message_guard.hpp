@@ -29,6 +29,11 @@ class MessageGuard {
 
   // `me` names this participant in the log.
   explicit MessageGuard(std::string me) : me_(std::move(me)) {}
+  // DDS Security on: names bound to certificates too (Provenance::bind_names). Before any message.
+  void bind_names(Provenance::Certifier certifier) {
+    MutexLock lock(mutex_);
+    provenance_.bind_names(std::move(certifier));
+  }
 
   // Delivers `m` from `peer` now, once its sender's presence is heard, or never.
   void admit(Message m, const PeerId& peer, const Deliver& deliver);

@@ -9,11 +9,14 @@ namespace {
 
 class DdsTaskTopics final : public TaskTopics {
  public:
-  bool start(fdds::DomainParticipant* p, fdds::Publisher* pub, fdds::Subscriber* sub) {
+  bool start(fdds::DomainParticipant* p, fdds::Publisher* pub, fdds::Subscriber* sub, const WriteAccess& access) {
+    access_ = access;
     using Table = Channel<msg::TaskStatus, msg::TaskStatusPubSubType>;
-    return requests_.start(p, pub, sub, kTaskRequestTopic, 1000) && replies_.start(p, pub, sub, kTaskReplyTopic, 1000) &&
-           table_.start(p, pub, sub, kTaskTableTopic, 1, {}, Table::Kind::kTable) &&
-           beats_.start(p, pub, sub, kDispatchersTopic, 16);
+    constexpr auto kMessages = Table::Kind::kMessages;
+    return requests_.start(p, pub, sub, kTaskRequestTopic, 1000, {}, kMessages, access.now(kTaskRequestTopic)) &&
+           replies_.start(p, pub, sub, kTaskReplyTopic, 1000, {}, kMessages, access.now(kTaskReplyTopic)) &&
+           table_.start(p, pub, sub, kTaskTableTopic, 1, {}, Table::Kind::kTable, access.now(kTaskTableTopic)) &&
+           beats_.start(p, pub, sub, kDispatchersTopic, 16, {}, kMessages, access.now(kDispatchersTopic));
   }
   ~DdsTaskTopics() override {
     requests_.stop();
@@ -23,7 +26,7 @@ class DdsTaskTopics final : public TaskTopics {
   }
   Status send_beat(const DispatcherBeatMessage& beat) override {
     msg::DispatcherBeat m = to_wire(beat);
-    if (!beats_.write(m)) return Error(ErrorCode::kInternal, "cannot publish the dispatcher beat");
+    if (!beats_.write(m)) return Error(ErrorCode::kInternal, access_.why(kDispatchersTopic, "cannot publish the dispatcher beat"));
     return {};
   }
   void on_beat(std::function<void(const DispatcherBeatMessage&)> callback) override {
@@ -33,7 +36,7 @@ class DdsTaskTopics final : public TaskTopics {
 
   Status send_request(const TaskRequestMessage& request) override {
     msg::TaskRequest m = to_wire(request);
-    if (!requests_.write(m)) return Error(ErrorCode::kInternal, "cannot publish the task request " + request.request_id);
+    if (!requests_.write(m)) return Error(ErrorCode::kInternal, access_.why(kTaskRequestTopic, "cannot publish the task request " + request.request_id));
     return {};
   }
   void on_request(std::function<void(const TaskRequestMessage&)> callback) override {
@@ -44,7 +47,7 @@ class DdsTaskTopics final : public TaskTopics {
   }
   Status send_reply(const TaskReplyMessage& reply) override {
     msg::TaskReply m = to_wire(reply);
-    if (!replies_.write(m)) return Error(ErrorCode::kInternal, "cannot publish the task reply " + reply.request_id);
+    if (!replies_.write(m)) return Error(ErrorCode::kInternal, access_.why(kTaskReplyTopic, "cannot publish the task reply " + reply.request_id));
     return {};
   }
   void on_reply(std::function<void(const TaskReplyMessage&)> callback) override {
@@ -54,7 +57,7 @@ class DdsTaskTopics final : public TaskTopics {
   Status publish(const TaskStatusMessage& status) override {
     auto m = to_wire(status);
     if (!m) return Error(ErrorCode::kInvalidArgument, "task " + status.task_id + ": unknown state '" + status.state + "'");
-    if (!table_.write(*m)) return Error(ErrorCode::kInternal, "cannot publish the state of task " + status.task_id);
+    if (!table_.write(*m)) return Error(ErrorCode::kInternal, access_.why(kTaskTableTopic, "cannot publish the state of task " + status.task_id));
     return {};
   }
   void on_status(std::function<void(const TaskStatusMessage&)> callback) override {
@@ -63,10 +66,15 @@ class DdsTaskTopics final : public TaskTopics {
       if (auto s = from_wire(m)) cb(*s);
     });
   }
+  // Not counting this participant's own reader or writer, when it has one.
   std::size_t request_readers() const override { return requests_.matched() > 0 ? requests_.matched() - 1 : 0; }
-  std::size_t table_writers() const override { return table_.matched_writers() > 0 ? table_.matched_writers() - 1 : 0; }
+  std::size_t table_writers() const override {
+    const std::size_t own = table_.has_writer() ? 1 : 0;
+    return table_.matched_writers() > own ? table_.matched_writers() - own : 0;
+  }
 
  private:
+  WriteAccess access_;
   Channel<msg::TaskRequest, msg::TaskRequestPubSubType> requests_;
   Channel<msg::TaskReply, msg::TaskReplyPubSubType> replies_;
   Channel<msg::TaskStatus, msg::TaskStatusPubSubType> table_;
@@ -76,9 +84,9 @@ class DdsTaskTopics final : public TaskTopics {
 }  // namespace
 
 Result<std::unique_ptr<TaskTopics>> make_task_topics(fdds::DomainParticipant* participant, fdds::Publisher* publisher,
-                                                     fdds::Subscriber* subscriber) {
+                                                     fdds::Subscriber* subscriber, const WriteAccess& access) {
   auto topics = std::make_unique<DdsTaskTopics>();
-  if (!topics->start(participant, publisher, subscriber)) {
+  if (!topics->start(participant, publisher, subscriber, access)) {
     return Error(ErrorCode::kInternal, "cannot create the task service's topics");
   }
   return std::unique_ptr<TaskTopics>(std::move(topics));

@@ -9,11 +9,13 @@
 
 #include "comutar/result.hpp"
 #include "dataplane/task_messages.hpp"
+#include "dds/channel.hpp"
 
 namespace comutar::dds {
 
 Result<std::unique_ptr<TaskTopics>> make_task_topics(eprosima::fastdds::dds::DomainParticipant* participant,
                                                      eprosima::fastdds::dds::Publisher* publisher,
-                                                     eprosima::fastdds::dds::Subscriber* subscriber);
+                                                     eprosima::fastdds::dds::Subscriber* subscriber,
+                                                     const WriteAccess& access = {});
 
 }  // namespace comutar::dds

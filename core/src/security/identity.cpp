@@ -1,0 +1,100 @@
+#include "security/identity.hpp"
+
+#include <array>
+
+#include "model/input_file.hpp"
+#include "security/openssl_util.hpp"
+#include "security/pki.hpp"
+
+namespace comutar::security {
+namespace fs = std::filesystem;
+namespace {
+
+constexpr std::array<const char*, 5> kFiles = {"cert.pem", "key.pem", "ca.pem", "governance.p7s", "permissions.p7s"};
+
+// Whether the certificate's subject is the one `comutar security init` gives `name`.
+bool issued_to(X509* cert, const std::string& name) {
+  unsigned char md[EVP_MAX_MD_SIZE];
+  unsigned int length = 0;
+  if (X509_NAME_digest(X509_get_subject_name(cert), EVP_sha256(), md, &length) != 1) return false;
+  const auto want = certified_prefix(name);
+  std::array<std::uint8_t, 6> got{};
+  got[0] = static_cast<std::uint8_t>(0x80 | (md[0] >> 1));
+  for (int i = 1; i < 6; ++i) got[i] = static_cast<std::uint8_t>((md[i - 1] << 7) | (md[i] >> 1));
+  return got == want;
+}
+
+std::string text_of(const ASN1_TIME* t) {
+  Bio out(BIO_new(BIO_s_mem()));
+  ASN1_TIME_print(out.get(), t);
+  char* data = nullptr;
+  const long n = BIO_get_mem_data(out.get(), &data);
+  return std::string(data, static_cast<std::size_t>(n));
+}
+
+Status check_certificate(const Identity& id) {
+  const fs::path cert_file = id.dir / "cert.pem", ca_file = id.dir / "ca.pem", key_file = id.dir / "key.pem";
+  COMUTAR_ASSIGN_OR_RETURN(const Cert cert, read_cert(cert_file));
+  COMUTAR_ASSIGN_OR_RETURN(const Cert ca, read_cert(ca_file));
+  COMUTAR_ASSIGN_OR_RETURN(const Key key, read_key(key_file));
+  if (X509_verify(cert.get(), X509_get0_pubkey(ca.get())) != 1) {
+    return Error(ErrorCode::kInvalidArgument, cert_file.string() + ": not signed by " + ca_file.string());
+  }
+  if (X509_check_private_key(cert.get(), key.get()) != 1) {
+    return Error(ErrorCode::kInvalidArgument, key_file.string() + ": not the key of " + cert_file.string());
+  }
+  if (X509_cmp_current_time(X509_get0_notAfter(cert.get())) <= 0) {
+    return Error(ErrorCode::kInvalidArgument, cert_file.string() + ": expired on " + text_of(X509_get0_notAfter(cert.get())) +
+                                                  " (issue it again: comutar security init)");
+  }
+  if (X509_cmp_current_time(X509_get0_notBefore(cert.get())) > 0) {
+    return Error(ErrorCode::kInvalidArgument, cert_file.string() + ": not valid before " + text_of(X509_get0_notBefore(cert.get())));
+  }
+  if (!issued_to(cert.get(), id.name)) {
+    return Error(ErrorCode::kInvalidArgument, cert_file.string() + ": not issued to '" + id.name + "' (" + subject_of(id.name) + ")");
+  }
+  return {};
+}
+
+}  // namespace
+
+Result<Identity> load_identity(const fs::path& dir) {
+  std::error_code ec;
+  if (!fs::is_directory(dir, ec)) {
+    return Error(ErrorCode::kNotFound, dir.string() + ": no such identity folder (make one with: comutar security init DIR "
+                                                      "--participant NAME:ROLE; then use DIR/NAME)");
+  }
+  Identity id;
+  id.dir = fs::absolute(dir, ec).lexically_normal();
+  COMUTAR_ASSIGN_OR_RETURN(const std::string text, read_input_file(id.dir / "identity.json", 1u << 16));
+  COMUTAR_ASSIGN_OR_RETURN(const nlohmann::json j, parse_json_input(text));
+  if (!j.is_object() || !j.contains("name") || !j["name"].is_string() || !j.contains("role") || !j["role"].is_string()) {
+    return Error(ErrorCode::kInvalidArgument, (id.dir / "identity.json").string() + ": expected {\"name\": ..., \"role\": ...}");
+  }
+  id.name = j["name"].get<std::string>();
+  auto role = parse_role(j["role"].get<std::string>());
+  if (!role) return Error(ErrorCode::kInvalidArgument, (id.dir / "identity.json").string() + ": " + role.error().message());
+  id.role = *role;
+  for (const char* f : kFiles) {
+    if (!fs::is_regular_file(id.dir / f, ec)) {
+      return Error(ErrorCode::kNotFound, (id.dir / f).string() + ": missing (issue the identity again: comutar security init)");
+    }
+  }
+  COMUTAR_RETURN_IF_ERROR(check_certificate(id));
+  return id;
+}
+
+std::map<std::string, std::string> Identity::dds_properties() const {
+  const auto file = [&](const char* f) { return "file://" + (dir / f).string(); };
+  return {{"dds.sec.auth.plugin", "builtin.PKI-DH"},
+          {"dds.sec.auth.builtin.PKI-DH.identity_ca", file("ca.pem")},
+          {"dds.sec.auth.builtin.PKI-DH.identity_certificate", file("cert.pem")},
+          {"dds.sec.auth.builtin.PKI-DH.private_key", file("key.pem")},
+          {"dds.sec.access.plugin", "builtin.Access-Permissions"},
+          {"dds.sec.access.builtin.Access-Permissions.permissions_ca", file("ca.pem")},
+          {"dds.sec.access.builtin.Access-Permissions.governance", file("governance.p7s")},
+          {"dds.sec.access.builtin.Access-Permissions.permissions", file("permissions.p7s")},
+          {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"}};
+}
+
+}  // namespace comutar::security

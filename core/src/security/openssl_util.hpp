@@ -1,0 +1,50 @@
+// Small RAII holders and helpers over OpenSSL's libcrypto, for the security module only.
+#pragma once
+
+#include <filesystem>
+#include <memory>
+#include <string>
+
+#include <openssl/bio.h>
+#include <openssl/err.h>
+#include <openssl/evp.h>
+#include <openssl/pem.h>
+#include <openssl/pkcs7.h>
+#include <openssl/x509.h>
+
+#include "comutar/result.hpp"
+
+namespace comutar::security {
+
+struct OpenSslFree {
+  void operator()(EVP_PKEY* p) const { EVP_PKEY_free(p); }
+  void operator()(X509* p) const { X509_free(p); }
+  void operator()(X509_NAME* p) const { X509_NAME_free(p); }
+  void operator()(BIO* p) const { BIO_free(p); }
+  void operator()(PKCS7* p) const { PKCS7_free(p); }
+  void operator()(BIGNUM* p) const { BN_free(p); }
+  void operator()(X509_EXTENSION* p) const { X509_EXTENSION_free(p); }
+};
+using Key = std::unique_ptr<EVP_PKEY, OpenSslFree>;
+using Cert = std::unique_ptr<X509, OpenSslFree>;
+using Name = std::unique_ptr<X509_NAME, OpenSslFree>;
+using Bio = std::unique_ptr<BIO, OpenSslFree>;
+using Pkcs7 = std::unique_ptr<PKCS7, OpenSslFree>;
+
+// OpenSSL's last error, as text ("" when it has none).
+inline std::string openssl_error() {
+  const unsigned long e = ERR_get_error();
+  if (e == 0) return {};
+  char buf[256];
+  ERR_error_string_n(e, buf, sizeof buf);
+  ERR_clear_error();
+  return buf;
+}
+
+Result<Cert> read_cert(const std::filesystem::path& file);
+Result<Key> read_key(const std::filesystem::path& file);
+// Writes `text` to `file` (replacing it), readable by its owner only when `secret`.
+Status write_text(const std::filesystem::path& file, const std::string& text, bool secret = false);
+std::string pem_of(X509* cert);
+
+}  // namespace comutar::security

@@ -1,0 +1,58 @@
+// `comutar security init`: a certificate authority, one identity per participant and the signed
+// DDS Security documents, with OpenSSL's libcrypto (docs/security.md, docs/decisions.md).
+//
+//   DIR/ca.pem, DIR/ca.key          the CA (the key stays here: keep DIR private)
+//   DIR/governance.xml, .p7s        the domain's rules, signed by the CA
+//   DIR/NAME/                        what participant NAME needs, and nothing of the others':
+//     identity.json                  {"name", "role"}
+//     cert.pem, key.pem              its certificate (subject CN=NAME,O=comutar) and private key
+//     ca.pem, governance.p7s         copies, so the folder is all a machine needs
+//     permissions.xml, .p7s          what its role may write, signed by the CA
+//
+// An existing CA is kept (so participants can be added or re-issued later); its key never
+// leaves DIR.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "comutar/result.hpp"
+#include "security/roles.hpp"
+
+namespace comutar::security {
+
+struct Participant {
+  std::string name;
+  Role role = Role::kRobot;
+};
+
+// "r1:robot" -> {r1, kRobot}; the name must be a ROS 2 token (it is a robot id and a topic
+// token), the role one of role_names().
+Result<Participant> parse_participant(const std::string& spec);
+
+struct InitOptions {
+  std::filesystem::path dir;
+  std::vector<Participant> participants;
+  int days = 365;  // validity of the certificates and permissions issued now
+};
+
+// Creates (or, for a CA already in `dir`, reuses) the CA, then issues each participant's
+// folder, replacing one issued before. Errors name the file or the participant.
+Status init_security(const InitOptions& options);
+
+// The subject of a participant's certificate, as DDS Security permissions write it
+// ("CN=r1,O=comutar").
+std::string subject_of(const std::string& name);
+
+// The first six bytes of the GUID prefix of a participant authenticated with `name`'s
+// certificate: DDS Security derives them from the SHA-256 of the certificate's subject, and the
+// authentication handshake refuses a participant whose GUID does not match its certificate.
+std::array<std::uint8_t, 6> certified_prefix(const std::string& name);
+// Whether the GUID prefix `prefix` (12 bytes, as hex "010f..." or raw) is one a participant
+// holding `name`'s certificate can have.
+bool certifies(const std::string& prefix_hex, const std::string& name);
+
+}  // namespace comutar::security

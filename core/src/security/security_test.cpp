@@ -1,0 +1,173 @@
+// comutar security init: real certificates and signed documents, checked with OpenSSL as DDS
+// Security's plugins check them; the roles' topics; identity folders that are wrong in each way.
+#include <unistd.h>
+
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include <gtest/gtest.h>
+#include <openssl/pkcs7.h>
+#include <openssl/x509_vfy.h>
+
+#include "model/input_file.hpp"
+#include "security/identity.hpp"
+#include "security/openssl_util.hpp"
+#include "security/pki.hpp"
+
+namespace comutar::security {
+namespace {
+
+namespace fs = std::filesystem;
+
+class SecurityTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir = fs::temp_directory_path() / ("comutar_security_" + std::to_string(::getpid()) + "_" +
+                                       ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir);
+  }
+  void TearDown() override { fs::remove_all(dir); }
+  Status init(std::vector<Participant> participants, const fs::path& where = {}) {
+    InitOptions o;
+    o.dir = where.empty() ? dir : where;
+    o.participants = std::move(participants);
+    return init_security(o);
+  }
+  static std::string text(const fs::path& f) {
+    std::ifstream in(f);
+    std::stringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  // The signed document's text, verified against the CA as Fast DDS's access control does
+  // (the CA in the store, the signer chain-checked, S/MIME text), or "" when it does not verify.
+  static std::string verified(const fs::path& p7s, const fs::path& ca_file) {
+    auto ca = read_cert(ca_file);
+    if (!ca) return {};
+    std::unique_ptr<X509_STORE, decltype(&X509_STORE_free)> store(X509_STORE_new(), X509_STORE_free);
+    X509_STORE_add_cert(store.get(), ca->get());
+    const std::string signed_text = text(p7s);
+    Bio in(BIO_new_mem_buf(signed_text.data(), static_cast<int>(signed_text.size())));
+    BIO* content = nullptr;
+    Pkcs7 p7(SMIME_read_PKCS7(in.get(), &content));
+    Bio indata(content);
+    if (!p7) return {};
+    Bio out(BIO_new(BIO_s_mem()));
+    if (PKCS7_verify(p7.get(), nullptr, store.get(), indata.get(), out.get(), PKCS7_TEXT) != 1) return {};
+    char* data = nullptr;
+    const long n = BIO_get_mem_data(out.get(), &data);
+    return std::string(data, static_cast<std::size_t>(n));
+  }
+  fs::path dir;
+};
+
+TEST_F(SecurityTest, InitIssuesACaAndAFolderPerParticipantThatVerify) {
+  ASSERT_TRUE(init({{"r1", Role::kRobot}, {"dispatcher", Role::kDispatcher}}).ok());
+  for (const char* f : {"ca.pem", "ca.key", "governance.xml", "governance.p7s"}) EXPECT_TRUE(fs::is_regular_file(dir / f)) << f;
+  EXPECT_EQ(fs::status(dir / "ca.key").permissions() & fs::perms::group_all, fs::perms::none) << "the CA key is its owner's only";
+  EXPECT_EQ(fs::status(dir / "r1" / "key.pem").permissions() & fs::perms::others_all, fs::perms::none);
+  auto id = load_identity(dir / "r1");
+  ASSERT_TRUE(id.ok()) << id.error().message();
+  EXPECT_EQ(id->name, "r1");
+  EXPECT_EQ(id->role, Role::kRobot);
+  auto cert = read_cert(dir / "r1" / "cert.pem");
+  auto ca = read_cert(dir / "ca.pem");
+  ASSERT_TRUE(cert.ok() && ca.ok());
+  EXPECT_EQ(X509_verify(cert->get(), X509_get0_pubkey(ca->get())), 1);
+  char subject[256];
+  X509_NAME_oneline(X509_get_subject_name(cert->get()), subject, sizeof subject);
+  EXPECT_STREQ(subject, "/O=comutar/CN=r1");
+  const std::string permissions = verified(dir / "r1" / "permissions.p7s", dir / "ca.pem");
+  ASSERT_FALSE(permissions.empty()) << "the permissions do not verify against the CA";
+  EXPECT_NE(permissions.find("<subject_name>CN=r1,O=comutar</subject_name>"), std::string::npos);
+  EXPECT_NE(permissions.find("<topic>rt/comutar/auction/bids</topic>"), std::string::npos);
+  EXPECT_EQ(permissions.find("rt/comutar/auction/announce"), std::string::npos) << "a robot may not announce";
+  const std::string governance = verified(dir / "r1" / "governance.p7s", dir / "ca.pem");
+  EXPECT_NE(governance.find("<allow_unauthenticated_participants>false"), std::string::npos);
+  EXPECT_NE(governance.find("<data_protection_kind>ENCRYPT"), std::string::npos);
+  EXPECT_NE(verified(dir / "dispatcher" / "permissions.p7s", dir / "ca.pem").find("rt/comutar/auction/announce"),
+            std::string::npos);
+}
+
+TEST_F(SecurityTest, ASecondInitKeepsTheCaAndIssuesMore) {
+  ASSERT_TRUE(init({{"r1", Role::kRobot}}).ok());
+  const std::string ca = text(dir / "ca.pem");
+  const std::string r1 = text(dir / "r1" / "cert.pem");
+  ASSERT_TRUE(init({{"r1", Role::kRobot}, {"r2", Role::kRobot}}).ok());
+  EXPECT_EQ(text(dir / "ca.pem"), ca);
+  EXPECT_NE(text(dir / "r1" / "cert.pem"), r1) << "r1 issued again (a new key)";
+  EXPECT_TRUE(load_identity(dir / "r1").ok());
+  EXPECT_TRUE(load_identity(dir / "r2").ok());
+}
+
+TEST_F(SecurityTest, BadParticipantsAndFoldersAreClearErrors) {
+  EXPECT_NE(parse_participant("r1").error().message().find("expected NAME:ROLE"), std::string::npos);
+  EXPECT_NE(parse_participant("r1:admin").error().message().find("unknown role 'admin' (roles: dispatcher, robot"),
+            std::string::npos);
+  EXPECT_NE(parse_participant("r-1:robot").error().message().find("'-' is not allowed"), std::string::npos);
+  EXPECT_EQ(parse_participant("r_1:monitor")->role, Role::kMonitor);
+  EXPECT_NE(init({}).error().message().find("no participant"), std::string::npos);
+  fs::create_directories(dir);
+  std::ofstream(dir / "file") << "x";
+  EXPECT_NE(init({{"r1", Role::kRobot}}, dir / "file").error().message().find("exists and is not a folder"), std::string::npos);
+  InitOptions o{dir / "d", {{"r1", Role::kRobot}}, 0};
+  EXPECT_NE(init_security(o).error().message().find("--days 0 outside"), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir / "d" / "ca.key")) << "nothing written";
+}
+
+TEST_F(SecurityTest, AnIdentityThatIsWrongSaysWhy) {
+  EXPECT_NE(load_identity(dir / "nobody").error().message().find("no such identity folder"), std::string::npos);
+  ASSERT_TRUE(init({{"r1", Role::kRobot}, {"r2", Role::kRobot}}).ok());
+  ASSERT_TRUE(init({{"x", Role::kRobot}}, dir / "other").ok());
+  // Another CA's certificate.
+  fs::copy_file(dir / "other" / "x" / "ca.pem", dir / "r1" / "ca.pem", fs::copy_options::overwrite_existing);
+  EXPECT_NE(load_identity(dir / "r1").error().message().find("cert.pem: not signed by"), std::string::npos);
+  // A folder that claims another's name.
+  std::ofstream(dir / "r2" / "identity.json") << R"({"name": "r1", "role": "robot"})";
+  EXPECT_NE(load_identity(dir / "r2").error().message().find("not issued to 'r1'"), std::string::npos);
+  std::ofstream(dir / "r2" / "identity.json") << R"({"name": "r2", "role": "root"})";
+  EXPECT_NE(load_identity(dir / "r2").error().message().find("unknown role 'root'"), std::string::npos);
+  std::ofstream(dir / "r2" / "identity.json") << R"({"name": "r2", "role": "robot"})";
+  ASSERT_TRUE(load_identity(dir / "r2").ok());
+  fs::copy_file(dir / "other" / "x" / "key.pem", dir / "r2" / "key.pem", fs::copy_options::overwrite_existing);
+  EXPECT_NE(load_identity(dir / "r2").error().message().find("key.pem: not the key of"), std::string::npos);
+  fs::remove(dir / "r2" / "permissions.p7s");
+  EXPECT_NE(load_identity(dir / "r2").error().message().find("permissions.p7s: missing"), std::string::npos);
+  std::ofstream(dir / "other" / "x" / "cert.pem") << "not a certificate";
+  EXPECT_NE(load_identity(dir / "other" / "x").error().message().find("not a PEM certificate"), std::string::npos);
+}
+
+TEST(RolesTest, EachRoleWritesItsOwnTopics) {
+  EXPECT_TRUE(may_publish(Role::kRobot, "r1", "rt/comutar/auction/bids"));
+  EXPECT_TRUE(may_publish(Role::kRobot, "r1", "rt/r1/localize/pose"));
+  EXPECT_FALSE(may_publish(Role::kRobot, "r1", "rt/r2/localize/pose")) << "not under another robot's name";
+  EXPECT_FALSE(may_publish(Role::kRobot, "r1", "rt/comutar/auction/announce"));
+  EXPECT_FALSE(may_publish(Role::kRobot, "r1", "rt/comutar/auction/award"));
+  EXPECT_TRUE(may_publish(Role::kDispatcher, "d", "rt/comutar/auction/announce"));
+  EXPECT_TRUE(may_publish(Role::kDispatcher, "d", "rt/comutar/tasks"));
+  EXPECT_FALSE(may_publish(Role::kDispatcher, "d", "rt/comutar/auction/bids"));
+  EXPECT_FALSE(may_publish(Role::kDispatcher, "d", "rt/comutar/robots"));
+  EXPECT_TRUE(may_publish(Role::kMonitor, "m", "rt/comutar/queries"));
+  EXPECT_FALSE(may_publish(Role::kMonitor, "m", "rt/comutar/tasks/request"));
+  EXPECT_FALSE(may_publish(Role::kMonitor, "m", "rt/comutar/demands"));
+  EXPECT_TRUE(may_publish(Role::kOperator, "o", "rt/comutar/tasks/request"));
+  EXPECT_FALSE(may_publish(Role::kOperator, "o", "rt/comutar/auction/announce"));
+  EXPECT_TRUE(may_publish(Role::kSimulator, "s", "rt/r1/odom"));
+  EXPECT_TRUE(may_publish(Role::kSimulator, "s", "rt/clock"));
+  EXPECT_FALSE(may_publish(Role::kSimulator, "s", "rt/comutar/auction/bids"));
+}
+
+TEST(RolesTest, APrefixIsCertifiedOnlyForItsName) {
+  const auto p = certified_prefix("r1");
+  EXPECT_EQ(p[0] & 0x80, 0x80);
+  char hex[25];
+  std::snprintf(hex, sizeof hex, "%02x%02x%02x%02x%02x%02x0a0b0c0d0e0f", p[0], p[1], p[2], p[3], p[4], p[5]);
+  EXPECT_TRUE(certifies(hex, "r1"));
+  EXPECT_FALSE(certifies(hex, "r2"));
+  EXPECT_FALSE(certifies("010f", "r1"));
+  EXPECT_FALSE(certifies("010f0a0b0c0d0e0f10111213", "r1"));
+}
+
+}  // namespace
+}  // namespace comutar::security
