@@ -11,14 +11,19 @@
 //   - quality: total cost against the optimal assignment on the same costs;
 //   - the in-process baseline (InProcessMarket) on the same instance, measured in the same run.
 // Usage: auction_dds_bench [--robots 2,10,50] [--instances K] [--mode threads|processes]
-//                          [--domain D] [--seed S] [--independent 0|1]
+//                          [--domain D] [--seed S] [--independent 0|1] [--security off|on|both]
+// --security on runs every participant under DDS Security (identities issued by
+// security::init_security into a temporary folder: a robot certificate each, a dispatcher's for
+// the auctioneer); both measures each fleet size without and with it, alternately, in one run.
 // --independent 0 skips the N independent auctions at once (with 50 processes on 2 cores their
 // rounds outlast their windows and nothing is allocated); the joint round still runs.
 #include <signal.h>
 #include <spawn.h>
+#include <sys/resource.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <cstdio>
@@ -36,6 +41,7 @@
 #include "distributed/dds_market.hpp"
 #include "plugin/plugin_loader.hpp"
 #include "distributed/robot_node.hpp"
+#include "security/pki.hpp"
 
 extern char** environ;
 
@@ -46,6 +52,17 @@ using namespace comutar::bench;
 using Clock = std::chrono::steady_clock;
 
 double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+// CPU seconds (user and system) of this process and of its children that were waited for.
+double cpu_seconds() {
+  double total = 0.0;
+  for (int who : {RUSAGE_SELF, RUSAGE_CHILDREN}) {
+    rusage u{};
+    getrusage(who, &u);
+    total += static_cast<double>(u.ru_utime.tv_sec + u.ru_stime.tv_sec) + 1e-6 * static_cast<double>(u.ru_utime.tv_usec + u.ru_stime.tv_usec);
+  }
+  return total;
+}
 
 RobotManifest manifest_of(std::size_t i) {
   char json[512];
@@ -59,11 +76,12 @@ struct Node {
   std::unique_ptr<RobotNode> node;
 };
 
-std::unique_ptr<Node> make_node(const Catalog& catalog, std::size_t i, Pose2D at, int domain) {
+std::unique_ptr<Node> make_node(const Catalog& catalog, std::size_t i, Pose2D at, int domain, const std::string& security) {
   auto n = std::make_unique<Node>();
   n->odometry = std::make_unique<FixedOdometry>(at);
   RobotNodeOptions o;
   o.dds.domain_id = domain;
+  if (!security.empty()) o.dds.security = security + "/r" + std::to_string(i);
   o.market.bid_window = 2.0;
   auto node = RobotNode::create(manifest_of(i), catalog, Devices{nullptr, n->odometry.get(), nullptr}, o, {});
   if (!node) {
@@ -76,9 +94,9 @@ std::unique_ptr<Node> make_node(const Catalog& catalog, std::size_t i, Pose2D at
   return n;
 }
 
-int run_child(const Catalog& catalog, std::size_t i, Pose2D at, int domain) {
+int run_child(const Catalog& catalog, std::size_t i, Pose2D at, int domain, const std::string& security) {
   spdlog::set_level(spdlog::level::err);  // the parent's stdout carries the figures
-  auto n = make_node(catalog, i, at, domain);
+  auto n = make_node(catalog, i, at, domain, security);
   static std::atomic<bool> stop{false};
   signal(SIGTERM, [](int) { stop = true; });
   while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
@@ -192,6 +210,7 @@ int main(int argc, char** argv) {
   std::vector<std::size_t> sizes{2, 10, 50};
   long child = -1;
   bool independent = true;
+  std::string security_mode = "off", security_dir;
   Pose2D child_pose;
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--instances")) instances = std::atoi(argv[i + 1]);
@@ -200,6 +219,8 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--mode")) mode = argv[i + 1];
     if (!std::strcmp(argv[i], "--independent")) independent = std::atoi(argv[i + 1]) != 0;
     if (!std::strcmp(argv[i], "--child")) child = std::atol(argv[i + 1]);
+    if (!std::strcmp(argv[i], "--security")) security_mode = argv[i + 1];
+    if (!std::strcmp(argv[i], "--security-dir")) security_dir = argv[i + 1];  // a child's
     if (!std::strcmp(argv[i], "--pose") && i + 2 < argc) {
       child_pose = {std::atof(argv[i + 1]), std::atof(argv[i + 2]), 0.0};
       ++i;
@@ -224,18 +245,40 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  if (child >= 0) return run_child(catalog, static_cast<std::size_t>(child), child_pose, domain);
+  if (child >= 0) return run_child(catalog, static_cast<std::size_t>(child), child_pose, domain, security_dir);
+  if (security_mode != "off" && security_mode != "on" && security_mode != "both") {
+    std::fprintf(stderr, "--security is off, on or both, not %s\n", security_mode.c_str());
+    return 2;
+  }
+  std::vector<bool> secured;
+  if (security_mode != "on") secured.push_back(false);
+  if (security_mode != "off") secured.push_back(true);
+  if (security_mode != "off") {
+    security_dir = "/tmp/comutar_bench_security_" + std::to_string(::getpid());
+    security::InitOptions io;
+    io.dir = security_dir;
+    io.participants.push_back({"bench_auctioneer", security::Role::kDispatcher});
+    const std::size_t most = *std::max_element(sizes.begin(), sizes.end());
+    for (std::size_t i = 0; i < most; ++i) io.participants.push_back({"r" + std::to_string(i), security::Role::kRobot});
+    if (Status st = security::init_security(io); !st) {
+      std::fprintf(stderr, "cannot issue the identities: %s\n", st.message().c_str());
+      return 1;
+    }
+  }
 
   std::mt19937 rng(seed);
   std::uniform_real_distribution<double> coord(-20.0, 20.0);
   auto random_pose = [&] { return Pose2D{coord(rng), coord(rng), 0.0}; };
   std::printf("# auction_dds_bench: over DDS (domain %d), robots as %s, %d instance(s) per size, seed %u\n", domain,
               mode == "threads" ? "participants in this process" : "one process each", instances, seed);
-  std::printf("%7s %10s %10s %10s %12s %10s %13s %12s %13s %12s %13s %11s\n", "robots", "p50_ms", "p99_ms", "tasks/s",
+  std::printf("%7s %10s %10s %10s %12s %10s %13s %12s %13s %12s %13s %11s %8s %9s\n", "robots", "p50_ms", "p99_ms", "tasks/s",
               "samples/auc", "quality", "inproc_p50_ms", "dds/inproc", "joint_tasks/s", "joint_rounds", "joint_samples",
-              "joint_qual");
-  for (std::size_t n : sizes) {
+              "joint_qual", "security", "cpu_s");
+  for (std::size_t n : sizes) for (const bool secure : secured) {
+    rng.seed(seed + static_cast<unsigned>(n));  // the same instances with and without security
+    const std::string sec_dir = secure ? security_dir : std::string();
     Figures f;
+    double cpu_s = 0.0;
     for (int k = 0; k < instances; ++k) {
       std::vector<Pose2D> robots(n), producers(n), consumers(n);
       for (auto& p : robots) p = random_pose();
@@ -271,8 +314,9 @@ int main(int argc, char** argv) {
       // The fleet on DDS.
       std::vector<std::unique_ptr<Node>> nodes;
       std::vector<pid_t> children;
+      const double cpu0 = cpu_seconds();
       if (mode == "threads") {
-        for (std::size_t i = 0; i < n; ++i) nodes.push_back(make_node(catalog, i, robots[i], domain));
+        for (std::size_t i = 0; i < n; ++i) nodes.push_back(make_node(catalog, i, robots[i], domain, sec_dir));
       } else {
         for (std::size_t i = 0; i < n; ++i) {
           const std::string idx = std::to_string(i), dom = std::to_string(domain), x = std::to_string(robots[i].x),
@@ -280,7 +324,7 @@ int main(int argc, char** argv) {
           std::vector<char*> args{argv[0], const_cast<char*>("--child"), const_cast<char*>(idx.c_str()),
                                   const_cast<char*>("--domain"), const_cast<char*>(dom.c_str()),
                                   const_cast<char*>("--pose"), const_cast<char*>(x.c_str()), const_cast<char*>(y.c_str()),
-                                  nullptr};
+                                  const_cast<char*>("--security-dir"), const_cast<char*>(sec_dir.c_str()), nullptr};
           pid_t pid = 0;
           if (posix_spawn(&pid, argv[0], nullptr, nullptr, args.data(), environ) != 0) {
             std::fprintf(stderr, "cannot start robot process %zu\n", i);
@@ -296,6 +340,7 @@ int main(int argc, char** argv) {
         DataPlaneOptions o;
         o.domain_id = domain;
         o.participant_name = "bench_auctioneer";
+        if (secure) o.security = sec_dir + "/bench_auctioneer";
         auto plane = DataPlane::create(o, catalog.types());
         if (!plane) {
           std::fprintf(stderr, "%s\n", plane.error().message().c_str());
@@ -320,6 +365,7 @@ int main(int argc, char** argv) {
       nodes.clear();
       for (pid_t pid : children) kill(pid, SIGTERM);
       for (pid_t pid : children) waitpid(pid, nullptr, 0);
+      cpu_s += (cpu_seconds() - cpu0) / instances;
     }
     double quality = 0.0, tps = 0.0, jtps = 0.0, jq = 0.0;
     for (double r : f.ratios) quality += r / static_cast<double>(f.ratios.size());
@@ -328,10 +374,10 @@ int main(int argc, char** argv) {
     for (double r : f.joint_ratios) jq += r / static_cast<double>(f.joint_ratios.size());
     const double p50 = percentile(f.latencies_ms, 0.5), base = percentile(f.baseline_us, 0.5) * 1e-3;
     const std::string tps_text = f.throughput.empty() ? "-" : std::to_string(static_cast<long>(std::lround(tps)));
-    std::printf("%7zu %10.2f %10.2f %10s %12.1f %10.3f %13.3f %11.0fx %13.0f %12.2f %13.1f %11.3f\n", n, p50,
+    std::printf("%7zu %10.2f %10.2f %10s %12.1f %10.3f %13.3f %11.0fx %13.0f %12.2f %13.1f %11.3f %8s %9.2f\n", n, p50,
                 percentile(f.latencies_ms, 0.99), tps_text.c_str(), f.messages / static_cast<double>(f.auctions), quality, base,
                 p50 / base, jtps, static_cast<double>(f.joint_rounds) / static_cast<double>(f.joint.size()),
-                f.messages_joint / static_cast<double>(f.joint_tasks), jq);
+                f.messages_joint / static_cast<double>(f.joint_tasks), jq, secure ? "on" : "off", cpu_s);
     std::fflush(stdout);
   }
   return 0;

@@ -47,6 +47,8 @@ comutar_add_test(auction_dds_tests LABEL integration SOURCES integration/auction
 add_dependencies(auction_dds_tests comutar_test_plugins comutar_localize)
 comutar_add_test(coordination_dds_tests LABEL integration SOURCES integration/coordination_dds_test.cpp)
 add_dependencies(coordination_dds_tests comutar_test_plugins comutar_relay_data)
+# DDS Security with real certificates; domains 194 to 199.
+comutar_add_test(security_dds_tests LABEL integration SOURCES integration/security_dds_test.cpp)
 comutar_add_test(data_plane_tests LABEL integration SOURCES
   integration/data_plane_test.cpp
   integration/query_service_test.cpp)
@@ -266,6 +268,11 @@ set_tests_properties(distributed_robot_killed PROPERTIES LABELS "integration;dds
 comutar_add_test(motion_tests LABEL integration SOURCES integration/motion_test.cpp LIBRARIES comutar_sim)
 add_dependencies(motion_tests comutar_test_plugins comutar_read_laser comutar_localize comutar_detect_obstacle
   comutar_avoid_obstacle comutar_transport comutar_survey)
+# DDS Security from the command line, with real certificates (issue #17, item 1).
+add_test(NAME security_cli
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/security_cli.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/test/data/quick ${PROJECT_BINARY_DIR}/test/plugins 78)
+set_tests_properties(security_cli PROPERTIES LABELS "integration;dds" TIMEOUT 180)
 # Hostile files and numbers (issue #17, item 3): refused with their path, never an abort or a hang.
 add_test(NAME bad_inputs_refused
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/bad_inputs.sh $<TARGET_FILE:comutar>

@@ -48,7 +48,7 @@ int ask(const DomainOptions& domain, TaskRequestMessage request, TaskReplyMessag
   auto session = connect(domain);
   if (!session) return fail(session.error().message());
   auto r = (*session)->client->request(std::move(request), domain.wait);
-  if (!r) return fail(no_dispatcher(domain));
+  if (!r) return fail(r.error().code() == ErrorCode::kNotFound ? no_dispatcher(domain) : r.error().message());
   reply = *r;
   return 0;
 }

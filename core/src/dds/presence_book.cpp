@@ -28,8 +28,15 @@ PresenceBook::Changes PresenceBook::heard(const Handle& writer, const RobotPrese
   std::lock_guard<std::mutex> lock(mutex_);
   lapsed_.erase(writer);
   if (auto it = present_.find(writer); it != present_.end()) {
-    it->second = p;  // an update of the same presence (its id does not change)
-    return out;
+    if (it->second.robot_id == p.robot_id) {
+      it->second = p;  // an update of the same presence
+      return out;
+    }
+    // The writer now names another robot: the old one leaves, and the new name is claimed as
+    // any other (an update must not take a name past the checks).
+    const RobotPresence old = it->second;
+    present_.erase(it);
+    free_name(writer, old, out);
   }
   refused_.erase(writer);
   if (!take(writer, p, out)) refused_[writer] = p;

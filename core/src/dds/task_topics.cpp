@@ -67,7 +67,12 @@ class DdsTaskTopics final : public TaskTopics {
     });
   }
   // Not counting this participant's own reader or writer, when it has one.
-  std::size_t request_readers() const override { return requests_.matched() > 0 ? requests_.matched() - 1 : 0; }
+  // Without a writer (a role not granted task requests: DDS Security) the readers are unknown:
+  // one, so that the request is written and access control's refusal comes back at once.
+  std::size_t request_readers() const override {
+    if (!requests_.has_writer() && !access_.now(kTaskRequestTopic)) return 1;
+    return requests_.matched() > 0 ? requests_.matched() - 1 : 0;
+  }
   std::size_t table_writers() const override {
     const std::size_t own = table_.has_writer() ? 1 : 0;
     return table_.matched_writers() > own ? table_.matched_writers() - own : 0;

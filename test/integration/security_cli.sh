@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# DDS Security from the command line (issue #17, item 1), with real certificates: a robot and a
+# dispatcher with their identities allocate a task; a robot's identity announcing is refused by
+# access control and the command says so; a participant without credentials sees no robot; an
+# operator submits a task to a secured dispatcher; bad identities are refused with the reason.
+# Usage: security_cli.sh <comutar executable> <quick robots folder> <test plugins folder> <domain id>
+set -euo pipefail
+comutar=$1
+robots=$2
+plugins=$3
+domain=$4
+source "$(dirname "$0")/prologue.sh"
+test_prologue security_cli
+fleet=$work/fleet
+
+# Issuing: bad participants are errors (rc 1) that write nothing.
+if "$comutar" security init "$fleet" -p q1 > "$work/bad1.log" 2>&1; then fail "a participant without a role was issued"; fi
+grep -q "expected NAME:ROLE" "$work/bad1.log" || fail "no reason: $(cat "$work/bad1.log")"
+if "$comutar" security init "$fleet" -p q1:king > "$work/bad2.log" 2>&1; then fail "an unknown role was issued"; fi
+grep -q "unknown role 'king'" "$work/bad2.log" || fail "no reason: $(cat "$work/bad2.log")"
+[[ ! -e "$fleet/ca.key" ]] || fail "a CA was written for a refused command line"
+"$comutar" security init "$fleet" -p q1:robot,dispatcher:dispatcher,watch:monitor,ops:operator > "$work/init.log" ||
+  fail "security init failed"
+for f in ca.pem q1/cert.pem q1/key.pem q1/permissions.p7s dispatcher/governance.p7s; do
+  [[ -s "$fleet/$f" ]] || fail "$f not written"
+done
+openssl verify -CAfile "$fleet/ca.pem" "$fleet/q1/cert.pem" > /dev/null || fail "q1's certificate does not verify against the CA"
+
+"$comutar" -P "$plugins" robot "$robots/q1.json" -d "$domain" -t 60 --security "$fleet/q1" > "$work/q1.log" 2>&1 &
+pids+=($!)
+wait_for "$work/q1.log" "DDS Security as 'q1'" 20 || fail "q1 did not start secured"
+
+# The dispatcher's identity allocates.
+"$comutar" announce quick -d "$domain" --robots 1 --security "$fleet/dispatcher" > "$work/announce.log" 2>&1 ||
+  fail "a secured announcement was not allocated"
+grep -q "won by q1/" "$work/announce.log" || fail "q1 did not win: $(cat "$work/announce.log")"
+
+# A robot's identity may not announce: access control refuses it, the command says so, rc 1.
+if COMUTAR_SECURITY="$fleet/q1" "$comutar" announce quick -d "$domain" --robots 1 --window 0.5 > "$work/forged.log" 2>&1; then
+  fail "a robot's identity announced"
+fi
+grep -q "access control refused: participant 'q1' (role robot.*may not write rt/comutar/auction/announce" "$work/forged.log" ||
+  fail "the refusal is not said: $(cat "$work/forged.log")"
+
+# A monitor sees q1; a participant without credentials sees nobody.
+"$comutar" robots -d "$domain" --security "$fleet/watch" > "$work/watch.log" 2>&1 || fail "the monitor's robots failed"
+grep -q "^q1 " "$work/watch.log" || fail "the monitor does not see q1: $(cat "$work/watch.log")"
+"$comutar" robots -d "$domain" -w 3 > "$work/outsider.log" 2>&1 || fail "the outsider's robots failed"
+grep -q "^0 robot(s)" "$work/outsider.log" || fail "an outsider saw robots: $(cat "$work/outsider.log")"
+
+# An operator submits a task to a secured dispatcher, which stores and allocates it.
+"$comutar" dispatcher --store "$work/tasks.db" -d "$domain" --security "$fleet/dispatcher" > "$work/dispatcher.log" 2>&1 &
+pids+=($!)
+wait_for "$work/dispatcher.log" "on domain" 20 || fail "the dispatcher did not start"
+"$comutar" task submit quick --id s1 -d "$domain" -w 20 --security "$fleet/ops" > "$work/submit.log" 2>&1 ||
+  fail "the operator's submit failed: $(cat "$work/submit.log")"
+wait_for "$work/dispatcher.log" "s1.*q1/" 30 || fail "the submitted task was not allocated to q1"
+if "$comutar" task submit quick --id s2 -d "$domain" -w 5 --security "$fleet/watch" > "$work/monitor_submit.log" 2>&1; then
+  fail "a monitor submitted a task"
+fi
+grep -q "may not write rt/comutar/tasks/request" "$work/monitor_submit.log" || fail "no reason: $(cat "$work/monitor_submit.log")"
+
+# Identities that do not fit: rc 1 and the reason, nothing joins.
+if "$comutar" -P "$plugins" robot "$robots/q1.json" -d "$domain" -t 2 --security "$fleet/watch" > "$work/wrong.log" 2>&1; then
+  fail "a robot ran with another's certificate"
+fi
+grep -q "robot id 'q1' is not the name of the certificate" "$work/wrong.log" || fail "no reason: $(cat "$work/wrong.log")"
+if "$comutar" robots -d "$domain" --security "$work/nowhere" > "$work/missing.log" 2>&1; then fail "a missing identity was used"; fi
+grep -q "no such identity folder" "$work/missing.log" || fail "no reason: $(cat "$work/missing.log")"
+echo "security: issued 4 identities; q1 allocated under DDS Security; a robot's announce refused by access control; outsider saw 0 robots; operator's task allocated"

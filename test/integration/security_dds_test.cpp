@@ -1,0 +1,199 @@
+// DDS Security with real certificates (comutar security init) and real participants: who is
+// let in, what access control refuses, and names bound to certificates. The hostile peers are
+// data planes of their own, one without credentials and one with a robot's real certificate
+// that writes raw framework messages in another's name.
+#include <gtest/gtest.h>
+
+#include <unistd.h>
+
+#include <atomic>
+#include <chrono>
+#include <filesystem>
+#include <mutex>
+#include <thread>
+
+#include "dataplane/data_plane.hpp"
+#include "security/pki.hpp"
+#include "test_support.hpp"
+
+namespace comutar {
+namespace {
+
+using namespace std::chrono_literals;
+namespace fs = std::filesystem;
+
+class SecurityDdsTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    domain = test::unique_domain(194);  // 194 to 199
+    dir = fs::temp_directory_path() / ("comutar_security_dds_" + std::to_string(::getpid()) + "_" + std::to_string(domain));
+    fs::remove_all(dir);
+    security::InitOptions o;
+    o.dir = dir;
+    o.participants = {{"r1", security::Role::kRobot},
+                      {"r2", security::Role::kRobot},
+                      {"dispatcher", security::Role::kDispatcher},
+                      {"watch", security::Role::kMonitor}};
+    ASSERT_TRUE(security::init_security(o).ok());
+  }
+  void TearDown() override {
+    planes.clear();
+    fs::remove_all(dir);
+  }
+  // A participant with `identity`'s certificate ("" : none, security off).
+  DataPlane& plane(const std::string& identity, const std::string& name) {
+    DataPlaneOptions o;
+    o.domain_id = domain;
+    o.participant_name = name;
+    o.liveliness_lease = 1.0;
+    if (!identity.empty()) o.security = (dir / identity).string();
+    auto p = DataPlane::create(o, types);
+    EXPECT_TRUE(p.ok()) << p.error().message();
+    planes.push_back(std::move(*p));
+    return *planes.back();
+  }
+  static void present(DataPlane& p, const std::string& robot) {
+    RobotPresence r;
+    r.robot_id = robot;
+    ASSERT_TRUE(p.announce(r).ok());
+  }
+  static bool sees(const DataPlane& p, const std::string& robot) {
+    for (const auto& r : p.robots()) {
+      if (r.robot_id == robot) return true;
+    }
+    return false;
+  }
+  // Every auction message `p` receives, by sender.
+  struct Heard {
+    std::mutex mutex;
+    std::vector<AuctionMessage> messages;
+    std::size_t from(const std::string& sender) {
+      std::lock_guard<std::mutex> lock(mutex);
+      return std::count_if(messages.begin(), messages.end(), [&](const AuctionMessage& m) { return sender_of(m) == sender; });
+    }
+  };
+  static void listen(DataPlane& p, Heard& heard) {
+    p.on_auction([&heard](const AuctionMessage& m) {
+      std::lock_guard<std::mutex> lock(heard.mutex);
+      heard.messages.push_back(m);
+    });
+  }
+  static AnnounceMessage announcement(const std::string& auctioneer) {
+    AnnounceMessage a;
+    a.auctioneer = auctioneer;
+    a.auction_id = auctioneer + "/1";
+    a.deadline = 1.0;
+    a.tasks.push_back({"t1", "quick", "{}"});
+    return a;
+  }
+  static BidsMessage bid(const std::string& bidder) {
+    BidsMessage b{"dispatcher", bidder, "dispatcher/1", RoundKind::kSingleTask, {}};
+    b.answers.push_back({"t1", BidsMessage::Answer::kBid, "a", 0.0, {bidder + "/a"}, true, ""});
+    return b;
+  }
+
+  int domain = 0;
+  fs::path dir;
+  InformationTypeRegistry types = InformationTypeRegistry::with_builtins();
+  std::vector<std::unique_ptr<DataPlane>> planes;
+};
+
+// Authenticated participants find each other; one without credentials sees no robot, hears no
+// message and is heard by nobody.
+TEST_F(SecurityDdsTest, AnOutsiderWithoutCredentialsDiscoversAndDecodesNothing) {
+  DataPlane& r1 = plane("r1", "r1");
+  DataPlane& dispatcher = plane("dispatcher", "dispatcher");
+  DataPlane& outsider = plane("", "outsider");
+  Heard at_r1, at_outsider;
+  listen(r1, at_r1);
+  listen(outsider, at_outsider);
+  present(r1, "r1");
+  ASSERT_TRUE(test::wait_until([&] { return sees(dispatcher, "r1"); }, 15s)) << "authenticated peers find each other";
+  ASSERT_TRUE(test::wait_until([&] { return dispatcher.auction_readers(AuctionTopic::kAnnounce) >= 2; }, 15s));
+  ASSERT_TRUE(dispatcher.send_auction(announcement("dispatcher")).ok());
+  ASSERT_TRUE(test::wait_until([&] { return at_r1.from("dispatcher") == 1; }, 10s)) << "r1 hears the dispatcher";
+  ASSERT_TRUE(outsider.send_auction(announcement("outsider")).ok());  // written, but no secure reader matches it
+  std::this_thread::sleep_for(2s);
+  EXPECT_FALSE(sees(outsider, "r1"));
+  EXPECT_EQ(at_outsider.from("dispatcher"), 0u) << "the outsider decodes nothing";
+  EXPECT_EQ(outsider.auction_readers(AuctionTopic::kAnnounce), 1u) << "its own reader only: no secure reader matched";
+  EXPECT_EQ(at_r1.from("outsider"), 0u) << "r1 hears nothing from the outsider";
+}
+
+// A robot's certificate may not announce: access control refuses the writer, the error says so
+// and nobody hears it. Its data goes under its own name only.
+TEST_F(SecurityDdsTest, ARobotsIdentityIsRefusedByAccessControlWhenItAnnounces) {
+  DataPlane& r1 = plane("r1", "r1");
+  DataPlane& watch = plane("watch", "watch");
+  Heard at_watch;
+  listen(watch, at_watch);
+  present(r1, "r1");
+  ASSERT_TRUE(test::wait_until([&] { return sees(watch, "r1"); }, 15s));
+  const Status s = r1.send_auction(announcement("r1"));
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("access control refused: participant 'r1' (role robot"), std::string::npos) << s.message();
+  EXPECT_NE(s.message().find("may not write rt/comutar/auction/announce"), std::string::npos) << s.message();
+  auto own = r1.create_writer("rt/r1/localize/pose", "robot-pose", ConnectionQos{});
+  EXPECT_TRUE(own.ok()) << own.error().message();
+  auto other = r1.create_writer("rt/r2/localize/pose", "robot-pose", ConnectionQos{});
+  ASSERT_FALSE(other.ok());
+  EXPECT_NE(other.error().message().find("access control refused"), std::string::npos) << other.error().message();
+  const Status monitor = watch.send_demand(DemandMessage{});
+  EXPECT_NE(monitor.message().find("may not write rt/comutar/demands"), std::string::npos) << monitor.message();
+  std::this_thread::sleep_for(1s);
+  EXPECT_EQ(at_watch.from("r1"), 0u);
+}
+
+// r2 holds a real robot certificate and writes raw messages in r1's name: a presence, a bid, a
+// demand release. Each is dropped, because r1's name is not r2's certificate's; r2's own bid
+// is heard.
+TEST_F(SecurityDdsTest, ACertifiedPeerSpeakingInAnothersNameIsDropped) {
+  DataPlane& dispatcher = plane("dispatcher", "dispatcher");
+  DataPlane& r2 = plane("r2", "r2");
+  Heard at_dispatcher;
+  listen(dispatcher, at_dispatcher);
+  std::atomic<int> demands{0};
+  dispatcher.on_demand([&](const DemandMessage&) { ++demands; });
+  present(r2, "r2");
+  ASSERT_TRUE(test::wait_until([&] { return sees(dispatcher, "r2"); }, 15s));
+  DataPlane& forger = plane("r2", "forger");  // another participant with r2's certificate
+  present(forger, "r1");
+  ASSERT_TRUE(test::wait_until([&] { return r2.auction_readers(AuctionTopic::kBids) >= 2; }, 15s));
+  ASSERT_TRUE(r2.send_auction(bid("r1")).ok());
+  DemandMessage release;
+  release.kind = DemandKind::kRelease;
+  release.request_id = "r1/x/1";
+  release.sender = "r1";
+  release.owner = "r2";
+  release.holder = "r1/x";
+  ASSERT_TRUE(r2.send_demand(release).ok());
+  ASSERT_TRUE(r2.send_auction(bid("r2")).ok());
+  ASSERT_TRUE(test::wait_until([&] { return at_dispatcher.from("r2") == 1; }, 10s)) << "r2's own bid is heard";
+  std::this_thread::sleep_for(1s);
+  EXPECT_EQ(at_dispatcher.from("r1"), 0u) << "the bid in r1's name is dropped";
+  EXPECT_FALSE(sees(dispatcher, "r1")) << "so is the presence";
+  EXPECT_EQ(demands.load(), 0) << "and the release";
+}
+
+// Security off: a participant's presence that changes its robot id to a name another
+// participant holds is checked as a new claim (it was taken as an update, past the checks), and
+// its old name leaves.
+TEST_F(SecurityDdsTest, APresenceRenamedToAnotherRobotsIdIsRefusedAsAConflict) {
+  DataPlane& r1 = plane("", "r1");
+  DataPlane& other = plane("", "other");
+  DataPlane& watch = plane("", "watch");
+  present(r1, "r1");
+  present(other, "r9");
+  ASSERT_TRUE(test::wait_until([&] { return sees(watch, "r1") && sees(watch, "r9"); }, 15s));
+  present(other, "r1");
+  ASSERT_TRUE(test::wait_until([&] { return !watch.presence_conflicts().empty(); }, 10s)) << "the rename is a conflict";
+  EXPECT_EQ(watch.presence_conflicts().front().robot, "r1");
+  EXPECT_TRUE(test::wait_until([&] { return !sees(watch, "r9"); }, 5s)) << "the old name left";
+  EXPECT_TRUE(sees(watch, "r1"));
+  std::size_t r1s = 0;
+  for (const auto& r : watch.robots()) r1s += r.robot_id == "r1" ? 1 : 0;
+  EXPECT_EQ(r1s, 1u) << "r1 is listed once, its first participant's";
+}
+
+}  // namespace
+}  // namespace comutar
