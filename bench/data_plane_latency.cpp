@@ -2,7 +2,11 @@
 // feed -> DDS -> connection callback) against raw Fast DDS publish/subscribe of the same type
 // with the same QoS, in the same layout (two participants in one process), in one run.
 // Also: the cost of hosting robots as one participant each (the embedded mode's choice).
-//   data_plane_latency [--samples N] [--rounds R] [--rate HZ] [--domain D]
+// With --security 1, also the comutar connection under DDS Security (a robot's and a
+// monitor's certificates issued into a temporary folder), and its ratio to the same without.
+//   data_plane_latency [--samples N] [--rounds R] [--rate HZ] [--domain D] [--security 0|1]
+#include <unistd.h>
+
 #include <algorithm>
 #include <atomic>
 #include <chrono>
@@ -27,6 +31,7 @@
 #include "comutar/types.hpp"
 #include "dataplane/query_service.hpp"
 #include "distributed/robot_node.hpp"
+#include "security/pki.hpp"
 
 namespace {
 
@@ -106,11 +111,14 @@ Stats measure(Recorder& rec, std::size_t n, double rate, Fn&& publish) {
 }
 
 // ---- comutar: a query connection to a published sensor database ----
-Stats run_comutar(int domain, std::size_t n, double rate) {
+// `security`: the folder of the identities "prod" (a robot) and "cons" (a monitor); empty: off.
+Stats run_comutar(int domain, std::size_t n, double rate, const std::string& security = {}) {
   const InformationTypeRegistry types = InformationTypeRegistry::with_builtins();
   DataPlaneOptions o;
   o.domain_id = domain;
+  if (!security.empty()) o.security = security + "/prod";
   auto pp = DataPlane::create(o, types).value();
+  if (!security.empty()) o.security = security + "/cons";
   auto cp = DataPlane::create(o, types).value();
   QueryService producer(*pp, types, "prod", now_s);
   QueryService consumer(*cp, types, "cons", now_s);
@@ -233,7 +241,9 @@ int main(int argc, char** argv) {
   int rounds = 3;
   double rate = 1000;
   int domain = 90;
+  bool secure = false;
   for (int i = 1; i + 1 < argc; i += 2) {
+    if (!std::strcmp(argv[i], "--security")) secure = std::atoi(argv[i + 1]) != 0;
     if (!std::strcmp(argv[i], "--samples")) samples = std::stoul(argv[i + 1]);
     if (!std::strcmp(argv[i], "--rounds")) rounds = std::stoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--rate")) rate = std::stod(argv[i + 1]);
@@ -247,7 +257,16 @@ int main(int argc, char** argv) {
               samples, rounds);
   std::printf("%-8s %-8s %10s %10s %10s %10s %14s\n", "round", "path", "send (us)", "p50 (us)", "p99 (us)", "received",
               "tput (1/s)");
-  std::vector<double> ratio50, ratio99, ratio_tput;
+  std::string security_dir;
+  if (secure) {
+    security_dir = "/tmp/comutar_bench_dp_security_" + std::to_string(::getpid());
+    security::InitOptions io{security_dir, {{"prod", security::Role::kRobot}, {"cons", security::Role::kMonitor}}, 1};
+    if (Status s = security::init_security(io); !s) {
+      std::fprintf(stderr, "cannot issue the identities: %s\n", s.message().c_str());
+      return 1;
+    }
+  }
+  std::vector<double> ratio50, ratio99, ratio_tput, sec50, sec99, sec_tput;
   for (int r = 0; r < rounds; ++r) {
     // Alternate the order so that neither path always runs on a warmer machine.
     Stats raw, ours;
@@ -265,6 +284,13 @@ int main(int argc, char** argv) {
     if (raw.p50_us > 0) ratio50.push_back(ours.p50_us / raw.p50_us);
     if (raw.p99_us > 0) ratio99.push_back(ours.p99_us / raw.p99_us);
     if (raw.throughput > 0) ratio_tput.push_back(ours.throughput / raw.throughput);
+    if (!secure) continue;
+    const Stats sec = run_comutar(domain, samples, rate, security_dir);
+    std::printf("%-8d %-8s %10.1f %10.1f %10.1f %10zu %14.0f\n", r, "secured", sec.send_us, sec.p50_us, sec.p99_us,
+                sec.received, sec.throughput);
+    if (ours.p50_us > 0) sec50.push_back(sec.p50_us / ours.p50_us);
+    if (ours.p99_us > 0) sec99.push_back(sec.p99_us / ours.p99_us);
+    if (ours.throughput > 0) sec_tput.push_back(sec.throughput / ours.throughput);
   }
   auto median = [](std::vector<double> v) {
     if (v.empty()) return 0.0;
@@ -273,6 +299,10 @@ int main(int argc, char** argv) {
   };
   std::printf("median ratio comutar/raw: p50 %.2fx, p99 %.2fx, throughput %.2fx\n", median(ratio50), median(ratio99),
               median(ratio_tput));
+  if (secure) {
+    std::printf("median ratio secured/comutar (DDS Security on/off): p50 %.2fx, p99 %.2fx, throughput %.2fx\n",
+                median(sec50), median(sec99), median(sec_tput));
+  }
 
   // The embedded mode's choice: one participant per robot. What does a participant cost?
   const InformationTypeRegistry types = InformationTypeRegistry::with_builtins();

@@ -268,10 +268,16 @@ set_tests_properties(distributed_robot_killed PROPERTIES LABELS "integration;dds
 comutar_add_test(motion_tests LABEL integration SOURCES integration/motion_test.cpp LIBRARIES comutar_sim)
 add_dependencies(motion_tests comutar_test_plugins comutar_read_laser comutar_localize comutar_detect_obstacle
   comutar_avoid_obstacle comutar_transport comutar_survey)
-# DDS Security from the command line, with real certificates (issue #17, item 1).
+# DDS Security from the command line, with real certificates (issue #17, item 1); with the
+# interop tests, a Cyclone DDS peer without credentials too.
+set(security_cyclone_peer none)
+if(COMUTAR_BUILD_INTEROP_TESTS)
+  set(security_cyclone_peer $<TARGET_FILE:cyclone_peer>)
+endif()
 add_test(NAME security_cli
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/security_cli.sh $<TARGET_FILE:comutar>
-          ${PROJECT_SOURCE_DIR}/test/data/quick ${PROJECT_BINARY_DIR}/test/plugins 78)
+          ${PROJECT_SOURCE_DIR}/test/data/quick ${PROJECT_BINARY_DIR}/test/plugins 78 ${security_cyclone_peer}
+          ${PROJECT_SOURCE_DIR}/scenarios/nearest)
 set_tests_properties(security_cli PROPERTIES LABELS "integration;dds" TIMEOUT 180)
 # Hostile files and numbers (issue #17, item 3): refused with their path, never an abort or a hang.
 add_test(NAME bad_inputs_refused

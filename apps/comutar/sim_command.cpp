@@ -3,6 +3,7 @@
 
 #include <atomic>
 #include <cmath>
+#include <cstdlib>
 #include <csignal>
 #include <pthread.h>
 #include <filesystem>
@@ -13,6 +14,7 @@
 
 #include "embedded/embedded_runtime.hpp"
 #include "model/format.hpp"
+#include "security/identity.hpp"
 #include "simhost/sim_run.hpp"
 #include "simhost/sim_server.hpp"
 
@@ -72,6 +74,7 @@ Result<RunOutcome> simulate_one(const CommonOptions& common, const DomainOptions
     so.plugin_paths = common.plugin_paths;
     so.stop_signal = &g_stop_signal;
     so.transport = domain.transport;
+    so.security = domain.security;
     so.restart_after = options.restart_after;
     if (options.holder_lease) so.holder_lease = *options.holder_lease;
     end_runs_on_signals();
@@ -152,6 +155,12 @@ int simulate(const CommonOptions& common, const DomainOptions& domain, const Sim
     std::cerr << "error: --holder-lease is the dispatcher's: it needs --processes (an embedded run has one process)\n";
     return 2;
   }
+  // $COMUTAR_SECURITY is for what joins a domain; an embedded run joins none.
+  const char* env = std::getenv(security::kSecurityEnv);
+  if (!domain.security.empty() && !options.processes && (env == nullptr || domain.security != env)) {
+    std::cerr << "error: --security is DDS Security for the processes of --processes (an embedded run has no DDS)\n";
+    return 2;
+  }
   Series series;
   std::vector<std::string> unfinished;
   for (const fs::path& scenario : options.scenarios) {
@@ -181,6 +190,7 @@ int sim_server(const DomainOptions& domain, const SimServerOptions& options) {
   o.self = std::filesystem::read_symlink("/proc/self/exe");  // an auctioned scenario's dispatcher
   o.stop_signal = &g_stop_signal;
   o.transport = domain.transport;
+  o.security = domain.security;
   end_runs_on_signals();
   auto run = simhost::run_sim_server(domain.domain, domain.wait, o);
   if (!run) {

@@ -3,12 +3,19 @@
 # dispatcher with their identities allocate a task; a robot's identity announcing is refused by
 # access control and the command says so; a participant without credentials sees no robot; an
 # operator submits a task to a secured dispatcher; bad identities are refused with the reason.
-# Usage: security_cli.sh <comutar executable> <quick robots folder> <test plugins folder> <domain id>
+# An independent Cyclone DDS peer without credentials decodes an unsecured robot's presence on the
+# same domain, and not the secured one's.
+# A whole run across processes under DDS Security: the simulator, its dispatcher and each robot
+# with its own identity.
+# Usage: security_cli.sh <comutar executable> <quick robots folder> <test plugins folder> <domain id> <cyclone_peer>
+#                        <scenarios/nearest>
 set -euo pipefail
 comutar=$1
 robots=$2
 plugins=$3
 domain=$4
+cyclone=$5
+nearest=$6
 source "$(dirname "$0")/prologue.sh"
 test_prologue security_cli
 fleet=$work/fleet
@@ -48,6 +55,19 @@ grep -q "^q1 " "$work/watch.log" || fail "the monitor does not see q1: $(cat "$w
 "$comutar" robots -d "$domain" -w 3 > "$work/outsider.log" 2>&1 || fail "the outsider's robots failed"
 grep -q "^0 robot(s)" "$work/outsider.log" || fail "an outsider saw robots: $(cat "$work/outsider.log")"
 
+# An unsecured robot on the same domain: the Cyclone peer decodes its presence (the control) and
+# not q1's; the secured monitor does not list it.
+"$comutar" -P "$plugins" robot "$robots/q2.json" -d "$domain" -t 60 > "$work/q2.log" 2>&1 &
+pids+=($!)
+if [[ "$cyclone" != none ]]; then
+  "$cyclone" presence "$domain" q2 15 > "$work/cyclone_q2.log" 2>&1 || fail "the Cyclone peer does not hear the unsecured q2"
+  if "$cyclone" presence "$domain" q1 4 > "$work/cyclone_q1.log" 2>&1; then fail "the Cyclone peer decoded the secured q1's presence"; fi
+else
+  wait_for "$work/q2.log" "joined\|t=1" 15 || true
+fi
+"$comutar" robots -d "$domain" --security "$fleet/watch" > "$work/watch2.log" 2>&1 || fail "the monitor's robots failed"
+if grep -q "^q2 " "$work/watch2.log"; then fail "the secured monitor lists the unauthenticated q2"; fi
+
 # An operator submits a task to a secured dispatcher, which stores and allocates it.
 "$comutar" dispatcher --store "$work/tasks.db" -d "$domain" --security "$fleet/dispatcher" > "$work/dispatcher.log" 2>&1 &
 pids+=($!)
@@ -67,4 +87,20 @@ fi
 grep -q "robot id 'q1' is not the name of the certificate" "$work/wrong.log" || fail "no reason: $(cat "$work/wrong.log")"
 if "$comutar" robots -d "$domain" --security "$work/nowhere" > "$work/missing.log" 2>&1; then fail "a missing identity was used"; fi
 grep -q "no such identity folder" "$work/missing.log" || fail "no reason: $(cat "$work/missing.log")"
-echo "security: issued 4 identities; q1 allocated under DDS Security; a robot's announce refused by access control; outsider saw 0 robots; operator's task allocated"
+# One command, one process per robot, every one secured: each corner's task goes to its robot.
+for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
+wait 2>/dev/null || true
+pids=()
+"$comutar" security init "$fleet" -p sw:robot,ne:robot,sim:simulator > /dev/null || fail "issuing the run's identities failed"
+if "$comutar" sim "$nearest/scenario.json" --security "$fleet/sim" -o "$work/embedded" > "$work/embedded.log" 2>&1; then
+  fail "an embedded run took --security"
+fi
+grep -q "security is DDS Security for the processes of --processes" "$work/embedded.log" || fail "no reason: $(cat "$work/embedded.log")"
+"$comutar" sim "$nearest/scenario.json" --processes --speed 4 -d "$domain" -w 20 -o "$work/run" --no-images \
+  --security "$fleet/sim" > "$work/run.log" 2>&1 || fail "the secured run across processes failed"
+grep -q "task sw_corner: completed at t=[0-9.]* by sw," "$work/run.log" || fail "the south-west task was not done by sw"
+grep -q "task ne_corner: completed at t=[0-9.]* by ne," "$work/run.log" || fail "the north-east task was not done by ne"
+grep -q "all tasks completed" "$work/run.log" || fail "not every task completed under DDS Security"
+grep -q "DDS Security as 'sw' (robot" "$work/run/sw.log" || fail "robot sw did not run secured"
+if grep -q "topic not found in allow rule" "$work/run.log" "$work/run/"*.log; then fail "a process wrote outside its role"; fi
+echo "security: q1 allocated under DDS Security; a robot's announce refused by access control; outsiders saw nothing; an operator's task allocated; a secured run across processes completed"

@@ -80,8 +80,14 @@ class AuctionChannels {
   }
   // Whether participant `p` is matched both ways on every auction topic: whatever either of us
   // sends the other on them now arrives (or is repaired).
-  bool matched_both_ways(const ParticipantKey& p) const {
-    return std::apply([&](const auto&... channel) { return (channel.matched_both_ways(p) && ...); }, channels_);
+  // `writes(topic)`: whether p writes there (its role's permissions; every topic without security).
+  bool matched_both_ways(const ParticipantKey& p, const std::function<bool(const char* topic)>& writes = {}) const {
+    std::size_t i = 0;
+    return std::apply(
+        [&](const auto&... channel) {
+          return ((channel.matched_both_ways(p, !writes || writes(kAuctionTopicNames[i++]))) && ...);
+        },
+        channels_);
   }
   // Every message with the participant that wrote it.
   void on_message_from(std::function<void(const AuctionMessage&, const ParticipantKey&)> callback) {

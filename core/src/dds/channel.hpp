@@ -191,9 +191,12 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
     matched_ = static_cast<std::size_t>(std::max(0, s.current_count));
     readers_of_.change(s.last_subscription_handle, s.current_count_change);
   }
-  // Whether participant `p` has a reader matched with this channel's writer and a writer
-  // matched with its reader: messages go both ways between us on this topic.
-  bool matched_both_ways(const ParticipantKey& p) const { return readers_of_.has(p) && writers_of_.has(p); }
+  // Whether what goes between participant `p` and this one on this topic arrives: p's reader is
+  // matched with our writer (if we write here), and p's writer with our reader (if `p_writes`:
+  // under DDS Security a role writes only some topics).
+  bool matched_both_ways(const ParticipantKey& p, bool p_writes = true) const {
+    return (!has_writer() || readers_of_.has(p)) && (!p_writes || writers_of_.has(p));
+  }
   // Writers matched with this channel's reader (this participant's own included).
   std::size_t matched_writers() const { return matched_writers_.load(); }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {

@@ -187,7 +187,10 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   bool flush_auction(AuctionTopic topic, double seconds) const override { return auction_.wait_acked(topic, seconds); }
   bool auction_matched(const std::string& robot_id) const override {
     const std::vector<dds::ParticipantKey> announcers = book_->participants_of(robot_id);
-    return std::ranges::any_of(announcers, [&](const dds::ParticipantKey& p) { return auction_.matched_both_ways(p); });
+    // Under DDS Security a robot writes only its role's topics (security/roles.hpp).
+    std::function<bool(const char*)> writes;
+    if (security_.identity) writes = [&](const char* topic) { return security::may_publish(security::Role::kRobot, robot_id, topic); };
+    return std::ranges::any_of(announcers, [&](const dds::ParticipantKey& p) { return auction_.matched_both_ways(p, writes); });
   }
   Status send_demand(const DemandMessage& message) override;
   void on_demand(std::function<void(const DemandMessage&)> callback) override;

@@ -79,7 +79,7 @@ std::vector<std::string> publish_topics(Role role, const std::string& name) {
       break;
     case Role::kSimulator:
       add(kDispatcherTopics);
-      add({"rt/clock", "rt/map", "rt/*/odom", "rt/*/scan"});
+      add({"rt/clock", "rt/map", "rt/*/odom", "rt/*/scan", "rt/comutar/tasks/request"});  // it submits the scenario's tasks
       break;
   }
   return topics;

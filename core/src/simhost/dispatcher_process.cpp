@@ -27,6 +27,7 @@ Result<std::unique_ptr<DispatcherProcess>> DispatcherProcess::start(const Dispat
                                 "--min-progress", format_number(sv.min_progress)};
   if (!sv.multitask) args.emplace_back("--no-multitask");
   args.insert(args.end(), {"--transport", transport_name(options.transport)});
+  if (!options.security.empty()) args.insert(args.end(), {"--security", options.security});
   args.insert(args.end(), {"--holder-lease", format_number(options.holder_lease)});
   if (!options.expect.empty()) {
     std::string ids;

@@ -28,6 +28,7 @@ struct DispatcherProcessOptions {
   std::vector<std::string> expect;  // robots it hears before announcing (--expect)
   double expect_wait = 0.0;
   double holder_lease = kDefaultHolderLease;  // --holder-lease
+  std::string security;                       // its identity folder (--security); empty: off
 };
 
 class DispatcherProcess {

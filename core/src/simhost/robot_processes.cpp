@@ -18,6 +18,7 @@ Status RobotProcesses::start(const RobotPlacement& place, double t) {
   args.insert(args.end(), {"robot", (dir / place.manifest).string(), "--sim-bridge", "--world", options_.world.string(), "-d", std::to_string(options_.domain), "-w",
                            std::to_string(std::max(options_.wait, kSpawnedDiscoveryWait))});
   args.insert(args.end(), {"--transport", transport_name(options_.transport)});
+  if (!options_.security.empty()) args.insert(args.end(), {"--security", (options_.security / place.robot.id).string()});
   if (!options_.scenario.empty()) args.insert(args.end(), {"--script", options_.scenario.string()});
   if (place.pose) {
     args.insert(args.end(), {"--pose", std::to_string(place.pose->x), std::to_string(place.pose->y),

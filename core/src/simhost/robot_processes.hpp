@@ -35,6 +35,8 @@ struct RobotProcessOptions {
   // A robot whose process ended on its own (a crash, a kill) is started again this many
   // simulated seconds later, as a service manager's Restart=on-failure would; 0: never.
   double restart_after = 0.0;
+  // DDS Security: the folder of the robots' identities, each robot's in <it>/<robot id>; empty: off.
+  std::filesystem::path security;
 };
 
 class RobotProcesses {

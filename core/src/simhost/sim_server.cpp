@@ -28,6 +28,7 @@
 #include "simhost/run_record.hpp"
 #include "simhost/sim_run.hpp"
 #include "simhost/world_map.hpp"
+#include "security/identity.hpp"
 
 namespace comutar::simhost {
 
@@ -114,6 +115,11 @@ class SimServer {
   std::atomic<double> now_{0.0};  // the simulator's time, for the DDS threads
   std::atomic<bool> dispatcher_supervising_{false};  // it said so (its relay thread)
   std::unique_ptr<DdsMarket> market_;  // the robots' reports: what runs where, and how far
+  std::string name_ = "comutar_sim";    // on the market (under DDS Security, its certificate's)
+  // Under DDS Security, the folder of this process's identity and its siblings'.
+  std::filesystem::path fleet_folder() const {
+    return options_.security.empty() ? std::filesystem::path() : std::filesystem::path(options_.security).parent_path();
+  }
   std::optional<TaskClient> tasks_;
   std::unique_ptr<DispatcherProcess> dispatcher_;
   std::filesystem::path store_;
@@ -149,6 +155,11 @@ Status SimServer::open() {
   dds.domain_id = domain_;
   dds.participant_name = "comutar_sim";
   dds.transport = options_.transport;
+  dds.security = options_.security;
+  if (!options_.security.empty()) {
+    COMUTAR_ASSIGN_OR_RETURN(const security::Identity id, security::load_identity(options_.security));
+    name_ = id.name;  // its name on the market is its certificate's
+  }
   const auto types = InformationTypeRegistry::with_builtins();
   COMUTAR_ASSIGN_OR_RETURN(plane_, DataPlane::create(dds, types));
   // As a ROS 2 simulator: a node, its time on rt/clock, the world's static obstacles on rt/map.
@@ -192,7 +203,8 @@ Status SimServer::add_bodies() {
 Status SimServer::start_robots() {
   robots_.emplace(RobotProcessOptions{options_.self, options_.plugin_paths, options_.scenario, options_.scenario.parent_path(),
                                       options_.scenario.parent_path() / scenario_.world, options_.out, domain_, wait_,
-                                      options_.spawn_robots, options_.transport, options_.restart_after});
+                                      options_.spawn_robots, options_.transport, options_.restart_after,
+                                      fleet_folder()});
   if (!options_.spawn_robots) return {};
   std::error_code ec;
   if (!options_.out.empty()) std::filesystem::create_directories(options_.out, ec);
@@ -290,7 +302,7 @@ bool SimServer::connected(const std::string& robot) const {
 // it; its lines are printed here as it says them.
 Status SimServer::start_dispatcher() {
   if (scenario_.allocation != "auction") return {};
-  market_ = std::make_unique<DdsMarket>(*plane_, "comutar_sim", nullptr, nullptr, [this] { return now_.load(); });
+  market_ = std::make_unique<DdsMarket>(*plane_, name_, nullptr, nullptr, [this] { return now_.load(); });
   COMUTAR_ASSIGN_OR_RETURN(TaskClient client, TaskClient::create(*plane_, "sim-" + std::to_string(getpid())));
   tasks_.emplace(std::move(client));
   tasks_->on_status([this](const TaskStatusMessage& status) {
@@ -305,14 +317,15 @@ Status SimServer::start_dispatcher() {
     std::filesystem::create_directories(options_.out, ec);
     store_ = options_.out / "tasks.db";
   }
-  DispatcherProcessOptions o{options_.self, store_, domain_, scenario_.supervision, "dispatcher", options_.transport, {}, 0.0};
+  const std::string security = options_.security.empty() ? std::string() : (fleet_folder() / "dispatcher").string();
+  DispatcherProcessOptions o{options_.self,       store_, domain_, scenario_.supervision, "dispatcher", options_.transport, {},
+                             0.0, options_.holder_lease, security};
   // The robots there from the start are heard before anything is announced (as long as this
   // process waits for them itself).
   for (const RobotPlacement& place : scenario_.robots) {
     if (place.join_at <= 0) o.expect.push_back(place.robot.id);
   }
   o.expect_wait = options_.spawn_robots ? std::max(wait_, kSpawnedDiscoveryWait) : wait_;
-  o.holder_lease = options_.holder_lease;
   // Its "t=… supervising N robot(s)" line: it has heard the robots it expects and announces from
   // here on (docs/dispatcher.md).
   COMUTAR_ASSIGN_OR_RETURN(dispatcher_, DispatcherProcess::start(o, [this](const std::string& line) {

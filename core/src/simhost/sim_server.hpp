@@ -33,6 +33,9 @@ struct SimServerOptions {
   const std::atomic<int>* stop_signal = nullptr;
   // This process's participant and every process it starts use it.
   DataPlaneOptions::Transport transport = DataPlaneOptions::Transport::kDefault;
+  // DDS Security: this process's identity folder (DIR/NAME, role simulator); the processes it
+  // starts use their siblings, DIR/dispatcher and DIR/<robot id>. Empty: off.
+  std::string security;
   // With spawn_robots: a robot process that ends on its own (crash, kill) is started again this
   // many simulated seconds later (simhost::RobotProcessOptions::restart_after); 0: never.
   double restart_after = 0.0;
