@@ -353,10 +353,12 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& op
   dds::apply_transport(options.transport, pqos);
   COMUTAR_ASSIGN_OR_RETURN(plane->security_, dds::secure(options, pqos));
   if (dds::choose_participant_id(options.domain_id, pqos) >= 0) {
-    plane->participant_ = factory->create_participant(options.domain_id, pqos);
+    plane->participant_ = factory->create_participant(options.domain_id, pqos, plane->security_.listener.get(), fdds::StatusMask::none());
     pqos.wire_protocol().participant_id = -1;  // refused (taken in this process): Fast DDS's own choice
   }
-  if (plane->participant_ == nullptr) plane->participant_ = factory->create_participant(options.domain_id, pqos);
+  if (plane->participant_ == nullptr) {
+    plane->participant_ = factory->create_participant(options.domain_id, pqos, plane->security_.listener.get(), fdds::StatusMask::none());
+  }
   if (plane->participant_ == nullptr) {
     return Error(ErrorCode::kInternal, "cannot create a DDS participant on domain " + std::to_string(options.domain_id) +
                                            (plane->security_.identity ? " with DDS Security (" + options.security + "): Fast DDS logged why above" : ""));

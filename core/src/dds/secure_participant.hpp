@@ -3,9 +3,11 @@
 // may write, and the names its peers' certificates bind.
 #pragma once
 
+#include <memory>
 #include <optional>
 #include <string>
 
+#include <fastdds/dds/domain/DomainParticipantListener.hpp>
 #include <fastdds/dds/domain/qos/DomainParticipantQos.hpp>
 
 #include "comutar/result.hpp"
@@ -20,6 +22,8 @@ struct Security {
   std::optional<security::Identity> identity;  // none: security off
   WriteAccess access;                          // every topic when off
   Provenance::Certifier certifier;             // empty when off
+  // Logs each peer that failed authentication, once (the participant's listener; none when off).
+  std::shared_ptr<eprosima::fastdds::dds::DomainParticipantListener> listener;
   // ", DDS Security as 'r1' (robot, /etc/comutar/r1)", or "".
   std::string describe() const;
 };
