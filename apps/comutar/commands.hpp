@@ -21,6 +21,7 @@ namespace comutar::cli {
 struct CommonOptions {
   std::vector<std::string> plugin_paths;  // --plugin-path, tried before $COMUTAR_PLUGIN_PATH
   std::filesystem::path executable;       // argv[0], to find the plugins installed beside it
+  bool trust_plugin_paths = false;        // --trust-plugin-paths: manifests may load plugins by path
 };
 
 struct ValidateOptions {

@@ -17,6 +17,7 @@ int demo(const CommonOptions& common, const DemoOptions& options) {
   }
   Catalog catalog;
   PluginLoader loader(catalog);
+  loader.trust_manifest_paths(common.trust_plugin_paths);
   add_search_paths(loader, common);
   add_shipped_plugin_path(loader, common);
   auto runtime = EmbeddedRuntime::create(*scenario.value, loader, catalog);

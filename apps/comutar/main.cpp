@@ -244,6 +244,8 @@ int main(int argc, char** argv) {
   Cli cli;
   cli.common.executable = argv[0];
   app.add_option("-P,--plugin-path", cli.common.plugin_paths, "folder to search for plugins (repeatable)");
+  app.add_flag("--trust-plugin-paths", cli.common.trust_plugin_paths,
+               "let manifests load plugins by file path and from absolute folders (code their authors chose)");
   cli.add_manifest_commands(app);
   cli.add_domain_commands(app);
   cli.add_robot_command(app);

@@ -109,6 +109,10 @@ Status RobotProcess::load() {
   }
   manifest_ = *manifest.value;
   loader_ = std::make_unique<PluginLoader>(catalog_);
+  loader_->trust_manifest_paths(common_.trust_plugin_paths);
+  if (const auto untrusted = untrusted_plugin_paths(manifest_, *loader_); !untrusted.empty()) {
+    return Error(ErrorCode::kInvalidArgument, issues_on_one_line(untrusted));
+  }
   for (const auto& p : common_.plugin_paths) loader_->add_search_path(p);
   for (const auto& dir : plugin_search_paths(manifest_)) loader_->add_search_path(dir);
   add_shipped_plugin_path(*loader_, common_);

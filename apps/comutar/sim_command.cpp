@@ -59,6 +59,7 @@ Result<RunOutcome> simulate_one(const CommonOptions& common, const DomainOptions
     {  // what the embedded run would refuse at start (a task nobody can take), refused here too
       Catalog catalog;
       PluginLoader loader(catalog);
+      loader.trust_manifest_paths(common.trust_plugin_paths);
       add_search_paths(loader, common);
       add_shipped_plugin_path(loader, common);
       COMUTAR_RETURN_IF_ERROR(EmbeddedRuntime::create(sc, loader, catalog).status());
@@ -72,6 +73,7 @@ Result<RunOutcome> simulate_one(const CommonOptions& common, const DomainOptions
     so.spawn_robots = true;
     so.self = std::filesystem::read_symlink("/proc/self/exe");
     so.plugin_paths = common.plugin_paths;
+    so.trust_plugin_paths = common.trust_plugin_paths;
     so.stop_signal = &g_stop_signal;
     so.transport = domain.transport;
     so.security = domain.security;
@@ -84,7 +86,7 @@ Result<RunOutcome> simulate_one(const CommonOptions& common, const DomainOptions
               << "x real time)\n";
     return RunOutcome{r.task_progress, r.all_tasks_completed};
   }
-  simhost::SimRunOptions o{scenario, out, options.seed, !options.no_images, &g_stop_signal};
+  simhost::SimRunOptions o{scenario, out, options.seed, !options.no_images, &g_stop_signal, common.trust_plugin_paths};
   end_runs_on_signals();
   COMUTAR_ASSIGN_OR_RETURN(auto run, simhost::SimRun::create(o, common.plugin_paths, shipped_plugin_dir(common)));
   COMUTAR_ASSIGN_OR_RETURN(auto summary, run->run());

@@ -47,6 +47,10 @@ bool looks_like_world(const std::string& text) {
 
 std::size_t check_robot(const RobotManifest& robot, PluginLoader& loader, Catalog& catalog) {
   std::size_t problems = 0;
+  if (const auto untrusted = untrusted_plugin_paths(robot, loader); !untrusted.empty()) {
+    print_issues(untrusted);  // and nothing of it loaded
+    return untrusted.size();
+  }
   for (const auto& dir : plugin_search_paths(robot)) loader.add_search_path(dir);
   for (const auto& plugin : robot.plugins) {
     auto info = loader.load(plugin);
@@ -98,6 +102,7 @@ int validate(const CommonOptions& common, const ValidateOptions& options) {
   }
   Catalog catalog;
   PluginLoader loader(catalog);
+  loader.trust_manifest_paths(common.trust_plugin_paths);
   add_search_paths(loader, common);
   const std::string kind = detect_manifest_kind(text);
   std::size_t problems = 0;

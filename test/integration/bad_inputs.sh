@@ -64,7 +64,23 @@ python3 -c 'import json,sys; w=json.load(open(sys.argv[1])); w["bounds"]=[-1e6, 
 expect 1 "vast_world.json: /bounds: a world spans at most 10 km" "$comutar" validate "$work/vast_world.json"
 expect 1 "world file /dev/zero is not a regular file" "$comutar" robot "$dir/r1.json" --world /dev/zero -t 1
 
+# A manifest that names its plugin by an absolute path, or searches an absolute folder: code its
+# author chose. Refused (and nothing loaded) unless --trust-plugin-paths says so.
+localize=$(find "$(dirname "$comutar")/.." -name libcomutar_localize.so -print -quit)
+[[ -n "$localize" ]] || fail "no libcomutar_localize.so beside $comutar"
+localize=$(realpath "$localize")
+python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); r["plugins"]=[sys.argv[2]]; r["actions"]=[a for a in r["actions"] if a["name"]=="localize"]; json.dump(r,open(sys.argv[3],"w"))' \
+  "$dir/r1.json" "$localize" "$work/by_path.json"
+expect 1 "by_path.json: /plugins/0: '$localize' is a file path" "$comutar" validate "$work/by_path.json"
+grep -qF -- "--trust-plugin-paths" "$work/err.log" || fail "the refusal does not say how to allow it"
+expect 1 "is a file path" "$comutar" robot "$work/by_path.json" -t 1
+timeout 20 "$comutar" --trust-plugin-paths validate "$work/by_path.json" > "$work/trusted.log" 2>&1 ||
+  fail "--trust-plugin-paths did not load the plugin by its path: $(cat "$work/trusted.log")"
+python3 -c 'import json,sys; r=json.load(open(sys.argv[1])); r["plugin_paths"]=[sys.argv[2]]; json.dump(r,open(sys.argv[3],"w"))' \
+  "$dir/r1.json" "$(dirname "$localize")" "$work/abs_folder.json"
+expect 1 "abs_folder.json: /plugin_paths/0: '$(dirname "$localize")' is an absolute folder" "$comutar" validate "$work/abs_folder.json"
+
 # The command line: a control period of 5e-324 s, a speed of 1e9.
 expect 2 "--time-step" "$comutar" robot "$dir/r1.json" --time-step 5e-324 -t 1
 expect 2 "--speed" "$comutar" sim "$work/scenario.json" --processes --speed 1e9
-echo "bad_inputs: 1e400, /dev/zero, a FIFO, a directory, 17 MiB, 5e-324 s steps, 1e12 s runs, bad and vast worlds: all refused"
+echo "bad_inputs: 1e400, /dev/zero, a FIFO, a directory, 17 MiB, 5e-324 s steps, 1e12 s runs, bad and vast worlds, plugins by absolute path: all refused"

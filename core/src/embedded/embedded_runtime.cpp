@@ -24,6 +24,10 @@ Result<std::unique_ptr<EmbeddedRuntime>> EmbeddedRuntime::create(const ScenarioM
   }
   // Load every robot's plugins before composing any robot, so that all actions are known.
   for (const RobotPlacement& place : scenario.robots) {
+    if (const auto untrusted = untrusted_plugin_paths(place.robot, loader); !untrusted.empty()) {
+      for (const auto& issue : untrusted) problems.push_back(issue.to_string());
+      continue;
+    }
     for (const auto& dir : plugin_search_paths(place.robot)) loader.add_search_path(dir);
     for (const std::string& plugin : place.robot.plugins) {
       auto info = loader.load(plugin);

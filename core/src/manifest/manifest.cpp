@@ -636,6 +636,26 @@ std::vector<ManifestIssue> check_against_catalog(const RobotManifest& robot, con
   return errors;
 }
 
+std::vector<ManifestIssue> untrusted_plugin_paths(const RobotManifest& robot, const PluginLoader& loader) {
+  std::vector<ManifestIssue> issues;
+  if (loader.trusts_manifest_paths()) return issues;
+  const std::string file = robot.source.string();
+  constexpr const char* kHow = "a manifest names its plugins, found on the plugin path (-P, relative plugin_paths, "
+                               "$COMUTAR_PLUGIN_PATH); pass --trust-plugin-paths to load code from where it says";
+  for (std::size_t i = 0; i < robot.plugins.size(); ++i) {
+    const std::string& p = robot.plugins[i];
+    if (p.find('/') != std::string::npos || std::filesystem::path(p).extension() == ".so") {
+      issues.push_back({file, "/plugins/" + std::to_string(i), "'" + p + "' is a file path: " + kHow});
+    }
+  }
+  for (std::size_t i = 0; i < robot.plugin_paths.size(); ++i) {
+    if (std::filesystem::path(robot.plugin_paths[i]).is_absolute()) {
+      issues.push_back({file, "/plugin_paths/" + std::to_string(i), "'" + robot.plugin_paths[i] + "' is an absolute folder: " + kHow});
+    }
+  }
+  return issues;
+}
+
 std::vector<std::filesystem::path> plugin_search_paths(const RobotManifest& robot) {
   std::vector<std::filesystem::path> out;
   const auto dir = robot.source.empty() ? std::filesystem::current_path() : robot.source.parent_path();

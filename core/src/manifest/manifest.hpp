@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "plugin/catalog.hpp"
+#include "plugin/plugin_loader.hpp"
 #include "comutar/action.hpp"
 #include "comutar/types.hpp"
 
@@ -169,6 +170,11 @@ Result<std::pair<std::string, ParamValue>> parse_param_assignment(const std::str
 // Against what the plugins declare: known action types, parameters by name, type and range,
 // resource kinds, and that every resource an action constrains on its own robot exists.
 std::vector<ManifestIssue> check_against_catalog(const RobotManifest& robot, const Catalog& catalog);
+
+// A manifest's plugins named by a file path ("/tmp/x.so", "lib/x.so") and its absolute
+// plugin_paths: code its author chose, from anywhere. Issues (with their JSON paths) unless
+// `loader` trusts manifest paths; nothing of the manifest's may be loaded when there are some.
+std::vector<ManifestIssue> untrusted_plugin_paths(const RobotManifest& robot, const PluginLoader& loader);
 
 // Plugin search folders of a manifest, absolute (relative entries are taken from its folder).
 std::vector<std::filesystem::path> plugin_search_paths(const RobotManifest& robot);

@@ -241,3 +241,30 @@ TEST(ManifestSchemas, ParserRejectsWhatTheSchemaRejects) {
 
 }  // namespace
 }  // namespace comutar
+
+namespace comutar {
+namespace {
+
+// A manifest loads plugins by name from the plugin path; a file path or an absolute folder is
+// code its author chose, refused unless the loader trusts manifest paths.
+TEST(RobotManifest, PluginsByPathOrFromAbsoluteFoldersNeedTrust) {
+  auto r = parse_robot_manifest(
+      R"({"id": "r1", "plugins": ["comutar_localize", "/tmp/evil/libx.so", "lib/y.so", "z.so"],
+          "plugin_paths": ["plugins", "/opt/evil"], "actions": []})");
+  ASSERT_TRUE(r.ok());
+  Catalog catalog;
+  PluginLoader loader(catalog);
+  const auto issues = untrusted_plugin_paths(*r.value, loader);
+  ASSERT_EQ(issues.size(), 4u);
+  EXPECT_EQ(issues[0].path, "/plugins/1");
+  EXPECT_NE(issues[0].message.find("'/tmp/evil/libx.so' is a file path"), std::string::npos);
+  EXPECT_NE(issues[0].message.find("--trust-plugin-paths"), std::string::npos);
+  EXPECT_EQ(issues[1].path, "/plugins/2");
+  EXPECT_EQ(issues[2].path, "/plugins/3");
+  EXPECT_EQ(issues[3].path, "/plugin_paths/1");
+  loader.trust_manifest_paths(true);
+  EXPECT_TRUE(untrusted_plugin_paths(*r.value, loader).empty());
+}
+
+}  // namespace
+}  // namespace comutar

@@ -40,8 +40,15 @@ class PluginLoader {
 
   const std::vector<PluginInfo>& loaded() const { return loaded_; }
 
+  // Whether a manifest may name its plugins by file path and search absolute folders
+  // (`comutar --trust-plugin-paths`): code its author chose, from anywhere. Off: a manifest's
+  // plugins are names found on the plugin path (manifest/manifest.hpp, untrusted_plugin_paths).
+  void trust_manifest_paths(bool trust) { trust_manifest_paths_ = trust; }
+  bool trusts_manifest_paths() const { return trust_manifest_paths_; }
+
  private:
   Catalog& catalog_;
+  bool trust_manifest_paths_ = false;
   std::vector<std::filesystem::path> paths_;
   std::vector<PluginInfo> loaded_;
 };

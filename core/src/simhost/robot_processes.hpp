@@ -37,6 +37,7 @@ struct RobotProcessOptions {
   double restart_after = 0.0;
   // DDS Security: the folder of the robots' identities, each robot's in <it>/<robot id>; empty: off.
   std::filesystem::path security;
+  bool trust_plugin_paths = false;  // --trust-plugin-paths for each
 };
 
 class RobotProcesses {

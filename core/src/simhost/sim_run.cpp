@@ -71,6 +71,7 @@ Result<std::unique_ptr<SimRun>> SimRun::create(const SimRunOptions& options, con
     }
   }
   run->loader_ = std::make_unique<PluginLoader>(run->catalog_);
+  run->loader_->trust_manifest_paths(options.trust_plugin_paths);
   for (const auto& p : plugin_paths) run->loader_->add_search_path(p);
   if (!shipped_plugins.empty()) run->loader_->add_search_path(shipped_plugins);
   auto runtime = EmbeddedRuntime::create(run->scenario_, *run->loader_, run->catalog_,

@@ -30,6 +30,7 @@ struct SimRunOptions {
   // Set to a signal's number (SIGTERM, SIGINT) to end the run early as it ends at its end: the
   // summary and the records written (SimRunSummary::stopped_by says so).
   const std::atomic<int>* stop_signal = nullptr;
+  bool trust_plugin_paths = false;  // manifests may load plugins by path (PluginLoader::trust_manifest_paths)
 };
 
 struct SimRunSummary {
