@@ -48,7 +48,9 @@ Result<Security> secure(const DataPlaneOptions& options, eprosima::fastdds::dds:
   const security::Identity id = *s.identity;
   s.access.granted = [id](const std::string& topic) { return id.may_publish(topic); };
   s.access.who = "participant '" + id.name + "' (role " + security::role_name(id.role) + ", " + id.dir.string() + ")";
-  s.certifier = [](const std::string& name, const PeerId& peer) { return security::certifies(peer, name); };
+  s.certifier = [names = std::make_shared<security::CertifiedNames>()](const std::string& name, const PeerId& peer) {
+    return names->certifies(peer, name);
+  };
   s.listener = std::make_shared<AuthenticationLog>(id.name);
   return s;
 }

@@ -218,14 +218,32 @@ std::array<std::uint8_t, 6> certified_prefix(const std::string& name) {
   return p;
 }
 
-bool certifies(const std::string& prefix_hex, const std::string& name) {
+namespace {
+bool prefix_is(const std::string& prefix_hex, const std::array<std::uint8_t, 6>& want) {
   if (prefix_hex.size() < 12) return false;
-  const auto want = certified_prefix(name);
   for (std::size_t i = 0; i < want.size(); ++i) {
     unsigned byte = 0;
     if (std::sscanf(prefix_hex.substr(2 * i, 2).c_str(), "%2x", &byte) != 1 || byte != want[i]) return false;
   }
   return true;
+}
+}  // namespace
+
+bool certifies(const std::string& prefix_hex, const std::string& name) {
+  return prefix_is(prefix_hex, certified_prefix(name));
+}
+
+bool CertifiedNames::certifies(const std::string& prefix_hex, const std::string& name) {
+  std::array<std::uint8_t, 6> want{};
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (auto it = prefixes_.find(name); it != prefixes_.end()) return prefix_is(prefix_hex, it->second);
+  }
+  want = certified_prefix(name);
+  std::lock_guard<std::mutex> lock(mutex_);
+  if (prefixes_.size() >= kCachedNames) prefixes_.clear();
+  prefixes_.emplace(name, want);
+  return prefix_is(prefix_hex, want);
 }
 
 Status init_security(const InitOptions& options) {

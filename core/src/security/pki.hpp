@@ -16,6 +16,8 @@
 #include <array>
 #include <cstdint>
 #include <filesystem>
+#include <map>
+#include <mutex>
 #include <string>
 #include <vector>
 
@@ -54,5 +56,18 @@ std::array<std::uint8_t, 6> certified_prefix(const std::string& name);
 // Whether the GUID prefix `prefix` (12 bytes, as hex "010f..." or raw) is one a participant
 // holding `name`'s certificate can have.
 bool certifies(const std::string& prefix_hex, const std::string& name);
+
+// certifies() with each name's prefix computed once (a SHA-256 per message otherwise, on DDS
+// threads). Thread-safe; it forgets everything past kCachedNames names (made-up names cost a
+// hash each, and no memory).
+class CertifiedNames {
+ public:
+  static constexpr std::size_t kCachedNames = 10000;
+  bool certifies(const std::string& prefix_hex, const std::string& name);
+
+ private:
+  std::mutex mutex_;
+  std::map<std::string, std::array<std::uint8_t, 6>> prefixes_;
+};
 
 }  // namespace comutar::security

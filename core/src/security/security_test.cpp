@@ -167,6 +167,11 @@ TEST(RolesTest, APrefixIsCertifiedOnlyForItsName) {
   EXPECT_FALSE(certifies(hex, "r2"));
   EXPECT_FALSE(certifies("010f", "r1"));
   EXPECT_FALSE(certifies("010f0a0b0c0d0e0f10111213", "r1"));
+  CertifiedNames cached;
+  for (int i = 0; i < 3; ++i) {  // computed once, then from the cache: the same answers
+    EXPECT_TRUE(cached.certifies(hex, "r1"));
+    EXPECT_FALSE(cached.certifies(hex, "r2"));
+  }
 }
 
 }  // namespace
