@@ -14,14 +14,7 @@ constexpr std::array<const char*, 5> kFiles = {"cert.pem", "key.pem", "ca.pem", 
 
 // Whether the certificate's subject is the one `comutar security init` gives `name`.
 bool issued_to(X509* cert, const std::string& name) {
-  unsigned char md[EVP_MAX_MD_SIZE];
-  unsigned int length = 0;
-  if (X509_NAME_digest(X509_get_subject_name(cert), EVP_sha256(), md, &length) != 1) return false;
-  const auto want = certified_prefix(name);
-  std::array<std::uint8_t, 6> got{};
-  got[0] = static_cast<std::uint8_t>(0x80 | (md[0] >> 1));
-  for (int i = 1; i < 6; ++i) got[i] = static_cast<std::uint8_t>((md[i - 1] << 7) | (md[i] >> 1));
-  return got == want;
+  return certified_prefix_of(X509_get_subject_name(cert)) == certified_prefix(name);
 }
 
 std::string text_of(const ASN1_TIME* t) {

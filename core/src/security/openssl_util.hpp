@@ -1,6 +1,8 @@
 // Small RAII holders and helpers over OpenSSL's libcrypto, for the security module only.
 #pragma once
 
+#include <array>
+#include <cstdint>
 #include <filesystem>
 #include <memory>
 #include <string>
@@ -46,5 +48,8 @@ Result<Key> read_key(const std::filesystem::path& file);
 // Writes `text` to `file` (replacing it), readable by its owner only when `secret`.
 Status write_text(const std::filesystem::path& file, const std::string& text, bool secret = false);
 std::string pem_of(X509* cert);
+// The first six bytes of the GUID prefix DDS Security derives from a certificate subject
+// (security::certified_prefix for a name's subject).
+std::array<std::uint8_t, 6> certified_prefix_of(const X509_NAME* subject);
 
 }  // namespace comutar::security

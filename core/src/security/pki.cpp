@@ -206,11 +206,12 @@ Result<Participant> parse_participant(const std::string& spec) {
 
 std::string subject_of(const std::string& name) { return "CN=" + name + ",O=" + kOrganization; }
 
-std::array<std::uint8_t, 6> certified_prefix(const std::string& name) {
-  const Name n = subject_name(name);
-  unsigned char md[EVP_MAX_MD_SIZE];
+std::array<std::uint8_t, 6> certified_prefix(const std::string& name) { return certified_prefix_of(subject_name(name).get()); }
+
+std::array<std::uint8_t, 6> certified_prefix_of(const X509_NAME* subject) {
+  unsigned char md[EVP_MAX_MD_SIZE] = {};
   unsigned int length = 0;
-  X509_NAME_digest(n.get(), EVP_sha256(), md, &length);
+  X509_NAME_digest(subject, EVP_sha256(), md, &length);
   // DDS Security 1.1, 9.3.3: bit 0x80 set, then the first 47 bits of the hash.
   std::array<std::uint8_t, 6> p{};
   p[0] = static_cast<std::uint8_t>(0x80 | (md[0] >> 1));
