@@ -29,6 +29,7 @@ const char* kRobot = R"({
     {"name": "transport", "action": "transport", "params": {"trips": 1, "corridor": 3}},
     {"name": "survey", "action": "survey", "params": {"x0": -3, "x1": 3, "y0": -3, "y1": 3, "sensing_radius": 1.0}},
     {"name": "slow_survey", "action": "survey", "params": {"x0": -3, "x1": 3, "y0": -3, "y1": 3, "max_speed": 0.05}},
+    {"name": "creep_survey", "action": "survey", "params": {"x0": -3, "x1": 3, "y0": -3, "y1": 3, "max_speed": 0.02}},
     {"name": "box", "action": "region_demand", "params": {"x0": 4, "x1": 6, "y0": -1, "y1": 1}}
   ]})";
 
@@ -173,6 +174,31 @@ TEST_F(MotionTest, ARobotParkedByItsRegionsSaysSo) {
   for (int i = 0; i < 40; ++i) tick();
   EXPECT_EQ(robot->last_motion().still_for, 0.0);
   EXPECT_GT(simulator->pose("r1")->x, -3.3);
+}
+
+// Covering 0.1 m must take less than report_still_after to count as moving: a robot creeping more
+// slowly (here a survey capped at 0.02 m/s; across processes, a drive jittering at a region's edge)
+// gets nowhere and says so, while one at 0.05 m/s is moving.
+TEST_F(MotionTest, ARobotCreepingSlowerThanTheThresholdIsStillAndASlowOneIsNot) {
+  ASSERT_TRUE(robot->activate("localize", 0).ok());
+  ASSERT_TRUE(robot->activate("creep_survey", 0).ok());
+  const Pose2D start = *simulator->pose("r1");
+  while (simulator->time() < 15) tick();
+  const Pose2D end = *simulator->pose("r1");
+  EXPECT_GT(std::hypot(end.x - start.x, end.y - start.y), 0.15) << "it does creep";
+  EXPECT_GT(robot->last_motion().still_for, 10.0) << "creeping is not moving";
+  ASSERT_TRUE(robot->release("creep_survey", simulator->time()).ok());
+  ASSERT_TRUE(robot->activate("slow_survey", simulator->time()).ok());
+  // Its first 0.1 m at 0.05 m/s (2 s, from an anchor up to 3 s old) ends the episode; from then on
+  // it is moving.
+  const double from = simulator->time();
+  while (simulator->time() < from + 6) tick();
+  double longest = 0.0;
+  while (simulator->time() < from + 20) {
+    tick();
+    longest = std::max(longest, robot->last_motion().still_for);
+  }
+  EXPECT_LT(longest, MotionSettings{}.report_still_after) << "0.05 m/s is moving";
 }
 
 TEST_F(MotionTest, VelocitySpaceConstraintsIntersectAndAnEmptyOneIsStalled) {

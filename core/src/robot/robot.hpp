@@ -210,7 +210,8 @@ class Robot {
   std::set<std::string> stalled_;
   std::vector<std::pair<Time, std::string>> stall_log_;
   std::optional<Time> still_since_;  // since when it has stayed near still_at_ while asked to move
-  Pose2D still_at_;
+  Pose2D still_at_;           // where it was at still_anchored_
+  Time still_anchored_ = 0.0;  // when still_at_ was taken: creeping 0.1 m slower than report_still_after re-anchors
   bool still_reported_ = false;
 };
 

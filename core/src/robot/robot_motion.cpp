@@ -209,11 +209,18 @@ std::string stillness_reason(const MotionReport& r) {
 
 // A robot that an action asks to move and that stays within 0.1 m of where it was (standing, or
 // turning on the spot) for report_still_after says so, once per episode, and its motion report
-// carries it (and so its progress reports). The reason is put in words only from then on: this
+// carries it (and so its progress reports). Covering 0.1 m takes less than report_still_after to
+// count as moving: a robot that creeps there more slowly (jitter of a drive commanded across
+// processes) stays still, from a new anchor. The reason is put in words only from then on: this
 // runs every control tick.
 void Robot::track_stillness(MotionReport& report, bool asks, const Pose2D& at) {
-  const bool moved = still_since_ && std::hypot(at.x - still_at_.x, at.y - still_at_.y) > 0.1;
-  if (!asks || moved) {
+  const bool away = still_since_ && std::hypot(at.x - still_at_.x, at.y - still_at_.y) > 0.1;
+  const bool creeping = away && report.t - still_anchored_ >= motion_.report_still_after;
+  if (creeping) {
+    still_at_ = at;
+    still_anchored_ = report.t;
+  }
+  if (!asks || (away && !creeping)) {
     if (still_reported_) spdlog::info("[{}] moves again at t={}", id(), format_fixed(report.t));
     still_since_.reset();
     still_reported_ = false;
@@ -222,6 +229,7 @@ void Robot::track_stillness(MotionReport& report, bool asks, const Pose2D& at) {
   if (!still_since_) {
     still_since_ = report.t;
     still_at_ = at;
+    still_anchored_ = report.t;
   }
   report.still_for = report.t - *still_since_;
   if (report.still_for + 1e-9 < motion_.report_still_after) return;
