@@ -346,6 +346,24 @@ TEST_F(DataPlaneTest, ATaskClientTornDownWhileTheTablePoursInEndsCleanly) {
   pour.join();
 }
 
+// Every type has a wire limit (dds/wire_limits.cpp): a sample past it is an error that gives the
+// sizes, and is never sent; the next one that fits goes as usual.
+TEST_F(DataPlaneTest, ASamplePastItsTypesWireLimitIsAnErrorAndNotSent) {
+  Inbox inbox;
+  auto w = writer(10, 5.0, 20.0);
+  auto r = reader(q("ROBOT_POSE,ANY,[0:-1s],ANY,10Hz,ANY,20s"), 10.0, inbox);
+  ASSERT_TRUE(w && r);
+  ASSERT_TRUE(wait_until([&] { return r->matched_writers() == 1 && w->matched_readers() == 1; }, 10s));
+  const Status big = w->write(pose_sample(std::string(2000, 'r'), 1, 2, 0.1));
+  ASSERT_FALSE(big.ok());
+  EXPECT_NE(big.error().message().find("samples are at most 1024 bytes"), std::string::npos) << big.error().message();
+  EXPECT_NE(big.error().message().find("rt/r1/localize/pose"), std::string::npos) << big.error().message();
+  ASSERT_TRUE(w->write(pose_sample("r1", 3, 4, 0.2)).ok());
+  ASSERT_TRUE(wait_until([&] { return inbox.size() >= 1; }, 10s));
+  std::this_thread::sleep_for(200ms);
+  EXPECT_EQ(inbox.ids(), std::vector<std::string>{"r1"});
+}
+
 TEST_F(DataPlaneTest, BadInputsAreClearErrors) {
   ConnectionQos qos;
   auto unknown = consumer->create_reader("rt/x", "temperature", qos, {});

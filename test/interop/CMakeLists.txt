@@ -72,3 +72,8 @@ add_test(NAME log_flood_bounded
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/log_flood.sh $<TARGET_FILE:comutar> $<TARGET_FILE:cyclone_peer>
           ${PROJECT_SOURCE_DIR}/scenarios/transport_survey/r1.json 97)
 set_tests_properties(log_flood_bounded PROPERTIES LABELS "interop;dds" TIMEOUT 90)
+# Samples of 10^6 members from a hostile peer are refused unread; the robot's memory stays (about 10 s).
+add_test(NAME oversize_refused
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/oversize_refused.sh $<TARGET_FILE:comutar> $<TARGET_FILE:cyclone_peer>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey/r1.json 89)
+set_tests_properties(oversize_refused PROPERTIES LABELS "interop;dds" TIMEOUT 90)

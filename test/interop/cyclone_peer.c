@@ -11,6 +11,10 @@
  *                                                                   "robot <id> <version> actions <a> <b> ..." per robot
  *   cyclone_peer queries <domain> <count> <bytes>                  once a reader matches, publishes <count> malformed
  *                                                                   queries of <bytes> bytes on rt/comutar/queries
+ *   cyclone_peer oversize <domain> <count> <members>                once readers match, publishes <count> announcements
+ *                                                                   whose `excluded` has <members> names, as many
+ *                                                                   demands with <members> refusals and as many queries
+ *                                                                   of <members> bytes: past every wire limit
  *   cyclone_peer auction <domain> <timeout_s>                       reads rt/comutar/auction/announce and .../award,
  *                                                                   prints "announce <round> <task> <kind>" and
  *                                                                   "award <round> <task> <bidder>/<instance> <cost>"
@@ -353,6 +357,77 @@ static int queries(dds_entity_t participant, int count, int bytes) {
   return 0;
 }
 
+/* A writer on `name` that waits up to 15 s for a reader; KEEP_LAST 1, so what a reader refuses (and
+ * never acknowledges) does not pile up and block the next write. */
+static dds_entity_t oversize_writer(dds_entity_t participant, const dds_topic_descriptor_t* desc, const char* name) {
+  dds_entity_t topic = dds_create_topic(participant, desc, name, NULL, NULL);
+  dds_qos_t* qos = reliable(0);
+  dds_qset_history(qos, DDS_HISTORY_KEEP_LAST, 1);
+  dds_entity_t writer = dds_create_writer(participant, topic, qos, NULL);
+  dds_delete_qos(qos);
+  dds_publication_matched_status_t matched = {0};
+  const dds_time_t end = dds_time() + DDS_SECS(15);
+  while (writer >= 0 && matched.current_count == 0 && dds_time() < end) {
+    dds_get_publication_matched_status(writer, &matched);
+    dds_sleepfor(DDS_MSECS(10));
+  }
+  return matched.current_count == 0 ? -1 : writer;
+}
+
+/* Issue #17's "10^6-member sequences": samples of megabytes, each a few bytes per member. A write
+ * that times out (the reader refused the last one) is counted, not an error. */
+static int oversize(dds_entity_t participant, int count, int members) {
+  dds_entity_t announce = oversize_writer(participant, &comutar_msg_dds__Announcement__desc, "rt/comutar/auction/announce");
+  dds_entity_t demands = oversize_writer(participant, &comutar_msg_dds__DemandMessage__desc, "rt/comutar/demands");
+  dds_entity_t queries = oversize_writer(participant, &comutar_msg_dds__QueryRequest__desc, "rt/comutar/queries");
+  if (announce < 0 || demands < 0 || queries < 0) {
+    fprintf(stderr, "cyclone_peer: no reader matched\n");
+    return 1;
+  }
+  char** names = malloc(sizeof(char*) * (size_t)members);
+  char* junk = malloc((size_t)members + 1);
+  if (names == NULL || junk == NULL) return 2;
+  for (int i = 0; i < members; ++i) names[i] = "x";
+  memset(junk, 'x', (size_t)members);
+  junk[members] = '\0';
+  int sent = 0, timed_out = 0;
+  for (int i = 0; i < count; ++i) {
+    comutar_msg_dds__Announcement_ a;
+    memset(&a, 0, sizeof a);
+    a.auction_id = "big/1";
+    a.auctioneer = "big";
+    a.deadline = 1.0;
+    a.excluded._length = a.excluded._maximum = (uint32_t)members;
+    a.excluded._buffer = names;
+    comutar_msg_dds__DemandMessage_ d;
+    memset(&d, 0, sizeof d);
+    d.request_id = "big/1";
+    d.sender = d.owner = d.holder = d.reason = "big";
+    d.refusals._length = d.refusals._maximum = (uint32_t)members;
+    d.refusals._buffer = names;
+    comutar_msg_dds__QueryRequest_ q;
+    memset(&q, 0, sizeof q);
+    q.query_id = "big/1";
+    q.consumer = "big";
+    q.query = junk;
+    const dds_return_t rc[3] = {dds_write(announce, &a), dds_write(demands, &d), dds_write(queries, &q)};
+    for (int k = 0; k < 3; ++k) {
+      if (rc[k] == DDS_RETCODE_OK) ++sent;
+      else if (rc[k] == DDS_RETCODE_TIMEOUT) ++timed_out;
+      else {
+        fprintf(stderr, "cyclone_peer: write %d: %s\n", i, dds_strretcode(-rc[k]));
+        return 2;
+      }
+    }
+    dds_sleepfor(DDS_MSECS(200));
+  }
+  dds_sleepfor(DDS_MSECS(1000));
+  free(names);
+  free(junk);
+  printf("sent %d samples of %d members (%d writes timed out)\n", sent, members, timed_out);
+  return 0;
+}
+
 int main(int argc, char** argv) {
   if (argc == 5 && (strcmp(argv[1], "clock") == 0 || strcmp(argv[1], "tick") == 0)) {
     dds_entity_t p = dds_create_participant((dds_domainid_t)atoi(argv[2]), NULL, NULL);
@@ -366,6 +441,13 @@ int main(int argc, char** argv) {
     dds_entity_t p = dds_create_participant((dds_domainid_t)atoi(argv[2]), NULL, NULL);
     if (p < 0) return 2;
     const int rc = argc == 5 ? presence(p, argv[3], atof(argv[4])) : auction(p, atof(argv[3]));
+    dds_delete(p);
+    return rc;
+  }
+  if (argc == 5 && strcmp(argv[1], "oversize") == 0) {
+    dds_entity_t p = dds_create_participant((dds_domainid_t)atoi(argv[2]), NULL, NULL);
+    if (p < 0) return 2;
+    const int rc = oversize(p, atoi(argv[3]), atoi(argv[4]));
     dds_delete(p);
     return rc;
   }

@@ -24,21 +24,14 @@
 #include <fastdds/dds/topic/Topic.hpp>
 #include <fastdds/dds/topic/TypeSupport.hpp>
 #include <fastdds/rtps/common/InstanceHandle.h>
+#include <spdlog/spdlog.h>
 
 #include "dds/recipient_filter.hpp"
+#include "dds/wire_limits.hpp"
 
 namespace comutar::dds {
 
 namespace fdds = eprosima::fastdds::dds;
-
-// The framework's types are unbounded, so their largest sample (at fastddsgen's default bounds
-// of 100 elements and 255 characters) runs to megabytes: a preallocated history reserves that
-// for each of its first 100 slots, half a gigabyte for a robot's announcements. Samples get the
-// size they have instead.
-template <class Qos>
-void sized_as_written(Qos& q) {
-  q.endpoint().history_memory_policy = eprosima::fastrtps::rtps::DYNAMIC_REUSABLE_MEMORY_MODE;
-}
 
 // How often a reliable writer with unacknowledged samples sends a heartbeat. A reader asks for
 // a lost sample only when a heartbeat tells it what it missed, and delivers nothing behind the
@@ -113,9 +106,7 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
              int32_t depth = 100, const std::string& recipient = {}, Kind kind = Kind::kMessages, bool write_now = true) {
     publisher_ = pub;
     subscriber_ = sub;
-    type_ = fdds::TypeSupport(new PubSub());
-    type_->auto_fill_type_information(false);
-    type_->auto_fill_type_object(false);
+    type_ = fdds::TypeSupport(bounded(new PubSub()));
     if (type_.register_type(participant) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) return false;
     topic_ = participant->create_topic(name, type_.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     if (topic_ == nullptr) return false;
@@ -133,9 +124,9 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
     wq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     wq.history().depth = depth;
     wq.writer_resource_limits().reader_filters_allocation.maximum = 4096;  // filter for every robot's reader
-    sized_as_written(wq);
-    repaired_quickly(wq);
     if (kind == Kind::kTable) as_table(wq);
+    bounded_history(wq, wq.history().depth, kind == Kind::kTable);
+    repaired_quickly(wq);
     writer_qos_ = wq;
     if (write_now && !create_writer()) return false;
     fdds::DataReaderQos rq = sub->get_default_datareader_qos();
@@ -143,8 +134,8 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
     rq.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
     rq.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     rq.history().depth = depth;
-    sized_as_written(rq);
     if (kind == Kind::kTable) as_table(rq);
+    bounded_history(rq, rq.history().depth, kind == Kind::kTable);
     keep_unread_ = kind == Kind::kTable;
     fdds::StatusMask mask = fdds::StatusMask::data_available();
     mask << fdds::StatusMask::subscription_matched();
@@ -169,7 +160,15 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
       publisher_->delete_datawriter(w);
     }
   }
+  // False when the writer could not be created or the message is past the topic's wire limit
+  // (logged with the sizes: a bug or a task too large, never to go silently).
   bool write(Msg& m) {
+    if (const std::string why = past_wire_limit(topic_->get_name(), type_.get_type_name(),
+                                                type_->getSerializedSizeProvider(&m)() - 4);
+        !why.empty()) {
+      spdlog::error("{}", why);
+      return false;
+    }
     fdds::DataWriter* w = writer_.load();
     if (w == nullptr) {
       std::lock_guard<std::mutex> lock(writer_mutex_);
@@ -227,10 +226,7 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
   template <class Qos>
   static void as_table(Qos& q) {
     q.durability().kind = fdds::TRANSIENT_LOCAL_DURABILITY_QOS;
-    q.history().depth = 1;
-    q.resource_limits().max_instances = 0;  // unbounded (the default is 10)
-    q.resource_limits().max_samples = 0;
-    q.resource_limits().max_samples_per_instance = 1;
+    q.history().depth = 1;  // per entry; bounded_history bounds the entries
   }
   void on_data_available(fdds::DataReader* r) override {
     std::lock_guard<std::mutex> running(dispatch_);

@@ -44,9 +44,7 @@ class DdsClockTopic final : public ClockTopic, public fdds::DataReaderListener {
     if (writer_ != nullptr) publisher_->delete_datawriter(writer_);
   }
   bool start() {
-    type_ = fdds::TypeSupport(new rosgraph_msgs::msg::ClockPubSubType());
-    type_->auto_fill_type_information(false);
-    type_->auto_fill_type_object(false);
+    type_ = fdds::TypeSupport(bounded(new rosgraph_msgs::msg::ClockPubSubType()));
     if (type_.register_type(participant_) != ReturnCode_t::RETCODE_OK) return false;
     topic_ = participant_->create_topic(kClockTopic, type_.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     return topic_ != nullptr;
@@ -59,6 +57,7 @@ class DdsClockTopic final : public ClockTopic, public fdds::DataReaderListener {
       q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
       q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
       q.history().depth = 1;
+      bounded_history(q, 1);
       repaired_quickly(q);
       writer_ = publisher_->create_datawriter(topic_, q);
       if (writer_ == nullptr) return Error(ErrorCode::kInternal, std::string("cannot create a writer of ") + kClockTopic);
@@ -80,6 +79,7 @@ class DdsClockTopic final : public ClockTopic, public fdds::DataReaderListener {
     q.durability().kind = fdds::VOLATILE_DURABILITY_QOS;
     q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
     q.history().depth = 1;
+    bounded_history(q, 1);
     fdds::StatusMask mask = fdds::StatusMask::data_available();
     mask << fdds::StatusMask::subscription_matched();
     reader_ = subscriber_->create_datareader(topic_, q, this, mask);

@@ -305,9 +305,11 @@ DdsWriter::~DdsWriter() {
 
 Status DdsWriter::write(const Sample& sample) {
   std::lock_guard<std::mutex> lock(mutex_);
-  Status s = binding_.to_dds(sample, data_);
-  if (s.ok() && !writer->write(data_)) s = Error(ErrorCode::kInternal, topic_ + ": DataWriter::write failed");
-  return s;
+  COMUTAR_RETURN_IF_ERROR(binding_.to_dds(sample, data_));
+  const std::string why = dds::past_wire_limit(topic_, support_.get_type_name(), support_->getSerializedSizeProvider(data_)() - 4);
+  if (!why.empty()) return Error(ErrorCode::kInvalidArgument, why);
+  if (!writer->write(data_)) return Error(ErrorCode::kInternal, topic_ + ": DataWriter::write failed");
+  return {};
 }
 
 DdsReader::~DdsReader() {
@@ -435,7 +437,7 @@ Result<const RegisteredType*> DdsDataPlane::register_type(const std::string& inf
   if (binding == nullptr) {
     return Error(ErrorCode::kNotFound, "information type '" + information_type + "' has no DDS binding");
   }
-  fdds::TypeSupport support(binding->make_type());
+  fdds::TypeSupport support(dds::bounded(binding->make_type()));
   if (support.register_type(participant_) != ReturnCode::RETCODE_OK) {
     return Error(ErrorCode::kInternal, "cannot register DDS type for " + information_type);
   }
@@ -515,9 +517,7 @@ Result<std::unique_ptr<SampleReader>> DdsDataPlane::create_reader(const std::str
 }
 
 void DdsDataPlane::start_presence() {
-  announcement_type_ = fdds::TypeSupport(new msg::RobotAnnouncementPubSubType());
-  announcement_type_->auto_fill_type_information(false);
-  announcement_type_->auto_fill_type_object(false);
+  announcement_type_ = fdds::TypeSupport(dds::bounded(new msg::RobotAnnouncementPubSubType()));
   announcement_type_.register_type(participant_);
   robots_topic_ = participant_->create_topic(kRobotsTopic, announcement_type_.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   if (robots_topic_ == nullptr) return;
@@ -530,7 +530,7 @@ void DdsDataPlane::start_presence() {
   // is detected on the lease that writer offers.
   rq.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
   rq.liveliness().lease_duration = duration(options_.liveliness_lease);
-  dds::sized_as_written(rq);
+  dds::bounded_history(rq, 1);
   presence_reader_ = subscriber_->create_datareader(robots_topic_, rq, this, fdds::StatusMask::all());
 }
 
@@ -549,7 +549,7 @@ Status DdsDataPlane::announce(const RobotPresence& robot) {
     // asking for AUTOMATIC accept it, so older robots still see this one.
     wq.liveliness().kind = fdds::MANUAL_BY_TOPIC_LIVELINESS_QOS;
     wq.liveliness().lease_duration = duration(options_.liveliness_lease);
-    dds::sized_as_written(wq);
+    dds::bounded_history(wq, 1);
     dds::repaired_quickly(wq);
     announcer_ = publisher_->create_datawriter(robots_topic_, wq);
     if (announcer_ == nullptr) return Error(ErrorCode::kInternal, security_.access.why(kRobotsTopic, "cannot create the announcement writer"));

@@ -20,6 +20,7 @@ void apply_common(Qos& q, const ConnectionQos& c) {
                                                                     : fdds::VOLATILE_DURABILITY_QOS;
   q.history().kind = fdds::KEEP_LAST_HISTORY_QOS;
   q.history().depth = static_cast<int32_t>(c.history_depth);
+  bounded_history(q, q.history().depth);
   if (c.deadline) q.deadline().period = duration(*c.deadline);
 }
 

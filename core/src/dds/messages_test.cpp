@@ -13,6 +13,7 @@
 #include "dds/framework_codec.hpp"
 #include "dds/recipient_filter.hpp"
 #include "dds/task_codec.hpp"
+#include "dds/wire_limits.hpp"
 
 namespace {
 
@@ -260,6 +261,25 @@ TEST(TaskWire, ATaskTableEntryRoundTripsAndAStateOffTheSetIsRefused) {
   EXPECT_DOUBLE_EQ(out->submitted, 2.0);
   in.state = "paused";
   EXPECT_FALSE(comutar::to_wire(in).has_value());
+}
+
+// A table entry is bounded by its wire limit: the oldest steps go first, the newest stay.
+TEST(TaskWire, ATaskTableEntryPastItsWireLimitKeepsItsNewestSteps) {
+  comutar::TaskStatusMessage in;
+  in.task_id = "t1";
+  in.kind = "transport";
+  in.params_json = "{}";
+  in.state = "running";
+  for (int i = 0; i < 200; ++i) in.history.push_back({1.0 * i, "progress", "running", std::string(500, 'd')});
+  in.history.back().what = "newest";
+  auto wire = comutar::to_wire(in);
+  ASSERT_TRUE(wire.has_value());
+  const std::uint32_t limit = comutar::dds::wire_limit("comutar::msg::dds_::TaskStatus_");
+  EXPECT_LE(comutar::msg::TaskStatus::getCdrSerializedSize(*wire), limit);
+  EXPECT_GT(wire->history().size(), 10u);
+  EXPECT_LT(wire->history().size(), 200u);
+  EXPECT_EQ(wire->history().back().what(), "newest");
+  EXPECT_EQ(comutar::dds::wire_limit("no::such::Type_"), comutar::dds::kDefaultWireLimit);
 }
 
 TEST(RecipientFilter, PassesWhatIsForEveryoneOrForTheReaderOnly) {

@@ -1,7 +1,10 @@
 #include "dds/task_codec.hpp"
 
 #include <array>
+#include <cstdint>
 #include <string_view>
+
+#include "dds/wire_limits.hpp"
 
 namespace comutar {
 
@@ -100,6 +103,10 @@ std::optional<msg::TaskStatus> to_wire(const TaskStatusMessage& s) {
     w.detail(step.detail);
     m.history().push_back(std::move(w));
   }
+  // The table's entries are bounded (dds/wire_limits.cpp): the oldest steps go first; the store
+  // keeps them all.
+  static const std::uint32_t limit = dds::wire_limit(msg::TaskStatusPubSubType().getName());
+  while (!m.history().empty() && msg::TaskStatus::getCdrSerializedSize(m) > limit) m.history().erase(m.history().begin());
   return m;
 }
 
