@@ -17,7 +17,7 @@ comutar_module(manifest SOURCES manifest.cpp DEPENDS plugin)
 # Position feasibility (the only module that uses FCL).
 comutar_module(feasibility SOURCES position_feasibility.cpp DEPENDS model LIBRARIES fcl)
 # One composed robot: admission (Eq. 5), chains, motion control, failures.
-comutar_module(robot SOURCES robot.cpp robot_admission.cpp robot_motion.cpp DEPENDS manifest feasibility)
+comutar_module(robot SOURCES robot.cpp robot_admission.cpp robot_motion.cpp plugin_watch.cpp DEPENDS manifest feasibility)
 # DDS Security's identities: a CA, certificates, signed governance and permissions, roles (the only
 # module that uses OpenSSL directly).
 comutar_module(security SOURCES roles.cpp pki.cpp identity.cpp openssl_util.cpp DEPENDS model LIBRARIES OpenSSL::Crypto)

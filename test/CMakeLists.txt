@@ -132,6 +132,11 @@ add_test(NAME a_parked_robot_says_so
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/parked.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/test/data/parked 213)
 set_tests_properties(a_parked_robot_says_so PROPERTIES LABELS "integration;dds" TIMEOUT 90)
+# A plugin that crashes, exits or hangs in step(): said, contained, its task moved (about 20 s).
+add_test(NAME plugin_faults
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/plugin_faults.sh $<TARGET_FILE:comutar>
+          ${PROJECT_BINARY_DIR}/test/plugins ${CMAKE_CURRENT_SOURCE_DIR}/data/faulty 205)
+set_tests_properties(plugin_faults PROPERTIES LABELS "integration;dds;faults" TIMEOUT 240)
 # Discovery through the Fast DDS Discovery Server, as ROS 2 users set it (about 10 s).
 add_test(NAME discovery_server
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/discovery_server.sh $<TARGET_FILE:comutar>

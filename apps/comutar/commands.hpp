@@ -22,6 +22,7 @@ struct CommonOptions {
   std::vector<std::string> plugin_paths;  // --plugin-path, tried before $COMUTAR_PLUGIN_PATH
   std::filesystem::path executable;       // argv[0], to find the plugins installed beside it
   bool trust_plugin_paths = false;        // --trust-plugin-paths: manifests may load plugins by path
+  double step_timeout = 10.0;             // --step-timeout: s a plugin's step() may run (PluginWatch)
 };
 
 struct ValidateOptions {
@@ -154,6 +155,9 @@ int security_init(const SecurityInitOptions& options);
 
 int validate(const CommonOptions& common, const ValidateOptions& options);
 int robot(const CommonOptions& common, const DomainOptions& domain, const RobotOptions& options);
+// `robot --restarts N`: runs the command line again, without --restarts, in a child process, and
+// starts it again when a plugin's fault ends it (apps/comutar/supervise.cpp).
+int supervise(int argc, char** argv, unsigned restarts);
 int explain(const ExplainOptions& options);
 int robots(const DomainOptions& domain);
 int echo(const DomainOptions& domain, const EchoOptions& options);

@@ -6,6 +6,7 @@
 #include "embedded/embedded_runtime.hpp"
 #include "manifest/manifest.hpp"
 #include "plugin/plugin_loader.hpp"
+#include "robot/plugin_watch.hpp"
 
 namespace comutar::cli {
 
@@ -15,6 +16,7 @@ int demo(const CommonOptions& common, const DemoOptions& options) {
     print_issues(scenario.errors);
     return 1;
   }
+  PluginWatch::watchdog(common.step_timeout);
   Catalog catalog;
   PluginLoader loader(catalog);
   loader.trust_manifest_paths(common.trust_plugin_paths);

@@ -1,5 +1,6 @@
 // comutar: validate manifests, show what a plugin provides, run robots, auctions and simulations.
 // Each subcommand's options fill a plain struct (commands.hpp); the command is one call.
+#include <cstdio>
 #include <functional>
 #include <string>
 #include <utility>
@@ -10,6 +11,7 @@
 #include "commands.hpp"
 #include "manifest/manifest.hpp"
 #include "model/version.hpp"
+#include "robot/plugin_watch.hpp"
 #include "security/identity.hpp"
 
 namespace {
@@ -33,6 +35,9 @@ struct Cli {
   EchoOptions echo;
   AnnounceOptions announce;
   RobotOptions robot;
+  unsigned robot_restarts = 0;  // `robot --restarts`
+  int argc = 0;                 // the command line, for the supervisor to start the robot again
+  char** argv = nullptr;
   comutar::simhost::SimServerOptions server;
   SimOptions sim;
   DispatcherCommandOptions dispatcher;
@@ -130,8 +135,14 @@ struct Cli {
     rb->add_option("--script", robot.script,
                    "scenario file: its script's steps for this robot (admit, activate, release) run at their times")
         ->check(CLI::ExistingFile);
+    rb->add_option("--restarts", robot_restarts,
+                   "run the robot under a supervisor that restarts it up to this many times when a plugin crashes, "
+                   "calls exit() or gets stuck (0: no supervisor)");
     add_domain(rb);
-    on(rb, [this] { return comutar::cli::robot(common, domain, robot); });
+    on(rb, [this] {
+      if (robot_restarts > 0) return comutar::cli::supervise(argc, argv, robot_restarts);
+      return comutar::cli::robot(common, domain, robot);
+    });
   }
 
   void add_task_commands(CLI::App& app) {
@@ -243,9 +254,15 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", comutar::version_line(), "print the version and the plugin ABI, and exit");
   Cli cli;
   cli.common.executable = argv[0];
+  cli.argc = argc;
+  cli.argv = argv;
   app.add_option("-P,--plugin-path", cli.common.plugin_paths, "folder to search for plugins (repeatable)");
   app.add_flag("--trust-plugin-paths", cli.common.trust_plugin_paths,
                "let manifests load plugins by file path and from absolute folders (code their authors chose)");
+  app.add_option("--step-timeout", cli.common.step_timeout,
+                 "seconds a plugin's step() may run before the process says so and ends, leaving its DDS domain (0: no limit)")
+      ->check(CLI::NonNegativeNumber)
+      ->capture_default_str();
   cli.add_manifest_commands(app);
   cli.add_domain_commands(app);
   cli.add_robot_command(app);
@@ -259,6 +276,8 @@ int main(int argc, char** argv) {
     const int code = app.exit(e);  // prints the help, or the error and how to get help
     return code == 0 ? 0 : 2;
   }
+  comutar::PluginWatch::report_faults();  // a plugin's crash or exit() is never silent
+  std::setvbuf(stdout, nullptr, _IOLBF, 0);  // and what was said before it is in the log
   for (const auto& [cmd, run] : cli.commands) {
     if (cmd->parsed()) return run();
   }

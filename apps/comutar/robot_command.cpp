@@ -6,6 +6,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <future>
 #include <iostream>
 #include <mutex>
 #include <thread>
@@ -15,6 +16,7 @@
 #include "comutar/sim/simulator.hpp"
 #include "distributed/robot_node.hpp"
 #include "plugin/plugin_loader.hpp"
+#include "robot/plugin_watch.hpp"
 #include "ros2/occupancy.hpp"
 #include "ros2/ros2_devices.hpp"
 #include "ros2/ros2_topics.hpp"
@@ -26,6 +28,21 @@ namespace {
 
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
+
+// Leaves the domain from the watchdog's thread, waiting at most `seconds`: a DDS callback waiting
+// for the stuck control thread would hold it forever, and then peers wait out the lease.
+void leave_within(DataPlane& plane, double seconds) {
+  std::cerr << "leaving the DDS domain, so that the robot's tasks move" << std::endl;
+  auto left = std::make_shared<std::promise<void>>();
+  std::future<void> done = left->get_future();
+  std::thread([&plane, left] {
+    plane.leave_now();
+    left->set_value();
+  }).detach();
+  if (done.wait_for(std::chrono::duration<double>(seconds)) != std::future_status::ready) {
+    std::cerr << "could not leave within " << seconds << " s: peers will see the robot go when its lease lapses" << std::endl;
+  }
+}
 // Seconds (wall clock) a ROS 2 robot waits for its first scan, its command topic's match and the
 // map once its odometry came: a few discovery repairs at heavy loss.
 constexpr double kDevicePathWait = 5.0;
@@ -355,6 +372,8 @@ Status RobotProcess::start() {
     COMUTAR_RETURN_IF_ERROR(ros2::check_namespace(ns));
   }
   COMUTAR_RETURN_IF_ERROR(create_node());
+  // A plugin stuck in step(): the robot leaves the domain (its tasks move at once) and ends.
+  PluginWatch::watchdog(common_.step_timeout, [this](const std::string&) { leave_within(node_->plane(), 3.0); });
   COMUTAR_RETURN_IF_ERROR(load_script());
   say("DDS " + node_->plane().describe());
   if (ros2()) {

@@ -14,6 +14,7 @@
 
 #include "embedded/embedded_runtime.hpp"
 #include "model/format.hpp"
+#include "robot/plugin_watch.hpp"
 #include "security/identity.hpp"
 #include "simhost/sim_run.hpp"
 #include "simhost/sim_server.hpp"
@@ -74,6 +75,7 @@ Result<RunOutcome> simulate_one(const CommonOptions& common, const DomainOptions
     so.self = std::filesystem::read_symlink("/proc/self/exe");
     so.plugin_paths = common.plugin_paths;
     so.trust_plugin_paths = common.trust_plugin_paths;
+    so.step_timeout = common.step_timeout;
     so.stop_signal = &g_stop_signal;
     so.transport = domain.transport;
     so.security = domain.security;
@@ -163,6 +165,7 @@ int simulate(const CommonOptions& common, const DomainOptions& domain, const Sim
     std::cerr << "error: --security is DDS Security for the processes of --processes (an embedded run has no DDS)\n";
     return 2;
   }
+  if (!options.processes) PluginWatch::watchdog(common.step_timeout);  // the robots' plugins run here
   Series series;
   std::vector<std::string> unfinished;
   for (const fs::path& scenario : options.scenarios) {

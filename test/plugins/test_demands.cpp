@@ -1,8 +1,11 @@
 // Test plugin: actions whose constraint functions are set by parameters, so tests can script
 // any load on any resource (including absurd values the ledger must refuse), plus actions
 // that misbehave in each hook.
+#include <chrono>
 #include <cmath>
+#include <cstdlib>
 #include <stdexcept>
+#include <thread>
 
 #include <comutar/comutar.hpp>
 
@@ -246,10 +249,56 @@ class QuickTask final : public NoOp {
   std::int64_t done_ = 0, ticks_ = 1;
 };
 
+// A 'quick' task whose step() faults after `after_ticks` ticks, as a buggy plugin does: a
+// segmentation fault, exit(0), abort() or a step() that never returns (#17 item 4's tests). It
+// bids `cost`, low by default, so it wins over quick_task.
+class FaultyTask final : public NoOp {
+ public:
+  static ActionManifest manifest() {
+    return {.name = "faulty_task",
+            .description = "accomplishes 'quick' tasks until its step() faults",
+            .tasks = {"quick"},
+            .params = {ParamSpec::text("fault", "segv", "segv, exit, abort or hang"),
+                       ParamSpec::integer("after_ticks", 5, 0, 1000000, "good ticks before the fault"),
+                       ParamSpec::integer("ticks", 1000, 1, 1000000, "control ticks to finish"),
+                       ParamSpec::number("cost", 0.1, 0.0, 1e9, "", "its bid"),
+                       ParamSpec::number("mbps", 1.0, 0.0, 1e6, "Mb/s", "bandwidth while it runs"),
+                       ParamSpec::text("label", "", "carried, not read")},
+            .constraints = {{ResourceOwner::kSelf, "bandwidth", "bandwidth", "mbps"}}};
+  }
+  Status activate(ActionContext& ctx) override {
+    done_ = 0;
+    ticks_ = ctx.params().integer("ticks");
+    return {};
+  }
+  Status step(ActionContext& ctx) override {
+    if (done_ < ticks_) ++done_;
+    if (done_ <= ctx.params().integer("after_ticks")) return {};
+    const std::string& fault = ctx.params().text("fault");
+    if (fault == "exit") std::exit(0);
+    if (fault == "abort") std::abort();
+    if (fault == "hang") {
+      for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
+    }
+    volatile int* nowhere = nullptr;
+    *nowhere = 1;  // segv
+    return {};
+  }
+  double progress() const override { return static_cast<double>(done_) / static_cast<double>(ticks_); }
+  double cost_estimate(const TaskSpec&, const ActionContext& ctx) const override { return ctx.params().number("cost"); }
+  std::vector<ConstraintFunction> constraints(const ActionContext& ctx) const override {
+    return {ConstraintFunction::constant(ResourceRef::self("bandwidth"), "bandwidth", ctx.params().number("mbps"))};
+  }
+
+ private:
+  std::int64_t done_ = 0, ticks_ = 1000;
+};
+
 }  // namespace
 
 COMUTAR_PLUGIN("test_demands", r) {
   r.add_action<QuickTask>();
+  r.add_action<FaultyTask>();
   r.add_action<PricedTask>();
   r.add_action<BandwidthDemand>();
   r.add_action<RampDemand>();

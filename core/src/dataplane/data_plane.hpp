@@ -211,6 +211,11 @@ class DataPlane {
   // What the participant runs with, for logs: "participant 'r1' on domain 7, lease 20 s
   // (announced every 2 s), profiles from /etc/fleet.xml".
   virtual std::string describe() const { return {}; }
+  // Leaves the domain now, from any thread, for a process about to end without stopping (a
+  // plugin stuck in step()): peers see the participant go at once instead of after its lease.
+  // Nothing of the plane may be used afterwards. It may block (a DDS callback waiting for the
+  // stuck thread): call it with a deadline.
+  virtual void leave_now() {}
 };
 
 }  // namespace comutar

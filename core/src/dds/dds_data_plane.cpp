@@ -156,6 +156,10 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
  public:
   ~DdsDataPlane() override;
   std::string describe() const override;
+  void leave_now() override {
+    participant_->delete_contained_entities();
+    fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);
+  }
   static Result<std::unique_ptr<DataPlane>> make(const DataPlaneOptions& options, const InformationTypeRegistry& types);
 
   Result<std::unique_ptr<SampleWriter>> create_writer(const std::string& topic, const std::string& type_name,

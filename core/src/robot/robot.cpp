@@ -80,7 +80,7 @@ Result<std::unique_ptr<Robot>> Robot::compose(const RobotManifest& manifest, con
     inst->action = std::move(*created);
     inst->ctx = std::make_unique<Context>(*robot, *inst);
     Instance& created_inst = *inst;
-    Status configured = guarded("configure", [&] { return created_inst.action->configure(*created_inst.ctx); });
+    Status configured = guarded(created_inst.holder, "configure", [&] { return created_inst.action->configure(*created_inst.ctx); });
     if (!configured.ok()) {
       issues.push_back({manifest.source.string(), path, spec.name + ": " + configured.message()});
       continue;
@@ -131,7 +131,7 @@ double Robot::progress(std::string_view instance) const {
   const Instance* i = find(instance);
   if (i == nullptr) return 0.0;
   double p = 0.0;
-  (void)guarded("progress", [&] {
+  (void)guarded(i->holder, "progress", [&] {
     p = i->action->progress();
     return Status();
   });
@@ -195,7 +195,7 @@ Parameters Robot::remaining(std::string_view instance, const TaskSpec& task) con
   const Instance* inst = find(instance);
   if (inst == nullptr) return task.params;
   std::map<std::string, ParamValue, std::less<>> out = task.params.values();
-  (void)guarded("remaining", [&] {
+  (void)guarded(inst->holder, "remaining", [&] {
     out = inst->action->remaining(task);
     return Status();
   });
@@ -222,7 +222,7 @@ void Robot::step(Time t) {
   now_ = t;
   for (Instance* inst : activation_order()) {
     if (inst->state != ActionState::kActive || inst->held) continue;
-    Status s = guarded("step", [&] { return inst->action->step(*inst->ctx); });
+    Status s = guarded(inst->holder, "step", [&] { return inst->action->step(*inst->ctx); });
     if (s.ok()) continue;
     spdlog::error("[{}] stopped at t={}: {}", inst->holder, t, s.message());
     inst->last_error = s.message();

@@ -106,7 +106,7 @@ Result<std::map<DemandTarget*, std::vector<Demand>>> Robot::demands_of(const Pla
   std::map<DemandTarget*, std::vector<Demand>> out;
   for (Instance* inst : plan.order) {
     std::vector<ConstraintFunction> phis;
-    Status got = guarded("constraints()", [&] {
+    Status got = guarded(inst->holder, "constraints", [&] {
       phis = inst->action->constraints(*inst->ctx);
       return Status();
     });
@@ -240,12 +240,12 @@ Status Robot::activate(std::string_view instance, Time t) {
   std::vector<Instance*> started;
   for (Instance* inst : chain) {
     if (inst->state == ActionState::kActive) continue;
-    Status s = guarded("activate", [&] { return inst->action->activate(*inst->ctx); });
+    Status s = guarded(inst->holder, "activate", [&] { return inst->action->activate(*inst->ctx); });
     if (!s.ok()) {
       inst->last_error = s.message();
       for (auto it = started.rbegin(); it != started.rend(); ++it) {
         Instance* started_inst = *it;
-        (void)guarded("deactivate", [&] {
+        (void)guarded(started_inst->holder, "deactivate", [&] {
           started_inst->action->deactivate(*started_inst->ctx);
           return Status();
         });
@@ -263,7 +263,7 @@ Status Robot::activate(std::string_view instance, Time t) {
 
 void Robot::free_instance(Instance& inst, Time t) {
   if (inst.state == ActionState::kActive) {
-    Status s = guarded("deactivate", [&] {
+    Status s = guarded(inst.holder, "deactivate", [&] {
       inst.action->deactivate(*inst.ctx);
       return Status();
     });
@@ -307,7 +307,7 @@ Status Robot::configure_for_task(std::string_view instance, const TaskSpec& task
   std::shared_ptr<Action> old_action = inst->action;
   inst->params = Parameters(std::move(values));
   inst->action = action;
-  Status configured = guarded("configure", [&] { return action->configure(*inst->ctx); });
+  Status configured = guarded(inst->holder, "configure", [&] { return action->configure(*inst->ctx); });
   if (!configured.ok()) {
     inst->params = std::move(old_params);
     inst->action = std::move(old_action);
@@ -320,7 +320,7 @@ Result<double> Robot::cost_estimate(std::string_view instance, const TaskSpec& t
   const Instance* inst = find(instance);
   if (inst == nullptr) return Error(ErrorCode::kNotFound, id() + " has no action instance '" + std::string(instance) + "'");
   double cost = 0.0;
-  Status s = guarded("cost_estimate", [&] {
+  Status s = guarded(inst->holder, "cost_estimate", [&] {
     cost = inst->action->cost_estimate(task, *inst->ctx);
     return Status();
   });
@@ -338,14 +338,14 @@ void Robot::preview_chain(std::string_view instance, Time t) {
   now_ = t;
   for (Instance* inst : producers_first({root})) {
     if (inst == root || inst->state != ActionState::kAdmitted) continue;
-    Status ran = guarded("activate", [&] { return inst->action->activate(*inst->ctx); });
+    Status ran = guarded(inst->holder, "activate", [&] { return inst->action->activate(*inst->ctx); });
     if (!ran.ok()) {
       spdlog::debug("[{}] not previewed for an estimate: {}", inst->holder, ran.message());
       continue;
     }
-    ran = guarded("step", [&] { return inst->action->step(*inst->ctx); });
+    ran = guarded(inst->holder, "step", [&] { return inst->action->step(*inst->ctx); });
     if (!ran.ok()) spdlog::debug("[{}] previewed step failed: {}", inst->holder, ran.message());
-    (void)guarded("deactivate", [&] {
+    (void)guarded(inst->holder, "deactivate", [&] {
       inst->action->deactivate(*inst->ctx);
       return Status();
     });

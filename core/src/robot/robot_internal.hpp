@@ -10,13 +10,17 @@
 #include <spdlog/spdlog.h>
 
 #include "model/format.hpp"
+#include "robot/plugin_watch.hpp"
 #include "robot/robot.hpp"
 
 namespace comutar {
 
-// Runs a plugin hook; an exception it throws becomes a kPluginError naming the hook.
+// Runs a plugin hook of `holder` ("<robot>/<instance>"); an exception it throws becomes a
+// kPluginError naming the hook. The hook is marked in PluginWatch while it runs (a crash, exit()
+// or overrun in it names it).
 template <class Fn>
-Status guarded(const char* hook, Fn&& fn) {
+Status guarded(const std::string& holder, const char* hook, Fn&& fn) {
+  PluginWatch::Scope in_hook(holder, hook, std::string_view(hook) == "step");
   try {
     return fn();
   } catch (const std::exception& e) {

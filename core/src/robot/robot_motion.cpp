@@ -64,7 +64,7 @@ class Robot::MotionArbiter {
     for (Instance* inst : players_) {
       if (stalled_.count(inst->name) != 0) continue;
       std::optional<double> s;
-      (void)guarded("score_motion", [&] {
+      (void)guarded(inst->holder, "score_motion", [&] {
         s = inst->action->score_motion(c, *inst->ctx);
         return Status();
       });
@@ -80,7 +80,7 @@ class Robot::MotionArbiter {
     for (Instance* inst : players_) {
       if (stalled_.count(inst->name) != 0) continue;
       bool ok = true;
-      (void)guarded("admits_motion", [&] {
+      (void)guarded(inst->holder, "admits_motion", [&] {
         ok = inst->action->admits_motion(c, *inst->ctx);
         return Status();
       });
@@ -99,7 +99,7 @@ class Robot::MotionArbiter {
     MotionCandidate here;
     here.path.push_back(pose_.pose);
     std::optional<double> s;
-    (void)guarded("score_motion", [&] {
+    (void)guarded(inst->holder, "score_motion", [&] {
       s = inst->action->score_motion(here, *inst->ctx);
       return Status();
     });
@@ -133,7 +133,7 @@ bool Robot::any_active_needs_pose() const {
       if (resolved_type(inst->manifest, inst->params, in) == "robot-pose") return true;
     }
     std::optional<double> s;
-    (void)guarded("score_motion", [&] {
+    (void)guarded(inst->holder, "score_motion", [&] {
       s = inst->action->score_motion(here, *inst->ctx);
       return Status();
     });

@@ -7,6 +7,7 @@
 #include <iomanip>
 #include <iostream>
 
+#include "model/format.hpp"
 #include "simhost/spawn.hpp"
 
 namespace comutar::simhost {
@@ -16,6 +17,7 @@ Status RobotProcesses::start(const RobotPlacement& place, double t) {
   std::vector<std::string> args{options_.self.string()};
   for (const std::string& p : options_.plugin_paths) args.insert(args.end(), {"--plugin-path", p});
   if (options_.trust_plugin_paths) args.emplace_back("--trust-plugin-paths");
+  args.insert(args.end(), {"--step-timeout", format_number(options_.step_timeout)});
   args.insert(args.end(), {"robot", (dir / place.manifest).string(), "--sim-bridge", "--world", options_.world.string(), "-d", std::to_string(options_.domain), "-w",
                            std::to_string(std::max(options_.wait, kSpawnedDiscoveryWait))});
   args.insert(args.end(), {"--transport", transport_name(options_.transport)});

@@ -38,6 +38,7 @@ struct RobotProcessOptions {
   // DDS Security: the folder of the robots' identities, each robot's in <it>/<robot id>; empty: off.
   std::filesystem::path security;
   bool trust_plugin_paths = false;  // --trust-plugin-paths for each
+  double step_timeout = 10.0;       // --step-timeout for each (PluginWatch::watchdog)
 };
 
 class RobotProcesses {

@@ -204,7 +204,7 @@ Status SimServer::start_robots() {
   robots_.emplace(RobotProcessOptions{options_.self, options_.plugin_paths, options_.scenario, options_.scenario.parent_path(),
                                       options_.scenario.parent_path() / scenario_.world, options_.out, domain_, wait_,
                                       options_.spawn_robots, options_.transport, options_.restart_after,
-                                      fleet_folder(), options_.trust_plugin_paths});
+                                      fleet_folder(), options_.trust_plugin_paths, options_.step_timeout});
   if (!options_.spawn_robots) return {};
   std::error_code ec;
   if (!options_.out.empty()) std::filesystem::create_directories(options_.out, ec);

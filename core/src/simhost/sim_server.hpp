@@ -29,6 +29,7 @@ struct SimServerOptions {
   std::filesystem::path self;              // the comutar executable
   std::vector<std::string> plugin_paths;   // passed on to the robots
   bool trust_plugin_paths = false;         // likewise (--trust-plugin-paths)
+  double step_timeout = 10.0;              // likewise (--step-timeout)
   // Set to a signal's number (SIGTERM, SIGINT) to end the run early as it ends at its end: the
   // summary, the dispatcher and robots stopped, the records written; the run is then an error.
   const std::atomic<int>* stop_signal = nullptr;

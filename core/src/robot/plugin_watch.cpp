@@ -1,0 +1,186 @@
+#include "robot/plugin_watch.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <cstdint>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+#include <mutex>
+#include <thread>
+
+namespace comutar {
+namespace {
+
+struct Slot {
+  std::atomic<bool> taken{false};
+  std::atomic<const char*> holder{nullptr};  // null: the thread is in no hook
+  std::atomic<const char*> hook{nullptr};
+  std::atomic<bool> watched{false};
+  std::atomic<std::uint64_t> entries{0};     // hooks entered: the watchdog tells calls apart
+};
+std::array<Slot, PluginWatch::kSlots> g_slots;
+
+// This thread's slot, taken on its first hook and given back when the thread ends.
+struct SlotOfThisThread {
+  int index = -2;  // -2: none taken yet; -1: every slot was taken
+  ~SlotOfThisThread() {
+    if (index >= 0) g_slots[static_cast<std::size_t>(index)].taken.store(false);
+  }
+  int get() {
+    if (index != -2) return index;
+    index = -1;
+    for (int i = 0; i < PluginWatch::kSlots; ++i) {
+      bool expected = false;
+      if (g_slots[static_cast<std::size_t>(i)].taken.compare_exchange_strong(expected, true)) {
+        index = i;
+        break;
+      }
+    }
+    return index;
+  }
+};
+thread_local SlotOfThisThread t_slot;
+
+// Async-signal-safe: write(2) only.
+void say(const char* text) {
+  std::size_t n = std::strlen(text);
+  while (n > 0) {
+    const ssize_t w = ::write(STDERR_FILENO, text, n);
+    if (w <= 0) return;
+    text += w;
+    n -= static_cast<std::size_t>(w);
+  }
+}
+
+// "in r1/faulty step()" for this thread, or the fallback.
+void say_where(const char* otherwise) {
+  const int i = t_slot.index;
+  const char* holder = i >= 0 ? g_slots[static_cast<std::size_t>(i)].holder.load() : nullptr;
+  if (holder == nullptr) return say(otherwise);
+  say(" in ");
+  say(holder);
+  say(" ");
+  say(g_slots[static_cast<std::size_t>(i)].hook.load());
+  say("()");
+}
+
+const char* signal_name(int sig) {
+  switch (sig) {
+    case SIGSEGV: return "SIGSEGV (segmentation fault)";
+    case SIGBUS: return "SIGBUS (bus error)";
+    case SIGFPE: return "SIGFPE (arithmetic fault)";
+    case SIGILL: return "SIGILL (illegal instruction)";
+    case SIGABRT: return "SIGABRT (abort)";
+    default: return "a fatal signal";
+  }
+}
+
+void on_fatal_signal(int sig) {
+  say("fatal: ");
+  say(signal_name(sig));
+  say_where(" (outside every plugin hook)");
+  say(": the process ends\n");
+  std::signal(sig, SIG_DFL);  // SA_RESETHAND did so already; raise it again as it was
+  std::raise(sig);
+}
+
+void on_exit_call() {
+  const int i = t_slot.index;
+  if (i < 0 || g_slots[static_cast<std::size_t>(i)].holder.load() == nullptr) return;
+  say("fatal: exit() called");
+  say_where("");
+  say(": a plugin may not end the process\n");
+  ::_exit(PluginWatch::kExitInPlugin);
+}
+
+// Seconds each slot's current hook has been running, counted by the watchdog's own turns so that
+// time the process did not run (paused, starved) does not count.
+void watch(double seconds, const std::function<void(const std::string&)>& on_overrun) {
+  const auto period = std::chrono::duration<double>(std::clamp(seconds / 20.0, 0.01, 0.25));
+  std::array<std::uint64_t, PluginWatch::kSlots> seen{};
+  std::array<double, PluginWatch::kSlots> running{};
+  auto last = std::chrono::steady_clock::now();
+  for (;;) {
+    std::this_thread::sleep_for(period);
+    const auto now = std::chrono::steady_clock::now();
+    const double turn = std::min(std::chrono::duration<double>(now - last).count(), 2 * period.count());
+    last = now;
+    for (std::size_t i = 0; i < g_slots.size(); ++i) {
+      const Slot& s = g_slots[i];
+      const char* holder = s.holder.load();
+      const std::uint64_t entry = s.entries.load();
+      if (holder == nullptr || !s.watched.load() || entry != seen[i]) {
+        seen[i] = entry;
+        running[i] = 0.0;
+        continue;
+      }
+      running[i] += turn;
+      if (running[i] < seconds) continue;
+      const std::string where = std::string(holder) + " " + s.hook.load() + "()";
+      std::fprintf(stderr, "fatal: %s has not returned for %.1f s (its plugin is stuck): the process ends\n",
+                   where.c_str(), running[i]);
+      std::fflush(stderr);
+      if (on_overrun) on_overrun(where);
+      ::_exit(PluginWatch::kExitOverrun);
+    }
+  }
+}
+
+}  // namespace
+
+PluginWatch::Scope::Scope(const std::string& holder, const char* hook, bool watched) : slot_(t_slot.get()) {
+  if (slot_ < 0) return;
+  Slot& s = g_slots[static_cast<std::size_t>(slot_)];
+  if (s.holder.load(std::memory_order_relaxed) != nullptr) {  // nested: the outer hook stays marked
+    slot_ = -1;
+    return;
+  }
+  s.hook.store(hook, std::memory_order_relaxed);
+  s.watched.store(watched, std::memory_order_relaxed);
+  s.entries.fetch_add(1, std::memory_order_relaxed);
+  s.holder.store(holder.c_str(), std::memory_order_release);
+}
+
+PluginWatch::Scope::~Scope() {
+  if (slot_ >= 0) g_slots[static_cast<std::size_t>(slot_)].holder.store(nullptr, std::memory_order_release);
+}
+
+void PluginWatch::report_faults() {
+  static std::once_flag once;
+  std::call_once(once, [] {
+    // The handler runs on its own stack: a plugin's stack overflow is reported too.
+    static std::array<char, 64 * 1024> alt_stack;
+    stack_t ss{};
+    ss.ss_sp = alt_stack.data();
+    ss.ss_size = alt_stack.size();
+    (void)sigaltstack(&ss, nullptr);
+    struct sigaction sa {};
+    sa.sa_handler = on_fatal_signal;
+    sa.sa_flags = SA_RESETHAND | SA_ONSTACK;
+    sigemptyset(&sa.sa_mask);
+    for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) (void)sigaction(sig, &sa, nullptr);
+    (void)std::atexit(on_exit_call);
+  });
+}
+
+void PluginWatch::watchdog(double seconds, std::function<void(const std::string& where)> on_overrun) {
+  if (seconds <= 0) return;
+  static std::once_flag once;
+  std::call_once(once, [&] { std::thread(watch, seconds, std::move(on_overrun)).detach(); });
+}
+
+std::string PluginWatch::current() {
+  const int i = t_slot.index;
+  if (i < 0) return {};
+  const Slot& s = g_slots[static_cast<std::size_t>(i)];
+  const char* holder = s.holder.load();
+  return holder == nullptr ? std::string() : std::string(holder) + " " + s.hook.load() + "()";
+}
+
+}  // namespace comutar
