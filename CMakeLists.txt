@@ -19,6 +19,17 @@ option(COMUTAR_THREAD_SAFETY "Check the lock annotations with clang's -Wthread-s
 if(COMUTAR_THREAD_SAFETY AND NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
   message(FATAL_ERROR "COMUTAR_THREAD_SAFETY needs clang: configure with -DCMAKE_CXX_COMPILER=clang++")
 endif()
+# libFuzzer harnesses of the parsers and decoders (test/fuzz): everything is built with
+# AddressSanitizer and UndefinedBehaviorSanitizer and libFuzzer's coverage, so build only the fuzz_*
+# targets in such a tree.
+option(COMUTAR_FUZZ "Build the libFuzzer harnesses of test/fuzz (needs clang)" OFF)
+if(COMUTAR_FUZZ)
+  if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+    message(FATAL_ERROR "COMUTAR_FUZZ needs clang: configure with -DCMAKE_CXX_COMPILER=clang++")
+  endif()
+  add_compile_options(-O1 -fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
@@ -74,6 +85,9 @@ endif()
 
 if(COMUTAR_BUILD_BENCH)
   add_subdirectory(bench)
+endif()
+if(COMUTAR_FUZZ)
+  add_subdirectory(test/fuzz)
 endif()
 
 include(ComutarPackage)

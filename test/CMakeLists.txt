@@ -47,6 +47,8 @@ comutar_add_test(auction_dds_tests LABEL integration SOURCES integration/auction
 add_dependencies(auction_dds_tests comutar_test_plugins comutar_localize)
 comutar_add_test(coordination_dds_tests LABEL integration SOURCES integration/coordination_dds_test.cpp)
 add_dependencies(coordination_dds_tests comutar_test_plugins comutar_relay_data)
+# A hostile participant's raw bytes under a framework type; domain 88.
+comutar_add_test(hostile_dds_tests LABEL integration SOURCES ${core_src}/dds/hostile_test.cpp LIBRARIES comutar_msgs fastrtps fastcdr)
 # DDS Security with real certificates; domains 194 to 199.
 comutar_add_test(security_dds_tests LABEL integration SOURCES integration/security_dds_test.cpp)
 comutar_add_test(data_plane_tests LABEL integration SOURCES
@@ -137,6 +139,13 @@ add_test(NAME plugin_faults
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/plugin_faults.sh $<TARGET_FILE:comutar>
           ${PROJECT_BINARY_DIR}/test/plugins ${CMAKE_CURRENT_SOURCE_DIR}/data/faulty 205)
 set_tests_properties(plugin_faults PROPERTIES LABELS "integration;dds;faults" TIMEOUT 240)
+# fuzz_messages' seeds (test/fuzz/corpus/messages) are what make_seeds writes from the IDL today.
+add_executable(make_seeds fuzz/make_seeds.cpp)
+target_link_libraries(make_seeds PRIVATE comutar_msgs fastrtps fastcdr)
+comutar_set_warnings(make_seeds)
+add_test(NAME fuzz_seeds_current
+  COMMAND bash -c "d=$(mktemp -d) && $<TARGET_FILE:make_seeds> $d && diff -r $d ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/messages && rm -rf $d || { echo 'the seeds of test/fuzz/corpus/messages are stale: run make_seeds test/fuzz/corpus/messages'; exit 1; }")
+set_tests_properties(fuzz_seeds_current PROPERTIES LABELS "unit")
 # Discovery through the Fast DDS Discovery Server, as ROS 2 users set it (about 10 s).
 add_test(NAME discovery_server
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/discovery_server.sh $<TARGET_FILE:comutar>

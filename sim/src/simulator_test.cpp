@@ -41,6 +41,25 @@ TEST(World, ReportsEveryErrorWithItsPath) {
   EXPECT_FALSE(load_world("/nonexistent/world.json").ok());
 }
 
+// Found by fuzz_world: an id or shape that is not a string threw out of parse_world (the
+// command aborted); it is an error with its path.
+TEST(World, AnIdOrShapeThatIsNotAStringIsAnError) {
+  std::vector<WorldIssue> issues;
+  auto w = parse_world(R"({"bounds": [-3, 3, -3, 3], "obstacles": [{"id": 3, "shape": "circle", "x": 0, "y": 0, "radius": 1},
+    {"shape": [1], "x": 2, "y": 2}]})", &issues);
+  ASSERT_FALSE(w.ok());
+  auto has = [&](const std::string& path) {
+    return std::any_of(issues.begin(), issues.end(),
+                       [&](const WorldIssue& i) { return i.path == path && i.message == "expected a string"; });
+  };
+  EXPECT_TRUE(has("/obstacles/0/id")) << w.error().message();
+  EXPECT_TRUE(has("/obstacles/1/shape")) << w.error().message();
+  w = parse_world(R"({"bounds": [-3, 3, -3, 3], "boxes": [{"id": {}, "x": 1, "y": 1, "length": 0.5, "width": 0.5}]})",
+                  &issues);
+  ASSERT_FALSE(w.ok());
+  EXPECT_TRUE(has("/boxes/0/id")) << w.error().message();
+}
+
 TEST(World, RejectsWhatTheWorldSchemaRejects) {
   auto w = load_world(std::string(COMUTAR_SOURCE_DIR) + "/test/data/schema_invalid/negative_radius_world.json");
   ASSERT_FALSE(w.ok());

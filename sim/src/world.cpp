@@ -24,6 +24,16 @@ class Checker {
       if (!ok) error(path + "/" + k, "unknown key");
     }
   }
+  // `key`'s string, `otherwise` when it is absent; one that is not a string is an error.
+  std::string text(const json& j, const char* key, const std::string& path, std::string otherwise) {
+    auto it = j.find(key);
+    if (it == j.end()) return otherwise;
+    if (!it->is_string()) {
+      error(path + "/" + key, "expected a string");
+      return otherwise;
+    }
+    return it->get<std::string>();
+  }
   static constexpr double kMaxMagnitude = 1e4;
   std::optional<double> number(const json& j, const char* key, const std::string& path, bool required,
                                bool positive = false) {
@@ -166,9 +176,9 @@ void each_object(Checker& c, const json& j, const char* key, Fn&& fn) {
 void read_obstacle(Checker& c, const json& o, const std::string& p, std::size_t i, WorldSpec& w,
                    std::set<std::string>& ids) {
   Obstacle ob;
-  ob.id = o.value("id", "obstacle" + std::to_string(i));
+  ob.id = c.text(o, "id", p, "obstacle" + std::to_string(i));
   if (!ids.insert(ob.id).second) c.error(p + "/id", "duplicate obstacle id '" + ob.id + "'");
-  const std::string shape = o.value("shape", "");
+  const std::string shape = c.text(o, "shape", p, "");
   auto x = c.number(o, "x", p, true);
   auto y = c.number(o, "y", p, true);
   if (shape == "circle") {
@@ -201,7 +211,7 @@ void read_box(Checker& c, const json& o, const std::string& p, std::size_t i, Wo
   c.only(o, p, {"id", "x", "y", "theta", "length", "width", "mass", "friction"});
   MovableBox b;
   b.shape.shape = Obstacle::Shape::kBox;
-  b.shape.id = o.value("id", "box" + std::to_string(i));
+  b.shape.id = c.text(o, "id", p, "box" + std::to_string(i));
   auto x = c.number(o, "x", p, true);
   auto y = c.number(o, "y", p, true);
   b.shape.theta = c.number(o, "theta", p, false).value_or(0.0);

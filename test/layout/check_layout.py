@@ -43,6 +43,8 @@ def generated_prefixes(root):
 DDS_ALLOWED = {
     "bench/data_plane_latency.cpp": "the raw Fast DDS baseline the data plane is measured against",
     "test/interop/interop_test.cpp": "decodes comutar's topics with the generated types, as a DDS tool would",
+    "test/fuzz/fuzz_messages.cpp": "feeds the generated decoders the bytes a peer could send",
+    "test/fuzz/make_seeds.cpp": "writes fuzz_messages' seeds with the generated types",
 }
 # C programs under test/interop are Cyclone DDS peers: they include the C headers Cyclone's idlc
 # writes from the installed IDL, which share the generated types' paths but are not Fast DDS's.

@@ -106,7 +106,7 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
              int32_t depth = 100, const std::string& recipient = {}, Kind kind = Kind::kMessages, bool write_now = true) {
     publisher_ = pub;
     subscriber_ = sub;
-    type_ = fdds::TypeSupport(bounded(new PubSub()));
+    type_ = fdds::TypeSupport(wire_type<PubSub>());
     if (type_.register_type(participant) != eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK) return false;
     topic_ = participant->create_topic(name, type_.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     if (topic_ == nullptr) return false;

@@ -44,7 +44,7 @@ class DdsClockTopic final : public ClockTopic, public fdds::DataReaderListener {
     if (writer_ != nullptr) publisher_->delete_datawriter(writer_);
   }
   bool start() {
-    type_ = fdds::TypeSupport(bounded(new rosgraph_msgs::msg::ClockPubSubType()));
+    type_ = fdds::TypeSupport(wire_type<rosgraph_msgs::msg::ClockPubSubType>());
     if (type_.register_type(participant_) != ReturnCode_t::RETCODE_OK) return false;
     topic_ = participant_->create_topic(kClockTopic, type_.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     return topic_ != nullptr;

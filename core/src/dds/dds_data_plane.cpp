@@ -521,7 +521,7 @@ Result<std::unique_ptr<SampleReader>> DdsDataPlane::create_reader(const std::str
 }
 
 void DdsDataPlane::start_presence() {
-  announcement_type_ = fdds::TypeSupport(dds::bounded(new msg::RobotAnnouncementPubSubType()));
+  announcement_type_ = fdds::TypeSupport(dds::wire_type<msg::RobotAnnouncementPubSubType>());
   announcement_type_.register_type(participant_);
   robots_topic_ = participant_->create_topic(kRobotsTopic, announcement_type_.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
   if (robots_topic_ == nullptr) return;

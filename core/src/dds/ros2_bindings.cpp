@@ -4,6 +4,7 @@
 // idl/ros2/). Planar: z, roll and pitch are written 0 and ignored when read.
 #include "dataplane/ros2_messages.hpp"
 #include "dds/ros_time.hpp"
+#include "dds/wire_limits.hpp"
 #include "dds/type_bindings.hpp"
 #include "geometry_msgs/msg/TwistPubSubTypes.h"
 #include "nav_msgs/msg/OccupancyGridPubSubTypes.h"
@@ -19,7 +20,7 @@ TypeBinding make(void (*to)(const T&, D&), T (*from)(const D&)) {
   b.information_type = std::string(InformationTypeOf<T>::name);
   b.device_topic = true;
   b.make_type = [] {
-    auto* t = new PubSub();
+    auto* t = new NeverThrows<PubSub>();
     // Cyclone DDS 0.10 rejects the type-information parameter; ROS 2 matches on the name.
     t->auto_fill_type_information(false);
     t->auto_fill_type_object(false);

@@ -16,6 +16,7 @@
 #include "comutar/msg/RobotPosePubSubTypes.h"
 #include "comutar/types.hpp"
 #include "dds/ros_time.hpp"
+#include "dds/wire_limits.hpp"
 
 namespace comutar::dds {
 namespace {
@@ -32,7 +33,7 @@ TypeBinding make(void (*to)(const T&, D&), T (*from)(const D&), GetIdentifier id
   TypeBinding b;
   b.information_type = std::string(InformationTypeOf<T>::name);
   b.make_type = [id, object] {
-    auto* t = new PubSub();
+    auto* t = new NeverThrows<PubSub>();
     auto* factory = eprosima::fastrtps::types::TypeObjectFactory::get_instance();
     for (bool complete : {true, false}) {
       if (id == nullptr) break;  // no TypeObject: the type has no fields a content filter uses

@@ -43,6 +43,28 @@ void bounded_history(Qos& q, std::int32_t depth, bool table = false) {
   limits.extra_samples = 1;
 }
 
+// A generated type support whose decoding never throws. fastddsgen's deserialize() catches only
+// Fast CDR's NotEnoughMemoryException: a sample with a bad encapsulation header (one a hostile
+// peer sends, found by test/fuzz/fuzz_messages) threw BadParamException out of take(), through
+// Fast DDS, and ended the process. Decoding that fails is a sample Fast DDS drops.
+template <class PubSub>
+class NeverThrows final : public PubSub {
+ public:
+  bool deserialize(eprosima::fastrtps::rtps::SerializedPayload_t* payload, void* data) override {
+    try {
+      return PubSub::deserialize(payload, data);
+    } catch (...) {
+      return false;
+    }
+  }
+};
+
+// The type support every endpoint of comutar uses: never throwing, bounded.
+template <class PubSub>
+eprosima::fastdds::dds::TopicDataType* wire_type() {
+  return bounded(new NeverThrows<PubSub>());
+}
+
 // Why `bytes` of `type_name` cannot be written on `topic`: "" when they fit.
 std::string past_wire_limit(const std::string& topic, std::string_view type_name, std::size_t bytes);
 
