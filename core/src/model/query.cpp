@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <sstream>
 
@@ -95,12 +96,18 @@ class QueryParser {
       return fail(column, std::string("expected ") + what + ", got '" + s + "'");
     }
     const std::string unit = lower(s.substr(used));
-    if (unit.empty()) return v;
-    for (const auto& [name, factor] : units) {
-      if (unit == name) return v * factor;
+    double factor = unit.empty() ? 1.0 : 0.0;
+    for (const auto& [name, f] : units) {
+      if (unit == name) factor = f;
     }
+    // Found by fuzz_query: 10^26 s, inf or nan parsed, and printed back as something else.
+    constexpr double kMaxQuantity = 1e9;  // 31 years, a million km, a GHz
+    if (factor != 0.0 && (!std::isfinite(v * factor) || std::abs(v * factor) > kMaxQuantity)) {
+      return fail(column, std::string(what) + " '" + s + "' is out of range (at most 1e9 in magnitude)");
+    }
+    if (factor != 0.0) return v * factor;
     std::string known;
-    for (const auto& [name, factor] : units) known += (known.empty() ? "" : ", ") + name;
+    for (const auto& [name, f] : units) known += (known.empty() ? "" : ", ") + name;
     return fail(column + used, "unknown unit '" + s.substr(used) + "' (expected " + known + ")");
   }
 
@@ -215,17 +222,25 @@ class QueryParser {
   std::string_view text_;
 };
 
+// The shortest text that reads back as the same double: a query travels as text (QueryRequest),
+// and six digits turned a window of 1066676 s into one of 17778 min (found by fuzz_query).
+std::string exact(double v) {
+  char buf[32];
+  const auto [end, ec] = std::to_chars(buf, buf + sizeof buf, v);
+  return ec == std::errc() ? std::string(buf, end) : format_number(v);
+}
+
 std::string length(double metres) {
   if (metres == 0.0) return "0";
   const double cm = metres * 100.0;
-  if (metres != 0.0 && std::abs(metres) < 1.0 && std::abs(cm - std::round(cm)) < 1e-9) return format_number(std::round(cm)) + "cm";
-  return format_number(metres) + "m";
+  if (metres != 0.0 && std::abs(metres) < 1.0 && std::abs(cm - std::round(cm)) < 1e-9) return exact(std::round(cm)) + "cm";
+  return exact(metres) + "m";
 }
 
 std::string seconds(double s) {
-  if (s != 0.0 && std::abs(s) >= 60.0 && std::fmod(std::abs(s), 60.0) == 0.0) return format_number(s / 60.0) + "min";
+  if (s != 0.0 && std::abs(s) >= 60.0 && std::fmod(std::abs(s), 60.0) == 0.0) return exact(s / 60.0) + "min";
   if (s == 0.0) return "0";
-  return format_number(s) + "s";
+  return exact(s) + "s";
 }
 
 }  // namespace
@@ -264,7 +279,7 @@ std::string Query::to_string() const {
                       length(position->y1) + "]"
                 : "ANY";
   s += ",";
-  s += rate_hz ? format_number(*rate_hz) + "Hz" : "ANY";
+  s += rate_hz ? exact(*rate_hz) + "Hz" : "ANY";
   s += ",";
   s += error ? length(*error) : "ANY";
   s += ",";

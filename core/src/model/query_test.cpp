@@ -51,7 +51,9 @@ TEST(Query, UnitsListsAndInstantaneousQueries) {
 
 TEST(Query, PrintsCanonicallyAndRoundTrips) {
   for (const char* text : {"OBSTACLES,ANY,[0:-1s],[-2m:3m,0:4.5m],15Hz,1cm,20s", "POSE,obj1,[0:-1s],ANY,15Hz,1cm,1min",
-                           "ROBOT_POSE,{r1;r2},ANY,ANY,ANY,ANY,ONCE", "RANGE_DATA,ANY,[-1s:-10s],ANY,2.5Hz,5cm,90s"}) {
+                           "ROBOT_POSE,{r1;r2},ANY,ANY,ANY,ANY,ONCE", "RANGE_DATA,ANY,[-1s:-10s],ANY,2.5Hz,5cm,90s",
+                           // found by fuzz_query: printed with six digits, this became [-1s:-17778min]
+                           "RANGE_DATA,ANY,[-1s:-1066676s],ANY,2.123456789Hz,5cm,90s"}) {
     auto q = parse_query(text);
     ASSERT_TRUE(q.ok()) << text << ": " << q.error().message();
     auto again = parse_query(q->to_string());
@@ -85,6 +87,10 @@ TEST(Query, MalformedTextIsAnErrorAtItsColumn) {
   expect_fault("OBSTACLES,ANY,ANY,ANY,fast,1cm,20s", 23, "expected a rate");
   expect_fault("OBSTACLES,ANY,ANY,ANY,15Hz,1cm,soon", 32, "expected a duration");
   expect_fault("OBSTACLES,ANY],ANY,ANY,15Hz,1cm,20s", 14, "unbalanced");
+  // Found by fuzz_query: these parsed, and printed back as another query.
+  expect_fault("OBSTACLES,ANY,[888888888808888888888888882s:-1s],ANY,1Hz,ANY,ONCE", 16, "out of range");
+  expect_fault("OBSTACLES,ANY,ANY,ANY,infHz,1cm,20s", 23, "out of range");
+  expect_fault("OBSTACLES,ANY,ANY,ANY,15Hz,nan,20s", 28, "out of range");
 }
 
 TEST(Query, ValidationCatchesWhatParsesButMakesNoSense) {
