@@ -20,8 +20,9 @@ packages=(
   libsqlite3-dev libcpp-httplib-dev curl
   # tests: GoogleTest, JSON Schema validation of example manifests, Cyclone DDS interop
   libgtest-dev libgmock-dev python3 python3-jsonschema cyclonedds-dev cyclonedds-tools
-  # the layout test measures function lengths with pmccabe; clang checks the lock annotations
-  pmccabe clang
+  # the layout test measures function lengths with pmccabe; clang checks the lock annotations and
+  # builds the fuzz harnesses (libFuzzer, ASan and UBSan runtimes: only recommended by clang)
+  pmccabe clang libclang-rt-14-dev
   # fault tests: packet loss in a network namespace (ip netns, nftables drop rules)
   iproute2 nftables
   # benchmarks and figures
