@@ -141,7 +141,7 @@ add_test(NAME plugin_faults
 set_tests_properties(plugin_faults PROPERTIES LABELS "integration;dds;faults" TIMEOUT 240)
 # fuzz_messages' seeds (test/fuzz/corpus/messages) are what make_seeds writes from the IDL today.
 add_executable(make_seeds fuzz/make_seeds.cpp)
-target_link_libraries(make_seeds PRIVATE comutar_msgs fastrtps fastcdr)
+target_link_libraries(make_seeds PRIVATE comutar_msgs comutar_ros2_msgs fastrtps fastcdr)
 comutar_set_warnings(make_seeds)
 add_test(NAME fuzz_seeds_current
   COMMAND bash -c "d=$(mktemp -d) && $<TARGET_FILE:make_seeds> $d && diff -r $d ${CMAKE_CURRENT_SOURCE_DIR}/fuzz/corpus/messages && rm -rf $d || { echo 'the seeds of test/fuzz/corpus/messages are stale: run make_seeds test/fuzz/corpus/messages'; exit 1; }")
@@ -288,7 +288,7 @@ set(security_cyclone_peer none)
 if(COMUTAR_BUILD_INTEROP_TESTS)
   set(security_cyclone_peer $<TARGET_FILE:cyclone_peer>)
 endif()
-add_test(NAME security_cli
+add_test(NAME security_cli  # domains 78 and 79
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/security_cli.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/test/data/quick ${PROJECT_BINARY_DIR}/test/plugins 78 ${security_cyclone_peer}
           ${PROJECT_SOURCE_DIR}/scenarios/nearest)

@@ -20,7 +20,8 @@ comutar_fuzzer(fuzz_manifest LIBRARIES comutar_module_manifest comutar_module_pl
 comutar_fuzzer(fuzz_messages
   SOURCES ${core}/dds/auction_codec.cpp ${core}/dds/framework_codec.cpp ${core}/dds/task_codec.cpp
           ${core}/dds/recipient_filter.cpp ${core}/dds/wire_limits.cpp ${core}/dataplane/auction_messages.cpp
-  LIBRARIES comutar_module_model comutar_msgs fastrtps fastcdr nlohmann_json::nlohmann_json
+          ${core}/dds/type_bindings.cpp ${core}/dds/ros2_bindings.cpp
+  LIBRARIES comutar_module_model comutar_msgs comutar_ros2_msgs fastrtps fastcdr nlohmann_json::nlohmann_json
             spdlog::spdlog)
 target_include_directories(fuzz_messages PRIVATE ${core})
 add_custom_target(comutar_fuzzers DEPENDS fuzz_query fuzz_world fuzz_manifest fuzz_messages)

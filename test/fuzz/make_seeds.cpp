@@ -1,5 +1,5 @@
 // Writes the seed corpus of fuzz_messages (test/fuzz/corpus/messages): one sample of each
-// framework type, its index in fuzz_messages.cpp's table as the first byte, then its CDR payload.
+// framework type, information type and ROS 2 device message, its index in fuzz_messages.cpp's table as the first byte, then its CDR payload.
 // The suite checks that the committed seeds are what this writes (fuzz_seeds_current), so they
 // follow the IDL. Usage: make_seeds <folder>
 #include <cstdint>
@@ -12,7 +12,16 @@
 
 #include "comutar/msg/AuctionPubSubTypes.h"
 #include "comutar/msg/DispatchPubSubTypes.h"
+#include "comutar/msg/BoxPosePubSubTypes.h"
 #include "comutar/msg/FrameworkPubSubTypes.h"
+#include "comutar/msg/ObstaclesPubSubTypes.h"
+#include "comutar/msg/RangeDataPubSubTypes.h"
+#include "comutar/msg/RobotPosePubSubTypes.h"
+#include "comutar/msg/VelocityCommandPubSubTypes.h"
+#include "geometry_msgs/msg/TwistPubSubTypes.h"
+#include "nav_msgs/msg/OccupancyGridPubSubTypes.h"
+#include "nav_msgs/msg/OdometryPubSubTypes.h"
+#include "sensor_msgs/msg/LaserScanPubSubTypes.h"
 
 namespace {
 
@@ -134,6 +143,38 @@ msg::TaskStatus status() {
   return m;
 }
 
+// fuzz_messages' kBound, from index 18 on.
+bool write_bound() {
+  msg::RobotPose pose;
+  pose.robot_id("r1");
+  pose.frame_id("map");
+  msg::RangeData scan;
+  scan.frame_id("r1/laser");
+  scan.ranges({1.0f, 2.5f, 8.0f});
+  msg::BoxPose box;
+  msg::Obstacles obstacles;
+  msg::Circle c;
+  c.radius(0.3);
+  obstacles.obstacles({c});
+  msg::VelocityCommand cmd;
+  nav_msgs::msg::Odometry odom;
+  odom.header().frame_id("odom");
+  odom.child_frame_id("base_link");
+  sensor_msgs::msg::LaserScan laser;
+  laser.ranges({1.0f, 2.0f});
+  laser.intensities({0.5f, 0.5f});
+  geometry_msgs::msg::Twist twist;
+  nav_msgs::msg::OccupancyGrid grid;
+  grid.info().width(2);
+  grid.info().height(2);
+  grid.data({0, 100, -1, 0});
+  return write<msg::RobotPosePubSubType>(18, pose) && write<msg::RangeDataPubSubType>(19, scan) &&
+         write<msg::BoxPosePubSubType>(20, box) && write<msg::ObstaclesPubSubType>(21, obstacles) &&
+         write<msg::VelocityCommandPubSubType>(22, cmd) && write<nav_msgs::msg::OdometryPubSubType>(23, odom) &&
+         write<sensor_msgs::msg::LaserScanPubSubType>(24, laser) && write<geometry_msgs::msg::TwistPubSubType>(25, twist) &&
+         write<nav_msgs::msg::OccupancyGridPubSubType>(26, grid);
+}
+
 bool write_all() {
   msg::StartReport started;
   started.recipient("d");
@@ -188,7 +229,8 @@ bool write_all() {
          write<msg::QueryRequestPubSubType>(10, query) && write<msg::QueryAnswerPubSubType>(11, answer) &&
          write<msg::DemandMessagePubSubType>(12, demand()) && write<msg::RobotAnnouncementPubSubType>(13, presence()) &&
          write<msg::TaskRequestPubSubType>(14, task) && write<msg::TaskReplyPubSubType>(15, reply) &&
-         write<msg::TaskStatusPubSubType>(16, status()) && write<msg::DispatcherBeatPubSubType>(17, beat);
+         write<msg::TaskStatusPubSubType>(16, status()) && write<msg::DispatcherBeatPubSubType>(17, beat) &&
+         write_bound();
 }
 
 }  // namespace

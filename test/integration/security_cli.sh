@@ -8,6 +8,7 @@
 # A whole run across processes under DDS Security: the simulator, its dispatcher and each robot
 # with its own identity.
 # Usage: security_cli.sh <comutar executable> <quick robots folder> <test plugins folder> <domain id> <cyclone_peer>
+# (the run across processes uses <domain id> + 1)
 #                        <scenarios/nearest>
 set -euo pipefail
 comutar=$1
@@ -96,7 +97,10 @@ if "$comutar" sim "$nearest/scenario.json" --security "$fleet/sim" -o "$work/emb
   fail "an embedded run took --security"
 fi
 grep -q "security is DDS Security for the processes of --processes" "$work/embedded.log" || fail "no reason: $(cat "$work/embedded.log")"
-"$comutar" sim "$nearest/scenario.json" --processes --speed 4 -d "$domain" -w 20 -o "$work/run" --no-images \
+# On the next domain: the unsecured q2 and Cyclone peer of the steps above may still be in this one's
+# discovery (their leases), and a secured fleet started among them was not always fully matched
+# within the run's 30 s (docs/security.md, "Known problem").
+"$comutar" sim "$nearest/scenario.json" --processes --speed 4 -d "$((domain + 1))" -w 20 -o "$work/run" --no-images \
   --security "$fleet/sim" > "$work/run.log" 2>&1 || fail "the secured run across processes failed"
 grep -q "task sw_corner: completed at t=[0-9.]* by sw," "$work/run.log" || fail "the south-west task was not done by sw"
 grep -q "task ne_corner: completed at t=[0-9.]* by ne," "$work/run.log" || fail "the north-east task was not done by ne"
