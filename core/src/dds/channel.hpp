@@ -163,10 +163,8 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
   // False when the writer could not be created or the message is past the topic's wire limit
   // (logged with the sizes: a bug or a task too large, never to go silently).
   bool write(Msg& m) {
-    if (const std::string why = past_wire_limit(topic_->get_name(), type_.get_type_name(),
-                                                type_->getSerializedSizeProvider(&m)() - 4);
-        !why.empty()) {
-      spdlog::error("{}", why);
+    if (const std::uint32_t size = type_->getSerializedSizeProvider(&m)(); size > type_->m_typeSize) {
+      spdlog::error("{}", past_wire_limit(topic_->get_name(), type_.get_type_name(), size - 4));
       return false;
     }
     fdds::DataWriter* w = writer_.load();

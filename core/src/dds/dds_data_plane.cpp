@@ -310,8 +310,9 @@ DdsWriter::~DdsWriter() {
 Status DdsWriter::write(const Sample& sample) {
   std::lock_guard<std::mutex> lock(mutex_);
   COMUTAR_RETURN_IF_ERROR(binding_.to_dds(sample, data_));
-  const std::string why = dds::past_wire_limit(topic_, support_.get_type_name(), support_->getSerializedSizeProvider(data_)() - 4);
-  if (!why.empty()) return Error(ErrorCode::kInvalidArgument, why);
+  if (const std::uint32_t size = support_->getSerializedSizeProvider(data_)(); size > support_->m_typeSize) {
+    return Error(ErrorCode::kInvalidArgument, dds::past_wire_limit(topic_, support_.get_type_name(), size - 4));
+  }
   if (!writer->write(data_)) return Error(ErrorCode::kInternal, topic_ + ": DataWriter::write failed");
   return {};
 }

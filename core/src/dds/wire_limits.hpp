@@ -65,7 +65,8 @@ eprosima::fastdds::dds::TopicDataType* wire_type() {
   return bounded(new NeverThrows<PubSub>());
 }
 
-// Why `bytes` of `type_name` cannot be written on `topic`: "" when they fit.
+// Why `bytes` of `type_name` cannot be written on `topic` (a writer checks its type's m_typeSize
+// first: this is for the error): "" when they fit.
 std::string past_wire_limit(const std::string& topic, std::string_view type_name, std::size_t bytes);
 
 }  // namespace comutar::dds
