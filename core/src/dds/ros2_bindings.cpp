@@ -20,11 +20,7 @@ TypeBinding make(void (*to)(const T&, D&), T (*from)(const D&)) {
   b.information_type = std::string(InformationTypeOf<T>::name);
   b.device_topic = true;
   b.make_type = [] {
-    auto* t = new NeverThrows<PubSub>();
-    // Cyclone DDS 0.10 rejects the type-information parameter; ROS 2 matches on the name.
-    t->auto_fill_type_information(false);
-    t->auto_fill_type_object(false);
-    return static_cast<eprosima::fastdds::dds::TopicDataType*>(t);
+    return static_cast<eprosima::fastdds::dds::TopicDataType*>(new NeverThrows<PubSub>());
   };
   convert_with(b, to, from);
   return b;

@@ -41,9 +41,6 @@ TypeBinding make(void (*to)(const T&, D&), T (*from)(const D&), GetIdentifier id
         factory->add_type_object(t->getName(), id(complete), object(complete));
       }
     }
-    // Cyclone DDS 0.10 rejects the type-information parameter: leave it out for interop.
-    t->auto_fill_type_information(false);
-    t->auto_fill_type_object(false);
     return static_cast<eprosima::fastdds::dds::TopicDataType*>(t);
   };
   convert_with(b, to, from);

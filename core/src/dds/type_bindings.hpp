@@ -17,7 +17,7 @@ namespace comutar::dds {
 
 struct TypeBinding {
   std::string information_type;  // "robot-pose"
-  std::function<eprosima::fastdds::dds::TopicDataType*()> make_type;
+  std::function<eprosima::fastdds::dds::TopicDataType*()> make_type;  // wrap in wire_limits.hpp's bounded()
   std::function<Status(const Sample&, void* data)> to_dds;
   std::function<std::optional<Sample>(const void* data)> from_dds;
   // A device's topic (ROS 2's odometry, scan, cmd_vel, map: dataplane/ros2_messages.hpp), not an

@@ -40,7 +40,6 @@ void bounded_history(Qos& q, std::int32_t depth, bool table = false) {
   limits.max_samples_per_instance = table ? 1 : depth;
   limits.max_samples = table ? kMaxTableEntries : depth;
   limits.allocated_samples = 1;
-  limits.extra_samples = 1;
 }
 
 // A generated type support whose decoding never throws. fastddsgen's deserialize() catches only
