@@ -47,8 +47,10 @@ comutar_add_test(auction_dds_tests LABEL integration SOURCES integration/auction
 add_dependencies(auction_dds_tests comutar_test_plugins comutar_localize)
 comutar_add_test(coordination_dds_tests LABEL integration SOURCES integration/coordination_dds_test.cpp)
 add_dependencies(coordination_dds_tests comutar_test_plugins comutar_relay_data)
-# A hostile participant's raw bytes under a framework type; domain 88.
-comutar_add_test(hostile_dds_tests LABEL integration SOURCES ${core_src}/dds/hostile_test.cpp LIBRARIES comutar_msgs fastrtps fastcdr)
+# Bare Fast DDS peers against a data plane: a hostile participant's raw bytes under a framework
+# type (domain 88); an auctioneer whose bid reader is matched late (domains 82, 83).
+comutar_add_test(hostile_dds_tests LABEL integration SOURCES ${core_src}/dds/hostile_test.cpp
+                 ${core_src}/dds/reply_wait_test.cpp LIBRARIES comutar_msgs fastrtps fastcdr)
 # DDS Security with real certificates; domains 194 to 199.
 comutar_add_test(security_dds_tests LABEL integration SOURCES integration/security_dds_test.cpp)
 comutar_add_test(data_plane_tests LABEL integration SOURCES

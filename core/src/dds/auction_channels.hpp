@@ -3,10 +3,16 @@
 // filter for the participant's recipient id when it has one.
 #pragma once
 
+#include <chrono>
 #include <cstddef>
 #include <functional>
+#include <map>
+#include <mutex>
+#include <set>
 #include <string>
+#include <thread>
 #include <tuple>
+#include <utility>
 #include <variant>
 
 #include "dataplane/auction_messages.hpp"
@@ -56,13 +62,26 @@ class AuctionChannels {
   void stop() {
     std::apply([](auto&... channel) { (channel.stop(), ...); }, channels_);
   }
+  // A message addressed to a participant we heard (heard()) first waits, up to kReplyWait, for
+  // that participant's reader: discovery matches each direction on its own, so an auctioneer
+  // whose announcement reached us may not be reached by our bid writer yet, and a VOLATILE
+  // sample written then is lost to it. It does not wait for a participant gone (none of its
+  // writers matched with our readers), nor again on a topic where it waited in vain.
   bool write(const AuctionMessage& m) {
     return std::visit(
         [&](const auto& plain) {
+          auto& channel = std::get<ChannelFor<std::decay_t<decltype(plain)>>>(channels_);
+          if (const std::string& to = recipient_of(m); !to.empty()) await_reader(channel, to, topic_of(m));
           auto wire = to_wire(plain);
-          return std::get<ChannelFor<std::decay_t<decltype(plain)>>>(channels_).write(wire);
+          return channel.write(wire);
         },
         m);
+  }
+  // `name` (an auction message's sender, once the data plane admitted it) speaks from `peer`.
+  void heard(const std::string& name, const std::string& peer) {
+    std::lock_guard<std::mutex> lock(speakers_mutex_);
+    if (speakers_.size() >= kSpeakers && speakers_.count(name) == 0) speakers_.clear();
+    speakers_[name] = peer;
   }
   // Readers matched with this participant's writer on `topic`, and writers with its reader.
   std::size_t matched_readers(AuctionTopic topic) const {
@@ -102,6 +121,35 @@ class AuctionChannels {
   }
 
  private:
+  static constexpr double kReplyWait = 1.0;   // seconds
+  static constexpr std::size_t kSpeakers = 4096;  // names remembered; past it, forgotten at once
+
+  template <class C>
+  void await_reader(const C& channel, const std::string& to, AuctionTopic topic) {
+    std::string peer;
+    {
+      std::lock_guard<std::mutex> lock(speakers_mutex_);
+      auto it = speakers_.find(to);
+      if (it == speakers_.end() || given_up_.count({it->second, topic}) != 0) return;
+      peer = it->second;
+    }
+    if (!channel.has_writer()) return;  // created by this write (access control): matched later anyway
+    const auto deadline = std::chrono::steady_clock::now() + std::chrono::duration<double>(kReplyWait);
+    while (!channel.reaches(peer) && hears(peer)) {
+      if (std::chrono::steady_clock::now() >= deadline) {
+        std::lock_guard<std::mutex> lock(speakers_mutex_);
+        if (given_up_.size() >= kSpeakers) given_up_.clear();
+        given_up_.insert({peer, topic});
+        return;
+      }
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+  // Whether some writer of `peer` is matched with one of our readers: it is still there.
+  bool hears(const std::string& peer) const {
+    return std::apply([&](const auto&... channel) { return (channel.hears(peer) || ...); }, channels_);
+  }
+
   template <class V>
   struct ChannelsOf;
   template <class... Plain>
@@ -128,6 +176,9 @@ class AuctionChannels {
   }
 
   Channels::type channels_;
+  std::mutex speakers_mutex_;
+  std::map<std::string, std::string> speakers_;           // sender name -> PeerId
+  std::set<std::pair<std::string, AuctionTopic>> given_up_;  // (PeerId, topic) waited for in vain
 };
 
 }  // namespace comutar::dds

@@ -69,6 +69,16 @@ inline ParticipantKey participant_of(const fdds::InstanceHandle_t& endpoint) {
   std::copy(std::begin(guid.guidPrefix.value), std::end(guid.guidPrefix.value), key.begin());
   return key;
 }
+// A participant as the data plane names it (dataplane/provenance.hpp's PeerId): its GUID prefix in hex.
+inline std::string peer_id(const ParticipantKey& key) {
+  static constexpr char kHex[] = "0123456789abcdef";
+  std::string out;
+  for (auto b : key) {
+    out += kHex[(b >> 4) & 0xf];
+    out += kHex[b & 0xf];
+  }
+  return out;
+}
 
 // Which participants have an endpoint matched with one of ours, from the matched statuses'
 // last handle and count change (Fast DDS 2.9 does not implement get_matched_publications).
@@ -84,6 +94,10 @@ class MatchedParticipants {
   bool has(const ParticipantKey& p) const {
     std::lock_guard<std::mutex> lock(mutex_);
     return counts_.count(p) != 0;
+  }
+  bool has(const std::string& peer) const {
+    std::lock_guard<std::mutex> lock(mutex_);
+    return std::ranges::any_of(counts_, [&](const auto& entry) { return peer_id(entry.first) == peer; });
   }
 
  private:
@@ -194,6 +208,9 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
   bool matched_both_ways(const ParticipantKey& p, bool p_writes = true) const {
     return (!has_writer() || readers_of_.has(p)) && (!p_writes || writers_of_.has(p));
   }
+  // Whether our writer reaches a reader of participant `peer` (a PeerId), and its writer ours.
+  bool reaches(const std::string& peer) const { return readers_of_.has(peer); }
+  bool hears(const std::string& peer) const { return writers_of_.has(peer); }
   // Writers matched with this channel's reader (this participant's own included).
   std::size_t matched_writers() const { return matched_writers_.load(); }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {

@@ -253,7 +253,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   Result<const RegisteredType*> register_type(const std::string& information_type);
   // Presence changes to the callback, then what the guard held for robots now present.
   void report(dds::PresenceBook::Changes changes);
-  void deliver(const dds::MessageGuard::Message& m);
+  void deliver(const dds::MessageGuard::Message& m, const PeerId& from);
   void start_presence();
 
   DataPlaneOptions options_;
@@ -287,7 +287,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   std::function<void(PresenceChange, const RobotPresence&)> presence_callback_;
   std::function<void(const AuctionMessage&)> auction_callback_;
   std::function<void(const DemandMessage&)> demand_callback_;
-  const dds::MessageGuard::Deliver deliver_ = [this](const dds::MessageGuard::Message& m) { deliver(m); };
+  const dds::MessageGuard::Deliver deliver_ = [this](const dds::MessageGuard::Message& m, const PeerId& from) { deliver(m, from); };
   dds::Channel<msg::QueryRequest, msg::QueryRequestPubSubType> queries_;
   dds::Channel<msg::QueryAnswer, msg::QueryAnswerPubSubType> answers_;
   dds::AuctionChannels auction_;
@@ -643,7 +643,7 @@ void DdsDataPlane::on_demand(std::function<void(const DemandMessage&)> callback)
   });
 }
 
-void DdsDataPlane::deliver(const dds::MessageGuard::Message& m) {
+void DdsDataPlane::deliver(const dds::MessageGuard::Message& m, const PeerId& from) {
   std::function<void(const AuctionMessage&)> on_auction;
   std::function<void(const DemandMessage&)> on_demand;
   {
@@ -651,7 +651,10 @@ void DdsDataPlane::deliver(const dds::MessageGuard::Message& m) {
     on_auction = auction_callback_;
     on_demand = demand_callback_;
   }
-  if (const auto* a = std::get_if<AuctionMessage>(&m); a != nullptr && on_auction) on_auction(*a);
+  if (const auto* a = std::get_if<AuctionMessage>(&m)) {
+    auction_.heard(sender_of(*a), from);  // where replies to it go (AuctionChannels::write)
+    if (on_auction) on_auction(*a);
+  }
   if (const auto* d = std::get_if<DemandMessage>(&m); d != nullptr && on_demand) on_demand(*d);
 }
 

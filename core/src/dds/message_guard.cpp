@@ -56,7 +56,7 @@ void MessageGuard::admit(Message m, const PeerId& peer, const Deliver& deliver) 
       return;
     }
   }
-  if (deliver) deliver(m);
+  if (deliver) deliver(m, peer);
 }
 
 std::optional<std::vector<MessageGuard::Message>> MessageGuard::claim_robot(const std::string& robot, const PeerId& peer) {

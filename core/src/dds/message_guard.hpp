@@ -25,7 +25,7 @@ class MessageGuard {
   static constexpr std::size_t kHeld = 1000;
   static constexpr double kHoldSeconds = 5.0;
   using Message = std::variant<AuctionMessage, DemandMessage>;
-  using Deliver = std::function<void(const Message&)>;
+  using Deliver = std::function<void(const Message&, const PeerId& from)>;
 
   // `me` names this participant in the log.
   explicit MessageGuard(std::string me) : me_(std::move(me)) {}

@@ -1,18 +1,6 @@
 #include "dds/presence_book.hpp"
 
-#include <cstdio>
-
 namespace comutar::dds {
-
-PeerId peer_id(const ParticipantKey& key) {
-  std::string out;
-  char byte[3];
-  for (auto b : key) {
-    std::snprintf(byte, sizeof byte, "%02x", static_cast<unsigned>(b));
-    out += byte;
-  }
-  return out;
-}
 
 bool PresenceBook::take(const Handle& writer, const RobotPresence& p, Changes& out) {
   auto ready = guard_.claim_robot(p.robot_id, peer_of(writer));

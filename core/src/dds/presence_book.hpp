@@ -20,8 +20,6 @@
 
 namespace comutar::dds {
 
-// A participant's PeerId: its GUID prefix in hex.
-PeerId peer_id(const ParticipantKey& key);
 inline PeerId peer_of(const fdds::InstanceHandle_t& endpoint) { return peer_id(participant_of(endpoint)); }
 
 class PresenceBook {
