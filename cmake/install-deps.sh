@@ -25,6 +25,8 @@ packages=(
   pmccabe clang libclang-rt-14-dev
   # fault tests: packet loss in a network namespace (ip netns, nftables drop rules)
   iproute2 nftables
+  # the dashboard's browser test: a real Chromium driven through chromedriver by Selenium
+  chromium chromium-driver python3-selenium
   # benchmarks and figures
   libbenchmark-dev gnuplot-nox
 )

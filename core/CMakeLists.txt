@@ -36,7 +36,7 @@ comutar_module(distributed SOURCES dds_market.cpp dds_market_auctioneer.cpp dds_
 # The data plane on Fast DDS (the only module that uses Fast DDS and the generated types).
 comutar_module(dds SOURCES dds_data_plane.cpp participant_qos.cpp auction_codec.cpp framework_codec.cpp type_bindings.cpp recipient_filter.cpp
   task_codec.cpp task_topics.cpp clock_topic.cpp shm_cleaner.cpp ros2_bindings.cpp ros_discovery.cpp message_guard.cpp
-  presence_book.cpp secure_participant.cpp wire_limits.cpp
+  presence_book.cpp secure_participant.cpp wire_limits.cpp robot_state_topic.cpp
   DEPENDS dataplane security LIBRARIES comutar_msgs comutar_ros2_msgs fastrtps fastcdr)
 
 # A robot's body behind its standard ROS 2 topics (odom, scan, cmd_vel, map): docs/ros2.md.
@@ -45,7 +45,11 @@ comutar_module(ros2 SOURCES ros2_topics.cpp ros2_devices.cpp occupancy.cpp DEPEN
 # The task service: the dispatcher, its SQLite store and HTTP API (the only module that uses SQLite
 # and cpp-httplib).
 comutar_module(dispatch SOURCES task_store.cpp task_validation.cpp dispatcher.cpp dispatcher_roles.cpp task_client.cpp task_json.cpp task_table.cpp http_api.cpp
+  fleet_view.cpp dashboard.cpp
   DEPENDS distributed LIBRARIES SQLite::SQLite3 PkgConfig::HTTPLIB)
+# The dashboard's page is served from the source tree in a build tree, from share/comutar/web once installed.
+set_source_files_properties(src/dispatch/dashboard.cpp PROPERTIES
+  COMPILE_DEFINITIONS "COMUTAR_SOURCE_WEB_DIR=\"${PROJECT_SOURCE_DIR}/web\"")
 
 set(COMUTAR_CORE_MODULES model plugin manifest feasibility robot security dataplane allocation embedded distributed dds dispatch ros2)
 add_library(comutar_core SHARED)

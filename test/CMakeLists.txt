@@ -27,6 +27,11 @@ add_dependencies(task_supervisor_tests comutar_test_plugins)
 
 comutar_add_test(dispatch_tests LABEL unit SOURCES ${core_src}/dispatch/task_store_test.cpp LIBRARIES SQLite::SQLite3)
 
+# The HTTP API and the dashboard's streams through real HTTP clients, on domains 70 to 75.
+comutar_add_test(http_dashboard_tests LABEL integration SOURCES ${core_src}/dispatch/http_dashboard_test.cpp
+                 LIBRARIES PkgConfig::HTTPLIB)
+add_dependencies(http_dashboard_tests comutar_test_plugins)
+
 # Forks a participant and kills it: a binary of its own.
 comutar_add_test(shm_cleaner_tests LABEL unit SOURCES ${core_src}/dds/shm_cleaner_test.cpp LIBRARIES fastrtps fastcdr)
 
@@ -121,6 +126,14 @@ add_test(NAME dispatcher_http
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/dispatcher_http.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/test/data/quick ${PROJECT_BINARY_DIR}/test/plugins 216)
 set_tests_properties(dispatcher_http PROPERTIES LABELS "integration;dds" TIMEOUT 180)
+
+# The dashboard in a real browser (Debian's chromium, chromedriver, python3-selenium): two robot
+# processes, a task submitted from the page completes, another is cancelled; screenshots at
+# 1280x800 and 400x800 in test/artefacts/. Domain 76.
+add_test(NAME dashboard_browser
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/web/dashboard_browser.py $<TARGET_FILE:comutar>
+          ${CMAKE_CURRENT_SOURCE_DIR}/data/dashboard/scenario.json 76 ${CMAKE_CURRENT_BINARY_DIR}/artefacts)
+set_tests_properties(dashboard_browser PROPERTIES LABELS "integration;dds;web" TIMEOUT 300)
 # A hot standby dispatcher takes over from a killed one (about 30 s).
 add_test(NAME dispatcher_standby
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/dispatcher_standby.sh $<TARGET_FILE:comutar>

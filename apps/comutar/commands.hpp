@@ -111,6 +111,9 @@ struct DispatcherCommandOptions {
   double lease = 1.0;           // s without a beat after which a dispatcher counts as gone
   int http_port = -1;           // serve the HTTP API on this port (0: any free one); -1: none
   std::string http_host = "127.0.0.1";
+  std::string http_token;       // needed to submit and cancel over HTTP; empty: read-only
+  std::filesystem::path web;    // the dashboard's files; empty: the installed (or source) ones
+  std::filesystem::path world;  // drawn on the dashboard's map; empty: none
   std::vector<std::string> expect;  // robots to hear before supervising (up to expect_wait s)
   double expect_wait = 10.0;
   double holder_lease = kDefaultHolderLease;  // s a holder keeps a task unacknowledged (fencing); 0: no leases
@@ -140,6 +143,9 @@ struct SimOptions {
   double speed = 2.0;  // simulated seconds per wall-clock second, with `processes`
   double restart_after = 0.0;  // with `processes`: restart a robot process that died (s simulated; 0 never)
   std::optional<double> holder_lease;  // with `processes`: the dispatcher's --holder-lease (s wall clock; 0 none)
+  int http_port = -1;                  // with `processes`: the dispatcher's --http (its dashboard); -1: none
+  std::string http_host = "127.0.0.1";
+  std::string http_token;
 };
 int simulate(const CommonOptions& common, const DomainOptions& domain, const SimOptions& options);
 using simhost::SimServerOptions;

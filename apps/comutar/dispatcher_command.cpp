@@ -2,11 +2,14 @@
 #include <cctype>
 #include <atomic>
 #include <csignal>
+#include <fstream>
 #include <iostream>
 #include <mutex>
 
 #include "commands.hpp"
+#include "dispatch/dashboard.hpp"
 #include "dispatch/dispatcher.hpp"
+#include "dispatch/fleet_view.hpp"
 #include "dispatch/http_api.hpp"
 #include "model/format.hpp"
 
@@ -33,6 +36,40 @@ DispatcherOptions options_of(const DispatcherCommandOptions& options) {
   o.expect = options.expect;
   if (!o.expect.empty()) o.settle_max = options.expect_wait;  // how long to wait for robots, restored ones too
   return o;
+}
+
+// The HTTP side: the fleet view, the dashboard and the API (members go in reverse order: the
+// API first, then what it serves).
+struct Web {
+  std::unique_ptr<FleetView> fleet;
+  std::unique_ptr<Dashboard> dashboard;
+  std::unique_ptr<HttpApi> api;
+  bool dashboard_files = false;
+};
+
+Result<Web> start_web(DataPlane& plane, Dispatcher& d, const InformationTypeRegistry& types,
+                      const DispatcherCommandOptions& options) {
+  Web web;
+  DashboardOptions o;
+  o.web_dir = options.web.empty() ? default_web_dir() : options.web;
+  web.dashboard_files = !o.web_dir.empty();
+  if (!options.world.empty()) {
+    std::ifstream in(options.world);
+    auto world = nlohmann::json::parse(in, nullptr, false);
+    if (world.is_discarded() || !world.is_object()) {
+      return Error(ErrorCode::kInvalidArgument, "--world " + options.world.string() + ": not a JSON object (a world file)");
+    }
+    o.world = std::move(world);
+  }
+  COMUTAR_ASSIGN_OR_RETURN(web.fleet, FleetView::start(plane, types, options.id + "-dashboard"));
+  web.dashboard = std::make_unique<Dashboard>(d, web.fleet.get(), std::move(o));
+  HttpOptions h;
+  h.host = options.http_host;
+  h.port = options.http_port;
+  h.token = options.http_token;
+  h.dashboard = web.dashboard.get();
+  COMUTAR_ASSIGN_OR_RETURN(web.api, HttpApi::start(d, h));
+  return web;
 }
 
 }  // namespace
@@ -79,21 +116,26 @@ int dispatcher(const DomainOptions& domain, const DispatcherCommandOptions& opti
     std::lock_guard<std::mutex> lock(out);
     std::cout << "[" << options.id << "] " << line << "\n" << std::flush;
   });
-  std::unique_ptr<HttpApi> http;
+  Web web;
   if (options.http_port >= 0) {
-    auto api = HttpApi::start(**d, options.http_host, options.http_port);
-    if (!api) {
-      std::cerr << "error: " << api.error().message() << "\n";
+    auto started = start_web(**plane, **d, types, options);
+    if (!started) {
+      std::cerr << "error: " << started.error().message() << "\n";
       return 1;
     }
-    http = std::move(*api);
+    web = std::move(*started);
   }
+  const std::unique_ptr<HttpApi>& http = web.api;
   {
     std::lock_guard<std::mutex> lock(out);
     std::cout << "[" << options.id << "] on domain " << domain.domain << ", store " << options.store.string() << " ("
               << kept << " task(s)), mission time " << format_fixed((*d)->now()) << " s"
               << (options.sim_clock ? " (the simulator's, from rt/clock)" : "");
-    if (http) std::cout << ", HTTP on http://" << options.http_host << ":" << http->port() << "/api/tasks";
+    if (http) {
+      std::cout << ", HTTP on http://" << options.http_host << ":" << http->port() << "/ (dashboard"
+                << (web.dashboard_files ? "" : " files not found: the API only") << "; "
+                << (options.http_token.empty() ? "read-only, no --http-token" : "submit and cancel with the token") << ")";
+    }
     std::cout << "\n" << std::flush;
   }
   Status s = (*d)->run(g_stop);

@@ -165,9 +165,14 @@ struct Cli {
     d->add_flag("--sim-clock", dispatcher.sim_clock,
                 "mission time is the simulator's, heard on rt/clock (ROS 2's /clock), not the wall clock");
     d->add_flag("--quiet-steps", dispatcher.quiet_steps, "do not log each stored step (the store and the task table have them)");
-    d->add_option("--http", dispatcher.http_port, "serve the HTTP/JSON API on this port (0: any free one)")
+    d->add_option("--http", dispatcher.http_port, "serve the HTTP/JSON API and the dashboard on this port (0: any free one)")
         ->check(CLI::Range(0, 65535));
-    d->add_option("--http-host", dispatcher.http_host, "address the HTTP API listens on");
+    d->add_option("--http-host", dispatcher.http_host, "address the HTTP API listens on (default 127.0.0.1: this machine only)");
+    d->add_option("--http-token", dispatcher.http_token,
+                  "a token that submitting and cancelling over HTTP need (Authorization: Bearer TOKEN); without, HTTP is read-only");
+    d->add_option("--web", dispatcher.web, "the dashboard's files (default: share/comutar/web)")->check(CLI::ExistingDirectory);
+    d->add_option("--world", dispatcher.world, "a world file (the simulator's format) to draw on the dashboard's map")
+        ->check(CLI::ExistingFile);
     d->add_option("--priority", dispatcher.priority, "among standby dispatchers, the highest takes over first");
     d->add_option("--lease", dispatcher.lease, "seconds of silence after which a dispatcher counts as gone")
         ->check(CLI::PositiveNumber);
@@ -238,6 +243,10 @@ struct Cli {
     sm->add_option("--holder-lease", sim.holder_lease,
                    "with --processes: the dispatcher's --holder-lease (fencing, wall-clock seconds; default 2; 0: none)")
         ->check(CLI::Range(0.0, 60.0));
+    sm->add_option("--http", sim.http_port, "with --processes: the dispatcher serves its HTTP API and dashboard on this port")
+        ->check(CLI::Range(0, 65535));
+    sm->add_option("--http-host", sim.http_host, "with --processes: the address it listens on (default 127.0.0.1)");
+    sm->add_option("--http-token", sim.http_token, "with --processes: the token submitting and cancelling over HTTP need");
     add_domain(sm);
     ss->add_option("-o,--out", server.out, "record the run: logs and figures in this folder");
     ss->add_flag("--no-images{false}", server.images, "with -o: write the logs only");

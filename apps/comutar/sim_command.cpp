@@ -81,6 +81,9 @@ Result<RunOutcome> simulate_one(const CommonOptions& common, const DomainOptions
     so.security = domain.security;
     so.restart_after = options.restart_after;
     if (options.holder_lease) so.holder_lease = *options.holder_lease;
+    so.http_port = options.http_port;
+    so.http_host = options.http_host;
+    so.http_token = options.http_token;
     end_runs_on_signals();
     COMUTAR_ASSIGN_OR_RETURN(const simhost::SimServerSummary r, simhost::run_sim_server(domain.domain, domain.wait, so));
     std::cout << std::fixed << std::setprecision(1) << r.duration << " s simulated in " << r.wall_seconds
@@ -153,6 +156,10 @@ int simulate(const CommonOptions& common, const DomainOptions& domain, const Sim
   const bool several = options.scenarios.size() > 1;  // each into its own folder, then one figure
   if (options.restart_after > 0.0 && !options.processes) {
     std::cerr << "error: --restart-after restarts robot processes: it needs --processes (an embedded run has none)\n";
+    return 2;
+  }
+  if (options.http_port >= 0 && !options.processes) {
+    std::cerr << "error: --http is the dispatcher's: it needs --processes (an embedded run has no dispatcher)\n";
     return 2;
   }
   if (options.holder_lease && !options.processes) {

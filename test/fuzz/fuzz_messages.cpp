@@ -55,6 +55,7 @@ const Decoder kDecoders[] = {
     decode<msg::TaskReply, msg::TaskReplyPubSubType>,
     decode<msg::TaskStatus, msg::TaskStatusPubSubType>,
     decode<msg::DispatcherBeat, msg::DispatcherBeatPubSubType>,
+    decode<msg::RobotState, msg::RobotStatePubSubType>,
 };
 
 // The information types actions exchange and the ROS 2 messages of a robot's devices, through

@@ -143,7 +143,32 @@ msg::TaskStatus status() {
   return m;
 }
 
-// fuzz_messages' kBound, from index 18 on.
+msg::RobotState robot_state() {
+  msg::RobotState m;
+  m.robot_id("r1");
+  msg::ActionStateInfo a;
+  a.instance("transport");
+  a.state("active");
+  m.actions({a});
+  msg::ResourceState r;
+  r.name("bandwidth");
+  r.kind("bandwidth");
+  r.capacity(100);
+  r.travels(true);
+  msg::DemandValue load;
+  load.resource("bandwidth");
+  load.scalar(true);
+  load.amount(30);
+  r.load(load);
+  load.holder("r2/relay");
+  r.holds({load});
+  m.resources({r});
+  m.sampled(225);
+  m.admissible(200);
+  return m;
+}
+
+// fuzz_messages' kBound, from index 19 on.
 bool write_bound() {
   msg::RobotPose pose;
   pose.robot_id("r1");
@@ -168,11 +193,11 @@ bool write_bound() {
   grid.info().width(2);
   grid.info().height(2);
   grid.data({0, 100, -1, 0});
-  return write<msg::RobotPosePubSubType>(18, pose) && write<msg::RangeDataPubSubType>(19, scan) &&
-         write<msg::BoxPosePubSubType>(20, box) && write<msg::ObstaclesPubSubType>(21, obstacles) &&
-         write<msg::VelocityCommandPubSubType>(22, cmd) && write<nav_msgs::msg::OdometryPubSubType>(23, odom) &&
-         write<sensor_msgs::msg::LaserScanPubSubType>(24, laser) && write<geometry_msgs::msg::TwistPubSubType>(25, twist) &&
-         write<nav_msgs::msg::OccupancyGridPubSubType>(26, grid);
+  return write<msg::RobotPosePubSubType>(19, pose) && write<msg::RangeDataPubSubType>(20, scan) &&
+         write<msg::BoxPosePubSubType>(21, box) && write<msg::ObstaclesPubSubType>(22, obstacles) &&
+         write<msg::VelocityCommandPubSubType>(23, cmd) && write<nav_msgs::msg::OdometryPubSubType>(24, odom) &&
+         write<sensor_msgs::msg::LaserScanPubSubType>(25, laser) && write<geometry_msgs::msg::TwistPubSubType>(26, twist) &&
+         write<nav_msgs::msg::OccupancyGridPubSubType>(27, grid);
 }
 
 bool write_all() {
@@ -230,7 +255,7 @@ bool write_all() {
          write<msg::DemandMessagePubSubType>(12, demand()) && write<msg::RobotAnnouncementPubSubType>(13, presence()) &&
          write<msg::TaskRequestPubSubType>(14, task) && write<msg::TaskReplyPubSubType>(15, reply) &&
          write<msg::TaskStatusPubSubType>(16, status()) && write<msg::DispatcherBeatPubSubType>(17, beat) &&
-         write_bound();
+         write<msg::RobotStatePubSubType>(18, robot_state()) && write_bound();
 }
 
 }  // namespace

@@ -3,7 +3,8 @@
 # (Python's urllib): it listens on 127.0.0.1 by default; a bad task is a 400 with its JSON path
 # and stores nothing; 100 tasks posted back to back are each stored (201) and completed by two
 # robot processes (test/data/quick: four 'quick' actions each), none twice; a task shows its
-# history; unknown tasks are 404, and cancelling a finished one is a 409.
+# history; unknown tasks are 404, and cancelling a finished one is a 409. Submitting and
+# cancelling need the dispatcher's --http-token: without it a POST is a 401 and stores nothing.
 # Usage: dispatcher_http.sh <comutar executable> <quick robots dir> <test plugin dir> <domain id>
 set -euo pipefail
 comutar=$1
@@ -13,7 +14,7 @@ domain=$4
 source "$(dirname "$0")/prologue.sh"
 test_prologue dispatcher_http
 
-"$comutar" dispatcher --store "$work/tasks.db" --http 0 -d "$domain" > "$work/dispatcher.log" 2>&1 &
+"$comutar" dispatcher --store "$work/tasks.db" --http 0 --http-token t0ken -d "$domain" > "$work/dispatcher.log" 2>&1 &
 pids+=($!)
 for r in q1 q2; do
   "$comutar" -P "$plugins" robot "$dir/$r.json" -d "$domain" -t 300 > "$work/$r.log" 2>&1 &
@@ -30,14 +31,23 @@ import json, sys, time, urllib.error, urllib.request
 port, work = sys.argv[1], sys.argv[2]
 base = f"http://127.0.0.1:{port}/api/tasks"
 
-def call(method, url, body=None):
+def call(method, url, body=None, token="t0ken"):
     data = None if body is None else (body if isinstance(body, bytes) else json.dumps(body).encode())
-    req = urllib.request.Request(url, data=data, method=method, headers={"Content-Type": "application/json"})
+    headers = {"Content-Type": "application/json"}
+    if token:
+        headers["Authorization"] = "Bearer " + token
+    req = urllib.request.Request(url, data=data, method=method, headers=headers)
     try:
         with urllib.request.urlopen(req, timeout=15) as r:
             return r.status, json.loads(r.read())
     except urllib.error.HTTPError as e:
         return e.code, json.loads(e.read())
+
+# No token, or another: 401, nothing stored.
+for token in (None, "guess"):
+    code, reply = call("POST", base, {"kind": "quick"}, token=token)
+    assert code == 401 and "token" in reply["error"], (token, code, reply)
+print("http: a POST without the token is 401")
 
 # Bad tasks: 400 with the JSON path, nothing stored.
 for body, path in [({"kind": "quick", "params": {"ticks": "many"}}, "/params/ticks"),

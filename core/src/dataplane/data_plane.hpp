@@ -148,6 +148,8 @@ struct DemandMessage {
   std::string reason;
 };
 
+class RobotStateTopic;
+
 class DataPlane {
  public:
   virtual ~DataPlane() = default;
@@ -203,6 +205,8 @@ class DataPlane {
   virtual Result<TaskTopics*> tasks() = 0;
   // The simulated clock (rt/clock), created on first use.
   virtual Result<ClockTopic*> clock() = 0;
+  // Robots' states (dataplane/robot_state.hpp), created on first use.
+  virtual Result<RobotStateTopic*> robot_states() = 0;
   // This participant as a ROS 2 node, `name` in `ns` ("/" or "/fleet"), on ros_discovery_info
   // (docs/ros2.md): `ros2 node list` shows it. Its readers and writers are published again as
   // they are created.

@@ -36,6 +36,7 @@
 #include "dds/message_guard.hpp"
 #include "dds/participant_qos.hpp"
 #include "dds/presence_book.hpp"
+#include "dds/robot_state_topic.hpp"
 #include "dds/recipient_filter.hpp"
 #include "dds/secure_participant.hpp"
 #include "dds/shm_cleaner.hpp"
@@ -207,6 +208,17 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
     }
     return task_topics_.get();
   }
+  Result<RobotStateTopic*> robot_states() override {
+    std::lock_guard<std::mutex> lock(tasks_mutex_);
+    if (!state_topic_) {
+      auto speaks_for = [book = book_.get()](const std::string& robot, const dds::ParticipantKey& p) {
+        const std::vector<dds::ParticipantKey> holders = book->participants_of(robot);
+        return std::ranges::find(holders, p) != holders.end();
+      };
+      COMUTAR_ASSIGN_OR_RETURN(state_topic_, dds::make_robot_state_topic(participant_, publisher_, subscriber_, speaks_for));
+    }
+    return state_topic_.get();
+  }
   Result<ClockTopic*> clock() override {
     std::lock_guard<std::mutex> lock(tasks_mutex_);
     if (!clock_topic_) {
@@ -295,6 +307,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   std::mutex tasks_mutex_;
   std::unique_ptr<TaskTopics> task_topics_;  // created on first use (guarded by tasks_mutex_)
   std::unique_ptr<ClockTopic> clock_topic_;  // likewise
+  std::unique_ptr<RobotStateTopic> state_topic_;  // likewise
   std::unique_ptr<dds::RosDiscovery> ros_node_;  // advertise_ros_node's (guarded by tasks_mutex_)
 };
 
@@ -417,16 +430,19 @@ DdsDataPlane::~DdsDataPlane() {
   answers_.stop();
   std::unique_ptr<TaskTopics> tasks;
   std::unique_ptr<ClockTopic> clock;
+  std::unique_ptr<RobotStateTopic> states;
   std::unique_ptr<dds::RosDiscovery> node;
   {
     std::lock_guard<std::mutex> lock(tasks_mutex_);
     tasks = std::move(task_topics_);
     clock = std::move(clock_topic_);
+    states = std::move(state_topic_);
     node = std::move(ros_node_);
   }
   // Each deletes its endpoints, waiting for a callback in flight (which may need tasks_mutex_).
   tasks.reset();
   clock.reset();
+  states.reset();
   node.reset();
   participant_->delete_contained_entities();
   fdds::DomainParticipantFactory::get_instance()->delete_participant(participant_);

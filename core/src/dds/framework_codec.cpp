@@ -36,6 +36,43 @@ QueryAnswerMessage from_wire(const msg::QueryAnswer& m) {
           m.cost()};
 }
 
+std::optional<msg::DemandValue> value_to_wire(const DemandMessage::Value& v) {
+  msg::DemandValue w;
+  w.holder(v.holder);
+  w.resource(v.resource);
+  w.kind(v.kind);
+  if (const double* amount = std::get_if<double>(&v.value)) {
+    w.scalar(true);
+    w.amount(*amount);
+  } else if (const Region* region = std::get_if<Region>(&v.value)) {
+    w.nowhere(region->is_nowhere());
+    if (const auto& b = region->bounds()) w.stay_in({b->x0, b->x1, b->y0, b->y1});
+    std::vector<double> discs;
+    for (const Disc& disc : region->keep_out_discs()) discs.insert(discs.end(), {disc.x, disc.y, disc.radius});
+    w.keep_out(std::move(discs));
+  } else {
+    return std::nullopt;
+  }
+  return w;
+}
+
+DemandMessage::Value value_from_wire(const msg::DemandValue& w) {
+  DemandMessage::Value v{w.holder(), w.resource(), w.kind(), 0.0};
+  if (w.scalar()) {
+    v.value = w.amount();
+    return v;
+  }
+  Region region = w.nowhere() ? Region::nowhere() : Region::everywhere();
+  if (w.stay_in().size() == 4) {
+    region = region.intersect(Region::box(w.stay_in()[0], w.stay_in()[1], w.stay_in()[2], w.stay_in()[3]));
+  }
+  for (std::size_t i = 0; i + 2 < w.keep_out().size(); i += 3) {
+    region.keep_out({w.keep_out()[i], w.keep_out()[i + 1], w.keep_out()[i + 2]});
+  }
+  v.value = std::move(region);
+  return v;
+}
+
 Result<msg::DemandMessage> to_wire(const DemandMessage& d) {
   msg::DemandMessage m;
   m.kind(static_cast<msg::DemandKind>(d.kind));
@@ -44,24 +81,12 @@ Result<msg::DemandMessage> to_wire(const DemandMessage& d) {
   m.owner(d.owner);
   m.holder(d.holder);
   for (const DemandMessage::Value& v : d.demands) {
-    msg::DemandValue w;
-    w.holder(v.holder);
-    w.resource(v.resource);
-    w.kind(v.kind);
-    if (const double* amount = std::get_if<double>(&v.value)) {
-      w.scalar(true);
-      w.amount(*amount);
-    } else if (const Region* region = std::get_if<Region>(&v.value)) {
-      w.nowhere(region->is_nowhere());
-      if (const auto& b = region->bounds()) w.stay_in({b->x0, b->x1, b->y0, b->y1});
-      std::vector<double> discs;
-      for (const Disc& disc : region->keep_out_discs()) discs.insert(discs.end(), {disc.x, disc.y, disc.radius});
-      w.keep_out(std::move(discs));
-    } else {
+    auto w = value_to_wire(v);
+    if (!w) {
       return Error(ErrorCode::kInvalidArgument, "the demand on " + v.resource + "@" + d.owner + " is a plugin-defined " +
                                                     v.kind + " value, which cannot travel to another robot");
     }
-    m.demands().push_back(std::move(w));
+    m.demands().push_back(std::move(*w));
   }
   m.admitted(d.admitted);
   m.refusals(d.refusals);
@@ -78,22 +103,7 @@ std::optional<DemandMessage> from_wire(const msg::DemandMessage& m) {
   d.sender = m.sender();
   d.owner = m.owner();
   d.holder = m.holder();
-  for (const msg::DemandValue& w : m.demands()) {
-    DemandMessage::Value v{w.holder(), w.resource(), w.kind(), 0.0};
-    if (!w.scalar()) {
-      Region region = w.nowhere() ? Region::nowhere() : Region::everywhere();
-      if (w.stay_in().size() == 4) {
-        region = region.intersect(Region::box(w.stay_in()[0], w.stay_in()[1], w.stay_in()[2], w.stay_in()[3]));
-      }
-      for (std::size_t i = 0; i + 2 < w.keep_out().size(); i += 3) {
-        region.keep_out({w.keep_out()[i], w.keep_out()[i + 1], w.keep_out()[i + 2]});
-      }
-      v.value = std::move(region);
-    } else {
-      v.value = w.amount();
-    }
-    d.demands.push_back(std::move(v));
-  }
+  for (const msg::DemandValue& w : m.demands()) d.demands.push_back(value_from_wire(w));
   d.admitted = m.admitted();
   d.refusals = m.refusals();
   d.explanations = m.explanations();
@@ -165,6 +175,66 @@ RobotPresence from_wire(const msg::RobotAnnouncement& a) {
                            std::isnan(res.capacity()) ? std::nullopt : std::optional<double>(res.capacity())});
   }
   return p;
+}
+
+msg::RobotState to_wire(const RobotStateMessage& s) {
+  msg::RobotState m;
+  m.robot_id(s.robot_id);
+  m.mission_time(s.mission_time);
+  for (const auto& a : s.actions) {
+    msg::ActionStateInfo w;
+    w.instance(a.instance);
+    w.state(a.state);
+    m.actions().push_back(std::move(w));
+  }
+  for (const auto& r : s.resources) {
+    msg::ResourceState w;
+    w.name(r.name);
+    w.kind(r.kind);
+    w.capacity(r.capacity.value_or(std::nan("")));
+    w.text(r.text);
+    if (r.load) {
+      if (auto v = value_to_wire({"", r.name, r.kind, *r.load})) {
+        w.travels(true);
+        w.load(std::move(*v));
+      }
+    }
+    for (const DemandMessage::Value& h : r.holds) {
+      if (auto v = value_to_wire(h)) w.holds().push_back(std::move(*v));
+    }
+    m.resources().push_back(std::move(w));
+  }
+  m.sampled(s.sampled);
+  m.outside(s.outside);
+  m.blocked(s.blocked);
+  m.refused(s.refused);
+  m.admissible(s.admissible);
+  m.stopped_because(s.stopped_because);
+  return m;
+}
+
+RobotStateMessage from_wire(const msg::RobotState& m) {
+  RobotStateMessage s;
+  s.robot_id = m.robot_id();
+  s.mission_time = m.mission_time();
+  for (const auto& a : m.actions()) s.actions.push_back({a.instance(), a.state()});
+  for (const auto& w : m.resources()) {
+    RobotStateMessage::Resource r;
+    r.name = w.name();
+    r.kind = w.kind();
+    if (!std::isnan(w.capacity())) r.capacity = w.capacity();
+    if (w.travels()) r.load = value_from_wire(w.load()).value;
+    r.text = w.text();
+    for (const auto& h : w.holds()) r.holds.push_back(value_from_wire(h));
+    s.resources.push_back(std::move(r));
+  }
+  s.sampled = m.sampled();
+  s.outside = m.outside();
+  s.blocked = m.blocked();
+  s.refused = m.refused();
+  s.admissible = m.admissible();
+  s.stopped_because = m.stopped_because();
+  return s;
 }
 
 }  // namespace comutar

@@ -216,6 +216,50 @@ TEST(DemandWire, EveryKindRoundTripsAndAKindOffTheSetIsDropped) {
   EXPECT_FALSE(from_wire(unknown).has_value()) << "a kind no robot knows is not handled as one it knows";
 }
 
+// A robot's state keeps its actions, scalar and region loads and the demands behind them through
+// the codec and CDR; a plugin-defined load travels as its description only.
+TEST(RobotStateWire, LoadsRegionsAndHoldsRoundTripAndACustomLoadIsItsTextOnly) {
+  RobotStateMessage s;
+  s.robot_id = "r1";
+  s.mission_time = 12.5;
+  s.actions = {{"transport", "active"}, {"survey", "failed"}};
+  Region stay = Region::box(-3, 3, -2, 2);
+  stay.keep_out({1, 1, 0.5});
+  s.resources.push_back({"bandwidth", "bandwidth", 100.0, 42.0, "42 Mb/s", {{"r1/relay", "bandwidth", "bandwidth", 30.0},
+                                                                            {"r2/relay", "bandwidth", "bandwidth", 12.0}}});
+  s.resources.push_back({"position", "position", std::nullopt, stay, "box", {{"r1/transport", "position", "position", stay}}});
+  s.resources.push_back({"tokens", "tokens", std::nullopt, std::nullopt, "two tokens", {}});
+  s.sampled = 225;
+  s.admissible = 180;
+  s.stopped_because = "told to";
+  msg::RobotState wire = to_wire(s);
+  msg::RobotStatePubSubType type;
+  eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&wire)());
+  ASSERT_TRUE(type.serialize(&wire, &payload));
+  msg::RobotState decoded;
+  ASSERT_TRUE(type.deserialize(&payload, &decoded));
+  const RobotStateMessage back = from_wire(decoded);
+  EXPECT_EQ(back.robot_id, "r1");
+  EXPECT_DOUBLE_EQ(back.mission_time, 12.5);
+  ASSERT_EQ(back.actions.size(), 2u);
+  EXPECT_EQ(back.actions[1].state, "failed");
+  ASSERT_EQ(back.resources.size(), 3u);
+  EXPECT_DOUBLE_EQ(*back.resources[0].capacity, 100.0);
+  EXPECT_DOUBLE_EQ(std::get<double>(*back.resources[0].load), 42.0);
+  ASSERT_EQ(back.resources[0].holds.size(), 2u);
+  EXPECT_EQ(back.resources[0].holds[1].holder, "r2/relay");
+  EXPECT_FALSE(back.resources[1].capacity.has_value());
+  const Region& region = std::get<Region>(*back.resources[1].load);
+  EXPECT_TRUE(region.contains(-2, -1));
+  EXPECT_FALSE(region.contains(1, 1)) << "the keep-out disc came through";
+  EXPECT_FALSE(region.contains(3.5, 0));
+  EXPECT_FALSE(back.resources[2].load.has_value());
+  EXPECT_EQ(back.resources[2].text, "two tokens");
+  EXPECT_EQ(back.sampled, 225u);
+  EXPECT_EQ(back.admissible, 180u);
+  EXPECT_EQ(back.stopped_because, "told to");
+}
+
 // A task table entry keeps every field through the codec and CDR (a standby takes over from
 // it: round and cost re-attach the coalition, gave_up keeps who may not bid again), and a state
 // off the service's set is refused rather than sent.

@@ -2,6 +2,7 @@
 
 #include <httplib.h>
 
+#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <future>
@@ -26,11 +27,26 @@ void send_error(httplib::Response& res, int status, const std::string& why) { se
 
 struct HttpApi::Impl {
   Dispatcher& dispatcher;
+  HttpOptions options;
   httplib::Server server;
   std::thread thread;
   std::atomic<std::uint64_t> next{1};
 
-  explicit Impl(Dispatcher& d) : dispatcher(d) {}
+  Impl(Dispatcher& d, HttpOptions o) : dispatcher(d), options(std::move(o)) {}
+
+  // Whether a request that changes the table may: false with the error response set.
+  bool allowed(const httplib::Request& req, httplib::Response& res) const {
+    if (options.token.empty()) {
+      send_error(res, 403, "read-only: this dispatcher was started without --http-token, so nothing can be submitted or cancelled over HTTP");
+      return false;
+    }
+    if (req.get_header_value("Authorization") != "Bearer " + options.token) {
+      res.set_header("WWW-Authenticate", "Bearer");
+      send_error(res, 401, "a token is needed: send 'Authorization: Bearer <the dispatcher's --http-token>'");
+      return false;
+    }
+    return true;
+  }
 
   // One request through the dispatcher's one code path; its reply, or none within `timeout`.
   std::optional<TaskReplyMessage> ask(TaskRequestMessage request, const httplib::Request& from, double timeout) {
@@ -44,6 +60,7 @@ struct HttpApi::Impl {
   }
 
   void submit(const httplib::Request& req, httplib::Response& res) {
+    if (!allowed(req, res)) return;
     auto entry = parse_task_entry(req.body, false);
     if (!entry.ok()) {
       return send_error(res, 400, issues_on_one_line(entry.errors) + " (nothing stored)");
@@ -59,6 +76,7 @@ struct HttpApi::Impl {
   }
 
   void cancel(const httplib::Request& req, httplib::Response& res) {
+    if (!allowed(req, res)) return;
     const std::string id = req.matches[1];
     if (!dispatcher.status(id)) return send_error(res, 404, "no task " + id);
     TaskRequestMessage request;
@@ -85,9 +103,10 @@ struct HttpApi::Impl {
     });
     server.Delete(R"(/api/tasks/([A-Za-z0-9_\-]+))",
                   [this](const httplib::Request& req, httplib::Response& res) { cancel(req, res); });
+    if (options.dashboard != nullptr) options.dashboard->add_routes(server);
     server.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
       if (!res.body.empty()) return;
-      send_error(res, res.status, req.method + " " + req.path + (res.status == 404 ? ": no such resource (the API is /api/tasks)"
+      send_error(res, res.status, req.method + " " + req.path + (res.status == 404 ? ": no such resource (the API is /api/tasks, the dashboard /)"
                                                                                   : ": refused (HTTP " + std::to_string(res.status) + ")"));
     });
     server.set_exception_handler([](const httplib::Request&, httplib::Response& res, std::exception_ptr) {
@@ -98,9 +117,14 @@ struct HttpApi::Impl {
 
 HttpApi::HttpApi(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
 
-Result<std::unique_ptr<HttpApi>> HttpApi::start(Dispatcher& dispatcher, const std::string& host, int port) {
-  auto impl = std::make_unique<Impl>(dispatcher);
+Result<std::unique_ptr<HttpApi>> HttpApi::start(Dispatcher& dispatcher, const HttpOptions& options) {
+  auto impl = std::make_unique<Impl>(dispatcher, options);
+  const std::size_t threads = std::max<std::size_t>(2, options.threads);
+  impl->server.new_task_queue = [threads] { return new httplib::ThreadPool(threads); };
+  impl->server.set_payload_max_length(1 << 20);  // a task entry is small; a larger body is refused (413)
   impl->routes();
+  const std::string& host = options.host;
+  const int port = options.port;
   int bound = port;
   if (port == 0) {
     bound = impl->server.bind_to_any_port(host.c_str());
@@ -119,6 +143,7 @@ Result<std::unique_ptr<HttpApi>> HttpApi::start(Dispatcher& dispatcher, const st
 }
 
 HttpApi::~HttpApi() {
+  if (impl_->options.dashboard != nullptr) impl_->options.dashboard->stop();  // its streams end
   impl_->server.stop();
   if (impl_->thread.joinable()) impl_->thread.join();
 }

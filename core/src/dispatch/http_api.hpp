@@ -6,20 +6,32 @@
 //   GET    /api/tasks       200 [task, ...]
 //   GET    /api/tasks/{id}  200 task with its history; 404
 //   DELETE /api/tasks/{id}  200 {"id", "state": "cancelled"}; 404 unknown; 409 final already
+// and the dashboard's page and streams (dispatch/dashboard.hpp). Reading is open to whoever
+// reaches the address; POST and DELETE need the token given (`Authorization: Bearer TOKEN`):
+// 401 without it or with another, 403 when no token was given (a read-only service).
 #pragma once
 
 #include <memory>
 #include <string>
 
 #include "comutar/result.hpp"
+#include "dispatch/dashboard.hpp"
 #include "dispatch/dispatcher.hpp"
 
 namespace comutar {
 
+struct HttpOptions {
+  std::string host = "127.0.0.1";
+  int port = 0;             // 0: any free one
+  std::string token;        // empty: read-only
+  Dashboard* dashboard = nullptr;  // its routes too, when given (it outlives the API)
+  std::size_t threads = 64; // connections served at once (each open event stream holds one)
+};
+
 class HttpApi {
  public:
-  // Listens on host:port (port 0: any free one) on a thread of its own.
-  static Result<std::unique_ptr<HttpApi>> start(Dispatcher& dispatcher, const std::string& host, int port);
+  // Listens on a thread of its own.
+  static Result<std::unique_ptr<HttpApi>> start(Dispatcher& dispatcher, const HttpOptions& options);
   ~HttpApi();
   int port() const { return port_; }
 

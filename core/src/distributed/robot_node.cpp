@@ -1,5 +1,8 @@
 #include "distributed/robot_node.hpp"
 
+#include <spdlog/spdlog.h>
+
+#include "dataplane/robot_state.hpp"
 #include "model/format.hpp"
 #include "model/version.hpp"
 #include "comutar/types.hpp"
@@ -133,6 +136,43 @@ ScriptEvent RobotNode::apply(const ScriptStep& step) {
   return apply_script_step(*robot_, step);
 }
 
+namespace {
+
+// What the robot says of itself on rt/comutar/robot_states (dataplane/robot_state.hpp).
+RobotStateMessage state_of(const Robot& robot, Time t) {
+  RobotStateMessage s;
+  s.robot_id = robot.id();
+  s.mission_time = t;
+  for (const std::string& inst : robot.instances()) {
+    if (auto st = robot.state(inst)) s.actions.push_back({inst, to_string(*st)});
+  }
+  const ResourceLedger& ledger = robot.ledger();
+  const auto holds = ledger.holds(t);
+  for (const ResourceUsage& u : ledger.usage(t)) {
+    RobotStateMessage::Resource r;
+    r.name = u.resource;
+    r.kind = u.kind;
+    if (const double* cap = std::get_if<double>(&u.capacity)) r.capacity = *cap;
+    if (!std::holds_alternative<std::shared_ptr<const CustomResourceValue>>(u.load)) r.load = u.load;
+    if (auto kind = ledger.kind_of(u.resource)) r.text = kind->describe(u.load);
+    for (const ResourceLedger::Hold& h : holds) {
+      if (h.resource == u.resource) r.holds.push_back({h.holder, h.resource, u.kind, h.value});
+    }
+    s.resources.push_back(std::move(r));
+  }
+  const MotionReport& w = robot.last_motion();
+  auto n = [](std::size_t k) { return static_cast<std::uint32_t>(k); };
+  s.sampled = n(w.sampled);
+  s.outside = n(w.outside);
+  s.blocked = n(w.blocked);
+  s.refused = n(w.refused);
+  s.admissible = n(w.admissible);
+  s.stopped_because = w.stopped_because;
+  return s;
+}
+
+}  // namespace
+
 void RobotNode::step(Time t) {
   if (market_) (void)market_->before_step(t);  // before anything moves
   MutexLock lock(mutex_);
@@ -151,8 +191,18 @@ void RobotNode::step(Time t) {
     next_report_ = t + 0.5;
     last_report_wall_ = wall;
     market_->report_progress(*robot_, t);
+    publish_state(t);
   }
   queries_->tick();
+}
+
+void RobotNode::publish_state(Time t) {
+  auto topic = plane_->robot_states();
+  Status published = topic.ok() ? (*topic)->publish(state_of(*robot_, t)) : Status(topic.error());
+  if (!published.ok() && !state_error_logged_) {  // once: the dashboard misses it, the robot works on
+    spdlog::warn("[{}] {}", robot_->id(), published.message());
+    state_error_logged_ = true;
+  }
 }
 
 std::vector<std::string> RobotNode::resumed_after(double paused, Time t, Time last_ran) {

@@ -92,8 +92,11 @@ class RobotNode final : public ResourceDirectory {
   std::unique_ptr<DdsMarket> market_;
   std::unique_ptr<DemandExchange> demands_;  // outlives robot_, which points at its proxies
   std::vector<Output> outputs_;
+  // Its state on rt/comutar/robot_states, with each progress report (under the mutex).
+  void publish_state(Time t) COMUTAR_REQUIRES(mutex_);
   double next_report_ = 0.0;
   std::chrono::steady_clock::time_point last_report_wall_{};
+  bool state_error_logged_ = false;
   RobotPresence presence_;  // what join() announces
   DdsMarketOptions market_options_;
   const InformationTypeRegistry* types_ = nullptr;

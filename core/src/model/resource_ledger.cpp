@@ -130,6 +130,16 @@ std::vector<ResourceUsage> ResourceLedger::usage(Time t) const {
   return out;
 }
 
+std::vector<ResourceLedger::Hold> ResourceLedger::holds(Time t) const {
+  std::vector<Hold> out;
+  for (const Demand& d : demands_) {
+    auto it = resources_.find(d.resource);
+    if (it == resources_.end()) continue;
+    if (auto v = evaluate(d, *it->second.kind, t)) out.push_back({d.holder, d.resource, std::move(*v)});
+  }
+  return out;
+}
+
 std::vector<std::string> ResourceLedger::holders() const {
   std::set<std::string> s;
   for (const Demand& d : demands_) s.insert(d.holder);

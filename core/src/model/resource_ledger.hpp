@@ -66,6 +66,12 @@ class ResourceLedger final : public DemandTarget {
   // nullopt when this owner has no such resource.
   std::optional<ResourceValue> load(std::string_view resource, Time t, const std::set<std::string>& excluding = {}) const;
   std::vector<std::string> holders() const;
+  // Each demand reserved, with its value at t (one whose φ fails at t is left out).
+  struct Hold {
+    std::string holder, resource;
+    ResourceValue value;
+  };
+  std::vector<Hold> holds(Time t) const;
   std::size_t demand_count() const { return demands_.size(); }
 
  private:

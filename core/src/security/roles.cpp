@@ -37,6 +37,7 @@ std::vector<std::string> robot_topics(const std::string& name) {
           "rt/comutar/progress",
           "rt/comutar/demands",
           "rt/comutar/query_answers",
+          "rt/comutar/robot_states",
           "rt/" + name + "/*"};  // its sensor databases and its body's commands, under its own name
 }
 

@@ -29,6 +29,11 @@ Result<std::unique_ptr<DispatcherProcess>> DispatcherProcess::start(const Dispat
   args.insert(args.end(), {"--transport", transport_name(options.transport)});
   if (!options.security.empty()) args.insert(args.end(), {"--security", options.security});
   args.insert(args.end(), {"--holder-lease", format_number(options.holder_lease)});
+  if (options.http_port >= 0) {
+    args.insert(args.end(), {"--http", std::to_string(options.http_port), "--http-host", options.http_host});
+    if (!options.http_token.empty()) args.insert(args.end(), {"--http-token", options.http_token});
+    if (!options.world.empty()) args.insert(args.end(), {"--world", options.world.string()});
+  }
   if (!options.expect.empty()) {
     std::string ids;
     for (const std::string& id : options.expect) ids += (ids.empty() ? "" : ",") + id;

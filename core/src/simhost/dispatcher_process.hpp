@@ -29,6 +29,9 @@ struct DispatcherProcessOptions {
   double expect_wait = 0.0;
   double holder_lease = kDefaultHolderLease;  // --holder-lease
   std::string security;                       // its identity folder (--security); empty: off
+  int http_port = -1;                         // --http (its dashboard); -1: none
+  std::string http_host = "127.0.0.1", http_token;
+  std::filesystem::path world;                // --world, drawn on the dashboard's map
 };
 
 class DispatcherProcess {

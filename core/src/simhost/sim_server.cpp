@@ -318,8 +318,11 @@ Status SimServer::start_dispatcher() {
     store_ = options_.out / "tasks.db";
   }
   const std::string security = options_.security.empty() ? std::string() : (fleet_folder() / "dispatcher").string();
-  DispatcherProcessOptions o{options_.self,       store_, domain_, scenario_.supervision, "dispatcher", options_.transport, {},
-                             0.0, options_.holder_lease, security};
+  DispatcherProcessOptions o{.self = options_.self, .store = store_, .domain = domain_, .supervision = scenario_.supervision,
+                             .id = "dispatcher", .transport = options_.transport, .expect = {}, .expect_wait = 0.0,
+                             .holder_lease = options_.holder_lease, .security = security,
+                             .http_port = options_.http_port, .http_host = options_.http_host,
+                             .http_token = options_.http_token, .world = options_.scenario.parent_path() / scenario_.world};
   // The robots there from the start are heard before anything is announced (as long as this
   // process waits for them itself).
   for (const RobotPlacement& place : scenario_.robots) {

@@ -42,6 +42,8 @@ struct SimServerOptions {
   // many simulated seconds later (simhost::RobotProcessOptions::restart_after); 0: never.
   double restart_after = 0.0;
   double holder_lease = kDefaultHolderLease;  // the dispatcher's --holder-lease (fencing); 0: none
+  int http_port = -1;  // the dispatcher's --http (with spawn_robots): its API and dashboard; -1: none
+  std::string http_host = "127.0.0.1", http_token;
 };
 
 struct SimServerSummary {

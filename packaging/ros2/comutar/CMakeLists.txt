@@ -6,6 +6,7 @@ find_package(builtin_interfaces REQUIRED)
 find_package(rosidl_default_generators REQUIRED)
 rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/ActionInfo.msg"
+  "msg/ActionStateInfo.msg"
   "msg/AnnouncedTask.msg"
   "msg/Announcement.msg"
   "msg/Award.msg"
@@ -28,8 +29,10 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/QueryRequest.msg"
   "msg/RangeData.msg"
   "msg/ResourceInfo.msg"
+  "msg/ResourceState.msg"
   "msg/RobotAnnouncement.msg"
   "msg/RobotPose.msg"
+  "msg/RobotState.msg"
   "msg/StartReport.msg"
   "msg/TaskAnswer.msg"
   "msg/TaskAward.msg"

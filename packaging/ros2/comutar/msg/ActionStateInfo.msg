@@ -1,0 +1,2 @@
+string instance
+string state  # idle, active, failed
