@@ -45,6 +45,7 @@ struct Web {
   std::unique_ptr<Dashboard> dashboard;
   std::unique_ptr<HttpApi> api;
   bool dashboard_files = false;
+  std::filesystem::path web_dir;
 };
 
 Result<Web> start_web(DataPlane& plane, Dispatcher& d, const InformationTypeRegistry& types,
@@ -53,6 +54,7 @@ Result<Web> start_web(DataPlane& plane, Dispatcher& d, const InformationTypeRegi
   DashboardOptions o;
   o.web_dir = options.web.empty() ? default_web_dir() : options.web;
   web.dashboard_files = !o.web_dir.empty();
+  web.web_dir = o.web_dir;
   if (!options.world.empty()) {
     std::ifstream in(options.world);
     auto world = nlohmann::json::parse(in, nullptr, false);
@@ -132,8 +134,8 @@ int dispatcher(const DomainOptions& domain, const DispatcherCommandOptions& opti
               << kept << " task(s)), mission time " << format_fixed((*d)->now()) << " s"
               << (options.sim_clock ? " (the simulator's, from rt/clock)" : "");
     if (http) {
-      std::cout << ", HTTP on http://" << options.http_host << ":" << http->port() << "/ (dashboard"
-                << (web.dashboard_files ? "" : " files not found: the API only") << "; "
+      std::cout << ", HTTP on http://" << options.http_host << ":" << http->port() << "/ (dashboard "
+                << (web.dashboard_files ? "from " + web.web_dir.string() : "files not found: the API only") << "; "
                 << (options.http_token.empty() ? "read-only, no --http-token" : "submit and cancel with the token") << ")";
     }
     std::cout << "\n" << std::flush;

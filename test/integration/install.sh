@@ -23,7 +23,7 @@ done
 for f in share/comutar/idl/comutar/msg/Auction.idl share/comutar/idl/comutar/msg/Framework.idl \
          share/comutar/idl/sensor_msgs/msg/LaserScan.idl share/comutar/idl/rmw_dds_common/msg/ParticipantEntitiesInfo.idl \
          share/comutar/ros2/comutar/package.xml share/comutar/ros2/comutar/msg/RobotAnnouncement.msg \
-         share/comutar/schemas/robot.schema.json \
+         share/comutar/schemas/robot.schema.json share/comutar/web/index.html share/comutar/web/dashboard.js \
          share/comutar/schemas/scenario.schema.json share/comutar/examples/scenarios/box_push/scenario.json \
          share/doc/comutar/plugin-guide.md share/doc/comutar/LICENSE share/doc/comutar/README.md; do
   [[ -f "$prefix/$f" ]] || fail "$f is not installed"
@@ -56,6 +56,16 @@ done
   fail "Fig. 4 across processes failed with the installed CLI"
 grep -q "all tasks completed" "$work/fig4.log" || fail "Fig. 4 across processes did not complete"
 
+# The installed dispatcher serves the installed dashboard.
+"$comutar" dispatcher --store "$work/tasks.db" --http 0 -d 211 > "$work/dispatcher.log" 2>&1 &
+dispatcher=$!
+pids+=($dispatcher)
+wait_for "$work/dispatcher.log" "dashboard from $prefix/share/comutar/web" 10 ||
+  fail "the installed dispatcher does not serve the installed dashboard: $(cat "$work/dispatcher.log")"
+port=$(grep -o "127.0.0.1:[0-9]*" "$work/dispatcher.log" | cut -d: -f2)
+curl -sf "http://127.0.0.1:$port/" | grep -q "dashboard.js" || fail "the installed dashboard's page is not served"
+kill "$dispatcher"
+
 # pkg-config: a plugin built by hand against the installed SDK.
 export PKG_CONFIG_PATH="$prefix/lib/pkgconfig"
 [[ $(pkg-config --variable=plugindir comutar) -ef "$plugins" ]] || fail "pkg-config's plugindir is not $plugins"
@@ -84,9 +94,10 @@ for dep in libfastrtps libfcl libspdlog libstdc++6; do
 done
 dpkg-deb -c "$deb" > "$work/contents.txt"
 for f in ./usr/bin/comutar ./usr/lib/comutar/plugins/libcomutar_transport.so ./usr/share/comutar/idl/comutar/msg/Auction.idl \
+         ./usr/share/comutar/web/index.html \
          ./usr/share/doc/comutar/LICENSE ./usr/lib/pkgconfig/comutar.pc; do
   grep -q " $f\$" "$work/contents.txt" || fail "the .deb has no $f"
 done
 dpkg-deb -x "$deb" "$work/root"
 file "$work/root/usr/bin/comutar" | grep -q ", stripped" || fail "the packaged executable is not stripped"
-echo "install: 11 plugins, $idl_count IDL files (idlc takes each), the ROS 2 package, schemas, examples, docs; the installed CLI ran the README's scenarios; pkg-config and the .deb work"
+echo "install: 11 plugins, $idl_count IDL files (idlc takes each), the ROS 2 package, schemas, examples, docs, the dashboard; the installed CLI ran the README's scenarios; pkg-config and the .deb work"
