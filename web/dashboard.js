@@ -267,11 +267,99 @@ function formTask() {
   return task;
 }
 
+// ---- auctions: each round's bids and refusals, and the winner's coalition as a graph ----
+// Which member feeds which: each member's inputs, from its robot's state, whose source is
+// another member of the coalition ("<robot>/<instance>/<port>").
+function coalitionEdges(members, robots) {
+  const byId = new Map(robots.map((r) => [r.id, r]));
+  const edges = [];
+  for (const m of members) {
+    const [robot, instance] = m.split("/");
+    const action = ((byId.get(robot) || {}).actions || []).find((a) => a.instance === instance);
+    for (const input of (action && action.inputs) || []) {
+      const from = input.source.split("/").slice(0, 2).join("/");
+      if (members.includes(from) && from !== m) edges.push({ from, to: m, port: input.port });
+    }
+  }
+  return edges;
+}
+const roundEdges = new Map();  // a round's edges as seen while it ran (inputs go when it ends)
+function coalitionGraph(key, members, robots) {
+  const seen = roundEdges.get(key) || new Map();
+  for (const e of coalitionEdges(members, robots)) seen.set(`${e.from}>${e.to}`, e);
+  roundEdges.set(key, seen);
+  const edges = [...seen.values()];
+  const level = new Map(members.map((m) => [m, 0]));  // producers left, consumers right
+  for (let pass = 0; pass < members.length; pass++) {
+    for (const e of edges) level.set(e.to, Math.max(level.get(e.to), level.get(e.from) + 1));
+  }
+  const columns = [];
+  for (const m of members) (columns[level.get(m)] = columns[level.get(m)] || []).push(m);
+  const rows = Math.max(1, ...columns.map((c) => (c ? c.length : 0)));
+  const w = 140, h = 26, at = new Map();
+  const width = Math.max(1, columns.length) * w, height = rows * h + 4;
+  const g = svg("svg", { class: "coalition", viewBox: `0 0 ${width} ${height}`, width, height,
+                         "data-members": members.join(" ") });
+  columns.forEach((col, x) => (col || []).forEach((m, y) => at.set(m, [x * w + 4, y * h + 4])));
+  for (const e of edges) {
+    const [x1, y1] = at.get(e.from), [x2, y2] = at.get(e.to);
+    g.append(svg("line", { x1: x1 + 96, y1: y1 + 9, x2: x2 - 4, y2: y2 + 9, stroke: "#6a7282", "stroke-width": 1,
+                           "data-edge": `${e.from}>${e.to}` }));
+    g.append(svg("polygon", { points: `${x2},${y2 + 9} ${x2 - 5},${y2 + 6} ${x2 - 5},${y2 + 12}`, fill: "#6a7282" }));
+    const port = svg("text", { x: (x1 + 96 + x2) / 2 - 8, y: (y1 + y2) / 2 + 6, fill: "#6a7282" });
+    port.textContent = e.port;
+    g.append(port);
+  }
+  for (const [m, [x, y]] of at) {
+    const c = colorOf(m.split("/")[0]);
+    g.append(svg("rect", { x, y, width: 96, height: 18, rx: 3, fill: c, "fill-opacity": 0.15, stroke: c }));
+    const t = svg("text", { x: x + 4, y: y + 12.5, fill: "#1d2330" });
+    t.textContent = m;
+    g.append(t);
+  }
+  return g;
+}
+function drawAuctions(auctions, robots) {
+  const list = $("auction-list");
+  for (const a of auctions) {  // note what feeds what while the round's coalition runs
+    if (a.winner) coalitionGraph(`${a.task}@${a.t}`, a.winner.coalition, robots);
+  }
+  const edges = [...roundEdges.values()].reduce((n, m) => n + m.size, 0);
+  const key = JSON.stringify(auctions.map((a) => [a.t, a.task])) + edges;
+  if (list.dataset.key === key) return;  // unchanged: keep the reader's scroll
+  list.dataset.key = key;
+  list.replaceChildren();
+  if (!auctions.length) list.append(el("p", { class: "empty" }, "no round yet"));
+  for (const a of auctions.slice(0, 12)) {
+    const round = el("div", { class: "round", "data-task": a.task });
+    const joint = a.round_tasks > 1 ? `, a joint round of ${a.round_tasks}` : "";
+    round.append(el("h3", {}, `t=${fixed(a.t)} ${a.task} (${a.kind}): ${a.bids.length} bid(s), ${a.messages} messages${joint}`));
+    const table = el("table");
+    for (const b of a.bids) {
+      const won = a.winner && a.winner.bidder === b.bidder && a.winner.instance === b.instance;
+      const row = el("tr", { class: won ? "won" : "" });
+      row.append(el("td", {}, `${b.bidder}/${b.instance}`), el("td", {}, fixed(b.cost, 2)), el("td", {}, won ? "won" : ""));
+      table.append(row);
+    }
+    round.append(table);
+    for (const r of a.refusals) round.append(el("p", { class: "refusal" }, r));
+    if (a.winner) round.append(coalitionGraph(`${a.task}@${a.t}`, a.winner.coalition, robots));
+    else round.append(el("p", { class: "refusal" }, "no winner"));
+    list.append(round);
+  }
+}
+
 // ---- Fig. 8: the admissible share of each robot's dynamic window ----
 function drawWindows(robots) {
   const plot = $("window-plot"), legend = $("window-legend");
   plot.replaceChildren();
   legend.replaceChildren();
+  for (const [y, label] of [[2, "all admissible"], [118, "none"]]) {
+    plot.append(svg("line", { x1: 0, y1: y, x2: 300, y2: y, stroke: "#d5d9e0", "stroke-width": 0.5 }));
+    const t = svg("text", { x: 2, y: y === 2 ? 10 : 115, "font-size": 7, fill: "#6a7282" });
+    t.textContent = label;
+    plot.append(t);
+  }
   for (const r of robots) {
     if (!r.window || !r.present) continue;
     const w = r.window;
@@ -302,6 +390,7 @@ function draw(s) {
   drawRobotList(s.robots);
   drawTasks(s.tasks);
   drawForm(s.kinds || {});
+  drawAuctions(s.auctions || [], s.robots);
   drawWindows(s.robots);
 }
 

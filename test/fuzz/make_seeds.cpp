@@ -149,6 +149,10 @@ msg::RobotState robot_state() {
   msg::ActionStateInfo a;
   a.instance("transport");
   a.state("active");
+  msg::InputLink link;
+  link.port("pose");
+  link.source("r1/localize/pose");
+  a.inputs({link});
   m.actions({a});
   msg::ResourceState r;
   r.name("bandwidth");

@@ -101,6 +101,10 @@ def main():
         bars = driver.find_elements(By.CSS_SELECTOR, "#card-r1 .resource")
         if not bars:
             fail("r1's resources as bars", log)
+        # The survey's round in the auction panel, its winner's coalition as a graph whose edge
+        # is the localization feeding the survey.
+        wait_for(driver, "the survey's round with a coalition graph whose localization feeds the survey",
+                 lambda d: d.find_elements(By.CSS_SELECTOR, ".round[data-task='survey'] [data-edge$='/survey']"), 20, log)
 
         # A transport from the form, with the token.
         driver.find_element(By.ID, "token").send_keys(TOKEN)
@@ -123,6 +127,9 @@ def main():
         time.sleep(0.3)
         driver.save_screenshot(os.path.join(artefacts, "dashboard_1280x800.png"))
         wait_for(driver, "the submitted task completed", lambda d: task_state(d, "from_the_page") == "completed", 120, log)
+        driver.execute_script("document.getElementById('tasks-panel').scrollIntoView()")
+        time.sleep(0.3)
+        driver.save_screenshot(os.path.join(artefacts, "dashboard_tasks_auctions.png"))
 
         # The survey, cancelled with its button.
         driver.execute_script("window.scrollTo(0, document.body.scrollHeight)")

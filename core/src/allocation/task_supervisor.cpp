@@ -187,6 +187,7 @@ void TaskSupervisor::settle(TaskRecord& r, Time t, const std::string& error, con
     emit(r, t, "allocated", members);
   }
   log.push_back(line);
+  if (out != nullptr && on_auction_) on_auction_(r, *out, t);
 }
 
 bool TaskSupervisor::fails_unallocated(TaskRecord& r, Time t, const std::string& why, std::vector<std::string>& log) {

@@ -101,6 +101,10 @@ class TaskSupervisor {
   Status restore(TaskRecord record);
   // Called for every event, after the record changed (on the thread that calls tick/add/cancel).
   void on_event(std::function<void(const TaskRecord&, const TaskEvent&)> callback) { on_event_ = std::move(callback); }
+  // Called for every auction round it logs (an award, or a refusal that differs from the last
+  // one of the task: a retry every second that ends the same way is not), on the same thread.
+  using AuctionCallback = std::function<void(const TaskRecord&, const AuctionOutcome&, Time)>;
+  void on_auction(AuctionCallback callback) { on_auction_ = std::move(callback); }
 
  private:
   void emit(const TaskRecord& r, Time t, const std::string& what, const std::string& detail = {});
@@ -120,6 +124,7 @@ class TaskSupervisor {
   SupervisionSpec supervision_;
   std::vector<TaskRecord> records_;
   std::function<void(const TaskRecord&, const TaskEvent&)> on_event_;
+  AuctionCallback on_auction_;
 };
 
 }  // namespace comutar

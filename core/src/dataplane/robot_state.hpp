@@ -19,8 +19,12 @@ namespace comutar {
 inline constexpr const char* kRobotStatesTopic = "rt/comutar/robot_states";
 
 struct RobotStateMessage {
+  struct Input {
+    std::string port, source;  // source: "<robot>/<instance>/<port>" of what feeds it
+  };
   struct Action {
     std::string instance, state;  // idle, active, failed
+    std::vector<Input> inputs;
   };
   struct Resource {
     std::string name, kind;

@@ -185,6 +185,12 @@ msg::RobotState to_wire(const RobotStateMessage& s) {
     msg::ActionStateInfo w;
     w.instance(a.instance);
     w.state(a.state);
+    for (const auto& in : a.inputs) {
+      msg::InputLink link;
+      link.port(in.port);
+      link.source(in.source);
+      w.inputs().push_back(std::move(link));
+    }
     m.actions().push_back(std::move(w));
   }
   for (const auto& r : s.resources) {
@@ -217,7 +223,11 @@ RobotStateMessage from_wire(const msg::RobotState& m) {
   RobotStateMessage s;
   s.robot_id = m.robot_id();
   s.mission_time = m.mission_time();
-  for (const auto& a : m.actions()) s.actions.push_back({a.instance(), a.state()});
+  for (const auto& a : m.actions()) {
+    RobotStateMessage::Action action{a.instance(), a.state(), {}};
+    for (const auto& in : a.inputs()) action.inputs.push_back({in.port(), in.source()});
+    s.actions.push_back(std::move(action));
+  }
   for (const auto& w : m.resources()) {
     RobotStateMessage::Resource r;
     r.name = w.name();

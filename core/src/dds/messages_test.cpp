@@ -222,7 +222,7 @@ TEST(RobotStateWire, LoadsRegionsAndHoldsRoundTripAndACustomLoadIsItsTextOnly) {
   RobotStateMessage s;
   s.robot_id = "r1";
   s.mission_time = 12.5;
-  s.actions = {{"transport", "active"}, {"survey", "failed"}};
+  s.actions = {{"transport", "active", {{"pose", "r2/localize/pose"}}}, {"survey", "failed", {}}};
   Region stay = Region::box(-3, 3, -2, 2);
   stay.keep_out({1, 1, 0.5});
   s.resources.push_back({"bandwidth", "bandwidth", 100.0, 42.0, "42 Mb/s", {{"r1/relay", "bandwidth", "bandwidth", 30.0},
@@ -243,6 +243,8 @@ TEST(RobotStateWire, LoadsRegionsAndHoldsRoundTripAndACustomLoadIsItsTextOnly) {
   EXPECT_DOUBLE_EQ(back.mission_time, 12.5);
   ASSERT_EQ(back.actions.size(), 2u);
   EXPECT_EQ(back.actions[1].state, "failed");
+  ASSERT_EQ(back.actions[0].inputs.size(), 1u);
+  EXPECT_EQ(back.actions[0].inputs[0].source, "r2/localize/pose");
   ASSERT_EQ(back.resources.size(), 3u);
   EXPECT_DOUBLE_EQ(*back.resources[0].capacity, 100.0);
   EXPECT_DOUBLE_EQ(std::get<double>(*back.resources[0].load), 42.0);

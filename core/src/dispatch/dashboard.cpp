@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <map>
 
@@ -35,6 +36,26 @@ json kinds_json(const json& robots) {
     json list = json::array();
     for (auto& [name, p] : params) list.push_back(std::move(p));
     out[kind] = std::move(list);
+  }
+  return out;
+}
+
+json bid_json(const Bid& b) {
+  return {{"bidder", b.bidder}, {"instance", b.instance}, {"cost", b.cost}, {"coalition", b.coalition}};
+}
+
+// The newest rounds first, each with its bids (cheapest first), refusals and winner.
+json auctions_json(const std::vector<AuctionRecord>& records) {
+  json out = json::array();
+  for (auto it = records.rbegin(); it != records.rend(); ++it) {
+    const AuctionOutcome& o = it->outcome;
+    std::vector<Bid> bids = o.bids;
+    std::sort(bids.begin(), bids.end(), [](const Bid& a, const Bid& b) { return a.cost < b.cost; });
+    json j{{"t", it->t}, {"task", it->task_id}, {"kind", it->kind}, {"messages", o.messages},
+           {"round_tasks", o.round_tasks}, {"refusals", o.refusals}, {"bids", json::array()}};
+    for (const Bid& b : bids) j["bids"].push_back(bid_json(b));
+    j["winner"] = o.winner ? bid_json(*o.winner) : json(nullptr);
+    out.push_back(std::move(j));
   }
   return out;
 }
@@ -79,6 +100,7 @@ json Dashboard::snapshot(std::uint64_t seq) {
   for (const TaskStatusMessage& t : dispatcher_.table()) tasks.push_back(task_to_json(t, true));
   s["tasks"] = std::move(tasks);
   s["kinds"] = kinds_json(s["robots"]);
+  s["auctions"] = auctions_json(dispatcher_.auctions());
   return s;
 }
 

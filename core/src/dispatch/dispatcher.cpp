@@ -132,6 +132,11 @@ Status Dispatcher::restore() {
     changed_.push_back(id);
   }
   supervisor_->on_event([this](const TaskRecord& r, const TaskEvent& e) { step(r, e); });
+  supervisor_->on_auction([this](const TaskRecord& r, const AuctionOutcome& out, Time t) {
+    MutexLock lock(mutex_);
+    auctions_.push_back({t, r.spec.id, r.spec.kind, out});
+    while (auctions_.size() > kAuctionsKept) auctions_.pop_front();
+  });
   MutexLock lock(mutex_);
   for (const TaskRecord& r : supervisor_->records()) {
     if (table_.count(r.spec.id) == 0) table_order_.push_back(r.spec.id);
@@ -436,6 +441,11 @@ std::vector<TaskStatusMessage> Dispatcher::table() const {
   std::vector<TaskStatusMessage> out;
   for (const std::string& id : table_order_) out.push_back(table_.at(id));
   return out;
+}
+
+std::vector<AuctionRecord> Dispatcher::auctions() const {
+  MutexLock lock(mutex_);
+  return {auctions_.begin(), auctions_.end()};
 }
 
 std::optional<TaskStatusMessage> Dispatcher::status(const std::string& task_id) const {

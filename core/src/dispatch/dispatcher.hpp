@@ -59,6 +59,13 @@ struct DispatcherOptions {
   std::vector<std::string> expect;
 };
 
+// One auction round of a task, as the supervisor settled it.
+struct AuctionRecord {
+  Time t = 0.0;
+  std::string task_id, kind;
+  AuctionOutcome outcome;
+};
+
 class Dispatcher {
  public:
   // Mission time in seconds: by default as DispatcherOptions::sim_clock says.
@@ -80,6 +87,10 @@ class Dispatcher {
   void handle(const TaskRequestMessage& request, Reply reply);
   // The table as last published (any thread).
   std::vector<TaskStatusMessage> table() const;
+  // The newest auction rounds this dispatcher ran, oldest first (any thread): what the
+  // dashboard's auction panel shows.
+  static constexpr std::size_t kAuctionsKept = 50;
+  std::vector<AuctionRecord> auctions() const;
   std::optional<TaskStatusMessage> status(const std::string& task_id) const;
   double now() const { return clock_(); }
   // Supervise now rather than at the next period (the clock moved on). Any thread.
@@ -168,6 +179,7 @@ class Dispatcher {
   std::deque<Cancel> cancels_ COMUTAR_GUARDED_BY(mutex_);
   std::map<std::string, TaskReplyMessage> answered_ COMUTAR_GUARDED_BY(mutex_);  // request id -> reply
   std::deque<std::string> answered_order_ COMUTAR_GUARDED_BY(mutex_);
+  std::deque<AuctionRecord> auctions_ COMUTAR_GUARDED_BY(mutex_);  // the newest kAuctionsKept rounds
   std::map<std::string, TaskStatusMessage> table_ COMUTAR_GUARDED_BY(mutex_);
   std::vector<std::string> table_order_ COMUTAR_GUARDED_BY(mutex_);  // task ids, as submitted
   std::size_t next_id_ COMUTAR_GUARDED_BY(mutex_) = 1;

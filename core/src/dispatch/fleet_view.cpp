@@ -64,9 +64,12 @@ json actions_json(const RobotPresence& presence, const std::optional<RobotStateM
   json out = json::array();
   for (const RobotPresence::ActionInfo& a : presence.actions) {
     std::string st = "unknown";
+    json inputs = json::array();
     if (state) {
       for (const RobotStateMessage::Action& s : state->actions) {
-        if (s.instance == a.instance) st = s.state;
+        if (s.instance != a.instance) continue;
+        st = s.state;
+        for (const auto& in : s.inputs) inputs.push_back({{"port", in.port}, {"source", in.source}});
       }
     }
     json params = json::array();
@@ -74,7 +77,8 @@ json actions_json(const RobotPresence& presence, const std::optional<RobotStateM
       params.push_back({{"name", p.name}, {"type", to_string(p.type)}, {"min", p.min ? json(*p.min) : json(nullptr)},
                         {"max", p.max ? json(*p.max) : json(nullptr)}});
     }
-    out.push_back({{"instance", a.instance}, {"action", a.action}, {"state", st}, {"tasks", a.tasks}, {"params", params}});
+    out.push_back({{"instance", a.instance}, {"action", a.action}, {"state", st}, {"tasks", a.tasks}, {"params", params},
+                   {"inputs", inputs}});
   }
   return out;
 }

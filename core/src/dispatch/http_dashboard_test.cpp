@@ -157,12 +157,13 @@ TEST_F(HttpDashboard, TheFleetSnapshotShowsARobotsActionsAndResourceLoads) {
   RobotNodeOptions o;
   o.dds.domain_id = domain;
   const std::string manifest = R"({"id": "r1", "resources": {"bandwidth": {"capacity": 100}}, "actions": [)"
-                               R"({"name": "p0", "action": "priced_task", "params": {"cost": 1, "mbps": 30}}]})";
+                               R"({"name": "p0", "action": "priced_task", "params": {"cost": 1, "mbps": 30}},)"
+                               R"({"name": "p1", "action": "priced_task", "params": {"cost": 2, "mbps": 10}}]})";
   auto n = RobotNode::create(test::robot_manifest(manifest), catalog, Devices{}, o, {});
   ASSERT_TRUE(n.ok()) << n.error().message();
   node = std::move(*n);
   ASSERT_TRUE(node->activate("p0", 0.0).ok());
-  serve("");
+  serve("s3cret");
   auto c = client();
   json r1, last;
   ASSERT_TRUE(test::wait_until(
@@ -179,9 +180,10 @@ TEST_F(HttpDashboard, TheFleetSnapshotShowsARobotsActionsAndResourceLoads) {
       10s))
       << "r1 and its state: " << last.dump();
   EXPECT_TRUE(r1["present"].get<bool>());
-  ASSERT_EQ(r1["actions"].size(), 1u);
+  ASSERT_EQ(r1["actions"].size(), 2u);
   EXPECT_EQ(r1["actions"][0]["instance"], "p0");
   EXPECT_EQ(r1["actions"][0]["state"], "active");
+  EXPECT_EQ(r1["actions"][1]["state"], "idle");
   ASSERT_EQ(r1["resources"].size(), 1u);
   EXPECT_EQ(r1["resources"][0]["name"], "bandwidth");
   EXPECT_DOUBLE_EQ(r1["resources"][0]["capacity"].get<double>(), 100.0);
@@ -189,6 +191,28 @@ TEST_F(HttpDashboard, TheFleetSnapshotShowsARobotsActionsAndResourceLoads) {
   ASSERT_EQ(r1["resources"][0]["holds"].size(), 1u);
   EXPECT_EQ(r1["resources"][0]["holds"][0]["holder"], "r1/p0");
   EXPECT_FALSE(r1["resources"][0]["holds"][0]["teammate"].get<bool>());
+  // A task's round: its bid, its winner and the coalition, in the snapshot's auction panel.
+  ASSERT_TRUE(test::wait_until([&] { return dispatcher->active(); }, 5s));
+  auto posted = c.Post("/api/tasks", {{"Authorization", "Bearer s3cret"}}, R"({"id": "t2", "kind": "priced"})", "application/json");
+  ASSERT_TRUE(posted);
+  ASSERT_EQ(posted->status, 201) << posted->body;
+  json round;
+  ASSERT_TRUE(test::wait_until(
+      [&] {
+        auto res = c.Get("/api/fleet");
+        if (!res) return false;
+        last = json::parse(res->body);
+        for (const json& a : last["auctions"]) {
+          if (a["task"] == "t2") round = a;
+        }
+        return !round.is_null();
+      },
+      10s))
+      << last.dump();
+  ASSERT_TRUE(round["winner"].is_object()) << round.dump();
+  EXPECT_EQ(round["winner"]["bidder"], "r1");
+  EXPECT_EQ(round["bids"].size(), 1u);
+  EXPECT_EQ(round["winner"]["coalition"], json::array({"r1/p1"})) << "the idle instance bid";
   // The robot goes: it stays, marked as left.
   node.reset();
   ASSERT_TRUE(test::wait_until(

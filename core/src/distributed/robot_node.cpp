@@ -144,7 +144,11 @@ RobotStateMessage state_of(const Robot& robot, Time t) {
   s.robot_id = robot.id();
   s.mission_time = t;
   for (const std::string& inst : robot.instances()) {
-    if (auto st = robot.state(inst)) s.actions.push_back({inst, to_string(*st)});
+    auto st = robot.state(inst);
+    if (!st) continue;
+    RobotStateMessage::Action a{inst, to_string(*st), {}};
+    for (const Robot::InputLink& link : robot.input_links(inst)) a.inputs.push_back({link.port, link.source});
+    s.actions.push_back(std::move(a));
   }
   const ResourceLedger& ledger = robot.ledger();
   const auto holds = ledger.holds(t);

@@ -156,6 +156,14 @@ class Robot {
   // The local producers `instance` would use now (its chain, itself included, producers first).
   std::vector<std::string> chain_of(std::string_view instance) const;
 
+  // What feeds each input of `instance` now: a producer on this robot or a feed from another,
+  // both as "<robot>/<instance>/<port>" (a feed as it describes itself); inputs fed by nothing
+  // are left out.
+  struct InputLink {
+    std::string port, source;
+  };
+  std::vector<InputLink> input_links(std::string_view instance) const;
+
   // Feeds an input of `instance` from outside the robot (replacing any earlier feed); the
   // input's type must match the feed's samples, which Context::input checks as they arrive.
   Status connect_feed(std::string_view instance, std::string_view port, std::shared_ptr<InputFeed> feed);

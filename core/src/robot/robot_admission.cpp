@@ -450,6 +450,19 @@ std::vector<std::string> Robot::chain_of(std::string_view instance) const {
   return out;
 }
 
+std::vector<Robot::InputLink> Robot::input_links(std::string_view instance) const {
+  std::vector<InputLink> out;
+  const Instance* inst = find(instance);
+  if (inst == nullptr) return out;
+  for (const auto& [port, feed] : inst->feeds) {
+    if (feed) out.push_back({port, feed->describe()});
+  }
+  for (const auto& [port, src] : inst->inputs) {
+    if (inst->feeds.count(port) == 0) out.push_back({port, id() + "/" + src.first + "/" + src.second});
+  }
+  return out;
+}
+
 Status Robot::connect_feed(std::string_view instance, std::string_view port, std::shared_ptr<InputFeed> feed) {
   Instance* inst = find(instance);
   if (inst == nullptr) return Error(ErrorCode::kNotFound, id() + " has no action instance '" + std::string(instance) + "'");

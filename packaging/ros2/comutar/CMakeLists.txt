@@ -16,6 +16,7 @@ rosidl_generate_interfaces(${PROJECT_NAME}
   "msg/DemandMessage.msg"
   "msg/DemandValue.msg"
   "msg/DispatcherBeat.msg"
+  "msg/InputLink.msg"
   "msg/MotionState.msg"
   "msg/MotionWindow.msg"
   "msg/Obstacles.msg"

@@ -1,2 +1,3 @@
 string instance
 string state  # idle, active, failed
+InputLink[] inputs
