@@ -134,6 +134,12 @@ add_test(NAME dashboard_browser
   COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/web/dashboard_browser.py $<TARGET_FILE:comutar>
           ${CMAKE_CURRENT_SOURCE_DIR}/data/dashboard/scenario.json 76 ${CMAKE_CURRENT_BINARY_DIR}/artefacts)
 set_tests_properties(dashboard_browser PROPERTIES LABELS "integration;dds;web" TIMEOUT 300)
+# What the dashboard's snapshot shows of Fig. 4 across processes: the box seen live, the left
+# robot's import fed by the right one's export, the two-robot coalition, footprints. Domain 77.
+add_test(NAME dashboard_fig4
+  COMMAND ${SYSTEM_PYTHON3} ${CMAKE_CURRENT_SOURCE_DIR}/web/dashboard_fig4.py $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/box_push/fig4.json 77)
+set_tests_properties(dashboard_fig4 PROPERTIES LABELS "integration;dds;web" TIMEOUT 150)
 # A hot standby dispatcher takes over from a killed one (about 30 s).
 add_test(NAME dispatcher_standby
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/dispatcher_standby.sh $<TARGET_FILE:comutar>

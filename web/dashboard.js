@@ -61,6 +61,20 @@ function drawWorld() {
     g.append(svg("rect", { x: b.x - s / 2, y: -b.y - s / 2, width: s, height: s, fill: "#c9a66b", "data-box": b.id || "" }));
   }
 }
+// Boxes as robots see them (their box-pose producers); a world box seen live is drawn where seen.
+function drawBoxes(boxes) {
+  const g = $("boxes");
+  g.replaceChildren();
+  for (const b of boxes) {
+    const deg = -((b.theta || 0) * 180) / Math.PI;
+    const l = b.length || 0.4, w = b.width || 0.4;
+    g.append(svg("rect", { x: b.x - l / 2, y: -b.y - w / 2, width: l, height: w, fill: "#c9a66b", stroke: "#8a6a30",
+                           "stroke-width": 0.03, transform: `rotate(${deg} ${b.x} ${-b.y})`, "data-live-box": b.id }));
+  }
+  for (const e of document.querySelectorAll("#world [data-box]")) {
+    e.style.display = boxes.some((b) => b.id === e.getAttribute("data-box")) ? "none" : "";
+  }
+}
 function drawRegions(robots) {
   const g = $("regions");
   g.replaceChildren();
@@ -124,8 +138,9 @@ function drawRobots(robots) {
     const deg = (-theta * 180) / Math.PI;
     const body = svg("g", { id: `robot-${r.id}`, class: r.present ? "robot" : "robot left",
                             transform: `translate(${x} ${-y}) rotate(${deg})`, opacity: r.present ? 1 : 0.4 });
-    body.append(svg("circle", { r: 0.3, fill: c, "fill-opacity": 0.35, stroke: c, "stroke-width": 0.05 }));
-    body.append(svg("path", { d: "M 0 0 L 0.42 0", stroke: c, "stroke-width": 0.08 }));
+    const radius = r.footprint_radius > 0 ? r.footprint_radius : 0.3;
+    body.append(svg("circle", { r: radius, fill: c, "fill-opacity": 0.35, stroke: c, "stroke-width": 0.05 }));
+    body.append(svg("path", { d: `M 0 0 L ${radius * 1.4} 0`, stroke: c, "stroke-width": 0.08 }));
     gr.append(body);
     const label = svg("text", { x: x + 0.35, y: -y + 0.5, "font-size": 0.4, fill: c });
     label.textContent = r.present ? r.id : `${r.id} (left)`;
@@ -385,6 +400,7 @@ function draw(s) {
     if (xs.length) setView([Math.min(...xs) - 3, Math.max(...xs) + 3, Math.min(...ys) - 3, Math.max(...ys) + 3]);
   }
   drawRegions(s.robots);
+  drawBoxes(s.boxes || []);
   drawGoals(s.tasks);
   drawRobots(s.robots);
   drawRobotList(s.robots);

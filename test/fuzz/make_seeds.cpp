@@ -169,6 +169,7 @@ msg::RobotState robot_state() {
   m.resources({r});
   m.sampled(225);
   m.admissible(200);
+  m.footprint_radius(0.2);
   return m;
 }
 

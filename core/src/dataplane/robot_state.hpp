@@ -23,7 +23,7 @@ struct RobotStateMessage {
     std::string port, source;  // source: "<robot>/<instance>/<port>" of what feeds it
   };
   struct Action {
-    std::string instance, state;  // idle, active, failed
+    std::string instance, state;  // idle, active, stalled (active, left out of motion this tick), failed
     std::vector<Input> inputs;
   };
   struct Resource {
@@ -39,6 +39,7 @@ struct RobotStateMessage {
   std::vector<Resource> resources;
   std::uint32_t sampled = 0, outside = 0, blocked = 0, refused = 0, admissible = 0;  // Fig. 8's window
   std::string stopped_because;
+  double footprint_radius = 0.0;  // m, what the map draws
 };
 
 // The topic in one participant. The writer is created on the first `publish`, the reader on the

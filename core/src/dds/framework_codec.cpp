@@ -216,6 +216,7 @@ msg::RobotState to_wire(const RobotStateMessage& s) {
   m.refused(s.refused);
   m.admissible(s.admissible);
   m.stopped_because(s.stopped_because);
+  m.footprint_radius(s.footprint_radius);
   return m;
 }
 
@@ -244,6 +245,7 @@ RobotStateMessage from_wire(const msg::RobotState& m) {
   s.refused = m.refused();
   s.admissible = m.admissible();
   s.stopped_because = m.stopped_because();
+  s.footprint_radius = m.footprint_radius();
   return s;
 }
 

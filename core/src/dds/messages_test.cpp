@@ -232,6 +232,7 @@ TEST(RobotStateWire, LoadsRegionsAndHoldsRoundTripAndACustomLoadIsItsTextOnly) {
   s.sampled = 225;
   s.admissible = 180;
   s.stopped_because = "told to";
+  s.footprint_radius = 0.25;
   msg::RobotState wire = to_wire(s);
   msg::RobotStatePubSubType type;
   eprosima::fastrtps::rtps::SerializedPayload_t payload(type.getSerializedSizeProvider(&wire)());
@@ -260,6 +261,7 @@ TEST(RobotStateWire, LoadsRegionsAndHoldsRoundTripAndACustomLoadIsItsTextOnly) {
   EXPECT_EQ(back.sampled, 225u);
   EXPECT_EQ(back.admissible, 180u);
   EXPECT_EQ(back.stopped_because, "told to");
+  EXPECT_DOUBLE_EQ(back.footprint_radius, 0.25);
 }
 
 // A task table entry keeps every field through the codec and CDR (a standby takes over from

@@ -96,6 +96,7 @@ json Dashboard::snapshot(std::uint64_t seq) {
   json s{{"seq", seq}, {"t", dispatcher_.now()}};
   s["dispatcher"] = {{"id", dispatcher_.id()}, {"active", dispatcher_.active()}};
   s["robots"] = fleet_ != nullptr ? fleet_->robots() : json::array();
+  s["boxes"] = fleet_ != nullptr ? fleet_->boxes() : json::array();
   json tasks = json::array();
   for (const TaskStatusMessage& t : dispatcher_.table()) tasks.push_back(task_to_json(t, true));
   s["tasks"] = std::move(tasks);

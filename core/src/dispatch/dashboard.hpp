@@ -1,7 +1,7 @@
 // The live dashboard (`comutar dispatcher --http PORT`, docs/dashboard.md): the page's files
 // from share/comutar/web, and what it shows, from the dispatcher and the fleet view:
 //   GET /                 the page (index.html, dashboard.js, dashboard.css)
-//   GET /api/fleet        one snapshot {"t", "seq", "dispatcher", "robots", "tasks", "kinds", "world"}
+//   GET /api/fleet        one snapshot {"t", "seq", "dispatcher", "robots", "boxes", "tasks", "kinds", "auctions"}
 //   GET /api/events       the snapshots as Server-Sent Events, five a second
 //   GET /api/world        the world file given with --world (404 without)
 // One thread makes each snapshot once; every client's stream sends the newest, so fifty clients

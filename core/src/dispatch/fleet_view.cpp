@@ -13,8 +13,9 @@ namespace {
 using json = nlohmann::json;
 using SteadyClock = std::chrono::steady_clock;
 
-// Newest poses of every robot, for as long as the dashboard runs.
+// Newest poses of every robot and every box seen, for as long as the dashboard runs.
 constexpr const char* kPoseQuery = "ROBOT_POSE,ANY,[0:-1s],ANY,10Hz,ANY,24h";
+constexpr const char* kBoxQuery = "BOX_POSE,ANY,[0:-1s],ANY,10Hz,ANY,24h";
 
 double seconds_since(SteadyClock::time_point then) {
   return std::chrono::duration<double>(SteadyClock::now() - then).count();
@@ -114,16 +115,18 @@ FleetView::~FleetView() {
 }
 
 void FleetView::poll_loop() {
+  static const Query robots = *parse_query(kPoseQuery);
+  static const Query boxes = *parse_query(kBoxQuery);
   while (!stop_) {
-    ask_poses();
+    ask_poses(robots);
+    ask_poses(boxes);
     std::unique_lock<std::mutex> lock(wake_mutex_);
     wake_.wait_for(lock, std::chrono::duration<double>(kPoseQueryPeriod), [this] { return stop_.load(); });
   }
 }
 
-// Connects to every producer of robot poses not connected yet (a robot that came, or came back).
-void FleetView::ask_poses() {
-  static const Query query = *parse_query(kPoseQuery);
+// Connects to every producer of `query`'s poses not connected yet (a robot that came, or came back).
+void FleetView::ask_poses(const Query& query) {
   auto answers = queries_.ask(query, 0.5);
   if (!answers) return;
   for (const QueryAnswerMessage& a : *answers) {
@@ -145,12 +148,27 @@ void FleetView::ask_poses() {
 }
 
 void FleetView::note_pose(const Sample& sample) {
+  if (const auto* b = sample.get<BoxPose>(); b != nullptr && !b->box_id.empty()) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    boxes_[b->box_id] = {*b, SteadyClock::now()};
+    return;
+  }
   const auto* p = sample.get<RobotPose>();
   if (p == nullptr || p->robot_id.empty()) return;
   std::lock_guard<std::mutex> lock(mutex_);
   Robot& r = robots_[p->robot_id];
   r.pose = *p;
   r.pose_at = SteadyClock::now();
+}
+
+json FleetView::boxes() {
+  std::lock_guard<std::mutex> lock(mutex_);
+  json out = json::array();
+  for (const auto& [id, b] : boxes_) {
+    out.push_back({{"id", id}, {"x", b.pose.pose.x}, {"y", b.pose.pose.y}, {"theta", b.pose.pose.theta},
+                   {"length", b.pose.length}, {"width", b.pose.width}, {"age", seconds_since(b.at)}});
+  }
+  return out;
 }
 
 json FleetView::robots() {
@@ -181,6 +199,7 @@ json FleetView::robots() {
                      {"refused", s.refused}, {"admissible", s.admissible}};
       j["mission_time"] = s.mission_time;
       j["stopped_because"] = s.stopped_because;
+      j["footprint_radius"] = s.footprint_radius;
     }
     out.push_back(std::move(j));
   }

@@ -2,8 +2,8 @@
 // so it is the same with real robots as in the simulator:
 //   - robots from their presence (actions, resources, capacities), marked as left when it goes,
 //     never removed;
-//   - poses through the query protocol: `ROBOT_POSE,ANY,...` asked every two seconds, each new
-//     producer connected (latest sample only);
+//   - robot and box poses through the query protocol: `ROBOT_POSE,ANY,...` and `BOX_POSE,ANY,...`
+//     asked every two seconds, each new producer connected (latest sample only);
 //   - each robot's actions' states, resource loads and Fig. 8 window from rt/comutar/robot_states.
 // Threads: the poller's (asks and connects), DDS threads (states, poses) and the HTTP threads
 // that take snapshots; everything is under one mutex.
@@ -43,6 +43,8 @@ class FleetView {
   // "resources": [{name, kind, capacity, load, text, region, holds: [{holder, amount|region, teammate}]}],
   // "pose": {x, y, theta, age} | null, "window": {sampled, ..., admissible}, "version"}.
   nlohmann::json robots();
+  // Every box a robot saw: {"id", "x", "y", "theta", "length", "width", "age"}.
+  nlohmann::json boxes();
 
  private:
   struct Robot {
@@ -55,14 +57,19 @@ class FleetView {
   };
   FleetView(DataPlane& plane, const InformationTypeRegistry& types, std::string id);
   void poll_loop();
-  void ask_poses();
+  void ask_poses(const Query& query);
   void note_pose(const Sample& sample);
 
   DataPlane& plane_;
   QueryService queries_;
   std::mutex mutex_;
   std::map<std::string, Robot> robots_;
-  std::map<std::string, std::shared_ptr<Connection>> pose_feeds_;  // by producer instance topic
+  struct Box {
+    BoxPose pose;
+    std::chrono::steady_clock::time_point at{};
+  };
+  std::map<std::string, Box> boxes_;
+  std::map<std::string, std::shared_ptr<Connection>> pose_feeds_;  // by producer topic
   std::atomic<bool> stop_{false};
   std::mutex wake_mutex_;
   std::condition_variable wake_;

@@ -1,5 +1,7 @@
 #include "distributed/robot_node.hpp"
 
+#include <algorithm>
+
 #include <spdlog/spdlog.h>
 
 #include "dataplane/robot_state.hpp"
@@ -146,7 +148,9 @@ RobotStateMessage state_of(const Robot& robot, Time t) {
   for (const std::string& inst : robot.instances()) {
     auto st = robot.state(inst);
     if (!st) continue;
-    RobotStateMessage::Action a{inst, to_string(*st), {}};
+    const auto& stalled = robot.last_motion().stalled;
+    const bool held_back = *st == ActionState::kActive && std::ranges::find(stalled, inst) != stalled.end();
+    RobotStateMessage::Action a{inst, held_back ? "stalled" : to_string(*st), {}};
     for (const Robot::InputLink& link : robot.input_links(inst)) a.inputs.push_back({link.port, link.source});
     s.actions.push_back(std::move(a));
   }
@@ -172,6 +176,7 @@ RobotStateMessage state_of(const Robot& robot, Time t) {
   s.refused = n(w.refused);
   s.admissible = n(w.admissible);
   s.stopped_because = w.stopped_because;
+  s.footprint_radius = robot.motion_settings().footprint_radius;
   return s;
 }
 

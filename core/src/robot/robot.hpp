@@ -172,6 +172,7 @@ class Robot {
   // Turns on motion control in step(); the robot needs a drive device and a robot-pose producer.
   void enable_motion(MotionSettings settings);
   const MotionReport& last_motion() const { return last_motion_; }
+  const MotionSettings& motion_settings() const { return motion_; }
   // Every (time, instance) at which an action began to be stalled by a position conflict.
   const std::vector<std::pair<Time, std::string>>& stall_log() const { return stall_log_; }
 

@@ -1,3 +1,3 @@
 string instance
-string state  # idle, active, failed
+string state  # idle, active, stalled (left out of motion this tick), failed
 InputLink[] inputs

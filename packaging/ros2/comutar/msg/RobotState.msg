@@ -13,3 +13,4 @@ uint32 blocked
 uint32 refused
 uint32 admissible
 string stopped_because  # empty unless the robot was told to stop
+float64 footprint_radius  # m
