@@ -8,13 +8,12 @@ with its button; the page is saved at 1280x800 and 400x800 into ARTEFACTS.
 Usage: dashboard_browser.py COMUTAR SCENARIO DOMAIN ARTEFACTS
 """
 import os
-import re
 import shutil
-import signal
-import subprocess
 import sys
 import tempfile
 import time
+
+from comutar_run import Run
 
 try:
     from selenium import webdriver
@@ -28,31 +27,12 @@ except ImportError:
 TOKEN = "dashboard-test-token"
 
 
-def fail(message, log=None):
+def fail(message, run=None):
     print(f"FAIL: {message}")
-    if log and os.path.exists(log):
+    if run is not None:
         print("---- the run's log ----")
-        with open(log, encoding="utf-8", errors="replace") as f:
-            print(f.read()[-6000:])
+        print(run.tail())
     sys.exit(1)
-
-
-def start_run(comutar, scenario, domain, work):
-    log = os.path.join(work, "sim.log")
-    out = open(log, "w", encoding="utf-8")
-    run = subprocess.Popen([comutar, "sim", scenario, "--processes", "--speed", "2", "-d", str(domain), "-o",
-                            os.path.join(work, "out"), "--no-images", "--http", "0", "--http-token", TOKEN],
-                           stdout=out, stderr=subprocess.STDOUT, start_new_session=True)
-    deadline = time.time() + 60
-    while time.time() < deadline:
-        with open(log, encoding="utf-8", errors="replace") as f:
-            m = re.search(r"HTTP on (http://127\.0\.0\.1:\d+)/", f.read())
-        if m:
-            return run, m.group(1), log
-        if run.poll() is not None:
-            fail(f"the run ended (exit {run.returncode}) before its dispatcher served HTTP", log)
-        time.sleep(0.2)
-    fail("the dispatcher did not say where it serves HTTP within 60 s", log)
 
 
 def browser():
@@ -66,11 +46,11 @@ def browser():
     return webdriver.Chrome(service=Service(shutil.which("chromedriver")), options=options)
 
 
-def wait_for(driver, what, condition, timeout, log):
+def wait_for(driver, what, condition, timeout, run):
     try:
         return WebDriverWait(driver, timeout, poll_frequency=0.2).until(lambda d: condition(d))
     except Exception:  # noqa: BLE001 - a timeout, said with what was awaited
-        fail(f"{what} within {timeout} s", log)
+        fail(f"{what} within {timeout} s", run)
 
 
 def task_state(driver, task_id):
@@ -84,49 +64,52 @@ def main():
     comutar, scenario, domain, artefacts = sys.argv[1:]
     os.makedirs(artefacts, exist_ok=True)
     work = tempfile.mkdtemp(prefix="comutar_dashboard.")
-    run, url, log = start_run(comutar, scenario, domain, work)
+    run = Run(comutar, scenario, domain, work, "--http-token", TOKEN)
+    url = run.url()
+    if url is None:
+        fail("the run's dispatcher did not say where it serves HTTP within 60 s", run)
     driver = None
     try:
         driver = browser()
         driver.get(url + "/")
         wait_for(driver, "the page connected to the event stream",
-                 lambda d: d.find_element(By.ID, "link").text == "live", 20, log)
+                 lambda d: d.find_element(By.ID, "link").text == "live", 20, run)
         for robot in ("r1", "r2"):
-            wait_for(driver, f"{robot} on the map", lambda d, r=robot: d.find_elements(By.ID, f"robot-{r}"), 30, log)
-            wait_for(driver, f"{robot} in the list", lambda d, r=robot: d.find_elements(By.ID, f"card-{r}"), 5, log)
+            wait_for(driver, f"{robot} on the map", lambda d, r=robot: d.find_elements(By.ID, f"robot-{r}"), 30, run)
+            wait_for(driver, f"{robot} in the list", lambda d, r=robot: d.find_elements(By.ID, f"card-{r}"), 5, run)
         obstacles = driver.find_elements(By.CSS_SELECTOR, "#world [data-obstacle]")
         if len(obstacles) != 4:
-            fail(f"the world's 4 obstacles on the map, found {len(obstacles)}", log)
-        wait_for(driver, "the survey running", lambda d: task_state(d, "survey") == "running", 40, log)
+            fail(f"the world's 4 obstacles on the map, found {len(obstacles)}", run)
+        wait_for(driver, "the survey running", lambda d: task_state(d, "survey") == "running", 40, run)
         bars = driver.find_elements(By.CSS_SELECTOR, "#card-r1 .resource")
         if not bars:
-            fail("r1's resources as bars", log)
+            fail("r1's resources as bars", run)
         # The survey's round in the auction panel, its winner's coalition as a graph whose edge
         # is the localization feeding the survey.
         wait_for(driver, "the survey's round with a coalition graph whose localization feeds the survey",
-                 lambda d: d.find_elements(By.CSS_SELECTOR, ".round[data-task='survey'] [data-edge$='/survey']"), 20, log)
+                 lambda d: d.find_elements(By.CSS_SELECTOR, ".round[data-task='survey'] [data-edge$='/survey']"), 20, run)
 
         # A transport from the form, with the token.
         driver.find_element(By.ID, "token").send_keys(TOKEN)
         wait_for(driver, "the transport kind in the form",
-                 lambda d: "transport" in [o.text for o in Select(d.find_element(By.ID, "task-kind")).options], 20, log)
+                 lambda d: "transport" in [o.text for o in Select(d.find_element(By.ID, "task-kind")).options], 20, run)
         Select(driver.find_element(By.ID, "task-kind")).select_by_visible_text("transport")
         driver.find_element(By.ID, "task-id").send_keys("from_the_page")
         for name, value in (("producer_x", "-4"), ("producer_y", "2.5"), ("consumer_x", "-2.5"), ("consumer_y", "2.5"),
                             ("trips", "1")):
             field = wait_for(driver, f"the form's {name} field",
-                             lambda d, n=name: d.find_elements(By.CSS_SELECTOR, f"#task-params input[name='{n}']"), 5, log)[0]
+                             lambda d, n=name: d.find_elements(By.CSS_SELECTOR, f"#task-params input[name='{n}']"), 5, run)[0]
             field.clear()
             field.send_keys(value)
         driver.find_element(By.ID, "task-submit").click()
         wait_for(driver, "the form saying the task was submitted",
-                 lambda d: "from_the_page submitted" in d.find_element(By.ID, "form-result").text, 15, log)
+                 lambda d: "from_the_page submitted" in d.find_element(By.ID, "form-result").text, 15, run)
         wait_for(driver, "the submitted task running",
-                 lambda d: task_state(d, "from_the_page") in ("running", "completed"), 60, log)
+                 lambda d: task_state(d, "from_the_page") in ("running", "completed"), 60, run)
         driver.execute_script("window.scrollTo(0, 0)")
         time.sleep(0.3)
         driver.save_screenshot(os.path.join(artefacts, "dashboard_1280x800.png"))
-        wait_for(driver, "the submitted task completed", lambda d: task_state(d, "from_the_page") == "completed", 120, log)
+        wait_for(driver, "the submitted task completed", lambda d: task_state(d, "from_the_page") == "completed", 120, run)
         driver.execute_script("document.getElementById('tasks-panel').scrollIntoView()")
         time.sleep(0.3)
         driver.save_screenshot(os.path.join(artefacts, "dashboard_tasks_auctions.png"))
@@ -134,25 +117,20 @@ def main():
         # The survey, cancelled with its button.
         driver.execute_script("window.scrollTo(0, document.body.scrollHeight)")
         driver.find_element(By.CSS_SELECTOR, "button.cancel[data-task='survey']").click()
-        wait_for(driver, "the survey cancelled", lambda d: task_state(d, "survey") == "cancelled", 30, log)
+        wait_for(driver, "the survey cancelled", lambda d: task_state(d, "survey") == "cancelled", 30, run)
         driver.set_window_size(400, 800)
         driver.execute_script("window.scrollTo(0, 0)")
         time.sleep(0.5)
         driver.save_screenshot(os.path.join(artefacts, "dashboard_400x800.png"))
         width = driver.execute_script("return document.documentElement.scrollWidth")
         if width > 420:
-            fail(f"at 400x800 the page is {width} px wide: it scrolls sideways", log)
+            fail(f"at 400x800 the page is {width} px wide: it scrolls sideways", run)
         print(f"ok: both robots on the map and in the list, a task submitted from the page completed, the survey "
               f"cancelled; screenshots in {artefacts}")
     finally:
         if driver is not None:
             driver.quit()
-        if run.poll() is None:
-            os.killpg(run.pid, signal.SIGTERM)
-            try:
-                run.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                os.killpg(run.pid, signal.SIGKILL)
+        run.stop()
         shutil.rmtree(work, ignore_errors=True)
 
 

@@ -8,15 +8,13 @@ robot's footprint. `comutar sim scenarios/box_push/fig4.json --processes --http 
 Usage: dashboard_fig4.py COMUTAR SCENARIO DOMAIN
 """
 import json
-import os
-import re
 import shutil
-import signal
-import subprocess
 import sys
 import tempfile
 import time
 import urllib.request
+
+from comutar_run import Run
 
 
 def main():
@@ -24,41 +22,25 @@ def main():
         sys.exit(__doc__)
     comutar, scenario, domain = sys.argv[1:]
     work = tempfile.mkdtemp(prefix="comutar_dashboard_fig4.")
-    log = os.path.join(work, "sim.log")
-    run = subprocess.Popen([comutar, "sim", scenario, "--processes", "--speed", "2", "-d", domain, "-o",
-                            os.path.join(work, "out"), "--no-images", "--http", "0"],
-                           stdout=open(log, "w"), stderr=subprocess.STDOUT, start_new_session=True)
+    run = Run(comutar, scenario, domain, work)
     seen = {}
     try:
-        url = None
+        url = run.url(90)
         deadline = time.time() + 90
-        while time.time() < deadline and len(seen) < 4:
-            if url is None:
-                m = re.search(r"HTTP on (http://127\.0\.0\.1:\d+)/", open(log, errors="replace").read())
-                url = m.group(1) if m else None
-            if run.poll() is not None and url is None:
-                break
-            if url:
-                try:
-                    with urllib.request.urlopen(url + "/api/fleet", timeout=5) as r:
-                        s = json.loads(r.read())
-                except OSError:
-                    s = None
-                if s:
-                    look(s, seen)
+        while url and time.time() < deadline and len(seen) < 4:
+            try:
+                with urllib.request.urlopen(url + "/api/fleet", timeout=5) as r:
+                    look(json.loads(r.read()), seen)
+            except OSError:
+                pass
             time.sleep(0.3)
     finally:
-        if run.poll() is None:
-            os.killpg(run.pid, signal.SIGTERM)
-            try:
-                run.wait(timeout=20)
-            except subprocess.TimeoutExpired:
-                os.killpg(run.pid, signal.SIGKILL)
+        run.stop()
     missing = [w for w in ("box", "import fed by the right robot's export", "a coalition of both robots", "footprints")
                if w not in seen]
     if missing:
         print("FAIL: the dashboard's snapshot never showed: " + "; ".join(missing))
-        print(open(log, errors="replace").read()[-5000:])
+        print(run.tail())
         shutil.rmtree(work, ignore_errors=True)
         sys.exit(1)
     print("ok: " + "; ".join(f"{k} ({v})" for k, v in seen.items()))
