@@ -79,9 +79,11 @@ class AuctionChannels {
   }
   // `name` (an auction message's sender, once the data plane admitted it) speaks from `peer`.
   void heard(const std::string& name, const std::string& peer) {
+    const auto key = participant_key(peer);
+    if (!key) return;
     std::lock_guard<std::mutex> lock(speakers_mutex_);
     if (speakers_.size() >= kSpeakers && speakers_.count(name) == 0) speakers_.clear();
-    speakers_[name] = peer;
+    speakers_[name] = *key;
   }
   // Readers matched with this participant's writer on `topic`, and writers with its reader.
   std::size_t matched_readers(AuctionTopic topic) const {
@@ -126,7 +128,7 @@ class AuctionChannels {
 
   template <class C>
   void await_reader(const C& channel, const std::string& to, AuctionTopic topic) {
-    std::string peer;
+    ParticipantKey peer{};
     {
       std::lock_guard<std::mutex> lock(speakers_mutex_);
       auto it = speakers_.find(to);
@@ -146,7 +148,7 @@ class AuctionChannels {
     }
   }
   // Whether some writer of `peer` is matched with one of our readers: it is still there.
-  bool hears(const std::string& peer) const {
+  bool hears(const ParticipantKey& peer) const {
     return std::apply([&](const auto&... channel) { return (channel.hears(peer) || ...); }, channels_);
   }
 
@@ -177,8 +179,8 @@ class AuctionChannels {
 
   Channels::type channels_;
   std::mutex speakers_mutex_;
-  std::map<std::string, std::string> speakers_;           // sender name -> PeerId
-  std::set<std::pair<std::string, AuctionTopic>> given_up_;  // (PeerId, topic) waited for in vain
+  std::map<std::string, ParticipantKey> speakers_;              // sender name -> its participant
+  std::set<std::pair<ParticipantKey, AuctionTopic>> given_up_;  // waited for in vain
 };
 
 }  // namespace comutar::dds

@@ -9,6 +9,7 @@
 #include <functional>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <string>
 #include <thread>
 
@@ -79,6 +80,22 @@ inline std::string peer_id(const ParticipantKey& key) {
   }
   return out;
 }
+// The other way: nullopt unless `peer` is 24 hex digits.
+inline std::optional<ParticipantKey> participant_key(const std::string& peer) {
+  ParticipantKey key{};
+  if (peer.size() != 2 * key.size()) return std::nullopt;
+  auto digit = [](char c) -> int {
+    if (c >= '0' && c <= '9') return c - '0';
+    if (c >= 'a' && c <= 'f') return c - 'a' + 10;
+    return -1;
+  };
+  for (std::size_t i = 0; i < key.size(); ++i) {
+    const int hi = digit(peer[2 * i]), lo = digit(peer[2 * i + 1]);
+    if (hi < 0 || lo < 0) return std::nullopt;
+    key[i] = static_cast<eprosima::fastrtps::rtps::octet>(hi * 16 + lo);
+  }
+  return key;
+}
 
 // Which participants have an endpoint matched with one of ours, from the matched statuses'
 // last handle and count change (Fast DDS 2.9 does not implement get_matched_publications).
@@ -94,10 +111,6 @@ class MatchedParticipants {
   bool has(const ParticipantKey& p) const {
     std::lock_guard<std::mutex> lock(mutex_);
     return counts_.count(p) != 0;
-  }
-  bool has(const std::string& peer) const {
-    std::lock_guard<std::mutex> lock(mutex_);
-    return std::ranges::any_of(counts_, [&](const auto& entry) { return peer_id(entry.first) == peer; });
   }
 
  private:
@@ -208,9 +221,9 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
   bool matched_both_ways(const ParticipantKey& p, bool p_writes = true) const {
     return (!has_writer() || readers_of_.has(p)) && (!p_writes || writers_of_.has(p));
   }
-  // Whether our writer reaches a reader of participant `peer` (a PeerId), and its writer ours.
-  bool reaches(const std::string& peer) const { return readers_of_.has(peer); }
-  bool hears(const std::string& peer) const { return writers_of_.has(peer); }
+  // Whether our writer reaches a reader of participant `p`, and its writer ours.
+  bool reaches(const ParticipantKey& p) const { return readers_of_.has(p); }
+  bool hears(const ParticipantKey& p) const { return writers_of_.has(p); }
   // Writers matched with this channel's reader (this participant's own included).
   std::size_t matched_writers() const { return matched_writers_.load(); }
   void on_subscription_matched(fdds::DataReader*, const fdds::SubscriptionMatchedStatus& s) override {
