@@ -1,6 +1,6 @@
 #include "dispatch/dashboard.hpp"
 
-#include <unistd.h>
+#include <httplib.h>
 
 #include <algorithm>
 #include <chrono>

@@ -8,8 +8,6 @@
 // cost fifty writes, not fifty snapshots.
 #pragma once
 
-#include <httplib.h>
-
 #include <atomic>
 #include <condition_variable>
 #include <cstdint>
@@ -24,6 +22,10 @@
 
 #include "dispatch/dispatcher.hpp"
 #include "dispatch/fleet_view.hpp"
+
+namespace httplib {
+class Server;  // cpp-httplib stays inside dispatch/'s sources: the apps that include this never see it
+}
 
 namespace comutar {
 
