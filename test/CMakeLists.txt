@@ -50,6 +50,8 @@ add_dependencies(auction_tests comutar_test_plugins comutar_read_laser comutar_l
   comutar_push_box comutar_export_data comutar_import_data)
 comutar_add_test(auction_dds_tests LABEL integration SOURCES integration/auction_dds_test.cpp)
 add_dependencies(auction_dds_tests comutar_test_plugins comutar_localize)
+comutar_add_test(fleet_dds_tests LABEL integration SOURCES integration/fleet_dds_test.cpp)
+add_dependencies(fleet_dds_tests comutar_test_plugins)
 comutar_add_test(coordination_dds_tests LABEL integration SOURCES integration/coordination_dds_test.cpp)
 add_dependencies(coordination_dds_tests comutar_test_plugins comutar_relay_data)
 # Bare Fast DDS peers against a data plane: a hostile participant's raw bytes under a framework

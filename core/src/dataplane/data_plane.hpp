@@ -8,6 +8,7 @@
 #include <functional>
 #include <memory>
 #include <optional>
+#include <set>
 #include <string>
 #include <vector>
 
@@ -192,6 +193,8 @@ class DataPlane {
   // be present for seconds before its bids or reports reach us (a lost discovery message is
   // repaired after a second).
   virtual bool auction_matched(const std::string& robot_id) const = 0;
+  // How many participants announced `robots` (one per robot, unless some share one: host()).
+  virtual std::size_t participants_of(const std::set<std::string>& robots) const { return robots.size(); }
   // Waits up to `seconds` until every reader acknowledged what this participant wrote on
   // `topic` (a robot's last report before its participant goes); false when some did not.
   virtual bool flush_auction(AuctionTopic topic, double seconds) const = 0;
@@ -220,6 +223,16 @@ class DataPlane {
   // Nothing of the plane may be used afterwards. It may block (a DDS callback waiting for the
   // stuck thread): call it with a deadline.
   virtual void leave_now() {}
+
+  // Another robot on this participant (`comutar fleet`, docs/fleet.md): a plane with its own
+  // presence (a writer of its own: it joins and leaves on its own) and its own callbacks, sharing
+  // this participant's endpoints, topics and threads. An auction message addressed to one robot
+  // reaches only that robot's callback. This plane must outlive it. Fails under DDS Security (a
+  // certificate names one robot), when this plane's auction readers are filtered for one robot
+  // (auction_recipient), and for an id hosted here already.
+  virtual Result<std::unique_ptr<DataPlane>> host(const std::string& robot_id) {
+    return Error(ErrorCode::kFailedPrecondition, "this data plane cannot host robot '" + robot_id + "'");
+  }
 };
 
 }  // namespace comutar

@@ -182,7 +182,8 @@ void DdsMarket::wait_for_peers(AuctionTopic out, AuctionTopic back, double windo
   const auto deadline = after(window);
   for (;;) {
     const auto live = live_robots();
-    const std::size_t need = live.size() + (live.count(id_) != 0 ? 0 : 1);  // and our own reader
+    // A reader and a writer per participant (robots hosted together share theirs), and our own.
+    const std::size_t need = plane_.participants_of(live) + (live.count(id_) != 0 ? 0 : 1);
     if ((plane_.auction_readers(out) >= need && plane_.auction_writers(back) >= need) ||
         SteadyClock::now() >= deadline) {
       return;

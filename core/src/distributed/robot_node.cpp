@@ -34,7 +34,11 @@ Result<std::unique_ptr<RobotNode>> RobotNode::create(const RobotManifest& manife
   DataPlaneOptions dds = options.dds;
   if (dds.participant_name == "comutar") dds.participant_name = manifest.id;
   dds.auction_recipient = manifest.id;  // bids and offers for other robots are not sent here
-  COMUTAR_ASSIGN_OR_RETURN(node->plane_, DataPlane::create(dds, catalog.types()));
+  if (options.host != nullptr) {
+    COMUTAR_ASSIGN_OR_RETURN(node->plane_, options.host->host(manifest.id));
+  } else {
+    COMUTAR_ASSIGN_OR_RETURN(node->plane_, DataPlane::create(dds, catalog.types()));
+  }
   // A ROS 2 node named after the robot (its id is a ROS 2 name: the manifest checks it).
   COMUTAR_RETURN_IF_ERROR(node->plane_->advertise_ros_node(manifest.id, "/"));
   COMUTAR_ASSIGN_OR_RETURN(auto robot, Robot::compose(manifest, catalog, *node, devices));

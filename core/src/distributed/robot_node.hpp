@@ -28,6 +28,9 @@ struct RobotNodeOptions {
   // false: the robot stays off the market (no presence, no bids) until join(), so that a robot
   // whose devices arrive later (a simulator over DDS) never bids blind.
   bool join = true;
+  // Set: the robot is hosted on this plane's participant (DataPlane::host, `comutar fleet`),
+  // which must outlive the node, instead of a participant of its own (`dds` is then unused).
+  DataPlane* host = nullptr;
 };
 
 class RobotNode final : public ResourceDirectory {

@@ -1,0 +1,216 @@
+// Listeners on one participant, and the robots it hosts (DataPlane::host, `comutar fleet`).
+// Every message the participant reads is decoded once and handed to each listener; an auction
+// message addressed to one robot (a bid's auctioneer, an award's winner, an offer's requester)
+// reaches that robot's listener only, as the recipient filter of a participant of its own would.
+#include <algorithm>
+
+#include "dds/dds_data_plane.hpp"
+#include "dds/framework_codec.hpp"
+
+namespace comutar::dds {
+
+template <class F>
+std::vector<F> DdsDataPlane::callbacks(F Listeners::*field, const std::string& to) const {
+  std::vector<F> out;
+  std::lock_guard<std::mutex> lock(mutex_);
+  for (const auto& l : listeners_) {
+    const F& f = (*l).*field;
+    if (!f || (!to.empty() && !l->robot.empty() && l->robot != to)) continue;
+    out.push_back(f);
+  }
+  return out;
+}
+
+void DdsDataPlane::resync_queries() {
+  queries_.on_message([this](const msg::QueryRequest& m) {
+    const auto cbs = callbacks(&Listeners::query);
+    if (cbs.empty()) return;
+    const QueryRequestMessage r = from_wire(m);
+    for (const auto& cb : cbs) cb(r);
+  });
+}
+
+void DdsDataPlane::resync_answers() {
+  answers_.on_message([this](const msg::QueryAnswer& m) {
+    const auto cbs = callbacks(&Listeners::answer);
+    if (cbs.empty()) return;
+    const QueryAnswerMessage a = from_wire(m);
+    for (const auto& cb : cbs) cb(a);
+  });
+}
+
+void DdsDataPlane::resync_auction() {
+  auction_.on_message_from([this](const AuctionMessage& m, const ParticipantKey& from) { guard_->admit(m, peer_id(from), deliver_); });
+}
+
+void DdsDataPlane::resync_demands() {
+  demands_.on_message_from([this](const msg::DemandMessage& m, const ParticipantKey& from) {
+    if (auto d = from_wire(m)) guard_->admit(*d, peer_id(from), deliver_);
+  });
+}
+
+void DdsDataPlane::set_presence(Listeners& l, std::function<void(PresenceChange, const RobotPresence&)> cb) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    l.presence = cb;
+  }
+  // Robots discovered before the callback was set are reported as joining now.
+  if (cb) {
+    for (const auto& r : book_->robots()) cb(PresenceChange::kJoined, r);
+  }
+}
+
+void DdsDataPlane::set_query(Listeners& l, std::function<void(const QueryRequestMessage&)> cb) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    l.query = std::move(cb);
+  }
+  resync_queries();
+}
+
+void DdsDataPlane::set_answer(Listeners& l, std::function<void(const QueryAnswerMessage&)> cb) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    l.answer = std::move(cb);
+  }
+  resync_answers();
+}
+
+void DdsDataPlane::set_auction(Listeners& l, std::function<void(const AuctionMessage&)> cb) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    l.auction = std::move(cb);
+  }
+  resync_auction();
+}
+
+void DdsDataPlane::set_demand(Listeners& l, std::function<void(const DemandMessage&)> cb) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    l.demand = std::move(cb);
+  }
+  resync_demands();
+}
+
+void DdsDataPlane::deliver(const MessageGuard::Message& m, const PeerId& from) {
+  if (const auto* a = std::get_if<AuctionMessage>(&m)) {
+    auction_.heard(sender_of(*a), from);  // where replies to it go (AuctionChannels::write)
+    for (const auto& cb : callbacks(&Listeners::auction, recipient_of(*a))) cb(*a);
+  }
+  if (const auto* d = std::get_if<DemandMessage>(&m)) {
+    for (const auto& cb : callbacks(&Listeners::demand)) cb(*d);
+  }
+}
+
+void DdsDataPlane::report(PresenceBook::Changes changes) {
+  if (!changes.events.empty()) {
+    const auto cbs = callbacks(&Listeners::presence);
+    for (const auto& [change, robot] : changes.events) {
+      for (const auto& cb : cbs) cb(change, robot);
+    }
+  }
+  for (auto& [m, peer] : changes.ready) guard_->admit(std::move(m), peer, deliver_);
+}
+
+void DdsDataPlane::detach(const std::shared_ptr<Listeners>& l) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::erase(listeners_, l);
+  }
+  resync_queries();
+  resync_answers();
+  resync_auction();
+  resync_demands();
+}
+
+namespace {
+
+// A robot hosted on another plane's participant: its own presence writer and callbacks; every
+// endpoint, topic and thread is the host's. The host outlives it.
+class HostedPlane final : public DataPlane {
+ public:
+  HostedPlane(DdsDataPlane& host, std::string robot, std::shared_ptr<Listeners> listeners)
+      : host_(host), robot_(std::move(robot)), listeners_(std::move(listeners)) {}
+  ~HostedPlane() override {
+    host_.detach(listeners_);
+    leave_now();
+  }
+
+  Result<std::unique_ptr<SampleWriter>> create_writer(const std::string& topic, const std::string& type_name,
+                                                      const ConnectionQos& qos) override {
+    return host_.create_writer(topic, type_name, qos);
+  }
+  Result<std::unique_ptr<SampleReader>> create_reader(const std::string& topic, const std::string& type_name,
+                                                      const ConnectionQos& qos, ReaderEvents events) override {
+    return host_.create_reader(topic, type_name, qos, std::move(events));
+  }
+  Status announce(const RobotPresence& robot) override {
+    if (robot.robot_id != robot_) {
+      return Error(ErrorCode::kInvalidArgument, "the plane hosted for robot '" + robot_ + "' cannot announce robot '" + robot.robot_id + "'");
+    }
+    std::lock_guard<std::mutex> lock(mutex_);
+    return host_.announce_on(announcer_, robot);
+  }
+  void on_presence(std::function<void(PresenceChange, const RobotPresence&)> cb) override { host_.set_presence(*listeners_, std::move(cb)); }
+  std::vector<RobotPresence> robots() const override { return host_.robots(); }
+  std::vector<PresenceConflict> presence_conflicts() const override { return host_.presence_conflicts(); }
+  Status send_query(const QueryRequestMessage& request) override { return host_.send_query(request); }
+  Status send_answer(const QueryAnswerMessage& answer) override { return host_.send_answer(answer); }
+  void on_query(std::function<void(const QueryRequestMessage&)> cb) override { host_.set_query(*listeners_, std::move(cb)); }
+  void on_answer(std::function<void(const QueryAnswerMessage&)> cb) override { host_.set_answer(*listeners_, std::move(cb)); }
+  Status send_auction(const AuctionMessage& message) override { return host_.send_auction(message); }
+  void on_auction(std::function<void(const AuctionMessage&)> cb) override { host_.set_auction(*listeners_, std::move(cb)); }
+  std::size_t auction_readers(AuctionTopic topic) const override { return host_.auction_readers(topic); }
+  std::size_t auction_writers(AuctionTopic topic) const override { return host_.auction_writers(topic); }
+  bool auction_matched(const std::string& robot_id) const override { return host_.auction_matched(robot_id); }
+  std::size_t participants_of(const std::set<std::string>& robots) const override { return host_.participants_of(robots); }
+  bool flush_auction(AuctionTopic topic, double seconds) const override { return host_.flush_auction(topic, seconds); }
+  Status send_demand(const DemandMessage& message) override { return host_.send_demand(message); }
+  void on_demand(std::function<void(const DemandMessage&)> cb) override { host_.set_demand(*listeners_, std::move(cb)); }
+  Result<TaskTopics*> tasks() override { return host_.tasks(); }
+  Result<ClockTopic*> clock() override { return host_.clock(); }
+  Result<RobotStateTopic*> robot_states() override { return host_.robot_states(); }
+  // The participant is one ROS 2 node, the host's (docs/fleet.md): a hosted robot adds none.
+  Status advertise_ros_node(const std::string&, const std::string&) override { return {}; }
+  std::string describe() const override { return "robot '" + robot_ + "' hosted on " + host_.describe(); }
+  // This robot's presence goes at once; the participant, and the robots it hosts, stay.
+  void leave_now() override {
+    std::lock_guard<std::mutex> lock(mutex_);
+    host_.retire_announcer(announcer_);
+  }
+  Result<std::unique_ptr<DataPlane>> host(const std::string& robot_id) override { return host_.host(robot_id); }
+
+ private:
+  DdsDataPlane& host_;
+  const std::string robot_;
+  const std::shared_ptr<Listeners> listeners_;
+  std::mutex mutex_;  // announcer_
+  fdds::DataWriter* announcer_ = nullptr;
+};
+
+}  // namespace
+
+Result<std::unique_ptr<DataPlane>> DdsDataPlane::host(const std::string& robot_id) {
+  if (security_.identity) {
+    return Error(ErrorCode::kFailedPrecondition, "cannot host robot '" + robot_id +
+                                                     "' on this participant under DDS Security: its certificate names one robot, "
+                                                     "whose peers drop what another name says (run the robot as its own process)");
+  }
+  if (!options_.auction_recipient.empty()) {
+    return Error(ErrorCode::kFailedPrecondition, "cannot host robot '" + robot_id + "': this participant's auction readers take only what is for '" +
+                                                     options_.auction_recipient + "'");
+  }
+  if (robot_id.empty()) return Error(ErrorCode::kInvalidArgument, "a hosted robot needs an id");
+  auto listeners = std::make_shared<Listeners>();
+  listeners->robot = robot_id;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (std::ranges::any_of(listeners_, [&](const auto& l) { return l->robot == robot_id; })) {
+      return Error(ErrorCode::kAlreadyExists, "robot '" + robot_id + "' is hosted on this participant already");
+    }
+    listeners_.push_back(listeners);
+  }
+  return std::unique_ptr<DataPlane>(std::make_unique<HostedPlane>(*this, robot_id, std::move(listeners)));
+}
+
+}  // namespace comutar::dds
