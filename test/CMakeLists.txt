@@ -113,6 +113,11 @@ add_test(NAME box_push_distributed_fault
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/box_push_distributed.sh $<TARGET_FILE:comutar>
           ${PROJECT_SOURCE_DIR}/scenarios/box_push 224 fault)
 set_tests_properties(box_push_distributed_fig4 box_push_distributed_fault PROPERTIES LABELS "integration;dds" TIMEOUT 90)
+# Many robots in one process on one participant (`comutar fleet`), beside a robot of its own.
+add_test(NAME fleet
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/fleet.sh $<TARGET_FILE:comutar>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 81)
+set_tests_properties(fleet PROPERTIES LABELS "integration;dds" TIMEOUT 90)
 # The command-line auctioneer against a robot process.
 add_test(NAME cli_announce
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/announce.sh $<TARGET_FILE:comutar>

@@ -1,7 +1,11 @@
 // Helpers every command shares: the plugin search order, manifest issues, the data plane.
 #include "commands.hpp"
 
+#include <chrono>
 #include <filesystem>
+#include <future>
+#include <memory>
+#include <thread>
 #include <iostream>
 
 #include "manifest/manifest.hpp"
@@ -29,6 +33,38 @@ void add_shipped_plugin_path(PluginLoader& loader, const CommonOptions& common) 
   if (!dir.empty()) loader.add_search_path(dir);
 }
 
+Result<RobotManifest> load_robot_with_plugins(const fs::path& file, const CommonOptions& common, PluginLoader& loader) {
+  auto manifest = load_robot_manifest(file);
+  if (!manifest.ok()) {
+    std::string text;
+    for (const auto& e : manifest.errors) text += (text.empty() ? "" : "\nerror: ") + e.to_string();
+    return Error(ErrorCode::kInvalidArgument, text);
+  }
+  loader.trust_manifest_paths(common.trust_plugin_paths);
+  if (const auto untrusted = untrusted_plugin_paths(*manifest.value, loader); !untrusted.empty()) {
+    return Error(ErrorCode::kInvalidArgument, issues_on_one_line(untrusted));
+  }
+  for (const auto& p : common.plugin_paths) loader.add_search_path(p);
+  for (const auto& dir : plugin_search_paths(*manifest.value)) loader.add_search_path(dir);
+  add_shipped_plugin_path(loader, common);
+  for (const auto& plugin : manifest.value->plugins) COMUTAR_RETURN_IF_ERROR(loader.load(plugin).status());
+  return *manifest.value;
+}
+
+// Leaves the domain from the watchdog's thread, waiting at most `seconds`: a DDS callback waiting
+// for the stuck control thread would hold it forever, and then peers wait out the lease.
+void leave_within(DataPlane& plane, double seconds, const std::string& who) {
+  std::cerr << "leaving the DDS domain, so that " << who << " tasks move" << std::endl;
+  auto left = std::make_shared<std::promise<void>>();
+  std::future<void> done = left->get_future();
+  std::thread([&plane, left] {
+    plane.leave_now();
+    left->set_value();
+  }).detach();
+  if (done.wait_for(std::chrono::duration<double>(seconds)) != std::future_status::ready) {
+    std::cerr << "could not leave within " << seconds << " s: peers will see the robot go when its lease lapses" << std::endl;
+  }
+}
 void print_issues(const std::vector<ManifestIssue>& issues) {
   for (const auto& i : issues) std::cerr << "error: " << i.to_string() << "\n";
 }

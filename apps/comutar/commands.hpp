@@ -84,6 +84,10 @@ struct RobotOptions {
 std::filesystem::path shipped_plugin_dir(const CommonOptions& common);
 // Adds that folder to the search.
 void add_shipped_plugin_path(PluginLoader& loader, const CommonOptions& common);
+// A robot manifest read (every error, one per line) and its plugins loaded into `loader`'s
+// catalog from the plugin path; a plugin named by path needs --trust-plugin-paths.
+Result<RobotManifest> load_robot_with_plugins(const std::filesystem::path& file, const CommonOptions& common,
+                                              PluginLoader& loader);
 // Search order: --plugin-path, the manifest's plugin_paths (added later), $COMUTAR_PLUGIN_PATH,
 // then the plugins shipped with this executable; this adds the first.
 void add_search_paths(PluginLoader& loader, const CommonOptions& common);
@@ -92,6 +96,10 @@ void print_issues(const std::vector<ManifestIssue>& issues);
 // Under --security, the name of its identity (what this participant must call itself on the
 // market); `otherwise` without it. An unusable identity folder is an error.
 Result<std::string> name_on_market(const DomainOptions& d, const std::string& otherwise);
+// Leaves the domain (DataPlane::leave_now) from the watchdog's thread, waiting at most `seconds`:
+// a DDS callback waiting for the stuck control thread would hold it forever, and then peers wait
+// out the lease. `who` ("the robot's") is said.
+void leave_within(DataPlane& plane, double seconds, const std::string& who);
 // A participant on the domain for a command-line tool.
 Result<std::unique_ptr<DataPlane>> open_plane(const DomainOptions& d, const InformationTypeRegistry& types,
                                               const std::string& name);
@@ -161,6 +169,18 @@ int security_init(const SecurityInitOptions& options);
 
 int validate(const CommonOptions& common, const ValidateOptions& options);
 int robot(const CommonOptions& common, const DomainOptions& domain, const RobotOptions& options);
+
+// `comutar fleet MANIFEST...`: many robots in this process on one DDS participant (docs/fleet.md).
+struct FleetCommandOptions {
+  std::vector<std::filesystem::path> manifests;
+  std::size_t copies = 1;          // --copies: each manifest this many times, ids <id>_1..<id>_N
+  std::filesystem::path world;     // empty: an empty 20 m x 20 m room
+  double duration = 0;             // s of simulated time; 0 = until interrupted
+  double time_step = 0.05;         // s
+  double spacing = 1.0;            // m between robots on the grid they start on
+  unsigned seed = 1;
+};
+int fleet(const CommonOptions& common, const DomainOptions& domain, const FleetCommandOptions& options);
 // `robot --restarts N`: runs the command line again, without --restarts, in a child process, and
 // starts it again when a plugin's fault ends it (apps/comutar/supervise.cpp).
 int supervise(int argc, char** argv, unsigned restarts);

@@ -35,6 +35,7 @@ struct Cli {
   EchoOptions echo;
   AnnounceOptions announce;
   RobotOptions robot;
+  FleetCommandOptions fleet;
   unsigned robot_restarts = 0;  // `robot --restarts`
   int argc = 0;                 // the command line, for the supervisor to start the robot again
   char** argv = nullptr;
@@ -143,6 +144,22 @@ struct Cli {
       if (robot_restarts > 0) return comutar::cli::supervise(argc, argv, robot_restarts);
       return comutar::cli::robot(common, domain, robot);
     });
+  }
+
+  void add_fleet_command(CLI::App& app) {
+    auto* f = app.add_subcommand("fleet", "run many robots in this process: bodies in one simulated world, one DDS "
+                                          "participant hosting them all, each still its own robot on the domain");
+    f->add_option("manifests", fleet.manifests, "robot manifests")->required()->check(CLI::ExistingFile);
+    f->add_option("--copies", fleet.copies, "host each manifest this many times, as <id>_1 ... <id>_N")
+        ->check(CLI::Range(1, 1000));
+    f->add_option("--world", fleet.world, "world file the bodies share (default: an empty 20 m x 20 m room)");
+    f->add_option("--spacing", fleet.spacing, "metres between the robots on the grid they start on")
+        ->check(CLI::Range(0.05, 100.0));
+    f->add_option("-t,--duration", fleet.duration, "seconds to run (0: until interrupted)")->check(CLI::Range(0.0, kMaxDuration));
+    f->add_option("--time-step", fleet.time_step, "control period, s")->check(CLI::Range(kMinTimeStep, kMaxTimeStep));
+    f->add_option("--seed", fleet.seed, "seed of the simulator's random sources");
+    add_domain(f);
+    on(f, [this] { return comutar::cli::fleet(common, domain, fleet); });
   }
 
   void add_task_commands(CLI::App& app) {
@@ -275,6 +292,7 @@ int main(int argc, char** argv) {
   cli.add_manifest_commands(app);
   cli.add_domain_commands(app);
   cli.add_robot_command(app);
+  cli.add_fleet_command(app);
   cli.add_sim_commands(app);
   cli.add_task_commands(app);
   cli.add_security_commands(app);

@@ -29,20 +29,6 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
-// Leaves the domain from the watchdog's thread, waiting at most `seconds`: a DDS callback waiting
-// for the stuck control thread would hold it forever, and then peers wait out the lease.
-void leave_within(DataPlane& plane, double seconds) {
-  std::cerr << "leaving the DDS domain, so that the robot's tasks move" << std::endl;
-  auto left = std::make_shared<std::promise<void>>();
-  std::future<void> done = left->get_future();
-  std::thread([&plane, left] {
-    plane.leave_now();
-    left->set_value();
-  }).detach();
-  if (done.wait_for(std::chrono::duration<double>(seconds)) != std::future_status::ready) {
-    std::cerr << "could not leave within " << seconds << " s: peers will see the robot go when its lease lapses" << std::endl;
-  }
-}
 // Seconds (wall clock) a ROS 2 robot waits for its first scan, its command topic's match and the
 // map once its odometry came: a few discovery repairs at heavy loss.
 constexpr double kDevicePathWait = 5.0;
@@ -118,22 +104,8 @@ class RobotProcess {
 };
 
 Status RobotProcess::load() {
-  auto manifest = load_robot_manifest(options_.manifest);
-  if (!manifest.ok()) {
-    std::string text;
-    for (const auto& e : manifest.errors) text += (text.empty() ? "" : "\nerror: ") + e.to_string();
-    return Error(ErrorCode::kInvalidArgument, text);
-  }
-  manifest_ = *manifest.value;
   loader_ = std::make_unique<PluginLoader>(catalog_);
-  loader_->trust_manifest_paths(common_.trust_plugin_paths);
-  if (const auto untrusted = untrusted_plugin_paths(manifest_, *loader_); !untrusted.empty()) {
-    return Error(ErrorCode::kInvalidArgument, issues_on_one_line(untrusted));
-  }
-  for (const auto& p : common_.plugin_paths) loader_->add_search_path(p);
-  for (const auto& dir : plugin_search_paths(manifest_)) loader_->add_search_path(dir);
-  add_shipped_plugin_path(*loader_, common_);
-  for (const auto& plugin : manifest_.plugins) COMUTAR_RETURN_IF_ERROR(loader_->load(plugin).status());
+  COMUTAR_ASSIGN_OR_RETURN(manifest_, load_robot_with_plugins(options_.manifest, common_, *loader_));
   world_.name = "empty";
   if (!options_.world.empty()) {
     COMUTAR_ASSIGN_OR_RETURN(world_, sim::load_world(options_.world));
@@ -373,7 +345,7 @@ Status RobotProcess::start() {
   }
   COMUTAR_RETURN_IF_ERROR(create_node());
   // A plugin stuck in step(): the robot leaves the domain (its tasks move at once) and ends.
-  PluginWatch::watchdog(common_.step_timeout, [this](const std::string&) { leave_within(node_->plane(), 3.0); });
+  PluginWatch::watchdog(common_.step_timeout, [this](const std::string&) { leave_within(node_->plane(), 3.0, "the robot's"); });
   COMUTAR_RETURN_IF_ERROR(load_script());
   say("DDS " + node_->plane().describe());
   if (ros2()) {

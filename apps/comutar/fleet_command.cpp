@@ -1,0 +1,118 @@
+// `comutar fleet MANIFEST...`: many robots in one process (simhost/fleet.hpp, docs/fleet.md).
+// Their bodies share one simulated world; one DDS participant hosts them all, and each is still
+// its own robot on the domain. Runs in real time until --duration, SIGINT or SIGTERM.
+#include <atomic>
+#include <chrono>
+#include <csignal>
+#include <iostream>
+#include <mutex>
+#include <thread>
+
+#include "commands.hpp"
+#include "model/format.hpp"
+#include "plugin/plugin_loader.hpp"
+#include "robot/plugin_watch.hpp"
+#include "simhost/fleet.hpp"
+
+namespace comutar::cli {
+namespace {
+
+std::atomic<bool> g_stop{false};
+void on_signal(int) { g_stop = true; }
+
+// What every robot says, one line each: "[<robot> t=<s>] <what>".
+class Say {
+ public:
+  explicit Say(const simhost::Fleet* fleet = nullptr) : fleet_(fleet) {}
+  void operator()(const std::string& who, const std::string& line) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    std::cout << "[" << who << " t=" << format_fixed(fleet_ != nullptr ? fleet_->time() : 0.0, 2) << "] " << line << "\n" << std::flush;
+  }
+  const simhost::Fleet* fleet_;
+
+ private:
+  std::mutex mutex_;
+};
+
+Result<std::unique_ptr<simhost::Fleet>> make_fleet(const CommonOptions& common, const DomainOptions& domain,
+                                                   const FleetCommandOptions& options, PluginLoader& loader,
+                                                   const Catalog& catalog) {
+  if (!domain.security.empty()) {
+    return Error(ErrorCode::kFailedPrecondition,
+                 "comutar fleet cannot run under DDS Security: a certificate names one robot, and one participant "
+                 "hosts them all here (run each robot as `comutar robot --security`)");
+  }
+  std::vector<RobotManifest> manifests;
+  for (const auto& file : options.manifests) {
+    COMUTAR_ASSIGN_OR_RETURN(RobotManifest m, load_robot_with_plugins(file, common, loader));
+    manifests.push_back(std::move(m));
+  }
+  COMUTAR_ASSIGN_OR_RETURN(auto robots, simhost::fleet_copies(manifests, options.copies));
+  simhost::FleetOptions fo;
+  fo.dds.domain_id = domain.domain;
+  fo.dds.transport = domain.transport;
+  fo.time_step = options.time_step;
+  fo.seed = options.seed;
+  fo.spacing = options.spacing;
+  fo.world.name = "empty";
+  if (!options.world.empty()) {
+    COMUTAR_ASSIGN_OR_RETURN(fo.world, sim::load_world(options.world));
+  }
+  return simhost::Fleet::create(std::move(robots), catalog, fo);
+}
+
+// One tick per time step of wall clock. A process that did not run for a lease (SIGSTOP, a
+// starved machine) lets every robot's tasks go before it moves again (RobotNode::resumed_after).
+void run(simhost::Fleet& fleet, const FleetCommandOptions& options, Say& say) {
+  const auto period = std::chrono::duration<double>(options.time_step);
+  auto next = std::chrono::steady_clock::now();
+  auto last_turn = next;
+  double last_ran = fleet.time();
+  while (!g_stop && (options.duration <= 0 || fleet.time() < options.duration - 1e-9)) {
+    const auto turn = std::chrono::steady_clock::now();
+    if (const double gap = std::chrono::duration<double>(turn - last_turn).count(); gap >= fleet.node(0).lease()) {
+      say("fleet", "this process did not run for " + format_fixed(gap, 1) + " s (paused, or starved of the processor)");
+      for (std::size_t i = 0; i < fleet.size(); ++i) fleet.node(i).resumed_after(gap, fleet.time(), last_ran);
+      next = turn;
+    }
+    last_turn = turn;
+    last_ran = fleet.time();
+    fleet.step();
+    next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
+    std::this_thread::sleep_until(next);
+  }
+}
+
+}  // namespace
+
+int fleet(const CommonOptions& common, const DomainOptions& domain, const FleetCommandOptions& options) {
+  Catalog catalog;
+  PluginLoader loader(catalog);
+  auto made = make_fleet(common, domain, options, loader, catalog);
+  if (!made) {
+    std::cerr << "error: " << made.error().message() << "\n";
+    return 1;
+  }
+  simhost::Fleet& f = **made;
+  Say say(&f);
+  std::string ids;
+  for (std::size_t i = 0; i < f.size(); ++i) {
+    RobotNode& n = f.node(i);
+    const std::string id = n.robot().id();
+    ids += (i ? " " : "") + id;
+    n.market().on_event([&say, id](const std::string& line) { say(id, line); });
+    n.demands().on_event([&say, id](const std::string& line) { say(id, line); });
+  }
+  say("fleet", std::to_string(f.size()) + " robots (" + ids + ") on DDS " + f.plane().describe());
+  // A plugin stuck in step() stops every robot of the fleet: they all leave the domain, so that
+  // their tasks move, and the process ends.
+  PluginWatch::watchdog(common.step_timeout, [&f](const std::string&) { leave_within(f.plane(), 3.0, "the fleet's"); });
+  std::signal(SIGINT, on_signal);
+  std::signal(SIGTERM, on_signal);
+  run(f, options, say);
+  say("fleet", "stopped");
+  f.stop();
+  return 0;
+}
+
+}  // namespace comutar::cli
