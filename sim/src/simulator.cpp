@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "disc_grid.hpp"
+
 namespace comutar::sim {
 namespace {
 
@@ -29,9 +31,8 @@ double ray_circle(double px, double py, double dx, double dy, double cx, double 
 }
 
 // Distance along a ray to an oriented box (slab method in the box's frame), or infinity.
-double ray_box(double px, double py, double dx, double dy, const Obstacle& o) {
-  const double c = std::cos(-o.theta);
-  const double s = std::sin(-o.theta);
+// `c`, `s`: cos and sin of -o.theta (a scan works them out once per box, not once per beam).
+double ray_box(double px, double py, double dx, double dy, const Obstacle& o, double c, double s) {
   const double lx = c * (px - o.x) - s * (py - o.y);
   const double ly = s * (px - o.x) + c * (py - o.y);
   const double ldx = c * dx - s * dy;
@@ -52,6 +53,23 @@ double ray_box(double px, double py, double dx, double dy, const Obstacle& o) {
   if (!slab(lx, ldx, hx) || !slab(ly, ldy, hy)) return kInf;
   if (tmax < 0) return kInf;
   return std::max(tmin, 0.0);
+}
+
+double ray_box(double px, double py, double dx, double dy, const Obstacle& o) {
+  return ray_box(px, py, dx, dy, o, std::cos(-o.theta), std::sin(-o.theta));
+}
+
+// The radius of the disc around an obstacle's centre that holds it.
+double extent_of(const Obstacle& o) {
+  return o.shape == Obstacle::Shape::kCircle ? o.radius : 0.5 * std::hypot(o.length, o.width);
+}
+
+// Whether a disc of radius r at (x, y) cannot meet a shape within `extent` of (cx, cy): a
+// conservative test without square roots or trigonometry (a little margin, so that it never
+// skips what the exact test would find).
+bool clearly_apart(double x, double y, double r, double cx, double cy, double extent) {
+  const double dx = x - cx, dy = y - cy, reach = r + extent;
+  return dx * dx + dy * dy > reach * reach * (1 + 1e-9) + 1e-9;
 }
 
 // The point of an oriented box closest to (x, y), in world coordinates.
@@ -123,6 +141,113 @@ struct Simulator::Body {
   } drive;
 };
 
+struct Simulator::Grid {
+  DiscGrid<Body> bodies;
+};
+
+void Simulator::file_bodies() {
+  if (!grid_) grid_ = std::make_unique<Grid>();
+  max_radius_ = 0.0;
+  double fastest = 0.0;
+  for (const auto& b : bodies_) {
+    max_radius_ = std::max(max_radius_, b->spec.radius);
+    fastest = std::max(fastest, b->spec.max_linear_velocity);
+  }
+  // Bodies are filed again once one may have moved kFilingBudget since (step() counts), and a
+  // step moves one by at most its top speed, or out of a box's overlap by its radius: queries
+  // reach that much further. The grid only prunes, so a generous margin costs a few tests,
+  // never a contact.
+  reach_margin_ = kFilingBudget + 2.0 * fastest * dt_ + max_radius_ + 1e-3;
+  moved_since_filing_ = 0.0;
+  const double cell = std::max(2.0, 4.0 * max_radius_);
+  grid_->bodies.build(world_.x0, world_.y0, world_.x1, world_.y1, cell, bodies_,
+                      [](const Body& b) { return std::make_pair(b.pose.x, b.pose.y); });
+}
+
+template <class F>
+void Simulator::bodies_near(double x, double y, double reach, F f) const {
+  grid_->bodies.near(x, y, reach + max_radius_ + reach_margin_, f);
+}
+
+namespace {
+
+// The beams of a scan whose rays may meet a disc of `extent` around (cx, cy), seen from (px, py):
+// those within the angle it subtends (a little wider, so that rounding never drops a hit), every
+// beam when the disc holds the sensor; at most three runs [first, last] (a scan of nearly a full
+// turn sees a shape at both ends). Beam i points at start + i * step.
+struct BeamRuns {
+  std::array<std::pair<int, int>, 3> runs{};
+  int count = 0;
+};
+
+BeamRuns beams_toward(double px, double py, double cx, double cy, double extent, double start, double step, int beams) {
+  BeamRuns out;
+  const double d = std::sqrt((cx - px) * (cx - px) + (cy - py) * (cy - py));
+  if (beams <= 1 || step <= 0 || d <= extent * (1 + 1e-9) + 1e-9) {
+    out.runs[0] = {0, beams - 1};
+    out.count = 1;
+    return out;
+  }
+  const double half = std::asin(std::min(1.0, extent / d)) + 1e-6;
+  const double rel = std::remainder(std::atan2(cy - py, cx - px) - start, 2 * M_PI);
+  int done_to = -1;  // the shifted windows may overlap when the scan is nearly a full turn
+  for (const double r : {rel, rel + 2 * M_PI, rel - 2 * M_PI}) {
+    const int first = std::max({0, static_cast<int>(std::ceil((r - half) / step)), done_to + 1});
+    const int last = std::min(beams - 1, static_cast<int>(std::floor((r + half) / step)));
+    if (first <= last) out.runs[static_cast<std::size_t>(out.count++)] = {first, last};
+    done_to = std::max(done_to, last);
+  }
+  return out;
+}
+
+// A shape a scan may see, with the beams toward it.
+struct Candidate {
+  Obstacle shape;
+  double c = 1.0, s = 0.0;  // cos and sin of -shape.theta, for a box
+  BeamRuns beams;
+};
+
+
+// Each beam's exact direction and distance to the walls, for the beams marked `exact` and those
+// whose walls may be within range (found with a rough direction, rotated from the previous
+// beam's). The others stay at infinity: no hit.
+template <class Walls>
+void aim_beams(double theta, double angle_min, double step, double range_max, const Walls& walls, std::vector<char>& exact,
+               std::vector<std::pair<double, double>>& dir, std::vector<double>& best) {
+  const double c_step = std::cos(step), s_step = std::sin(step);
+  double rx = std::cos(theta + angle_min), ry = std::sin(theta + angle_min);
+  for (std::size_t k = 0; k < exact.size(); ++k) {
+    if (!exact[k]) exact[k] = walls(rx, ry) <= range_max * (1 + 1e-9) + 1e-9;
+    if (exact[k]) {
+      const double a = theta + angle_min + static_cast<double>(k) * step;  // as a ray cast alone aims it
+      const double dx = std::cos(a), dy = std::sin(a);
+      dir[k] = {dx, dy};
+      best[k] = walls(dx, dy);
+    }
+    const double nx = rx * c_step - ry * s_step;
+    ry = rx * s_step + ry * c_step;
+    rx = nx;
+  }
+}
+
+// Each candidate shape lowers the beams toward it to where they meet it.
+void lower_beams(double px, double py, const std::vector<Candidate>& seen, const std::vector<std::pair<double, double>>& dir,
+                 std::vector<double>& best) {
+  for (const Candidate& c : seen) {
+    const Obstacle& o = c.shape;
+    const bool circle = o.shape == Obstacle::Shape::kCircle;
+    for (int r = 0; r < c.beams.count; ++r) {
+      for (int i = c.beams.runs[static_cast<std::size_t>(r)].first; i <= c.beams.runs[static_cast<std::size_t>(r)].second; ++i) {
+        const auto k = static_cast<std::size_t>(i);
+        const auto [dx, dy] = dir[k];
+        best[k] = std::min(best[k], circle ? ray_circle(px, py, dx, dy, o.x, o.y, o.radius) : ray_box(px, py, dx, dy, o, c.c, c.s));
+      }
+    }
+  }
+}
+
+}  // namespace
+
 std::optional<RangeData> Simulator::Body::Laser::scan(Time t) {
   if (body->laser_halted) return std::nullopt;
   const LaserSpec& l = body->spec.laser;
@@ -136,28 +261,63 @@ std::optional<RangeData> Simulator::Body::Laser::scan(Time t) {
   d.range_max = static_cast<float>(l.range_max);
   d.ranges.resize(static_cast<std::size_t>(l.beams));
   std::normal_distribution<double> noise(0.0, l.noise_stddev);
-  // Only shapes that come within range can be hit: find them once per scan, not once per beam.
-  std::vector<const Obstacle*> near_obstacles;
-  for (const Obstacle& o : sim->world_.obstacles) {
-    const double extent = o.shape == Obstacle::Shape::kCircle ? o.radius : 0.5 * std::hypot(o.length, o.width);
-    if (std::hypot(o.x - body->pose.x, o.y - body->pose.y) - extent <= l.range_max) near_obstacles.push_back(&o);
-  }
-  for (const BoxState& b : sim->boxes_) {
-    const double extent = 0.5 * std::hypot(b.now.length, b.now.width);
-    if (std::hypot(b.now.x - body->pose.x, b.now.y - body->pose.y) - extent <= l.range_max) near_obstacles.push_back(&b.now);
-  }
-  std::vector<const Body*> near_bodies;
-  for (const auto& b : sim->bodies_) {
-    if (b.get() != body && std::hypot(b->pose.x - body->pose.x, b->pose.y - body->pose.y) - b->spec.radius <= l.range_max) {
-      near_bodies.push_back(b.get());
+  // Each beam starts at its distance to the walls; each shape within range then lowers the
+  // beams it subtends (beams_toward), robots found through the grid: a scan costs the beams plus
+  // what is near, not the beams times every shape. A beam that no shape can meet and whose walls
+  // are clearly beyond range is no hit: it skips its exact direction (cos and sin of its angle,
+  // most of a scan's cost), found roughly by rotating the previous beam's. The rest is worked out
+  // exactly as a ray cast alone would be, so scans are the same to the bit.
+  const double px = body->pose.x, py = body->pose.y;
+  const double start = body->pose.theta + d.angle_min;
+  const double step = static_cast<double>(d.angle_increment);
+  const auto beams = static_cast<std::size_t>(l.beams);
+  // Reused by the scans of this thread: no allocation per scan.
+  static thread_local std::vector<double> best;
+  static thread_local std::vector<std::pair<double, double>> dir;
+  static thread_local std::vector<char> exact;
+  static thread_local std::vector<Candidate> seen;
+  best.assign(beams, kInf);
+  dir.resize(beams);
+  exact.assign(beams, 0);
+  seen.clear();
+  auto consider = [&](const Obstacle& o, double extent) {
+    // Beyond range: a shape there could only lower a beam to past range_max, which is no hit.
+    if (clearly_apart(px, py, l.range_max, o.x, o.y, extent)) return;
+    Candidate c{o, 1.0, 0.0, beams_toward(px, py, o.x, o.y, extent, start, step, l.beams)};
+    if (o.shape != Obstacle::Shape::kCircle) {
+      c.c = std::cos(-o.theta);
+      c.s = std::sin(-o.theta);
     }
-  }
+    for (int r = 0; r < c.beams.count; ++r) {
+      for (int i = c.beams.runs[static_cast<std::size_t>(r)].first; i <= c.beams.runs[static_cast<std::size_t>(r)].second; ++i) {
+        exact[static_cast<std::size_t>(i)] = 1;
+      }
+    }
+    seen.push_back(c);
+  };
+  for (std::size_t k = 0; k < sim->world_.obstacles.size(); ++k) consider(sim->world_.obstacles[k], sim->extents_[k]);
+  for (const BoxState& b : sim->boxes_) consider(b.now, extent_of(b.now));
+  sim->bodies_near(px, py, l.range_max, [&](const Body* b) {
+    if (b == body) return;
+    Obstacle disc;  // a robot's footprint, as the circle it is
+    disc.shape = Obstacle::Shape::kCircle;
+    disc.x = b->pose.x;
+    disc.y = b->pose.y;
+    disc.radius = b->spec.radius;
+    consider(disc, disc.radius);
+  });
+  aim_beams(body->pose.theta, d.angle_min, step, l.range_max, [&](double dx, double dy) { return sim->wall_distance(px, py, dx, dy); },
+            exact, dir, best);
+  lower_beams(px, py, seen, dir, best);
   for (int i = 0; i < l.beams; ++i) {
-    const double a = body->pose.theta + d.angle_min + i * static_cast<double>(d.angle_increment);
-    auto hit = sim->cast_among(body->pose.x, body->pose.y, a, l.range_max, near_obstacles, near_bodies);
-    double r = hit ? *hit : kInf;
-    if (hit && l.noise_stddev > 0) r = std::max(l.range_min, r + noise(sim->rng_));
-    d.ranges[static_cast<std::size_t>(i)] = hit ? static_cast<float>(r) : std::numeric_limits<float>::infinity();
+    const double hit = best[static_cast<std::size_t>(i)];
+    if (hit > l.range_max) {
+      d.ranges[static_cast<std::size_t>(i)] = std::numeric_limits<float>::infinity();
+      continue;
+    }
+    double r = std::max(hit, 0.0);
+    if (l.noise_stddev > 0) r = std::max(l.range_min, r + noise(sim->rng_));
+    d.ranges[static_cast<std::size_t>(i)] = static_cast<float>(r);
   }
   return d;
 }
@@ -175,6 +335,8 @@ struct Simulator::Intent {
 Simulator::Simulator(WorldSpec world, double time_step, unsigned seed)
     : world_(std::move(world)), dt_(time_step), rng_(seed) {
   for (const MovableBox& b : world_.boxes) boxes_.push_back({b, b.shape, {}});
+  for (const Obstacle& o : world_.obstacles) extents_.push_back(extent_of(o));
+  file_bodies();
 }
 
 Simulator::~Simulator() = default;
@@ -196,15 +358,17 @@ const Simulator::Body* Simulator::find(const std::string& robot) const {
 bool Simulator::collides(const Body& body, double x, double y) const {
   const double r = body.spec.radius;
   if (x - r < world_.x0 || x + r > world_.x1 || y - r < world_.y0 || y + r > world_.y1) return true;
-  for (const Obstacle& o : world_.obstacles) {
-    if (o.shape == Obstacle::Shape::kCircle ? std::hypot(x - o.x, y - o.y) < r + o.radius : circle_hits_box(x, y, r, o)) {
-      return true;
-    }
+  for (std::size_t k = 0; k < world_.obstacles.size(); ++k) {
+    const Obstacle& o = world_.obstacles[k];
+    if (clearly_apart(x, y, r, o.x, o.y, extents_[k])) continue;
+    if (o.shape == Obstacle::Shape::kCircle ? std::hypot(x - o.x, y - o.y) < r + o.radius : circle_hits_box(x, y, r, o)) return true;
   }
-  for (const auto& other : bodies_) {
-    if (other.get() != &body && std::hypot(x - other->pose.x, y - other->pose.y) < r + other->spec.radius) return true;
-  }
-  return false;
+  bool hit = false;
+  bodies_near(x, y, r, [&](const Body* other) {
+    hit = hit || (other != &body && !clearly_apart(x, y, r, other->pose.x, other->pose.y, other->spec.radius) &&
+                  std::hypot(x - other->pose.x, y - other->pose.y) < r + other->spec.radius);
+  });
+  return hit;
 }
 
 Status Simulator::add_robot(const RobotSpec& spec) {
@@ -236,6 +400,7 @@ Status Simulator::add_robot(const RobotSpec& spec) {
                  "robot '" + spec.id + "' starts inside a wall, an obstacle, a box or a robot");
   }
   bodies_.push_back(std::move(body));
+  file_bodies();
   return {};
 }
 
@@ -417,14 +582,18 @@ void Simulator::step() {
   intents.reserve(bodies_.size());
   for (auto& b : bodies_) intents.push_back(intend(*b));
   push_boxes(intents);
+  double farthest = 0.0;  // this step's longest move
   for (Intent& in : intents) {
     Body* b = in.body;
     const double x0 = b->pose.x, y0 = b->pose.y;
     place(in);
     const double moved = std::copysign(std::hypot(b->pose.x - x0, b->pose.y - y0), b->v >= 0 ? 1.0 : -1.0);
+    farthest = std::max(farthest, std::abs(moved));
     b->pose.theta = std::remainder(b->pose.theta + in.turned, 2 * M_PI);
     integrate_odometry(*b, moved, in.turned, unit);
   }
+  moved_since_filing_ += farthest;
+  if (moved_since_filing_ >= kFilingBudget) file_bodies();
   time_ += dt_;
 }
 
@@ -481,17 +650,22 @@ std::optional<double> Simulator::cast(double x, double y, double angle, double m
   return cast_among(x, y, angle, max_range, obstacles, bodies);
 }
 
+// The ray leaves the area through one of the walls.
+double Simulator::wall_distance(double x, double y, double dx, double dy) const {
+  double best = kInf;
+  if (dx > 1e-12) best = std::min(best, (world_.x1 - x) / dx);
+  if (dx < -1e-12) best = std::min(best, (world_.x0 - x) / dx);
+  if (dy > 1e-12) best = std::min(best, (world_.y1 - y) / dy);
+  if (dy < -1e-12) best = std::min(best, (world_.y0 - y) / dy);
+  return best;
+}
+
 std::optional<double> Simulator::cast_among(double x, double y, double angle, double max_range,
                                             const std::vector<const Obstacle*>& obstacles,
                                             const std::vector<const Body*>& bodies) const {
   const double dx = std::cos(angle);
   const double dy = std::sin(angle);
-  double best = kInf;
-  // Walls: the ray leaves the area through one of them.
-  if (dx > 1e-12) best = std::min(best, (world_.x1 - x) / dx);
-  if (dx < -1e-12) best = std::min(best, (world_.x0 - x) / dx);
-  if (dy > 1e-12) best = std::min(best, (world_.y1 - y) / dy);
-  if (dy < -1e-12) best = std::min(best, (world_.y0 - y) / dy);
+  double best = wall_distance(x, y, dx, dy);
   for (const Obstacle* o : obstacles) {
     best = std::min(best, o->shape == Obstacle::Shape::kCircle ? ray_circle(x, y, dx, dy, o->x, o->y, o->radius)
                                                                : ray_box(x, y, dx, dy, *o));

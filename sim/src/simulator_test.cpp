@@ -268,3 +268,73 @@ TEST(Simulator, SameSeedSameRun) {
 
 }  // namespace
 }  // namespace comutar::sim
+
+namespace comutar::sim {
+namespace {
+
+// The broad phase (a grid of robots, beams pruned to the shapes they may meet) changes no
+// result: among 150 robots driving about a cluttered world, every beam of every scan equals a
+// ray cast alone against every shape, bit for bit, and no two robots ever overlap.
+TEST(Simulator, PrunedScansAndContactsAmongManyRobotsAreExact) {
+  WorldSpec w{"crowd", -15, 15, -12, 12, {}, {}, false};
+  for (int i = 0; i < 12; ++i) {
+    Obstacle o;
+    o.id = "o" + std::to_string(i);
+    o.shape = i % 2 ? Obstacle::Shape::kBox : Obstacle::Shape::kCircle;
+    o.x = -13 + 2.3 * i;
+    o.y = i % 3 == 0 ? 6.0 : -6.0;
+    o.radius = 0.4;
+    o.length = 1.2;
+    o.width = 0.5;
+    o.theta = 0.3 * i;
+    w.obstacles.push_back(o);
+  }
+  MovableBox box;
+  box.shape.id = "b0";
+  box.shape.shape = Obstacle::Shape::kBox;
+  box.shape.x = 0.0;
+  box.shape.y = 10.0;
+  box.shape.length = 1.0;
+  box.shape.width = 1.0;
+  w.boxes.push_back(box);
+  Simulator sim(w, 0.05, 7);
+  std::vector<std::string> ids;
+  std::vector<Devices> devices;
+  for (int i = 0; i < 176; ++i) {
+    RobotSpec r{"r" + std::to_string(i), {-14.0 + 1.3 * (i % 22), -10.5 + 1.4 * (i / 22), 0.4 * i}};
+    r.laser.beams = 91;
+    r.laser.fov = i % 2 ? M_PI : 2 * M_PI - 0.01;  // half and nearly full turns: the wrap-around
+    if (!sim.add_robot(r).ok()) continue;  // a spot on an obstacle
+    ids.push_back(r.id);
+    devices.push_back(sim.devices(r.id));
+    devices.back().drive->command(0.5 * ((i % 3) - 1), 0.7 * ((i % 5) - 2));
+  }
+  std::size_t hits = 0;
+  for (int step = 0; step < 60; ++step) {
+    sim.step();
+    if (step % 10 != 0) continue;
+    for (std::size_t i = 0; i < ids.size(); i += 7) {
+      const auto scan = devices[i].range_sensor->scan(sim.time());
+      ASSERT_TRUE(scan.has_value());
+      const Pose2D p = *sim.pose(ids[i]);
+      for (std::size_t k = 0; k < scan->ranges.size(); ++k) {
+        const double a = p.theta + scan->angle_min + static_cast<double>(k) * static_cast<double>(scan->angle_increment);
+        const auto alone = sim.cast(p.x, p.y, a, scan->range_max, ids[i]);
+        const float expected = alone ? static_cast<float>(*alone) : std::numeric_limits<float>::infinity();
+        ASSERT_EQ(scan->ranges[k], expected) << ids[i] << " beam " << k << " at step " << step;
+        hits += alone.has_value();
+      }
+    }
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      for (std::size_t j = i + 1; j < ids.size(); ++j) {
+        const Pose2D a = *sim.pose(ids[i]), b = *sim.pose(ids[j]);
+        ASSERT_GE(std::hypot(a.x - b.x, a.y - b.y), 2 * RobotSpec{}.radius - 1e-9) << ids[i] << " and " << ids[j] << " overlap";
+      }
+    }
+  }
+  EXPECT_GE(ids.size(), 150u);
+  EXPECT_GT(hits, 1000u) << "the scans saw robots, obstacles and walls";
+}
+
+}  // namespace
+}  // namespace comutar::sim

@@ -86,10 +86,24 @@ class Simulator {
   void place(Intent& in);           // the move applied: to the contact when blocked
   // `unit` lives for one step: it keeps the second value of each pair it draws.
   void integrate_odometry(Body& body, double moved, double turned, std::normal_distribution<double>& unit);
+  double wall_distance(double x, double y, double dx, double dy) const;
   // One ray against the walls and the given shapes only (a scan prunes to those within range).
   std::optional<double> cast_among(double x, double y, double angle, double max_range,
                                    const std::vector<const Obstacle*>& obstacles,
                                    const std::vector<const Body*>& bodies) const;
+
+  // The broad phase (disc_grid.hpp): every body filed by where it was placed last; a body moves
+  // at most `reach_margin_` between two filings.
+  struct Grid;
+  std::unique_ptr<Grid> grid_;
+  double max_radius_ = 0.0;
+  static constexpr double kFilingBudget = 0.5;  // m a body may move before all are filed again
+  double reach_margin_ = 0.0;
+  double moved_since_filing_ = 0.0;
+  std::vector<double> extents_;  // of world_.obstacles: the disc around each that holds it
+  void file_bodies();
+  template <class F>
+  void bodies_near(double x, double y, double reach, F f) const;
 
   WorldSpec world_;
   double dt_;
