@@ -1,6 +1,6 @@
 # Benchmarks: figures printed by harnesses, never asserted in tests. The baseline in
 # data_plane_latency uses Fast DDS directly, on purpose: it is what the data plane is measured against.
-# The smoke runs use domains 84-87 and 94 (data_plane_latency also domain + 1), which no test
+# The smoke runs use domains 80, 84-87 and 94 (data_plane_latency also domain + 1), which no test
 # uses, so `ctest -L dds` can run them beside the default suite.
 add_executable(data_plane_latency data_plane_latency.cpp)
 target_link_libraries(data_plane_latency PRIVATE comutar_host comutar_msgs fastrtps fastcdr)
@@ -75,4 +75,15 @@ comutar_set_warnings(ros2_device_latency)
 if(COMUTAR_BUILD_TESTS)
   add_test(NAME bench_ros2_device_smoke COMMAND ros2_device_latency --ticks 50 --rounds 1 --domain 94)
   set_tests_properties(bench_ros2_device_smoke PROPERTIES LABELS "slow;bench;dds" TIMEOUT 120)
+endif()
+
+# Discovery at scale: `comutar fleet` processes found by simple discovery and by the Discovery Server.
+add_executable(discovery_bench discovery_bench.cpp)
+target_link_libraries(discovery_bench PRIVATE comutar_host)
+target_compile_definitions(discovery_bench PRIVATE COMUTAR_EXE="$<TARGET_FILE:comutar>")
+add_dependencies(discovery_bench comutar comutar_localize comutar_transport)
+comutar_set_warnings(discovery_bench)
+if(COMUTAR_BUILD_TESTS)
+  add_test(NAME bench_discovery_smoke COMMAND discovery_bench --robots 4 --per-process 2 --domain 80 --port 11912)
+  set_tests_properties(bench_discovery_smoke PROPERTIES LABELS "slow;bench;dds" TIMEOUT 180)
 endif()

@@ -10,8 +10,10 @@
 //   - DDS samples per auction (announcement, answers, coalition requests, award, confirmations);
 //   - quality: total cost against the optimal assignment on the same costs;
 //   - the in-process baseline (InProcessMarket) on the same instance, measured in the same run.
-// Usage: auction_dds_bench [--robots 2,10,50] [--instances K] [--mode threads|processes]
-//                          [--domain D] [--seed S] [--independent 0|1] [--security off|on|both]
+// Usage: auction_dds_bench [--robots 2,10,50] [--instances K] [--mode threads|processes|fleet]
+//                          [--per-fleet K] [--domain D] [--seed S] [--independent 0|1] [--security off|on|both]
+// --mode fleet hosts the robots in fleet processes (K robots each, default all in one), one
+// DDS participant each, as `comutar fleet` does (issue #20).
 // --security on runs every participant under DDS Security (identities issued by
 // security::init_security into a temporary folder: a robot certificate each, a dispatcher's for
 // the auctioneer); both measures each fleet size without and with it, alternately, in one run.
@@ -76,11 +78,13 @@ struct Node {
   std::unique_ptr<RobotNode> node;
 };
 
-std::unique_ptr<Node> make_node(const Catalog& catalog, std::size_t i, Pose2D at, int domain, const std::string& security) {
+std::unique_ptr<Node> make_node(const Catalog& catalog, std::size_t i, Pose2D at, int domain, const std::string& security,
+                                DataPlane* host = nullptr) {
   auto n = std::make_unique<Node>();
   n->odometry = std::make_unique<FixedOdometry>(at);
   RobotNodeOptions o;
   o.dds.domain_id = domain;
+  o.host = host;
   if (!security.empty()) o.dds.security = security + "/r" + std::to_string(i);
   o.market.bid_window = 2.0;
   auto node = RobotNode::create(manifest_of(i), catalog, Devices{nullptr, n->odometry.get(), nullptr}, o, {});
@@ -94,13 +98,43 @@ std::unique_ptr<Node> make_node(const Catalog& catalog, std::size_t i, Pose2D at
   return n;
 }
 
-int run_child(const Catalog& catalog, std::size_t i, Pose2D at, int domain, const std::string& security) {
+// A robot process (--child i --pose x y), or a fleet process (--child i --poses x,y,...):
+// robots i, i+1, ... hosted on one participant (DataPlane::host, as `comutar fleet` does).
+int run_child(const Catalog& catalog, std::size_t i, const std::vector<Pose2D>& at, int domain, const std::string& security,
+              bool fleet) {
   spdlog::set_level(spdlog::level::err);  // the parent's stdout carries the figures
-  auto n = make_node(catalog, i, at, domain, security);
+  std::unique_ptr<DataPlane> host;
+  if (fleet) {
+    DataPlaneOptions o;
+    o.domain_id = domain;
+    o.participant_name = "fleet_" + std::to_string(i);
+    auto p = DataPlane::create(o, catalog.types());
+    if (!p) {
+      std::fprintf(stderr, "cannot start fleet %zu: %s\n", i, p.error().message().c_str());
+      return 1;
+    }
+    host = std::move(*p);
+  }
+  std::vector<std::unique_ptr<Node>> nodes;
+  for (std::size_t k = 0; k < at.size(); ++k) nodes.push_back(make_node(catalog, i + k, at[k], domain, security, host.get()));
   static std::atomic<bool> stop{false};
   signal(SIGTERM, [](int) { stop = true; });
   while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  nodes.clear();  // before their host
   return 0;
+}
+
+// Resident memory of a process, MB (0 when it cannot be read).
+double rss_mb(pid_t pid) {
+  FILE* f = std::fopen(("/proc/" + std::to_string(pid) + "/status").c_str(), "r");
+  if (f == nullptr) return 0.0;
+  char line[256];
+  double kb = 0.0;
+  while (std::fgets(line, sizeof line, f) != nullptr) {
+    if (std::strncmp(line, "VmRSS:", 6) == 0) kb = std::atof(line + 6);
+  }
+  std::fclose(f);
+  return kb / 1024.0;
 }
 
 struct Figures {
@@ -211,7 +245,9 @@ int main(int argc, char** argv) {
   long child = -1;
   bool independent = true;
   std::string security_mode = "off", security_dir;
-  Pose2D child_pose;
+  std::vector<Pose2D> child_poses;
+  bool child_fleet = false;
+  std::size_t per_fleet = 0;  // --mode fleet: robots per fleet process (0: all in one)
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--instances")) instances = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--seed")) seed = static_cast<unsigned>(std::atoi(argv[i + 1]));
@@ -221,9 +257,13 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--child")) child = std::atol(argv[i + 1]);
     if (!std::strcmp(argv[i], "--security")) security_mode = argv[i + 1];
     if (!std::strcmp(argv[i], "--security-dir")) security_dir = argv[i + 1];  // a child's
-    if (!std::strcmp(argv[i], "--pose") && i + 2 < argc) {
-      child_pose = {std::atof(argv[i + 1]), std::atof(argv[i + 2]), 0.0};
-      ++i;
+    if (!std::strcmp(argv[i], "--per-fleet")) per_fleet = static_cast<std::size_t>(std::atol(argv[i + 1]));
+    if (!std::strcmp(argv[i], "--fleet")) child_fleet = std::atoi(argv[i + 1]) != 0;
+    if (!std::strcmp(argv[i], "--poses")) {
+      std::vector<double> xy;
+      std::stringstream ss(argv[i + 1]);
+      for (std::string tok; std::getline(ss, tok, ',');) xy.push_back(std::atof(tok.c_str()));
+      for (std::size_t k = 0; k + 1 < xy.size(); k += 2) child_poses.push_back({xy[k], xy[k + 1], 0.0});
     }
     if (!std::strcmp(argv[i], "--robots")) {
       sizes.clear();
@@ -231,8 +271,8 @@ int main(int argc, char** argv) {
       for (std::string tok; std::getline(ss, tok, ',');) sizes.push_back(static_cast<std::size_t>(std::stoul(tok)));
     }
   }
-  if (mode != "threads" && mode != "processes") {
-    std::fprintf(stderr, "--mode is threads or processes, not %s\n", mode.c_str());
+  if (mode != "threads" && mode != "processes" && mode != "fleet") {
+    std::fprintf(stderr, "--mode is threads, processes or fleet, not %s\n", mode.c_str());
     return 2;
   }
   Catalog catalog;
@@ -245,7 +285,11 @@ int main(int argc, char** argv) {
       return 1;
     }
   }
-  if (child >= 0) return run_child(catalog, static_cast<std::size_t>(child), child_pose, domain, security_dir);
+  if (child >= 0) return run_child(catalog, static_cast<std::size_t>(child), child_poses, domain, security_dir, child_fleet);
+  if (mode == "fleet" && security_mode != "off") {
+    std::fprintf(stderr, "--mode fleet runs without security (one participant hosts many robots)\n");
+    return 2;
+  }
   if (security_mode != "off" && security_mode != "on" && security_mode != "both") {
     std::fprintf(stderr, "--security is off, on or both, not %s\n", security_mode.c_str());
     return 2;
@@ -270,15 +314,15 @@ int main(int argc, char** argv) {
   std::uniform_real_distribution<double> coord(-20.0, 20.0);
   auto random_pose = [&] { return Pose2D{coord(rng), coord(rng), 0.0}; };
   std::printf("# auction_dds_bench: over DDS (domain %d), robots as %s, %d instance(s) per size, seed %u\n", domain,
-              mode == "threads" ? "participants in this process" : "one process each", instances, seed);
-  std::printf("%7s %10s %10s %10s %12s %10s %13s %12s %13s %12s %13s %11s %8s %9s\n", "robots", "p50_ms", "p99_ms", "tasks/s",
+              mode == "threads" ? "participants in this process" : mode == "fleet" ? "hosted by fleet processes (one participant each)" : "one process each", instances, seed);
+  std::printf("%7s %10s %10s %10s %12s %10s %13s %12s %13s %12s %13s %11s %8s %9s %13s\n", "robots", "p50_ms", "p99_ms", "tasks/s",
               "samples/auc", "quality", "inproc_p50_ms", "dds/inproc", "joint_tasks/s", "joint_rounds", "joint_samples",
-              "joint_qual", "security", "cpu_s");
+              "joint_qual", "security", "cpu_s", "rss_MB/robot");
   for (std::size_t n : sizes) for (const bool secure : secured) {
     rng.seed(seed + static_cast<unsigned>(n));  // the same instances with and without security
     const std::string sec_dir = secure ? security_dir : std::string();
     Figures f;
-    double cpu_s = 0.0;
+    double cpu_s = 0.0, rss_per_robot = 0.0;
     for (int k = 0; k < instances; ++k) {
       std::vector<Pose2D> robots(n), producers(n), consumers(n);
       for (auto& p : robots) p = random_pose();
@@ -318,12 +362,18 @@ int main(int argc, char** argv) {
       if (mode == "threads") {
         for (std::size_t i = 0; i < n; ++i) nodes.push_back(make_node(catalog, i, robots[i], domain, sec_dir));
       } else {
-        for (std::size_t i = 0; i < n; ++i) {
-          const std::string idx = std::to_string(i), dom = std::to_string(domain), x = std::to_string(robots[i].x),
-                            y = std::to_string(robots[i].y);
+        // One process per robot, or per fleet of `group` robots.
+        const std::size_t group = mode == "processes" ? 1 : (per_fleet == 0 ? n : per_fleet);
+        for (std::size_t i = 0; i < n; i += group) {
+          std::string poses;
+          for (std::size_t r = i; r < std::min(n, i + group); ++r) {
+            poses += (poses.empty() ? "" : ",") + std::to_string(robots[r].x) + "," + std::to_string(robots[r].y);
+          }
+          const std::string idx = std::to_string(i), dom = std::to_string(domain);
           std::vector<char*> args{argv[0], const_cast<char*>("--child"), const_cast<char*>(idx.c_str()),
                                   const_cast<char*>("--domain"), const_cast<char*>(dom.c_str()),
-                                  const_cast<char*>("--pose"), const_cast<char*>(x.c_str()), const_cast<char*>(y.c_str()),
+                                  const_cast<char*>("--poses"), poses.data(),
+                                  const_cast<char*>("--fleet"), const_cast<char*>(mode == "fleet" ? "1" : "0"),
                                   const_cast<char*>("--security-dir"), const_cast<char*>(sec_dir.c_str()), nullptr};
           pid_t pid = 0;
           if (posix_spawn(&pid, argv[0], nullptr, nullptr, args.data(), environ) != 0) {
@@ -333,7 +383,7 @@ int main(int argc, char** argv) {
           children.push_back(pid);
           // Many participants created at the same instant fail to open their shared-memory
           // ports (Fast DDS 2.9: "open_and_lock_file failed"): start large fleets gradually.
-          if (n > 20) std::this_thread::sleep_for(std::chrono::milliseconds(50));
+          if (n / group > 20) std::this_thread::sleep_for(std::chrono::milliseconds(50));
         }
       }
       {
@@ -362,6 +412,9 @@ int main(int argc, char** argv) {
         std::this_thread::sleep_for(std::chrono::milliseconds(500 + 20 * n));
         measure(market, producers, consumers, cost, f, independent);
       }
+      double rss = rss_mb(::getpid());
+      for (pid_t pid : children) rss += rss_mb(pid);
+      rss_per_robot += rss / static_cast<double>(n) / instances;
       nodes.clear();
       for (pid_t pid : children) kill(pid, SIGTERM);
       for (pid_t pid : children) waitpid(pid, nullptr, 0);
@@ -374,10 +427,10 @@ int main(int argc, char** argv) {
     for (double r : f.joint_ratios) jq += r / static_cast<double>(f.joint_ratios.size());
     const double p50 = percentile(f.latencies_ms, 0.5), base = percentile(f.baseline_us, 0.5) * 1e-3;
     const std::string tps_text = f.throughput.empty() ? "-" : std::to_string(static_cast<long>(std::lround(tps)));
-    std::printf("%7zu %10.2f %10.2f %10s %12.1f %10.3f %13.3f %11.0fx %13.0f %12.2f %13.1f %11.3f %8s %9.2f\n", n, p50,
+    std::printf("%7zu %10.2f %10.2f %10s %12.1f %10.3f %13.3f %11.0fx %13.0f %12.2f %13.1f %11.3f %8s %9.2f %13.1f\n", n, p50,
                 percentile(f.latencies_ms, 0.99), tps_text.c_str(), f.messages / static_cast<double>(f.auctions), quality, base,
                 p50 / base, jtps, static_cast<double>(f.joint_rounds) / static_cast<double>(f.joint.size()),
-                f.messages_joint / static_cast<double>(f.joint_tasks), jq, secure ? "on" : "off", cpu_s);
+                f.messages_joint / static_cast<double>(f.joint_tasks), jq, secure ? "on" : "off", cpu_s, rss_per_robot);
     std::fflush(stdout);
   }
   return 0;
