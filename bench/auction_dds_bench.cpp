@@ -11,7 +11,8 @@
 //   - quality: total cost against the optimal assignment on the same costs;
 //   - the in-process baseline (InProcessMarket) on the same instance, measured in the same run.
 // Usage: auction_dds_bench [--robots 2,10,50] [--instances K] [--mode threads|processes|fleet]
-//                          [--per-fleet K] [--domain D] [--seed S] [--independent 0|1] [--security off|on|both]
+//                          [--per-fleet K] [--domain D] [--seed S] [--independent 0|1] [--independent-upto N]
+//                          [--security off|on|both]
 // --mode fleet hosts the robots in fleet processes (K robots each, default all in one), one
 // DDS participant each, as `comutar fleet` does (issue #20).
 // --security on runs every participant under DDS Security (identities issued by
@@ -244,6 +245,7 @@ int main(int argc, char** argv) {
   std::vector<std::size_t> sizes{2, 10, 50};
   long child = -1;
   bool independent = true;
+  std::size_t independent_upto = static_cast<std::size_t>(-1);  // --independent-upto N: only for fleets up to N
   std::string security_mode = "off", security_dir;
   std::vector<Pose2D> child_poses;
   bool child_fleet = false;
@@ -254,6 +256,7 @@ int main(int argc, char** argv) {
     if (!std::strcmp(argv[i], "--domain")) domain = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--mode")) mode = argv[i + 1];
     if (!std::strcmp(argv[i], "--independent")) independent = std::atoi(argv[i + 1]) != 0;
+    if (!std::strcmp(argv[i], "--independent-upto")) independent_upto = std::stoul(argv[i + 1]);
     if (!std::strcmp(argv[i], "--child")) child = std::atol(argv[i + 1]);
     if (!std::strcmp(argv[i], "--security")) security_mode = argv[i + 1];
     if (!std::strcmp(argv[i], "--security-dir")) security_dir = argv[i + 1];  // a child's
@@ -410,7 +413,7 @@ int main(int argc, char** argv) {
         }
         // Presence first, then the auction topic's endpoints: give discovery time to match them.
         std::this_thread::sleep_for(std::chrono::milliseconds(500 + 20 * n));
-        measure(market, producers, consumers, cost, f, independent);
+        measure(market, producers, consumers, cost, f, independent && n <= independent_upto);
       }
       double rss = rss_mb(::getpid());
       for (pid_t pid : children) rss += rss_mb(pid);

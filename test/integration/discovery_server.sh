@@ -30,3 +30,22 @@ ROS_DISCOVERY_SERVER= "$comutar" robots -d "$domain" -w 2 > "$work/plain.log" 2>
 grep -q "^0 robot(s) on domain $domain" "$work/plain.log" || fail "a participant outside the server saw r1"
 cat "$work/robots.log" "$work/announce.log"
 echo "discovery server: r1 found and awarded a transport through fast-discovery-server"
+
+# The task service and a fleet process through the server: a task submitted to the dispatcher
+# runs on one of the fleet's robots.
+"$comutar" dispatcher --store "$work/tasks.db" -d "$domain" > "$work/dispatcher.log" 2>&1 &
+pids+=($!)
+"$comutar" fleet "$dir/r2.json" --copies 2 --world "$dir/world.json" --spacing 2 -d "$domain" -t 60 > "$work/fleet.log" 2>&1 &
+pids+=($!)
+wait_for "$work/fleet.log" "2 robots (r2_1 r2_2)" 20 || fail "the fleet did not start"
+for _ in $(seq 20); do
+  "$comutar" robots -d "$domain" -w 1 > "$work/robots3.log" 2>&1 || true
+  grep -q "^3 robot(s) on domain $domain" "$work/robots3.log" && break
+done
+grep -q "^3 robot(s) on domain $domain" "$work/robots3.log" || fail "the fleet's robots were not found through the server"
+id=$("$comutar" task submit transport --id d1 -p producer_x=-7 -p producer_y=-4.5 -p consumer_x=-3 -p consumer_y=-4.5 -p trips=1 \
+  -d "$domain" -w 10 2> "$work/submit.log") || fail "the task was not submitted through the server"
+[ "$id" = d1 ] || fail "submit printed '$id'"
+wait_for "$work/dispatcher.log" "task d1 running" 20 || fail "d1 never ran"
+grep -q "task d1 (.*in the coalition of r2_1/transport, started" "$work/fleet.log" || fail "d1 did not start on the fleet's r2_1"
+echo "discovery server: the dispatcher gave d1 to the fleet's r2_1 through the server"
