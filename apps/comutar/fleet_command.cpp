@@ -23,15 +23,15 @@ void on_signal(int) { g_stop = true; }
 // What every robot says, one line each: "[<robot> t=<s>] <what>".
 class Say {
  public:
-  explicit Say(const simhost::Fleet* fleet = nullptr) : fleet_(fleet) {}
+  explicit Say(const simhost::Fleet& fleet) : fleet_(fleet) {}
   void operator()(const std::string& who, const std::string& line) {
     std::lock_guard<std::mutex> lock(mutex_);
-    std::cout << "[" << who << " t=" << format_fixed(fleet_ != nullptr ? fleet_->time() : 0.0, 2) << "] " << line << "\n" << std::flush;
+    std::cout << "[" << who << " t=" << format_fixed(fleet_.time(), 2) << "] " << line << "\n" << std::flush;
   }
-  const simhost::Fleet* fleet_;
 
  private:
-  std::mutex mutex_;
+  const simhost::Fleet& fleet_;
+  std::mutex mutex_;  // one line at a time, from any thread
 };
 
 Result<std::unique_ptr<simhost::Fleet>> make_fleet(const CommonOptions& common, const DomainOptions& domain,
@@ -94,7 +94,7 @@ int fleet(const CommonOptions& common, const DomainOptions& domain, const FleetC
     return 1;
   }
   simhost::Fleet& f = **made;
-  Say say(&f);
+  Say say(f);
   std::string ids;
   for (std::size_t i = 0; i < f.size(); ++i) {
     RobotNode& n = f.node(i);
