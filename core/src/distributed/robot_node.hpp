@@ -29,7 +29,8 @@ struct RobotNodeOptions {
   // whose devices arrive later (a simulator over DDS) never bids blind.
   bool join = true;
   // Set: the robot is hosted on this plane's participant (DataPlane::host, `comutar fleet`),
-  // which must outlive the node, instead of a participant of its own (`dds` is then unused).
+  // which must outlive the node, instead of a participant of its own (of `dds`, only the
+  // lease counts then: give the host's).
   DataPlane* host = nullptr;
 };
 
