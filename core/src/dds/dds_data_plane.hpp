@@ -143,6 +143,9 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   // Every listener's callback `field` copied (the listener of `to` only, when a listener names its robot).
   template <class F>
   std::vector<F> callbacks(F Listeners::*field, const std::string& to = {}) const;
+  // Sets one of `l`'s callbacks, then installs the channel's again (`resync`).
+  template <class F>
+  void set_listener(Listeners& l, F Listeners::*field, F cb, void (DdsDataPlane::*resync)());
   // The channels' callbacks installed again: one running for a listener just changed has returned.
   void resync_queries();
   void resync_answers();

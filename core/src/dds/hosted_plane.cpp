@@ -60,36 +60,29 @@ void DdsDataPlane::set_presence(Listeners& l, std::function<void(PresenceChange,
   }
 }
 
-void DdsDataPlane::set_query(Listeners& l, std::function<void(const QueryRequestMessage&)> cb) {
+template <class F>
+void DdsDataPlane::set_listener(Listeners& l, F Listeners::*field, F cb, void (DdsDataPlane::*resync)()) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
-    l.query = std::move(cb);
+    l.*field = std::move(cb);
   }
-  resync_queries();
+  (this->*resync)();
+}
+
+void DdsDataPlane::set_query(Listeners& l, std::function<void(const QueryRequestMessage&)> cb) {
+  set_listener(l, &Listeners::query, std::move(cb), &DdsDataPlane::resync_queries);
 }
 
 void DdsDataPlane::set_answer(Listeners& l, std::function<void(const QueryAnswerMessage&)> cb) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    l.answer = std::move(cb);
-  }
-  resync_answers();
+  set_listener(l, &Listeners::answer, std::move(cb), &DdsDataPlane::resync_answers);
 }
 
 void DdsDataPlane::set_auction(Listeners& l, std::function<void(const AuctionMessage&)> cb) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    l.auction = std::move(cb);
-  }
-  resync_auction();
+  set_listener(l, &Listeners::auction, std::move(cb), &DdsDataPlane::resync_auction);
 }
 
 void DdsDataPlane::set_demand(Listeners& l, std::function<void(const DemandMessage&)> cb) {
-  {
-    std::lock_guard<std::mutex> lock(mutex_);
-    l.demand = std::move(cb);
-  }
-  resync_demands();
+  set_listener(l, &Listeners::demand, std::move(cb), &DdsDataPlane::resync_demands);
 }
 
 void DdsDataPlane::deliver(const MessageGuard::Message& m, const PeerId& from) {
