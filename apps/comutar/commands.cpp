@@ -62,7 +62,7 @@ void leave_within(DataPlane& plane, double seconds, const std::string& who) {
     left->set_value();
   }).detach();
   if (done.wait_for(std::chrono::duration<double>(seconds)) != std::future_status::ready) {
-    std::cerr << "could not leave within " << seconds << " s: peers will see the robot go when its lease lapses" << std::endl;
+    std::cerr << "could not leave within " << seconds << " s: peers will see it go when its lease lapses" << std::endl;
   }
 }
 void print_issues(const std::vector<ManifestIssue>& issues) {

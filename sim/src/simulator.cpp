@@ -201,9 +201,12 @@ BeamRuns beams_toward(double px, double py, double cx, double cy, double extent,
 }
 
 // A shape a scan may see, with the beams toward it.
+// Geometry only (no copy of an obstacle's id: no allocation per scan); a box is pointed to, and
+// lives through the scan.
 struct Candidate {
-  Obstacle shape;
-  double c = 1.0, s = 0.0;  // cos and sin of -shape.theta, for a box
+  double x = 0, y = 0, radius = 0;  // a circle's
+  const Obstacle* box = nullptr;    // set: a box instead
+  double c = 1.0, s = 0.0;          // cos and sin of -box->theta
   BeamRuns beams;
 };
 
@@ -234,13 +237,11 @@ void aim_beams(double theta, double angle_min, double step, double range_max, co
 void lower_beams(double px, double py, const std::vector<Candidate>& seen, const std::vector<std::pair<double, double>>& dir,
                  std::vector<double>& best) {
   for (const Candidate& c : seen) {
-    const Obstacle& o = c.shape;
-    const bool circle = o.shape == Obstacle::Shape::kCircle;
     for (int r = 0; r < c.beams.count; ++r) {
       for (int i = c.beams.runs[static_cast<std::size_t>(r)].first; i <= c.beams.runs[static_cast<std::size_t>(r)].second; ++i) {
         const auto k = static_cast<std::size_t>(i);
         const auto [dx, dy] = dir[k];
-        best[k] = std::min(best[k], circle ? ray_circle(px, py, dx, dy, o.x, o.y, o.radius) : ray_box(px, py, dx, dy, o, c.c, c.s));
+        best[k] = std::min(best[k], c.box == nullptr ? ray_circle(px, py, dx, dy, c.x, c.y, c.radius) : ray_box(px, py, dx, dy, *c.box, c.c, c.s));
       }
     }
   }
@@ -283,8 +284,9 @@ std::optional<RangeData> Simulator::Body::Laser::scan(Time t) {
   auto consider = [&](const Obstacle& o, double extent) {
     // Beyond range: a shape there could only lower a beam to past range_max, which is no hit.
     if (clearly_apart(px, py, l.range_max, o.x, o.y, extent)) return;
-    Candidate c{o, 1.0, 0.0, beams_toward(px, py, o.x, o.y, extent, start, step, l.beams)};
+    Candidate c{o.x, o.y, o.radius, nullptr, 1.0, 0.0, beams_toward(px, py, o.x, o.y, extent, start, step, l.beams)};
     if (o.shape != Obstacle::Shape::kCircle) {
+      c.box = &o;
       c.c = std::cos(-o.theta);
       c.s = std::sin(-o.theta);
     }

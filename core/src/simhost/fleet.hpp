@@ -50,7 +50,6 @@ class Fleet {
   std::size_t size() const { return nodes_.size(); }
   RobotNode& node(std::size_t i) { return *nodes_[i]; }
   DataPlane& plane() { return *host_; }
-  const sim::Simulator& simulator() const { return *sim_; }
   // Every robot leaves the market and stops its actions; the participant stays until destroyed.
   void stop();
 
