@@ -36,7 +36,8 @@ grep -q "won by r1/transport, coalition r1/localize r1/transport" "$work/announc
 for _ in $(seq 50); do grep -q "task t1 .*started" "$work/r1.log" && break; sleep 0.1; done
 grep -q "task t1 .*in the coalition of r1/transport, started" "$work/r1.log" || fail "r1 did not start the task"
 echo "announce: r1 won and started the transport"
-if "$comutar" announce transport --robots 3 -d "$domain" -w 1 > "$work/few.log" 2>&1; then fail "announced without the robots asked for"; fi
+# (3 s: under load, a new participant may take over a second to discover r1 at all.)
+if "$comutar" announce transport --robots 3 -d "$domain" -w 3 > "$work/few.log" 2>&1; then fail "announced without the robots asked for"; fi
 grep -q "1 of 3 robot(s) on domain $domain" "$work/few.log" || fail "unclear error when robots are missing"
 
 # Two tasks from a file, in one joint round: r2 joins; r1 still runs t1, so r2 takes one of
