@@ -31,5 +31,11 @@ for _ in $(seq 50); do [ "$(grep -c "robot q1 joined" "$work/q2.log")" -ge "$(gr
   fail "q1 is not back in q2's view"
 sleep 1
 kill -0 "$q2" 2>/dev/null || fail "q2 exited on resume"
-"$comutar" robots -d "$domain" -w 3 | grep -q "^2 robot(s) on domain $domain" || fail "not both robots on the domain"
+# A new participant's discovery can take over 3 s under load (ctest -j2): asked again, up to 3 times.
+both=0
+for _ in 1 2 3; do
+  "$comutar" robots -d "$domain" -w 3 > "$work/robots.log" 2>&1 || true
+  grep -q "^2 robot(s) on domain $domain" "$work/robots.log" && { both=1; break; }
+done
+[ "$both" = 1 ] || fail "not both robots on the domain"
 echo "presence heals: $(grep "robot q2" "$work/q1.log" | tr '\n' ' ')"
