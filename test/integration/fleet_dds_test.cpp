@@ -40,12 +40,13 @@ class FleetDdsTest : public ::testing::Test {
     others.clear();
     outside.reset();
   }
-  std::unique_ptr<DataPlane> participant(const std::string& name, const std::string& recipient = {}) {
+  std::unique_ptr<DataPlane> participant(const std::string& name, const std::string& recipient = {}, bool hosting = false) {
     DataPlaneOptions o;
     o.domain_id = domain;
     o.participant_name = name;
     o.liveliness_lease = 1.0;
     o.auction_recipient = recipient;
+    o.hosting = hosting;
     auto p = DataPlane::create(o, catalog.types());
     EXPECT_TRUE(p.ok()) << (p.ok() ? "" : p.error().message());
     return p.ok() ? std::move(*p) : nullptr;
@@ -162,6 +163,63 @@ TEST_F(FleetDdsTest, AnAuctionAmongHostedAndOutsideRobotsGoesToTheCheapestAndRep
   auc.release("t1", 0.0);
   auc.release("t2", 0.0);
   EXPECT_TRUE(test::wait_until([&] { return holders(b).empty() && holders(c).empty(); }, 5s));
+}
+
+// A hosting participant (as `comutar fleet` makes) filters its readers for the robots it hosts:
+// its robots' bids to an auctioneer elsewhere are not delivered back to it, what is addressed to
+// one of them still is, and once a robot goes, what is addressed to it is not.
+TEST_F(FleetDdsTest, AHostingParticipantReadsOnlyWhatIsForTheRobotsItHosts) {
+  fleet = participant("fleet", {}, /*hosting=*/true);
+  std::mutex heard_mutex;
+  std::vector<std::string> heard;  // addressed messages the fleet's participant read: "<kind> for <recipient>"
+  fleet->on_auction([&](const AuctionMessage& m) {
+    const std::string& to = recipient_of(m);
+    if (to.empty()) return;
+    const char* kind = std::holds_alternative<BidsMessage>(m)      ? "bids"
+                       : std::holds_alternative<OfferMessage>(m)   ? "offer"
+                       : std::holds_alternative<StartedMessage>(m) ? "started"
+                                                                   : "other";
+    std::lock_guard<std::mutex> lock(heard_mutex);
+    heard.push_back(std::string(kind) + " for " + to);
+  });
+  auto count = [&](const std::string& what) {
+    std::lock_guard<std::mutex> lock(heard_mutex);
+    return std::count(heard.begin(), heard.end(), what);
+  };
+  robot("a", 5);
+  robot("b", 3);
+  RobotNode& c = robot("c", 4, /*own=*/true);
+  Auctioneer& auc = auctioneer();
+  wait_for({"a", "b", "c"});
+  auto out = auc.run(TaskSpec{"t1", "priced", {}}, 0.0);
+  ASSERT_TRUE(out.ok()) << out.error().message();
+  ASSERT_TRUE(out->winner.has_value());
+  EXPECT_EQ(out->winner->bidder, "b");
+  EXPECT_EQ(out->bids.size(), 3u) << "the auctioneer got every bid";
+  EXPECT_EQ(count("bids for auctioneer"), 0) << "the hosted robots' own bids did not come back to their host";
+  EXPECT_EQ(count("started for auctioneer"), 0);
+  // What is addressed to a hosted robot passes; what is for a robot hosted nowhere here does not.
+  // (Offers from c, a robot of its own participant.)
+  auto offer = [&](const std::string& to, const std::string& request) {
+    OfferMessage o;
+    o.recipient = to;
+    o.producer = "c";
+    o.request_id = request;
+    ASSERT_TRUE(c.plane().send_auction(o).ok());
+  };
+  offer("zz", "q1");
+  offer("a", "q2");
+  ASSERT_TRUE(test::wait_until([&] { return count("offer for a") == 1; }, 5s));
+  EXPECT_EQ(count("offer for zz"), 0);
+  // a goes: what is for it is filtered out from then on (b's, sent after it, arrives alone).
+  nodes.erase(nodes.begin());
+  ASSERT_TRUE(test::wait_until([&] { return ids(*outside).count("a") == 0; }, 10s));
+  std::this_thread::sleep_for(300ms);  // the new filter reaches the outside writer
+  offer("a", "q3");
+  offer("b", "q4");
+  ASSERT_TRUE(test::wait_until([&] { return count("offer for b") == 1; }, 5s));
+  EXPECT_EQ(count("offer for a"), 1) << "the second offer for a, gone, was not delivered";
+  auc.release("t1", 0.0);
 }
 
 TEST_F(FleetDdsTest, AJointRoundAcrossHostedRobotsAllocatesEveryTaskThatFits) {

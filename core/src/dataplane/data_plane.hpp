@@ -41,6 +41,11 @@ struct DataPlaneOptions {
   // offers, releases) take only messages for this id (a content filter the writers apply): a
   // robot does not receive the bids sent to others.
   std::string auction_recipient;
+  // A participant that hosts robots (host(), `comutar fleet`): its readers of the addressed
+  // topics take only what is for everyone or for one of the robots it hosts (the same filter, over
+  // their set), so the bids its robots send an auctioneer elsewhere are not delivered back to it.
+  // Not with auction_recipient.
+  bool hosting = false;
   // An identity folder of `comutar security init` (DIR/NAME): DDS Security on, with that
   // certificate and its role's permissions (docs/security.md). Empty: off.
   std::string security;

@@ -51,7 +51,7 @@ class AuctionChannels {
   static constexpr int32_t kDepth = 5000;
 
   bool start(fdds::DomainParticipant* participant, fdds::Publisher* pub, fdds::Subscriber* sub,
-             const std::string& recipient, const WriteAccess& access = {}) {
+             const RecipientSelection& recipient, const WriteAccess& access = {}) {
     return std::apply(
         [&](auto&... channel) {
           std::size_t i = 0;
@@ -61,6 +61,14 @@ class AuctionChannels {
   }
   void stop() {
     std::apply([](auto&... channel) { (channel.stop(), ...); }, channels_);
+  }
+  // A hosting participant (RecipientSelection::hosting): the addressed topics' readers take what
+  // is for one of `robots` from now on.
+  bool set_recipients(const std::vector<std::string>& robots) {
+    std::size_t i = 0;
+    return std::apply(
+        [&](auto&... channel) { return ((!Channels::kAddressed[i++] || channel.set_recipients(robots)) && ...); },
+        channels_);
   }
   // A message addressed to a participant we heard (heard()) first waits, up to kReplyWait, for
   // that participant's reader: discovery matches each direction on its own, so an auctioneer
@@ -170,10 +178,10 @@ class AuctionChannels {
   }
   template <class C>
   static bool start_one(C& channel, fdds::DomainParticipant* participant, fdds::Publisher* pub,
-                        fdds::Subscriber* sub, const std::string& recipient, const WriteAccess& access,
+                        fdds::Subscriber* sub, const RecipientSelection& recipient, const WriteAccess& access,
                         std::size_t index) {
     return channel.start(participant, pub, sub, kAuctionTopicNames[index], kDepth,
-                         Channels::kAddressed[index] ? recipient : std::string(), C::Kind::kMessages,
+                         Channels::kAddressed[index] ? recipient : RecipientSelection{}, C::Kind::kMessages,
                          access.now(kAuctionTopicNames[index]));
   }
 

@@ -124,13 +124,15 @@ template <class Msg, class PubSub>
 class Channel final : public fdds::DataReaderListener, public fdds::DataWriterListener {
  public:
   // `depth` bounds the samples kept for a slow reader: past it, RELIABLE KEEP_LAST drops the oldest.
-  // A `recipient` makes the reader a content filter, "recipient = '' OR recipient = <it>": the
-  // writers then send it only what is for everyone or for it (writer-side filtering).
+  // A `recipient` makes the reader a content filter, "recipient = '' OR recipient = <it>" (or,
+  // hosting, "... MATCH <the hosted set>", see set_recipients): the writers then send it only what
+  // is for everyone or for it (writer-side filtering, this participant's own writers included).
   using Kind = ChannelKind;
   // `write_now` false: the writer is created on the first write, not now (under DDS Security,
   // a topic this participant's permissions do not grant: access control refuses it then).
   bool start(fdds::DomainParticipant* participant, fdds::Publisher* pub, fdds::Subscriber* sub, const char* name,
-             int32_t depth = 100, const std::string& recipient = {}, Kind kind = Kind::kMessages, bool write_now = true) {
+             int32_t depth = 100, const RecipientSelection& recipient = {}, Kind kind = Kind::kMessages,
+             bool write_now = true) {
     publisher_ = pub;
     subscriber_ = sub;
     type_ = fdds::TypeSupport(wire_type<PubSub>());
@@ -138,10 +140,12 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
     topic_ = participant->create_topic(name, type_.get_type_name(), fdds::TOPIC_QOS_DEFAULT);
     if (topic_ == nullptr) return false;
     fdds::TopicDescription* read_from = topic_;
-    if (!recipient.empty()) {
-      filtered_ = participant->create_contentfilteredtopic(std::string(name) + "/for_" + recipient, topic_,
-                                                           kRecipientFilterExpression, {"'" + recipient + "'"},
-                                                           kRecipientFilterClass);
+    if (recipient.any()) {
+      const bool set = recipient.hosting;
+      filtered_ = participant->create_contentfilteredtopic(
+          std::string(name) + "/for_" + (set ? std::string("hosted") : recipient.one), topic_,
+          set ? kRecipientSetFilterExpression : kRecipientFilterExpression,
+          {set ? recipients_pattern({}) : "'" + recipient.one + "'"}, kRecipientFilterClass);
       if (filtered_ == nullptr) return false;
       read_from = filtered_;
     }
@@ -220,6 +224,11 @@ class Channel final : public fdds::DataReaderListener, public fdds::DataWriterLi
   // under DDS Security a role writes only some topics).
   bool matched_both_ways(const ParticipantKey& p, bool p_writes = true) const {
     return (!has_writer() || readers_of_.has(p)) && (!p_writes || writers_of_.has(p));
+  }
+  // A hosting participant's reader: what is for one of `names` (and for everyone) from now on.
+  bool set_recipients(const std::vector<std::string>& names) {
+    return filtered_ != nullptr && filtered_->set_expression_parameters({recipients_pattern(names)}) ==
+                                       eprosima::fastrtps::types::ReturnCode_t::RETCODE_OK;
   }
   // Whether our writer reaches a reader of participant `p`, and its writer ours.
   bool reaches(const ParticipantKey& p) const { return readers_of_.has(p); }

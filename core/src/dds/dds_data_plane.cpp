@@ -47,6 +47,10 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& op
   if (options.domain_id < 0 || options.domain_id > 232) {
     return Error(ErrorCode::kInvalidArgument, "DDS domain id " + std::to_string(options.domain_id) + " outside [0, 232]");
   }
+  if (options.hosting && !options.auction_recipient.empty()) {
+    return Error(ErrorCode::kInvalidArgument, "a participant hosting robots takes what is for each of them, not only for '" +
+                                                  options.auction_recipient + "' (hosting with an auction recipient)");
+  }
   // What killed processes left in /dev/shm goes before this process adds its own (once).
   static const ShmCleaned cleaned = clean_stale_shm();
   shm_cleaned_ = cleaned;
@@ -96,7 +100,8 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::make(const DataPlaneOptions& op
                              access.now(kQueriesTopic)) ||
       !plane->answers_.start(plane->participant_, plane->publisher_, plane->subscriber_, kQueryAnswersTopic, 100, {},
                              kMessages, access.now(kQueryAnswersTopic)) ||
-      !plane->auction_.start(plane->participant_, plane->publisher_, plane->subscriber_, options.auction_recipient, access) ||
+      !plane->auction_.start(plane->participant_, plane->publisher_, plane->subscriber_,
+                             RecipientSelection{options.auction_recipient, options.hosting}, access) ||
       !plane->demands_.start(plane->participant_, plane->publisher_, plane->subscriber_, kDemandsTopic, 1000, {},
                              kMessages, access.now(kDemandsTopic))) {
     return Error(ErrorCode::kInternal, "cannot create the query, auction and demand topics");

@@ -106,6 +106,8 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   void set_demand(Listeners& l, std::function<void(const DemandMessage&)> cb);
   // Its callbacks are not running once this returns.
   void detach(const std::shared_ptr<Listeners>& l);
+  // Hosting (DataPlaneOptions::hosting): the addressed topics filtered for the robots hosted now.
+  void refilter();
   // Publishes `robot` on `writer`, created (and asserted alive every lease / 8) on first use.
   Status announce_on(fdds::DataWriter*& writer, const RobotPresence& robot);
   // A hosted robot's presence goes: peers see it leave at once.
@@ -182,6 +184,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   std::unique_ptr<MessageGuard> guard_;
   std::unique_ptr<PresenceBook> book_;
   mutable std::mutex mutex_;  // listeners_ and what they hold
+  std::mutex refilter_mutex_;  // one refilter() at a time: the newest set is applied last
   std::vector<std::shared_ptr<Listeners>> listeners_;  // the plane's own first
   std::shared_ptr<Listeners> own_;
   const MessageGuard::Deliver deliver_ = [this](const MessageGuard::Message& m, const PeerId& from) { deliver(m, from); };

@@ -2,7 +2,11 @@
 // Every message the participant reads is decoded once and handed to each listener; an auction
 // message addressed to one robot (a bid's auctioneer, an award's winner, an offer's requester)
 // reaches that robot's listener only, as the recipient filter of a participant of its own would.
+// A hosting participant (DataPlaneOptions::hosting) filters its readers for the set of robots it
+// hosts, so what is for none of them (their own bids to an auctioneer) is not even delivered.
 #include <algorithm>
+
+#include <spdlog/spdlog.h>
 
 #include "dds/dds_data_plane.hpp"
 #include "dds/framework_codec.hpp"
@@ -105,11 +109,25 @@ void DdsDataPlane::report(PresenceBook::Changes changes) {
   for (auto& [m, peer] : changes.ready) guard_->admit(std::move(m), peer, deliver_);
 }
 
+void DdsDataPlane::refilter() {
+  if (!options_.hosting) return;
+  std::lock_guard<std::mutex> one_at_a_time(refilter_mutex_);
+  std::vector<std::string> robots;
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    for (const auto& l : listeners_) {
+      if (!l->robot.empty()) robots.push_back(l->robot);
+    }
+  }
+  if (!auction_.set_recipients(robots)) spdlog::error("cannot filter the auction topics for the robots hosted here");
+}
+
 void DdsDataPlane::detach(const std::shared_ptr<Listeners>& l) {
   {
     std::lock_guard<std::mutex> lock(mutex_);
     std::erase(listeners_, l);
   }
+  refilter();
   resync_queries();
   resync_answers();
   resync_auction();
@@ -203,6 +221,7 @@ Result<std::unique_ptr<DataPlane>> DdsDataPlane::host(const std::string& robot_i
     }
     listeners_.push_back(listeners);
   }
+  refilter();  // before its presence is heard, so that what is addressed to it passes
   return std::unique_ptr<DataPlane>(std::make_unique<HostedPlane>(*this, robot_id, std::move(listeners)));
 }
 

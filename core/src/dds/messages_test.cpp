@@ -1,6 +1,7 @@
 // The generated DDS type support (fastddsgen, at build time) round-trips samples through CDR
 // and registers ROS 2 style type names; the auction's codec keeps every field of every role; the
 // recipient filter reads their CDR.
+#include <set>
 #include <gtest/gtest.h>
 
 #include <fastrtps/rtps/common/SerializedPayload.h>
@@ -343,6 +344,30 @@ TEST(RecipientFilter, PassesWhatIsForEveryoneOrForTheReaderOnly) {
     auto broadcast = payload_of(b);
     EXPECT_TRUE(comutar::dds::for_recipient(broadcast.data, broadcast.length, "r1"));
   }
+}
+
+// A hosting participant's filter names a set: written as a MATCH pattern (so DDS tools show
+// what it does), read back as the names, never run as a regular expression.
+TEST(RecipientFilter, AHostedSetIsWrittenAsAPatternAndReadBackAsItsNames) {
+  using comutar::dds::recipients_of_pattern;
+  using comutar::dds::recipients_pattern;
+  EXPECT_EQ(recipients_pattern({"r1", "r_2"}), "'^(r1|r_2)$'");
+  EXPECT_EQ(recipients_of_pattern(recipients_pattern({"r1", "r_2"})), (std::set<std::string>{"r1", "r_2"}));
+  EXPECT_EQ(recipients_of_pattern(recipients_pattern({})), std::set<std::string>{}) << "none: only what is for everyone";
+  // Names with other characters are escaped, and read back whole.
+  EXPECT_EQ(recipients_pattern({"a.b|c"}), "'^(a\\.b\\|c)$'");
+  EXPECT_EQ(recipients_of_pattern(recipients_pattern({"a.b|c", "d"})), (std::set<std::string>{"a.b|c", "d"}));
+  EXPECT_FALSE(recipients_of_pattern("'r1'").has_value()) << "not a pattern of this filter";
+  EXPECT_FALSE(recipients_of_pattern("^(r1").has_value());
+  OfferMessage o;
+  o.recipient = "r2";
+  auto offer = payload_of(o);
+  EXPECT_TRUE(comutar::dds::for_recipients(offer.data, offer.length, {"r1", "r2"}));
+  EXPECT_FALSE(comutar::dds::for_recipients(offer.data, offer.length, {"r1", "r3"}));
+  EXPECT_FALSE(comutar::dds::for_recipients(offer.data, offer.length, {}));
+  o.recipient.clear();
+  auto broadcast = payload_of(o);
+  EXPECT_TRUE(comutar::dds::for_recipients(broadcast.data, broadcast.length, {}));
 }
 
 TEST(RecipientFilter, ReadsEveryAddressedType) {

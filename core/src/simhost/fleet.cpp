@@ -60,6 +60,7 @@ Result<std::unique_ptr<Fleet>> Fleet::create(std::vector<FleetRobot> robots, con
   DataPlaneOptions dds = options.dds;
   if (dds.participant_name == "comutar") dds.participant_name = "fleet";
   dds.auction_recipient.clear();  // each robot takes what is for it (DataPlane::host)
+  dds.hosting = true;             // and the participant only what is for one of them
   COMUTAR_ASSIGN_OR_RETURN(fleet->host_, DataPlane::create(dds, catalog.types()));
   fleet->sim_ = std::make_unique<sim::Simulator>(options.world, options.time_step, options.seed);
   std::size_t next_spot = 0;
