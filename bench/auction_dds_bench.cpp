@@ -18,6 +18,10 @@
 // --security on runs every participant under DDS Security (identities issued by
 // security::init_security into a temporary folder: a robot certificate each, a dispatcher's for
 // the auctioneer); both measures each fleet size without and with it, alternately, in one run.
+// A/B switches, read by every process of the bench (its children inherit them):
+// COMUTAR_BENCH_NO_ALTERNATIVES=1 robots refuse instead of quoting alternatives in single-task
+// rounds gathered together (DdsMarketOptions::alternatives); COMUTAR_BENCH_UNFILTERED_HOST=1 a
+// fleet process's participant reads every addressed message (DataPlaneOptions::hosting off).
 // --independent 0 skips the N independent auctions at once (with 50 processes on 2 cores their
 // rounds outlast their windows and nothing is allocated); the joint round still runs.
 #include <signal.h>
@@ -88,6 +92,7 @@ std::unique_ptr<Node> make_node(const Catalog& catalog, std::size_t i, Pose2D at
   o.host = host;
   if (!security.empty()) o.dds.security = security + "/r" + std::to_string(i);
   o.market.bid_window = 2.0;
+  o.market.alternatives = std::getenv("COMUTAR_BENCH_NO_ALTERNATIVES") == nullptr;  // A/B
   auto node = RobotNode::create(manifest_of(i), catalog, Devices{nullptr, n->odometry.get(), nullptr}, o, {});
   if (!node) {
     std::fprintf(stderr, "cannot start robot %zu: %s\n", i, node.error().message().c_str());
@@ -109,6 +114,7 @@ int run_child(const Catalog& catalog, std::size_t i, const std::vector<Pose2D>& 
     DataPlaneOptions o;
     o.domain_id = domain;
     o.participant_name = "fleet_" + std::to_string(i);
+    o.hosting = std::getenv("COMUTAR_BENCH_UNFILTERED_HOST") == nullptr;  // A/B: the filter for the hosted set
     auto p = DataPlane::create(o, catalog.types());
     if (!p) {
       std::fprintf(stderr, "cannot start fleet %zu: %s\n", i, p.error().message().c_str());

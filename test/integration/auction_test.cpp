@@ -349,6 +349,56 @@ TEST_F(AuctionTest, AJointAwardThatCannotBeKeptReportsWhatDidNotStart) {
   EXPECT_EQ(r1.ledger().holders(), std::vector<std::string>{"r1/p0"});
 }
 
+// Single-task rounds announced together (over DDS, one batch of announcements): an action held
+// for one of them answers another with its quote, made while it was idle; the alternative holds
+// nothing, starts only if the action is free when it wins, and a round's award forgets it.
+TEST_F(AuctionTest, ASingleTaskAlternativeHoldsNothingAndStartsOnlyIfItsActionIsFree) {
+  Robot& r1 = priced_robot("r1", 100, {R"({"cost": 1})"});
+  AuctionParticipant& p = *participants[0];
+  const auto qa = p.quote(task("a", "priced"), 0.0), qb = p.quote(task("b", "priced"), 0.0);
+  ASSERT_TRUE(qa && qb);
+  EXPECT_FALSE(qb->held);
+  EXPECT_TRUE(r1.ledger().holders().empty()) << "a quote holds nothing";
+  auto a = p.bid_or_alternative(task("a", "priced"), market, 0.0, "ra", qa);
+  ASSERT_TRUE(a.ok()) << a.error().message();
+  EXPECT_TRUE(a->held) << "p0 was idle: a real bid";
+  auto b = p.bid_or_alternative(task("b", "priced"), market, 0.0, "rb", qb);
+  ASSERT_TRUE(b.ok()) << b.error().message();
+  EXPECT_FALSE(b->held) << "p0 is held for a: b gets the quote";
+  EXPECT_EQ(b->round, "rb");
+  EXPECT_TRUE(p.held_tentatively("p0"));
+  auto none = p.bid_or_alternative(task("c", "priced"), market, 0.0, "rc", std::nullopt);
+  EXPECT_FALSE(none.ok()) << "no quote: the refusal says why";
+  // b wins while a is undecided: p0 cannot start it.
+  EXPECT_EQ(p.take_alternative("b", *b, 0.0, "rb"), std::vector<std::string>{"r1/p0"});
+  EXPECT_EQ(*r1.state("p0"), ActionState::kAdmitted) << "still held for a";
+  // Quoted again, a goes to another robot, and b's alternative then starts.
+  auto b2 = p.bid_or_alternative(task("b", "priced"), market, 0.0, "rb2", qb);
+  ASSERT_TRUE(b2.ok() && !b2->held);
+  EXPECT_TRUE(p.settle("a", std::nullopt, 0.0, "ra").empty());
+  EXPECT_FALSE(p.held_tentatively("p0"));
+  EXPECT_TRUE(p.take_alternative("b", *b2, 0.0, "rb2").empty());
+  EXPECT_EQ(*r1.state("p0"), ActionState::kActive);
+  ASSERT_EQ(p.running().size(), 1u);
+  EXPECT_EQ(p.running()[0].task.id, "b");
+  // Taken once: the same award again, or one of a round never quoted, starts nothing.
+  EXPECT_EQ(p.take_alternative("b", *b2, 0.0, "rb2"), std::vector<std::string>{"r1/p0"});
+  Bid forged{"d", "r1", "p0", {"r1/p0"}, 1.0, "rd", false};
+  EXPECT_EQ(p.take_alternative("d", forged, 0.0, "rd"), std::vector<std::string>{"r1/p0"});
+  EXPECT_EQ(p.running().size(), 1u);
+}
+
+// The auctioneer of a single task prefers a bid that holds its coalition to a cheaper
+// alternative, and awards an alternative only when no bid holds one.
+TEST(SingleAward, AHeldBidBeatsACheaperAlternative) {
+  Bid held{"t", "r2", "p0", {"r2/p0"}, 5.0, "x", true};
+  Bid alternative{"t", "r1", "p0", {"r1/p0"}, 1.0, "x", false};
+  EXPECT_EQ(single_award({alternative, held})->bidder, "r2");
+  Bid other{"t", "r3", "p0", {"r3/p0"}, 0.5, "x", false};
+  EXPECT_EQ(single_award({alternative, other})->bidder, "r3") << "the cheapest alternative";
+  EXPECT_FALSE(single_award({}).has_value());
+}
+
 TEST_F(AuctionTest, AJointRoundNamingATaskTwiceIsAnsweredOnce) {
   Robot& r1 = priced_robot("r1", 100, {R"({"cost": 1})", R"({"cost": 2})"});
   auto answers = participants[0]->bid_round({task("a", "priced"), task("a", "priced")}, market, 0.0, "rnd");

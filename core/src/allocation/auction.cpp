@@ -379,6 +379,42 @@ std::vector<std::string> AuctionParticipant::take(const TaskSpec& task, const Bi
   return {};
 }
 
+Result<Bid> AuctionParticipant::bid_or_alternative(const TaskSpec& task, Market& market, Time t,
+                                                   const std::string& round, const std::optional<Bid>& quoted) {
+  auto b = bid(task, market, t, 0, round);
+  if (b || !quoted || quoted->task_id != task.id || round.empty()) return b;
+  Bid alternative = *quoted;
+  alternative.round = round;
+  MutexLock state(state_mutex_);
+  if (held_.count(task.id) != 0) return b;  // held already (another round): nothing to offer
+  alternatives_[round] = Alternatives{{{task, alternative}}, wall_seconds()};
+  return alternative;
+}
+
+bool AuctionParticipant::held_tentatively(const std::string& instance) const {
+  MutexLock state(state_mutex_);
+  return std::any_of(held_.begin(), held_.end(), [&](const auto& h) {
+    return !h.second.settled && std::find(h.second.instances.begin(), h.second.instances.end(), instance) !=
+                                    h.second.instances.end();
+  });
+}
+
+std::vector<std::string> AuctionParticipant::take_alternative(const std::string& task_id, const Bid& won, Time t,
+                                                              const std::string& round) {
+  std::optional<TaskSpec> task;
+  {
+    MutexLock state(state_mutex_);
+    if (auto it = alternatives_.find(round); it != alternatives_.end()) {
+      for (const auto& [spec, quoted] : it->second.quoted) {
+        if (spec.id == task_id && quoted.instance == won.instance) task = spec;
+      }
+      alternatives_.erase(it);
+    }
+  }
+  if (!task) return {id() + "/" + won.instance};  // never quoted here
+  return take(*task, won, t, round);
+}
+
 std::map<std::string, std::vector<std::string>> AuctionParticipant::settle_round(
     const std::vector<std::pair<std::string, std::optional<Bid>>>& awards, Time t, const std::string& round) {
   Alternatives alternatives;
@@ -509,6 +545,7 @@ std::vector<std::string> AuctionParticipant::settle(const std::string& task_id, 
   std::map<std::string, Held> mine;  // everything this robot holds for the task: its bid, producers it offered
   {
     MutexLock state(state_mutex_);
+    if (!round.empty()) alternatives_.erase(round);  // an alternative of the round was not taken
     if (inflight_.count(task_id) != 0) stale_.insert(task_id);
     for (auto it = held_.begin(); it != held_.end();) {
       if (!it->second.settled && (round.empty() || it->second.round == round) &&

@@ -100,6 +100,20 @@ class AuctionParticipant {
   // asking no other robot: a chain of its own admitted and released again, a chain needing other
   // robots' data costed without them; nullopt if none.
   std::optional<double> estimate(const TaskSpec& task, Time t);
+  // The cheapest chain one idle action of this robot forms for `task` with its own producers,
+  // admitted and released again: an alternative (its cost, nothing reserved, `held` false);
+  // nullopt when none can.
+  std::optional<Bid> quote(const TaskSpec& task, Time t);
+  // A single-task round answered with `bid()`; when that holds nothing (the action is held for
+  // a task announced with it), with `quoted` instead, kept for take_alternative().
+  Result<Bid> bid_or_alternative(const TaskSpec& task, Market& market, Time t, const std::string& round,
+                                 const std::optional<Bid>& quoted);
+  // Whether an unsettled bid or offer of this robot holds `instance` (its auction not yet decided).
+  bool held_tentatively(const std::string& instance) const;
+  // The award of a single-task round to this robot's alternative: admitted again and started, or
+  // the members that could not start (its action won another task meanwhile, or it never quoted).
+  std::vector<std::string> take_alternative(const std::string& task_id, const Bid& won, Time t,
+                                            const std::string& round);
   // Can this robot produce `type` for `task` (its producer's chain admitted, tentatively)?
   // `from_action`, when not empty, restricts the producer to instances of that action.
   Result<ProducerOffer> offer(const std::string& type, const std::string& from_action, const std::string& task_id,
@@ -180,9 +194,6 @@ class AuctionParticipant {
   void start_evaluation(const std::string& task_id);
   bool finish_evaluation(const std::string& task_id);
   void hold(const std::string& key, Held h);
-  // The cheapest chain one idle action of this robot forms for `task` with its own producers,
-  // admitted and released again: an alternative's cost.
-  std::optional<Bid> quote(const TaskSpec& task, Time t);
   // The cheapest chain cost of its idle actions from their members' estimates, nothing admitted
   // (a chain needing other robots' data, whose inputs are not connected yet).
   std::optional<double> unadmitted_estimate(const TaskSpec& task, Time t);
@@ -322,5 +333,9 @@ bool valid_cost(double cost);
 // task); a bid whose lead action (bidder and instance) already won a task of the round is
 // passed over. Per task, its winner or nullopt.
 std::vector<std::optional<Bid>> joint_award(const std::vector<std::vector<Bid>>& bids);
+// The award of one task: the cheapest bid that holds its coalition or, when none does, the
+// cheapest alternative (a robot whose action is held for another task announced with it, which
+// starts this one only if that one goes elsewhere). Ties: the lower robot id.
+std::optional<Bid> single_award(const std::vector<Bid>& bids);
 
 }  // namespace comutar

@@ -56,6 +56,12 @@ AuctionOutcome sort_answers(const TaskSpec& task, std::vector<BidAnswer>& answer
 
 }  // namespace
 
+std::optional<Bid> single_award(const std::vector<Bid>& bids) {
+  std::vector<Bid> held;
+  std::copy_if(bids.begin(), bids.end(), std::back_inserter(held), [](const Bid& b) { return b.held; });
+  return joint_award({held.empty() ? bids : held}).front();
+}
+
 void Auctioneer::void_unstarted(AuctionOutcome& out, const std::vector<std::string>& failed, Time t) {
   if (!out.winner || failed.empty()) return;
   // A winner that died (or could not start) since it bid: nothing of the task stays held.
@@ -71,7 +77,7 @@ Result<AuctionOutcome> Auctioneer::run(const TaskSpec& task, Time t, const std::
   (void)market_.take_message_count(task.id);
   auto answers = market_.collect_bids(task, t, excluded);
   AuctionOutcome out = sort_answers(task, answers, excluded);
-  out.winner = joint_award({out.bids}).front();  // the cheapest; ties: lower robot id
+  out.winner = single_award(out.bids);
   void_unstarted(out, market_.award(task.id, out.winner, t), t);
   out.messages = market_.take_message_count(task.id);
   close_tasks({out});

@@ -144,8 +144,11 @@ DdsMarket::~DdsMarket() {
     MutexLock lock(queue_mutex_);
     stopping_ = true;
   }
-  queue_changed_.notify_all();
-  answers_changed_.notify_all();
+  for (auto* cv : {&serial_changed_, &announces_changed_, &requests_changed_, &stop_changed_}) cv->notify_all();
+  {
+    MutexLock lock(mutex_);
+    for (const auto& [key, c] : collectors_) c->changed.notify_all();
+  }
   for (auto& t : threads_) t.join();
 }
 
@@ -312,7 +315,7 @@ void DdsMarket::receive(const AuctionMessage& m) {
       } else if (it->second->answered.insert(sender_of(m)).second) {
         measure(it->second->kind, it->second->opened);
         it->second->answers.push_back(m);
-        answers_changed_.notify_all();
+        it->second->changed.notify_one();
       }
     } else if (local_ != nullptr) {
       if (const auto* a = std::get_if<AwardMessage>(&m)) closed_auctions_.insert(a->auction_id);
@@ -324,7 +327,7 @@ void DdsMarket::receive(const AuctionMessage& m) {
       MutexLock lock(queue_mutex_);
       serial_.push_back(m);
     }
-    queue_changed_.notify_all();
+    serial_changed_.notify_one();
   }
   // Sending from here would deliver our own message back into receive(): the pool does it.
   if (give_back) post([this, r = *give_back] { send(r); });
@@ -337,7 +340,10 @@ void DdsMarket::serial_loop() {
     std::optional<AuctionMessage> m;
     {
       MutexLock lock(queue_mutex_);
-      lock.wait_for(queue_changed_, std::chrono::milliseconds(200), [&] {
+      // Every few milliseconds while an alternative that won waits for its action (see
+      // take_waiting_alternatives); otherwise tentative holds are expired every second.
+      const auto poll = std::chrono::milliseconds(waiting_alternatives_.empty() ? 200 : 2);
+      lock.wait_for(serial_changed_, poll, [&] {
         queue_mutex_.assert_held();
         return stopping_ || !serial_.empty();
       });
@@ -348,6 +354,7 @@ void DdsMarket::serial_loop() {
       }
     }
     if (m) handle(*m);
+    if (!waiting_alternatives_.empty()) take_waiting_alternatives();
     if (SteadyClock::now() - last_expiry > std::chrono::seconds(1)) {
       last_expiry = SteadyClock::now();
       local_->expire_tentative(options_.hold_timeout, clock_());
@@ -366,7 +373,7 @@ void DdsMarket::pool_loop() {
     std::function<void()> job;
     {
       MutexLock lock(queue_mutex_);
-      lock.wait(queue_changed_, [&] {
+      lock.wait(requests_changed_, [&] {
         queue_mutex_.assert_held();
         return stopping_ || !requests_.empty();
       });
@@ -383,7 +390,7 @@ void DdsMarket::post(std::function<void()> job) {
     MutexLock lock(queue_mutex_);
     requests_.push_back(std::move(job));
   }
-  queue_changed_.notify_all();
+  requests_changed_.notify_one();
 }
 
 std::optional<DdsMarket::Report> DdsMarket::latest_report(const std::string& robot) const {

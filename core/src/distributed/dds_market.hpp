@@ -43,6 +43,9 @@ struct DdsMarketOptions {
   double stale_after = 1.0;   // s (robot clock) an active producer may output nothing before it counts as failed
   double first_output = 10.0; // s (robot clock) one may take to output its first sample (a feed across robots: discovery)
   double gather = 0.001;      // s a robot waits for announcements arriving together before it ranks them
+  // A robot answers a single-task announcement it cannot bid for because its action is held for
+  // another of those gathered with it by the quote it made while idle (docs/auction.md); false: a refusal.
+  bool alternatives = true;
   std::size_t workers = 4;    // threads evaluating offers for other robots' chains at once (a robot side)
   // Put before the number of every round and request id this end makes ("<id>/<prefix><n>"): an
   // auctioneer that restarts under the same id must not reuse the ids robots have seen closed.
@@ -168,6 +171,9 @@ class DdsMarket final : public Market {
     std::chrono::steady_clock::time_point opened;
     std::set<std::string> answered;  // senders
     std::vector<AuctionMessage> answers;
+    // Notified at each answer (under the market's mutex_): only the thread waiting for this
+    // exchange wakes, not every auction open at once.
+    std::condition_variable changed;
   };
   using Expected = std::function<std::set<std::string>()>;
   std::shared_ptr<Collector> open(const std::string& key, Exchange kind);
@@ -189,10 +195,12 @@ class DdsMarket final : public Market {
   void receive(const AuctionMessage& m);
   // The robot's side (dds_market_robot.cpp).
   void handle(const AuctionMessage& m);  // on the serial thread
-  void rank_by_estimate(std::vector<AnnounceMessage>& batch) const;
-  void answer_announce(const AnnounceMessage& m);
+  std::vector<std::optional<Bid>> rank_by_estimate(std::vector<AnnounceMessage>& batch) const;
+  void answer_announce(const AnnounceMessage& m, const std::optional<Bid>& quoted);
   void answer_round(const AnnounceMessage& m);
   void settle_award(const AwardMessage& award);
+  void take_waiting_alternatives();
+  void confirm_award(const AwardMessage& m, std::vector<std::string> failed);
   void settle_round(const AwardMessage& award);
   bool in_coalition(const std::vector<std::string>& members) const;
   bool closed(const std::string& auction_id) const;  // awarded already (a robot side)
@@ -231,7 +239,6 @@ class DdsMarket final : public Market {
   // The market's book: rounds open here and their answers, reports, counters. Short critical
   // sections from any thread; never held while sending or while the robot's lock is taken.
   mutable Mutex mutex_;
-  std::condition_variable answers_changed_;
   std::map<std::string, std::shared_ptr<Collector>> collectors_ COMUTAR_GUARDED_BY(mutex_);
   // Collectors closed in the last 30 s: an answer that comes late still teaches its delay.
   std::map<std::string, std::pair<Exchange, std::chrono::steady_clock::time_point>> closed_ COMUTAR_GUARDED_BY(mutex_);
@@ -294,13 +301,25 @@ class DdsMarket final : public Market {
 
   // Messages for the local robot are handled in arrival order on one thread; the evaluations
   // that wait on other robots (announcements, requests) go on to the pool.
+  // Each queue wakes only the threads that take from it (a robot has seven): a message for the
+  // serial thread does not wake the pool.
   Mutex queue_mutex_;
-  std::condition_variable queue_changed_;
+  std::condition_variable serial_changed_;    // serial_ (and stopping_)
+  std::condition_variable announces_changed_; // announces_
+  std::condition_variable requests_changed_;  // requests_: one pool thread each
+  std::condition_variable stop_changed_;      // stopping_, for standstill_loop
   std::deque<AuctionMessage> serial_ COMUTAR_GUARDED_BY(queue_mutex_);
   // Announcements waiting for a bid. The bidding thread takes all that are waiting at once and
   // bids for them in the order of its own cost estimates: several auctions open at once then
   // draw bids from different robots instead of every robot bidding for the first one it heard.
   std::deque<AnnounceMessage> announces_ COMUTAR_GUARDED_BY(queue_mutex_);
+  // Awards to alternatives of ours whose action is still held for a task bid for before: the
+  // serial thread's own (take_waiting_alternatives), each until its deadline.
+  struct WaitingAlternative {
+    AwardMessage award;
+    std::chrono::steady_clock::time_point until;
+  };
+  std::vector<WaitingAlternative> waiting_alternatives_;
   // offers and sends: never behind a bid that waits
   std::deque<std::function<void()>> requests_ COMUTAR_GUARDED_BY(queue_mutex_);
   bool stopping_ COMUTAR_GUARDED_BY(queue_mutex_) = false;

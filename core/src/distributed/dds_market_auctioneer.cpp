@@ -33,7 +33,7 @@ std::vector<AuctionMessage> DdsMarket::wait(const std::string& key, const std::s
     lock.lock();
     if (std::all_of(want.begin(), want.end(), [&](const std::string& r) { return c->answered.count(r) != 0; })) break;
     // Woken by every answer; presence is polled, since robots may leave without a word.
-    lock.wait_until(answers_changed_, std::min(deadline, SteadyClock::now() + std::chrono::milliseconds(20)));
+    lock.wait_until(c->changed, std::min(deadline, SteadyClock::now() + std::chrono::milliseconds(20)));
   }
   collectors_.erase(key);
   const auto now = SteadyClock::now();
@@ -173,7 +173,7 @@ std::vector<BidAnswer> DdsMarket::collect_bids(const TaskSpec& task, Time, const
     }
     const BidsMessage::Entry& e = a->answers.front();
     BidAnswer b{a->bidder, std::nullopt, e.reason};
-    if (e.answer == BidsMessage::Answer::kBid) b.bid = Bid{e.task_id, a->bidder, e.instance, e.members, e.cost, a->auction_id};
+    if (e.answer == BidsMessage::Answer::kBid) b.bid = Bid{e.task_id, a->bidder, e.instance, e.members, e.cost, a->auction_id, e.held};
     out.push_back(std::move(b));
   }
   for (const std::string& r : silent(*c, excluded)) out.push_back({r, std::nullopt, no_answer(window)});

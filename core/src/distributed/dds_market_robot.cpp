@@ -18,7 +18,7 @@ void DdsMarket::announce_loop() {
     std::vector<AnnounceMessage> batch;
     {
       MutexLock lock(queue_mutex_);
-      lock.wait(queue_changed_, [&] {
+      lock.wait(announces_changed_, [&] {
         queue_mutex_.assert_held();
         return stopping_ || !announces_.empty();
       });
@@ -33,8 +33,11 @@ void DdsMarket::announce_loop() {
       batch.assign(std::make_move_iterator(announces_.begin()), std::make_move_iterator(announces_.end()));
       announces_.clear();
     }
-    if (batch.size() > 1) rank_by_estimate(batch);
-    for (const AnnounceMessage& m : batch) {
+    std::vector<std::optional<Bid>> quotes(batch.size());
+    if (batch.size() > 1) quotes = rank_by_estimate(batch);
+    if (!options_.alternatives) quotes.assign(batch.size(), std::nullopt);
+    for (std::size_t k = 0; k < batch.size(); ++k) {
+      const AnnounceMessage& m = batch[k];
       {
         MutexLock lock(mutex_);
         if (closed_auctions_.count(m.auction_id) != 0) continue;
@@ -42,29 +45,39 @@ void DdsMarket::announce_loop() {
       if (m.round == RoundKind::kJoint) {
         answer_round(m);
       } else {
-        answer_announce(m);
+        answer_announce(m, quotes[k]);
       }
     }
   }
 }
 
-// Single-task announcements in the order of the local robot's own estimates (joint rounds last).
-void DdsMarket::rank_by_estimate(std::vector<AnnounceMessage>& batch) const {
+// Single-task announcements in the order of the local robot's own estimates (joint rounds
+// last), with the quote of each made while its actions are all idle: the alternative it answers
+// when an action it needs is held for a cheaper one by then.
+std::vector<std::optional<Bid>> DdsMarket::rank_by_estimate(std::vector<AnnounceMessage>& batch) const {
   std::vector<std::pair<double, std::size_t>> order;
+  std::vector<std::optional<Bid>> quotes(batch.size());
   for (std::size_t i = 0; i < batch.size(); ++i) {
     std::optional<double> c;
     if (batch[i].round == RoundKind::kSingleTask && batch[i].tasks.size() == 1) {
       const AnnounceMessage::Task& task = batch[i].tasks.front();
       if (auto params = params_from_json(task.params_json)) {
-        c = local_->estimate(TaskSpec{task.task_id, task.task_kind, std::move(*params)}, clock_());
+        const TaskSpec spec{task.task_id, task.task_kind, std::move(*params)};
+        quotes[i] = local_->quote(spec, clock_());
+        c = quotes[i] ? std::optional<double>(quotes[i]->cost) : local_->estimate(spec, clock_());
       }
     }
     order.emplace_back(c.value_or(HUGE_VAL), i);
   }
   std::stable_sort(order.begin(), order.end());
   std::vector<AnnounceMessage> ranked;
-  for (const auto& [c, i] : order) ranked.push_back(std::move(batch[i]));
+  std::vector<std::optional<Bid>> ranked_quotes;
+  for (const auto& [c, i] : order) {
+    ranked.push_back(std::move(batch[i]));
+    ranked_quotes.push_back(std::move(quotes[i]));
+  }
   batch = std::move(ranked);
+  return ranked_quotes;
 }
 
 // The local robot's side, in arrival order. Settlements are carried out here; evaluations that
@@ -80,7 +93,7 @@ void DdsMarket::handle(const AuctionMessage& m) {
       MutexLock lock(queue_mutex_);
       announces_.push_back(*a);
     }
-    queue_changed_.notify_all();
+    announces_changed_.notify_one();
   } else if (const auto* r = std::get_if<RequestMessage>(&m)) {
     if (r->requester == id_) return;  // our own request
     post([this, r = *r] { answer_request(r); });
@@ -195,9 +208,36 @@ bool DdsMarket::in_coalition(const std::vector<std::string>& members) const {
 void DdsMarket::settle_award(const AwardMessage& m) {
   if (m.awards.empty()) return;
   const AwardMessage::Entry& e = m.awards.front();
+  if (e.bidder == id_ && !e.held) {  // an alternative of ours: its action may still be held for another task
+    waiting_alternatives_.push_back({m, after(options_.award_window / 2)});
+    take_waiting_alternatives();
+    return;
+  }
   std::optional<Bid> winner;
   if (!e.bidder.empty()) winner = Bid{e.task_id, e.bidder, e.instance, e.members, e.cost, m.auction_id};
-  auto failed = local_->settle(e.task_id, winner, clock_(), m.auction_id);
+  confirm_award(m, local_->settle(e.task_id, winner, clock_(), m.auction_id));
+}
+
+// An alternative that won is taken once its action is no longer held for a task bid for
+// before (that round is settled, either way), or at its deadline, when it says it could not.
+void DdsMarket::take_waiting_alternatives() {
+  const auto now = SteadyClock::now();
+  std::vector<AwardMessage> due;
+  std::erase_if(waiting_alternatives_, [&](const WaitingAlternative& w) {
+    if (now < w.until && local_->held_tentatively(w.award.awards.front().instance)) return false;
+    due.push_back(w.award);
+    return true;
+  });
+  for (const AwardMessage& m : due) {
+    const AwardMessage::Entry& e = m.awards.front();
+    const Bid won{e.task_id, e.bidder, e.instance, e.members, e.cost, m.auction_id, false};
+    confirm_award(m, local_->take_alternative(e.task_id, won, clock_(), m.auction_id));
+  }
+}
+
+// Says the single-task award `m` started here, or which of its members here could not.
+void DdsMarket::confirm_award(const AwardMessage& m, std::vector<std::string> failed) {
+  const AwardMessage::Entry& e = m.awards.front();
   if (!in_coalition(e.members)) return;
   if (e.bidder == id_) settle_lease(e.task_id, m.auction_id, m.holder_lease);
   report_started(e.task_id, m.auction_id, e.bidder + "/" + e.instance, failed);
@@ -268,7 +308,7 @@ void DdsMarket::answer_round(const AnnounceMessage& m) {
   send(std::move(a));
 }
 
-void DdsMarket::answer_announce(const AnnounceMessage& m) {
+void DdsMarket::answer_announce(const AnnounceMessage& m, const std::optional<Bid>& quoted) {
   if (m.tasks.size() != 1) {  // a single-task round names one task: nothing to answer
     MutexLock lock(mutex_);
     ++stats_.undecodable;
@@ -289,7 +329,7 @@ void DdsMarket::answer_announce(const AnnounceMessage& m) {
     return;
   }
   const TaskSpec task{announced.task_id, announced.task_kind, std::move(*params)};
-  auto bid = local_->bid(task, *this, clock_(), 0, m.auction_id);
+  auto bid = local_->bid_or_alternative(task, *this, clock_(), m.auction_id, quoted);
   if (bid && closed(m.auction_id)) {  // awarded while we bid: nothing to hold it for
     local_->settle(task.id, std::nullopt, clock_(), m.auction_id);
     return;
@@ -299,6 +339,7 @@ void DdsMarket::answer_announce(const AnnounceMessage& m) {
     e.instance = bid->instance;
     e.cost = bid->cost;
     e.members = bid->coalition;
+    e.held = bid->held;
   } else {
     e.reason = bid.error().message();
   }
@@ -394,7 +435,7 @@ void DdsMarket::standstill_loop() {
   for (;;) {
     {
       MutexLock lock(queue_mutex_);
-      lock.wait_until(queue_changed_, SteadyClock::now() + std::chrono::milliseconds(100));
+      lock.wait_until(stop_changed_, SteadyClock::now() + std::chrono::milliseconds(100));
       if (stopping_) return;
     }
     std::vector<ProgressMessage> again;
