@@ -24,8 +24,8 @@ configure_and_build() {
 }
 
 # The core's modules built with clang: with -Wthread-safety, so that a lock annotation
-# (core/src/model/sync.hpp) broken anywhere fails the build (only the modules without Fast DDS:
-# fastcdr's headers do not compile with clang in C++20); and with AddressSanitizer,
+# (core/src/model/sync.hpp) broken anywhere fails the build (every module, the DDS one included:
+# only the generated types are C++17, test/fuzz/CMakeLists.txt); and with AddressSanitizer,
 # UndefinedBehaviorSanitizer and libFuzzer, for the fuzz harnesses of test/fuzz, each then run on
 # its seeds for a bounded number of executions (test/fuzz/run.sh).
 check_with_clang() {
@@ -35,7 +35,8 @@ check_with_clang() {
     || { cat "$tsa.configure.log"; exit 1; }
   cmake --build "$tsa" -j "$jobs" --target comutar_module_model comutar_module_plugin comutar_module_manifest \
     comutar_module_feasibility comutar_module_robot comutar_module_dataplane comutar_module_allocation \
-    comutar_module_embedded comutar_module_distributed comutar_module_ros2 comutar_fuzzers
+    comutar_module_embedded comutar_module_distributed comutar_module_ros2 comutar_module_security \
+    comutar_module_dds comutar_module_dispatch comutar_module_simhost comutar_fuzzers
   echo "thread safety: the lock annotations hold (clang -Wthread-safety)"
   bash test/fuzz/run.sh "$tsa"
 }

@@ -23,32 +23,51 @@ void MessageGuard::refuse(const PeerId& peer, const std::string& name, const std
                clipped(why, 200));
 }
 
+// (A loop, not erase_if: clang's lock analysis does not see mutex_ held inside a lambda.)
 void MessageGuard::expire(SteadyClock::time_point now) {
-  std::erase_if(held_, [&](const Held& h) {
-    if (h.until > now) return false;
-    refuse(h.peer, h.name, "no presence of robot " + h.name + " came from its participant within " +
-                               format_number(kHoldSeconds) + " s");
-    return true;
-  });
+  for (auto it = held_.begin(); it != held_.end();) {
+    if (it->until > now) {
+      ++it;
+      continue;
+    }
+    refuse(it->peer, it->name, "no presence of robot " + it->name + " came from its participant within " +
+                                   format_number(kHoldSeconds) + " s");
+    it = held_.erase(it);
+  }
+}
+
+namespace {
+
+// The visitor of check(): a lambda there would touch provenance_ where clang's lock analysis
+// cannot see that mutex_ is held (it does not follow locks into lambdas).
+struct ProvenanceCheck {
+  Provenance& provenance;
+  const PeerId& peer;
+  std::string& name;
+  template <class M>
+  Provenance::Decision operator()(const M& x) const {
+    if constexpr (std::is_same_v<M, AuctionMessage>) {
+      name = sender_of(x);
+    } else {
+      name = x.sender;
+    }
+    return provenance.check(x, peer);
+  }
+};
+
+}  // namespace
+
+Provenance::Decision MessageGuard::check(const Message& m, const PeerId& peer, std::string& name) {
+  return std::visit(ProvenanceCheck{provenance_, peer, name}, m);
 }
 
 void MessageGuard::admit(Message m, const PeerId& peer, const Deliver& deliver) {
-  Provenance::Decision d;
   std::string name;
   {
     MutexLock lock(mutex_);
     const auto now = SteadyClock::now();
     expire(now);
-    std::visit(
-        [&](const auto& x) {
-          d = provenance_.check(x, peer);
-          if constexpr (std::is_same_v<std::decay_t<decltype(x)>, AuctionMessage>) {
-            name = sender_of(x);
-          } else {
-            name = x.sender;
-          }
-        },
-        m);
+    const Provenance::Decision d = check(m, peer, name);
     if (d.verdict == Provenance::Verdict::kDrop) return refuse(peer, name, d.why);
     if (d.verdict == Provenance::Verdict::kDefer) {
       if (held_.size() >= kHeld) return refuse(peer, name, d.why + ", and too many messages wait already");

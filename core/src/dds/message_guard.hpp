@@ -52,6 +52,8 @@ class MessageGuard {
   };
   void refuse(const PeerId& peer, const std::string& name, const std::string& why) COMUTAR_REQUIRES(mutex_);
   void expire(std::chrono::steady_clock::time_point now) COMUTAR_REQUIRES(mutex_);
+  // Provenance's verdict on `m`, and the name it claims (under mutex_).
+  Provenance::Decision check(const Message& m, const PeerId& peer, std::string& name) COMUTAR_REQUIRES(mutex_);
 
   const std::string me_;
   mutable Mutex mutex_;
