@@ -20,7 +20,7 @@ comutar_module(feasibility SOURCES position_feasibility.cpp DEPENDS model LIBRAR
 comutar_module(robot SOURCES robot.cpp robot_admission.cpp robot_motion.cpp plugin_watch.cpp DEPENDS manifest feasibility)
 # DDS Security's identities: a CA, certificates, signed governance and permissions, roles (the only
 # module that uses OpenSSL directly).
-comutar_module(security SOURCES roles.cpp pki.cpp identity.cpp openssl_util.cpp DEPENDS model LIBRARIES OpenSSL::Crypto)
+comutar_module(security SOURCES roles.cpp pki.cpp revocation.cpp identity.cpp openssl_util.cpp DEPENDS model LIBRARIES OpenSSL::Crypto)
 # Sensor databases, queries and their QoS, and the interface to DDS (no Fast DDS here).
 comutar_module(dataplane SOURCES auction_messages.cpp connection_qos.cpp transport.cpp sensor_database.cpp query_service.cpp
   provenance.cpp

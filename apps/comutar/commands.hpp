@@ -166,6 +166,12 @@ struct SecurityInitOptions {
   int days = 365;
 };
 int security_init(const SecurityInitOptions& options);
+struct SecurityRevokeOptions {
+  std::filesystem::path dir;
+  std::vector<std::string> names;
+  int days = 365;
+};
+int security_revoke(const SecurityRevokeOptions& options);
 
 int validate(const CommonOptions& common, const ValidateOptions& options);
 int robot(const CommonOptions& common, const DomainOptions& domain, const RobotOptions& options);

@@ -44,6 +44,7 @@ struct Cli {
   DispatcherCommandOptions dispatcher;
   TaskCommandOptions task;
   SecurityInitOptions security;
+  SecurityRevokeOptions revocation;
   std::vector<std::pair<CLI::App*, std::function<int()>>> commands;
 
   CLI::Option* add_domain(CLI::App* cmd) {
@@ -232,6 +233,11 @@ struct Cli {
         ->delimiter(',');
     init->add_option("--days", security.days, "validity of the certificates and permissions, days (default 365)");
     on(init, [this] { return security_init(security); });
+    auto* revoke = s->add_subcommand("revoke", "revoke participants' certificates: DIR/crl.pem, copied into every identity folder");
+    revoke->add_option("dir", revocation.dir, "folder of the CA (of `comutar security init`)")->required();
+    revoke->add_option("name", revocation.names, "participants whose certificate is revoked")->required();
+    revoke->add_option("--days", revocation.days, "days until the list must be signed again (default 365)");
+    on(revoke, [this] { return security_revoke(revocation); });
   }
 
   void add_sim_commands(CLI::App& app) {

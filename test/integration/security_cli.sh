@@ -2,7 +2,8 @@
 # DDS Security from the command line (issue #17, item 1), with real certificates: a robot and a
 # dispatcher with their identities allocate a task; a robot's identity announcing is refused by
 # access control and the command says so; a participant without credentials sees no robot; an
-# operator submits a task to a secured dispatcher; bad identities are refused with the reason.
+# operator submits a task to a secured dispatcher; bad identities are refused with the reason; a
+# revoked identity no longer starts.
 # An independent Cyclone DDS peer without credentials decodes an unsecured robot's presence on the
 # same domain, and not the secured one's.
 # A whole run across processes under DDS Security: the simulator, its dispatcher and each robot
@@ -88,6 +89,16 @@ fi
 grep -q "robot id 'q1' is not the name of the certificate" "$work/wrong.log" || fail "no reason: $(cat "$work/wrong.log")"
 if "$comutar" robots -d "$domain" --security "$work/nowhere" > "$work/missing.log" 2>&1; then fail "a missing identity was used"; fi
 grep -q "no such identity folder" "$work/missing.log" || fail "no reason: $(cat "$work/missing.log")"
+# Revocation: unknown names are refused (rc 1, nothing written); a revoked identity no longer starts.
+if "$comutar" security revoke "$fleet" nobody > "$work/revoke_bad.log" 2>&1; then fail "an unknown participant was revoked"; fi
+grep -q "cannot revoke 'nobody'" "$work/revoke_bad.log" || fail "no reason: $(cat "$work/revoke_bad.log")"
+[[ ! -e "$fleet/crl.pem" ]] || fail "a revocation list was written for a refused command line"
+"$comutar" security revoke "$fleet" ops > "$work/revoke.log" 2>&1 || fail "revoking ops failed: $(cat "$work/revoke.log")"
+grep -q "revoked ops (certificate serial" "$work/revoke.log" || fail "the revocation is not said: $(cat "$work/revoke.log")"
+openssl crl -in "$fleet/crl.pem" -CAfile "$fleet/ca.pem" -noout 2> "$work/crl_verify.log" || fail "the list does not verify against the CA"
+if "$comutar" robots -d "$domain" --security "$fleet/ops" > "$work/revoked.log" 2>&1; then fail "a revoked identity was used"; fi
+grep -q "ops/cert.pem: revoked on" "$work/revoked.log" || fail "no reason: $(cat "$work/revoked.log")"
+"$comutar" robots -d "$domain" --security "$fleet/watch" -w 3 > "$work/watch_after.log" 2>&1 || fail "the monitor failed after a revocation"
 # One command, one process per robot, every one secured: each corner's task goes to its robot.
 for p in "${pids[@]}"; do kill "$p" 2>/dev/null || true; done
 wait 2>/dev/null || true

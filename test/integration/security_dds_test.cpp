@@ -120,6 +120,50 @@ TEST_F(SecurityDdsTest, AnOutsiderWithoutCredentialsDiscoversAndDecodesNothing) 
   EXPECT_EQ(at_r1.from("outsider"), 0u) << "r1 hears nothing from the outsider";
 }
 
+// A revoked certificate (comutar security revoke) is refused at authentication: r2 kept its
+// folder from before the revocation (no list, so it starts), but r1 and the dispatcher, given the
+// list, never discover it; r1 and the dispatcher still find each other. A monitor whose folder
+// predates the list (the control) does authenticate r2: the list is what keeps it out.
+TEST_F(SecurityDdsTest, ARevokedIdentityIsNotAuthenticatedByPeersThatHaveTheList) {
+  const fs::path stolen = dir.string() + "_r2_before", unaware = dir.string() + "_watch_before";
+  for (const auto& [from, to] : {std::pair{dir / "r2", stolen}, std::pair{dir / "watch", unaware}}) {
+    fs::remove_all(to);
+    fs::copy(from, to, fs::copy_options::recursive);
+  }
+  auto revoked = security::revoke({dir, {"r2"}, 30});
+  ASSERT_TRUE(revoked.ok()) << revoked.error().message();
+  DataPlane& r1 = plane("r1", "r1");
+  DataPlane& dispatcher = plane("dispatcher", "dispatcher");
+  DataPlaneOptions o;
+  o.domain_id = domain;
+  o.participant_name = "r2";
+  o.liveliness_lease = 1.0;
+  o.security = stolen.string();
+  auto r2 = DataPlane::create(o, types);
+  ASSERT_TRUE(r2.ok()) << "its old folder has no list: " << r2.error().message();
+  o.participant_name = "watch";
+  o.security = unaware.string();
+  auto watch = DataPlane::create(o, types);
+  ASSERT_TRUE(watch.ok()) << watch.error().message();
+  present(r1, "r1");
+  present(**r2, "r2");
+  ASSERT_TRUE(test::wait_until([&] { return sees(dispatcher, "r1"); }, 15s)) << "r1 and the dispatcher authenticate";
+  ASSERT_TRUE(test::wait_until([&] { return sees(**watch, "r2"); }, 15s)) << "without the list, r2 authenticates";
+  std::this_thread::sleep_for(2s);
+  EXPECT_FALSE(sees(dispatcher, "r2")) << "the dispatcher refused r2's revoked certificate";
+  EXPECT_FALSE(sees(r1, "r2"));
+  EXPECT_FALSE(sees(**r2, "r1")) << "and r2 heard nothing";
+  // r2's folder as it is now (with the list) does not load at all.
+  o.security = (dir / "r2").string();
+  auto again = DataPlane::create(o, types);
+  ASSERT_FALSE(again.ok());
+  EXPECT_NE(again.error().message().find("revoked"), std::string::npos) << again.error().message();
+  r2->reset();
+  watch->reset();
+  fs::remove_all(stolen);
+  fs::remove_all(unaware);
+}
+
 // A robot's certificate may not announce: access control refuses the writer, the error says so
 // and nobody hears it. Its data goes under its own name only.
 TEST_F(SecurityDdsTest, ARobotsIdentityIsRefusedByAccessControlWhenItAnnounces) {

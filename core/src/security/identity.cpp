@@ -25,6 +25,23 @@ std::string text_of(const ASN1_TIME* t) {
   return std::string(data, static_cast<std::size_t>(n));
 }
 
+// The folder's revocation list: the CA's, still current, and not listing this certificate.
+Status check_revocations(const Identity& id, X509* cert, X509* ca) {
+  const fs::path file = id.dir / "crl.pem";
+  COMUTAR_ASSIGN_OR_RETURN(const Crl crl, read_crl(file, ca));
+  if (const ASN1_TIME* next = X509_CRL_get0_nextUpdate(crl.get()); next != nullptr && X509_cmp_current_time(next) <= 0) {
+    return Error(ErrorCode::kInvalidArgument, file.string() + ": out of date since " + text_of(next) +
+                                                  " (sign it again: comutar security revoke DIR NAME)");
+  }
+  X509_REVOKED* revoked = nullptr;
+  if (X509_CRL_get0_by_cert(crl.get(), &revoked, cert) == 1) {
+    return Error(ErrorCode::kFailedPrecondition, (id.dir / "cert.pem").string() + ": revoked on " +
+                                                   text_of(X509_REVOKED_get0_revocationDate(revoked)) + " (" + file.string() +
+                                                   "); issue '" + id.name + "' a new identity: comutar security init");
+  }
+  return {};
+}
+
 Status check_certificate(const Identity& id) {
   const fs::path cert_file = id.dir / "cert.pem", ca_file = id.dir / "ca.pem", key_file = id.dir / "key.pem";
   COMUTAR_ASSIGN_OR_RETURN(const Cert cert, read_cert(cert_file));
@@ -46,6 +63,7 @@ Status check_certificate(const Identity& id) {
   if (!issued_to(cert.get(), id.name)) {
     return Error(ErrorCode::kInvalidArgument, cert_file.string() + ": not issued to '" + id.name + "' (" + subject_of(id.name) + ")");
   }
+  if (id.revocations) COMUTAR_RETURN_IF_ERROR(check_revocations(id, cert.get(), ca.get()));
   return {};
 }
 
@@ -73,13 +91,14 @@ Result<Identity> load_identity(const fs::path& dir) {
       return Error(ErrorCode::kNotFound, (id.dir / f).string() + ": missing (issue the identity again: comutar security init)");
     }
   }
+  id.revocations = fs::is_regular_file(id.dir / "crl.pem", ec);
   COMUTAR_RETURN_IF_ERROR(check_certificate(id));
   return id;
 }
 
 std::map<std::string, std::string> Identity::dds_properties() const {
   const auto file = [&](const char* f) { return "file://" + (dir / f).string(); };
-  return {{"dds.sec.auth.plugin", "builtin.PKI-DH"},
+  std::map<std::string, std::string> p{{"dds.sec.auth.plugin", "builtin.PKI-DH"},
           {"dds.sec.auth.builtin.PKI-DH.identity_ca", file("ca.pem")},
           {"dds.sec.auth.builtin.PKI-DH.identity_certificate", file("cert.pem")},
           {"dds.sec.auth.builtin.PKI-DH.private_key", file("key.pem")},
@@ -88,6 +107,8 @@ std::map<std::string, std::string> Identity::dds_properties() const {
           {"dds.sec.access.builtin.Access-Permissions.governance", file("governance.p7s")},
           {"dds.sec.access.builtin.Access-Permissions.permissions", file("permissions.p7s")},
           {"dds.sec.crypto.plugin", "builtin.AES-GCM-GMAC"}};
+  if (revocations) p.emplace("dds.sec.auth.builtin.PKI-DH.identity_crl", file("crl.pem"));
+  return p;
 }
 
 }  // namespace comutar::security

@@ -16,6 +16,7 @@ struct Identity {
   std::filesystem::path dir;  // absolute
   std::string name;
   Role role = Role::kRobot;
+  bool revocations = false;  // dir/crl.pem: the fleet's revocation list, checked at every authentication
   // The DDS Security plugins' properties (dds.sec.*): authentication with this certificate,
   // access control with the signed governance and permissions, AES-GCM-GMAC cryptography.
   std::map<std::string, std::string> dds_properties() const;
@@ -23,7 +24,7 @@ struct Identity {
 };
 
 // The identity in `dir` (DIR/NAME of `comutar security init`). Errors name the file and say
-// what is wrong ("…/r1/cert.pem: not signed by …/r1/ca.pem", "…: expired on …").
+// what is wrong ("…/r1/cert.pem: not signed by …/r1/ca.pem", "…: expired on …", "…: revoked").
 Result<Identity> load_identity(const std::filesystem::path& dir);
 
 // The environment variable a command's --security defaults to.

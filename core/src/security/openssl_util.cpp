@@ -36,6 +36,26 @@ Result<Key> read_key(const std::filesystem::path& file) {
   return key;
 }
 
+Result<Ca> read_ca(const std::filesystem::path& dir) {
+  const std::filesystem::path cert = dir / "ca.pem", key = dir / "ca.key";
+  COMUTAR_ASSIGN_OR_RETURN(Cert c, read_cert(cert));
+  COMUTAR_ASSIGN_OR_RETURN(Key k, read_key(key));
+  if (X509_check_private_key(c.get(), k.get()) != 1) {
+    return Error(ErrorCode::kInvalidArgument, key.string() + " is not the key of " + cert.string());
+  }
+  return Ca{std::move(c), std::move(k)};
+}
+
+Result<Crl> read_crl(const std::filesystem::path& file, X509* ca) {
+  COMUTAR_ASSIGN_OR_RETURN(Bio bio, bio_of(file));
+  Crl crl(PEM_read_bio_X509_CRL(bio.get(), nullptr, nullptr, nullptr));
+  if (!crl) return Error(ErrorCode::kInvalidArgument, file.string() + ": not a PEM revocation list (" + openssl_error() + ")");
+  if (X509_CRL_verify(crl.get(), X509_get0_pubkey(ca)) != 1) {
+    return Error(ErrorCode::kInvalidArgument, file.string() + ": not signed by this fleet's CA");
+  }
+  return crl;
+}
+
 Status write_text(const std::filesystem::path& file, const std::string& text, bool secret) {
   const std::filesystem::path tmp = file.string() + ".tmp";
   const int fd = ::open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC | O_CLOEXEC, secret ? 0600 : 0644);

@@ -26,12 +26,20 @@ struct OpenSslFree {
   void operator()(PKCS7* p) const { PKCS7_free(p); }
   void operator()(BIGNUM* p) const { BN_free(p); }
   void operator()(X509_EXTENSION* p) const { X509_EXTENSION_free(p); }
+  void operator()(X509_CRL* p) const { X509_CRL_free(p); }
 };
 using Key = std::unique_ptr<EVP_PKEY, OpenSslFree>;
 using Cert = std::unique_ptr<X509, OpenSslFree>;
 using Name = std::unique_ptr<X509_NAME, OpenSslFree>;
 using Bio = std::unique_ptr<BIO, OpenSslFree>;
 using Pkcs7 = std::unique_ptr<PKCS7, OpenSslFree>;
+using Crl = std::unique_ptr<X509_CRL, OpenSslFree>;
+
+// A certificate authority: its certificate and its key.
+struct Ca {
+  Cert cert;
+  Key key;
+};
 
 // OpenSSL's last error, as text ("" when it has none).
 inline std::string openssl_error() {
@@ -45,6 +53,10 @@ inline std::string openssl_error() {
 
 Result<Cert> read_cert(const std::filesystem::path& file);
 Result<Key> read_key(const std::filesystem::path& file);
+// DIR/ca.pem and DIR/ca.key, the key checked against the certificate.
+Result<Ca> read_ca(const std::filesystem::path& dir);
+// A PEM certificate revocation list, its signature checked against `ca`.
+Result<Crl> read_crl(const std::filesystem::path& file, X509* ca);
 // Writes `text` to `file` (replacing it), readable by its owner only when `secret`.
 Status write_text(const std::filesystem::path& file, const std::string& text, bool secret = false);
 std::string pem_of(X509* cert);

@@ -10,6 +10,7 @@
 #include <nlohmann/json.hpp>
 #include <openssl/x509v3.h>
 
+#include "model/input_file.hpp"
 #include "model/names.hpp"
 #include "security/openssl_util.hpp"
 
@@ -146,23 +147,11 @@ std::string permissions_xml(const Participant& p, int days) {
   return x.str();
 }
 
-struct Ca {
-  Cert cert;
-  Key key;
-};
-
 // The CA in `dir`, or a new one written there.
 Result<Ca> ca_in(const fs::path& dir, int days) {
   std::error_code ec;
   const fs::path cert = dir / "ca.pem", key = dir / "ca.key";
-  if (fs::exists(cert, ec) || fs::exists(key, ec)) {
-    COMUTAR_ASSIGN_OR_RETURN(Cert c, read_cert(cert));
-    COMUTAR_ASSIGN_OR_RETURN(Key k, read_key(key));
-    if (X509_check_private_key(c.get(), k.get()) != 1) {
-      return Error(ErrorCode::kInvalidArgument, key.string() + " is not the key of " + cert.string());
-    }
-    return Ca{std::move(c), std::move(k)};
-  }
+  if (fs::exists(cert, ec) || fs::exists(key, ec)) return read_ca(dir);
   COMUTAR_ASSIGN_OR_RETURN(Key k, make_key());
   COMUTAR_ASSIGN_OR_RETURN(Cert c, make_cert("comutar CA", k.get(), nullptr, nullptr, std::max(days, 3650)));
   COMUTAR_RETURN_IF_ERROR(write_text(key, pem_of(k.get()), true));
@@ -187,6 +176,11 @@ Status issue(const fs::path& dir, const Ca& ca, const Participant& p, int days, 
   COMUTAR_RETURN_IF_ERROR(write_text(out / "governance.p7s", governance));
   COMUTAR_RETURN_IF_ERROR(write_text(out / "permissions.xml", permissions));
   COMUTAR_RETURN_IF_ERROR(write_text(out / "permissions.p7s", signed_permissions));
+  // The fleet's revocations (comutar security revoke) go with every identity issued after them.
+  if (fs::is_regular_file(dir / "crl.pem", ec)) {
+    COMUTAR_ASSIGN_OR_RETURN(const std::string crl, read_input_file(dir / "crl.pem", 1u << 20));
+    COMUTAR_RETURN_IF_ERROR(write_text(out / "crl.pem", crl));
+  }
   return write_text(out / "identity.json", identity.dump(2) + "\n");
 }
 

@@ -8,6 +8,8 @@
 //     cert.pem, key.pem              its certificate (subject CN=NAME,O=comutar) and private key
 //     ca.pem, governance.p7s         copies, so the folder is all a machine needs
 //     permissions.xml, .p7s          what its role may write, signed by the CA
+//     crl.pem                        the fleet's revocations, once there are any
+//   DIR/crl.pem                      certificates revoked (comutar security revoke), signed by the CA
 //
 // An existing CA is kept (so participants can be added or re-issued later); its key never
 // leaves DIR.
@@ -44,6 +46,19 @@ struct InitOptions {
 // Creates (or, for a CA already in `dir`, reuses) the CA, then issues each participant's
 // folder, replacing one issued before. Errors name the file or the participant.
 Status init_security(const InitOptions& options);
+
+struct RevokeOptions {
+  std::filesystem::path dir;        // of `comutar security init`
+  std::vector<std::string> names;   // participants whose certificate is revoked now
+  int days = 365;                   // until the list must be signed again (its next update)
+};
+
+// Adds the certificates of `names` (DIR/NAME/cert.pem) to the fleet's revocation list, DIR/crl.pem
+// (those revoked before stay), signs it with the CA and copies it into every identity folder of
+// DIR. A participant with the list refuses to authenticate a revoked certificate, and a revoked
+// identity's own folder no longer loads. Issuing NAME again gives it a new certificate, not revoked.
+// Returns the serial numbers revoked now (hex).
+Result<std::vector<std::string>> revoke(const RevokeOptions& options);
 
 // The subject of a participant's certificate, as DDS Security permissions write it
 // ("CN=r1,O=comutar").

@@ -138,6 +138,51 @@ TEST_F(SecurityTest, AnIdentityThatIsWrongSaysWhy) {
   EXPECT_NE(load_identity(dir / "other" / "x").error().message().find("not a PEM certificate"), std::string::npos);
 }
 
+// comutar security revoke: a list signed by the CA, in DIR and every identity folder; a revoked
+// identity no longer loads, the others load with the list in their DDS properties; what was
+// revoked before stays; an identity issued again is a new certificate, not revoked.
+TEST_F(SecurityTest, ARevokedIdentityNoLongerLoadsAndTheOthersCarryTheList) {
+  ASSERT_TRUE(init({{"r1", Role::kRobot}, {"r2", Role::kRobot}, {"r3", Role::kRobot}}).ok());
+  auto first = revoke({dir, {"r2"}, 30});
+  ASSERT_TRUE(first.ok()) << first.error().message();
+  ASSERT_EQ(first->size(), 1u);
+  for (const char* f : {"crl.pem", "r1/crl.pem", "r2/crl.pem", "r3/crl.pem"}) EXPECT_TRUE(fs::is_regular_file(dir / f)) << f;
+  auto ca = read_cert(dir / "ca.pem");
+  ASSERT_TRUE(ca.ok());
+  EXPECT_TRUE(read_crl(dir / "crl.pem", ca->get()).ok()) << "signed by the CA";
+  auto r2 = load_identity(dir / "r2");
+  ASSERT_FALSE(r2.ok());
+  EXPECT_NE(r2.error().message().find("r2/cert.pem: revoked on"), std::string::npos) << r2.error().message();
+  EXPECT_NE(r2.error().message().find("comutar security init"), std::string::npos) << "says what to do";
+  auto r1 = load_identity(dir / "r1");
+  ASSERT_TRUE(r1.ok()) << r1.error().message();
+  EXPECT_EQ(r1->dds_properties().at("dds.sec.auth.builtin.PKI-DH.identity_crl"), "file://" + (r1->dir / "crl.pem").string());
+  // r3 now too: r2 stays revoked.
+  ASSERT_TRUE(revoke({dir, {"r3"}, 30}).ok());
+  EXPECT_FALSE(load_identity(dir / "r2").ok());
+  EXPECT_FALSE(load_identity(dir / "r3").ok());
+  EXPECT_TRUE(load_identity(dir / "r1").ok());
+  // r2 issued again: a new certificate, and its new folder has the list.
+  ASSERT_TRUE(init({{"r2", Role::kRobot}}).ok());
+  auto reissued = load_identity(dir / "r2");
+  ASSERT_TRUE(reissued.ok()) << reissued.error().message();
+  EXPECT_TRUE(reissued->revocations);
+  // Bad requests say why; a list not signed by the CA is refused.
+  auto unknown = revoke({dir, {"nobody"}, 30});
+  ASSERT_FALSE(unknown.ok());
+  EXPECT_NE(unknown.error().message().find("cannot revoke 'nobody'"), std::string::npos) << unknown.error().message();
+  EXPECT_FALSE(revoke({dir, {}, 30}).ok());
+  EXPECT_FALSE(revoke({dir, {"r1"}, 0}).ok());
+  const fs::path other = dir.string() + "_other";
+  ASSERT_TRUE(init({{"x", Role::kRobot}}, other).ok());
+  ASSERT_TRUE(revoke({other, {"x"}, 30}).ok());
+  fs::copy_file(other / "crl.pem", dir / "r1" / "crl.pem", fs::copy_options::overwrite_existing);
+  auto forged = load_identity(dir / "r1");
+  ASSERT_FALSE(forged.ok());
+  EXPECT_NE(forged.error().message().find("not signed by this fleet's CA"), std::string::npos) << forged.error().message();
+  fs::remove_all(other);
+}
+
 TEST(RolesTest, EachRoleWritesItsOwnTopics) {
   EXPECT_TRUE(may_publish(Role::kRobot, "r1", "rt/comutar/auction/bids"));
   EXPECT_TRUE(may_publish(Role::kRobot, "r1", "rt/r1/localize/pose"));
