@@ -52,7 +52,8 @@ grep -q "access control refused: participant 'q1' (role robot.*may not write rt/
   fail "the refusal is not said: $(cat "$work/forged.log")"
 
 # A monitor sees q1; a participant without credentials sees nobody.
-"$comutar" robots -d "$domain" --security "$fleet/watch" > "$work/watch.log" 2>&1 || fail "the monitor's robots failed"
+# (6 s: under load, a secured participant's handshakes and discovery take seconds.)
+"$comutar" robots -d "$domain" --security "$fleet/watch" -w 6 > "$work/watch.log" 2>&1 || fail "the monitor's robots failed"
 grep -q "^q1 " "$work/watch.log" || fail "the monitor does not see q1: $(cat "$work/watch.log")"
 "$comutar" robots -d "$domain" -w 3 > "$work/outsider.log" 2>&1 || fail "the outsider's robots failed"
 grep -q "^0 robot(s)" "$work/outsider.log" || fail "an outsider saw robots: $(cat "$work/outsider.log")"

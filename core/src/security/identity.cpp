@@ -18,11 +18,7 @@ bool issued_to(X509* cert, const std::string& name) {
 }
 
 std::string text_of(const ASN1_TIME* t) {
-  Bio out(BIO_new(BIO_s_mem()));
-  ASN1_TIME_print(out.get(), t);
-  char* data = nullptr;
-  const long n = BIO_get_mem_data(out.get(), &data);
-  return std::string(data, static_cast<std::size_t>(n));
+  return written([&](BIO* out) { ASN1_TIME_print(out, t); });
 }
 
 // The folder's revocation list: the CA's, still current, and not listing this certificate.

@@ -76,12 +76,14 @@ Status write_text(const std::filesystem::path& file, const std::string& text, bo
   return {};
 }
 
-std::string pem_of(X509* cert) {
-  Bio out(BIO_new(BIO_s_mem()));
-  PEM_write_bio_X509(out.get(), cert);
+std::string bio_text(BIO* b) {
   char* data = nullptr;
-  const long n = BIO_get_mem_data(out.get(), &data);
-  return std::string(data, static_cast<std::size_t>(n));
+  const long n = BIO_get_mem_data(b, &data);
+  return n > 0 && data != nullptr ? std::string(data, static_cast<std::size_t>(n)) : std::string();
+}
+
+std::string pem_of(X509* cert) {
+  return written([&](BIO* out) { PEM_write_bio_X509(out, cert); });
 }
 
 }  // namespace comutar::security

@@ -51,6 +51,17 @@ inline std::string openssl_error() {
   return buf;
 }
 
+// The text held by a memory BIO.
+std::string bio_text(BIO* b);
+// What `write(BIO*)` writes, as text (PEM, a date).
+template <class Write>
+std::string written(Write&& write) {
+  Bio out(BIO_new(BIO_s_mem()));
+  if (!out) return {};
+  write(out.get());
+  return bio_text(out.get());
+}
+
 Result<Cert> read_cert(const std::filesystem::path& file);
 Result<Key> read_key(const std::filesystem::path& file);
 // DIR/ca.pem and DIR/ca.key, the key checked against the certificate.

@@ -75,11 +75,7 @@ Result<Cert> make_cert(const std::string& name, EVP_PKEY* key, X509* issuer, EVP
 }
 
 std::string pem_of(EVP_PKEY* key) {
-  Bio out(BIO_new(BIO_s_mem()));
-  PEM_write_bio_PrivateKey(out.get(), key, nullptr, nullptr, 0, nullptr, nullptr);
-  char* data = nullptr;
-  const long n = BIO_get_mem_data(out.get(), &data);
-  return std::string(data, static_cast<std::size_t>(n));
+  return written([&](BIO* out) { PEM_write_bio_PrivateKey(out, key, nullptr, nullptr, 0, nullptr, nullptr); });
 }
 
 // `text` signed by the CA as S/MIME (what `openssl smime -sign -text` writes, and DDS Security reads).
@@ -93,9 +89,7 @@ Result<std::string> signed_by(const std::string& text, X509* ca, EVP_PKEY* ca_ke
   if (SMIME_write_PKCS7(out.get(), p7.get(), again.get(), flags) != 1) {
     return Error(ErrorCode::kInternal, "cannot write S/MIME: " + openssl_error());
   }
-  char* data = nullptr;
-  const long n = BIO_get_mem_data(out.get(), &data);
-  return std::string(data, static_cast<std::size_t>(n));
+  return bio_text(out.get());
 }
 
 std::string utc(std::time_t t) {

@@ -54,11 +54,7 @@ Result<Crl> revocation_list(const fs::path& dir, const Ca& ca, const std::vector
 }
 
 std::string pem_of(X509_CRL* crl) {
-  Bio out(BIO_new(BIO_s_mem()));
-  PEM_write_bio_X509_CRL(out.get(), crl);
-  char* data = nullptr;
-  const long n = BIO_get_mem_data(out.get(), &data);
-  return std::string(data, static_cast<std::size_t>(n));
+  return written([&](BIO* out) { PEM_write_bio_X509_CRL(out, crl); });
 }
 
 }  // namespace

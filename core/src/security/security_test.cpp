@@ -55,9 +55,7 @@ class SecurityTest : public ::testing::Test {
     if (!p7) return {};
     Bio out(BIO_new(BIO_s_mem()));
     if (PKCS7_verify(p7.get(), nullptr, store.get(), indata.get(), out.get(), PKCS7_TEXT) != 1) return {};
-    char* data = nullptr;
-    const long n = BIO_get_mem_data(out.get(), &data);
-    return std::string(data, static_cast<std::size_t>(n));
+    return bio_text(out.get());
   }
   fs::path dir;
 };
