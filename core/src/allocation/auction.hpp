@@ -104,6 +104,10 @@ class AuctionParticipant {
   // admitted and released again: an alternative (its cost, nothing reserved, `held` false);
   // nullopt when none can.
   std::optional<Bid> quote(const TaskSpec& task, Time t);
+  // The cheapest chain cost of its idle actions from their members' estimates, nothing admitted
+  // (a chain needing other robots' data, whose inputs are not connected yet): estimate() when
+  // there is no quote.
+  std::optional<double> unadmitted_estimate(const TaskSpec& task, Time t);
   // A single-task round answered with `bid()`; when that holds nothing (the action is held for
   // a task announced with it), with `quoted` instead, kept for take_alternative().
   Result<Bid> bid_or_alternative(const TaskSpec& task, Market& market, Time t, const std::string& round,
@@ -194,9 +198,6 @@ class AuctionParticipant {
   void start_evaluation(const std::string& task_id);
   bool finish_evaluation(const std::string& task_id);
   void hold(const std::string& key, Held h);
-  // The cheapest chain cost of its idle actions from their members' estimates, nothing admitted
-  // (a chain needing other robots' data, whose inputs are not connected yet).
-  std::optional<double> unadmitted_estimate(const TaskSpec& task, Time t);
   // An alternative that won: admitted, started and held; the members that could not start.
   std::vector<std::string> take(const TaskSpec& task, const Bid& won, Time t, const std::string& round);
   struct Alternatives {

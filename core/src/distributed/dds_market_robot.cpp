@@ -64,7 +64,7 @@ std::vector<std::optional<Bid>> DdsMarket::rank_by_estimate(std::vector<Announce
       if (auto params = params_from_json(task.params_json)) {
         const TaskSpec spec{task.task_id, task.task_kind, std::move(*params)};
         quotes[i] = local_->quote(spec, clock_());
-        c = quotes[i] ? std::optional<double>(quotes[i]->cost) : local_->estimate(spec, clock_());
+        c = quotes[i] ? std::optional<double>(quotes[i]->cost) : local_->unadmitted_estimate(spec, clock_());
       }
     }
     order.emplace_back(c.value_or(HUGE_VAL), i);
