@@ -274,6 +274,15 @@ TEST_F(FleetDdsTest, AHostedPlaneSpeaksOnlyForItsOwnRobot) {
   auto filtered = others.back()->host("x");
   ASSERT_FALSE(filtered.ok());
   EXPECT_NE(filtered.error().message().find("only what is for 'r9'"), std::string::npos) << filtered.error().message();
+  // Nor can a participant be made hosting and filtered for one robot at once.
+  DataPlaneOptions both;
+  both.domain_id = domain;
+  both.hosting = true;
+  both.auction_recipient = "r8";
+  auto contradictory = DataPlane::create(both, catalog.types());
+  ASSERT_FALSE(contradictory.ok());
+  EXPECT_NE(contradictory.error().message().find("hosting with an auction recipient"), std::string::npos)
+      << contradictory.error().message();
   // The name of a robot another participant holds stays that participant's: a hosted presence
   // of it is refused and reported.
   robot("c", 4, /*own=*/true);

@@ -19,7 +19,6 @@ namespace fs = std::filesystem;
 namespace {
 
 constexpr const char* kOrganization = "comutar";
-constexpr int kMaxDays = 36500;
 
 Name subject_name(const std::string& name) {
   Name n(X509_NAME_new());
@@ -235,13 +234,17 @@ bool CertifiedNames::certifies(const std::string& prefix_hex, const std::string&
   return prefix_is(prefix_hex, want);
 }
 
+Status check_days(int days) {
+  constexpr int kMaxDays = 36500;
+  if (days >= 1 && days <= kMaxDays) return {};
+  return Error(ErrorCode::kInvalidArgument, "--days " + std::to_string(days) + " outside [1, " + std::to_string(kMaxDays) + "]");
+}
+
 Status init_security(const InitOptions& options) {
   if (options.participants.empty()) {
     return Error(ErrorCode::kInvalidArgument, "no participant to issue: name each with --participant NAME:ROLE");
   }
-  if (options.days < 1 || options.days > kMaxDays) {
-    return Error(ErrorCode::kInvalidArgument, "--days " + std::to_string(options.days) + " outside [1, " + std::to_string(kMaxDays) + "]");
-  }
+  COMUTAR_RETURN_IF_ERROR(check_days(options.days));
   std::error_code ec;
   if (fs::exists(options.dir, ec) && !fs::is_directory(options.dir, ec)) {
     return Error(ErrorCode::kInvalidArgument, options.dir.string() + " exists and is not a folder");

@@ -37,6 +37,9 @@ struct Participant {
 // token), the role one of role_names().
 Result<Participant> parse_participant(const std::string& spec);
 
+// A validity of `days` (--days of init and revoke): within [1, 36500], or an error saying so.
+Status check_days(int days);
+
 struct InitOptions {
   std::filesystem::path dir;
   std::vector<Participant> participants;

@@ -10,8 +10,6 @@ namespace comutar::security {
 namespace fs = std::filesystem;
 namespace {
 
-constexpr int kMaxDays = 36500;
-
 std::string hex_of(const ASN1_INTEGER* serial) {
   std::unique_ptr<BIGNUM, OpenSslFree> bn(ASN1_INTEGER_to_BN(serial, nullptr));
   char* hex = bn ? BN_bn2hex(bn.get()) : nullptr;
@@ -61,9 +59,7 @@ std::string pem_of(X509_CRL* crl) {
 
 Result<std::vector<std::string>> revoke(const RevokeOptions& options) {
   if (options.names.empty()) return Error(ErrorCode::kInvalidArgument, "no participant to revoke: name at least one");
-  if (options.days < 1 || options.days > kMaxDays) {
-    return Error(ErrorCode::kInvalidArgument, "--days " + std::to_string(options.days) + " outside [1, " + std::to_string(kMaxDays) + "]");
-  }
+  COMUTAR_RETURN_IF_ERROR(check_days(options.days));
   COMUTAR_ASSIGN_OR_RETURN(const Ca ca, read_ca(options.dir));
   std::vector<Cert> certs;
   std::vector<std::string> serials;

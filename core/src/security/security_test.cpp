@@ -2,6 +2,7 @@
 // Security's plugins check them; the roles' topics; identity folders that are wrong in each way.
 #include <unistd.h>
 
+#include <ctime>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
@@ -179,6 +180,21 @@ TEST_F(SecurityTest, ARevokedIdentityNoLongerLoadsAndTheOthersCarryTheList) {
   ASSERT_FALSE(forged.ok());
   EXPECT_NE(forged.error().message().find("not signed by this fleet's CA"), std::string::npos) << forged.error().message();
   fs::remove_all(other);
+  // A list past its next update (signed by the CA, but not signed again in time) is refused.
+  auto ca_both = read_ca(dir);
+  ASSERT_TRUE(ca_both.ok());
+  Crl stale(X509_CRL_new());
+  std::unique_ptr<ASN1_TIME, decltype(&ASN1_TIME_free)> then(ASN1_TIME_set(nullptr, std::time(nullptr) - 7200), ASN1_TIME_free);
+  std::unique_ptr<ASN1_TIME, decltype(&ASN1_TIME_free)> lapsed(ASN1_TIME_set(nullptr, std::time(nullptr) - 3600), ASN1_TIME_free);
+  ASSERT_EQ(X509_CRL_set_version(stale.get(), 1), 1);
+  ASSERT_EQ(X509_CRL_set_issuer_name(stale.get(), X509_get_subject_name(ca_both->cert.get())), 1);
+  ASSERT_EQ(X509_CRL_set1_lastUpdate(stale.get(), then.get()), 1);
+  ASSERT_EQ(X509_CRL_set1_nextUpdate(stale.get(), lapsed.get()), 1);
+  ASSERT_NE(X509_CRL_sign(stale.get(), ca_both->key.get(), EVP_sha256()), 0);
+  ASSERT_TRUE(write_text(dir / "r1" / "crl.pem", written([&](BIO* out) { PEM_write_bio_X509_CRL(out, stale.get()); })).ok());
+  auto out_of_date = load_identity(dir / "r1");
+  ASSERT_FALSE(out_of_date.ok());
+  EXPECT_NE(out_of_date.error().message().find("crl.pem: out of date since"), std::string::npos) << out_of_date.error().message();
 }
 
 TEST(RolesTest, EachRoleWritesItsOwnTopics) {
