@@ -80,7 +80,8 @@ target_link_libraries(comutar_host INTERFACE comutar_core nlohmann_json::nlohman
 # The simulator host: the simulator's DDS process (sim-server), the embedded run, the robot
 # processes of a one-command distributed run, run records and figures. Its own library: the
 # core knows nothing of the simulator.
-comutar_module(simhost SOURCES dispatcher_process.cpp fleet.cpp robot_processes.cpp run_record.cpp sim_run.cpp sim_server.cpp spawn.cpp world_map.cpp
+comutar_module(simhost SOURCES dispatcher_process.cpp fleet.cpp robot_processes.cpp robot_script.cpp ros2_body.cpp run_record.cpp sim_clock.cpp
+  sim_run.cpp sim_server.cpp spawn.cpp world_map.cpp
   DEPENDS embedded dispatch ros2 security LIBRARIES comutar_sim)
 add_library(comutar_simhost STATIC)
 target_link_libraries(comutar_simhost PUBLIC comutar_module_simhost comutar_host comutar_sim)

@@ -150,6 +150,7 @@ struct SimOptions {
   bool processes = false;
   double speed = 2.0;  // simulated seconds per wall-clock second, with `processes`
   double restart_after = 0.0;  // with `processes`: restart a robot process that died (s simulated; 0 never)
+  std::size_t robots_per_process = 1;  // with `processes`: robots hosted by one process (`comutar fleet`)
   std::optional<double> holder_lease;  // with `processes`: the dispatcher's --holder-lease (s wall clock; 0 none)
   int http_port = -1;                  // with `processes`: the dispatcher's --http (its dashboard); -1: none
   std::string http_host = "127.0.0.1";
@@ -185,6 +186,8 @@ struct FleetCommandOptions {
   double time_step = 0.05;         // s
   double spacing = 1.0;            // m between robots on the grid they start on
   unsigned seed = 1;
+  bool sim_bridge = false;         // the bodies are `comutar sim-server`'s, the clock rt/clock
+  std::filesystem::path script;    // a scenario whose script's steps for these robots run at their times
 };
 int fleet(const CommonOptions& common, const DomainOptions& domain, const FleetCommandOptions& options);
 // `robot --restarts N`: runs the command line again, without --restarts, in a child process, and

@@ -13,6 +13,7 @@
 #include "plugin/plugin_loader.hpp"
 #include "robot/plugin_watch.hpp"
 #include "simhost/fleet.hpp"
+#include "simhost/sim_clock.hpp"
 
 namespace comutar::cli {
 namespace {
@@ -54,6 +55,9 @@ Result<std::unique_ptr<simhost::Fleet>> make_fleet(const CommonOptions& common, 
   fo.time_step = options.time_step;
   fo.seed = options.seed;
   fo.spacing = options.spacing;
+  fo.sim_bridge = options.sim_bridge;
+  fo.script = options.script;
+  fo.map_from_topic = options.sim_bridge && options.world.empty();
   fo.world.name = "empty";
   if (!options.world.empty()) {
     COMUTAR_ASSIGN_OR_RETURN(fo.world, sim::load_world(options.world));
@@ -61,10 +65,13 @@ Result<std::unique_ptr<simhost::Fleet>> make_fleet(const CommonOptions& common, 
   return simhost::Fleet::create(std::move(robots), catalog, fo);
 }
 
-// One tick per time step of wall clock. A process that did not run for a lease (SIGSTOP, a
-// starved machine) lets every robot's tasks go before it moves again (RobotNode::resumed_after).
-void run(simhost::Fleet& fleet, const FleetCommandOptions& options, Say& say) {
+// One tick per time step of wall clock, or (--sim-bridge) whenever the simulator's clock has
+// moved on by a time step. A process that did not run for a lease (SIGSTOP, a starved machine)
+// lets every robot's tasks go before it moves again (RobotNode::resumed_after).
+// A simulator's clock that stands still too long ends the run, as the simulator's end does.
+void run(simhost::Fleet& fleet, const FleetCommandOptions& options, const DomainOptions& domain, Say& say) {
   const auto period = std::chrono::duration<double>(options.time_step);
+  simhost::SimTimePacer pacer(options.time_step, domain.wait);
   auto next = std::chrono::steady_clock::now();
   auto last_turn = next;
   double last_ran = fleet.time();
@@ -77,6 +84,15 @@ void run(simhost::Fleet& fleet, const FleetCommandOptions& options, Say& say) {
     }
     last_turn = turn;
     last_ran = fleet.time();
+    if (options.sim_bridge) {
+      auto due = pacer.poll(fleet.time());
+      if (!due) {
+        say("fleet", due.error().message());
+        return;
+      }
+      if (*due) fleet.step_at(**due);
+      continue;
+    }
     fleet.step();
     next += std::chrono::duration_cast<std::chrono::steady_clock::duration>(period);
     std::this_thread::sleep_until(next);
@@ -100,16 +116,26 @@ int fleet(const CommonOptions& common, const DomainOptions& domain, const FleetC
     RobotNode& n = f.node(i);
     const std::string id = n.robot().id();
     ids += (i ? " " : "") + id;
-    n.market().on_event([&say, id](const std::string& line) { say(id, line); });
-    n.demands().on_event([&say, id](const std::string& line) { say(id, line); });
   }
+  f.on_say([&say](const std::string& who, const std::string& line) { say(who, line); });
   say("fleet", std::to_string(f.size()) + " robots (" + ids + ") on DDS " + f.plane().describe());
   // A plugin stuck in step() stops every robot of the fleet: they all leave the domain, so that
   // their tasks move, and the process ends.
   PluginWatch::watchdog(common.step_timeout, [&f](const std::string&) { leave_within(f.plane(), 3.0, "the fleet's"); });
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
-  run(f, options, say);
+  if (Status attached = f.attach_bodies(domain.wait, &g_stop); !attached.ok()) {
+    std::cerr << "error: " << attached.message() << "\n";
+    return 1;
+  }
+  if (options.sim_bridge) say("fleet", "every robot's body is attached (rt/<robot>/odom, scan, cmd_vel); on the market");
+  for (std::size_t i = 0; i < f.size(); ++i) {  // each on the market now
+    RobotNode& n = f.node(i);
+    const std::string id = n.robot().id();
+    n.market().on_event([&say, id](const std::string& line) { say(id, line); });
+    n.demands().on_event([&say, id](const std::string& line) { say(id, line); });
+  }
+  run(f, options, domain, say);
   say("fleet", "stopped");
   f.stop();
   return 0;

@@ -159,6 +159,12 @@ struct Cli {
     f->add_option("-t,--duration", fleet.duration, "seconds to run (0: until interrupted)")->check(CLI::Range(0.0, kMaxDuration));
     f->add_option("--time-step", fleet.time_step, "control period, s")->check(CLI::Range(kMinTimeStep, kMaxTimeStep));
     f->add_option("--seed", fleet.seed, "seed of the simulator's random sources");
+    f->add_flag("--sim-bridge", fleet.sim_bridge,
+                "the bodies are comutar sim-server's on the domain (rt/<robot>/odom, scan, cmd_vel), the clock rt/clock; "
+                "--world is then the map (default: rt/map)");
+    f->add_option("--script", fleet.script,
+                  "scenario file: its script's steps for these robots (admit, activate, release) run at their times")
+        ->check(CLI::ExistingFile);
     add_domain(f);
     on(f, [this] { return comutar::cli::fleet(common, domain, fleet); });
   }
@@ -259,6 +265,10 @@ struct Cli {
     sm->add_flag("--processes", sim.processes,
                  "one process per robot (comutar robot --sim-bridge, started here), the simulator in this one");
     sm->add_option("--speed", sim.speed, "with --processes: simulated seconds per wall-clock second")->check(kSpeeds);
+    sm->add_option("--robots-per-process", sim.robots_per_process,
+                   "with --processes: host up to this many robots in one process (comutar fleet, one DDS participant); "
+                   "a robot that leaves before the end, or joins late, has a process of its own")
+        ->check(CLI::Range(1, 1000));
     sm->add_option("--restart-after", sim.restart_after,
                    "with --processes: start a robot process that died (crash, kill) again this many simulated "
                    "seconds later, as a service manager would (default 0: never)")

@@ -17,10 +17,10 @@
 #include "distributed/robot_node.hpp"
 #include "plugin/plugin_loader.hpp"
 #include "robot/plugin_watch.hpp"
-#include "ros2/occupancy.hpp"
-#include "ros2/ros2_devices.hpp"
 #include "ros2/ros2_topics.hpp"
-#include "model/names.hpp"
+#include "simhost/robot_script.hpp"
+#include "simhost/ros2_body.hpp"
+#include "simhost/sim_clock.hpp"
 #include "simhost/sim_run.hpp"
 
 namespace comutar::cli {
@@ -29,17 +29,13 @@ namespace {
 std::atomic<bool> g_stop{false};
 void on_signal(int) { g_stop = true; }
 
-// Seconds (wall clock) a ROS 2 robot waits for its first scan, its command topic's match and the
-// map once its odometry came: a few discovery repairs at heavy loss.
-constexpr double kDevicePathWait = 5.0;
-
 // The robot's time, safe to read from any thread and outliving every user: the simulator's when
 // it is simulated here or heard on rt/clock (--use-sim-time), else the system's (ROS time).
 struct RobotClock {
-  std::atomic<double> sim{0.0};
+  std::shared_ptr<std::atomic<double>> sim = std::make_shared<std::atomic<double>>(0.0);
   std::atomic<bool> system{false};
   double now() const {
-    if (!system.load()) return sim.load();
+    if (!system.load()) return sim->load();
     return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
   }
 };
@@ -64,19 +60,15 @@ class RobotProcess {
   Status load();
   Status create_node();
   Status attach_devices();
-  Status wait_for_clock();
-  Status take_map(MotionSettings& motion);
-  void watch_odometry(double t);
   void report_events();
   Status activate();
   Status load_script();
   void step_at(double t);  // the script's steps due by t, then one control tick
   Status start_query();
   void ask(const Query& query);
-  bool tick_on_sim_time(std::chrono::steady_clock::time_point& last_tick, double& stepped);
+  bool tick_on_sim_time(simhost::SimTimePacer& pacer);
   bool ros2() const { return options_.devices == "ros2" || options_.sim_bridge; }
   bool use_sim_time() const { return options_.use_sim_time || options_.sim_bridge; }
-  std::chrono::steady_clock::time_point last_check_{};  // tick_on_sim_time's previous call
   void watch_connection(bool& was_open);
   double now() const { return clock_->now(); }
   void say(const std::string& line);
@@ -92,15 +84,12 @@ class RobotProcess {
   std::shared_ptr<RobotClock> clock_ = std::make_shared<RobotClock>();
   double start_ = 0.0;  // the robot's clock at its first tick: --duration and --script count from it
   std::unique_ptr<RobotNode> node_;
-  std::unique_ptr<ros2::Ros2Devices> ros2_;
-  bool stale_said_ = false;                // odometry's staleness was said (and pose actions failed)
-  std::vector<std::string> failed_blind_;  // the pose actions failed for it, recovered when it is back
+  std::unique_ptr<simhost::Ros2Body> ros2_;
   std::mutex out_;  // stdout, and connection_
   std::shared_ptr<Connection> connection_;
   std::atomic<std::size_t> received_{0};
   std::thread asker_;
-  std::vector<ScriptStep> script_;  // this robot's steps of --script, in time order
-  std::size_t next_step_ = 0;
+  simhost::RobotScript script_;  // this robot's steps of --script
 };
 
 Status RobotProcess::load() {
@@ -138,113 +127,23 @@ Status RobotProcess::create_node() {
 }
 
 // The clock first (--use-sim-time: rt/clock, as a ROS 2 node with use_sim_time; else the
-// system's), then the body behind its ROS 2 topics. The robot joins the market once its whole
-// device path works, not only the odometry: under packet loss each topic is discovered on its own
-// (Fast DDS repairs a lost discovery message after a second), and a robot awarded a task before
-// its first scan, or before the base hears its commands, stands still. A scan that does not come
-// (a halted laser) or an unmatched command topic is said, and waited for no longer than
-// kDevicePathWait beyond the odometry.
+// system's), then the body behind its ROS 2 topics (simhost::Ros2Body): the robot joins the
+// market once its whole device path works.
 Status RobotProcess::attach_devices() {
   clock_->system = !use_sim_time();
   if (clock_->system) start_ = now();  // what the robot says and --duration count from here
-  if (use_sim_time()) COMUTAR_RETURN_IF_ERROR(wait_for_clock());
-  ros2::DeviceOptions device_options;
-  device_options.robot = manifest_.id;
-  device_options.ns = options_.ros_namespace;
-  device_options.stale_after = std::max(0.5, 5 * options_.time_step);
-  COMUTAR_ASSIGN_OR_RETURN(ros2_, ros2::Ros2Devices::create(node_->plane(), device_options, [clock = clock_] { return clock->now(); }));
-  node_->robot().set_devices(ros2_->devices());
-  using Clock = std::chrono::steady_clock;
-  auto wait_until = [](const auto& done, auto give_up) {
-    while (!done() && Clock::now() < give_up && !g_stop) std::this_thread::sleep_for(std::chrono::milliseconds(10));
-    return done();
-  };
-  if (!wait_until([this] { return ros2_->odometry_heard(); }, Clock::now() + std::chrono::duration<double>(domain_.wait))) {
-    return Error(ErrorCode::kNotFound, "no odometry on " + ros2_->topic_of("odom") + " on domain " + std::to_string(domain_.domain) +
-                                           (options_.sim_bridge ? " (start comutar sim-server first, or raise --wait)"
-                                                                : " (is the base's driver up, in that namespace? --namespace, or raise --wait)"));
-  }
-  const auto rest = Clock::now() + std::chrono::duration<double>(std::min(domain_.wait, kDevicePathWait));
-  if (!wait_until([this] { return ros2_->scanned(); }, rest)) {
-    say("no scan on " + ros2_->topic_of("scan") + " yet (a halted laser?); joining without");
-  }
-  if (!wait_until([this] { return ros2_->commands_matched(); }, rest)) {
-    say("nothing subscribes to " + ros2_->topic_of("cmd_vel") + " yet; joining anyway");
-  }
-  MotionSettings motion = simhost::motion_of(manifest_, world_);
-  if (options_.world.empty()) {
-    wait_until([this] { return ros2_->map().has_value(); }, rest);
-    COMUTAR_RETURN_IF_ERROR(take_map(motion));
-  }
-  node_->robot().enable_motion(std::move(motion));
-  return {};
-}
-
-// --use-sim-time: every time heard on rt/clock moves the robot's clock on (never back).
-Status RobotProcess::wait_for_clock() {
-  COMUTAR_ASSIGN_OR_RETURN(ClockTopic * topic, node_->plane().clock());
-  COMUTAR_RETURN_IF_ERROR(topic->on_time([clock = clock_](double t) {
-    double seen = clock->sim.load();
-    while (t > seen && !clock->sim.compare_exchange_weak(seen, t)) {
-    }
-  }));
-  const auto give_up = std::chrono::steady_clock::now() + std::chrono::duration<double>(domain_.wait);
-  while (topic->writers() == 0 && clock_->sim.load() <= 0.0 && std::chrono::steady_clock::now() < give_up && !g_stop) {
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  if (topic->writers() == 0) {
-    return Error(ErrorCode::kNotFound, std::string("--use-sim-time: no clock on ") + kClockTopic + " on domain " +
-                                           std::to_string(domain_.domain) + " (start the simulator first, or raise --wait)");
-  }
-  return {};
-}
-
-// Without --world, the map is rt/map's (nav_msgs/OccupancyGrid, transient local: a map server's
-// or the simulator's), taken once; without either, only what the laser sees is avoided.
-Status RobotProcess::take_map(MotionSettings& motion) {
-  const auto grid = ros2_->map();
-  if (!grid) {
-    say("no map on rt/map (and no --world): only the obstacles the laser sees are avoided");
-    return {};
-  }
-  auto boxes = ros2::obstacles_of(*grid);
-  if (!boxes) return Error(boxes.error().code(), "the map on rt/map: " + boxes.error().message());
-  motion.map = std::move(*boxes);
-  say("map from rt/map: " + std::to_string(grid->width) + " x " + std::to_string(grid->height) + " cells of " +
-      format_number(grid->resolution) + " m, " + std::to_string(motion.map.size()) + " obstacle boxes");
-  return {};
-}
-
-// A robot never drives blind: once odometry is stale the base gets zero Twists (Ros2Devices),
-// and the actions that produce or take the robot's pose fail, so that what needs the pose
-// re-forms elsewhere (and this robot does not bid for it with a teammate's pose); they are
-// recovered (idle again, and may bid) when odometry comes back.
-void RobotProcess::watch_odometry(double t) {
-  const bool stale = ros2_->odometry_stale(t);
-  if (stale && !stale_said_) {
-    stale_said_ = true;
-    const std::string why = "odometry on " + ros2_->topic_of("odom") + " is stale (nothing for " +
-                            format_fixed(ros2_->stale_for(t), 2) + " s)";
-    Robot& robot = node_->robot();
-    for (const std::string& inst : robot.instances()) {
-      auto st = robot.state(inst);
-      if (!st || *st == ActionState::kFailed) continue;
-      const ActionManifest* m = robot.manifest_of(inst);
-      auto pose = [](const Port& p) { return p.type == "robot-pose"; };
-      if (std::none_of(m->outputs.begin(), m->outputs.end(), pose) && std::none_of(m->inputs.begin(), m->inputs.end(), pose)) {
-        continue;  // neither makes the pose nor moves by it
-      }
-      if (robot.fail(inst, why, t).ok()) failed_blind_.push_back(inst);
-    }
-    say(why + ": the base is stopped (zero Twist)" +
-        (failed_blind_.empty() ? std::string() : "; failed " + join_names(failed_blind_)));
-  } else if (!stale && stale_said_) {
-    stale_said_ = false;
-    for (const std::string& inst : failed_blind_) (void)node_->robot().recover(inst);
-    say("odometry on " + ros2_->topic_of("odom") + " is back" +
-        (failed_blind_.empty() ? std::string() : "; " + join_names(failed_blind_) + " may take tasks again"));
-    failed_blind_.clear();
-  }
+  if (use_sim_time()) COMUTAR_RETURN_IF_ERROR(simhost::follow_clock(node_->plane(), clock_->sim, domain_.wait, domain_.domain, &g_stop));
+  simhost::Ros2BodyOptions o;
+  o.ns = options_.ros_namespace;
+  o.time_step = options_.time_step;
+  o.sim_bridge = options_.sim_bridge;
+  if (!options_.world.empty()) o.world = world_;
+  o.stop = &g_stop;
+  COMUTAR_ASSIGN_OR_RETURN(ros2_, simhost::Ros2Body::attach(*node_, manifest_, std::move(o), [clock = clock_] { return clock->now(); },
+                                                            [this](const std::string& line) { say(line); }));
+  const auto by = std::chrono::steady_clock::now() + std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                                                          std::chrono::duration<double>(domain_.wait));
+  return ros2_->ready(by, domain_.wait, domain_.domain);
 }
 
 void RobotProcess::say(const std::string& line) {
@@ -271,32 +170,13 @@ Status RobotProcess::activate() {
 }
 
 Status RobotProcess::load_script() {
-  if (options_.script.empty()) return {};
-  auto scenario = load_scenario_manifest(options_.script);
-  if (!scenario.ok()) {
-    std::string text = options_.script.string() + ": not a scenario";
-    for (const auto& e : scenario.errors) text += "\nerror: " + e.to_string();
-    return Error(ErrorCode::kInvalidArgument, text);
-  }
-  for (const ScriptStep& step : scenario.value->script) {
-    if (step.robot != manifest_.id) continue;
-    if (node_->robot().manifest_of(step.action) == nullptr) {
-      return Error(ErrorCode::kInvalidArgument, options_.script.string() + ": the script " + to_string(step.op) + "s '" +
-                                                    step.action + "', which robot " + manifest_.id + " does not have");
-    }
-    script_.push_back(step);
-  }
-  std::stable_sort(script_.begin(), script_.end(), [](const ScriptStep& a, const ScriptStep& b) { return a.at < b.at; });
+  COMUTAR_ASSIGN_OR_RETURN(script_, simhost::RobotScript::load(options_.script, *node_));
   return {};
 }
 
 void RobotProcess::step_at(double t) {
-  if (ros2_) watch_odometry(t);
-  while (next_step_ < script_.size() && script_[next_step_].at <= t - start_ + 1e-9) {
-    ScriptStep step = script_[next_step_++];
-    step.at = t;
-    say(describe(node_->apply(step)));
-  }
+  if (ros2_) ros2_->watch(t);
+  script_.run_due(*node_, t - start_, t, [this](const std::string& line) { say(line); });
   node_->step(t);
 }
 
@@ -361,34 +241,15 @@ Status RobotProcess::start() {
   return start_query();
 }
 
-// Steps whenever the simulator's clock has moved on by a control period; false once it has stood
-// still for 10 s (the simulator ended its run, or died): so does the robot. The world stands
-// still on purpose while an auction round is open (up to its learnt window, 3 s at most, and a
-// second), which under packet loss is several seconds. Before the clock was first heard, the
-// wait is the discovery wait (-w) if longer. Time this process
-// did not run (SIGSTOP, a starved machine: calls more than 0.5 s apart) is not the simulator's
-// silence: a robot resumed from a pause goes on with the clock it hears next.
-bool RobotProcess::tick_on_sim_time(std::chrono::steady_clock::time_point& last_tick, double& stepped) {
-  const auto wall = std::chrono::steady_clock::now();
-  if (last_check_ != std::chrono::steady_clock::time_point{} && wall - last_check_ > std::chrono::milliseconds(500)) {
-    last_tick += wall - last_check_;
+// Steps whenever the simulator's clock has moved on by a control period (simhost::SimTimePacer);
+// false once it has stood still too long (the simulator ended its run, or died): so does the robot.
+bool RobotProcess::tick_on_sim_time(simhost::SimTimePacer& pacer) {
+  auto due = pacer.poll(now());
+  if (!due) {
+    say(due.error().message());
+    return false;
   }
-  last_check_ = wall;
-  const double t = now();
-  if (t < stepped + options_.time_step - 1e-6) {
-    constexpr double kStillFor = 10.0;
-    const double patience = stepped > 0.0 ? kStillFor : std::max(kStillFor, domain_.wait);
-    if (std::chrono::steady_clock::now() - last_tick > std::chrono::duration<double>(patience)) {
-      say(stepped > 0.0 ? "the simulator's clock has stood still for 10 s: stopping"
-                        : "the simulator's clock was not heard within " + format_number(patience) + " s: stopping");
-      return false;
-    }
-    std::this_thread::sleep_for(std::chrono::milliseconds(2));
-    return true;
-  }
-  last_tick = std::chrono::steady_clock::now();
-  stepped = t;
-  step_at(t);
+  if (*due) step_at(**due);
   return true;
 }
 
@@ -412,9 +273,8 @@ void RobotProcess::run() {
   const auto period = std::chrono::duration<double>(options_.time_step);
   auto next = std::chrono::steady_clock::now();
   bool was_open = false;
-  double stepped = -1.0;
-  auto last_tick = std::chrono::steady_clock::now();
-  auto last_turn = last_tick;
+  simhost::SimTimePacer pacer(options_.time_step, domain_.wait);
+  auto last_turn = std::chrono::steady_clock::now();
   double last_ran = now();  // mission time of the last turn
   while (!g_stop && (options_.duration <= 0 || now() - start_ < options_.duration - 1e-9)) {
     // A process that did not run past its lease lets its tasks go before it moves again.
@@ -428,14 +288,12 @@ void RobotProcess::run() {
     last_turn = turn;
     last_ran = now();
     if (paced_by_clock) {
-      const double before = stepped;
-      if (!tick_on_sim_time(last_tick, stepped)) break;
-      if (stepped == before) continue;  // the simulator's clock has not moved on yet
+      if (!tick_on_sim_time(pacer)) break;
     } else if (ros2()) {
       step_at(now());
     } else {
       simulator_->step();
-      clock_->sim.store(simulator_->time());
+      clock_->sim->store(simulator_->time());
       step_at(simulator_->time());
     }
     watch_connection(was_open);
@@ -456,7 +314,7 @@ void RobotProcess::stop() {
   // The devices' readers and writers belong to the node's participant: the robot stops (its last
   // commands go out), then the devices go, then the node. The clock outlives both.
   node_->stop(now());
-  ros2_.reset();
+  if (ros2_) ros2_->detach();
 }
 
 }  // namespace

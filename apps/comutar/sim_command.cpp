@@ -80,6 +80,7 @@ Result<RunOutcome> simulate_one(const CommonOptions& common, const DomainOptions
     so.transport = domain.transport;
     so.security = domain.security;
     so.restart_after = options.restart_after;
+    so.robots_per_process = options.robots_per_process;
     if (options.holder_lease) so.holder_lease = *options.holder_lease;
     so.http_port = options.http_port;
     so.http_host = options.http_host;
@@ -87,7 +88,9 @@ Result<RunOutcome> simulate_one(const CommonOptions& common, const DomainOptions
     end_runs_on_signals();
     COMUTAR_ASSIGN_OR_RETURN(const simhost::SimServerSummary r, simhost::run_sim_server(domain.domain, domain.wait, so));
     std::cout << std::fixed << std::setprecision(1) << r.duration << " s simulated in " << r.wall_seconds
-              << " s, one process per robot (" << std::setprecision(2) << r.duration / std::max(r.wall_seconds, 1e-9)
+              << " s, " << (options.robots_per_process > 1 ? "up to " + std::to_string(options.robots_per_process) + " robots per process"
+                                                                : std::string("one process per robot"))
+              << " (" << std::setprecision(2) << r.duration / std::max(r.wall_seconds, 1e-9)
               << "x real time)\n";
     return RunOutcome{r.task_progress, r.all_tasks_completed};
   }
@@ -160,6 +163,10 @@ int simulate(const CommonOptions& common, const DomainOptions& domain, const Sim
   }
   if (options.http_port >= 0 && !options.processes) {
     std::cerr << "error: --http is the dispatcher's: it needs --processes (an embedded run has no dispatcher)\n";
+    return 2;
+  }
+  if (options.robots_per_process != 1 && !options.processes) {
+    std::cerr << "error: --robots-per-process groups robot processes: it needs --processes (an embedded run has none)\n";
     return 2;
   }
   if (options.holder_lease && !options.processes) {

@@ -4,6 +4,7 @@
 #include <set>
 
 #include "model/format.hpp"
+#include "simhost/sim_clock.hpp"
 #include "simhost/sim_run.hpp"
 
 namespace comutar::simhost {
@@ -62,21 +63,56 @@ Result<std::unique_ptr<Fleet>> Fleet::create(std::vector<FleetRobot> robots, con
   dds.auction_recipient.clear();  // each robot takes what is for it (DataPlane::host)
   dds.hosting = true;             // and the participant only what is for one of them
   COMUTAR_ASSIGN_OR_RETURN(fleet->host_, DataPlane::create(dds, catalog.types()));
+  fleet->options_ = options;
   fleet->sim_ = std::make_unique<sim::Simulator>(options.world, options.time_step, options.seed);
   std::size_t next_spot = 0;
-  for (const FleetRobot& r : robots) COMUTAR_RETURN_IF_ERROR(fleet->place(r, options, next_spot));
+  if (!options.sim_bridge) {
+    for (const FleetRobot& r : robots) COMUTAR_RETURN_IF_ERROR(fleet->place(r, options, next_spot));
+  }
   RobotNodeOptions node_options;
   node_options.dds = dds;
   node_options.market = options.market;
   node_options.host = fleet->host_.get();
+  node_options.join = !options.sim_bridge;  // a body over DDS comes first (attach_bodies)
   for (const FleetRobot& r : robots) {
-    auto node = RobotNode::create(r.manifest, catalog, fleet->sim_->devices(r.manifest.id), node_options,
-                                  [clock = fleet->clock_] { return clock->load(); });
+    const Devices devices = options.sim_bridge ? Devices{} : fleet->sim_->devices(r.manifest.id);
+    auto node = RobotNode::create(r.manifest, catalog, devices, node_options, [clock = fleet->clock_] { return clock->load(); });
     if (!node) return Error(node.error().code(), "robot '" + r.manifest.id + "': " + node.error().message());
-    (*node)->robot().enable_motion(motion_of(r.manifest, options.world));
+    if (!options.sim_bridge) (*node)->robot().enable_motion(motion_of(r.manifest, options.world));
+    auto script = RobotScript::load(options.script, **node);
+    if (!script) return script.error();
+    fleet->scripts_.push_back(std::move(*script));
     fleet->nodes_.push_back(std::move(*node));
   }
   return fleet;
+}
+
+Status Fleet::attach_bodies(double wait, const std::atomic<bool>* stop) {
+  if (!options_.sim_bridge) return {};
+  COMUTAR_RETURN_IF_ERROR(follow_clock(*host_, clock_, wait, options_.dds.domain_id, stop));
+  for (auto& node : nodes_) {  // every robot's topics first: they are discovered together
+    const std::string id = node->robot().id();
+    Ros2BodyOptions o;
+    o.time_step = options_.time_step;
+    o.sim_bridge = true;
+    if (!options_.map_from_topic) o.world = options_.world;
+    o.stop = stop;
+    auto body = Ros2Body::attach(*node, node->robot().manifest(), std::move(o), [clock = clock_] { return clock->load(); },
+                                 [this, id](const std::string& line) {
+                                   if (say_) say_(id, line);
+                                 });
+    if (!body) return Error(body.error().code(), "robot '" + id + "': " + body.error().message());
+    bodies_.push_back(std::move(*body));
+  }
+  const auto by = std::chrono::steady_clock::now() +
+                  std::chrono::duration_cast<std::chrono::steady_clock::duration>(std::chrono::duration<double>(wait));
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    const std::string id = nodes_[i]->robot().id();
+    Status ready = bodies_[i]->ready(by, wait, options_.dds.domain_id);
+    if (!ready.ok()) return Error(ready.error().code(), "robot '" + id + "': " + ready.message());
+    COMUTAR_RETURN_IF_ERROR(nodes_[i]->join());
+  }
+  return {};
 }
 
 Fleet::~Fleet() {
@@ -87,13 +123,27 @@ Fleet::~Fleet() {
 void Fleet::step() {
   sim_->step();
   clock_->store(sim_->time());
-  for (auto& n : nodes_) n->step(sim_->time());
+  step_at(sim_->time());
 }
 
+void Fleet::step_at(double t) {
+  for (std::size_t i = 0; i < nodes_.size(); ++i) {
+    RobotNode& n = *nodes_[i];
+    if (i < bodies_.size()) bodies_[i]->watch(t);
+    scripts_[i].run_due(n, t, t, [this, &n](const std::string& line) {
+      if (say_) say_(n.robot().id(), line);
+    });
+    n.step(t);
+  }
+}
+
+// The robots stop (their last commands go out), then their bodies' devices go, then (when the
+// fleet is destroyed) the nodes.
 void Fleet::stop() {
   if (stopped_) return;
   stopped_ = true;
   for (auto& n : nodes_) n->stop(time());
+  for (auto& b : bodies_) b->detach();
 }
 
 }  // namespace comutar::simhost

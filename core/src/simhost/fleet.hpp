@@ -8,6 +8,8 @@
 #pragma once
 
 #include <atomic>
+#include <filesystem>
+#include <functional>
 #include <memory>
 #include <optional>
 #include <string>
@@ -15,6 +17,8 @@
 
 #include "comutar/sim/simulator.hpp"
 #include "distributed/robot_node.hpp"
+#include "simhost/robot_script.hpp"
+#include "simhost/ros2_body.hpp"
 
 namespace comutar::simhost {
 
@@ -30,6 +34,13 @@ struct FleetOptions {
   unsigned seed = 1;
   double spacing = 1.0;  // m between robots laid out on the grid
   DdsMarketOptions market;
+  // The bodies are another process's (`comutar sim-server`, `comutar sim --processes`): each
+  // robot's devices are its ROS 2 topics in its own namespace (Ros2Body), its clock rt/clock; the
+  // fleet simulates nothing (world: what motion avoids; poses and spacing do not count). The
+  // robots join the market in attach_bodies().
+  bool sim_bridge = false;
+  bool map_from_topic = false;   // sim_bridge: what motion avoids is rt/map's, not the world's
+  std::filesystem::path script;  // a scenario whose script's steps for the fleet's robots run at their times
 };
 
 // Each manifest `copies` times, ids "<id>_<k>" (k from 1; one copy keeps the id). Errors when
@@ -44,8 +55,19 @@ class Fleet {
                                                const FleetOptions& options);
   ~Fleet();
 
-  // One control tick: the world moves a time step, then every robot steps.
+  // What the robots say (their scripts' steps, their bodies), from the control loop's thread.
+  using Say = std::function<void(const std::string& robot, const std::string& line)>;
+  void on_say(Say say) { say_ = std::move(say); }
+  // sim_bridge: follows rt/clock, attaches every robot's body and joins each robot to the market
+  // once its device path works (Ros2Body::ready); `wait` is the discovery wait (wall clock),
+  // `stop` ends it early. An error names the robot whose body did not come.
+  Status attach_bodies(double wait, const std::atomic<bool>* stop);
+
+  // One control tick: the world moves a time step, then every robot steps (its script's steps
+  // due first).
   void step();
+  // sim_bridge: one control tick of every robot at `t`, the clock's time.
+  void step_at(double t);
   double time() const { return clock_->load(); }
   std::size_t size() const { return nodes_.size(); }
   RobotNode& node(std::size_t i) { return *nodes_[i]; }
@@ -61,6 +83,10 @@ class Fleet {
   std::unique_ptr<DataPlane> host_;           // outlives the nodes
   std::unique_ptr<sim::Simulator> sim_;       // outlives the nodes' devices
   std::vector<std::unique_ptr<RobotNode>> nodes_;
+  std::vector<std::unique_ptr<Ros2Body>> bodies_;  // sim_bridge: node i's body; go before the nodes
+  std::vector<RobotScript> scripts_;                // node i's steps
+  FleetOptions options_;
+  Say say_;
   bool stopped_ = false;
 };
 

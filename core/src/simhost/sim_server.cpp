@@ -145,6 +145,14 @@ class SimServer {
 };
 
 Status SimServer::open() {
+  if (options_.robots_per_process == 0) {
+    return Error(ErrorCode::kInvalidArgument, "robots per process: at least 1");
+  }
+  if (options_.robots_per_process > 1 && !options_.security.empty()) {
+    return Error(ErrorCode::kFailedPrecondition,
+                 "several robots per process cannot run under DDS Security: a certificate names one robot, and one "
+                 "participant would host them all (leave --robots-per-process at 1)");
+  }
   COMUTAR_ASSIGN_OR_RETURN(scenario_, load_scenario_manifest(options_.scenario).result());
   if (scenario_.world.empty()) {
     return Error(ErrorCode::kInvalidArgument, options_.scenario.string() + ": the simulator needs a \"world\"");
@@ -204,14 +212,13 @@ Status SimServer::start_robots() {
   robots_.emplace(RobotProcessOptions{options_.self, options_.plugin_paths, options_.scenario, options_.scenario.parent_path(),
                                       options_.scenario.parent_path() / scenario_.world, options_.out, domain_, wait_,
                                       options_.spawn_robots, options_.transport, options_.restart_after,
-                                      fleet_folder(), options_.trust_plugin_paths, options_.step_timeout});
+                                      fleet_folder(), options_.trust_plugin_paths, options_.step_timeout,
+                                      options_.robots_per_process});
   if (!options_.spawn_robots) return {};
   std::error_code ec;
   if (!options_.out.empty()) std::filesystem::create_directories(options_.out, ec);
-  for (const RobotPlacement& place : scenario_.robots) {
-    if (place.join_at > 0) continue;
-    Status st = robots_->start(place, 0.0);
-    if (!st.ok()) return st;
+  for (const auto& group : initial_groups(scenario_.robots, options_.robots_per_process)) {
+    COMUTAR_RETURN_IF_ERROR(robots_->start(group, 0.0));
   }
   return {};
 }
@@ -498,8 +505,8 @@ void SimServer::drive_bodies() {
 void SimServer::come_and_go(double t) {
   if (!options_.spawn_robots) return;
   for (const auto& [id, how] : robots_->exited()) robots_->say_exited(id, how, t);
+  if (Status st = robots_->restart_if_due(t); !st.ok()) std::cerr << "error: " << st.message() << "\n";
   for (const RobotPlacement& place : scenario_.robots) {
-    if (Status st = robots_->restart_if_due(place, t); !st.ok()) std::cerr << "error: " << st.message() << "\n";
     if (place.join_at > 0 && place.join_at <= t + 1e-9 && !robots_->started(place.robot.id)) {
       std::cout << std::fixed << std::setprecision(1) << "[sim t=" << t << "] robot " << place.robot.id << " joins\n"
                 << std::flush;

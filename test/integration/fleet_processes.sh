@@ -1,0 +1,93 @@
+#!/usr/bin/env bash
+# `comutar sim --processes --robots-per-process N` (docs/fleet.md): the robots that stay from
+# start to end run N to a process, `comutar fleet --sim-bridge`, one DDS participant hosting them
+# all, each still its own robot on the wire.
+#   - Fig. 4 with both robots in one process: the auction forms the coalition right/export_data
+#     -> left/import_data -> left/push_box between two robots of one participant (their data
+#     still goes over DDS), and the box reaches its goal.
+#   - The process that hosts both robots is killed mid-transport: the simulator says each robot's
+#     process ended, with the signal and the fleet's log; the process is started again
+#     (--restart-after) and the transport completes.
+#   - Bad inputs: without --processes, 0 robots per process, under DDS Security, a bridged fleet
+#     with no simulator on the domain: each a clear error.
+# Usage: fleet_processes.sh <comutar executable> <box_push dir> <transport_survey dir> <domain id>
+set -euo pipefail
+comutar=$1
+push=$2
+survey=$3
+domain=$4
+source "$(dirname "$0")/prologue.sh"
+test_prologue fleet_processes
+
+expect_error() {  # expect_error <exit code> <log> <pattern> <why> -- command...
+  local code=$1 log=$2 pattern=$3 why=$4
+  shift 5
+  set +e
+  "$@" > "$work/$log" 2>&1
+  local got=$?
+  set -e
+  [ "$got" = "$code" ] || fail "$why: exit $got, not $code"
+  grep -q "$pattern" "$work/$log" || fail "$why: unclear error"
+}
+expect_error 2 embedded.log "error: --robots-per-process groups robot processes: it needs --processes" \
+  "--robots-per-process without --processes" -- "$comutar" sim "$push/fig4.json" --robots-per-process 2 --no-images
+expect_error 2 zero.log "robots-per-process" "0 robots per process" -- \
+  "$comutar" sim "$push/fig4.json" --processes --robots-per-process 0 -d "$domain" --no-images
+"$comutar" security init "$work/pki" --participant simulator:simulator --participant dispatcher:dispatcher \
+  --participant left:robot --participant right:robot > "$work/pki.log" 2>&1 || fail "security init failed"
+expect_error 1 secure.log "several robots per process cannot run under DDS Security: a certificate names one robot" \
+  "several robots per process under DDS Security" -- \
+  "$comutar" sim "$push/fig4.json" --processes --robots-per-process 2 --security "$work/pki/simulator" -d "$domain" --no-images
+expect_error 1 lonely.log "no clock on rt/clock on domain $domain (start the simulator first" "a bridged fleet without a simulator" -- \
+  "$comutar" fleet "$push/left.json" "$push/right.json" --sim-bridge -d "$domain" -w 1
+echo "fleet_processes: bad inputs refused"
+
+"$comutar" sim "$push/fig4.json" --processes --robots-per-process 2 -d "$domain" -w 20 --speed 1.25 -o "$work/push" \
+  --no-images > "$work/push.log" 2>&1 || fail "the Fig. 4 run failed"
+cat "$work/push.log"
+grep -q "started robots left right in one process (pid [0-9]*, log $work/push/fleet_1.log)" "$work/push.log" ||
+  fail "left and right were not started in one process"
+[ "$(grep -c "\] started robot " "$work/push.log")" = 0 ] || fail "a robot had a process of its own"
+grep -q "s simulated in [0-9.]* s, up to 2 robots per process" "$work/push.log" || fail "the summary does not say how robots ran"
+grep -q "2 robots (left right) on DDS participant 'fleet'" "$work/push/fleet_1.log" || fail "the fleet did not host both"
+line=$(grep "auction push_left (push-box): won by" "$work/push.log" | tail -1) || fail "push_left was not allocated"
+for member in left/push_box left/import_data right/export_data right/detect_box right/laser; do
+  [[ "$line" == *" $member"* ]] || fail "the coalition for push_left lacks $member: $line"
+done
+grep -q "\[right t=[0-9.]*\] task push_left .*in the coalition of left/push_box, started" "$work/push/fleet_1.log" ||
+  fail "right did not start its members of the left push"
+grep -q "\[sim\] all tasks completed" "$work/push.log" || fail "not every task completed"
+box=$(grep "\[sim\] box big at" "$work/push.log" | sed 's/.*at (\([-0-9.]*\), \([-0-9.]*\), \([-0-9.]*\) rad).*/\1 \2 \3/')
+read -r x y theta <<< "$box"
+awk -v x="$x" -v y="$y" -v t="$theta" 'BEGIN { exit !(x > 2.9 && x < 3.1 && y > -0.1 && y < 0.1 && t > -0.0873 && t < 0.0873) }' ||
+  fail "box at ($x, $y, $theta), not within 0.1 m and 5 degrees of (3, 0, 0)"
+echo "fleet_processes: two robots of one process formed the Fig. 4 coalition and pushed the box to ($x, $y, $theta)"
+
+"$comutar" sim "$survey/kill.json" --processes --robots-per-process 2 --restart-after 3 --speed 2 -d "$domain" -w 20 \
+  -o "$work/kill" --no-images > "$work/kill.log" 2>&1 &
+sim=$!
+pids+=($sim)
+wait_for "$work/kill.log" "auction transport (transport): won by r1" 40 || fail "r1 did not win the transport"
+pid=$(sed -n 's/.*started robots r1 r2 in one process (pid \([0-9]*\),.*/\1/p' "$work/kill.log")
+[[ -n "$pid" ]] || fail "no pid for the process of r1 and r2"
+sleep 2
+kill -9 "$pid"
+wait "$sim" || fail "the run failed after the fleet's process was killed"
+cat "$work/kill.log"
+for r in r1 r2; do
+  grep -q "the process of robot $r ended on its own (killed by signal 9); its log: $work/kill/fleet_1.log; it restarts" \
+    "$work/kill.log" || fail "the end of $r's process was not reported with its signal and log"
+  grep -q "robot $r restarts" "$work/kill.log" || fail "$r was not restarted"
+done
+[ "$(grep -c "started robots r1 r2 in one process" "$work/kill.log")" = 2 ] || fail "the fleet was not started again as one process"
+# The scenario's script runs in the fleet's process, each robot's steps at their times, again after the restart.
+for step in "r1 t=0.00\] t=0.0 activate r1/localize: ok" "r2 t=0.00\] t=0.0 activate r2/avoid: ok" \
+  "r1 t=[1-9][0-9.]*\] t=[1-9][0-9.]* activate r1/localize: ok"; do
+  grep -q "\[$step" "$work/kill/fleet_1.log" || fail "the fleet's log lacks [$step"
+done
+# Started again mid-run, the robots hear the clock before their odometry: it is not stale at once.
+if grep -q "odometry on rt/r[12]/odom is stale (nothing for [1-9][0-9]*\.[0-9]* s)" "$work/kill/fleet_1.log"; then
+  fail "a restarted robot judged its odometry stale by a clock it had not heard yet"
+fi
+grep -q "task transport: completed at t=[0-9.]* by r[12]" "$work/kill.log" || fail "the transport did not complete"
+echo "fleet_processes: the fleet's process was killed, started again, and the transport completed"
