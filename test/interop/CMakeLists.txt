@@ -54,6 +54,11 @@ add_test(NAME ros2_sim_server_topics
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros2_sim.sh $<TARGET_FILE:comutar> $<TARGET_FILE:ros2_base>
           ${PROJECT_SOURCE_DIR}/scenarios/box_push 92)
 set_tests_properties(ros2_sim_server_topics PROPERTIES LABELS "interop;dds" TIMEOUT 60)
+# Each robot of a fleet is a ROS 2 node of its own on the one participant.
+add_test(NAME ros2_fleet_nodes
+  COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/ros2_fleet_nodes.sh $<TARGET_FILE:comutar> $<TARGET_FILE:ros2_base>
+          ${PROJECT_SOURCE_DIR}/scenarios/transport_survey ${PROJECT_SOURCE_DIR}/scenarios/box_push 68)
+set_tests_properties(ros2_fleet_nodes PROPERTIES LABELS "interop;dds" TIMEOUT 60)
 # The ROS 2 package's .msg files describe the wire exactly (the IDL's structs, fields, layouts).
 find_package(Python3 REQUIRED COMPONENTS Interpreter)
 add_test(NAME ros2_msgs_match_idl

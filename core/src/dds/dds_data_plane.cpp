@@ -297,13 +297,31 @@ Result<ClockTopic*> DdsDataPlane::clock() {
 Status DdsDataPlane::advertise_ros_node(const std::string& name, const std::string& ns) {
   std::lock_guard<std::mutex> lock(tasks_mutex_);
   if (ros_node_) return Error(ErrorCode::kFailedPrecondition, "this participant is a ROS 2 node already");
-  COMUTAR_ASSIGN_OR_RETURN(ros_node_, make_ros_discovery(participant_, publisher_, subscriber_, name, ns));
+  COMUTAR_ASSIGN_OR_RETURN(ros_node_, make_ros_discovery(participant_, publisher_, subscriber_, name, ns, ros_hosted_));
   return {};
 }
 
-void DdsDataPlane::ros_graph_changed() {
+Status DdsDataPlane::advertise_hosted_node(const std::string& robot, const std::string& name, const std::string& ns) {
   std::lock_guard<std::mutex> lock(tasks_mutex_);
-  if (ros_node_) (void)ros_node_->refresh();
+  ros_hosted_.nodes[robot] = {name, ns};
+  if (!ros_node_) {
+    COMUTAR_ASSIGN_OR_RETURN(ros_node_, make_ros_discovery(participant_, publisher_, subscriber_, options_.participant_name, "/", ros_hosted_));
+    return {};
+  }
+  return ros_node_->refresh(ros_hosted_);
+}
+
+void DdsDataPlane::forget_hosted_node(const std::string& robot) {
+  std::lock_guard<std::mutex> lock(tasks_mutex_);
+  ros_hosted_.nodes.erase(robot);
+  std::erase_if(ros_hosted_.owner, [&](const auto& entry) { return entry.second == robot; });
+  if (ros_node_) (void)ros_node_->refresh(ros_hosted_);
+}
+
+void DdsDataPlane::claim_for_ros(const std::string& robot, const eprosima::fastrtps::rtps::GUID_t& guid) {
+  std::lock_guard<std::mutex> lock(tasks_mutex_);
+  if (!robot.empty()) ros_hosted_.owner[guid] = robot;
+  if (ros_node_) (void)ros_node_->refresh(ros_hosted_);
 }
 
 }  // namespace dds

@@ -112,6 +112,19 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   Status announce_on(fdds::DataWriter*& writer, const RobotPresence& robot);
   // A hosted robot's presence goes: peers see it leave at once.
   void retire_announcer(fdds::DataWriter*& writer);
+  // A hosted robot's readers and writers: its ROS 2 node's (advertise_hosted_node).
+  Result<std::unique_ptr<SampleWriter>> create_writer_of(const std::string& robot, const std::string& topic,
+                                                         const std::string& type_name, const ConnectionQos& qos);
+  Result<std::unique_ptr<SampleReader>> create_reader_of(const std::string& robot, const std::string& topic,
+                                                         const std::string& type_name, const ConnectionQos& qos, ReaderEvents events);
+  // A hosted robot as a ROS 2 node of its own on this participant's ros_discovery_info, beside
+  // the participant's (its advertise_ros_node's, else its participant name in "/"); forgotten
+  // when the robot goes.
+  Status advertise_hosted_node(const std::string& robot, const std::string& name, const std::string& ns);
+  void forget_hosted_node(const std::string& robot);
+  // A new reader or writer, the hosted robot's (empty: the participant's): the ROS 2 graph is
+  // published again.
+  void claim_for_ros(const std::string& robot, const eprosima::fastrtps::rtps::GUID_t& guid);
 
   // Presence reader callbacks.
   void on_data_available(fdds::DataReader* reader) override;
@@ -140,8 +153,6 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   void report(PresenceBook::Changes changes);
   void deliver(const MessageGuard::Message& m, const PeerId& from);
   void start_presence();
-  // The ROS 2 node's readers and writers changed: published again.
-  void ros_graph_changed();
   // Every listener's callback `field` copied (the listener of `to` only, when a listener names its robot).
   template <class F>
   std::vector<F> callbacks(F Listeners::*field, const std::string& to = {}) const;
@@ -197,6 +208,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   std::unique_ptr<ClockTopic> clock_topic_;  // likewise
   std::unique_ptr<RobotStateTopic> state_topic_;  // likewise
   std::unique_ptr<RosDiscovery> ros_node_;  // advertise_ros_node's (guarded by tasks_mutex_)
+  HostedRosNodes ros_hosted_;               // the hosted robots' nodes (likewise)
 };
 
 }  // namespace comutar::dds

@@ -178,6 +178,16 @@ void DdsDataPlane::release_topic(fdds::Topic* topic) {
 
 Result<std::unique_ptr<SampleWriter>> DdsDataPlane::create_writer(const std::string& topic, const std::string& type_name,
                                                                   const ConnectionQos& qos) {
+  return create_writer_of("", topic, type_name, qos);
+}
+
+Result<std::unique_ptr<SampleReader>> DdsDataPlane::create_reader(const std::string& topic, const std::string& type_name,
+                                                                  const ConnectionQos& qos, ReaderEvents events) {
+  return create_reader_of("", topic, type_name, qos, std::move(events));
+}
+
+Result<std::unique_ptr<SampleWriter>> DdsDataPlane::create_writer_of(const std::string& robot, const std::string& topic,
+                                                                     const std::string& type_name, const ConnectionQos& qos) {
   COMUTAR_ASSIGN_OR_RETURN(auto type, register_type(type_name));
   fdds::Topic* t = acquire_topic(topic, type->support.get_type_name());
   if (t == nullptr) return Error(ErrorCode::kInvalidArgument, "cannot create topic '" + topic + "' for " + type_name);
@@ -194,12 +204,13 @@ Result<std::unique_ptr<SampleWriter>> DdsDataPlane::create_writer(const std::str
                  security_.access.why(topic, "cannot create a writer on '" + topic + "'" +
                                                  (qos.profile ? " with profile '" + *qos.profile + "'" : std::string())));
   }
-  ros_graph_changed();
+  claim_for_ros(robot, w->writer->guid());
   return std::unique_ptr<SampleWriter>(std::move(w));
 }
 
-Result<std::unique_ptr<SampleReader>> DdsDataPlane::create_reader(const std::string& topic, const std::string& type_name,
-                                                                  const ConnectionQos& qos, ReaderEvents events) {
+Result<std::unique_ptr<SampleReader>> DdsDataPlane::create_reader_of(const std::string& robot, const std::string& topic,
+                                                                     const std::string& type_name, const ConnectionQos& qos,
+                                                                     ReaderEvents events) {
   COMUTAR_ASSIGN_OR_RETURN(auto type, register_type(type_name));
   fdds::Topic* t = acquire_topic(topic, type->support.get_type_name());
   if (t == nullptr) return Error(ErrorCode::kInvalidArgument, "cannot create topic '" + topic + "' for " + type_name);
@@ -225,7 +236,7 @@ Result<std::unique_ptr<SampleReader>> DdsDataPlane::create_reader(const std::str
     return Error(ErrorCode::kInvalidArgument, "cannot create a reader on '" + topic + "'" +
                                                   (qos.profile ? " with profile '" + *qos.profile + "'" : std::string()));
   }
-  ros_graph_changed();
+  claim_for_ros(robot, r->reader->guid());
   return std::unique_ptr<SampleReader>(std::move(r));
 }
 

@@ -145,22 +145,26 @@ class HostedPlane final : public DataPlane {
   ~HostedPlane() override {
     host_.detach(listeners_);
     leave_now();
+    host_.forget_hosted_node(robot_);
   }
 
   Result<std::unique_ptr<SampleWriter>> create_writer(const std::string& topic, const std::string& type_name,
                                                       const ConnectionQos& qos) override {
-    return host_.create_writer(topic, type_name, qos);
+    return host_.create_writer_of(robot_, topic, type_name, qos);
   }
   Result<std::unique_ptr<SampleReader>> create_reader(const std::string& topic, const std::string& type_name,
                                                       const ConnectionQos& qos, ReaderEvents events) override {
-    return host_.create_reader(topic, type_name, qos, std::move(events));
+    return host_.create_reader_of(robot_, topic, type_name, qos, std::move(events));
   }
   Status announce(const RobotPresence& robot) override {
     if (robot.robot_id != robot_) {
       return Error(ErrorCode::kInvalidArgument, "the plane hosted for robot '" + robot_ + "' cannot announce robot '" + robot.robot_id + "'");
     }
     std::lock_guard<std::mutex> lock(mutex_);
-    return host_.announce_on(announcer_, robot);
+    const bool first = announcer_ == nullptr;
+    COMUTAR_RETURN_IF_ERROR(host_.announce_on(announcer_, robot));
+    if (first && announcer_ != nullptr) host_.claim_for_ros(robot_, announcer_->guid());  // its node's writer
+    return {};
   }
   void on_presence(std::function<void(PresenceChange, const RobotPresence&)> cb) override { host_.set_presence(*listeners_, std::move(cb)); }
   std::vector<RobotPresence> robots() const override { return host_.robots(); }
@@ -181,8 +185,11 @@ class HostedPlane final : public DataPlane {
   Result<TaskTopics*> tasks() override { return host_.tasks(); }
   Result<ClockTopic*> clock() override { return host_.clock(); }
   Result<RobotStateTopic*> robot_states() override { return host_.robot_states(); }
-  // The participant is one ROS 2 node, the host's (docs/fleet.md): a hosted robot adds none.
-  Status advertise_ros_node(const std::string&, const std::string&) override { return {}; }
+  // Each hosted robot is a ROS 2 node of its own on the participant (docs/fleet.md), with its
+  // own readers and writers; the shared endpoints are the participant's node's.
+  Status advertise_ros_node(const std::string& name, const std::string& ns) override {
+    return host_.advertise_hosted_node(robot_, name, ns);
+  }
   std::string describe() const override { return "robot '" + robot_ + "' hosted on " + host_.describe(); }
   // This robot's presence goes at once; the participant, and the robots it hosts, stay.
   void leave_now() override {

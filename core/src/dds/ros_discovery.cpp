@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <cstring>
+#include <map>
 #include <mutex>
 #include <string_view>
 #include <vector>
@@ -45,7 +46,7 @@ class Discovery final : public RosDiscovery {
     if (topic_ != nullptr) participant_->delete_topic(topic_);
   }
 
-  Status open() {
+  Status open(const HostedRosNodes& hosted) {
     auto* type = new PubSub();
     type->setName("rmw_dds_common::msg::dds_::ParticipantEntitiesInfo_");
     type->auto_fill_type_information(false);
@@ -64,25 +65,38 @@ class Discovery final : public RosDiscovery {
     q.history().depth = 1;
     writer_ = publisher_->create_datawriter(topic_, q);
     if (writer_ == nullptr) return Error(ErrorCode::kInternal, "cannot create a writer on ros_discovery_info");
-    return refresh();
+    return refresh(hosted);
   }
 
-  Status refresh() override {
+  Status refresh(const HostedRosNodes& hosted) override {
     std::lock_guard<std::mutex> lock(mutex_);
-    Node node;
-    node.node_namespace(ns_);
-    node.node_name(name_);
+    std::vector<Node> nodes(1 + hosted.nodes.size());
+    nodes[0].node_namespace(ns_);
+    nodes[0].node_name(name_);
+    std::map<std::string, std::size_t> index;  // robot id: its node
+    for (const auto& [robot, n] : hosted.nodes) {
+      const std::size_t i = index.size() + 1;
+      index[robot] = i;
+      nodes[i].node_namespace(n.ns);
+      nodes[i].node_name(n.name);
+    }
+    auto node_of = [&](const GUID_t& guid) -> Node& {
+      auto owner = hosted.owner.find(guid);
+      if (owner == hosted.owner.end()) return nodes[0];
+      auto i = index.find(owner->second);
+      return i == index.end() ? nodes[0] : nodes[i->second];
+    };
     std::vector<fdds::DataWriter*> writers;
     publisher_->get_datawriters(writers);
     for (fdds::DataWriter* w : writers) {
-      if (w != writer_) node.writer_gid_seq().push_back(gid_of<Gid>(w->guid()));
+      if (w != writer_) node_of(w->guid()).writer_gid_seq().push_back(gid_of<Gid>(w->guid()));
     }
     std::vector<fdds::DataReader*> readers;
     subscriber_->get_datareaders(readers);
-    for (fdds::DataReader* r : readers) node.reader_gid_seq().push_back(gid_of<Gid>(r->guid()));
+    for (fdds::DataReader* r : readers) node_of(r->guid()).reader_gid_seq().push_back(gid_of<Gid>(r->guid()));
     Info info;
     info.gid(gid_of<Gid>(participant_->guid()));
-    info.node_entities_info_seq().push_back(node);
+    for (Node& n : nodes) info.node_entities_info_seq().push_back(std::move(n));
     if (!writer_->write(&info)) {
       return Error(ErrorCode::kInternal, "cannot write ros_discovery_info");
     }
@@ -111,18 +125,18 @@ bool ros_distro_has_long_gids() {
 
 Result<std::unique_ptr<RosDiscovery>> make_ros_discovery(fdds::DomainParticipant* participant, fdds::Publisher* publisher,
                                                          fdds::Subscriber* subscriber, const std::string& name,
-                                                         const std::string& ns) {
+                                                         const std::string& ns, const HostedRosNodes& hosted) {
   namespace now = rmw_dds_common::msg;
   namespace old = rmw_dds_common_humble::msg;
   if (ros_distro_has_long_gids()) {
     auto d = std::make_unique<Discovery<old::ParticipantEntitiesInfo, old::NodeEntitiesInfo, old::Gid,
                                         old::ParticipantEntitiesInfoPubSubType>>(participant, publisher, subscriber, name, ns);
-    COMUTAR_RETURN_IF_ERROR(d->open());
+    COMUTAR_RETURN_IF_ERROR(d->open(hosted));
     return std::unique_ptr<RosDiscovery>(std::move(d));
   }
   auto d = std::make_unique<Discovery<now::ParticipantEntitiesInfo, now::NodeEntitiesInfo, now::Gid,
                                       now::ParticipantEntitiesInfoPubSubType>>(participant, publisher, subscriber, name, ns);
-  COMUTAR_RETURN_IF_ERROR(d->open());
+  COMUTAR_RETURN_IF_ERROR(d->open(hosted));
   return std::unique_ptr<RosDiscovery>(std::move(d));
 }
 
