@@ -119,10 +119,11 @@ add_test(NAME fleet
           ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 81)
 set_tests_properties(fleet PROPERTIES LABELS "integration;dds" TIMEOUT 90)
 # `comutar sim --processes --robots-per-process 2`: two robots of one process form a coalition
-# and push the box; that process killed is started again (about 80 s).
+# and push the box; that process killed is started again; under DDS Security (about 100 s).
 add_test(NAME fleet_processes
   COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/fleet_processes.sh $<TARGET_FILE:comutar>
-          ${PROJECT_SOURCE_DIR}/scenarios/box_push ${PROJECT_SOURCE_DIR}/scenarios/transport_survey 69)
+          ${PROJECT_SOURCE_DIR}/scenarios/box_push ${PROJECT_SOURCE_DIR}/scenarios/transport_survey
+          ${PROJECT_SOURCE_DIR}/scenarios/nearest 69)
 set_tests_properties(fleet_processes PROPERTIES LABELS "integration;dds" TIMEOUT 240)
 # The command-line auctioneer against a robot process.
 add_test(NAME cli_announce

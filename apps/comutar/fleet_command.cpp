@@ -4,6 +4,7 @@
 #include <atomic>
 #include <chrono>
 #include <csignal>
+#include <filesystem>
 #include <iostream>
 #include <mutex>
 #include <thread>
@@ -38,10 +39,10 @@ class Say {
 Result<std::unique_ptr<simhost::Fleet>> make_fleet(const CommonOptions& common, const DomainOptions& domain,
                                                    const FleetCommandOptions& options, PluginLoader& loader,
                                                    const Catalog& catalog) {
-  if (!domain.security.empty()) {
-    return Error(ErrorCode::kFailedPrecondition,
-                 "comutar fleet cannot run under DDS Security: a certificate names one robot, and one participant "
-                 "hosts them all here (run each robot as `comutar robot --security`)");
+  if (!domain.security.empty() && std::filesystem::exists(std::filesystem::path(domain.security) / "cert.pem")) {
+    return Error(ErrorCode::kInvalidArgument,
+                 "--security " + domain.security + " is one participant's identity; a fleet takes the folder of its robots' "
+                 "identities (the DIR of `comutar security init`), each robot's in DIR/<robot id>");
   }
   std::vector<RobotManifest> manifests;
   for (const auto& file : options.manifests) {
@@ -52,6 +53,7 @@ Result<std::unique_ptr<simhost::Fleet>> make_fleet(const CommonOptions& common, 
   simhost::FleetOptions fo;
   fo.dds.domain_id = domain.domain;
   fo.dds.transport = domain.transport;
+  fo.identities = domain.security;  // under DDS Security, a participant per robot
   fo.time_step = options.time_step;
   fo.seed = options.seed;
   fo.spacing = options.spacing;
@@ -118,10 +120,12 @@ int fleet(const CommonOptions& common, const DomainOptions& domain, const FleetC
     ids += (i ? " " : "") + id;
   }
   f.on_say([&say](const std::string& who, const std::string& line) { say(who, line); });
-  say("fleet", std::to_string(f.size()) + " robots (" + ids + ") on DDS " + f.plane().describe());
+  say("fleet", std::to_string(f.size()) + " robots (" + ids + ") on DDS " + f.describe());
   // A plugin stuck in step() stops every robot of the fleet: they all leave the domain, so that
   // their tasks move, and the process ends.
-  PluginWatch::watchdog(common.step_timeout, [&f](const std::string&) { leave_within(f.plane(), 3.0, "the fleet's"); });
+  PluginWatch::watchdog(common.step_timeout, [&f](const std::string&) {
+    for (DataPlane* p : f.participants()) leave_within(*p, 3.0, "the fleet's");
+  });
   std::signal(SIGINT, on_signal);
   std::signal(SIGTERM, on_signal);
   if (Status attached = f.attach_bodies(domain.wait, &g_stop); !attached.ok()) {

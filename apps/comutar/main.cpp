@@ -166,6 +166,9 @@ struct Cli {
                   "scenario file: its script's steps for these robots (admit, activate, release) run at their times")
         ->check(CLI::ExistingFile);
     add_domain(f);
+    f->get_option("--security")
+        ->description("DDS Security: the folder of the robots' identities (DIR of `comutar security init`), each robot's in "
+                      "DIR/<robot id> and on a participant of its own (default: $COMUTAR_SECURITY)");
     on(f, [this] { return comutar::cli::fleet(common, domain, fleet); });
   }
 
@@ -266,7 +269,7 @@ struct Cli {
                  "one process per robot (comutar robot --sim-bridge, started here), the simulator in this one");
     sm->add_option("--speed", sim.speed, "with --processes: simulated seconds per wall-clock second")->check(kSpeeds);
     sm->add_option("--robots-per-process", sim.robots_per_process,
-                   "with --processes: host up to this many robots in one process (comutar fleet, one DDS participant); "
+                   "with --processes: host up to this many robots in one process (comutar fleet: one DDS participant, one each under --security); "
                    "a robot that leaves before the end, or joins late, has a process of its own")
         ->check(CLI::Range(1, 1000));
     sm->add_option("--restart-after", sim.restart_after,

@@ -3,7 +3,7 @@
 # its own robot on the domain (`comutar robots` lists them), a robot of another process joins
 # them, the command-line auctioneer gives a transport to the fleet's robot nearest to it, which
 # starts it; when the fleet ends, its robots leave and the other stays. A fleet that does not fit
-# its world, two robots with one id, a fleet under DDS Security and a missing manifest are clear
+# its world, two robots with one id, a secured fleet without its robots' identities and a missing manifest are clear
 # errors.
 # Usage: fleet.sh <comutar executable> <scenario dir> <domain id>
 set -euo pipefail
@@ -27,7 +27,8 @@ expect_error 1 room.log "no free place for robot 'r1_17' in world 'empty' on a g
   "a fleet larger than its world" -- "$comutar" fleet "$dir/r1.json" --copies 20 --spacing 5 -d "$domain" -t 1
 expect_error 1 twice.log "robot id 'r1' is in the fleet twice" "one id twice" -- \
   "$comutar" fleet "$dir/r1.json" "$dir/r1.json" -d "$domain" -t 1
-expect_error 1 secure.log "cannot run under DDS Security" "a fleet under DDS Security" -- \
+expect_error 1 secure.log "robot 'r1': .*(a secured fleet takes each robot's identity from $work/nobody/<robot id>)" \
+  "a secured fleet without its robots' identities" -- \
   env COMUTAR_SECURITY="$work/nobody" "$comutar" fleet "$dir/r1.json" -d "$domain" -t 1
 expect_error 2 missing.log "does not exist" "a missing manifest" -- "$comutar" fleet "$work/none.json" -d "$domain" -t 1
 echo "fleet: bad inputs refused"

@@ -8,14 +8,18 @@
 #   - The process that hosts both robots is killed mid-transport: the simulator says each robot's
 #     process ended, with the signal and the fleet's log; the process is started again
 #     (--restart-after) and the transport completes.
-#   - Bad inputs: without --processes, 0 robots per process, under DDS Security, a bridged fleet
-#     with no simulator on the domain: each a clear error.
-# Usage: fleet_processes.sh <comutar executable> <box_push dir> <transport_survey dir> <domain id>
+#   - Under DDS Security a certificate names one robot: the two robots of one process each have a
+#     participant of their own, with its own identity, and each corner's task goes to its robot.
+#   - Bad inputs: without --processes, 0 robots per process, a fleet given one robot's identity or
+#     a folder without one of its robots', a bridged fleet with no simulator on the domain: each a
+#     clear error.
+# Usage: fleet_processes.sh <comutar executable> <box_push dir> <transport_survey dir> <nearest dir> <domain id>
 set -euo pipefail
 comutar=$1
 push=$2
 survey=$3
-domain=$4
+nearest=$4
+domain=$5
 source "$(dirname "$0")/prologue.sh"
 test_prologue fleet_processes
 
@@ -33,11 +37,12 @@ expect_error 2 embedded.log "error: --robots-per-process groups robot processes:
   "--robots-per-process without --processes" -- "$comutar" sim "$push/fig4.json" --robots-per-process 2 --no-images
 expect_error 2 zero.log "robots-per-process" "0 robots per process" -- \
   "$comutar" sim "$push/fig4.json" --processes --robots-per-process 0 -d "$domain" --no-images
-"$comutar" security init "$work/pki" --participant simulator:simulator --participant dispatcher:dispatcher \
-  --participant left:robot --participant right:robot > "$work/pki.log" 2>&1 || fail "security init failed"
-expect_error 1 secure.log "several robots per process cannot run under DDS Security: a certificate names one robot" \
-  "several robots per process under DDS Security" -- \
-  "$comutar" sim "$push/fig4.json" --processes --robots-per-process 2 --security "$work/pki/simulator" -d "$domain" --no-images
+"$comutar" security init "$work/pki" -p sim:simulator,dispatcher:dispatcher,sw:robot,ne:robot,left:robot > "$work/pki.log" 2>&1 ||
+  fail "security init failed"
+expect_error 1 one_identity.log "is one participant's identity; a fleet takes the folder of its robots' identities" \
+  "a fleet given one robot's identity" -- "$comutar" fleet "$push/blind.json" --security "$work/pki/left" -d "$domain" -t 1
+expect_error 1 no_identity.log "robot 'right': .*(a secured fleet takes each robot's identity from $work/pki/<robot id>)" \
+  "a secured fleet robot without an identity" -- "$comutar" fleet "$push/blind.json" "$push/right.json" --security "$work/pki" -d "$domain" -t 1
 expect_error 1 lonely.log "no clock on rt/clock on domain $domain (start the simulator first" "a bridged fleet without a simulator" -- \
   "$comutar" fleet "$push/left.json" "$push/right.json" --sim-bridge -d "$domain" -w 1
 echo "fleet_processes: bad inputs refused"
@@ -91,3 +96,13 @@ if grep -q "odometry on rt/r[12]/odom is stale (nothing for [1-9][0-9]*\.[0-9]* 
 fi
 grep -q "task transport: completed at t=[0-9.]* by r[12]" "$work/kill.log" || fail "the transport did not complete"
 echo "fleet_processes: the fleet's process was killed, started again, and the transport completed"
+
+"$comutar" sim "$nearest/scenario.json" --processes --robots-per-process 2 --speed 4 -d "$domain" -w 20 -o "$work/secure" \
+  --no-images --security "$work/pki/sim" > "$work/secure.log" 2>&1 || fail "the secured run, two robots per process, failed"
+grep -q "started robots sw ne in one process" "$work/secure.log" || fail "sw and ne were not started in one process"
+grep -q "a participant per robot (DDS Security: a certificate names one robot), the first participant 'sw'.*DDS Security as 'sw' (robot" \
+  "$work/secure/fleet_1.log" || fail "the secured fleet does not say each robot has its participant"
+grep -q "task sw_corner: completed at t=[0-9.]* by sw," "$work/secure.log" || fail "the south-west task was not done by sw"
+grep -q "task ne_corner: completed at t=[0-9.]* by ne," "$work/secure.log" || fail "the north-east task was not done by ne"
+if grep -q "topic not found in allow rule" "$work/secure.log" "$work/secure/"*.log; then fail "a process wrote outside its role"; fi
+echo "fleet_processes: under DDS Security, sw and ne shared a process, each on its own secured participant, and did their corners"

@@ -4,6 +4,7 @@
 #include <set>
 
 #include "model/format.hpp"
+#include "security/identity.hpp"
 #include "simhost/sim_clock.hpp"
 #include "simhost/sim_run.hpp"
 
@@ -52,17 +53,43 @@ Status Fleet::place(const FleetRobot& robot, const FleetOptions& options, std::s
                                                 " spots): a larger world, a smaller --spacing, or fewer robots");
 }
 
+namespace {
+
+// Under DDS Security, robot `id`'s own participant, with the identity <identities>/<id>, whose
+// certificate must name it: its peers drop what another name says.
+Result<DataPlaneOptions> secured_participant(const FleetOptions& options, const std::string& id) {
+  DataPlaneOptions dds = options.dds;
+  dds.security = (options.identities / id).string();
+  dds.participant_name = id;
+  auto identity = security::load_identity(dds.security);
+  if (!identity) {
+    return Error(identity.error().code(), "robot '" + id + "': " + identity.error().message() +
+                                              " (a secured fleet takes each robot's identity from " +
+                                              (options.identities / "<robot id>").string() + ")");
+  }
+  if (identity->name != id) {
+    return Error(ErrorCode::kInvalidArgument, "robot '" + id + "': the certificate in " + dds.security + " names '" +
+                                                  identity->name + "': its peers would drop all it says");
+  }
+  return dds;
+}
+
+}  // namespace
+
 Result<std::unique_ptr<Fleet>> Fleet::create(std::vector<FleetRobot> robots, const Catalog& catalog, const FleetOptions& options) {
   if (robots.empty()) return Error(ErrorCode::kInvalidArgument, "a fleet needs at least one robot");
   if (!(options.spacing > 0) || !std::isfinite(options.spacing)) {
     return Error(ErrorCode::kInvalidArgument, "the fleet's spacing must be a positive number of metres");
   }
   std::unique_ptr<Fleet> fleet(new Fleet());
+  const bool secured = !options.identities.empty();
   DataPlaneOptions dds = options.dds;
-  if (dds.participant_name == "comutar") dds.participant_name = "fleet";
-  dds.auction_recipient.clear();  // each robot takes what is for it (DataPlane::host)
-  dds.hosting = true;             // and the participant only what is for one of them
-  COMUTAR_ASSIGN_OR_RETURN(fleet->host_, DataPlane::create(dds, catalog.types()));
+  if (!secured) {
+    if (dds.participant_name == "comutar") dds.participant_name = "fleet";
+    dds.auction_recipient.clear();  // each robot takes what is for it (DataPlane::host)
+    dds.hosting = true;             // and the participant only what is for one of them
+    COMUTAR_ASSIGN_OR_RETURN(fleet->host_, DataPlane::create(dds, catalog.types()));
+  }
   fleet->options_ = options;
   fleet->sim_ = std::make_unique<sim::Simulator>(options.world, options.time_step, options.seed);
   std::size_t next_spot = 0;
@@ -76,6 +103,10 @@ Result<std::unique_ptr<Fleet>> Fleet::create(std::vector<FleetRobot> robots, con
   node_options.join = !options.sim_bridge;  // a body over DDS comes first (attach_bodies)
   for (const FleetRobot& r : robots) {
     const Devices devices = options.sim_bridge ? Devices{} : fleet->sim_->devices(r.manifest.id);
+    if (secured) {
+      COMUTAR_ASSIGN_OR_RETURN(node_options.dds, secured_participant(options, r.manifest.id));
+      node_options.host = nullptr;
+    }
     auto node = RobotNode::create(r.manifest, catalog, devices, node_options, [clock = fleet->clock_] { return clock->load(); });
     if (!node) return Error(node.error().code(), "robot '" + r.manifest.id + "': " + node.error().message());
     if (!options.sim_bridge) (*node)->robot().enable_motion(motion_of(r.manifest, options.world));
@@ -87,9 +118,21 @@ Result<std::unique_ptr<Fleet>> Fleet::create(std::vector<FleetRobot> robots, con
   return fleet;
 }
 
+std::vector<DataPlane*> Fleet::participants() {
+  if (host_) return {host_.get()};
+  std::vector<DataPlane*> out;
+  for (auto& n : nodes_) out.push_back(&n->plane());
+  return out;
+}
+
+std::string Fleet::describe() {
+  if (host_) return host_->describe();
+  return "a participant per robot (DDS Security: a certificate names one robot), the first " + nodes_.front()->plane().describe();
+}
+
 Status Fleet::attach_bodies(double wait, const std::atomic<bool>* stop) {
   if (!options_.sim_bridge) return {};
-  COMUTAR_RETURN_IF_ERROR(follow_clock(*host_, clock_, wait, options_.dds.domain_id, stop));
+  COMUTAR_RETURN_IF_ERROR(follow_clock(*participants().front(), clock_, wait, options_.dds.domain_id, stop));
   for (auto& node : nodes_) {  // every robot's topics first: they are discovered together
     const std::string id = node->robot().id();
     Ros2BodyOptions o;

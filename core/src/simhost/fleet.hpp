@@ -29,6 +29,10 @@ struct FleetRobot {
 
 struct FleetOptions {
   DataPlaneOptions dds;  // the participant that hosts every robot (participant_name: default "fleet")
+  // DDS Security: the folder of the robots' identities (`comutar security init`'s), each robot's
+  // in <it>/<robot id>. A certificate names one robot, so each robot then has a participant of
+  // its own, in this one process (its threads, not its participant, are what is shared).
+  std::filesystem::path identities;
   sim::WorldSpec world;  // its walls and obstacles hold every body
   double time_step = 0.05;
   unsigned seed = 1;
@@ -71,7 +75,11 @@ class Fleet {
   double time() const { return clock_->load(); }
   std::size_t size() const { return nodes_.size(); }
   RobotNode& node(std::size_t i) { return *nodes_[i]; }
-  DataPlane& plane() { return *host_; }
+  // The participants the robots are on: the one that hosts them all, or (identities) each robot's.
+  std::vector<DataPlane*> participants();
+  // "participant 'fleet' on domain 7, …", or under DDS Security "a participant per robot (DDS
+  // Security), the first: participant 'r1' …".
+  std::string describe();
   // Every robot leaves the market and stops its actions; the participant stays until destroyed.
   void stop();
 

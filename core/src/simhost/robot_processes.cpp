@@ -43,7 +43,9 @@ std::vector<std::string> RobotProcesses::arguments(const std::vector<RobotPlacem
   args.insert(args.end(), {"--sim-bridge", "--world", options_.world.string(), "-d", std::to_string(options_.domain), "-w",
                            std::to_string(std::max(options_.wait, kSpawnedDiscoveryWait))});
   args.insert(args.end(), {"--transport", transport_name(options_.transport)});
-  if (!options_.security.empty()) args.insert(args.end(), {"--security", (options_.security / group.front().robot.id).string()});
+  if (!options_.security.empty()) {  // a robot's identity; a fleet's, the folder of its robots' identities
+    args.insert(args.end(), {"--security", (group.size() == 1 ? options_.security / group.front().robot.id : options_.security).string()});
+  }
   if (!options_.scenario.empty()) args.insert(args.end(), {"--script", options_.scenario.string()});
   const RobotPlacement& place = group.front();
   if (group.size() == 1 && place.pose) {

@@ -148,11 +148,6 @@ Status SimServer::open() {
   if (options_.robots_per_process == 0) {
     return Error(ErrorCode::kInvalidArgument, "robots per process: at least 1");
   }
-  if (options_.robots_per_process > 1 && !options_.security.empty()) {
-    return Error(ErrorCode::kFailedPrecondition,
-                 "several robots per process cannot run under DDS Security: a certificate names one robot, and one "
-                 "participant would host them all (leave --robots-per-process at 1)");
-  }
   COMUTAR_ASSIGN_OR_RETURN(scenario_, load_scenario_manifest(options_.scenario).result());
   if (scenario_.world.empty()) {
     return Error(ErrorCode::kInvalidArgument, options_.scenario.string() + ": the simulator needs a \"world\"");

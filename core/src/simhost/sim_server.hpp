@@ -31,8 +31,8 @@ struct SimServerOptions {
   bool trust_plugin_paths = false;         // likewise (--trust-plugin-paths)
   double step_timeout = 10.0;              // likewise (--step-timeout)
   // With spawn_robots: robots hosted by one process (`comutar fleet --sim-bridge`, one DDS
-  // participant), the robots that stay from start to end grouped in the scenario's order
-  // (simhost::initial_groups); 1: a process per robot.
+  // participant; under DDS Security, one each), the robots that stay from start to end grouped
+  // in the scenario's order (simhost::initial_groups); 1: a process per robot.
   std::size_t robots_per_process = 1;
   // Set to a signal's number (SIGTERM, SIGINT) to end the run early as it ends at its end: the
   // summary, the dispatcher and robots stopped, the records written; the run is then an error.
