@@ -31,6 +31,14 @@ if(COMUTAR_FUZZ)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
+# ThreadSanitizer (docs/architecture.md, "Threads"): a tree of its own, for the DDS tests. Fast DDS
+# itself is Debian's, not instrumented: its locks are seen (they are pthread's), its atomics are not.
+option(COMUTAR_TSAN "Build with ThreadSanitizer (a tree of its own)" OFF)
+if(COMUTAR_TSAN)
+  add_compile_options(-O1 -g -fsanitize=thread -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=thread)
+endif()
+
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")

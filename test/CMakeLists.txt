@@ -1,4 +1,8 @@
 add_subdirectory(plugins)
+# The ThreadSanitizer job's control: a race it must report (cmake/dev.sh, test/tsan).
+if(COMUTAR_TSAN)
+  add_executable(tsan_race_probe tsan/race_probe.cpp)
+endif()
 
 # Unit tests live beside the modules they test (core/src/<module>/*_test.cpp, sim/src/).
 set(core_src ${PROJECT_SOURCE_DIR}/core/src)

@@ -40,9 +40,5 @@ done
 grep -q "task push_left .*in the coalition of left/push_box, started" "$work/right.log" ||
   fail "the right robot did not start its members of the left push"
 grep -q "\[sim\] all tasks completed" "$work/sim.log" || fail "not every task completed"
-box=$(grep "\[sim\] box big at" "$work/sim.log" | sed 's/.*at (\([-0-9.]*\), \([-0-9.]*\), \([-0-9.]*\) rad).*/\1 \2 \3/')
-[[ -n "$box" ]] || fail "the simulator did not report the box"
-read -r x y theta <<< "$box"
-awk -v x="$x" -v y="$y" -v t="$theta" 'BEGIN { exit !(x > 2.9 && x < 3.1 && y > -0.1 && y < 0.1 && t > -0.0873 && t < 0.0873) }' ||
-  fail "box at ($x, $y, $theta), not within 0.1 m and 5 degrees of (3, 0, 0)"
-echo "box_push_distributed ($case): the coalition was formed over DDS and pushed the box to ($x, $y, $theta)"
+box_at_goal "$work/sim.log"
+echo "box_push_distributed ($case): the coalition was formed over DDS and pushed the box to ($box)"

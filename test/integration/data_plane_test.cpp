@@ -291,6 +291,36 @@ TEST_F(DataPlaneTest, RobotsJoiningAndLeavingAreEvents) {
   EXPECT_EQ(events[1], std::make_pair(PresenceChange::kLeft, std::string("r1")));
 }
 
+// A listener cleared (on_auction({}): a robot's market, a test's peer, torn down) waits out a
+// callback in flight, whichever thread runs it. Here it is the presence reader's: a bid that came
+// before its robot's presence is held, and delivered once the presence is heard. ThreadSanitizer
+// saw a peer destroyed under such a callback (the auction_dds tests, test/tsan).
+TEST_F(DataPlaneTest, ClearingAListenerWaitsForACallbackThePresenceReaderRuns) {
+  std::atomic<bool> entered{false}, left{false};
+  consumer->on_auction([&](const AuctionMessage&) {
+    entered = true;
+    std::this_thread::sleep_for(500ms);
+    left = true;
+  });
+  ASSERT_TRUE(wait_until([&] { return producer->auction_readers(AuctionTopic::kBids) >= 2; }, 10000ms));
+  BidsMessage bid;
+  bid.recipient = "consumer";
+  bid.bidder = "r1";
+  bid.auction_id = "consumer/1";
+  bid.answers.push_back({"t1", BidsMessage::Answer::kBid, "haul", 2.0, {"r1/haul"}, true, ""});
+  ASSERT_TRUE(producer->send_auction(bid).ok());
+  std::this_thread::sleep_for(300ms);
+  ASSERT_FALSE(entered) << "a bid from a robot not yet present is held";
+  // Announced from a thread of its own: within one process the presence is delivered inside the
+  // writer's call, on its thread, and so is the bid it releases.
+  std::thread announcer([&] { EXPECT_TRUE(producer->announce(RobotPresence{"r1", {}, {}, "0.1.0"}).ok()); });
+  const bool delivered = wait_until([&] { return entered.load(); }, 5000ms);
+  consumer->on_auction({});
+  EXPECT_TRUE(left) << "on_auction({}) returned while the old callback still ran";
+  announcer.join();
+  EXPECT_TRUE(delivered) << "the held bid is delivered once r1 is present";
+}
+
 // A peer that publishes another type under our topic's name: DDS never matches the two, the
 // consumer receives nothing it cannot decode, and nothing breaks.
 TEST_F(DataPlaneTest, PeerPublishingAnotherTypeOnOurTopicIsNeverDelivered) {

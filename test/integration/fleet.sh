@@ -13,16 +13,6 @@ domain=$3
 source "$(dirname "$0")/prologue.sh"
 test_prologue fleet
 
-expect_error() {  # expect_error <exit code> <log> <pattern> <why> -- command...
-  local code=$1 log=$2 pattern=$3 why=$4
-  shift 5
-  set +e
-  "$@" > "$work/$log" 2>&1
-  local got=$?
-  set -e
-  [ "$got" = "$code" ] || fail "$why: exit $got, not $code"
-  grep -q "$pattern" "$work/$log" || fail "$why: unclear error"
-}
 expect_error 1 room.log "no free place for robot 'r1_17' in world 'empty' on a grid of 5 m (16 spots)" \
   "a fleet larger than its world" -- "$comutar" fleet "$dir/r1.json" --copies 20 --spacing 5 -d "$domain" -t 1
 expect_error 1 twice.log "robot id 'r1' is in the fleet twice" "one id twice" -- \

@@ -23,16 +23,6 @@ domain=$5
 source "$(dirname "$0")/prologue.sh"
 test_prologue fleet_processes
 
-expect_error() {  # expect_error <exit code> <log> <pattern> <why> -- command...
-  local code=$1 log=$2 pattern=$3 why=$4
-  shift 5
-  set +e
-  "$@" > "$work/$log" 2>&1
-  local got=$?
-  set -e
-  [ "$got" = "$code" ] || fail "$why: exit $got, not $code"
-  grep -q "$pattern" "$work/$log" || fail "$why: unclear error"
-}
 expect_error 2 embedded.log "error: --robots-per-process groups robot processes: it needs --processes" \
   "--robots-per-process without --processes" -- "$comutar" sim "$push/fig4.json" --robots-per-process 2 --no-images
 expect_error 2 zero.log "robots-per-process" "0 robots per process" -- \
@@ -62,11 +52,8 @@ done
 grep -q "\[right t=[0-9.]*\] task push_left .*in the coalition of left/push_box, started" "$work/push/fleet_1.log" ||
   fail "right did not start its members of the left push"
 grep -q "\[sim\] all tasks completed" "$work/push.log" || fail "not every task completed"
-box=$(grep "\[sim\] box big at" "$work/push.log" | sed 's/.*at (\([-0-9.]*\), \([-0-9.]*\), \([-0-9.]*\) rad).*/\1 \2 \3/')
-read -r x y theta <<< "$box"
-awk -v x="$x" -v y="$y" -v t="$theta" 'BEGIN { exit !(x > 2.9 && x < 3.1 && y > -0.1 && y < 0.1 && t > -0.0873 && t < 0.0873) }' ||
-  fail "box at ($x, $y, $theta), not within 0.1 m and 5 degrees of (3, 0, 0)"
-echo "fleet_processes: two robots of one process formed the Fig. 4 coalition and pushed the box to ($x, $y, $theta)"
+box_at_goal "$work/push.log"
+echo "fleet_processes: two robots of one process formed the Fig. 4 coalition and pushed the box to ($box)"
 
 "$comutar" sim "$survey/kill.json" --processes --robots-per-process 2 --restart-after 3 --speed 2 -d "$domain" -w 20 \
   -o "$work/kill" --no-images > "$work/kill.log" 2>&1 &

@@ -5,6 +5,11 @@
 #                          SIGKILL after 2 s), so a failing test leaves nothing running
 #   fail <message>         prints FAIL: <message> and every log under $work, exits 1
 #   wait_for <file> <pattern> <seconds>   true once <pattern> appears in <file>
+#   expect_error <code> <log> <pattern> <why> -- command...
+#                          runs the command into $work/<log>; fails unless it exits <code> and
+#                          its output has <pattern>
+#   box_at_goal <sim log>  sets $box to "x y theta" of the simulator's last "box big at" line;
+#                          fails unless it is within 0.1 m and 5 degrees of (3, 0, 0)
 pids=()
 
 test_cleanup() {
@@ -34,4 +39,24 @@ fail() {
 wait_for() {
   for _ in $(seq $(($3 * 10))); do grep -q "$2" "$1" && return 0; sleep 0.1; done
   return 1
+}
+
+expect_error() {
+  local code=$1 log=$2 pattern=$3 why=$4
+  shift 5
+  set +e
+  "$@" > "$work/$log" 2>&1
+  local got=$?
+  set -e
+  [ "$got" = "$code" ] || fail "$why: exit $got, not $code"
+  grep -q "$pattern" "$work/$log" || fail "$why: unclear error"
+}
+
+box_at_goal() {
+  box=$(grep "\[sim\] box big at" "$1" | tail -1 | sed 's/.*at (\([-0-9.]*\), \([-0-9.]*\), \([-0-9.]*\) rad).*/\1 \2 \3/')
+  [[ -n "$box" ]] || fail "the simulator did not report the box"
+  local x y t
+  read -r x y t <<< "$box"
+  awk -v x="$x" -v y="$y" -v t="$t" 'BEGIN { exit !(x > 2.9 && x < 3.1 && y > -0.1 && y < 0.1 && t > -0.0873 && t < 0.0873) }' ||
+    fail "box at ($x, $y, $t), not within 0.1 m and 5 degrees of (3, 0, 0)"
 }

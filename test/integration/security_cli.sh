@@ -40,7 +40,7 @@ pids+=($!)
 wait_for "$work/q1.log" "DDS Security as 'q1'" 20 || fail "q1 did not start secured"
 
 # The dispatcher's identity allocates.
-"$comutar" announce quick -d "$domain" --robots 1 --security "$fleet/dispatcher" > "$work/announce.log" 2>&1 ||
+"$comutar" announce quick -d "$domain" --robots 1 -w 10 --security "$fleet/dispatcher" > "$work/announce.log" 2>&1 ||
   fail "a secured announcement was not allocated"
 grep -q "won by q1/" "$work/announce.log" || fail "q1 did not win: $(cat "$work/announce.log")"
 

@@ -30,9 +30,5 @@ wait "${pids[@]}"
 cat "$work/sim.log" "$work/left.log" "$work/right.log"
 grep -q "map from rt/map: 180 x 120 cells of 0.05 m" "$work/right.log" || fail "right did not take the map from rt/map"
 grep -q "robot right joined" "$work/left.log" || fail "left did not discover right"
-box=$(grep "\[sim\] box big at" "$work/sim.log" | sed 's/.*at (\([-0-9.]*\), \([-0-9.]*\), \([-0-9.]*\) rad).*/\1 \2 \3/')
-[[ -n "$box" ]] || fail "the simulator did not report the box"
-read -r x y theta <<< "$box"
-awk -v x="$x" -v y="$y" -v t="$theta" 'BEGIN { exit !(x > 2.9 && x < 3.1 && y > -0.1 && y < 0.1 && t > -0.0873 && t < 0.0873) }' ||
-  fail "box at ($x, $y, $theta), not within 0.1 m and 5 degrees of (3, 0, 0)"
-echo "sim_bridge: three processes pushed the box to ($x, $y, $theta)"
+box_at_goal "$work/sim.log"
+echo "sim_bridge: three processes pushed the box to ($box)"

@@ -54,6 +54,10 @@ struct Listeners {
   std::function<void(const QueryAnswerMessage&)> answer;
   std::function<void(const AuctionMessage&)> auction;
   std::function<void(const DemandMessage&)> demand;
+  // The threads calling one of these now (an entry per call in flight, under the plane's mutex_),
+  // so that a setter waits out the old callback whichever thread delivers: a channel's, the
+  // presence reader's (what a robot sent before its presence was heard), the writer's own.
+  std::vector<std::thread::id> running;
 };
 
 class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
@@ -153,9 +157,47 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   void report(PresenceBook::Changes changes);
   void deliver(const MessageGuard::Message& m, const PeerId& from);
   void start_presence();
-  // Every listener's callback `field` copied (the listener of `to` only, when a listener names its robot).
+  // One listener's callback, copied, its listener marked running until it has been called (or
+  // the copy is dropped).
   template <class F>
-  std::vector<F> callbacks(F Listeners::*field, const std::string& to = {}) const;
+  class Call {
+   public:
+    Call(DdsDataPlane& plane, std::shared_ptr<Listeners> listener, F f)
+        : plane_(&plane), listener_(std::move(listener)), f_(std::move(f)) {}
+    Call(Call&& other) noexcept : plane_(other.plane_), listener_(std::move(other.listener_)), f_(std::move(other.f_)) {}
+    Call(const Call&) = delete;
+    Call& operator=(const Call&) = delete;
+    Call& operator=(Call&&) = delete;
+    ~Call() { done(); }
+    template <class... A>
+    void operator()(const A&... args) {
+      f_(args...);
+      done();
+    }
+    // Several calls in one run: `g(f)`.
+    template <class G>
+    void with(const G& g) {
+      g(f_);
+      done();
+    }
+
+   private:
+    void done() {
+      if (listener_) plane_->finished(*listener_);
+      listener_.reset();
+    }
+    DdsDataPlane* plane_;
+    std::shared_ptr<Listeners> listener_;
+    F f_;
+  };
+  // Every listener's callback `field` (the listener of `to` only, when a listener names its
+  // robot), each marked running on this thread until called.
+  template <class F>
+  std::vector<Call<F>> callbacks(F Listeners::*field, const std::string& to = {});
+  void finished(Listeners& l);
+  // Returns once no thread but this one runs a callback of `l` (at once when this thread runs
+  // one: a callback that sets a listener finishes its own run).
+  void wait_idle(Listeners& l);
   // Sets one of `l`'s callbacks, then installs the channel's again (`resync`).
   template <class F>
   void set_listener(Listeners& l, F Listeners::*field, F cb, void (DdsDataPlane::*resync)());
@@ -195,6 +237,7 @@ class DdsDataPlane final : public DataPlane, public fdds::DataReaderListener {
   std::unique_ptr<MessageGuard> guard_;
   std::unique_ptr<PresenceBook> book_;
   mutable std::mutex mutex_;  // listeners_ and what they hold
+  std::condition_variable idle_;  // a Listeners' running emptied
   std::mutex refilter_mutex_;  // one refilter() at a time: the newest set is applied last
   std::vector<std::shared_ptr<Listeners>> listeners_;  // the plane's own first
   std::shared_ptr<Listeners> own_;

@@ -14,32 +14,49 @@
 namespace comutar::dds {
 
 template <class F>
-std::vector<F> DdsDataPlane::callbacks(F Listeners::*field, const std::string& to) const {
-  std::vector<F> out;
+std::vector<DdsDataPlane::Call<F>> DdsDataPlane::callbacks(F Listeners::*field, const std::string& to) {
+  std::vector<Call<F>> out;
   std::lock_guard<std::mutex> lock(mutex_);
   for (const auto& l : listeners_) {
     const F& f = (*l).*field;
     if (!f || (!to.empty() && !l->robot.empty() && l->robot != to)) continue;
-    out.push_back(f);
+    l->running.push_back(std::this_thread::get_id());
+    out.emplace_back(*this, l, f);
   }
   return out;
 }
 
+void DdsDataPlane::finished(Listeners& l) {
+  {
+    std::lock_guard<std::mutex> lock(mutex_);
+    auto it = std::find(l.running.begin(), l.running.end(), std::this_thread::get_id());
+    if (it != l.running.end()) l.running.erase(it);
+  }
+  idle_.notify_all();
+}
+
+void DdsDataPlane::wait_idle(Listeners& l) {
+  const auto me = std::this_thread::get_id();
+  std::unique_lock<std::mutex> lock(mutex_);
+  if (std::find(l.running.begin(), l.running.end(), me) != l.running.end()) return;
+  idle_.wait(lock, [&] { return l.running.empty(); });
+}
+
 void DdsDataPlane::resync_queries() {
   queries_.on_message([this](const msg::QueryRequest& m) {
-    const auto cbs = callbacks(&Listeners::query);
+    auto cbs = callbacks(&Listeners::query);
     if (cbs.empty()) return;
     const QueryRequestMessage r = from_wire(m);
-    for (const auto& cb : cbs) cb(r);
+    for (auto& cb : cbs) cb(r);
   });
 }
 
 void DdsDataPlane::resync_answers() {
   answers_.on_message([this](const msg::QueryAnswer& m) {
-    const auto cbs = callbacks(&Listeners::answer);
+    auto cbs = callbacks(&Listeners::answer);
     if (cbs.empty()) return;
     const QueryAnswerMessage a = from_wire(m);
-    for (const auto& cb : cbs) cb(a);
+    for (auto& cb : cbs) cb(a);
   });
 }
 
@@ -58,6 +75,7 @@ void DdsDataPlane::set_presence(Listeners& l, std::function<void(PresenceChange,
     std::lock_guard<std::mutex> lock(mutex_);
     l.presence = cb;
   }
+  wait_idle(l);
   // Robots discovered before the callback was set are reported as joining now.
   if (cb) {
     for (const auto& r : book_->robots()) cb(PresenceChange::kJoined, r);
@@ -70,7 +88,8 @@ void DdsDataPlane::set_listener(Listeners& l, F Listeners::*field, F cb, void (D
     std::lock_guard<std::mutex> lock(mutex_);
     l.*field = std::move(cb);
   }
-  (this->*resync)();
+  (this->*resync)();  // no channel's thread runs the old one from here on
+  wait_idle(l);       // nor any other thread (what the presence reader releases)
 }
 
 void DdsDataPlane::set_query(Listeners& l, std::function<void(const QueryRequestMessage&)> cb) {
@@ -92,18 +111,19 @@ void DdsDataPlane::set_demand(Listeners& l, std::function<void(const DemandMessa
 void DdsDataPlane::deliver(const MessageGuard::Message& m, const PeerId& from) {
   if (const auto* a = std::get_if<AuctionMessage>(&m)) {
     auction_.heard(sender_of(*a), from);  // where replies to it go (AuctionChannels::write)
-    for (const auto& cb : callbacks(&Listeners::auction, recipient_of(*a))) cb(*a);
+    for (auto& cb : callbacks(&Listeners::auction, recipient_of(*a))) cb(*a);
   }
   if (const auto* d = std::get_if<DemandMessage>(&m)) {
-    for (const auto& cb : callbacks(&Listeners::demand)) cb(*d);
+    for (auto& cb : callbacks(&Listeners::demand)) cb(*d);
   }
 }
 
 void DdsDataPlane::report(PresenceBook::Changes changes) {
   if (!changes.events.empty()) {
-    const auto cbs = callbacks(&Listeners::presence);
-    for (const auto& [change, robot] : changes.events) {
-      for (const auto& cb : cbs) cb(change, robot);
+    for (auto& cb : callbacks(&Listeners::presence)) {
+      cb.with([&](const auto& f) {
+        for (const auto& [change, robot] : changes.events) f(change, robot);
+      });
     }
   }
   for (auto& [m, peer] : changes.ready) guard_->admit(std::move(m), peer, deliver_);
@@ -132,6 +152,7 @@ void DdsDataPlane::detach(const std::shared_ptr<Listeners>& l) {
   resync_answers();
   resync_auction();
   resync_demands();
+  wait_idle(*l);
 }
 
 namespace {
