@@ -35,7 +35,7 @@ endif()
 # itself is Debian's, not instrumented: its locks are seen (they are pthread's), its atomics are not.
 option(COMUTAR_TSAN "Build with ThreadSanitizer (a tree of its own)" OFF)
 if(COMUTAR_TSAN)
-  add_compile_options(-O1 -g -fsanitize=thread -fno-omit-frame-pointer)
+  add_compile_options(-O1 -g1 -fsanitize=thread -fno-omit-frame-pointer)
   add_link_options(-fsanitize=thread)
 endif()
 

@@ -48,7 +48,7 @@ check_with_clang() {
 # with a race the checker must report.
 check_with_tsan() {
   local tsan="$build-tsan" logs="$build-tsan/tsan-logs"
-  cmake -S . -B "$tsan" -G Ninja -DCMAKE_BUILD_TYPE=RelWithDebInfo -DCOMUTAR_TSAN=ON -DCOMUTAR_BUILD_BENCH=OFF \
+  cmake -S . -B "$tsan" -G Ninja -DCMAKE_BUILD_TYPE=Tsan -DCOMUTAR_TSAN=ON -DCOMUTAR_BUILD_BENCH=OFF \
     -DCOMUTAR_BUILD_INTEROP_TESTS=OFF > "$tsan.configure.log" 2>&1 || { cat "$tsan.configure.log"; exit 1; }
   cmake --build "$tsan" -j "$jobs" --target tsan_race_probe data_plane_tests fleet_dds_tests auction_dds_tests
   rm -rf "$logs" && mkdir -p "$logs/probe"
@@ -58,7 +58,7 @@ check_with_tsan() {
     echo "thread sanitizer: the control's race was not reported: the check is broken" >&2
     exit 1
   fi
-  echo "thread sanitizer: the control's race is reported ($(grep -c 'data race' "$logs/probe.txt") report)"
+  echo "thread sanitizer: the control's race is reported"
   local t
   for t in data_plane_tests fleet_dds_tests auction_dds_tests; do
     mkdir -p "$logs/$t"
