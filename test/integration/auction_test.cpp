@@ -208,6 +208,52 @@ TEST_F(AuctionTest, ATaskNeedingAnotherRobotsDataIsAllocatedToTheCoalitionWhichR
   EXPECT_EQ(*watcher.state("export"), ActionState::kIdle);
 }
 
+// Data in a robot's own frame crosses robots only through an action that says where it takes it
+// from (import_data takes export_data's, in the map frame): a pusher whose importer is out (it
+// failed, or another round holds it) does not push with the watcher's box pose fed straight
+// in, in the watcher's odometry frame (detect_box, or the watcher's own importer), nor with its
+// exported map-frame one. Seen under 30 % packet loss (loss_fig4_30): the blind robot's push_box
+// took the box pose from the other robot's import_data, and both stood still.
+TEST_F(AuctionTest, ARobotsFrameBoundInputIsNotFedFromAnotherRobotExceptThroughItsImporter) {
+  auto world = sim::parse_world(R"({"bounds": [-5, 5, -5, 5],
+    "boxes": [{"id": "big", "x": 1.0, "y": 0.0, "length": 0.6, "width": 1.2, "mass": 1}]})");
+  ASSERT_TRUE(world.ok());
+  sim::Simulator simulator(*world, 0.05, 1);
+  ASSERT_TRUE(simulator.add_robot({"watcher", {0.0, -0.3, 0.0}}).ok());
+  ASSERT_TRUE(simulator.add_robot({"pusher", {0.0, 0.3, 0.0}}).ok());
+  const char* resources = R"("resources": {"bandwidth": {"capacity": 10}, "cpu": {"capacity": 1}, "energy": {"capacity": 100}})";
+  add(test::compose(std::string(R"({"id": "watcher", )") + resources + R"(,
+    "actions": [{"name": "laser", "action": "read_laser"}, {"name": "localize", "action": "localize"},
+                {"name": "detect", "action": "detect_box"}, {"name": "export", "action": "export_data"},
+                {"name": "import", "action": "import_data"}]})",
+                    catalog, dir, simulator.devices("watcher")));
+  Robot& pusher = add(test::compose(std::string(R"({"id": "pusher", )") + resources + R"(,
+    "actions": [{"name": "localize", "action": "localize"}, {"name": "import", "action": "import_data"},
+                {"name": "push", "action": "push_box"}]})",
+                                    catalog, dir, simulator.devices("pusher")));
+  ASSERT_TRUE(pusher.fail("import", "out for this test", 0.0).ok());
+  auto out = auctioneer.run(task("push", "push-box", Parameters({{"goal_x", 3.0}})), 0.0);
+  ASSERT_TRUE(out.ok());
+  ASSERT_FALSE(out->winner.has_value()) << "pushed with " << [&] {
+    std::string c;
+    for (const auto& m : out->winner->coalition) c += m + " ";
+    return c;
+  }();
+  bool said = false;
+  for (const auto& r : out->refusals) said = said || r.find("in its robot's frame") != std::string::npos;
+  EXPECT_TRUE(said) << (out->refusals.empty() ? "no refusal" : out->refusals[0]);
+  EXPECT_TRUE(pusher.ledger().holders().empty());
+  // Its importer back, the pusher takes the watcher's box through it (Fig. 4).
+  ASSERT_TRUE(pusher.recover("import").ok());
+  auto again = auctioneer.run(task("push2", "push-box", Parameters({{"goal_x", 3.0}})), 0.0);
+  ASSERT_TRUE(again.ok());
+  ASSERT_TRUE(again->winner.has_value()) << (again->refusals.empty() ? "" : again->refusals[0]);
+  const auto& members = again->winner->coalition;
+  EXPECT_NE(std::find(members.begin(), members.end(), "pusher/import"), members.end());
+  EXPECT_NE(std::find(members.begin(), members.end(), "watcher/export"), members.end());
+  EXPECT_EQ(std::find(members.begin(), members.end(), "watcher/import"), members.end());
+}
+
 TEST_F(AuctionTest, NoCoalitionWhenNobodyProducesTheMissingInput) {
   const char* resources = R"("resources": {"bandwidth": {"capacity": 10}, "cpu": {"capacity": 1}, "energy": {"capacity": 100}})";
   test::ScriptedOdometry odom;

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <set>
 
 #include <spdlog/spdlog.h>
 
@@ -92,6 +93,14 @@ std::vector<AuctionParticipant::Running> AuctionParticipant::running() const {
 
 namespace {
 
+// The framework's types that carry poses in the producing robot's frame (comutar/frames.hpp):
+// from another robot, such data is right only through an action that re-expresses it
+// (import_data, taking export_data's map-frame data, says so with its "from_action").
+bool frame_bound(const std::string& type) {
+  static const std::set<std::string> kFrameBound = {"range-data", "robot-pose", "box-pose", "obstacles", "velocity-command"};
+  return kFrameBound.count(type) != 0;
+}
+
 // Feeds every input of one way of completing a chain from the cheapest producer another robot
 // offers (whose own chain is completed the same way, one level deeper); an error at the first
 // input nobody can feed. What was taken is in `out`, for the caller to give back. Called with the
@@ -103,6 +112,12 @@ Status borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInpu
     if (depth >= market.max_depth) {
       return Error(ErrorCode::kFailedPrecondition,
                    "input " + m.instance + "/" + m.port + " needs a producer deeper than the limit");
+    }
+    if (m.producer_action.empty() && frame_bound(m.type)) {
+      return Error(ErrorCode::kFailedPrecondition,
+                   "input " + m.instance + "/" + m.port + " takes " + m.type + ", which is in its robot's frame: no producer on " +
+                       self.id() + " can serve it, and another robot's would be in another frame (only an action that names "
+                       "its source, as import_data names export_data, takes it from another robot)");
     }
     std::vector<ProducerOffer> offers;
     {

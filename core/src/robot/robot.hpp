@@ -145,7 +145,8 @@ class Robot {
   // the alternative sets of inputs to feed from other robots, in the order to try them (through
   // each local candidate producer first, then the input itself). A consumer that declares a text
   // parameter "from_action" takes that input only from instances of that action (import_data
-  // takes map-frame data from export_data only).
+  // takes map-frame data from export_data only); the auction feeds a framework type with a pose
+  // in it from another robot only into such an input (AuctionParticipant, docs/plugin-guide.md).
   struct MissingInput {
     std::string instance, port, type;
     std::string producer_action;  // the consumer's "from_action" parameter, when it declares one
