@@ -46,6 +46,19 @@ class AuctionTest : public ::testing::Test, public test::InProcessFleet {
   static TaskSpec task(const std::string& id, const std::string& kind, Parameters params = {}) {
     return TaskSpec{id, kind, std::move(params)};
   }
+  // Fig. 4's world: a 1 kg box at (1, 0), a watcher and a pusher beside it (null: it did not load).
+  static std::unique_ptr<sim::Simulator> push_world() {
+    auto world = sim::parse_world(R"({"bounds": [-5, 5, -5, 5],
+      "boxes": [{"id": "big", "x": 1.0, "y": 0.0, "length": 0.6, "width": 1.2, "mass": 1}]})");
+    if (!world.ok()) return nullptr;
+    auto simulator = std::make_unique<sim::Simulator>(*world, 0.05, 1);
+    if (!simulator->add_robot({"watcher", {0.0, -0.3, 0.0}}).ok() || !simulator->add_robot({"pusher", {0.0, 0.3, 0.0}}).ok()) {
+      return nullptr;
+    }
+    return simulator;
+  }
+  static constexpr const char* kPushResources =
+      R"("resources": {"bandwidth": {"capacity": 10}, "cpu": {"capacity": 1}, "energy": {"capacity": 100}})";
 
 };
 
@@ -166,13 +179,10 @@ TEST_F(AuctionTest, ARobotThatLeftIsNotAsked) {
 // Fig. 4: the pusher has no laser; its push_box needs a box-pose that only the other robot can
 // produce (detect_box, exported in the map frame), which it imports into its own frame.
 TEST_F(AuctionTest, ATaskNeedingAnotherRobotsDataIsAllocatedToTheCoalitionWhichRuns) {
-  auto world = sim::parse_world(R"({"bounds": [-5, 5, -5, 5],
-    "boxes": [{"id": "big", "x": 1.0, "y": 0.0, "length": 0.6, "width": 1.2, "mass": 1}]})");
-  ASSERT_TRUE(world.ok());
-  sim::Simulator simulator(*world, 0.05, 1);
-  ASSERT_TRUE(simulator.add_robot({"watcher", {0.0, -0.3, 0.0}}).ok());
-  ASSERT_TRUE(simulator.add_robot({"pusher", {0.0, 0.3, 0.0}}).ok());
-  const char* resources = R"("resources": {"bandwidth": {"capacity": 10}, "cpu": {"capacity": 1}, "energy": {"capacity": 100}})";
+  std::unique_ptr<sim::Simulator> world = push_world();
+  ASSERT_TRUE(world);
+  sim::Simulator& simulator = *world;
+  const char* resources = kPushResources;
   Robot& watcher = add(test::compose(std::string(R"({"id": "watcher", )") + resources + R"(,
     "actions": [{"name": "laser", "action": "read_laser"}, {"name": "localize", "action": "localize"},
                 {"name": "detect", "action": "detect_box"}, {"name": "export", "action": "export_data"}]})",
@@ -215,13 +225,10 @@ TEST_F(AuctionTest, ATaskNeedingAnotherRobotsDataIsAllocatedToTheCoalitionWhichR
 // exported map-frame one. Seen under 30 % packet loss (loss_fig4_30): the blind robot's push_box
 // took the box pose from the other robot's import_data, and both stood still.
 TEST_F(AuctionTest, ARobotsFrameBoundInputIsNotFedFromAnotherRobotExceptThroughItsImporter) {
-  auto world = sim::parse_world(R"({"bounds": [-5, 5, -5, 5],
-    "boxes": [{"id": "big", "x": 1.0, "y": 0.0, "length": 0.6, "width": 1.2, "mass": 1}]})");
-  ASSERT_TRUE(world.ok());
-  sim::Simulator simulator(*world, 0.05, 1);
-  ASSERT_TRUE(simulator.add_robot({"watcher", {0.0, -0.3, 0.0}}).ok());
-  ASSERT_TRUE(simulator.add_robot({"pusher", {0.0, 0.3, 0.0}}).ok());
-  const char* resources = R"("resources": {"bandwidth": {"capacity": 10}, "cpu": {"capacity": 1}, "energy": {"capacity": 100}})";
+  std::unique_ptr<sim::Simulator> world = push_world();
+  ASSERT_TRUE(world);
+  sim::Simulator& simulator = *world;
+  const char* resources = kPushResources;
   add(test::compose(std::string(R"({"id": "watcher", )") + resources + R"(,
     "actions": [{"name": "laser", "action": "read_laser"}, {"name": "localize", "action": "localize"},
                 {"name": "detect", "action": "detect_box"}, {"name": "export", "action": "export_data"},

@@ -33,10 +33,7 @@ if [[ "$case" == fault ]]; then
   grep -Eq "task push_left: left/(laser|detect_box) .*failed; the coalition re-forms" "$work/sim.log" ||
     fail "the halted laser's chain was not declared failed"
 fi
-line=$(grep "auction push_left (push-box): won by" "$work/sim.log" | tail -1) || fail "push_left was not allocated"
-for member in left/push_box left/import_data right/export_data right/detect_box right/laser; do
-  [[ "$line" == *" $member"* ]] || fail "the coalition for push_left lacks $member: $line"
-done
+fig4_coalition "$work/sim.log"
 grep -q "task push_left .*in the coalition of left/push_box, started" "$work/right.log" ||
   fail "the right robot did not start its members of the left push"
 grep -q "\[sim\] all tasks completed" "$work/sim.log" || fail "not every task completed"

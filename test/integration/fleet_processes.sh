@@ -45,10 +45,7 @@ grep -q "started robots left right in one process (pid [0-9]*, log $work/push/fl
 [ "$(grep -c "\] started robot " "$work/push.log")" = 0 ] || fail "a robot had a process of its own"
 grep -q "s simulated in [0-9.]* s, up to 2 robots per process" "$work/push.log" || fail "the summary does not say how robots ran"
 grep -q "2 robots (left right) on DDS participant 'fleet'" "$work/push/fleet_1.log" || fail "the fleet did not host both"
-line=$(grep "auction push_left (push-box): won by" "$work/push.log" | tail -1) || fail "push_left was not allocated"
-for member in left/push_box left/import_data right/export_data right/detect_box right/laser; do
-  [[ "$line" == *" $member"* ]] || fail "the coalition for push_left lacks $member: $line"
-done
+fig4_coalition "$work/push.log"
 grep -q "\[right t=[0-9.]*\] task push_left .*in the coalition of left/push_box, started" "$work/push/fleet_1.log" ||
   fail "right did not start its members of the left push"
 grep -q "\[sim\] all tasks completed" "$work/push.log" || fail "not every task completed"

@@ -8,6 +8,8 @@
 #   expect_error <code> <log> <pattern> <why> -- command...
 #                          runs the command into $work/<log>; fails unless it exits <code> and
 #                          its output has <pattern>
+#   fig4_coalition <sim log>   fails unless push_left's last award went to Fig. 4's coalition
+#                          (left/push_box, left/import_data, right/export_data, detect_box, laser)
 #   box_at_goal <sim log>  sets $box to "x y theta" of the simulator's last "box big at" line;
 #                          fails unless it is within 0.1 m and 5 degrees of (3, 0, 0)
 pids=()
@@ -59,4 +61,12 @@ box_at_goal() {
   read -r x y t <<< "$box"
   awk -v x="$x" -v y="$y" -v t="$t" 'BEGIN { exit !(x > 2.9 && x < 3.1 && y > -0.1 && y < 0.1 && t > -0.0873 && t < 0.0873) }' ||
     fail "box at ($x, $y, $t), not within 0.1 m and 5 degrees of (3, 0, 0)"
+}
+
+fig4_coalition() {
+  local line member
+  line=$(grep "auction push_left (push-box): won by" "$1" | tail -1) || fail "push_left was not allocated"
+  for member in left/push_box left/import_data right/export_data right/detect_box right/laser; do
+    [[ "$line" == *" $member"* ]] || fail "the coalition for push_left lacks $member: $line"
+  done
 }
