@@ -87,3 +87,12 @@ if(COMUTAR_BUILD_TESTS)
   add_test(NAME bench_discovery_smoke COMMAND discovery_bench --robots 4 --per-process 2 --domain 80 --port 11912)
   set_tests_properties(bench_discovery_smoke PROPERTIES LABELS "slow;bench;dds" TIMEOUT 180)
 endif()
+
+# Robots per process in `comutar sim --processes` (bench/robots_per_process.py, docs/benchmarks.md).
+if(COMUTAR_BUILD_TESTS)
+  find_package(Python3 REQUIRED COMPONENTS Interpreter)
+  add_test(NAME bench_robots_per_process_smoke
+    COMMAND Python3::Interpreter ${CMAKE_CURRENT_SOURCE_DIR}/robots_per_process.py --build ${PROJECT_BINARY_DIR}
+            --robots 3 --per-process 1,3 --duration 8 --domain 66)
+  set_tests_properties(bench_robots_per_process_smoke PROPERTIES LABELS "slow;bench;dds" TIMEOUT 180)
+endif()

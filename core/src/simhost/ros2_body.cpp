@@ -69,25 +69,28 @@ Status Ros2Body::take_map(MotionSettings& motion) {
   return {};
 }
 
+void Ros2Body::fail_pose_actions(const std::string& why, double t) {
+  Robot& robot = node_->robot();
+  MutexLock lock(node_->mutex());  // the auction's threads look at the robot too
+  for (const std::string& inst : robot.instances()) {
+    auto st = robot.state(inst);
+    if (!st || *st == ActionState::kFailed) continue;
+    const ActionManifest* m = robot.manifest_of(inst);
+    auto pose = [](const Port& p) { return p.type == "robot-pose"; };
+    if (std::none_of(m->outputs.begin(), m->outputs.end(), pose) && std::none_of(m->inputs.begin(), m->inputs.end(), pose)) {
+      continue;  // neither makes the pose nor moves by it
+    }
+    if (robot.fail(inst, why, t).ok()) failed_blind_.push_back(inst);
+  }
+}
+
 void Ros2Body::watch(double t) {
   const bool stale = devices_->odometry_stale(t);
   if (stale && !stale_said_) {
     stale_said_ = true;
     const std::string why = "odometry on " + devices_->topic_of("odom") + " is stale (nothing for " +
                             format_fixed(devices_->stale_for(t), 2) + " s)";
-    Robot& robot = node_->robot();
-    MutexLock lock(node_->mutex());  // the auction's threads look at the robot too
-    for (const std::string& inst : robot.instances()) {
-      auto st = robot.state(inst);
-      if (!st || *st == ActionState::kFailed) continue;
-      const ActionManifest* m = robot.manifest_of(inst);
-      auto pose = [](const Port& p) { return p.type == "robot-pose"; };
-      if (std::none_of(m->outputs.begin(), m->outputs.end(), pose) && std::none_of(m->inputs.begin(), m->inputs.end(), pose)) {
-        continue;  // neither makes the pose nor moves by it
-      }
-      if (robot.fail(inst, why, t).ok()) failed_blind_.push_back(inst);
-    }
-    lock.unlock();
+    fail_pose_actions(why, t);
     say_(why + ": the base is stopped (zero Twist)" + (failed_blind_.empty() ? std::string() : "; failed " + join_names(failed_blind_)));
   } else if (!stale && stale_said_) {
     stale_said_ = false;

@@ -63,6 +63,8 @@ class Ros2Body {
  private:
   Ros2Body() = default;
   Status take_map(MotionSettings& motion);
+  // The actions that make the robot's pose or move by it fail (under the node's lock).
+  void fail_pose_actions(const std::string& why, double t);
   bool wait_until(const std::function<bool()>& done, Clock::time_point give_up) const;
 
   RobotNode* node_ = nullptr;
