@@ -1,6 +1,6 @@
 # Benchmarks: figures printed by harnesses, never asserted in tests. The baseline in
 # data_plane_latency uses Fast DDS directly, on purpose: it is what the data plane is measured against.
-# The smoke runs use domains 80, 84-87 and 94 (data_plane_latency also domain + 1), which no test
+# The smoke runs use domains 66, 80, 84-87 and 94 (data_plane_latency also domain + 1), which no test
 # uses, so `ctest -L dds` can run them beside the default suite.
 add_executable(data_plane_latency data_plane_latency.cpp)
 target_link_libraries(data_plane_latency PRIVATE comutar_host comutar_msgs fastrtps fastcdr)
