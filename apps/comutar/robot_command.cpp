@@ -2,11 +2,9 @@
 // in this process (--devices sim), or is a base behind its standard ROS 2 topics (--devices ros2,
 // docs/ros2.md): a real robot's driver, a ROS 2 simulator, or `comutar sim-server`, where every
 // robot's body shares one world (--sim-bridge). The robot's data, presence and queries go over DDS.
-#include <algorithm>
 #include <atomic>
 #include <chrono>
 #include <csignal>
-#include <future>
 #include <iostream>
 #include <mutex>
 #include <thread>
