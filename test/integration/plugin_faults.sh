@@ -3,7 +3,7 @@
 # silently (#17 item 4). test/data/faulty: f1's faulty_task wins a quick task and faults a few
 # ticks in; ok1 can do the task too.
 # - Embedded: the run ends saying which robot, instance and hook, with the signal's status, 70 for
-#   exit(), 71 for a step() stuck past --step-timeout.
+#   exit(), _exit() and quick_exit(), 71 for a step() stuck past --step-timeout.
 # - Across processes: f1's process says so in its log and ends; the simulator reports it; the task
 #   goes to ok1, which completes it. A stuck f1 leaves the domain first: the dispatcher sees it go.
 # - `comutar robot --restarts N`: the supervisor reports each fault, restarts the robot, and gives
@@ -18,7 +18,7 @@ source "$(dirname "$0")/prologue.sh"
 test_prologue plugin_faults
 
 # Each fault in its own copy of the scenario.
-for fault in segv exit hang; do
+for fault in segv exit _exit quick_exit hang; do
   mkdir -p "$work/$fault"
   cp "$dir"/*.json "$work/$fault/"
   sed -i "s/\"fault\": \"segv\"/\"fault\": \"$fault\"/" "$work/$fault/f1.json"
@@ -33,6 +33,8 @@ embedded() {  # <fault> <expected status> <expected message>
 }
 embedded segv 139 "fatal: SIGSEGV (segmentation fault) in f1/bad step(): the process ends"
 embedded exit 70 "fatal: exit() called in f1/bad step(): a plugin may not end the process"
+embedded _exit 70 "fatal: _exit() called in f1/bad step(): a plugin may not end the process"
+embedded quick_exit 70 "fatal: quick_exit() called in f1/bad step(): a plugin may not end the process"
 embedded hang 71 "fatal: f1/bad step() has not returned for 1.0 s (its plugin is stuck): the process ends"
 echo "embedded: each fault ended the run with its status and where it happened"
 
@@ -46,6 +48,7 @@ processes() {  # <fault> <how f1's process ended> <what f1's log says>
   grep -q "task job: completed at .* by ok1" "$work/$1/processes.log" || fail "$1: ok1 did not complete the task"
 }
 processes segv "killed by signal 11" "fatal: SIGSEGV (segmentation fault) in f1/bad step()"
+processes _exit "exit status 70" "fatal: _exit() called in f1/bad step(): a plugin may not end the process"
 processes hang "exit status 71" "leaving the DDS domain, so that the robot's tasks move"
 grep -q "task job: f1 is gone (it left the domain); the coalition re-forms" "$work/hang/processes.log" ||
   fail "the stuck f1 did not leave the domain: the dispatcher did not see it go"

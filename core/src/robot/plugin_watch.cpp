@@ -1,5 +1,7 @@
 #include "robot/plugin_watch.hpp"
 
+#include <dlfcn.h>
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <algorithm>
@@ -90,13 +92,33 @@ void on_fatal_signal(int sig) {
   std::raise(sig);
 }
 
-void on_exit_call() {
+// The process that armed report_faults(): a child a hook forks ends as it asks.
+std::atomic<pid_t> g_armed{0};
+
+// Ends the process at once, as libc's _exit() does (which is interposed below).
+[[noreturn]] void end_now(int status) {
+  for (;;) (void)::syscall(SYS_exit_group, status);
+}
+
+// Whether this thread of the armed process is inside a hook.
+bool in_hook() {
   const int i = t_slot.index;
-  if (i < 0 || g_slots[static_cast<std::size_t>(i)].holder.load() == nullptr) return;
-  say("fatal: exit() called");
+  return i >= 0 && g_slots[static_cast<std::size_t>(i)].holder.load() != nullptr && g_armed.load() != 0 &&
+         g_armed.load() == ::getpid();
+}
+
+// `call` ("exit()") inside a hook: said, and the process ends with kExitInPlugin.
+[[noreturn]] void exit_in_hook(const char* call) {
+  say("fatal: ");
+  say(call);
+  say(" called");
   say_where("");
   say(": a plugin may not end the process\n");
-  ::_exit(PluginWatch::kExitInPlugin);
+  end_now(PluginWatch::kExitInPlugin);
+}
+
+void on_exit_call() {
+  if (in_hook()) exit_in_hook("exit()");
 }
 
 // Seconds each slot's current hook has been running, counted by the watchdog's own turns so that
@@ -166,6 +188,7 @@ void PluginWatch::report_faults() {
     sigemptyset(&sa.sa_mask);
     for (int sig : {SIGSEGV, SIGBUS, SIGFPE, SIGILL, SIGABRT}) (void)sigaction(sig, &sa, nullptr);
     (void)std::atexit(on_exit_call);
+    g_armed.store(::getpid());
   });
 }
 
@@ -184,3 +207,26 @@ std::string PluginWatch::current() {
 }
 
 }  // namespace comutar
+
+// _exit(), _Exit() and quick_exit() skip the atexit() handler above, so this library defines them
+// and every call in the process binds here (libcomutar_core comes before libc in the search order
+// of every executable linking it, and of every plugin they load). Outside a hook, or before
+// report_faults(), they end the process as libc's do. Async-signal-safe, as _exit() must be. A raw
+// exit_group system call is not caught (docs/security.md).
+extern "C" {
+[[noreturn]] __attribute__((visibility("default"))) void _exit(int status) {
+  if (comutar::in_hook()) comutar::exit_in_hook("_exit()");
+  comutar::end_now(status);
+}
+[[noreturn]] __attribute__((visibility("default"))) void _Exit(int status) {
+  if (comutar::in_hook()) comutar::exit_in_hook("_Exit()");
+  comutar::end_now(status);
+}
+[[noreturn]] __attribute__((visibility("default"))) void quick_exit(int status) noexcept {
+  if (comutar::in_hook()) comutar::exit_in_hook("quick_exit()");
+  using QuickExit = void (*)(int);
+  static const auto real = reinterpret_cast<QuickExit>(::dlsym(RTLD_NEXT, "quick_exit"));
+  if (real != nullptr) real(status);
+  comutar::end_now(status);
+}
+}
