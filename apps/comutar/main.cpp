@@ -237,7 +237,8 @@ struct Cli {
     auto* init = s->add_subcommand("init", "create a CA (or use the one in DIR) and issue each participant's identity folder");
     init->add_option("dir", security.dir, "folder of the CA; each participant's identity goes to DIR/NAME")->required();
     init->add_option("-p,--participant", security.participants,
-                     "NAME:ROLE, roles dispatcher, robot, monitor, operator, simulator (repeatable, or comma-separated)")
+                     "NAME:ROLE, roles dispatcher, robot, monitor, operator, simulator (repeatable, or comma-separated); "
+                     "a robot whose body is in another ROS 2 namespace: NAME:robot:NAMESPACE (its --namespace)")
         ->required()
         ->delimiter(',');
     init->add_option("--days", security.days, "validity of the certificates and permissions, days (default 365)");

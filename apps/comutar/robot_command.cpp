@@ -16,6 +16,7 @@
 #include "plugin/plugin_loader.hpp"
 #include "robot/plugin_watch.hpp"
 #include "ros2/ros2_topics.hpp"
+#include "security/identity.hpp"
 #include "simhost/robot_script.hpp"
 #include "simhost/ros2_body.hpp"
 #include "simhost/sim_clock.hpp"
@@ -57,6 +58,7 @@ class RobotProcess {
  private:
   Status load();
   Status create_node();
+  Status check_body_namespace() const;
   Status attach_devices();
   void report_events();
   Status activate();
@@ -113,6 +115,7 @@ Status RobotProcess::create_node() {
     return Error(ErrorCode::kInvalidArgument, "robot id '" + manifest_.id + "' is not the name of the certificate in " +
                                                   domain_.security + " ('" + name + "'): its peers would drop all it says");
   }
+  COMUTAR_RETURN_IF_ERROR(check_body_namespace());
   RobotNodeOptions node_options;
   node_options.dds.domain_id = domain_.domain;
   node_options.dds.transport = domain_.transport;
@@ -122,6 +125,21 @@ Status RobotProcess::create_node() {
   COMUTAR_ASSIGN_OR_RETURN(node_, RobotNode::create(manifest_, catalog_, devices, node_options,
                                                     [clock = clock_] { return clock->now(); }));
   return {};
+}
+
+// Under DDS Security a ROS 2 body's cmd_vel is written in the body's namespace, which the identity's
+// permissions must grant: refused here, before the robot joins, rather than by access control later.
+Status RobotProcess::check_body_namespace() const {
+  if (domain_.security.empty() || !ros2()) return {};
+  COMUTAR_ASSIGN_OR_RETURN(const security::Identity id, security::load_identity(domain_.security));
+  const std::string ns = "/" + ros2::normalized_namespace(options_.ros_namespace.empty() ? manifest_.id : options_.ros_namespace);
+  const std::string cmd_vel = ros2::topic(ns, "cmd_vel");
+  if (id.may_publish(cmd_vel)) return {};
+  return Error(ErrorCode::kInvalidArgument,
+               "--namespace " + ns + ": the identity in " + domain_.security + " may not write " + cmd_vel +
+                   " (its DDS Security permissions grant rt/" + id.name + "/*" +
+                   (id.ros_namespace.empty() ? std::string() : " and rt/" + ros2::normalized_namespace(id.ros_namespace) + "/*") +
+                   "); issue it for that namespace: comutar security init DIR --participant " + id.name + ":robot:" + ns);
 }
 
 // The clock first (--use-sim-time: rt/clock, as a ROS 2 node with use_sim_time; else the

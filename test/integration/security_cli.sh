@@ -51,6 +51,18 @@ fi
 grep -q "access control refused: participant 'q1' (role robot.*may not write rt/comutar/auction/announce" "$work/forged.log" ||
   fail "the refusal is not said: $(cat "$work/forged.log")"
 
+# A robot's body in another ROS 2 namespace: q1's identity does not name it, so the robot is
+# refused before it joins, with the command that issues one that does. q9's names it: q9 gets as
+# far as looking for its body's odometry there.
+expect_error 1 ns_refused.log "may not write rt/warehouse/bot7/cmd_vel (its DDS Security permissions grant rt/q1/\*); issue it for that namespace: comutar security init DIR --participant q1:robot:/warehouse/bot7" \
+  "a robot driving a body in a namespace its identity does not name" -- \
+  "$comutar" -P "$plugins" robot "$robots/q1.json" --devices ros2 --namespace /warehouse/bot7 -d "$domain" -t 5 --security "$fleet/q1"
+"$comutar" security init "$fleet" -p q9:robot:/warehouse/bot7 > /dev/null || fail "issuing q9 for its namespace failed"
+sed 's/"q1"/"q9"/' "$robots/q1.json" > "$work/q9.json"
+expect_error 1 ns_granted.log "no odometry on rt/warehouse/bot7/odom" "a robot whose identity names its body's namespace" -- \
+  "$comutar" -P "$plugins" robot "$work/q9.json" -w 2 --devices ros2 --namespace /warehouse/bot7 -d "$domain" -t 5 --security "$fleet/q9"
+grep -q "DDS Security as 'q9'" "$work/ns_granted.log" || fail "q9 did not start secured: $(cat "$work/ns_granted.log")"
+
 # A monitor sees q1; a participant without credentials sees nobody.
 # (6 s: under load, a secured participant's handshakes and discovery take seconds.)
 "$comutar" robots -d "$domain" --security "$fleet/watch" -w 6 > "$work/watch.log" 2>&1 || fail "the monitor's robots failed"

@@ -13,6 +13,8 @@
 #include <thread>
 
 #include "dataplane/data_plane.hpp"
+#include "dataplane/ros2_messages.hpp"
+#include "ros2/ros2_topics.hpp"
 #include "security/pki.hpp"
 #include "test_support.hpp"
 
@@ -33,7 +35,9 @@ class SecurityDdsTest : public ::testing::Test {
     o.participants = {{"r1", security::Role::kRobot},
                       {"r2", security::Role::kRobot},
                       {"dispatcher", security::Role::kDispatcher},
-                      {"watch", security::Role::kMonitor}};
+                      {"watch", security::Role::kMonitor},
+                      {"bot", security::Role::kRobot, "/warehouse/bot7"},
+                      {"sim", security::Role::kSimulator}};
     ASSERT_TRUE(security::init_security(o).ok());
   }
   void TearDown() override {
@@ -186,6 +190,29 @@ TEST_F(SecurityDdsTest, ARobotsIdentityIsRefusedByAccessControlWhenItAnnounces) 
   EXPECT_NE(monitor.message().find("may not write rt/comutar/demands"), std::string::npos) << monitor.message();
   std::this_thread::sleep_for(1s);
   EXPECT_EQ(at_watch.from("r1"), 0u);
+}
+
+// A robot whose body is in another ROS 2 namespace (comutar robot --namespace): its identity,
+// issued as bot:robot:/warehouse/bot7, lets it drive the body there; r1's does not. The body is
+// a simulator's participant, reading cmd_vel as a base driver does.
+TEST_F(SecurityDdsTest, ARobotDrivesABodyOnlyInTheNamespaceItsIdentityNames) {
+  const std::string cmd_vel = ros2::topic("/warehouse/bot7", "cmd_vel");
+  DataPlane& body = plane("sim", "sim");
+  std::atomic<int> commands{0};
+  ReaderEvents ev;
+  ev.on_sample = [&](const Sample& s) { commands += s.get<ros2::Twist>() != nullptr ? 1 : 0; };
+  auto reader = body.create_reader(cmd_vel, std::string(InformationTypeOf<ros2::Twist>::name), ros2::command_qos(), ev);
+  ASSERT_TRUE(reader.ok()) << reader.error().message();
+  DataPlane& bot = plane("bot", "bot");
+  auto drive = bot.create_writer(cmd_vel, std::string(InformationTypeOf<ros2::Twist>::name), ros2::command_qos());
+  ASSERT_TRUE(drive.ok()) << drive.error().message();
+  ASSERT_TRUE(test::wait_until([&] { return (*drive)->matched_readers() == 1; }, 15s)) << "the body's reader admitted the writer";
+  ASSERT_TRUE((*drive)->write(Sample::of(ros2::Twist{0.5, 0.1}, 1.0)).ok());
+  EXPECT_TRUE(test::wait_until([&] { return commands.load() == 1; }, 10s)) << "the body got the command";
+  DataPlane& r1 = plane("r1", "r1");
+  auto other = r1.create_writer(cmd_vel, std::string(InformationTypeOf<ros2::Twist>::name), ros2::command_qos());
+  ASSERT_FALSE(other.ok()) << "r1's identity does not name that namespace";
+  EXPECT_NE(other.error().message().find("access control refused"), std::string::npos) << other.error().message();
 }
 
 // r2 holds a real robot certificate and writes raw messages in r1's name: a presence, a bid, a

@@ -55,4 +55,23 @@ Status check_ros2_token(std::string_view what, std::string_view name) {
   return {};
 }
 
+std::string normalized_ros2_namespace(std::string_view ns) {
+  while (!ns.empty() && ns.front() == '/') ns.remove_prefix(1);
+  return std::string(ns);
+}
+
+Status check_ros2_namespace(std::string_view ns) {
+  const std::string n = normalized_ros2_namespace(ns);
+  if (n.empty()) return Error(ErrorCode::kInvalidArgument, "namespace '" + std::string(ns) + "' is empty");
+  std::size_t start = 0;
+  while (start <= n.size()) {
+    const std::size_t end = n.find('/', start);
+    const std::string token = n.substr(start, end == std::string::npos ? std::string::npos : end - start);
+    COMUTAR_RETURN_IF_ERROR(check_ros2_token("namespace '" + std::string(ns) + "': token", token));
+    if (end == std::string::npos) break;
+    start = end + 1;
+  }
+  return {};
+}
+
 }  // namespace comutar

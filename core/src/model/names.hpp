@@ -31,4 +31,10 @@ inline std::string robot_of(const std::string& member) { return member.substr(0,
 // "robot id 'robot-1': '-' is not allowed in a ROS 2 name (letters, digits, '_')".
 Status check_ros2_token(std::string_view what, std::string_view name);
 
+// A ROS 2 namespace is one or more such tokens separated by '/', with an optional leading '/'
+// ("r1", "/fleet/r1"). The error says which token breaks which rule.
+Status check_ros2_namespace(std::string_view ns);
+// The namespace without its leading '/'s ("/fleet/r1" -> "fleet/r1").
+std::string normalized_ros2_namespace(std::string_view ns);
+
 }  // namespace comutar

@@ -3,6 +3,7 @@
 #include <array>
 
 #include "model/input_file.hpp"
+#include "model/names.hpp"
 #include "security/openssl_util.hpp"
 #include "security/pki.hpp"
 
@@ -82,6 +83,12 @@ Result<Identity> load_identity(const fs::path& dir) {
   auto role = parse_role(j["role"].get<std::string>());
   if (!role) return Error(ErrorCode::kInvalidArgument, (id.dir / "identity.json").string() + ": " + role.error().message());
   id.role = *role;
+  if (j.contains("namespace")) {
+    if (!j["namespace"].is_string() || !check_ros2_namespace(j["namespace"].get<std::string>())) {
+      return Error(ErrorCode::kInvalidArgument, (id.dir / "identity.json").string() + ": \"namespace\" is not a ROS 2 namespace");
+    }
+    id.ros_namespace = j["namespace"].get<std::string>();
+  }
   for (const char* f : kFiles) {
     if (!fs::is_regular_file(id.dir / f, ec)) {
       return Error(ErrorCode::kNotFound, (id.dir / f).string() + ": missing (issue the identity again: comutar security init)");

@@ -16,11 +16,12 @@ struct Identity {
   std::filesystem::path dir;  // absolute
   std::string name;
   Role role = Role::kRobot;
+  std::string ros_namespace;  // a robot's body's namespace, when it is not /<name> (identity.json "namespace")
   bool revocations = false;  // dir/crl.pem: the fleet's revocation list, checked at every authentication
   // The DDS Security plugins' properties (dds.sec.*): authentication with this certificate,
   // access control with the signed governance and permissions, AES-GCM-GMAC cryptography.
   std::map<std::string, std::string> dds_properties() const;
-  bool may_publish(const std::string& topic) const { return security::may_publish(role, name, topic); }
+  bool may_publish(const std::string& topic) const { return security::may_publish(role, name, topic, ros_namespace); }
 };
 
 // The identity in `dir` (DIR/NAME of `comutar security init`). Errors name the file and say

@@ -134,7 +134,7 @@ std::string permissions_xml(const Participant& p, int days) {
     << "      <validity><not_before>" << utc(now - 3600) << "</not_before><not_after>"
     << utc(now + static_cast<std::time_t>(days) * 86400) << "</not_after></validity>\n"
     << "      <allow_rule>\n        " << kAllDomains << "\n        <publish><topics>\n";
-  for (const auto& t : publish_topics(p.role, p.name)) x << "          <topic>" << t << "</topic>\n";
+  for (const auto& t : publish_topics(p.role, p.name, p.ros_namespace)) x << "          <topic>" << t << "</topic>\n";
   x << "        </topics></publish>\n        <subscribe><topics><topic>*</topic></topics></subscribe>\n"
     << "      </allow_rule>\n      <default>DENY</default>\n    </grant>\n  </permissions>\n</dds>\n";
   return x.str();
@@ -162,7 +162,8 @@ Status issue(const fs::path& dir, const Ca& ca, const Participant& p, int days, 
   COMUTAR_ASSIGN_OR_RETURN(Cert cert, make_cert(p.name, key.get(), ca.cert.get(), ca.key.get(), days));
   const std::string permissions = permissions_xml(p, days);
   COMUTAR_ASSIGN_OR_RETURN(const std::string signed_permissions, signed_by(permissions, ca.cert.get(), ca.key.get()));
-  const nlohmann::json identity = {{"name", p.name}, {"role", role_name(p.role)}};
+  nlohmann::json identity = {{"name", p.name}, {"role", role_name(p.role)}};
+  if (!p.ros_namespace.empty()) identity["namespace"] = p.ros_namespace;
   COMUTAR_RETURN_IF_ERROR(write_text(out / "key.pem", pem_of(key.get()), true));
   COMUTAR_RETURN_IF_ERROR(write_text(out / "cert.pem", security::pem_of(cert.get())));
   COMUTAR_RETURN_IF_ERROR(write_text(out / "ca.pem", security::pem_of(ca.cert.get())));
@@ -187,7 +188,16 @@ Result<Participant> parse_participant(const std::string& spec) {
   Participant p;
   p.name = spec.substr(0, colon);
   COMUTAR_RETURN_IF_ERROR(check_ros2_token("participant name", p.name));
-  COMUTAR_ASSIGN_OR_RETURN(p.role, parse_role(spec.substr(colon + 1)));
+  const auto second = spec.find(':', colon + 1);
+  COMUTAR_ASSIGN_OR_RETURN(p.role, parse_role(spec.substr(colon + 1, second == std::string::npos ? std::string::npos : second - colon - 1)));
+  if (second == std::string::npos) return p;
+  if (p.role != Role::kRobot) {
+    return Error(ErrorCode::kInvalidArgument, "participant '" + spec + "': only a robot has a ROS 2 namespace (NAME:robot:NAMESPACE)");
+  }
+  p.ros_namespace = "/" + normalized_ros2_namespace(spec.substr(second + 1));
+  if (auto ok = check_ros2_namespace(spec.substr(second + 1)); !ok) {
+    return Error(ErrorCode::kInvalidArgument, "participant '" + spec + "': " + ok.error().message());
+  }
   return p;
 }
 

@@ -31,10 +31,12 @@ namespace comutar::security {
 struct Participant {
   std::string name;
   Role role = Role::kRobot;
+  std::string ros_namespace{};  // a robot's body's ROS 2 namespace when it is not /<name> ("/warehouse/bot7")
 };
 
-// "r1:robot" -> {r1, kRobot}; the name must be a ROS 2 token (it is a robot id and a topic
-// token), the role one of role_names().
+// "r1:robot" -> {r1, kRobot}; "r1:robot:/warehouse/bot7" -> the same, whose body's topics are in
+// that namespace (comutar robot --namespace). The name must be a ROS 2 token (it is a robot id and
+// a topic token), the role one of role_names(); only a robot has a namespace.
 Result<Participant> parse_participant(const std::string& spec);
 
 // A validity of `days` (--days of init and revoke): within [1, 36500], or an error saying so.

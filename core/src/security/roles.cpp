@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <array>
 
+#include "model/names.hpp"
+
 namespace comutar::security {
 namespace {
 
@@ -27,8 +29,8 @@ const std::vector<std::string> kDispatcherTopics = {
     "rt/comutar/progress/ack",     "rt/comutar/tasks",         "rt/comutar/tasks/reply",
     "rt/comutar/dispatchers"};
 
-std::vector<std::string> robot_topics(const std::string& name) {
-  return {"rt/comutar/robots",
+std::vector<std::string> robot_topics(const std::string& name, const std::string& ros_namespace) {
+  std::vector<std::string> topics = {"rt/comutar/robots",
           "rt/comutar/auction/bids",
           "rt/comutar/auction/started",
           "rt/comutar/coalition/request",
@@ -39,6 +41,9 @@ std::vector<std::string> robot_topics(const std::string& name) {
           "rt/comutar/query_answers",
           "rt/comutar/robot_states",
           "rt/" + name + "/*"};  // its sensor databases and its body's commands, under its own name
+  const std::string ns = normalized_ros2_namespace(ros_namespace);
+  if (!ns.empty() && ns != name) topics.push_back("rt/" + ns + "/*");  // its body's, in another namespace
+  return topics;
 }
 
 }  // namespace
@@ -63,7 +68,7 @@ Result<Role> parse_role(std::string_view name) {
   return Error(ErrorCode::kInvalidArgument, "unknown role '" + std::string(name) + "' (roles: " + role_names() + ")");
 }
 
-std::vector<std::string> publish_topics(Role role, const std::string& name) {
+std::vector<std::string> publish_topics(Role role, const std::string& name, const std::string& ros_namespace) {
   std::vector<std::string> topics = kEveryone;
   const auto add = [&](const std::vector<std::string>& more) { topics.insert(topics.end(), more.begin(), more.end()); };
   switch (role) {
@@ -71,7 +76,7 @@ std::vector<std::string> publish_topics(Role role, const std::string& name) {
       add(kDispatcherTopics);
       break;
     case Role::kRobot:
-      add(robot_topics(name));
+      add(robot_topics(name, ros_namespace));
       break;
     case Role::kMonitor:
       break;
@@ -86,8 +91,8 @@ std::vector<std::string> publish_topics(Role role, const std::string& name) {
   return topics;
 }
 
-bool may_publish(Role role, const std::string& name, const std::string& topic) {
-  const auto topics = publish_topics(role, name);
+bool may_publish(Role role, const std::string& name, const std::string& topic, const std::string& ros_namespace) {
+  const auto topics = publish_topics(role, name, ros_namespace);
   return std::any_of(topics.begin(), topics.end(),
                      [&](const std::string& p) { return ::fnmatch(p.c_str(), topic.c_str(), 0) == 0; });
 }

@@ -26,9 +26,11 @@ Result<Role> parse_role(std::string_view name);
 std::string role_names();
 
 // The topic expressions (fnmatch patterns, as DDS Security's permissions take them) that a
-// participant named `name` in `role` may write.
-std::vector<std::string> publish_topics(Role role, const std::string& name);
+// participant named `name` in `role` may write. A robot writes under its own name
+// (`rt/<name>/*`) and, when its identity has one, under its body's ROS 2 namespace
+// (`ros_namespace` "/warehouse/bot7": `rt/warehouse/bot7/*`, its cmd_vel there).
+std::vector<std::string> publish_topics(Role role, const std::string& name, const std::string& ros_namespace = {});
 // Whether `topic` matches one of them.
-bool may_publish(Role role, const std::string& name, const std::string& topic);
+bool may_publish(Role role, const std::string& name, const std::string& topic, const std::string& ros_namespace = {});
 
 }  // namespace comutar::security

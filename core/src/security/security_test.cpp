@@ -89,6 +89,27 @@ TEST_F(SecurityTest, InitIssuesACaAndAFolderPerParticipantThatVerify) {
             std::string::npos);
 }
 
+// comutar robot --namespace: r1:robot:warehouse/bot7 grants the body's topics in that namespace,
+// in the signed permissions and in the identity the robot loads.
+TEST_F(SecurityTest, ARobotsNamespaceIsGrantedAndKeptInItsIdentity) {
+  auto p = parse_participant("r1:robot:warehouse/bot7");
+  ASSERT_TRUE(p.ok()) << p.error().message();
+  EXPECT_EQ(p->ros_namespace, "/warehouse/bot7");
+  ASSERT_TRUE(init({*p, {"r2", Role::kRobot}}).ok());
+  const std::string permissions = verified(dir / "r1" / "permissions.p7s", dir / "ca.pem");
+  EXPECT_NE(permissions.find("<topic>rt/warehouse/bot7/*</topic>"), std::string::npos) << permissions;
+  EXPECT_NE(permissions.find("<topic>rt/r1/*</topic>"), std::string::npos);
+  auto r1 = load_identity(dir / "r1");
+  ASSERT_TRUE(r1.ok()) << r1.error().message();
+  EXPECT_EQ(r1->ros_namespace, "/warehouse/bot7");
+  EXPECT_TRUE(r1->may_publish("rt/warehouse/bot7/cmd_vel"));
+  EXPECT_TRUE(r1->may_publish("rt/r1/cmd_vel"));
+  auto r2 = load_identity(dir / "r2");
+  ASSERT_TRUE(r2.ok());
+  EXPECT_FALSE(r2->may_publish("rt/warehouse/bot7/cmd_vel"));
+  EXPECT_EQ(verified(dir / "r2" / "permissions.p7s", dir / "ca.pem").find("warehouse"), std::string::npos);
+}
+
 TEST_F(SecurityTest, ASecondInitKeepsTheCaAndIssuesMore) {
   ASSERT_TRUE(init({{"r1", Role::kRobot}}).ok());
   const std::string ca = text(dir / "ca.pem");
@@ -106,6 +127,10 @@ TEST_F(SecurityTest, BadParticipantsAndFoldersAreClearErrors) {
             std::string::npos);
   EXPECT_NE(parse_participant("r-1:robot").error().message().find("'-' is not allowed"), std::string::npos);
   EXPECT_EQ(parse_participant("r_1:monitor")->role, Role::kMonitor);
+  EXPECT_NE(parse_participant("d:dispatcher:/x").error().message().find("only a robot has a ROS 2 namespace"), std::string::npos);
+  EXPECT_NE(parse_participant("r1:robot:/a/b-c").error().message().find("namespace '/a/b-c': token 'b-c'"), std::string::npos)
+      << parse_participant("r1:robot:/a/b-c").error().message();
+  EXPECT_NE(parse_participant("r1:robot:").error().message().find("is empty"), std::string::npos);
   EXPECT_NE(init({}).error().message().find("no participant"), std::string::npos);
   fs::create_directories(dir);
   std::ofstream(dir / "file") << "x";
