@@ -29,10 +29,20 @@ set(ROS2_IDL_FILES
   rmw_dds_common/msg/Gid.idl
   rmw_dds_common/msg/NodeEntitiesInfo.idl
   rmw_dds_common/msg/ParticipantEntitiesInfo.idl)
-# comutar's own types (content filters look at them: TypeObjects) with the ROS 2 time they stamp
-# with; then the other ROS 2 messages, which no filter looks at.
+# comutar's information types (a query's SQL content filter looks at them: TypeObjects) with the
+# ROS 2 time they stamp with; then the framework's messages, which only the recipient filter reads
+# (dds/recipient_filter.hpp: no TypeObject); then the other ROS 2 messages, which no filter looks at.
+# A TypeObject costs more than its source: fastddsgen's constructor of every type of a file with
+# -typeobject registers all of that file's types again, with no guard (a lookup and an insertion
+# in Fast DDS's factory each). Auction.idl's 20 types made every auction message, and every task
+# or answer in it, pay that on writing and on reading: about 0.1 ms a hop (docs/benchmarks.md).
+set(COMUTAR_INFORMATION_IDL_FILES ${COMUTAR_IDL_FILES})
+set(COMUTAR_FRAMEWORK_IDL_FILES comutar/msg/Framework.idl comutar/msg/Auction.idl comutar/msg/Dispatch.idl)
+list(REMOVE_ITEM COMUTAR_INFORMATION_IDL_FILES ${COMUTAR_FRAMEWORK_IDL_FILES})
 set(roots "${CMAKE_CURRENT_SOURCE_DIR}" "${CMAKE_CURRENT_SOURCE_DIR}/ros2")
-comutar_generate_idl(comutar_msgs TYPEOBJECT ROOTS ${roots} IDL builtin_interfaces/msg/Time.idl ${COMUTAR_IDL_FILES})
+comutar_generate_idl(comutar_information_msgs TYPEOBJECT ROOTS ${roots}
+  IDL builtin_interfaces/msg/Time.idl ${COMUTAR_INFORMATION_IDL_FILES})
+comutar_generate_idl(comutar_msgs ROOTS ${roots} LINK comutar_information_msgs IDL ${COMUTAR_FRAMEWORK_IDL_FILES})
 set(ros2_generated ${ROS2_IDL_FILES})
 list(REMOVE_ITEM ros2_generated builtin_interfaces/msg/Time.idl)
 comutar_generate_idl(comutar_ros2_msgs ROOTS ${roots} LINK comutar_msgs

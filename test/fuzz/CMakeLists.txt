@@ -2,7 +2,7 @@
 # test/fuzz/run.sh; docs/security.md says how to run them long.
 # Fast CDR's headers do not compile with clang in C++20 (an ambiguous comparison), so the
 # generated types are compiled as C++17, which fastddsgen's code is.
-set_target_properties(comutar_msgs comutar_ros2_msgs PROPERTIES CXX_STANDARD 17)
+set_target_properties(comutar_information_msgs comutar_msgs comutar_ros2_msgs PROPERTIES CXX_STANDARD 17)
 
 function(comutar_fuzzer name)
   cmake_parse_arguments(F "" "" "SOURCES;LIBRARIES" ${ARGN})
