@@ -19,37 +19,36 @@ double wall_seconds() {
 
 }  // namespace
 
-// Holds the robot's lock (when the participant has one) for a participant call; `Unlocked`
-// gives it up while the call waits for other robots. Not checked by clang's analysis: the lock
-// may be absent (the embedded mode shares no robot between threads).
-class ParticipantLock {
+// Holds the robot's lock for a participant call.
+class COMUTAR_SCOPED_CAPABILITY ParticipantLock {
  public:
-  explicit ParticipantLock(AuctionParticipant& p) COMUTAR_NO_THREAD_SAFETY_ANALYSIS : m_(p.mutex_) {
-    if (m_) m_->lock();
-  }
-  ~ParticipantLock() COMUTAR_NO_THREAD_SAFETY_ANALYSIS {
-    if (m_) m_->unlock();
-  }
+  explicit ParticipantLock(AuctionParticipant& p) COMUTAR_ACQUIRE(p.robot_lock_) : m_(p.robot_lock_) { m_.lock(); }
+  ~ParticipantLock() COMUTAR_RELEASE() { m_.unlock(); }
   ParticipantLock(const ParticipantLock&) = delete;
   ParticipantLock& operator=(const ParticipantLock&) = delete;
-  class Unlocked {
-   public:
-    explicit Unlocked(AuctionParticipant& p) COMUTAR_NO_THREAD_SAFETY_ANALYSIS : m_(p.mutex_) {
-      if (m_) m_->unlock();
-    }
-    ~Unlocked() COMUTAR_NO_THREAD_SAFETY_ANALYSIS {
-      if (m_) m_->lock();
-    }
-    Unlocked(const Unlocked&) = delete;
-    Unlocked& operator=(const Unlocked&) = delete;
-
-   private:
-    Mutex* m_;
-  };
 
  private:
-  Mutex* m_;
+  OptionalMutex& m_;
 };
+
+// Runs `f` with the robot's lock given up, while other robots answer, and takes the lock again
+// (also when `f` throws). The analysis checks `f` as a function of its own, which holds no lock:
+// a use of the robot in it is refused. (Not a scoped unlocker: clang 14 loses track of one.)
+template <class F>
+auto without_robot_lock(AuctionParticipant& self, F&& f) COMUTAR_REQUIRES(self.robot_lock()) COMUTAR_NO_THREAD_SAFETY_ANALYSIS {
+  struct Relock {
+    OptionalMutex& m;
+    ~Relock() { m.lock(); }
+  };
+  self.robot_lock().unlock();
+  Relock relock{self.robot_lock()};
+  return f();
+}
+
+std::optional<Sample> AuctionParticipant::latest(const std::string& instance, const std::string& port) {
+  ParticipantLock lock(*this);
+  return robot_->latest(instance, port);
+}
 
 bool AuctionParticipant::claim(const std::string& instance) {
   MutexLock lock(state_mutex_);
@@ -106,8 +105,8 @@ bool frame_bound(const std::string& type) {
 // input nobody can feed. What was taken is in `out`, for the caller to give back. Called with the
 // robot's lock held; gives it up while other robots answer.
 Status borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInput>& option, const std::string& task_id,
-                  const std::string& round, Market& market, Time t, int depth, BorrowedInputs& out) {
-  Robot& robot = self.robot();
+                  const std::string& round, Market& market, Time t, int depth, BorrowedInputs& out)
+    COMUTAR_REQUIRES(self.robot_lock()) {
   for (const Robot::MissingInput& m : option) {
     if (depth >= market.max_depth) {
       return Error(ErrorCode::kFailedPrecondition,
@@ -119,11 +118,9 @@ Status borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInpu
                        self.id() + " can serve it, and another robot's would be in another frame (only an action that names "
                        "its source, as import_data names export_data, takes it from another robot)");
     }
-    std::vector<ProducerOffer> offers;
-    {
-      ParticipantLock::Unlocked unlocked(self);
-      offers = market.request_offers({task_id, self.id(), m.type, m.producer_action, depth + 1, round}, t);
-    }
+    const std::vector<ProducerOffer> offers = without_robot_lock(self, [&] {
+      return market.request_offers({task_id, self.id(), m.type, m.producer_action, depth + 1, round}, t);
+    });
     std::optional<ProducerOffer> best;
     for (const ProducerOffer& o : offers) {
       if (!valid_cost(o.cost) || o.robot == self.id()) {
@@ -142,7 +139,7 @@ Status borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInpu
                                              (m.producer_action.empty() ? "" : " with " + m.producer_action) + " for " +
                                              m.instance + "/" + m.port);
     }
-    Status fed = robot.connect_feed(m.instance, m.port, market.feed(*best));
+    Status fed = self.robot().connect_feed(m.instance, m.port, market.feed(*best));
     if (!fed.ok()) {
       market.release_offer(task_id, *best, t);
       return fed;
@@ -154,7 +151,8 @@ Status borrow_one(AuctionParticipant& self, const std::vector<Robot::MissingInpu
   return {};
 }
 
-void give_back(AuctionParticipant& self, const std::string& task_id, Market& market, const BorrowedInputs& b, Time t) {
+void give_back(AuctionParticipant& self, const std::string& task_id, Market& market, const BorrowedInputs& b, Time t)
+    COMUTAR_REQUIRES(self.robot_lock()) {
   for (const auto& [inst, port] : b.feeds) self.robot().disconnect_feed(inst, port);
   for (const ProducerOffer& o : b.offers) market.release_offer(task_id, o, t);
 }
@@ -163,7 +161,8 @@ void give_back(AuctionParticipant& self, const std::string& task_id, Market& mar
 // robots offer (the cheapest each), trying the ways of completing the chain in turn; an error
 // (the first way's), with everything given back, when none works.
 Status borrow_inputs(AuctionParticipant& self, const std::string& instance, const std::string& task_id,
-                     const std::string& round, Market& market, Time t, int depth, BorrowedInputs& out) {
+                     const std::string& round, Market& market, Time t, int depth, BorrowedInputs& out)
+    COMUTAR_REQUIRES(self.robot_lock()) {
   const auto options = self.robot().missing_inputs(instance);
   if (options.empty()) return {};
   std::optional<Error> first;
@@ -202,13 +201,13 @@ std::optional<double> AuctionParticipant::admit_candidate(const std::string& ins
     drop_candidate(inst, task.id, market, borrowed, t, false);
     return std::nullopt;
   }
-  auto admitted = robot_.admit(inst, t);  // Alg. 1's first test, reserving on every ledger touched
+  auto admitted = robot_->admit(inst, t);  // Alg. 1's first test, reserving on every ledger touched
   if (!admitted) {
     reason = inst + ": " + admitted.error().message();
     drop_candidate(inst, task.id, market, borrowed, t, false);
     return std::nullopt;
   }
-  auto cost = chain_cost(robot_, inst, task, t);
+  auto cost = chain_cost(*robot_, inst, task, t);
   if (!cost) {
     reason = cost.error().message();
     drop_candidate(inst, task.id, market, borrowed, t, true);
@@ -219,7 +218,7 @@ std::optional<double> AuctionParticipant::admit_candidate(const std::string& ins
 
 void AuctionParticipant::drop_candidate(const std::string& inst, const std::string& task_id, Market& market,
                                         const BorrowedInputs& borrowed, Time t, bool admitted) {
-  if (admitted) (void)robot_.release(inst, t);
+  if (admitted) (void)robot_->release(inst, t);
   give_back(*this, task_id, market, borrowed, t);
   unclaim(inst);
 }
@@ -244,18 +243,18 @@ Result<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market, Time t
   start_evaluation(task.id);
   std::optional<Bid> best;
   BorrowedInputs best_borrowed;
-  for (const std::string& inst : robot_.instances()) {
-    const ActionManifest* m = robot_.manifest_of(inst);
+  for (const std::string& inst : robot_->instances()) {
+    const ActionManifest* m = robot_->manifest_of(inst);
     if (std::find(m->tasks.begin(), m->tasks.end(), task.kind) == m->tasks.end()) continue;
-    if (*robot_.state(inst) != ActionState::kIdle) {
-      reason = inst + " is " + to_string(*robot_.state(inst));
+    if (*robot_->state(inst) != ActionState::kIdle) {
+      reason = inst + " is " + to_string(*robot_->state(inst));
       continue;
     }
     if (!claim(inst)) {
       reason = inst + " is being evaluated for another task";
       continue;
     }
-    Status configured = robot_.configure_for_task(inst, task);
+    Status configured = robot_->configure_for_task(inst, task);
     if (!configured.ok()) {
       reason = configured.message();
       unclaim(inst);
@@ -274,7 +273,7 @@ Result<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market, Time t
     b.bidder = id();
     b.instance = inst;
     b.cost = *cost;
-    for (const std::string& member : robot_.chain_of(inst)) b.coalition.push_back(id() + "/" + member);
+    for (const std::string& member : robot_->chain_of(inst)) b.coalition.push_back(id() + "/" + member);
     for (const ProducerOffer& o : borrowed.offers) b.coalition.insert(b.coalition.end(), o.coalition.begin(), o.coalition.end());
     best = std::move(b);
     best_borrowed = borrowed;
@@ -283,7 +282,7 @@ Result<Bid> AuctionParticipant::bid(const TaskSpec& task, Market& market, Time t
   if (!best) return Error(ErrorCode::kFailedPrecondition, reason);
   unclaim(best->instance);
   if (late) {
-    (void)robot_.release(best->instance, t);
+    (void)robot_->release(best->instance, t);
     give_back(*this, task.id, market, best_borrowed, t);
     return Error(ErrorCode::kFailedPrecondition, "task " + task.id + " closed before the bid was ready");
   }
@@ -298,23 +297,23 @@ std::optional<Bid> AuctionParticipant::quote(const TaskSpec& task, Time t) {
     if (held_.count(task.id) != 0) return std::nullopt;
   }
   std::optional<Bid> best;
-  for (const std::string& inst : robot_.instances()) {
-    const ActionManifest* m = robot_.manifest_of(inst);
+  for (const std::string& inst : robot_->instances()) {
+    const ActionManifest* m = robot_->manifest_of(inst);
     if (std::find(m->tasks.begin(), m->tasks.end(), task.kind) == m->tasks.end()) continue;
-    if (*robot_.state(inst) != ActionState::kIdle || !claim(inst)) continue;
+    if (*robot_->state(inst) != ActionState::kIdle || !claim(inst)) continue;
     struct Unclaim {
       AuctionParticipant& self;
       const std::string& inst;
       ~Unclaim() { self.unclaim(inst); }
     } unclaim_at_end{*this, inst};
-    if (Status s = robot_.configure_for_task(inst, task); !s.ok()) continue;
-    if (!robot_.missing_inputs(inst).empty()) continue;  // a chain with other robots is bid for held, never quoted
+    if (Status s = robot_->configure_for_task(inst, task); !s.ok()) continue;
+    if (!robot_->missing_inputs(inst).empty()) continue;  // a chain with other robots is bid for held, never quoted
     // Admitted (which connects its inputs to the local producers, so that its cost knows where
     // the robot is), costed, and released again.
-    if (!robot_.admit(inst, t)) continue;
-    auto cost = chain_cost(robot_, inst, task, t);
-    const auto chain = robot_.chain_of(inst);  // while its inputs are connected
-    (void)robot_.release(inst, t);
+    if (!robot_->admit(inst, t)) continue;
+    auto cost = chain_cost(*robot_, inst, task, t);
+    const auto chain = robot_->chain_of(inst);  // while its inputs are connected
+    (void)robot_->release(inst, t);
     if (!cost) continue;
     if (best && *cost >= best->cost) continue;
     Bid b;
@@ -366,7 +365,7 @@ std::vector<BidAnswer> AuctionParticipant::bid_round(const std::vector<TaskSpec>
 std::vector<std::string> AuctionParticipant::take(const TaskSpec& task, const Bid& won, Time t, const std::string& round) {
   ParticipantLock lock(*this);
   const std::string member = id() + "/" + won.instance;
-  auto state = robot_.state(won.instance);
+  auto state = robot_->state(won.instance);
   if (!state || *state != ActionState::kIdle || !claim(won.instance)) {
     spdlog::warn("[{}] task {}: {} won as an alternative but is no longer idle", id(), task.id, won.instance);
     return {member};
@@ -376,12 +375,12 @@ std::vector<std::string> AuctionParticipant::take(const TaskSpec& task, const Bi
     const std::string& inst;
     ~Unclaim() { self.unclaim(inst); }
   } unclaim_at_end{*this, won.instance};
-  Status s = robot_.configure_for_task(won.instance, task);
-  if (s.ok()) s = robot_.activate(won.instance, t);  // admitted again: what it needs may have gone meanwhile
+  Status s = robot_->configure_for_task(won.instance, task);
+  if (s.ok()) s = robot_->activate(won.instance, t);  // admitted again: what it needs may have gone meanwhile
   if (!s.ok()) {
     spdlog::warn("[{}] task {}: {} won as an alternative but cannot start now: {}", id(), task.id, won.instance,
                  s.message());
-    (void)robot_.release(won.instance, t);
+    (void)robot_->release(won.instance, t);
     return {member};
   }
   Held h;
@@ -498,12 +497,12 @@ std::optional<double> AuctionParticipant::estimate(const TaskSpec& task, Time t)
 std::optional<double> AuctionParticipant::unadmitted_estimate(const TaskSpec& task, Time t) {
   ParticipantLock lock(*this);
   std::optional<double> best;
-  for (const std::string& inst : robot_.instances()) {
-    const ActionManifest* m = robot_.manifest_of(inst);
+  for (const std::string& inst : robot_->instances()) {
+    const ActionManifest* m = robot_->manifest_of(inst);
     if (std::find(m->tasks.begin(), m->tasks.end(), task.kind) == m->tasks.end()) continue;
-    if (*robot_.state(inst) != ActionState::kIdle || !claim(inst)) continue;
-    if (robot_.configure_for_task(inst, task).ok()) {
-      auto c = chain_cost(robot_, inst, task, t);
+    if (*robot_->state(inst) != ActionState::kIdle || !claim(inst)) continue;
+    if (robot_->configure_for_task(inst, task).ok()) {
+      auto c = chain_cost(*robot_, inst, task, t);
       if (c && valid_cost(*c) && (!best || *c < *best)) best = *c;
     }
     unclaim(inst);
@@ -518,13 +517,13 @@ Result<ProducerOffer> AuctionParticipant::offer(const std::string& type, const s
   start_evaluation(task_id);
   const TaskSpec as_producer{task_id, "produce " + type, {}};
   std::string reason = id() + " has no idle producer of " + type + (from_action.empty() ? "" : " with " + from_action);
-  for (const std::string& inst : robot_.instances()) {
-    if (*robot_.state(inst) != ActionState::kIdle) continue;
-    const ActionManifest* m = robot_.manifest_of(inst);
+  for (const std::string& inst : robot_->instances()) {
+    if (*robot_->state(inst) != ActionState::kIdle) continue;
+    const ActionManifest* m = robot_->manifest_of(inst);
     if (!from_action.empty() && m->name != from_action) continue;
     const Port* port = nullptr;
     for (const Port& out : m->outputs) {
-      if (robot_.port_type(inst, out) == type) port = &out;
+      if (robot_->port_type(inst, out) == type) port = &out;
     }
     if (port == nullptr || !claim(inst)) continue;
     BorrowedInputs borrowed;
@@ -532,12 +531,12 @@ Result<ProducerOffer> AuctionParticipant::offer(const std::string& type, const s
     if (!cost) continue;
     unclaim(inst);
     if (finish_evaluation(task_id)) {  // the task was settled while we asked others
-      (void)robot_.release(inst, t);
+      (void)robot_->release(inst, t);
       give_back(*this, task_id, market, borrowed, t);
       return Error(ErrorCode::kFailedPrecondition, "task " + task_id + " closed before the offer was ready");
     }
     ProducerOffer o{id(), inst, port->name, type, {}, *cost};
-    for (const std::string& member : robot_.chain_of(inst)) o.coalition.push_back(id() + "/" + member);
+    for (const std::string& member : robot_->chain_of(inst)) o.coalition.push_back(id() + "/" + member);
     for (const ProducerOffer& b : borrowed.offers) o.coalition.insert(o.coalition.end(), b.coalition.begin(), b.coalition.end());
     // Held under "<task>#<instance>" until the bidder keeps it (settle) or gives it back.
     hold(task_id + "#" + inst, {{inst}, borrowed.feeds, false, 0.0, round, std::nullopt, {}});
@@ -580,13 +579,13 @@ std::vector<std::string> AuctionParticipant::settle(const std::string& task_id, 
     bool any = false;
     for (const std::string& inst : h.instances) {
       if (std::find(members.begin(), members.end(), inst) == members.end()) {
-        (void)robot_.release(inst, t);
+        (void)robot_->release(inst, t);
         continue;
       }
-      Status s = robot_.activate(inst, t);
+      Status s = robot_->activate(inst, t);
       if (!s.ok()) {
         spdlog::error("[{}] task {}: {} won but cannot start: {}", id(), task_id, inst, s.message());
-        (void)robot_.release(inst, t);
+        (void)robot_->release(inst, t);
         failed.push_back(id() + "/" + inst);
         continue;
       }
@@ -597,7 +596,7 @@ std::vector<std::string> AuctionParticipant::settle(const std::string& task_id, 
       if (any) {
         kept.feeds.push_back(feed);
       } else {
-        robot_.disconnect_feed(feed.first, feed.second);
+        robot_->disconnect_feed(feed.first, feed.second);
       }
     }
   }
@@ -607,7 +606,7 @@ std::vector<std::string> AuctionParticipant::settle(const std::string& task_id, 
     bool tried = std::find(failed.begin(), failed.end(), id() + "/" + m) != failed.end();
     bool is_chain_member = false;
     for (const std::string& k : kept.instances) {
-      const auto chain = robot_.chain_of(k);
+      const auto chain = robot_->chain_of(k);
       is_chain_member = is_chain_member || std::find(chain.begin(), chain.end(), m) != chain.end();
     }
     if (!tried && !is_chain_member) failed.push_back(id() + "/" + m);
@@ -635,11 +634,11 @@ AuctionParticipant::Released AuctionParticipant::release_task(const std::string&
   }
   Released out;
   for (const std::string& inst : h->instances) {
-    (void)robot_.release(inst, t);
+    (void)robot_->release(inst, t);
     out.instances.push_back(inst);
   }
-  for (const auto& [inst, port] : h->feeds) robot_.disconnect_feed(inst, port);
-  out.holders_left = robot_.ledger().holders().size();
+  for (const auto& [inst, port] : h->feeds) robot_->disconnect_feed(inst, port);
+  out.holders_left = robot_->ledger().holders().size();
   return out;
 }
 
@@ -652,7 +651,7 @@ bool AuctionParticipant::hold_still(const std::string& task_id, const std::strin
     if (it == held_.end() || it->second.round != round) return false;
     instances = it->second.instances;
   }
-  robot_.hold_still(instances, held);
+  robot_->hold_still(instances, held);
   return true;
 }
 

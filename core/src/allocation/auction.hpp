@@ -70,14 +70,20 @@ struct BorrowedInputs {
 };
 
 // One robot's side of the auction. In the distributed mode its calls come from several threads
-// (one per auction or request under way): `robot_mutex`, when given, is the lock that guards the
-// robot (its control loop holds it too); it is released while the participant waits for other
-// robots' answers, and instances being evaluated are kept from concurrent evaluations.
+// (one per auction or request under way): `robot_mutex` is the lock that guards the robot (its
+// control loop holds it too); it is released while the participant waits for other robots'
+// answers, and instances being evaluated are kept from concurrent evaluations. Without one (the
+// embedded runtime, one thread), the same code runs with a lock that does nothing.
 class AuctionParticipant {
  public:
-  explicit AuctionParticipant(Robot& robot, Mutex* robot_mutex = nullptr) : robot_(robot), mutex_(robot_mutex) {}
-  Robot& robot() { return robot_; }
-  const std::string& id() const { return robot_.id(); }
+  explicit AuctionParticipant(Robot& robot) : robot_(&robot), id_(robot.id()) {}
+  AuctionParticipant(Robot& robot, Mutex& robot_mutex) : robot_lock_(&robot_mutex), robot_(&robot), id_(robot.id()) {}
+  // The robot, used only under its lock (the participant's calls take it).
+  Robot& robot() COMUTAR_REQUIRES(robot_lock_) { return *robot_; }
+  OptionalMutex& robot_lock() COMUTAR_RETURN_CAPABILITY(robot_lock_) { return robot_lock_; }
+  const std::string& id() const { return id_; }
+  // The newest sample of the robot's output `instance`/`port` (an input fed from it), under its lock.
+  std::optional<Sample> latest(const std::string& instance, const std::string& port);
 
   // Alg. 1 on this robot: the cheapest complete coalition one of its idle actions can form for
   // `task`, with every member's resources reserved until settle(); nullopt when none can.
@@ -172,12 +178,13 @@ class AuctionParticipant {
   // back what it took, drops the claim, and says why in `reason`.
   std::optional<double> admit_candidate(const std::string& inst, const TaskSpec& task, Market& market, Time t,
                                         int depth, const std::string& round, BorrowedInputs& borrowed,
-                                        std::string& reason);
+                                        std::string& reason) COMUTAR_REQUIRES(robot_lock_);
   // Undoes a candidate: its chain released (when admitted), its inputs given back, its claim dropped.
   void drop_candidate(const std::string& inst, const std::string& task_id, Market& market,
-                      const BorrowedInputs& borrowed, Time t, bool admitted);
-  Robot& robot_;
-  Mutex* mutex_;  // the robot's lock, when other threads share the robot (null in process)
+                      const BorrowedInputs& borrowed, Time t, bool admitted) COMUTAR_REQUIRES(robot_lock_);
+  OptionalMutex robot_lock_;  // the robot's lock, when other threads share the robot (none in process)
+  Robot* const robot_ COMUTAR_PT_GUARDED_BY(robot_lock_);
+  const std::string id_;
   // The participant's own book, shared by the threads its calls come from (short critical
   // sections, never held while the robot's lock is taken or other robots are asked).
   mutable Mutex state_mutex_;

@@ -13,7 +13,7 @@ class MarketFeed final : public InputFeed {
   std::optional<Sample> latest() const override {
     AuctionParticipant* p = market_.find(producer_.robot);
     if (p == nullptr) return std::nullopt;  // the producer's robot has left
-    return p->robot().latest(producer_.instance, producer_.port);
+    return p->latest(producer_.instance, producer_.port);
   }
   std::string describe() const override { return producer_.robot + "/" + producer_.instance + "/" + producer_.port; }
 

@@ -175,6 +175,9 @@ class DataPlane {
   virtual std::vector<RobotPresence> robots() const = 0;
   virtual std::vector<PresenceConflict> presence_conflicts() const { return {}; }
 
+  // Every on_*() setter returns once the callback it replaces (or clears) is running on no other
+  // thread, and none starts after: an object that clears its callbacks first may then go.
+  //
   // The query protocol's two topics (RELIABLE, VOLATILE). Callbacks run on DDS threads.
   virtual Status send_query(const QueryRequestMessage& request) = 0;
   virtual Status send_answer(const QueryAnswerMessage& answer) = 0;

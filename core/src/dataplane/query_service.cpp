@@ -42,24 +42,16 @@ QueryService::QueryService(DataPlane& plane, const InformationTypeRegistry& type
     const auto start = std::chrono::steady_clock::now();
     clock_ = [start] { return std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count(); };
   }
-  plane_.on_query([this, guard = guard_](const QueryRequestMessage& r) {
-    std::lock_guard<std::recursive_mutex> lock(guard->mutex);
-    if (guard->alive) handle_query(r);
-  });
-  plane_.on_answer([this, guard = guard_](const QueryAnswerMessage& a) {
-    std::lock_guard<std::recursive_mutex> lock(guard->mutex);
-    if (guard->alive) handle_answer(a);
-  });
+  // Callbacks run on DDS threads, the query's and the answer's at once (each takes mutex_), and
+  // on the writing thread for our own messages (answering our own query, intra-process).
+  plane_.on_query([this](const QueryRequestMessage& r) { handle_query(r); });
+  plane_.on_answer([this](const QueryAnswerMessage& a) { handle_answer(a); });
 }
 
 QueryService::~QueryService() {
+  // Each returns once its callback runs nowhere (DataPlane's setters wait for it).
   plane_.on_query({});
   plane_.on_answer({});
-  {
-    // Waits for a callback already running, and stops any that starts later.
-    std::lock_guard<std::recursive_mutex> lock(guard_->mutex);
-    guard_->alive = false;
-  }
   MutexLock lock(mutex_);
   for (auto& weak : connections_) {
     if (auto c = weak.lock()) c->close();

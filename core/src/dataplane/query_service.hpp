@@ -89,15 +89,6 @@ class QueryService {
   void handle_query(const QueryRequestMessage& request);
   void handle_answer(const QueryAnswerMessage& answer);
 
-  // DDS threads may be inside a callback while the service is destroyed: callbacks run under
-  // this guard's lock and do nothing once `alive` is false. Recursive, because answering our own
-  // query delivers the answer to us synchronously, on the same thread (intra-process DDS); the
-  // one lock here clang's analysis does not check (it has no recursive capability).
-  struct Guard {
-    std::recursive_mutex mutex;
-    bool alive = true;
-  };
-  std::shared_ptr<Guard> guard_ = std::make_shared<Guard>();
   DataPlane& plane_;
   const InformationTypeRegistry& types_;
   std::string robot_id_;

@@ -82,7 +82,7 @@ Result<std::unique_ptr<RobotNode>> RobotNode::create(const RobotManifest& manife
   node->demands_ = std::make_unique<DemandExchange>(*node->plane_, *node->robot_, node->mutex_, catalog.kinds(),
                                                     [queries = node->queries_.get()] { return queries->now(); },
                                                     options.demands);
-  node->participant_ = std::make_unique<AuctionParticipant>(*node->robot_, &node->mutex_);
+  node->participant_ = std::make_unique<AuctionParticipant>(*node->robot_, node->mutex_);
   node->presence_ = std::move(presence);
   node->market_options_ = options.market;
   if (options.join) COMUTAR_RETURN_IF_ERROR(node->join());

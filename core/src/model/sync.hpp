@@ -18,6 +18,8 @@
 #define COMUTAR_CAPABILITY(x) COMUTAR_THREAD_ANNOTATION(capability(x))
 #define COMUTAR_SCOPED_CAPABILITY COMUTAR_THREAD_ANNOTATION(scoped_lockable)
 #define COMUTAR_GUARDED_BY(x) COMUTAR_THREAD_ANNOTATION(guarded_by(x))
+#define COMUTAR_PT_GUARDED_BY(x) COMUTAR_THREAD_ANNOTATION(pt_guarded_by(x))
+#define COMUTAR_RETURN_CAPABILITY(x) COMUTAR_THREAD_ANNOTATION(lock_returned(x))
 #define COMUTAR_REQUIRES(...) COMUTAR_THREAD_ANNOTATION(requires_capability(__VA_ARGS__))
 #define COMUTAR_EXCLUDES(...) COMUTAR_THREAD_ANNOTATION(locks_excluded(__VA_ARGS__))
 #define COMUTAR_ACQUIRE(...) COMUTAR_THREAD_ANNOTATION(acquire_capability(__VA_ARGS__))
@@ -38,6 +40,24 @@ class COMUTAR_CAPABILITY("mutex") Mutex {
  private:
   friend class MutexLock;
   std::mutex m_;
+};
+
+// A Mutex that may be absent: a capability to the analysis either way, so that what it guards
+// is checked the same whether or not another thread shares it (the embedded runtime steps every
+// robot on one thread and gives none).
+class COMUTAR_CAPABILITY("mutex") OptionalMutex {
+ public:
+  explicit OptionalMutex(Mutex* m = nullptr) : m_(m) {}
+  // The analysis sees this capability taken, not the Mutex behind it (which it cannot name here).
+  void lock() COMUTAR_ACQUIRE() COMUTAR_NO_THREAD_SAFETY_ANALYSIS {
+    if (m_ != nullptr) m_->lock();
+  }
+  void unlock() COMUTAR_RELEASE() COMUTAR_NO_THREAD_SAFETY_ANALYSIS {
+    if (m_ != nullptr) m_->unlock();
+  }
+
+ private:
+  Mutex* const m_;
 };
 
 class COMUTAR_SCOPED_CAPABILITY MutexLock {

@@ -214,15 +214,15 @@ std::string PluginWatch::current() {
 // report_faults(), they end the process as libc's do. Async-signal-safe, as _exit() must be. A raw
 // exit_group system call is not caught (docs/security.md).
 extern "C" {
-[[noreturn]] __attribute__((visibility("default"))) void _exit(int status) {
+__attribute__((noreturn, visibility("default"))) void _exit(int status) {
   if (comutar::in_hook()) comutar::exit_in_hook("_exit()");
   comutar::end_now(status);
 }
-[[noreturn]] __attribute__((visibility("default"))) void _Exit(int status) {
+__attribute__((noreturn, visibility("default"))) void _Exit(int status) {
   if (comutar::in_hook()) comutar::exit_in_hook("_Exit()");
   comutar::end_now(status);
 }
-[[noreturn]] __attribute__((visibility("default"))) void quick_exit(int status) noexcept {
+__attribute__((noreturn, visibility("default"))) void quick_exit(int status) noexcept {
   if (comutar::in_hook()) comutar::exit_in_hook("quick_exit()");
   using QuickExit = void (*)(int);
   static const auto real = reinterpret_cast<QuickExit>(::dlsym(RTLD_NEXT, "quick_exit"));
