@@ -19,7 +19,7 @@
 namespace comutar {
 namespace {
 
-struct Slot {
+struct alignas(64) Slot {  // a cache line each: threads marking their hooks do not share one
   std::atomic<bool> taken{false};
   std::atomic<const char*> holder{nullptr};  // null: the thread is in no hook
   std::atomic<const char*> hook{nullptr};
@@ -47,7 +47,9 @@ struct SlotOfThisThread {
     return index;
   }
 };
-thread_local SlotOfThisThread t_slot;
+// Initial-exec: this library is loaded with the executable (never dlopen()ed), so its thread
+// locals sit at a fixed offset from the thread pointer, without a __tls_get_addr call per hook.
+thread_local SlotOfThisThread t_slot __attribute__((tls_model("initial-exec")));
 
 // Async-signal-safe: write(2) only.
 void say(const char* text) {
@@ -165,7 +167,9 @@ PluginWatch::Scope::Scope(const std::string& holder, const char* hook, bool watc
   }
   s.hook.store(hook, std::memory_order_relaxed);
   s.watched.store(watched, std::memory_order_relaxed);
-  s.entries.fetch_add(1, std::memory_order_relaxed);
+  // Only this thread writes its slot: a plain increment, not a locked one (which cost more than
+  // the rest of the mark put together: 12 % of an embedded run, docs/benchmarks.md).
+  s.entries.store(s.entries.load(std::memory_order_relaxed) + 1, std::memory_order_relaxed);
   s.holder.store(holder.c_str(), std::memory_order_release);
 }
 

@@ -20,7 +20,10 @@ namespace comutar {
 // or overrun in it names it).
 template <class Fn>
 Status guarded(const std::string& holder, const char* hook, Fn&& fn) {
-  PluginWatch::Scope in_hook(holder, hook, std::string_view(hook) == "step");
+  // Only step() is timed by the watchdog. Compared by hand: a string_view's strlen on every hook
+  // call (about 225 candidate motions scored per control tick) showed in profiles.
+  const bool step = hook[0] == 's' && hook[1] == 't' && hook[2] == 'e' && hook[3] == 'p' && hook[4] == '\0';
+  PluginWatch::Scope in_hook(holder, hook, step);
   try {
     return fn();
   } catch (const std::exception& e) {
