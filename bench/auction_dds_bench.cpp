@@ -36,6 +36,7 @@
 #include <cstdio>
 #include <cstring>
 #include <random>
+#include <set>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -256,6 +257,25 @@ int main(int argc, char** argv) {
   std::vector<Pose2D> child_poses;
   bool child_fleet = false;
   std::size_t per_fleet = 0;  // --mode fleet: robots per fleet process (0: all in one)
+  static constexpr const char* kUsage =
+      "usage: auction_dds_bench [--robots 2,10,50] [--instances K] [--mode threads|processes|fleet]\n"
+      "                         [--per-fleet K] [--domain D] [--seed S] [--independent 0|1] [--independent-upto N]\n"
+      "                         [--security off|on|both]\n";
+  static const std::set<std::string> kOptions = {"--instances", "--seed",         "--domain",  "--mode",
+                                                 "--independent", "--independent-upto", "--child", "--security",
+                                                 "--security-dir", "--per-fleet",      "--fleet",   "--poses",
+                                                 "--robots"};
+  for (int i = 1; i < argc; i += 2) {  // a typo or a missing value would run the default bench, minutes of it
+    if (!std::strcmp(argv[i], "--help") || !std::strcmp(argv[i], "-h")) {
+      std::fputs(kUsage, stdout);
+      return 0;
+    }
+    if (kOptions.count(argv[i]) == 0 || i + 1 >= argc) {
+      std::fprintf(stderr, "error: %s %s\n%s", argv[i], kOptions.count(argv[i]) == 0 ? "is not an option" : "needs a value",
+                   kUsage);
+      return 2;
+    }
+  }
   for (int i = 1; i + 1 < argc; i += 2) {
     if (!std::strcmp(argv[i], "--instances")) instances = std::atoi(argv[i + 1]);
     if (!std::strcmp(argv[i], "--seed")) seed = static_cast<unsigned>(std::atoi(argv[i + 1]));
