@@ -68,6 +68,8 @@ class RobotProcess {
   void ask(const Query& query);
   bool tick_on_sim_time(simhost::SimTimePacer& pacer);
   bool ros2() const { return options_.devices == "ros2" || options_.sim_bridge; }
+  // The body's ROS 2 namespace: --namespace, else the robot's id.
+  const std::string& body_namespace() const { return options_.ros_namespace.empty() ? manifest_.id : options_.ros_namespace; }
   bool use_sim_time() const { return options_.use_sim_time || options_.sim_bridge; }
   void watch_connection(bool& was_open);
   double now() const { return clock_->now(); }
@@ -132,7 +134,7 @@ Status RobotProcess::create_node() {
 Status RobotProcess::check_body_namespace() const {
   if (domain_.security.empty() || !ros2()) return {};
   COMUTAR_ASSIGN_OR_RETURN(const security::Identity id, security::load_identity(domain_.security));
-  const std::string ns = "/" + ros2::normalized_namespace(options_.ros_namespace.empty() ? manifest_.id : options_.ros_namespace);
+  const std::string ns = "/" + ros2::normalized_namespace(body_namespace());
   const std::string cmd_vel = ros2::topic(ns, "cmd_vel");
   if (id.may_publish(cmd_vel)) return {};
   return Error(ErrorCode::kInvalidArgument,
@@ -236,8 +238,7 @@ Status RobotProcess::start() {
   }
   COMUTAR_RETURN_IF_ERROR(load());
   if (ros2()) {
-    const std::string ns = options_.ros_namespace.empty() ? manifest_.id : options_.ros_namespace;
-    COMUTAR_RETURN_IF_ERROR(ros2::check_namespace(ns));
+    COMUTAR_RETURN_IF_ERROR(ros2::check_namespace(body_namespace()));
   }
   COMUTAR_RETURN_IF_ERROR(create_node());
   // A plugin stuck in step(): the robot leaves the domain (its tasks move at once) and ends.
