@@ -193,6 +193,8 @@ int fleet(const CommonOptions& common, const DomainOptions& domain, const FleetC
 // `robot --restarts N`: runs the command line again, without --restarts, in a child process, and
 // starts it again when a plugin's fault ends it (apps/comutar/supervise.cpp).
 int supervise(int argc, char** argv, unsigned restarts);
+// In a robot process a supervisor started: tells it, at exit(), that the end went through exit().
+void report_end_to_supervisor();
 int explain(const ExplainOptions& options);
 int robots(const DomainOptions& domain);
 int echo(const DomainOptions& domain, const EchoOptions& options);

@@ -143,6 +143,7 @@ struct Cli {
     add_domain(rb);
     on(rb, [this] {
       if (robot_restarts > 0) return comutar::cli::supervise(argc, argv, robot_restarts);
+      comutar::cli::report_end_to_supervisor();
       return comutar::cli::robot(common, domain, robot);
     });
   }

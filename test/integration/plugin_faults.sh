@@ -7,7 +7,8 @@
 # - Across processes: f1's process says so in its log and ends; the simulator reports it; the task
 #   goes to ok1, which completes it. A stuck f1 leaves the domain first: the dispatcher sees it go.
 # - `comutar robot --restarts N`: the supervisor reports each fault, restarts the robot, and gives
-#   up after N; a clean end, and SIGTERM, end it with status 0.
+#   up after N; a clean end, and SIGTERM, end it with status 0. A plugin's own exit_group system
+#   call, status 0 but not through exit(), is a fault too.
 # Usage: plugin_faults.sh <comutar executable> <test plugins folder> <faulty scenario dir> <domain id>
 set -euo pipefail
 comutar=$1
@@ -18,7 +19,7 @@ source "$(dirname "$0")/prologue.sh"
 test_prologue plugin_faults
 
 # Each fault in its own copy of the scenario.
-for fault in segv exit _exit quick_exit hang; do
+for fault in segv exit _exit quick_exit exit_group hang; do
   mkdir -p "$work/$fault"
   cp "$dir"/*.json "$work/$fault/"
   sed -i "s/\"fault\": \"segv\"/\"fault\": \"$fault\"/" "$work/$fault/f1.json"
@@ -62,6 +63,11 @@ rc=0
   fail "supervised: the faults were not reported"
 grep -q "\[supervisor\] restarting it in 2 s (restart 2 of 2)" "$work/supervised.log" || fail "supervised: no backoff"
 grep -q "\[supervisor\] giving up after 2 restart(s)" "$work/supervised.log" || fail "supervised: it did not give up"
+rc=0
+"$comutar" -P "$plugins" robot "$work/exit_group/f1.json" -a bad --restarts 1 -d "$domain" -t 20 > "$work/group.log" 2>&1 || rc=$?
+[[ $rc -eq 1 ]] || fail "supervised exit_group: exit status $rc, not 1"
+[[ $(grep -c "\[supervisor\] the robot process [0-9]* ended: it ended with status 0 without going through exit()" \
+  "$work/group.log") -eq 2 ]] || fail "supervised: the exit_group ends were not reported: $(cat "$work/group.log")"
 "$comutar" -P "$plugins" robot "$dir/ok1.json" --restarts 2 -d "$domain" -t 1 > "$work/clean.log" 2>&1 ||
   fail "a supervised robot that ended cleanly did not exit 0"
 [[ $(grep -c "DDS participant 'ok1'" "$work/clean.log") -eq 1 ]] || fail "a clean end was restarted"
@@ -75,4 +81,4 @@ wait "$supervisor" || rc=$?
 [[ $rc -eq 0 ]] || fail "SIGTERM to the supervisor: exit status $rc, not 0"
 grep -q "\[ok1 t=.*\] stopped" "$work/term.log" || fail "SIGTERM did not reach the robot: $(cat "$work/term.log")"
 ! pgrep -f "robot $dir/ok1.json" > /dev/null || fail "the robot process outlived its supervisor"
-echo "supervised: 3 faults reported, 2 restarts, then it gave up; a clean end and SIGTERM exit 0"
+echo "supervised: 3 faults reported, 2 restarts, then it gave up; exit_group reported; a clean end and SIGTERM exit 0"

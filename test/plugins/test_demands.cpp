@@ -7,6 +7,7 @@
 #include <stdexcept>
 #include <thread>
 
+#include <sys/syscall.h>
 #include <unistd.h>
 
 #include <comutar/comutar.hpp>
@@ -252,7 +253,8 @@ class QuickTask final : public NoOp {
 };
 
 // A 'quick' task whose step() faults after `after_ticks` ticks, as a buggy plugin does: a
-// segmentation fault, exit(0), _exit(0), quick_exit(0), abort() or a step() that never returns (#17 item 4's tests). It
+// segmentation fault, exit(0), _exit(0), quick_exit(0), the exit_group system call, abort() or a step() that never
+// returns (#17 item 4's tests). It
 // bids `cost`, low by default, so it wins over quick_task.
 class FaultyTask final : public NoOp {
  public:
@@ -260,7 +262,7 @@ class FaultyTask final : public NoOp {
     return {.name = "faulty_task",
             .description = "accomplishes 'quick' tasks until its step() faults",
             .tasks = {"quick"},
-            .params = {ParamSpec::text("fault", "segv", "segv, exit, _exit, quick_exit, abort or hang"),
+            .params = {ParamSpec::text("fault", "segv", "segv, exit, _exit, quick_exit, exit_group, abort or hang"),
                        ParamSpec::integer("after_ticks", 5, 0, 1000000, "good ticks before the fault"),
                        ParamSpec::integer("ticks", 1000, 1, 1000000, "control ticks to finish"),
                        ParamSpec::number("cost", 0.1, 0.0, 1e9, "", "its bid"),
@@ -280,6 +282,7 @@ class FaultyTask final : public NoOp {
     if (fault == "exit") std::exit(0);
     if (fault == "_exit") ::_exit(0);
     if (fault == "quick_exit") std::quick_exit(0);
+    if (fault == "exit_group") ::syscall(SYS_exit_group, 0);
     if (fault == "abort") std::abort();
     if (fault == "hang") {
       for (;;) std::this_thread::sleep_for(std::chrono::seconds(1));
