@@ -35,6 +35,7 @@
 #include <chrono>
 #include <cstdio>
 #include <cstring>
+#include <filesystem>
 #include <random>
 #include <set>
 #include <sstream>
@@ -130,6 +131,11 @@ int run_child(const Catalog& catalog, std::size_t i, const std::vector<Pose2D>& 
   while (!stop) std::this_thread::sleep_for(std::chrono::milliseconds(20));
   nodes.clear();  // before their host
   return 0;
+}
+
+void end_children(const std::vector<pid_t>& children) {
+  for (pid_t pid : children) kill(pid, SIGTERM);
+  for (pid_t pid : children) waitpid(pid, nullptr, 0);
 }
 
 // Resident memory of a process, MB (0 when it cannot be read).
@@ -326,8 +332,16 @@ int main(int argc, char** argv) {
   std::vector<bool> secured;
   if (security_mode != "on") secured.push_back(false);
   if (security_mode != "off") secured.push_back(true);
+  struct RemovedAtEnd {
+    std::string dir;
+    ~RemovedAtEnd() {
+      std::error_code ec;
+      if (!dir.empty()) std::filesystem::remove_all(dir, ec);
+    }
+  } identities;
   if (security_mode != "off") {
     security_dir = "/tmp/comutar_bench_security_" + std::to_string(::getpid());
+    identities.dir = security_dir;
     security::InitOptions io;
     io.dir = security_dir;
     io.participants.push_back({"bench_auctioneer", security::Role::kDispatcher});
@@ -434,7 +448,13 @@ int main(int argc, char** argv) {
           std::this_thread::sleep_for(std::chrono::milliseconds(20));
         }
         if (market.live_robots().size() < n) {
-          std::fprintf(stderr, "only %zu of %zu robots discovered\n", market.live_robots().size(), n);
+          const auto live = market.live_robots();
+          std::string missing;
+          for (std::size_t i = 0; i < n; ++i) {
+            if (!live.count("r" + std::to_string(i))) missing += " r" + std::to_string(i);
+          }
+          std::fprintf(stderr, "only %zu of %zu robots discovered (missing:%s)\n", live.size(), n, missing.c_str());
+          end_children(children);  // left running, they would be on the domain of the next run
           return 1;
         }
         // Presence first, then the auction topic's endpoints: give discovery time to match them.
@@ -445,8 +465,7 @@ int main(int argc, char** argv) {
       for (pid_t pid : children) rss += rss_mb(pid);
       rss_per_robot += rss / static_cast<double>(n) / instances;
       nodes.clear();
-      for (pid_t pid : children) kill(pid, SIGTERM);
-      for (pid_t pid : children) waitpid(pid, nullptr, 0);
+      end_children(children);
       cpu_s += (cpu_seconds() - cpu0) / instances;
     }
     double quality = 0.0, tps = 0.0, jtps = 0.0, jq = 0.0;

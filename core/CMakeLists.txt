@@ -36,7 +36,7 @@ comutar_module(distributed SOURCES dds_market.cpp dds_market_auctioneer.cpp dds_
 # The data plane on Fast DDS (the only module that uses Fast DDS and the generated types).
 comutar_module(dds SOURCES dds_data_plane.cpp dds_endpoints.cpp hosted_plane.cpp participant_qos.cpp auction_codec.cpp framework_codec.cpp type_bindings.cpp recipient_filter.cpp
   task_codec.cpp task_topics.cpp clock_topic.cpp shm_cleaner.cpp ros2_bindings.cpp ros_discovery.cpp message_guard.cpp
-  presence_book.cpp secure_participant.cpp wire_limits.cpp robot_state_topic.cpp
+  presence_book.cpp secure_participant.cpp wire_limits.cpp robot_state_topic.cpp discovery_serializer.cpp
   DEPENDS dataplane security LIBRARIES comutar_msgs comutar_ros2_msgs fastrtps fastcdr)
 
 # A robot's body behind its standard ROS 2 topics (odom, scan, cmd_vel, map): docs/ros2.md.

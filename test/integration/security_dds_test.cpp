@@ -14,6 +14,7 @@
 
 #include "dataplane/data_plane.hpp"
 #include "dataplane/ros2_messages.hpp"
+#include "dds/discovery_serializer.hpp"
 #include "ros2/ros2_topics.hpp"
 #include "security/pki.hpp"
 #include "test_support.hpp"
@@ -264,6 +265,43 @@ TEST_F(SecurityDdsTest, APresenceRenamedToAnotherRobotsIdIsRefusedAsAConflict) {
   std::size_t r1s = 0;
   for (const auto& r : watch.robots()) r1s += r.robot_id == "r1" ? 1 : 0;
   EXPECT_EQ(r1s, 1u) << "r1 is listed once, its first participant's";
+}
+
+// Ten secured participants started one after another in one process, three times over: every
+// one authenticates every other and sees its presence. Each participant that comes up discovers
+// those already there in a burst, on several sockets at once. Fast DDS 2.9.1 then lost about one
+// pair in eight to a data race (dds/discovery_serializer.cpp): two peers discovered at once on two
+// threads, and one of them was never authenticated, silently. With
+// COMUTAR_FASTDDS_UNSERIALIZED_DISCOVERY=1 (the race back) this test fails in most runs.
+TEST_F(SecurityDdsTest, TenSecuredParticipantsStartedTogetherAllAuthenticateEachOther) {
+  constexpr int kRobots = 10, kRounds = 3;
+  security::InitOptions o;
+  o.dir = dir / "fleet";
+  for (int i = 0; i < kRobots; ++i) o.participants.push_back({"f" + std::to_string(i), security::Role::kRobot});
+  ASSERT_TRUE(security::init_security(o).ok());
+  const unsigned long before = dds::serialized_discoveries();
+  for (int round = 0; round < kRounds; ++round) {
+    planes.clear();
+    for (int i = 0; i < kRobots; ++i) present(plane("fleet/f" + std::to_string(i), "f" + std::to_string(i)), "f" + std::to_string(i));
+    const auto all_seen = [&] {
+      for (const auto& p : planes) {
+        for (int i = 0; i < kRobots; ++i) {
+          if (!sees(*p, "f" + std::to_string(i))) return false;
+        }
+      }
+      return true;
+    };
+    if (test::wait_until(all_seen, 40s)) continue;
+    std::string missing;
+    for (int a = 0; a < kRobots; ++a) {
+      for (int i = 0; i < kRobots; ++i) {
+        if (!sees(*planes[a], "f" + std::to_string(i))) missing += " f" + std::to_string(a) + "->f" + std::to_string(i);
+      }
+    }
+    FAIL() << "round " << round + 1 << ": not seen:" << missing;
+  }
+  EXPECT_GE(dds::serialized_discoveries() - before, static_cast<unsigned long>(kRounds * kRobots * (kRobots - 1)))
+      << "libfastrtps calls comutar's discovered_participant(), one per peer discovered";
 }
 
 }  // namespace
