@@ -272,13 +272,18 @@ TEST_F(SecurityDdsTest, APresenceRenamedToAnotherRobotsIdIsRefusedAsAConflict) {
 // those already there in a burst, on several sockets at once. Fast DDS 2.9.1 then lost about one
 // pair in eight to a data race (dds/discovery_serializer.cpp): two peers discovered at once on two
 // threads, and one of them was never authenticated, silently. With
-// COMUTAR_FASTDDS_UNSERIALIZED_DISCOVERY=1 (the race back) this test fails in most runs.
+// COMUTAR_FASTDDS_UNSERIALIZED_DISCOVERY=1 (the race back) this test fails in most runs. Three
+// unsecured robots share the domain all along: they find each other, and neither side sees the
+// other's robots.
 TEST_F(SecurityDdsTest, TenSecuredParticipantsStartedTogetherAllAuthenticateEachOther) {
   constexpr int kRobots = 10, kRounds = 3;
   security::InitOptions o;
   o.dir = dir / "fleet";
   for (int i = 0; i < kRobots; ++i) o.participants.push_back({"f" + std::to_string(i), security::Role::kRobot});
   ASSERT_TRUE(security::init_security(o).ok());
+  for (int i = 0; i < 3; ++i) present(plane("", "u" + std::to_string(i)), "u" + std::to_string(i));
+  std::vector<std::unique_ptr<DataPlane>> unsecured = std::move(planes);
+  planes.clear();
   const unsigned long before = dds::serialized_discoveries();
   for (int round = 0; round < kRounds; ++round) {
     planes.clear();
@@ -291,7 +296,14 @@ TEST_F(SecurityDdsTest, TenSecuredParticipantsStartedTogetherAllAuthenticateEach
       }
       return true;
     };
-    if (test::wait_until(all_seen, 40s)) continue;
+    if (test::wait_until(all_seen, 40s)) {
+      for (const auto& u : unsecured) {
+        EXPECT_TRUE(sees(*u, "u0") && sees(*u, "u1") && sees(*u, "u2")) << "the unsecured robots find each other";
+        EXPECT_FALSE(sees(*u, "f0")) << "an unsecured participant sees no secured robot";
+      }
+      EXPECT_FALSE(sees(*planes[0], "u0")) << "a secured participant sees no unsecured robot";
+      continue;
+    }
     std::string missing;
     for (int a = 0; a < kRobots; ++a) {
       for (int i = 0; i < kRobots; ++i) {
