@@ -835,6 +835,46 @@ TEST_F(AuctionDdsTest, ARobotLeavingMidRoundDoesNotKeepItOpen) {
   EXPECT_LT(took, options.bid_window) << "the round closes once the robots still there have answered";
 }
 
+// #17: a participant that announces a presence and never answers stretched every round to its
+// window (9 ms became 1.5 s). After 3 rounds in a row closed without its answer it is no longer
+// waited for, but in rounds spread ever wider (the 2nd, 4th, 8th, ... after); once it answers, it
+// is waited for again.
+TEST_F(AuctionDdsTest, ARobotThatNeverAnswersIsNoLongerWaitedForAfterThreeSilentRounds) {
+  options.bid_window = 1.5;
+  priced_node("r1", 100, {R"({"cost": 5, "mbps": 1})"});
+  auto mute = std::make_unique<FakeRobot>("mute", domain, catalog.types());
+  std::atomic<bool> speaks{false};
+  mute->respond = [&](const AuctionMessage& message) -> std::optional<AuctionMessage> {
+    const auto* m = std::get_if<AnnounceMessage>(&message);
+    if (m == nullptr || !speaks) return std::nullopt;
+    BidsMessage r{m->auctioneer, "mute", m->auction_id, m->round, {}};
+    for (const auto& t : m->tasks) r.answers.push_back({t.task_id, BidsMessage::Answer::kRefusal, {}, 0.0, {}, true, "busy"});
+    return r;
+  };
+  Auctioneer& a = auctioneer();
+  wait_for_robots(2);
+  std::vector<double> took;
+  auto round = [&] {
+    const auto start = std::chrono::steady_clock::now();
+    auto out = a.run(task("t" + std::to_string(took.size())), 0.0);
+    took.push_back(seconds_since(start));
+    ASSERT_TRUE(out.ok()) << out.error().message();
+  };
+  for (int i = 0; i < 6; ++i) round();
+  speaks = true;
+  round();  // the 7th: mute is waited for (the 4th since it went silent) and answers
+  speaks = false;
+  round();  // the 8th: waited for again, from the start
+  const auto text = [&] {
+    std::string t;
+    for (double s : took) t += " " + std::to_string(s);
+    return t;
+  };
+  ASSERT_EQ(took.size(), 8u) << text();
+  for (int i : {0, 1, 2, 4, 7}) EXPECT_GE(took[i], 1.4) << "round " << i + 1 << " waits its window for mute:" << text();
+  for (int i : {3, 5, 6}) EXPECT_LT(took[i], 1.0) << "round " << i + 1 << " closes without mute:" << text();
+}
+
 TEST_F(AuctionDdsTest, TwoAuctioneersAnnouncingOneTaskIdDoNotDoubleBook) {
   RobotNode& r1 = priced_node("r1", 100, {R"({"cost": 5, "mbps": 60})", R"({"cost": 6, "mbps": 60})"});
   Auctioneer& a = auctioneer("alice");

@@ -56,6 +56,12 @@ struct DdsMarketOptions {
   // none (an auctioneer such as `comutar announce` supervises nothing); a dispatcher's is
   // kDefaultHolderLease.
   double holder_lease = 0.0;
+  // Auctioneer side: a robot that let this many rounds in a row close at their window without an
+  // answer is no longer waited for (an answer it sends while a round is open is still taken),
+  // except in a few rounds spread ever wider (the 2nd, 4th, 8th, ... after, then every 64th), until
+  // it answers again. A participant that announces a presence and never answers would otherwise
+  // stretch every round to its window (#17). 0: every live robot is always waited for.
+  unsigned silent_rounds = 3;
 };
 
 class DdsMarket final : public Market {
@@ -189,6 +195,10 @@ class DdsMarket final : public Market {
                                                 const std::set<std::string>& excluded);
   // Live robots, not excluded, that did not answer round `c` (reported as "no answer within").
   std::vector<std::string> silent(const Collector& c, const std::set<std::string>& excluded) const;
+  // The live robots a round waits for: not `excluded`, not silent for options_.silent_rounds.
+  std::set<std::string> waited_for(const std::set<std::string>& excluded) const;
+  // After a round closed: who answered it and who let it close without a word.
+  void note_silence(const Collector& c, const std::set<std::string>& excluded);
   static std::string no_answer(double window);
   // Sends an award and waits for a start report from every live robot of the coalition(s).
   std::vector<AuctionMessage> award_and_wait(AwardMessage award, const std::set<std::string>& robots);
@@ -240,6 +250,7 @@ class DdsMarket final : public Market {
   // sections from any thread; never held while sending or while the robot's lock is taken.
   mutable Mutex mutex_;
   std::map<std::string, std::shared_ptr<Collector>> collectors_ COMUTAR_GUARDED_BY(mutex_);
+  std::map<std::string, unsigned> silent_for_ COMUTAR_GUARDED_BY(mutex_);  // robot -> rounds in a row unanswered
   // Collectors closed in the last 30 s: an answer that comes late still teaches its delay.
   std::map<std::string, std::pair<Exchange, std::chrono::steady_clock::time_point>> closed_ COMUTAR_GUARDED_BY(mutex_);
   std::array<ResponseTime, 3> response_ COMUTAR_GUARDED_BY(mutex_);  // by Exchange

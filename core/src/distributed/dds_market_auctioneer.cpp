@@ -75,11 +75,47 @@ std::vector<AuctionMessage> DdsMarket::announce_and_wait(AnnounceMessage announc
   wait_for_peers(AuctionTopic::kAnnounce, AuctionTopic::kBids, options_.bid_window * options_.max_window_factor);
   c->opened = SteadyClock::now();
   send(std::move(announce));
-  return wait(key, c, window, [&] {
-    auto live = live_robots();
-    for (const auto& e : excluded) live.erase(e);
-    return live;
+  auto answers = wait(key, c, window, [&] { return waited_for(excluded); });
+  note_silence(*c, excluded);
+  return answers;
+}
+
+std::set<std::string> DdsMarket::waited_for(const std::set<std::string>& excluded) const {
+  auto live = live_robots();
+  for (const auto& e : excluded) live.erase(e);
+  if (options_.silent_rounds == 0) return live;
+  MutexLock lock(mutex_);
+  std::erase_if(live, [&](const std::string& r) {
+    const auto it = silent_for_.find(r);
+    if (it == silent_for_.end() || it->second < options_.silent_rounds) return false;
+    // This is its k-th round since it went silent. It is waited for again in the 2nd, 4th, 8th,
+    // ... 64th, then every 64th: a robot merely slow gets back in, and one that never answers
+    // costs a window in a few rounds only.
+    const unsigned k = it->second - options_.silent_rounds + 1;
+    const bool waited = k > 1 && ((k & (k - 1)) == 0 || k % 64 == 0);
+    return !waited;
   });
+  return live;
+}
+
+void DdsMarket::note_silence(const Collector& c, const std::set<std::string>& excluded) {
+  if (options_.silent_rounds == 0) return;
+  const auto live = live_robots();
+  MutexLock lock(mutex_);
+  std::erase_if(silent_for_, [&](const auto& e) { return live.count(e.first) == 0; });  // gone: forgotten
+  for (const std::string& r : live) {
+    if (excluded.count(r) != 0) continue;
+    if (c.answered.count(r) != 0) {
+      const auto it = silent_for_.find(r);
+      if (it == silent_for_.end()) continue;
+      if (it->second >= options_.silent_rounds) spdlog::info("[{}] {} answers again: rounds wait for it", id_, r);
+      silent_for_.erase(it);
+    } else if (++silent_for_[r] == options_.silent_rounds) {
+      spdlog::warn("[{}] {} let {} rounds in a row close without an answer: rounds no longer wait for it (an answer "
+                   "it sends while one is open still counts)",
+                   id_, r, options_.silent_rounds);
+    }
+  }
 }
 
 std::vector<AuctionMessage> DdsMarket::award_and_wait(AwardMessage award, const std::set<std::string>& robots) {
