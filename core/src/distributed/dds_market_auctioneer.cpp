@@ -85,16 +85,15 @@ std::set<std::string> DdsMarket::waited_for(const std::set<std::string>& exclude
   for (const auto& e : excluded) live.erase(e);
   if (options_.silent_rounds == 0) return live;
   MutexLock lock(mutex_);
-  std::erase_if(live, [&](const std::string& r) {
-    const auto it = silent_for_.find(r);
-    if (it == silent_for_.end() || it->second < options_.silent_rounds) return false;
+  for (const auto& [robot, rounds] : silent_for_) {
+    if (rounds < options_.silent_rounds) continue;
     // This is its k-th round since it went silent. It is waited for again in the 2nd, 4th, 8th,
     // ... 64th, then every 64th: a robot merely slow gets back in, and one that never answers
     // costs a window in a few rounds only.
-    const unsigned k = it->second - options_.silent_rounds + 1;
+    const unsigned k = rounds - options_.silent_rounds + 1;
     const bool waited = k > 1 && ((k & (k - 1)) == 0 || k % 64 == 0);
-    return !waited;
-  });
+    if (!waited) live.erase(robot);
+  }
   return live;
 }
 
@@ -102,7 +101,9 @@ void DdsMarket::note_silence(const Collector& c, const std::set<std::string>& ex
   if (options_.silent_rounds == 0) return;
   const auto live = live_robots();
   MutexLock lock(mutex_);
-  std::erase_if(silent_for_, [&](const auto& e) { return live.count(e.first) == 0; });  // gone: forgotten
+  for (auto it = silent_for_.begin(); it != silent_for_.end();) {  // gone: forgotten
+    it = live.count(it->first) == 0 ? silent_for_.erase(it) : std::next(it);
+  }
   for (const std::string& r : live) {
     if (excluded.count(r) != 0) continue;
     if (c.answered.count(r) != 0) {
