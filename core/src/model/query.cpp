@@ -230,10 +230,12 @@ std::string exact(double v) {
   return ec == std::errc() ? std::string(buf, end) : format_number(v);
 }
 
+// Whole centimetres print as such. A length within 1e-9 cm of none but 0 (2e-37 m) is not 0 cm:
+// "0cm" read back as 0, which prints as "0" (found by fuzz_query), so it keeps its metres.
 std::string length(double metres) {
   if (metres == 0.0) return "0";
-  const double cm = metres * 100.0;
-  if (metres != 0.0 && std::abs(metres) < 1.0 && std::abs(cm - std::round(cm)) < 1e-9) return exact(std::round(cm)) + "cm";
+  const double cm = metres * 100.0, whole = std::round(cm);
+  if (whole != 0.0 && std::abs(metres) < 1.0 && std::abs(cm - whole) < 1e-9) return exact(whole) + "cm";
   return exact(metres) + "m";
 }
 

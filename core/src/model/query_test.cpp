@@ -53,12 +53,16 @@ TEST(Query, PrintsCanonicallyAndRoundTrips) {
   for (const char* text : {"OBSTACLES,ANY,[0:-1s],[-2m:3m,0:4.5m],15Hz,1cm,20s", "POSE,obj1,[0:-1s],ANY,15Hz,1cm,1min",
                            "ROBOT_POSE,{r1;r2},ANY,ANY,ANY,ANY,ONCE", "RANGE_DATA,ANY,[-1s:-10s],ANY,2.5Hz,5cm,90s",
                            // found by fuzz_query: printed with six digits, this became [-1s:-17778min]
-                           "RANGE_DATA,ANY,[-1s:-1066676s],ANY,2.123456789Hz,5cm,90s"}) {
+                           "RANGE_DATA,ANY,[-1s:-1066676s],ANY,2.123456789Hz,5cm,90s",
+                           // found by fuzz_query: a length this small printed as 0cm, read back as 0
+                           "S,ANY,[0:-1s],[-3mm:2,8:0.0000000000000000000000000000000000002191751818653641387m],15Hz,2cm,20s",
+                           "S,ANY,ANY,[-0.000000000001m:2,0:1],15Hz,2cm,20s"}) {
     auto q = parse_query(text);
     ASSERT_TRUE(q.ok()) << text << ": " << q.error().message();
     auto again = parse_query(q->to_string());
     ASSERT_TRUE(again.ok()) << q->to_string();
     EXPECT_EQ(*q, *again) << text << " -> " << q->to_string();
+    EXPECT_EQ(again->to_string(), q->to_string()) << text;
   }
   EXPECT_EQ(parse_query("OBSTACLES,ANY,[0:-1s],[-2:3,0:4.5],15Hz,1cm,20s")->to_string(),
             "OBSTACLES,ANY,[0:-1s],[-2m:3m,0:4.5m],15Hz,1cm,20s");
