@@ -2,6 +2,7 @@
 #include "model/format.hpp"
 
 #include <algorithm>
+#include <cstring>
 #include <cctype>
 #include <charconv>
 #include <cmath>
@@ -141,12 +142,19 @@ class QueryParser {
       body = body.substr(1, body.size() - 2);
       ++col;
     }
+    if (!body.empty() && body.back() == ';') return fail(col + body.size() - 1, "empty id after ';'");
     std::stringstream ss(body);
     std::string id;
     while (std::getline(ss, id, ';')) {
       id.erase(0, id.find_first_not_of(' '));
       id.erase(id.find_last_not_of(' ') + 1);
       if (id.empty()) return fail(col, "empty id");
+      // Found by fuzz_query: {AnY;x} and {{x}} parsed, and printed back as another query.
+      if (is_any(id)) return fail(col, "'" + id + "' is the keyword ANY, not an id: write ANY alone");
+      const bool bad = std::any_of(id.begin(), id.end(), [](unsigned char c) {
+        return c < 0x20 || c == 0x7f || std::strchr("{};[]", c) != nullptr;
+      });
+      if (bad) return fail(col, "id '" + id + "' has a character an id may not have ({ } ; [ ] or a control character)");
       q.ids.push_back(id);
     }
     if (q.ids.empty()) return fail(col, "expected an id, {id;id} or ANY");

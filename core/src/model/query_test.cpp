@@ -91,6 +91,12 @@ TEST(Query, MalformedTextIsAnErrorAtItsColumn) {
   expect_fault("OBSTACLES,ANY,ANY,ANY,fast,1cm,20s", 23, "expected a rate");
   expect_fault("OBSTACLES,ANY,ANY,ANY,15Hz,1cm,soon", 32, "expected a duration");
   expect_fault("OBSTACLES,ANY],ANY,ANY,15Hz,1cm,20s", 14, "unbalanced");
+  // Found by fuzz_query (the 10^6 run of 2026-12-24): these parsed, and printed back as ANY, as
+  // {x} or without the ';'.
+  expect_fault("OBSTACLES,{AnY;x},ANY,ANY,15Hz,1cm,20s", 12, "is the keyword ANY, not an id");
+  expect_fault("OBSTACLES,{*;x},ANY,ANY,15Hz,1cm,20s", 12, "is the keyword ANY, not an id");
+  expect_fault("OBSTACLES,AnY;,ANY,ANY,15Hz,1cm,20s", 14, "empty id after ';'");
+  expect_fault("OBSTACLES,{{x}},ANY,ANY,15Hz,1cm,20s", 12, "has a character an id may not have");
   // Found by fuzz_query: these parsed, and printed back as another query.
   expect_fault("OBSTACLES,ANY,[888888888808888888888888882s:-1s],ANY,1Hz,ANY,ONCE", 16, "out of range");
   expect_fault("OBSTACLES,ANY,ANY,ANY,infHz,1cm,20s", 23, "out of range");
