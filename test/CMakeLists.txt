@@ -62,7 +62,7 @@ add_dependencies(coordination_dds_tests comutar_test_plugins comutar_relay_data)
 # type (domain 88); an auctioneer whose bid reader is matched late (domains 82, 83).
 comutar_add_test(hostile_dds_tests LABEL integration SOURCES ${core_src}/dds/hostile_test.cpp
                  ${core_src}/dds/reply_wait_test.cpp LIBRARIES comutar_msgs fastrtps fastcdr)
-# DDS Security with real certificates; domains 194 to 199.
+# DDS Security with real certificates; domains 150 to 159.
 comutar_add_test(security_dds_tests LABEL integration SOURCES integration/security_dds_test.cpp)
 comutar_add_test(data_plane_tests LABEL integration SOURCES
   integration/data_plane_test.cpp

@@ -111,7 +111,7 @@ std::function<std::optional<AuctionMessage>(const AuctionMessage&)> on_announce(
 class AuctionDdsTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    domain = test::unique_domain(160);  // 160 to 187 (coordination_dds_tests from 188)
+    domain = test::unique_domain(160, 187);  // coordination_dds_tests from 188
     ASSERT_TRUE(loader.load(test::test_plugin_file("test_demands")).ok());
     ASSERT_TRUE(loader.load(test::plugin_file("comutar_localize")).ok());
     DataPlaneOptions o;

@@ -34,7 +34,7 @@ double wall_now() {
 class CoordinationDdsTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    domain = test::unique_domain(188);  // 188 to 193: auction_dds_tests use 160 to 187
+    domain = test::unique_domain(188, 193);  // auction_dds_tests use 160 to 187
     ASSERT_TRUE(loader.load(test::test_plugin_file("test_demands")).ok());
     ASSERT_TRUE(loader.load(test::plugin_file("comutar_relay_data")).ok());
     ASSERT_TRUE(loader.load(test::test_plugin_file("test_custom_kind")).ok());

@@ -24,7 +24,7 @@ using namespace std::chrono_literals;
 
 using test::wait_until;
 
-int domain_for_this_test() { return test::unique_domain(100); }
+int domain_for_this_test() { return test::unique_domain(100, 139); }
 
 Query q(const char* text) { return parse_query(text).value(); }
 

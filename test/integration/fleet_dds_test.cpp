@@ -27,7 +27,7 @@ double wall_now() {
 class FleetDdsTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    domain = test::unique_domain(140);  // 140 to 149: no other test uses them
+    domain = test::unique_domain(140, 149);  // no other test uses them
     ASSERT_TRUE(loader.load(test::test_plugin_file("test_demands")).ok());
     fleet = participant("fleet");
     outside = participant("auctioneer");

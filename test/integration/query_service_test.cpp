@@ -31,7 +31,7 @@ class QueryServiceTest : public ::testing::Test {
  protected:
   void SetUp() override {
     DataPlaneOptions o;
-    o.domain_id = test::unique_domain(100);
+    o.domain_id = test::unique_domain(100, 139);
     o.liveliness_lease = 1.0;
     producer_plane = std::move(DataPlane::create(o, types).value());
     consumer_plane = std::move(DataPlane::create(o, types).value());

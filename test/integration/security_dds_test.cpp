@@ -28,7 +28,7 @@ namespace fs = std::filesystem;
 class SecurityDdsTest : public ::testing::Test {
  protected:
   void SetUp() override {
-    domain = test::unique_domain(194);  // 194 to 199
+    domain = test::unique_domain(150, 159);
     dir = fs::temp_directory_path() / ("comutar_security_dds_" + std::to_string(::getpid()) + "_" + std::to_string(domain));
     fs::remove_all(dir);
     security::InitOptions o;

@@ -22,7 +22,7 @@ namespace {
 
 using namespace std::chrono_literals;
 
-int domain_for_this_test() { return test::unique_domain(200); }  // 200 to 204: no fixed test uses them
+int domain_for_this_test() { return test::unique_domain(200, 204); }  // no fixed test uses them
 
 struct Child {
   int code = -1;

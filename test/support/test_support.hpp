@@ -77,8 +77,11 @@ using ScriptedOdometry = testkit::ScriptedOdometry;
 namespace comutar::test {
 
 // A DDS domain id no other test of this binary uses: `base` plus the test's position in the
-// binary's test list. ctest runs tests in parallel processes; binaries use disjoint bases.
-inline int unique_domain(int base) {
+// binary's test list. ctest runs tests in parallel processes, and binaries use disjoint ranges
+// [base, last]: a binary that outgrows its range fails its test here, instead of sharing a
+// domain with another binary's test running at the same time (security_dds_tests once reached
+// interop_tests' first domain).
+inline int unique_domain(int base, int last) {
   const ::testing::UnitTest* unit = ::testing::UnitTest::GetInstance();
   const ::testing::TestInfo* current = unit->current_test_info();
   int index = 0;
@@ -87,6 +90,10 @@ inline int unique_domain(int base) {
     for (int t = 0; t < suite->total_test_count(); ++t) {
       const ::testing::TestInfo* info = suite->GetTestInfo(t);
       if (std::string(info->test_suite_name()) == current->test_suite_name() && std::string(info->name()) == current->name()) {
+        if (base + index > last) {
+          ADD_FAILURE() << "this binary's tests need more DDS domains than " << base << " to " << last
+                        << ": widen its range where it calls unique_domain (test " << index + 1 << ")";
+        }
         return base + index;
       }
       ++index;

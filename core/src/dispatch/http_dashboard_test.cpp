@@ -28,7 +28,7 @@ using namespace std::chrono_literals;
 class HttpDashboard : public ::testing::Test {
  protected:
   void SetUp() override {
-    domain = test::unique_domain(70);  // 70 to 75: no other test uses them
+    domain = test::unique_domain(70, 75);  // no other test uses them
     ASSERT_TRUE(loader.load(test::test_plugin_file("test_demands")).ok());
     DataPlaneOptions o;
     o.domain_id = domain;
