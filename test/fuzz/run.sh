@@ -23,6 +23,7 @@ for name in query manifest world messages; do
     exit 1
   fi
   done_runs=$(grep -oE 'Done [0-9]+ runs' "$work/$name.log" | grep -oE '[0-9]+' || echo "?")
-  echo "fuzz_$name: $done_runs executions in $((SECONDS - start)) s, no fault (corpus of $(ls "$work/$name" | wc -l) inputs)"
+  edges=$(grep -oE 'cov: [0-9]+' "$work/$name.log" | tail -1 | grep -oE '[0-9]+' || echo "?")
+  echo "fuzz_$name: $done_runs executions in $((SECONDS - start)) s, no fault (coverage $edges edges, corpus of $(ls "$work/$name" | wc -l) inputs)"
 done
 rm -rf "$work"
