@@ -99,19 +99,18 @@ std::set<std::string> DdsMarket::waited_for(const std::set<std::string>& exclude
 
 void DdsMarket::note_silence(const Collector& c, const std::set<std::string>& excluded) {
   if (options_.silent_rounds == 0) return;
+  const std::vector<std::string> quiet = silent(c, excluded);  // live, asked, and no answer
   const auto live = live_robots();
   MutexLock lock(mutex_);
-  for (auto it = silent_for_.begin(); it != silent_for_.end();) {  // gone: forgotten
-    it = live.count(it->first) == 0 ? silent_for_.erase(it) : std::next(it);
+  for (auto it = silent_for_.begin(); it != silent_for_.end();) {
+    const bool gone = live.count(it->first) == 0, answered = c.answered.count(it->first) != 0;
+    if (answered && it->second >= options_.silent_rounds) {
+      spdlog::info("[{}] {} answers again: rounds wait for it", id_, it->first);
+    }
+    it = gone || answered ? silent_for_.erase(it) : std::next(it);
   }
-  for (const std::string& r : live) {
-    if (excluded.count(r) != 0) continue;
-    if (c.answered.count(r) != 0) {
-      const auto it = silent_for_.find(r);
-      if (it == silent_for_.end()) continue;
-      if (it->second >= options_.silent_rounds) spdlog::info("[{}] {} answers again: rounds wait for it", id_, r);
-      silent_for_.erase(it);
-    } else if (++silent_for_[r] == options_.silent_rounds) {
+  for (const std::string& r : quiet) {
+    if (++silent_for_[r] == options_.silent_rounds) {
       spdlog::warn("[{}] {} let {} rounds in a row close without an answer: rounds no longer wait for it (an answer "
                    "it sends while one is open still counts)",
                    id_, r, options_.silent_rounds);
