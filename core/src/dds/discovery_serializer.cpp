@@ -57,14 +57,15 @@ DiscoveredParticipant fast_dds_own() {
   return real;
 }
 
+// False when COMUTAR_FASTDDS_UNSERIALIZED_DISCOVERY is set: the race back, for an A/B run.
+bool discovery_serialized() {
+  static const bool off = std::getenv("COMUTAR_FASTDDS_UNSERIALIZED_DISCOVERY") != nullptr;
+  return !off;
+}
+
 }  // namespace
 
 unsigned long serialized_discoveries() { return g_serialized.load(std::memory_order_relaxed); }
-
-bool discovery_serialized() {
-  static const bool off = std::getenv("COMUTAR_FASTDDS_UNSERIALIZED_DISCOVERY") != nullptr;  // A/B
-  return !off;
-}
 
 }  // namespace comutar::dds
 

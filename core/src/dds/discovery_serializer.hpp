@@ -7,7 +7,5 @@ namespace comutar::dds {
 // started: more than zero once a secured participant has discovered a peer, which shows that
 // libfastrtps calls this library's definition and not its own.
 unsigned long serialized_discoveries();
-// False when COMUTAR_FASTDDS_UNSERIALIZED_DISCOVERY is set (an A/B switch for the benchmark).
-bool discovery_serialized();
 
 }  // namespace comutar::dds
